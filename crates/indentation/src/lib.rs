@@ -1,0 +1,1 @@
+//! mesodem-indentation: empty member; filled by a later issue (see ARCHITECTURE.md).

@@ -1,0 +1,1 @@
+//! mesodem-integrator: empty member; filled by a later issue (see ARCHITECTURE.md).

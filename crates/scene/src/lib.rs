@@ -1,0 +1,1 @@
+//! mesodem-scene: empty member; filled by a later issue (see ARCHITECTURE.md).

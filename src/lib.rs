@@ -1,0 +1,2 @@
+//! mesodem facade.
+pub use mesodem_core as core;
