@@ -1,0 +1,26 @@
+//! The contact-law trait: values in, values out.
+
+use crate::{ContactKinematics, ContactResponse, ContactStiffness};
+
+/// A force–displacement law for one contact.
+///
+/// A law sees only the [`ContactKinematics`] of one contact and that contact's history
+/// ([`ContactLaw::State`]); it never sees the particle store. [`ContactLaw::respond`] is
+/// infallible and allocation-free: parameters were validated when the law was built.
+pub trait ContactLaw: Send + Sync {
+    /// Per-contact history (shear forces, bond flags, …).
+    type State: Clone + Send + Sync + std::fmt::Debug;
+
+    /// State of a contact detected for the first time with kinematics `kin`.
+    fn new_state(&self, kin: &ContactKinematics) -> Self::State;
+
+    /// Advances the contact by one step (`kin.dt`) and returns the force and moment on body 2.
+    fn respond(&self, kin: &ContactKinematics, state: &mut Self::State) -> ContactResponse;
+
+    /// Stiffnesses for the stable time-step estimate.
+    fn stiffness(&self, kin: &ContactKinematics, state: &Self::State) -> ContactStiffness;
+
+    /// `true` while the contact must be kept even with its surfaces apart (a bonded joint). A
+    /// contact that does not persist is deleted once its gap exceeds the detection range.
+    fn persists(&self, state: &Self::State) -> bool;
+}
