@@ -33,6 +33,10 @@ pub struct ContactKinematics {
     pub rel_velocity: Vec2,
     /// Relative spin ω₂ − ω₁ (rad/s).
     pub rel_spin: Real,
+    /// Spin of body 1 (rad/s).
+    pub spin1: Real,
+    /// Spin of body 2 (rad/s); the wall's spin for a wall.
+    pub spin2: Real,
     /// Radius of body 1 (m).
     pub radius1: Real,
     /// Radius of body 2 (m); zero for a wall.
@@ -80,7 +84,11 @@ impl ContactKinematics {
     pub fn disk_disk(a: &DiskState, b: &DiskState, thickness: Real, dt: Real) -> Self {
         let d = b.position - a.position;
         let dist = d.length();
-        let normal = if dist.is_finite() && dist > 0.0 { d / dist } else { FALLBACK_NORMAL };
+        let normal = if dist.is_finite() && dist > 0.0 {
+            d / dist
+        } else {
+            FALLBACK_NORMAL
+        };
         let dist = if dist.is_finite() { dist } else { 0.0 };
         let gap = dist - a.radius - b.radius;
         let point = a.position + (a.radius + 0.5 * gap) * normal;
@@ -96,6 +104,8 @@ impl ContactKinematics {
             branch2,
             rel_velocity,
             rel_spin: b.spin - a.spin,
+            spin1: a.spin,
+            spin2: b.spin,
             radius1: a.radius,
             radius2: b.radius,
             mass1: a.mass,
@@ -121,7 +131,11 @@ impl ContactKinematics {
     ) -> Self {
         let d = closest - disk.position;
         let dist = d.length();
-        let normal = if dist.is_finite() && dist > 0.0 { d / dist } else { FALLBACK_NORMAL };
+        let normal = if dist.is_finite() && dist > 0.0 {
+            d / dist
+        } else {
+            FALLBACK_NORMAL
+        };
         let dist = if dist.is_finite() { dist } else { 0.0 };
         let gap = dist - disk.radius;
         let point = disk.position + (disk.radius + 0.5 * gap) * normal;
@@ -135,6 +149,8 @@ impl ContactKinematics {
             branch2: point - closest,
             rel_velocity,
             rel_spin: wall_spin - disk.spin,
+            spin1: disk.spin,
+            spin2: wall_spin,
             radius1: disk.radius,
             radius2: 0.0,
             mass1: disk.mass,
@@ -191,6 +207,8 @@ impl ContactKinematics {
             branch2: self.branch1,
             rel_velocity: -self.rel_velocity,
             rel_spin: -self.rel_spin,
+            spin1: self.spin2,
+            spin2: self.spin1,
             radius1: self.radius2,
             radius2: self.radius1,
             mass1: self.mass2,

@@ -1,4 +1,4 @@
-//! The contact-law trait: values in, values out.
+//! The contact-law traits: values in, values out.
 
 use crate::{ContactKinematics, ContactResponse, ContactStiffness};
 
@@ -23,4 +23,11 @@ pub trait ContactLaw: Send + Sync {
     /// `true` while the contact must be kept even with its surfaces apart (a bonded joint). A
     /// contact that does not persist is deleted once its gap exceeds the detection range.
     fn persists(&self, state: &Self::State) -> bool;
+}
+
+/// A law that can turn an existing contact into a bonded joint (material genesis: "install
+/// flat joints on every contact within the installation gap", Potyondy 2012).
+pub trait InstallBond: ContactLaw {
+    /// The state of a freshly installed, fully bonded joint for the contact `kin`.
+    fn install(&self, kin: &ContactKinematics) -> Self::State;
 }

@@ -1,9 +1,26 @@
 #![doc = include_str!("../README.md")]
 
+pub mod deformability;
+pub mod error;
+pub mod flat_joint;
 pub mod kinematics;
 pub mod law;
+pub mod linear;
+pub mod material;
 pub mod response;
+#[cfg(feature = "proptest-support")]
+pub mod strategies;
 
+pub use deformability::{
+    DeformabilityEstimate, ElasticProps, PhaseTable, estimate_deformability, stiffness_per_area,
+};
+pub use error::ContactError;
+pub use flat_joint::{
+    Bonding, FlatJoint, FlatJointParams, FlatJointState, Installation, MAX_ELEMENTS,
+    ShearAfterBreak,
+};
 pub use kinematics::{ContactKinematics, DiskState, FALLBACK_NORMAL, SecondBody};
-pub use law::ContactLaw;
+pub use law::{ContactLaw, InstallBond};
+pub use linear::{LinearLaw, LinearParams, LinearState, LinearStiffness};
+pub use material::{FlatJointedMaterial, MaterialContact};
 pub use response::{BreakEvents, BreakMode, ContactResponse, ContactStiffness};

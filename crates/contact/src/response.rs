@@ -64,10 +64,20 @@ pub struct ContactResponse {
     pub shear_force: Real,
     /// Elastic energy stored in the contact after the update (J).
     pub stored_energy: Real,
-    /// Energy dissipated during this update by friction, dashpots and breakage (J, ≥ 0).
-    pub dissipated: Real,
+    /// Energy dissipated during this update by friction slip and dashpots (J, ≥ 0).
+    pub dissipated_friction: Real,
+    /// Elastic energy released during this update by element breakage (J, ≥ 0).
+    pub dissipated_breakage: Real,
     /// Elements that broke during this update.
     pub events: BreakEvents,
+}
+
+impl ContactResponse {
+    /// Total energy dissipated during this update (J).
+    #[must_use]
+    pub fn dissipated(&self) -> Real {
+        self.dissipated_friction + self.dissipated_breakage
+    }
 }
 
 /// Stiffnesses a contact contributes to the stable time-step estimate.
