@@ -221,6 +221,7 @@ impl ContactKinematics {
 }
 
 #[cfg(test)]
+#[allow(clippy::float_cmp)] // exact arithmetic is asserted on purpose
 mod tests {
     use super::*;
 

@@ -16,7 +16,7 @@ pub use deformability::{
 };
 pub use error::ContactError;
 pub use flat_joint::{
-    Bonding, FlatJoint, FlatJointParams, FlatJointState, Installation, MAX_ELEMENTS,
+    Bonding, ElementForce, FlatJoint, FlatJointParams, FlatJointState, Installation, MAX_ELEMENTS,
     ShearAfterBreak,
 };
 pub use kinematics::{ContactKinematics, DiskState, FALLBACK_NORMAL, SecondBody};

@@ -145,12 +145,12 @@ impl ContactLaw for LinearLaw {
         let trial = st.shear_force - ks * d_shear;
         let limit = self.params.friction * (-elastic).max(0.0);
         st.slipping = trial.abs() > limit;
-        st.shear_force = if st.slipping {
-            limit.copysign(trial)
-        } else {
-            trial
-        };
-        dissipated_friction += (trial * trial - st.shear_force * st.shear_force) / (2.0 * ks);
+        st.shear_force = trial;
+        if st.slipping {
+            // sliding force times slip (|F*| − μ|F_n|)/K_s
+            dissipated_friction += limit * (trial.abs() - limit) / ks;
+            st.shear_force = limit.copysign(trial);
+        }
         let force = -normal * kin.normal + st.shear_force * kin.tangent();
         let overlap = (-kin.gap).max(0.0);
         ContactResponse {

@@ -35,7 +35,12 @@ pub fn in_range(name: &'static str, value: f64, min: f64, max: f64) -> Result<f6
     if value.is_finite() && value >= min && value < max {
         Ok(value)
     } else {
-        Err(CoreError::OutOfRange { name, value, min, max })
+        Err(CoreError::OutOfRange {
+            name,
+            value,
+            min,
+            max,
+        })
     }
 }
 
@@ -46,7 +51,10 @@ mod tests {
     #[test]
     fn checks_name_the_value() {
         assert_eq!(positive("E", 2.0), Ok(2.0));
-        assert!(matches!(positive("E", 0.0), Err(CoreError::NotPositive { name: "E", .. })));
+        assert!(matches!(
+            positive("E", 0.0),
+            Err(CoreError::NotPositive { name: "E", .. })
+        ));
         assert!(positive("E", f64::NAN).is_err());
         assert!(non_negative("c", 0.0).is_ok());
         assert!(non_negative("c", -1e-30).is_err());

@@ -28,6 +28,7 @@ pub fn spin_velocity(omega: Real, r: Vec2) -> Vec2 {
 }
 
 #[cfg(test)]
+#[allow(clippy::float_cmp)] // exact arithmetic is asserted on purpose
 mod tests {
     use super::*;
 

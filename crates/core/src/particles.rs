@@ -38,7 +38,10 @@ impl Particles {
     /// An empty store for disks of thickness `thickness` (m).
     #[must_use]
     pub fn new(thickness: Real) -> Self {
-        Self { thickness, ..Self::default() }
+        Self {
+            thickness,
+            ..Self::default()
+        }
     }
 
     /// Number of particles.
@@ -66,7 +69,7 @@ impl Particles {
         let density = checks::positive("density", density)?;
         checks::positive("thickness", self.thickness)?;
         let mass = density * std::f64::consts::PI * radius * radius * self.thickness;
-        Ok(self.push(position, radius, mass, 0.5 * mass * radius * radius, phase)?)
+        self.push(position, radius, mass, 0.5 * mass * radius * radius, phase)
     }
 
     /// Adds a particle with explicit mass (kg) and moment of inertia (kg·m²), at rest.
@@ -83,12 +86,14 @@ impl Particles {
         checks::positive("radius", radius)?;
         checks::positive("mass", mass)?;
         checks::positive("inertia", inertia)?;
-        let id = ParticleId(u32::try_from(self.len()).map_err(|_| CoreError::OutOfRange {
-            name: "particle count",
-            value: self.len() as f64,
-            min: 0.0,
-            max: f64::from(u32::MAX),
-        })?);
+        let id = ParticleId(
+            u32::try_from(self.len()).map_err(|_| CoreError::OutOfRange {
+                name: "particle count",
+                value: self.len() as f64,
+                min: 0.0,
+                max: f64::from(u32::MAX),
+            })?,
+        );
         self.position.push(position);
         self.velocity.push(Vec2::ZERO);
         self.rotation.push(0.0);
@@ -122,7 +127,10 @@ impl Particles {
     /// Total solid area Σ πR² (m²).
     #[must_use]
     pub fn solid_area(&self) -> Real {
-        self.radius.iter().map(|r| std::f64::consts::PI * r * r).sum()
+        self.radius
+            .iter()
+            .map(|r| std::f64::consts::PI * r * r)
+            .sum()
     }
 
     /// `true` when every array has the same length and every value is finite.
@@ -142,7 +150,11 @@ impl Particles {
         ]
         .iter()
         .all(|&l| l == n);
-        same && self.position.iter().chain(&self.velocity).all(|v| v.is_finite())
+        same && self
+            .position
+            .iter()
+            .chain(&self.velocity)
+            .all(|v| v.is_finite())
             && self
                 .rotation
                 .iter()
@@ -161,7 +173,9 @@ mod tests {
     #[test]
     fn disk_mass_and_inertia_follow_thickness() {
         let mut p = Particles::new(0.01);
-        let id = p.push_disk(Vec2::ZERO, 2e-3, 2700.0, Phase::Aggregate).unwrap();
+        let id = p
+            .push_disk(Vec2::ZERO, 2e-3, 2700.0, Phase::Aggregate)
+            .unwrap();
         let m = 2700.0 * std::f64::consts::PI * 4e-6 * 0.01;
         approx::assert_relative_eq!(p.mass[id.index()], m, max_relative = 1e-15);
         approx::assert_relative_eq!(p.inertia[id.index()], 0.5 * m * 4e-6, max_relative = 1e-15);
@@ -173,7 +187,10 @@ mod tests {
         let mut p = Particles::new(1.0);
         assert!(p.push_disk(Vec2::ZERO, 0.0, 1.0, Phase::Paste).is_err());
         assert!(p.push_disk(Vec2::ZERO, 1.0, -1.0, Phase::Paste).is_err());
-        assert!(p.push_disk(Vec2::new(f64::NAN, 0.0), 1.0, 1.0, Phase::Paste).is_err());
+        assert!(
+            p.push_disk(Vec2::new(f64::NAN, 0.0), 1.0, 1.0, Phase::Paste)
+                .is_err()
+        );
         assert!(p.is_empty());
         let mut q = Particles::new(0.0);
         assert!(q.push_disk(Vec2::ZERO, 1.0, 1.0, Phase::Paste).is_err());

@@ -94,6 +94,7 @@ pub fn unbonded(ge: Real, theta: Real, xi: Real, h: Real, t: Real) -> ElementInt
 }
 
 #[cfg(test)]
+#[allow(clippy::float_cmp)] // exact arithmetic is asserted on purpose
 mod tests {
     use super::*;
 

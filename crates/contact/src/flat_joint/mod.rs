@@ -88,6 +88,31 @@ impl FlatJoint {
         }
     }
 
+    /// Resultants of element `e` in the current state, without advancing it (a read-out for
+    /// crack maps, plots and tests).
+    #[must_use]
+    pub fn element(&self, kin: &ContactKinematics, st: &FlatJointState, e: usize) -> ElementForce {
+        let xi = st.centroid(e);
+        let h = st.element_length();
+        let theta = st.bend();
+        let ge = st.surface_gap(kin.gap) - theta * xi;
+        let bonded = st.is_bonded(e);
+        let i = if bonded {
+            element::bonded(ge, theta, xi, h, kin.thickness)
+        } else {
+            element::unbonded(ge, theta, xi, h, kin.thickness)
+        };
+        ElementForce {
+            centroid: xi,
+            gap: ge,
+            normal_force: st.kn * i.force,
+            first_moment: st.kn * i.first_moment,
+            shear_force: st.shear[e],
+            area: h * kin.thickness,
+            bonded,
+        }
+    }
+
     /// Normal resultants and stored normal energy of the interface in its current state,
     /// without advancing it: `(F_n, M, U_n)` (tension positive, N, N·m, J).
     #[must_use]
@@ -98,20 +123,54 @@ impl FlatJoint {
     ) -> (Real, Real, Real) {
         let gs = st.surface_gap(kin.gap);
         let h = st.element_length();
+        let theta = st.bend();
         let (mut f, mut m, mut u) = (0.0, 0.0, 0.0);
         for e in 0..usize::from(st.elements) {
             let xi = st.centroid(e);
-            let ge = gs - st.bend() * xi;
+            let ge = gs - theta * xi;
             let i = if st.is_bonded(e) {
-                element::bonded(ge, st.bend(), xi, h, kin.thickness)
+                element::bonded(ge, theta, xi, h, kin.thickness)
             } else {
-                element::unbonded(ge, st.bend(), xi, h, kin.thickness)
+                element::unbonded(ge, theta, xi, h, kin.thickness)
             };
             f += st.kn * i.force;
             m += st.kn * i.first_moment;
             u += st.kn * i.energy;
         }
         (f, m, u)
+    }
+}
+
+/// Resultants of one interface element (tension positive).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ElementForce {
+    /// Centroid coordinate ξ_e along t̂ from the interface centre (m).
+    pub centroid: Real,
+    /// Gap at the centroid g_e (m).
+    pub gap: Real,
+    /// Normal force, tension positive (N).
+    pub normal_force: Real,
+    /// First moment of the normal stress about the interface centre (N·m).
+    pub first_moment: Real,
+    /// Shear force on body 2 along t̂ (N).
+    pub shear_force: Real,
+    /// Element area A_e = 2Rt/N_r (m²).
+    pub area: Real,
+    /// Whether the element is bonded.
+    pub bonded: bool,
+}
+
+impl ElementForce {
+    /// Centroid normal stress σ = F_n/A_e (Pa, tension positive).
+    #[must_use]
+    pub fn normal_stress(&self) -> Real {
+        self.normal_force / self.area
+    }
+
+    /// Centroid shear stress τ = |F_s|/A_e (Pa).
+    #[must_use]
+    pub fn shear_stress(&self) -> Real {
+        self.shear_force.abs() / self.area
     }
 }
 
@@ -135,8 +194,8 @@ impl ContactLaw for FlatJoint {
     ///    otherwise if τ > c − σ tan φ it breaks in shear. A broken element is recomputed with
     ///    the unbonded law and its shear force follows [`ShearAfterBreak`]; the elastic energy
     ///    this releases is `dissipated_breakage`.
-    /// 4. Unbonded: |F_s| ≤ μ·max(−F_n, 0) (Coulomb slip); the energy lost in the return
-    ///    to the limit, (F_s*² − F_s²)/(2k_s A_e), is `dissipated_friction`.
+    /// 4. Unbonded: |F_s| ≤ μ·max(−F_n, 0) (Coulomb slip); the sliding force times the slip,
+    ///    μ|F_n|·(|F_s*| − μ|F_n|)/(k_s A_e), is `dissipated_friction` (zero when μ = 0).
     /// 5. F = −(ΣF_n)n̂ + (ΣF_s)t̂ on body 2 at x_c, couple M = ΣS_e.
     fn respond(&self, kin: &ContactKinematics, st: &mut FlatJointState) -> ContactResponse {
         let p = &self.params;
@@ -193,9 +252,9 @@ impl ContactLaw for FlatJoint {
                 normal = element::unbonded(ge, theta, xi, h, t);
                 let limit = p.friction * (-kn * normal.force).max(0.0);
                 if shear.abs() > limit {
-                    let kept = limit.copysign(shear);
-                    out.dissipated_friction += (shear * shear - kept * kept) / (2.0 * ks_area);
-                    shear = kept;
+                    // slip (|F*| − μ|F_n|)/(k_s A_e) at the sliding force μ|F_n|
+                    out.dissipated_friction += limit * (shear.abs() - limit) / ks_area;
+                    shear = limit.copysign(shear);
                     slipping |= bit;
                 }
             }
