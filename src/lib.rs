@@ -1,2 +1,14 @@
-//! mesodem facade.
+#![doc = include_str!("../README.md")]
+//!
+//! The facade re-exports each crate behind a feature of the same name.
+
 pub use mesodem_core as core;
+
+#[cfg(feature = "contact")]
+pub use mesodem_contact as contact;
+
+#[cfg(feature = "integrator")]
+pub use mesodem_integrator as integrator;
+
+#[cfg(feature = "indentation")]
+pub use mesodem_indentation as indentation;

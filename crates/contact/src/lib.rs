@@ -8,6 +8,7 @@ pub mod law;
 pub mod linear;
 pub mod material;
 pub mod response;
+pub mod rig;
 #[cfg(feature = "proptest-support")]
 pub mod strategies;
 
@@ -24,3 +25,4 @@ pub use law::{ContactLaw, InstallBond};
 pub use linear::{LinearLaw, LinearParams, LinearState, LinearStiffness};
 pub use material::{FlatJointedMaterial, MaterialContact};
 pub use response::{BreakEvents, BreakMode, ContactResponse, ContactStiffness};
+pub use rig::{MotionStep, PairRig};
