@@ -1,1 +1,14 @@
-//! mesodem-packing: empty member; filled by a later issue (see ARCHITECTURE.md).
+#![doc = include_str!("../README.md")]
+
+pub mod error;
+pub mod sampling;
+pub mod size_distribution;
+
+pub use error::PackingError;
+pub use sampling::{NumberTable, SamplingBasis, ks_distance_by_volume, sample_diameters};
+pub use size_distribution::{SieveCurve, SizeDistribution};
+pub mod mixture;
+pub mod presets;
+
+pub use mixture::{Mixture, PhaseSpec};
+pub use presets::{Geometry, Paste, paper_mixture};

@@ -1,0 +1,102 @@
+//! Errors of the packing crate.
+
+/// What can go wrong when building distributions, mixtures or specimens from user input.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum PackingError {
+    /// A parameter is NaN, infinite or outside its admissible range.
+    #[error("{name} = {value} is outside the admissible range {range}")]
+    OutOfRange {
+        /// Parameter name.
+        name: &'static str,
+        /// Offending value (SI).
+        value: f64,
+        /// Admissible range in interval notation.
+        range: &'static str,
+    },
+    /// A sieve curve has no points.
+    #[error("the sieve curve is empty (it needs at least two points)")]
+    EmptySieveCurve,
+    /// Sieve sizes must increase strictly and the passing fraction must not decrease.
+    #[error("sieve curve is not monotone at point {index}: size {size} m, passing {passing}")]
+    NonMonotoneSieveCurve {
+        /// Index of the offending point.
+        index: usize,
+        /// Its size (m).
+        size: f64,
+        /// Its passing fraction.
+        passing: f64,
+    },
+    /// The last sieve point must pass everything (1, or 100 %).
+    #[error("sieve curve must end at 100 % passing, ends at {passing}")]
+    SieveCurveNotClosed {
+        /// The last passing fraction.
+        passing: f64,
+    },
+    /// Phase volume fractions must add up to one.
+    #[error("phase volume fractions add up to {sum}, not 1")]
+    FractionsDoNotSumToOne {
+        /// Their sum.
+        sum: f64,
+    },
+    /// The largest particle does not fit in the specimen.
+    #[error("largest particle diameter {diameter} m does not fit the specimen (limit {limit} m)")]
+    ParticleTooLarge {
+        /// Largest diameter of the distribution (m).
+        diameter: f64,
+        /// Largest admissible diameter (m).
+        limit: f64,
+    },
+    /// The requested solid fraction cannot be reached by the generator.
+    #[error("solid fraction {requested} is not reachable; the largest reachable value is {max}")]
+    UnreachableSolidFraction {
+        /// Requested solid (area) fraction.
+        requested: f64,
+        /// Largest reachable value.
+        max: f64,
+    },
+    /// A CSV file could not be parsed.
+    #[error("line {line}: {message}")]
+    Csv {
+        /// 1-based line number.
+        line: usize,
+        /// What is wrong.
+        message: String,
+    },
+    /// A specimen file is malformed or inconsistent.
+    #[error("invalid specimen: {0}")]
+    InvalidSpecimen(String),
+    /// Reading or writing a file failed.
+    #[error("I/O error on {path}: {source}")]
+    Io {
+        /// The file.
+        path: String,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// A contact-law parameter is invalid.
+    #[error(transparent)]
+    Contact(#[from] mesodem_contact::ContactError),
+    /// A core value is invalid.
+    #[error(transparent)]
+    Core(#[from] mesodem_core::CoreError),
+}
+
+/// `value` must be finite and satisfy `ok`.
+pub(crate) fn check(
+    name: &'static str,
+    value: f64,
+    range: &'static str,
+    ok: impl Fn(f64) -> bool,
+) -> Result<f64, PackingError> {
+    if value.is_finite() && ok(value) {
+        Ok(value)
+    } else {
+        Err(PackingError::OutOfRange { name, value, range })
+    }
+}
+
+/// `value` must be finite and > 0.
+pub(crate) fn positive(name: &'static str, value: f64) -> Result<f64, PackingError> {
+    check(name, value, "(0, ∞)", |v| v > 0.0)
+}
