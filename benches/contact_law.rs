@@ -3,6 +3,7 @@
 //!
 //! `cargo bench --bench contact_law`
 
+#![allow(missing_docs)] // criterion_group! generates an undocumented function
 use criterion::{BenchmarkId, Criterion, Throughput, black_box, criterion_group, criterion_main};
 use mesodem_contact::*;
 use mesodem_core::{Phase, Vec2};

@@ -1,1 +1,34 @@
-//! mesodem-indentation: empty member; filled by a later issue (see ARCHITECTURE.md).
+#![doc = include_str!("../README.md")]
+// `!(x > 0.0)` is the NaN-rejecting form of a positivity check, used on purpose throughout.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
+pub mod area_function;
+mod brent;
+pub mod corrections;
+pub mod curve;
+pub mod elastic;
+pub mod elastic_scaling;
+pub mod error;
+pub mod friction;
+pub mod grid_report;
+pub mod grid_statistics;
+pub mod hardness_scaling;
+pub mod homogenisation;
+pub mod inversion;
+pub mod oliver_pharr;
+pub mod plots;
+pub mod power_law_fit;
+pub mod quality;
+pub mod reader;
+pub mod segmentation;
+pub mod synthetic;
+pub mod units;
+
+pub use area_function::{AreaFunction, CalibratedSeries, IdealBerkovich};
+pub use curve::{IndentationCurve, Segment, SegmentKind, SegmentSource};
+pub use error::{Error, Result};
+pub use oliver_pharr::{
+    IndenterElasticity, OliverPharrParams, OliverPharrResult, StiffnessAt, ThermalDrift,
+    oliver_pharr,
+};
+pub use reader::{ReaderParams, read_curve_bytes, read_curve_file, read_curve_str};

@@ -1,0 +1,237 @@
+//! The crate's error type: every failure on user input is one of these variants.
+
+use thiserror::Error;
+
+/// Everything that can go wrong in `mesodem-indentation`.
+///
+/// Reader errors name the line (1-based) and column; parameter errors name the value and the
+/// limit it broke; analysis failures (a curve that cannot be fitted) name the reason so that a
+/// grid report can record it per indent.
+#[non_exhaustive]
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum Error {
+    /// A file or folder could not be read or written.
+    #[error("I/O error on {path}: {message}")]
+    Io {
+        /// The path involved.
+        path: String,
+        /// The operating-system message.
+        message: String,
+    },
+    /// The input holds no text at all (or only blank lines).
+    #[error("the input is empty")]
+    Empty,
+    /// No line could be recognised as a header naming a depth and a load column.
+    #[error("no header row naming a depth and a load column in the first {lines_scanned} lines")]
+    NoHeader {
+        /// How many non-blank lines were inspected.
+        lines_scanned: usize,
+    },
+    /// The header lacks a column for the named quantity.
+    #[error("no {quantity} column in header")]
+    MissingColumn {
+        /// "depth", "load" or "time".
+        quantity: &'static str,
+    },
+    /// A column's unit is not one the reader knows.
+    #[error("column '{column}': unknown unit '{unit}'")]
+    UnknownUnit {
+        /// The header text of the column.
+        column: String,
+        /// The unit text found.
+        unit: String,
+    },
+    /// A column's unit is of the wrong dimension (for example a depth in volts).
+    #[error("column '{column}': unit '{unit}' is not a {expected} unit")]
+    WrongUnit {
+        /// The header text of the column.
+        column: String,
+        /// The unit text found.
+        unit: String,
+        /// The dimension the column needs ("length", "force", "time").
+        expected: &'static str,
+    },
+    /// A column carries no unit and none was assumed.
+    #[error("column '{column}' has no unit in brackets or parentheses")]
+    MissingUnit {
+        /// The header text of the column.
+        column: String,
+    },
+    /// A data field is not a number.
+    #[error("line {line}, column {column}: '{text}' is not a number")]
+    BadNumber {
+        /// 1-based line number.
+        line: usize,
+        /// 1-based column number.
+        column: usize,
+        /// The offending text (truncated to 40 characters).
+        text: String,
+    },
+    /// A data field is NaN or infinite.
+    #[error("line {line}, column {column}: value is not finite")]
+    NonFinite {
+        /// 1-based line number.
+        line: usize,
+        /// 1-based column number.
+        column: usize,
+    },
+    /// A data row has fewer fields than the header needs (for example a truncated last line).
+    #[error("line {line}: {found} fields, {expected} needed")]
+    MissingField {
+        /// 1-based line number.
+        line: usize,
+        /// Fields needed (index of the last used column + 1).
+        expected: usize,
+        /// Fields found.
+        found: usize,
+    },
+    /// Too few points for the requested operation.
+    #[error("{what}: {found} points, at least {required} needed")]
+    TooFewPoints {
+        /// What needed the points.
+        what: &'static str,
+        /// Points available.
+        found: usize,
+        /// Points required.
+        required: usize,
+    },
+    /// The channels of a curve have different lengths.
+    #[error("channel lengths differ: depth {depth}, load {load}, time {time}")]
+    ChannelLengthMismatch {
+        /// Depth samples.
+        depth: usize,
+        /// Load samples.
+        load: usize,
+        /// Time samples (0 when absent).
+        time: usize,
+    },
+    /// A parameter is outside its admissible range.
+    #[error("parameter {name} = {value} is invalid: must be {expected}")]
+    InvalidParameter {
+        /// Parameter name.
+        name: &'static str,
+        /// The value given.
+        value: f64,
+        /// The admissible range, in words.
+        expected: &'static str,
+    },
+    /// A required segment (loading, unloading, drift hold) is missing.
+    #[error("no {segment} segment in the curve")]
+    MissingSegment {
+        /// The segment kind.
+        segment: &'static str,
+    },
+    /// The curve needs a time channel for the requested operation.
+    #[error("a time channel is needed for {what}")]
+    MissingTime {
+        /// The operation.
+        what: &'static str,
+    },
+    /// The maximum load is not positive.
+    #[error("maximum load {p_max} N is not positive")]
+    NonPositiveLoad {
+        /// The maximum load found.
+        p_max: f64,
+    },
+    /// An iterative solver did not converge.
+    #[error("{what} did not converge in {iterations} iterations")]
+    NoConvergence {
+        /// What was being solved.
+        what: &'static str,
+        /// Iterations used.
+        iterations: usize,
+    },
+    /// The unloading exponent m is outside (1, 2].
+    #[error("unloading exponent m = {m} is outside (1, 2]")]
+    ExponentOutOfRange {
+        /// The fitted exponent.
+        m: f64,
+    },
+    /// The fitted final depth is not below the maximum depth.
+    #[error("fitted final depth h_f = {h_f} m is not below h_max = {h_max} m")]
+    FinalDepthNotBelowMax {
+        /// Fitted final depth (m).
+        h_f: f64,
+        /// Maximum depth (m).
+        h_max: f64,
+    },
+    /// The contact depth came out non-positive.
+    #[error("contact depth h_c = {h_c} m is not positive")]
+    NonPositiveContactDepth {
+        /// The contact depth (m).
+        h_c: f64,
+    },
+    /// The reduced modulus is too stiff for the indenter: 1/E_r − (1 − ν_i²)/E_i ≤ 0.
+    #[error("reduced modulus {reduced_modulus} Pa is not below the indenter's {indenter_limit} Pa")]
+    ModulusAboveIndenter {
+        /// The reduced modulus (Pa).
+        reduced_modulus: f64,
+        /// E_i/(1 − ν_i²) (Pa).
+        indenter_limit: f64,
+    },
+    /// A friction coefficient has no Mohr–Coulomb counterpart in the chosen convention.
+    #[error("friction coefficient alpha = {alpha} has no Mohr-Coulomb angle (limit {limit})")]
+    AlphaWithoutAngle {
+        /// The Drucker–Prager coefficient.
+        alpha: f64,
+        /// The largest α that has an angle in the convention.
+        limit: f64,
+    },
+    /// A hardness-scaling coefficient table could not be parsed or is inconsistent.
+    #[error("coefficient table: {message}")]
+    CoefficientTable {
+        /// What is wrong.
+        message: String,
+    },
+    /// An indentation value given to the inversion is not positive and finite.
+    #[error("indent {index}: {quantity} = {value} is not positive and finite")]
+    InvalidIndentValue {
+        /// Index of the indent.
+        index: usize,
+        /// "M" or "H".
+        quantity: &'static str,
+        /// The value.
+        value: f64,
+    },
+    /// A plot or report could not be produced.
+    #[error("output: {message}")]
+    Output {
+        /// What went wrong.
+        message: String,
+    },
+}
+
+/// Shorthand for `Result<T, Error>`.
+pub type Result<T> = std::result::Result<T, Error>;
+
+/// Checks `value` is finite and strictly positive.
+pub(crate) fn positive(name: &'static str, value: f64) -> Result<f64> {
+    if value.is_finite() && value > 0.0 {
+        Ok(value)
+    } else {
+        Err(Error::InvalidParameter {
+            name,
+            value,
+            expected: "finite and > 0",
+        })
+    }
+}
+
+/// Checks `lo < value < hi` (open interval) and finite.
+pub(crate) fn in_open(
+    name: &'static str,
+    value: f64,
+    lo: f64,
+    hi: f64,
+    expected: &'static str,
+) -> Result<f64> {
+    if value.is_finite() && value > lo && value < hi {
+        Ok(value)
+    } else {
+        Err(Error::InvalidParameter {
+            name,
+            value,
+            expected,
+        })
+    }
+}

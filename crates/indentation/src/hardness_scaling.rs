@@ -1,0 +1,275 @@
+//! Hardness scaling H = h_s(c_s, α)·Π_H(α, η) of a cohesive–frictional porous solid
+//! (Cariou, Ulm & Dormieux 2008; Bobko et al. 2011; paper Eqs. 11–14; reference note §3).
+//!
+//! - Solid hardness (paper Eq. 13): h_s/c_s = A(1 + Bα + Cα³ + Dα¹⁰).
+//! - Π_H(α, η) = Π_1(η) + α(1 − η)Π_2(α, η) (paper Eq. 14).
+//!
+//! **The published coefficients could not be confirmed** (reference note §3.2–3.3, §7). The
+//! default table [`HardnessCoefficients::reconstruction`] is the reference note's
+//! reconstruction, labelled UNCONFIRMED in its `source` and in every inversion output:
+//! A, B, C, D = 4.76438, 2.50604, 2.57705, 1.64544 (low-confidence recollection);
+//! Π_1 = the linear-comparison pure-shear strength ratio (DERIVED, not the published fit):
+//! SCS √(3η(2η − 1)/(2 + η)), MT η/√(1 + 2(1 − η)/3); Π_2 = S(η) = √(2η − 1) (SCS) or η (MT),
+//! a placeholder with no source, chosen only to be ≥ 0 and to vanish at η_0. Replace the table
+//! from a TOML or JSON file ([`HardnessCoefficients::from_file`]) when the real values are known.
+
+use crate::elastic_scaling::PorousScheme;
+use crate::error::{Error, Result};
+use serde::{Deserialize, Serialize};
+use std::ops::RangeInclusive;
+use std::path::Path;
+
+/// What any hardness scaling must provide to the inversion.
+pub trait HardnessScaling {
+    /// Π_H(α, η) = H/h_s.
+    fn pi_h(&self, alpha: f64, eta: f64) -> f64;
+    /// h_s/c_s as a function of α.
+    fn h_s_over_c_s(&self, alpha: f64) -> f64;
+    /// The α range the scaling was calibrated on (no extrapolation beyond it).
+    fn valid_alpha(&self) -> RangeInclusive<f64>;
+    /// Solid percolation threshold η_0.
+    fn percolation_threshold(&self) -> f64;
+    /// Where the coefficients come from, copied into every output.
+    fn coefficients_source(&self) -> String;
+}
+
+/// h_s/c_s = a(1 + bα + cα³ + dα¹⁰) (paper Eq. 13).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SolidHardness {
+    /// A.
+    pub a: f64,
+    /// B.
+    pub b: f64,
+    /// C.
+    pub c: f64,
+    /// D.
+    pub d: f64,
+}
+
+/// Form of Π_1(η).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "form", rename_all = "snake_case")]
+pub enum Pi1 {
+    /// Linear-comparison pure-shear strength ratio of the scheme (DERIVED placeholder).
+    LinearComparisonShear,
+    /// S(η)·Σ_k a_k (1 − η)^k, with S(η) = √(2η − 1) (SCS) or η (MT); a_0 must be 1.
+    Polynomial {
+        /// a_k.
+        coefficients: Vec<f64>,
+    },
+}
+
+/// A coefficient table for one scheme and indenter; also the [`HardnessScaling`] it defines.
+///
+/// Π_2(α, η) = S(η)·Σ_i Σ_j p2[i][j] α^i (1 − η)^j.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct HardnessCoefficients {
+    /// Porous scheme (fixes η_0 and S(η)).
+    pub scheme: PorousScheme,
+    /// Indenter the fits are for.
+    pub indenter: String,
+    /// Provenance, copied into every output.
+    pub source: String,
+    /// True only for values read in a published source.
+    pub confirmed: bool,
+    /// Solid hardness coefficients.
+    pub h_s: SolidHardness,
+    /// Π_1.
+    pub pi_1: Pi1,
+    /// Π_2 coefficient matrix p2[i][j] (α^i (1 − η)^j).
+    pub pi_2: Vec<Vec<f64>>,
+    /// Largest α the fits may be used at (default 0.9, reference note §3.1).
+    pub alpha_max: f64,
+}
+
+impl HardnessCoefficients {
+    /// The reference note's reconstruction (UNCONFIRMED) for a Berkovich tip (module doc).
+    pub fn reconstruction(scheme: PorousScheme) -> Self {
+        Self {
+            scheme,
+            indenter: "Berkovich (equivalent cone 70.3 deg)".into(),
+            source: "reconstruction (UNCONFIRMED), see docs/indentation.md: h_s/c_s constants \
+                     recalled, Pi_1 = linear-comparison shear ratio, Pi_2 = placeholder"
+                .into(),
+            confirmed: false,
+            h_s: SolidHardness {
+                a: 4.76438,
+                b: 2.50604,
+                c: 2.57705,
+                d: 1.64544,
+            },
+            pi_1: Pi1::LinearComparisonShear,
+            pi_2: vec![vec![1.0]],
+            alpha_max: 0.9,
+        }
+    }
+
+    /// Parses and validates a TOML table (same fields as the struct).
+    pub fn from_toml_str(s: &str) -> Result<Self> {
+        let c: Self = toml::from_str(s).map_err(|e| Error::CoefficientTable {
+            message: e.to_string(),
+        })?;
+        c.validate()?;
+        Ok(c)
+    }
+
+    /// Parses and validates a JSON table.
+    pub fn from_json_str(s: &str) -> Result<Self> {
+        let c: Self = serde_json::from_str(s).map_err(|e| Error::CoefficientTable {
+            message: e.to_string(),
+        })?;
+        c.validate()?;
+        Ok(c)
+    }
+
+    /// Reads a `.toml` or `.json` file.
+    pub fn from_file(path: &Path) -> Result<Self> {
+        let s = std::fs::read_to_string(path).map_err(|e| Error::Io {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        })?;
+        if path
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("json"))
+        {
+            Self::from_json_str(&s)
+        } else {
+            Self::from_toml_str(&s)
+        }
+    }
+
+    /// Checks A > 0, finite coefficients, 0 < α_max < √3 and Π_1(1) = 1.
+    pub fn validate(&self) -> Result<()> {
+        let bad = |m: String| Err(Error::CoefficientTable { message: m });
+        let h = self.h_s;
+        if !(h.a > 0.0) || ![h.a, h.b, h.c, h.d].iter().all(|v| v.is_finite()) {
+            return bad(format!(
+                "h_s coefficients must be finite with A > 0, got {h:?}"
+            ));
+        }
+        if !(self.alpha_max > 0.0 && self.alpha_max < 3f64.sqrt()) {
+            return bad(format!(
+                "alpha_max = {} must be in (0, sqrt 3)",
+                self.alpha_max
+            ));
+        }
+        if self.pi_2.iter().flatten().any(|v| !v.is_finite()) {
+            return bad("pi_2 coefficients must be finite".into());
+        }
+        if let Pi1::Polynomial { coefficients } = &self.pi_1 {
+            if coefficients.iter().any(|v| !v.is_finite())
+                || coefficients
+                    .first()
+                    .is_none_or(|a0| (a0 - 1.0).abs() > 1e-9)
+            {
+                return bad(
+                    "pi_1 polynomial needs finite coefficients and a_0 = 1 (Pi_1(1) = 1)".into(),
+                );
+            }
+        }
+        Ok(())
+    }
+
+    fn s(&self, eta: f64) -> f64 {
+        match self.scheme {
+            PorousScheme::SelfConsistent => (2.0 * eta - 1.0).max(0.0).sqrt(),
+            PorousScheme::MoriTanaka => eta.max(0.0),
+        }
+    }
+
+    /// Π_1(η).
+    pub fn pi_1(&self, eta: f64) -> f64 {
+        if eta <= self.scheme.percolation_threshold() {
+            return 0.0;
+        }
+        match &self.pi_1 {
+            Pi1::LinearComparisonShear => match self.scheme {
+                PorousScheme::SelfConsistent => {
+                    (3.0 * eta * (2.0 * eta - 1.0) / (2.0 + eta)).sqrt()
+                }
+                PorousScheme::MoriTanaka => eta / (1.0 + 2.0 * (1.0 - eta) / 3.0).sqrt(),
+            },
+            Pi1::Polynomial { coefficients } => {
+                let phi = 1.0 - eta;
+                self.s(eta) * coefficients.iter().rev().fold(0.0, |acc, a| acc * phi + a)
+            }
+        }
+    }
+
+    /// Π_2(α, η).
+    pub fn pi_2(&self, alpha: f64, eta: f64) -> f64 {
+        if eta <= self.scheme.percolation_threshold() {
+            return 0.0;
+        }
+        let phi = 1.0 - eta;
+        let poly: f64 = self.pi_2.iter().rev().fold(0.0, |acc, row| {
+            acc * alpha + row.iter().rev().fold(0.0, |a, c| a * phi + c)
+        });
+        self.s(eta) * poly
+    }
+}
+
+impl HardnessScaling for HardnessCoefficients {
+    fn pi_h(&self, alpha: f64, eta: f64) -> f64 {
+        self.pi_1(eta) + alpha * (1.0 - eta) * self.pi_2(alpha, eta)
+    }
+    fn h_s_over_c_s(&self, alpha: f64) -> f64 {
+        let h = self.h_s;
+        h.a * (1.0 + h.b * alpha + h.c * alpha.powi(3) + h.d * alpha.powi(10))
+    }
+    fn valid_alpha(&self) -> RangeInclusive<f64> {
+        0.0..=self.alpha_max
+    }
+    fn percolation_threshold(&self) -> f64 {
+        self.scheme.percolation_threshold()
+    }
+    fn coefficients_source(&self) -> String {
+        self.source.clone()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Definitional constraints (reference note §3.3): Π_H(α, 1) = 1, Π_H = 0 at η ≤ 1/2 (SCS),
+    /// Π_1 ∝ √(2η − 1) near 1/2, monotone in η, Π_2 ≥ 0.
+    #[test]
+    fn reconstruction_satisfies_the_constraints() {
+        for scheme in [PorousScheme::SelfConsistent, PorousScheme::MoriTanaka] {
+            let c = HardnessCoefficients::reconstruction(scheme);
+            for a in [0.0, 0.3, 0.9] {
+                assert!((c.pi_h(a, 1.0) - 1.0).abs() < 1e-15);
+                let mut last = 0.0;
+                for k in 1..=100 {
+                    let eta = f64::from(k) / 100.0;
+                    let p = c.pi_h(a, eta);
+                    assert!(p >= last && c.pi_2(a, eta) >= 0.0);
+                    last = p;
+                }
+            }
+        }
+        let c = HardnessCoefficients::reconstruction(PorousScheme::SelfConsistent);
+        assert!(c.pi_h(0.5, 0.5).abs() < 1e-15);
+        let (e1, e2) = (0.5 + 1e-6, 0.5 + 4e-6);
+        assert!((c.pi_1(e2) / c.pi_1(e1) - 2.0).abs() < 1e-5);
+    }
+
+    #[test]
+    fn table_round_trips_through_toml_and_json() {
+        let c = HardnessCoefficients::reconstruction(PorousScheme::SelfConsistent);
+        let t = toml::to_string(&c).unwrap();
+        assert_eq!(HardnessCoefficients::from_toml_str(&t).unwrap(), c);
+        let j = serde_json::to_string(&c).unwrap();
+        assert_eq!(HardnessCoefficients::from_json_str(&j).unwrap(), c);
+        let bad = t.replace("alpha_max = 0.9", "alpha_max = 2.5");
+        assert!(matches!(
+            HardnessCoefficients::from_toml_str(&bad),
+            Err(Error::CoefficientTable { .. })
+        ));
+        assert!(matches!(
+            HardnessCoefficients::from_toml_str("nonsense ="),
+            Err(Error::CoefficientTable { .. })
+        ));
+    }
+}

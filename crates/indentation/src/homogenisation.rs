@@ -1,0 +1,252 @@
+//! Homogenisation of isotropic phases: Mori–Tanaka and self-consistent estimates, 3-D spheres
+//! and 2-D disks, and the Hashin–Shtrikman(–Walpole) bounds (reference note §5).
+//!
+//! 3-D (Hill 1965; Benveniste 1987): with constraint moduli K* = 4G_0/3, G* = ζ(K_0, G_0) =
+//! G_0(9K_0 + 8G_0)/(6(K_0 + 2G_0)) of a reference medium (K_0, G_0),
+//! K = [Σ f_r/(K_r + K*)]⁻¹ − K*, G = [Σ f_r/(G_r + G*)]⁻¹ − G*.
+//! Mori–Tanaka: reference = the matrix; self-consistent: reference = the effective medium
+//! (fixed point); HS bounds: reference = the stiffest/softest moduli (Walpole 1966).
+//! 2-D (circular disks, in-plane κ, μ): κ* = μ_0, μ* = μ_0 κ_0/(κ_0 + 2μ_0).
+//! Cost: O(phases) per estimate, O(phases·iterations) for the self-consistent one.
+
+use crate::elastic::{Isotropic, Plane, zeta};
+use crate::error::{Error, Result};
+use serde::{Deserialize, Serialize};
+
+/// One phase: its moduli and volume fraction.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Phase<M> {
+    /// Elastic constants of the phase.
+    pub moduli: M,
+    /// Volume fraction in [0, 1].
+    pub fraction: f64,
+}
+
+fn check_fractions<M>(phases: &[Phase<M>]) -> Result<()> {
+    if phases.is_empty() {
+        return Err(Error::TooFewPoints {
+            what: "homogenisation phases",
+            found: 0,
+            required: 1,
+        });
+    }
+    for p in phases {
+        if !(p.fraction.is_finite() && (0.0..=1.0).contains(&p.fraction)) {
+            return Err(Error::InvalidParameter {
+                name: "volume fraction",
+                value: p.fraction,
+                expected: "in [0, 1]",
+            });
+        }
+    }
+    let s: f64 = phases.iter().map(|p| p.fraction).sum();
+    if (s - 1.0).abs() > 1e-9 {
+        return Err(Error::InvalidParameter {
+            name: "sum of volume fractions",
+            value: s,
+            expected: "1 (within 1e-9)",
+        });
+    }
+    Ok(())
+}
+
+/// Hill's estimate for constraint moduli (k_star, g_star); 0/0 terms of void phases handled.
+fn hill(phases: &[(f64, f64, f64)], k_star: f64, g_star: f64) -> (f64, f64) {
+    let sk: f64 = phases.iter().map(|&(f, k, _)| f / (k + k_star)).sum();
+    let sg: f64 = phases.iter().map(|&(f, _, g)| f / (g + g_star)).sum();
+    (1.0 / sk - k_star, 1.0 / sg - g_star)
+}
+
+/// Which reference medium closes the estimate.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Scheme {
+    /// Mori–Tanaka with the named phase (index) as matrix.
+    MoriTanaka {
+        /// Index of the matrix phase.
+        matrix: usize,
+    },
+    /// Self-consistent (effective medium as reference).
+    SelfConsistent,
+}
+
+/// 3-D estimate for spherical phases.
+pub fn homogenise_3d(phases: &[Phase<Isotropic>], scheme: Scheme) -> Result<Isotropic> {
+    check_fractions(phases)?;
+    let v: Vec<(f64, f64, f64)> = phases
+        .iter()
+        .map(|p| (p.fraction, p.moduli.bulk, p.moduli.shear))
+        .collect();
+    match scheme {
+        Scheme::MoriTanaka { matrix } => {
+            let m = phases
+                .get(matrix)
+                .ok_or(Error::InvalidParameter {
+                    name: "matrix index",
+                    value: matrix as f64,
+                    expected: "< number of phases",
+                })?
+                .moduli;
+            if !(m.shear > 0.0) {
+                return Err(Error::InvalidParameter {
+                    name: "matrix shear modulus",
+                    value: m.shear,
+                    expected: "> 0",
+                });
+            }
+            let (k, g) = hill(&v, 4.0 * m.shear / 3.0, zeta(m.bulk, m.shear));
+            Isotropic::new(k.max(0.0), g.max(0.0))
+        }
+        Scheme::SelfConsistent => {
+            // Fixed point from the Voigt average; a void-dominated medium collapses to zero.
+            let (mut k, mut g) = v
+                .iter()
+                .fold((0.0, 0.0), |a, &(f, kk, gg)| (a.0 + f * kk, a.1 + f * gg));
+            for it in 0..20_000 {
+                if !(g > 1e-14 * (k + 1.0)) {
+                    return Isotropic::new(0.0, 0.0);
+                }
+                let (k1, g1) = hill(&v, 4.0 * g / 3.0, zeta(k, g));
+                let done = (k1 - k).abs() <= 1e-15 * k.abs() && (g1 - g).abs() <= 1e-15 * g.abs();
+                k = k1.max(0.0);
+                g = g1.max(0.0);
+                if done || it == 19_999 {
+                    break;
+                }
+            }
+            Isotropic::new(k, g)
+        }
+    }
+}
+
+/// Hashin–Shtrikman–Walpole bounds (lower, upper) for spherical phases in 3-D.
+pub fn hashin_shtrikman_3d(phases: &[Phase<Isotropic>]) -> Result<(Isotropic, Isotropic)> {
+    check_fractions(phases)?;
+    let v: Vec<(f64, f64, f64)> = phases
+        .iter()
+        .map(|p| (p.fraction, p.moduli.bulk, p.moduli.shear))
+        .collect();
+    let kmax = v.iter().map(|p| p.1).fold(0.0, f64::max);
+    let gmax = v.iter().map(|p| p.2).fold(0.0, f64::max);
+    let kmin = v.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
+    let gmin = v.iter().map(|p| p.2).fold(f64::INFINITY, f64::min);
+    let (ku, gu) = hill(&v, 4.0 * gmax / 3.0, zeta(kmax, gmax));
+    let (kl, gl) = if gmin > 0.0 {
+        hill(&v, 4.0 * gmin / 3.0, zeta(kmin, gmin))
+    } else {
+        (0.0, 0.0)
+    };
+    Ok((
+        Isotropic::new(kl.max(0.0), gl.max(0.0))?,
+        Isotropic::new(ku, gu)?,
+    ))
+}
+
+fn mu_star(kappa: f64, mu: f64) -> f64 {
+    let d = kappa + 2.0 * mu;
+    if d > 0.0 { mu * kappa / d } else { 0.0 }
+}
+
+/// 2-D estimate for circular phases (in-plane constants).
+pub fn homogenise_2d(phases: &[Phase<Plane>], scheme: Scheme) -> Result<Plane> {
+    check_fractions(phases)?;
+    let v: Vec<(f64, f64, f64)> = phases
+        .iter()
+        .map(|p| (p.fraction, p.moduli.bulk, p.moduli.shear))
+        .collect();
+    match scheme {
+        Scheme::MoriTanaka { matrix } => {
+            let m = phases
+                .get(matrix)
+                .ok_or(Error::InvalidParameter {
+                    name: "matrix index",
+                    value: matrix as f64,
+                    expected: "< number of phases",
+                })?
+                .moduli;
+            if !(m.shear > 0.0) {
+                return Err(Error::InvalidParameter {
+                    name: "matrix shear modulus",
+                    value: m.shear,
+                    expected: "> 0",
+                });
+            }
+            let (k, g) = hill(&v, m.shear, mu_star(m.bulk, m.shear));
+            Ok(Plane {
+                bulk: k.max(0.0),
+                shear: g.max(0.0),
+            })
+        }
+        Scheme::SelfConsistent => {
+            let (mut k, mut g) = v
+                .iter()
+                .fold((0.0, 0.0), |a, &(f, kk, gg)| (a.0 + f * kk, a.1 + f * gg));
+            for _ in 0..20_000 {
+                if !(g > 1e-14 * (k + 1.0)) {
+                    return Ok(Plane {
+                        bulk: 0.0,
+                        shear: 0.0,
+                    });
+                }
+                let (k1, g1) = hill(&v, g, mu_star(k, g));
+                let done = (k1 - k).abs() <= 1e-15 * k.abs() && (g1 - g).abs() <= 1e-15 * g.abs();
+                k = k1.max(0.0);
+                g = g1.max(0.0);
+                if done {
+                    break;
+                }
+            }
+            Ok(Plane { bulk: k, shear: g })
+        }
+    }
+}
+
+/// Hashin–Shtrikman bounds (lower, upper) for circular phases in 2-D.
+pub fn hashin_shtrikman_2d(phases: &[Phase<Plane>]) -> Result<(Plane, Plane)> {
+    check_fractions(phases)?;
+    let v: Vec<(f64, f64, f64)> = phases
+        .iter()
+        .map(|p| (p.fraction, p.moduli.bulk, p.moduli.shear))
+        .collect();
+    let kmax = v.iter().map(|p| p.1).fold(0.0, f64::max);
+    let gmax = v.iter().map(|p| p.2).fold(0.0, f64::max);
+    let kmin = v.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
+    let gmin = v.iter().map(|p| p.2).fold(f64::INFINITY, f64::min);
+    let (ku, gu) = hill(&v, gmax, mu_star(kmax, gmax));
+    let (kl, gl) = if gmin > 0.0 {
+        hill(&v, gmin, mu_star(kmin, gmin))
+    } else {
+        (0.0, 0.0)
+    };
+    Ok((
+        Plane {
+            bulk: kl.max(0.0),
+            shear: gl.max(0.0),
+        },
+        Plane {
+            bulk: ku,
+            shear: gu,
+        },
+    ))
+}
+
+/// Paste + aggregate → composite (E, ν) in 3-D, the paper's two-phase upscaling step.
+pub fn paste_aggregate_3d(
+    paste: Isotropic,
+    aggregate: Isotropic,
+    aggregate_fraction: f64,
+    scheme: Scheme,
+) -> Result<Isotropic> {
+    homogenise_3d(
+        &[
+            Phase {
+                moduli: paste,
+                fraction: 1.0 - aggregate_fraction,
+            },
+            Phase {
+                moduli: aggregate,
+                fraction: aggregate_fraction,
+            },
+        ],
+        scheme,
+    )
+}

@@ -1,0 +1,287 @@
+//! Oliver–Pharr analysis of one curve (Oliver & Pharr 1992; ISO 14577-1; reference note §1;
+//! paper Eqs. 1–2).
+//!
+//! 1. Unloading power law P = B (h − h_f)^m fitted on P ∈ [p_lo, p_hi]·P_max
+//!    ([`crate::power_law_fit`]); h_max, P_max read at the start of unloading.
+//! 2. S = dP/dh = B m (h − h_f)^(m−1) at h_max (ISO) or at P = 0.98 P_max (paper's wording).
+//! 3. h_c = h_max − ε P_max/S, ε = 0.75 (Berkovich).
+//! 4. A_c = A(h_c) ([`crate::area_function`]); E_r = √π S / (2 β √A_c).
+//! 5. M = [1/E_r − (1 − ν_i²)/E_i]⁻¹ (paper Eq. 1), E = (1 − ν²) M, H = P_max/A_c (Eq. 2).
+
+use crate::area_function::AreaFunction;
+use crate::corrections::{drift_rate_from_hold, remove_drift, remove_frame_compliance};
+use crate::curve::{IndentationCurve, SegmentKind};
+use crate::error::{Error, Result, in_open, positive};
+use crate::power_law_fit::{PowerLawFit, fit_power_law};
+use serde::{Deserialize, Serialize};
+
+/// Where the unloading stiffness is evaluated.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub enum StiffnessAt {
+    /// At h_max, P_max (ISO 14577; default).
+    MaxLoad,
+    /// At the depth where the fitted law carries this fraction of P_max (paper: 0.98).
+    FractionOfMaxLoad(f64),
+}
+
+/// Elastic constants of the indenter.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct IndenterElasticity {
+    /// Young's modulus E_i (Pa).
+    pub youngs_modulus: f64,
+    /// Poisson's ratio ν_i.
+    pub poisson_ratio: f64,
+}
+
+impl IndenterElasticity {
+    /// Diamond, E_i = 1141 GPa, ν_i = 0.07 (Oliver & Pharr 1992).
+    pub const DIAMOND: Self = Self {
+        youngs_modulus: 1141e9,
+        poisson_ratio: 0.07,
+    };
+}
+
+impl Default for IndenterElasticity {
+    fn default() -> Self {
+        Self::DIAMOND
+    }
+}
+
+/// Thermal-drift correction of the depth channel.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub enum ThermalDrift {
+    /// No correction (default; e.g. Anton Paar MCT data already referenced to the surface).
+    Off,
+    /// Rate from the curve's thermal-drift hold segment.
+    FromDriftHold,
+    /// A known rate (m/s).
+    Rate(f64),
+}
+
+/// Settings of the Oliver–Pharr analysis; check them with [`OliverPharrParams::validate`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct OliverPharrParams {
+    /// Unloading fit window as fractions of P_max (default 0.40–0.98).
+    pub fit_window: (f64, f64),
+    /// Where S is evaluated (default at P_max).
+    pub stiffness_at: StiffnessAt,
+    /// Geometry factor ε of h_c = h_max − ε P_max/S (default 0.75, Berkovich).
+    pub epsilon: f64,
+    /// Correction factor β of E_r = √π S/(2 β √A) (default 1, as in the paper's Eq. 1).
+    pub beta: f64,
+    /// Indenter elastic constants (default diamond).
+    pub indenter: IndenterElasticity,
+    /// Sample Poisson ratio for E = (1 − ν²) M; `None` leaves E out.
+    pub sample_poisson_ratio: Option<f64>,
+    /// Thermal-drift correction (default off).
+    pub thermal_drift: ThermalDrift,
+    /// Frame compliance C_f (m/N), 0 = off (default).
+    pub frame_compliance: f64,
+    /// Least number of points in the fit window (default 5).
+    pub min_fit_points: usize,
+}
+
+impl Default for OliverPharrParams {
+    fn default() -> Self {
+        Self {
+            fit_window: (0.40, 0.98),
+            stiffness_at: StiffnessAt::MaxLoad,
+            epsilon: 0.75,
+            beta: 1.0,
+            indenter: IndenterElasticity::DIAMOND,
+            sample_poisson_ratio: None,
+            thermal_drift: ThermalDrift::Off,
+            frame_compliance: 0.0,
+            min_fit_points: 5,
+        }
+    }
+}
+
+impl OliverPharrParams {
+    /// Checks every field against its admissible range.
+    pub fn validate(&self) -> Result<()> {
+        let (lo, hi) = self.fit_window;
+        in_open("fit_window.0", lo, 0.0, 1.0, "in (0, 1)")?;
+        if !(hi > lo && hi <= 1.0) {
+            return Err(Error::InvalidParameter {
+                name: "fit_window.1",
+                value: hi,
+                expected: "in (fit_window.0, 1]",
+            });
+        }
+        if let StiffnessAt::FractionOfMaxLoad(f) = self.stiffness_at {
+            in_open("stiffness_at fraction", f, 0.0, 1.0 + 1e-12, "in (0, 1]")?;
+        }
+        in_open("epsilon", self.epsilon, 0.0, 2.0, "in (0, 2)")?;
+        positive("beta", self.beta)?;
+        positive("indenter.youngs_modulus", self.indenter.youngs_modulus)?;
+        in_open(
+            "indenter.poisson_ratio",
+            self.indenter.poisson_ratio,
+            -1.0,
+            0.5,
+            "in (-1, 0.5)",
+        )?;
+        if let Some(nu) = self.sample_poisson_ratio {
+            in_open("sample_poisson_ratio", nu, -1.0, 0.5, "in (-1, 0.5)")?;
+        }
+        if let ThermalDrift::Rate(r) = self.thermal_drift {
+            if !r.is_finite() {
+                return Err(Error::InvalidParameter {
+                    name: "drift rate",
+                    value: r,
+                    expected: "finite",
+                });
+            }
+        }
+        if !(self.frame_compliance.is_finite() && self.frame_compliance >= 0.0) {
+            return Err(Error::InvalidParameter {
+                name: "frame_compliance",
+                value: self.frame_compliance,
+                expected: ">= 0",
+            });
+        }
+        if self.min_fit_points < 4 {
+            return Err(Error::InvalidParameter {
+                name: "min_fit_points",
+                value: self.min_fit_points as f64,
+                expected: ">= 4",
+            });
+        }
+        Ok(())
+    }
+}
+
+/// Oliver–Pharr results for one curve (SI).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct OliverPharrResult {
+    /// P_max at the start of unloading (N).
+    pub p_max: f64,
+    /// h_max at the start of unloading, after corrections (m).
+    pub h_max: f64,
+    /// The unloading fit.
+    pub fit: PowerLawFit,
+    /// Unloading stiffness S (N/m).
+    pub stiffness: f64,
+    /// Contact depth h_c (m).
+    pub contact_depth: f64,
+    /// Projected contact area A_c (m²).
+    pub contact_area: f64,
+    /// Reduced modulus E_r (Pa).
+    pub reduced_modulus: f64,
+    /// Indentation modulus M = [1/E_r − (1 − ν_i²)/E_i]⁻¹ (Pa), paper Eq. 1.
+    pub indentation_modulus: f64,
+    /// Young's modulus E = (1 − ν²) M for the given sample ν (Pa).
+    pub youngs_modulus: Option<f64>,
+    /// Hardness H = P_max/A_c (Pa).
+    pub hardness: f64,
+    /// Thermal drift rate removed (m/s), if any.
+    pub drift_rate: Option<f64>,
+}
+
+/// M from E_r: [1/E_r − (1 − ν_i²)/E_i]⁻¹ (paper Eq. 1).
+pub fn indentation_modulus(reduced_modulus: f64, indenter: &IndenterElasticity) -> Result<f64> {
+    let inv =
+        1.0 / reduced_modulus - (1.0 - indenter.poisson_ratio.powi(2)) / indenter.youngs_modulus;
+    if inv > 0.0 {
+        Ok(1.0 / inv)
+    } else {
+        Err(Error::ModulusAboveIndenter {
+            reduced_modulus,
+            indenter_limit: indenter.youngs_modulus / (1.0 - indenter.poisson_ratio.powi(2)),
+        })
+    }
+}
+
+/// Runs the analysis of the module doc on one curve.
+///
+/// Failures name their reason: too few window points, m ∉ (1, 2], h_f ≥ h_max, h_c ≤ 0,
+/// E_r above the indenter's modulus, missing segments or time channel.
+pub fn oliver_pharr<A: AreaFunction + ?Sized>(
+    curve: &IndentationCurve,
+    area: &A,
+    params: &OliverPharrParams,
+) -> Result<OliverPharrResult> {
+    params.validate()?;
+    let unload = curve
+        .segment(SegmentKind::Unloading)
+        .ok_or(Error::MissingSegment {
+            segment: SegmentKind::Unloading.name(),
+        })?;
+    let mut depth = curve.depth.clone();
+    if params.frame_compliance > 0.0 {
+        remove_frame_compliance(&mut depth, &curve.load, params.frame_compliance);
+    }
+    let drift_rate = match params.thermal_drift {
+        ThermalDrift::Off => None,
+        ThermalDrift::FromDriftHold => Some(drift_rate_from_hold(&depth, curve)?),
+        ThermalDrift::Rate(r) => Some(r),
+    };
+    if let Some(rate) = drift_rate {
+        let t = curve.time.as_ref().ok_or(Error::MissingTime {
+            what: "thermal-drift correction",
+        })?;
+        remove_drift(&mut depth, t, rate);
+    }
+    let p_max = curve.load[unload.start];
+    let h_max = depth[unload.start];
+    if !(p_max > 0.0) {
+        return Err(Error::NonPositiveLoad { p_max });
+    }
+    let (lo, hi) = params.fit_window;
+    let (mut wh, mut wp) = (Vec::new(), Vec::new());
+    let window = depth[unload.start..unload.end]
+        .iter()
+        .zip(&curve.load[unload.start..unload.end]);
+    for (&h, &p) in window {
+        let y = p / p_max;
+        if y >= lo && y <= hi {
+            wh.push(h);
+            wp.push(p);
+        }
+    }
+    if wh.len() < params.min_fit_points {
+        return Err(Error::TooFewPoints {
+            what: "unloading fit window",
+            found: wh.len(),
+            required: params.min_fit_points,
+        });
+    }
+    let fit = fit_power_law(&wh, &wp, h_max, p_max)?;
+    if !(fit.m > 1.0 && fit.m <= 2.0) {
+        return Err(Error::ExponentOutOfRange { m: fit.m });
+    }
+    if !(fit.h_f < h_max) {
+        return Err(Error::FinalDepthNotBelowMax {
+            h_f: fit.h_f,
+            h_max,
+        });
+    }
+    let stiffness = match params.stiffness_at {
+        StiffnessAt::MaxLoad => fit.slope_at_depth(h_max),
+        StiffnessAt::FractionOfMaxLoad(f) => fit.slope_at_depth(fit.depth_at_load(f * p_max)),
+    };
+    let contact_depth = h_max - params.epsilon * p_max / stiffness;
+    if !(contact_depth > 0.0) {
+        return Err(Error::NonPositiveContactDepth { h_c: contact_depth });
+    }
+    let contact_area = area.area(contact_depth);
+    let reduced_modulus =
+        std::f64::consts::PI.sqrt() * stiffness / (2.0 * params.beta * contact_area.sqrt());
+    let indentation_modulus = indentation_modulus(reduced_modulus, &params.indenter)?;
+    Ok(OliverPharrResult {
+        p_max,
+        h_max,
+        fit,
+        stiffness,
+        contact_depth,
+        contact_area,
+        reduced_modulus,
+        indentation_modulus,
+        youngs_modulus: params
+            .sample_poisson_ratio
+            .map(|nu| (1.0 - nu * nu) * indentation_modulus),
+        hardness: p_max / contact_area,
+        drift_rate,
+    })
+}

@@ -1,0 +1,231 @@
+//! Nonlinear least-squares fit of the unloading power law P = B (h − h_f)^m
+//! (Oliver & Pharr 1992, Eq. 3; ISO 14577-1), by Levenberg–Marquardt.
+//!
+//! The fit works in normalised variables x = h/h_ref, y = P/P_ref (h_ref = h_max,
+//! P_ref = P_max) so that the three parameters are of order one. Starting values come from a
+//! scan over m: for fixed m, y^(1/m) = b^(1/m)(x − x_f) is linear in x, so b and x_f follow
+//! from a straight-line fit; the m with the least squared error in y starts Levenberg–Marquardt
+//! on (b, x_f, m) with the analytic Jacobian. Cost: O(n) per iteration, 3×3 normal equations.
+
+use crate::error::{Error, Result};
+use serde::{Deserialize, Serialize};
+
+/// Result of the unloading fit, in SI.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct PowerLawFit {
+    /// Prefactor B (N/m^m).
+    pub b: f64,
+    /// Final depth h_f (m).
+    pub h_f: f64,
+    /// Exponent m.
+    pub m: f64,
+    /// Root-mean-square load residual divided by P_max.
+    pub relative_rms: f64,
+    /// Number of points in the fit window.
+    pub points: usize,
+    /// Levenberg–Marquardt iterations used.
+    pub iterations: usize,
+}
+
+impl PowerLawFit {
+    /// dP/dh of the fitted law at depth `h` (N/m).
+    pub fn slope_at_depth(&self, h: f64) -> f64 {
+        self.b * self.m * (h - self.h_f).max(0.0).powf(self.m - 1.0)
+    }
+
+    /// Depth at which the fitted law carries `load` (m).
+    pub fn depth_at_load(&self, load: f64) -> f64 {
+        self.h_f + (load.max(0.0) / self.b).powf(1.0 / self.m)
+    }
+}
+
+fn sse(x: &[f64], y: &[f64], b: f64, xf: f64, m: f64) -> Option<f64> {
+    let mut s = 0.0;
+    for (&xi, &yi) in x.iter().zip(y) {
+        let d = xi - xf;
+        if d <= 0.0 {
+            return None;
+        }
+        let r = b * d.powf(m) - yi;
+        s += r * r;
+    }
+    Some(s)
+}
+
+fn solve3(a: [[f64; 3]; 3], r: [f64; 3]) -> Option<[f64; 3]> {
+    let mut m = [[0.0; 4]; 3];
+    for i in 0..3 {
+        m[i][..3].copy_from_slice(&a[i]);
+        m[i][3] = r[i];
+    }
+    for c in 0..3 {
+        let p = (c..3).max_by(|&i, &j| m[i][c].abs().total_cmp(&m[j][c].abs()))?;
+        m.swap(c, p);
+        if m[c][c].abs() < 1e-300 {
+            return None;
+        }
+        for i in c + 1..3 {
+            let f = m[i][c] / m[c][c];
+            let pivot = m[c];
+            for (v, pv) in m[i].iter_mut().zip(pivot).skip(c) {
+                *v -= f * pv;
+            }
+        }
+    }
+    let mut x = [0.0; 3];
+    for i in (0..3).rev() {
+        let s: f64 = (i + 1..3).map(|k| m[i][k] * x[k]).sum();
+        x[i] = (m[i][3] - s) / m[i][i];
+    }
+    x.iter().all(|v| v.is_finite()).then_some(x)
+}
+
+/// Fits P = B (h − h_f)^m to the points (h, P), normalised by `h_ref` and `p_ref`.
+///
+/// Needs at least 4 points with positive loads. Returns the fit whatever its exponent; the
+/// physical checks (1 < m ≤ 2, h_f < h_max) are the caller's ([`crate::oliver_pharr`]).
+pub fn fit_power_law(h: &[f64], p: &[f64], h_ref: f64, p_ref: f64) -> Result<PowerLawFit> {
+    let n = h.len().min(p.len());
+    if n < 4 {
+        return Err(Error::TooFewPoints {
+            what: "unloading fit window",
+            found: n,
+            required: 4,
+        });
+    }
+    let x: Vec<f64> = h[..n].iter().map(|v| v / h_ref).collect();
+    let y: Vec<f64> = p[..n].iter().map(|v| v / p_ref).collect();
+    if y.iter().any(|&v| v <= 0.0) {
+        return Err(Error::InvalidParameter {
+            name: "load in fit window",
+            value: 0.0,
+            expected: "> 0",
+        });
+    }
+    // Start: scan m, straight-line fit of y^(1/m) on x.
+    let mut best: Option<(f64, [f64; 3])> = None;
+    let nf = n as f64;
+    for k in 0..=200 {
+        let m = 1.0 + 0.01 * f64::from(k);
+        let z: Vec<f64> = y.iter().map(|v| v.powf(1.0 / m)).collect();
+        let (mx, mz) = (x.iter().sum::<f64>() / nf, z.iter().sum::<f64>() / nf);
+        let sxx: f64 = x.iter().map(|v| (v - mx) * (v - mx)).sum();
+        let sxz: f64 = x.iter().zip(&z).map(|(a, b)| (a - mx) * (b - mz)).sum();
+        if sxx <= 0.0 {
+            break;
+        }
+        let s = sxz / sxx;
+        if s <= 0.0 {
+            continue;
+        }
+        let xf = mx - mz / s;
+        let b = s.powf(m);
+        if let Some(e) = sse(&x, &y, b, xf, m) {
+            if best.is_none_or(|(be, _)| e < be) {
+                best = Some((e, [b, xf, m]));
+            }
+        }
+    }
+    let Some((mut cost, mut th)) = best else {
+        return Err(Error::NoConvergence {
+            what: "unloading fit start",
+            iterations: 201,
+        });
+    };
+    let mut lambda = 1e-3;
+    let mut iterations = 0;
+    for it in 0..500 {
+        iterations = it + 1;
+        let [b, xf, m] = th;
+        let mut jtj = [[0.0; 3]; 3];
+        let mut jtr = [0.0; 3];
+        for (&xi, &yi) in x.iter().zip(&y) {
+            let d = xi - xf;
+            let u = d.powf(m);
+            let r = b * u - yi;
+            let j = [u, -b * m * d.powf(m - 1.0), b * u * d.ln()];
+            for a in 0..3 {
+                jtr[a] += j[a] * r;
+                for c in 0..3 {
+                    jtj[a][c] += j[a] * j[c];
+                }
+            }
+        }
+        let mut improved = false;
+        while lambda < 1e16 {
+            let mut a = jtj;
+            for (d, row) in a.iter_mut().enumerate() {
+                row[d] += lambda * jtj[d][d].max(1e-300);
+            }
+            let Some(step) = solve3(a, [-jtr[0], -jtr[1], -jtr[2]]) else {
+                lambda *= 10.0;
+                continue;
+            };
+            let cand = [b + step[0], xf + step[1], m + step[2]];
+            match sse(&x, &y, cand[0], cand[1], cand[2]) {
+                Some(c) if c <= cost => {
+                    let rel = step
+                        .iter()
+                        .zip(&cand)
+                        .map(|(s, v)| (s / v.abs().max(1e-3)).abs())
+                        .fold(0.0, f64::max);
+                    th = cand;
+                    let dc = cost - c;
+                    cost = c;
+                    lambda = (lambda / 10.0).max(1e-12);
+                    improved = true;
+                    if rel < 1e-14 || dc <= 1e-15 * cost || cost < 1e-30 {
+                        return Ok(finish(th, cost, n, iterations, h_ref, p_ref));
+                    }
+                    break;
+                }
+                _ => lambda *= 10.0,
+            }
+        }
+        if !improved {
+            // No descent direction left: at a (numerical) minimum.
+            return Ok(finish(th, cost, n, iterations, h_ref, p_ref));
+        }
+    }
+    Err(Error::NoConvergence {
+        what: "unloading power-law fit",
+        iterations,
+    })
+}
+
+fn finish(
+    th: [f64; 3],
+    cost: f64,
+    n: usize,
+    iterations: usize,
+    h_ref: f64,
+    p_ref: f64,
+) -> PowerLawFit {
+    let [b, xf, m] = th;
+    PowerLawFit {
+        b: b * p_ref / h_ref.powf(m),
+        h_f: xf * h_ref,
+        m,
+        relative_rms: (cost / n as f64).sqrt(),
+        points: n,
+        iterations,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn exact_power_law_is_recovered() {
+        let (b, hf, m) = (3.0e9, 15e-6, 1.37);
+        let h: Vec<f64> = (0..60)
+            .map(|i| 16e-6 + 4e-6 * f64::from(i) / 59.0)
+            .collect();
+        let p: Vec<f64> = h.iter().map(|v| b * (v - hf).powf(m)).collect();
+        let f = fit_power_law(&h, &p, 20e-6, p[59]).unwrap();
+        assert!((f.m / m - 1.0).abs() < 1e-9, "m {}", f.m);
+        assert!((f.h_f / hf - 1.0).abs() < 1e-9);
+        assert!((f.b / b - 1.0).abs() < 1e-7);
+    }
+}
