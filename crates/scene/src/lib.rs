@@ -1,1 +1,29 @@
-//! mesodem-scene: empty member; filled by a later issue (see ARCHITECTURE.md).
+#![doc = include_str!("../README.md")]
+
+pub mod body_force;
+pub mod contact_store;
+pub mod error;
+pub mod force_pass;
+pub mod loading;
+pub mod neighbour_grid;
+pub mod observer;
+pub mod scene;
+pub mod walls;
+
+pub use body_force::{BodyForce, Gravity};
+pub use contact_store::{ContactSlot, ContactStore};
+pub use error::SceneError;
+pub use loading::{AppliedLoad, AppliedLoads, Grip, Grips, Loading, PointLoads};
+pub use neighbour_grid::{NeighbourGrid, brute_force_pairs};
+pub use observer::{Every, Observer, ObserverError};
+pub use scene::{
+    BalanceParams, BalanceReport, Crack, Scene, SceneBuilder, SceneParams, StepReport,
+};
+pub use walls::{NoWallLaw, Wall, WallSet, WallShape, Walls, disk_arc, disk_segment};
+
+/// Four-point flexure: beam between circular supports and punches (walls), gravity for seating.
+pub type FlexureScene<L, WL = mesodem_contact::LinearLaw> = Scene<L, WallSet<WL>, Gravity, ()>;
+/// Uniaxial compression between platens (walls), no gravity.
+pub type CompressionScene<L, WL = mesodem_contact::LinearLaw> = Scene<L, WallSet<WL>, (), ()>;
+/// Direct tension through particle grips, nothing else.
+pub type TensionScene<L> = Scene<L, (), (), Grips>;

@@ -1,0 +1,586 @@
+//! The explicit central-difference (leap-frog) update of translation and rotation
+//! (PFC "Law of Motion", flat-joint note §B.3; identical to velocity Verlet).
+//!
+//! `particles.velocity` and `particles.spin` hold the half-step values v(t−½Δt), ω(t−½Δt); the
+//! forces F(t), torques M(t) were computed at the positions x(t). One step does
+//!
+//! ```text
+//! F_d = F − α|F|·sign(v*)             v* = v(t−½Δt) + ½Δt·F/m   (local damping, §B.2)
+//! v(t+½Δt) = v(t−½Δt) + Δt·F_d/m       x(t+Δt) = x(t) + Δt·v(t+½Δt)
+//! ```
+//!
+//! and the same with M, I, ω and θ. F includes the body force m·g. For constant acceleration
+//! the scheme is exact: starting from v(−½Δt) = v₀ − ½gΔt it gives x(nΔt) = x₀ + v₀t + ½gt².
+
+use mesodem_core::{ParticleId, Particles, Real, Vec2};
+use serde::{Deserialize, Serialize};
+
+use crate::constraints::{Dof, DofSet, Reaction};
+use crate::error::in_closed;
+use crate::{Constraints, IntegratorError, LocalDamping, StepEnergy, WorkSums};
+
+/// Divergence guard: a step fails when a value becomes non-finite or a particle moves more than
+/// `max_step_displacement`·R in one step (contact detection cannot follow such a motion).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct GuardParams {
+    /// Largest admissible |v|·Δt / R (default 0.5).
+    pub max_step_displacement: Real,
+}
+
+impl Default for GuardParams {
+    fn default() -> Self {
+        Self {
+            max_step_displacement: 0.5,
+        }
+    }
+}
+
+/// Parameters of the [`Integrator`].
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct IntegratorParams {
+    /// Cundall local damping.
+    pub damping: LocalDamping,
+    /// Divergence guard.
+    pub guard: GuardParams,
+}
+
+impl IntegratorParams {
+    /// Undamped parameters with the default guard.
+    #[must_use]
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// With local damping coefficient `alpha` ∈ [0, 1).
+    pub fn with_damping(mut self, alpha: Real) -> Result<Self, IntegratorError> {
+        self.damping = LocalDamping::new(alpha)?;
+        Ok(self)
+    }
+
+    /// With the largest admissible step displacement |v|Δt/R ∈ (0, 10].
+    pub fn with_max_step_displacement(mut self, ratio: Real) -> Result<Self, IntegratorError> {
+        let r = in_closed("max step displacement", ratio, Real::MIN_POSITIVE, 10.0)?;
+        self.guard.max_step_displacement = r;
+        Ok(self)
+    }
+
+    /// Checks every field (for values built by hand or deserialised).
+    pub fn validate(&self) -> Result<(), IntegratorError> {
+        LocalDamping::new(self.damping.alpha())?;
+        in_closed(
+            "max step displacement",
+            self.guard.max_step_displacement,
+            Real::MIN_POSITIVE,
+            10.0,
+        )?;
+        Ok(())
+    }
+}
+
+/// Sums over one step, for the energy ledger, the balanced ratio and the divergence guard.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct StepSums {
+    /// Synchronous kinetic energy ½Σ(m v₋·v₊ + I ω₋ω₊) (J), see [`crate::energy_ledger`].
+    pub kinetic_sync: Real,
+    /// Half-step kinetic energy ½Σ(m|v₊|² + Iω₊²) (J), always ≥ 0.
+    pub kinetic_half: Real,
+    /// Work terms of the local-damping forces.
+    pub damping: WorkSums,
+    /// Work terms of the constraint reactions.
+    pub reaction: WorkSums,
+    /// Work terms of the body force.
+    pub body: WorkSums,
+    /// Σ|F_unbalanced| over particles without constrained DOFs (N), F including m·g.
+    pub unbalanced: Real,
+    /// Number of particles without constrained DOFs.
+    pub free: usize,
+}
+
+impl StepSums {
+    /// The ledger entry of this step, given the contact terms and extra boundary work (walls,
+    /// applied loads) computed by the caller.
+    #[must_use]
+    pub fn energy(
+        &self,
+        stored: Real,
+        friction: Real,
+        breakage: Real,
+        boundary: WorkSums,
+    ) -> StepEnergy {
+        StepEnergy {
+            kinetic: self.kinetic_sync,
+            stored,
+            boundary: self.reaction + boundary,
+            body: self.body,
+            damping: self.damping,
+            friction,
+            breakage,
+        }
+    }
+
+    /// Mean unbalanced-force magnitude over free particles (N), 0 when none is free.
+    #[must_use]
+    pub fn mean_unbalanced(&self) -> Real {
+        if self.free > 0 {
+            self.unbalanced / self.free as Real
+        } else {
+            0.0
+        }
+    }
+}
+
+/// Explicit integrator; holds only validated parameters.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Integrator {
+    params: IntegratorParams,
+}
+
+/// Particles per chunk of the integrator. [`Integrator::step`] folds the sums of consecutive
+/// chunks in index order, then adds the constrained particles in id order; a caller that runs
+/// [`Integrator::step_free_chunk`] in parallel on the same chunks and folds in the same order
+/// gets bitwise the same result.
+pub const INTEGRATOR_CHUNK: usize = 2048;
+
+/// Mutable view of particles `offset .. offset + position.len()` for one integration task.
+#[derive(Debug)]
+pub struct ParticleChunk<'a> {
+    /// Global index of the first particle.
+    pub offset: usize,
+    /// Positions (advanced).
+    pub position: &'a mut [Vec2],
+    /// Half-step velocities (advanced).
+    pub velocity: &'a mut [Vec2],
+    /// Rotations (advanced).
+    pub rotation: &'a mut [Real],
+    /// Half-step spins (advanced).
+    pub spin: &'a mut [Real],
+    /// Resultant forces (read).
+    pub force: &'a [Vec2],
+    /// Resultant torques (read).
+    pub torque: &'a [Real],
+    /// Masses.
+    pub mass: &'a [Real],
+    /// Moments of inertia.
+    pub inertia: &'a [Real],
+    /// Radii (divergence guard).
+    pub radius: &'a [Real],
+}
+
+impl<'a> ParticleChunk<'a> {
+    /// The whole store as one chunk.
+    pub fn whole(p: &'a mut Particles) -> Self {
+        Self {
+            offset: 0,
+            position: &mut p.position,
+            velocity: &mut p.velocity,
+            rotation: &mut p.rotation,
+            spin: &mut p.spin,
+            force: &p.force,
+            torque: &p.torque,
+            mass: &p.mass,
+            inertia: &p.inertia,
+            radius: &p.radius,
+        }
+    }
+}
+
+/// Sums of one chunk plus the divergence flag.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PartialSums {
+    /// The sums.
+    pub sums: StepSums,
+    /// A guard check failed somewhere in the chunk.
+    pub diverged: bool,
+}
+
+impl PartialSums {
+    /// Adds `o` (fold chunks in a fixed order for reproducible sums).
+    pub fn add(&mut self, o: &PartialSums) {
+        let (s, t) = (&mut self.sums, &o.sums);
+        s.kinetic_sync += t.kinetic_sync;
+        s.kinetic_half += t.kinetic_half;
+        s.damping += t.damping;
+        s.reaction += t.reaction;
+        s.body += t.body;
+        s.unbalanced += t.unbalanced;
+        s.free += t.free;
+        self.diverged |= o.diverged;
+    }
+}
+
+type Acc = PartialSums;
+
+impl Integrator {
+    /// An integrator with validated parameters.
+    pub fn new(params: IntegratorParams) -> Result<Self, IntegratorError> {
+        params.validate()?;
+        Ok(Self { params })
+    }
+
+    /// The parameters.
+    #[must_use]
+    pub fn params(&self) -> &IntegratorParams {
+        &self.params
+    }
+
+    /// Advances every particle by one step `dt` from the forces and torques in the store, under
+    /// the uniform body acceleration `gravity` (`None`: no body force, not even a `+0.0`).
+    ///
+    /// Constrained DOFs follow `constraints`, whose reactions are updated. On
+    /// [`IntegratorError::Diverged`] the store has already been advanced and holds the
+    /// offending values. O(N), allocation-free.
+    pub fn step(
+        &self,
+        p: &mut Particles,
+        dt: Real,
+        gravity: Option<Vec2>,
+        constraints: &mut Constraints,
+    ) -> Result<StepSums, IntegratorError> {
+        self.check(p, dt, constraints)?;
+        let mut total = PartialSums::default();
+        {
+            let ids = constraints.ids();
+            let Particles {
+                position,
+                velocity,
+                rotation,
+                spin,
+                force,
+                torque,
+                mass,
+                inertia,
+                radius,
+                ..
+            } = &mut *p;
+            let c = INTEGRATOR_CHUNK;
+            for (k, (((x, v), r), w)) in position
+                .chunks_mut(c)
+                .zip(velocity.chunks_mut(c))
+                .zip(rotation.chunks_mut(c))
+                .zip(spin.chunks_mut(c))
+                .enumerate()
+            {
+                let (a, b) = (k * c, k * c + x.len());
+                let mut chunk = ParticleChunk {
+                    offset: a,
+                    position: x,
+                    velocity: v,
+                    rotation: r,
+                    spin: w,
+                    force: &force[a..b],
+                    torque: &torque[a..b],
+                    mass: &mass[a..b],
+                    inertia: &inertia[a..b],
+                    radius: &radius[a..b],
+                };
+                total.add(&self.step_free_chunk(&mut chunk, ids, dt, gravity));
+            }
+        }
+        total.add(&self.step_constrained(p, constraints, dt, gravity));
+        self.finish(p, dt, total)
+    }
+
+    /// Checks the step inputs: Δt finite and > 0, array lengths, constrained ids in range.
+    pub fn check(
+        &self,
+        p: &Particles,
+        dt: Real,
+        constraints: &Constraints,
+    ) -> Result<(), IntegratorError> {
+        in_closed("time step", dt, Real::MIN_POSITIVE, Real::MAX)?;
+        check_lengths(p)?;
+        if let Some(&last) = constraints.ids().last()
+            && last as usize >= p.len()
+        {
+            return Err(IntegratorError::UnknownParticle {
+                particle: ParticleId(last),
+                count: p.len(),
+            });
+        }
+        Ok(())
+    }
+
+    /// Advances the particles of `chunk` that are not in `constrained` (sorted ids, e.g.
+    /// [`Constraints::ids`]). Independent chunks may run in parallel.
+    pub fn step_free_chunk(
+        &self,
+        chunk: &mut ParticleChunk<'_>,
+        constrained: &[u32],
+        dt: Real,
+        gravity: Option<Vec2>,
+    ) -> PartialSums {
+        match (self.params.damping.is_active(), gravity) {
+            (false, None) => self.free_chunk::<false, false>(chunk, constrained, dt, Vec2::ZERO),
+            (true, None) => self.free_chunk::<true, false>(chunk, constrained, dt, Vec2::ZERO),
+            (false, Some(g)) => self.free_chunk::<false, true>(chunk, constrained, dt, g),
+            (true, Some(g)) => self.free_chunk::<true, true>(chunk, constrained, dt, g),
+        }
+    }
+
+    fn free_chunk<const DAMP: bool, const GRAV: bool>(
+        &self,
+        c: &mut ParticleChunk<'_>,
+        constrained: &[u32],
+        dt: Real,
+        g: Vec2,
+    ) -> PartialSums {
+        let (a, n) = (c.offset, c.position.len());
+        let mut acc = Acc::default();
+        let mut start = 0usize;
+        let first = constrained.partition_point(|&i| (i as usize) < a);
+        for &id in &constrained[first..] {
+            let local = id as usize - a;
+            if local >= n {
+                break;
+            }
+            self.free_range::<DAMP, GRAV>(c, start, local, dt, g, &mut acc);
+            start = local + 1;
+        }
+        self.free_range::<DAMP, GRAV>(c, start, n, dt, g, &mut acc);
+        acc
+    }
+
+    /// Advances the constrained particles, in id order, and records their reactions.
+    pub fn step_constrained(
+        &self,
+        p: &mut Particles,
+        constraints: &mut Constraints,
+        dt: Real,
+        gravity: Option<Vec2>,
+    ) -> PartialSums {
+        let mut acc = Acc::default();
+        let (ids, dofs, reactions) = constraints.parts_mut();
+        let mut c = ParticleChunk::whole(p);
+        let g = gravity.unwrap_or(Vec2::ZERO);
+        for (k, &id) in ids.iter().enumerate() {
+            reactions[k] = if gravity.is_some() {
+                self.constrained::<true>(&mut c, id as usize, dofs[k], dt, g, &mut acc)
+            } else {
+                self.constrained::<false>(&mut c, id as usize, dofs[k], dt, g, &mut acc)
+            };
+        }
+        acc
+    }
+
+    /// Turns folded sums into the step result, locating a divergence if one was flagged.
+    pub fn finish(
+        &self,
+        p: &Particles,
+        dt: Real,
+        total: PartialSums,
+    ) -> Result<StepSums, IntegratorError> {
+        if total.diverged {
+            return Err(self.locate_divergence(p, dt));
+        }
+        Ok(total.sums)
+    }
+
+    #[inline]
+    fn free_range<const DAMP: bool, const GRAV: bool>(
+        &self,
+        p: &mut ParticleChunk<'_>,
+        a: usize,
+        b: usize,
+        dt: Real,
+        g: Vec2,
+        acc: &mut Acc,
+    ) {
+        let alpha = self.params.damping.alpha();
+        let ratio = self.params.guard.max_step_displacement;
+        let half = 0.5 * dt;
+        let s = &mut acc.sums;
+        let mut bad = false;
+        for i in a..b {
+            let m = p.mass[i];
+            let inertia = p.inertia[i];
+            let mut f = p.force[i];
+            if GRAV {
+                f += m * g;
+            }
+            let tq = p.torque[i];
+            let v0 = p.velocity[i];
+            let w0 = p.spin[i];
+            let (fd, td) = if DAMP {
+                let vs = v0 + (half / m) * f;
+                let ws = w0 + (half / inertia) * tq;
+                (
+                    crate::local_damping::damp_vector(f, vs, alpha),
+                    crate::local_damping::damp_component(tq, ws, alpha),
+                )
+            } else {
+                (f, tq)
+            };
+            let v1 = v0 + (dt / m) * fd;
+            let w1 = w0 + (dt / inertia) * td;
+            p.velocity[i] = v1;
+            p.spin[i] = w1;
+            let x1 = p.position[i] + dt * v1;
+            p.position[i] = x1;
+            p.rotation[i] += dt * w1;
+            s.kinetic_sync += 0.5 * (m * v0.dot(v1) + inertia * w0 * w1);
+            s.kinetic_half += 0.5 * (m * v1.length_squared() + inertia * w1 * w1);
+            if DAMP {
+                let dfv = fd - f;
+                let dtq = td - tq;
+                s.damping.q += half * (dfv.dot(v0) + dtq * w0);
+                s.damping.p += half * (dfv.dot(v1) + dtq * w1);
+            }
+            if GRAV {
+                let fg = m * g;
+                s.body.q += half * fg.dot(v0);
+                s.body.p += half * fg.dot(v1);
+            }
+            s.unbalanced += f.length();
+            let lim = ratio * p.radius[i];
+            bad |= !within(v1.length_squared() * dt * dt, lim * lim)
+                | !w1.is_finite()
+                | !x1.is_finite();
+        }
+        s.free += b - a;
+        acc.diverged |= bad;
+    }
+
+    #[inline(never)]
+    fn constrained<const GRAV: bool>(
+        &self,
+        p: &mut ParticleChunk<'_>,
+        i: usize,
+        dofs: DofSet,
+        dt: Real,
+        g: Vec2,
+        acc: &mut Acc,
+    ) -> Reaction {
+        let alpha = self.params.damping.alpha();
+        let half = 0.5 * dt;
+        let m = p.mass[i];
+        let inertia = p.inertia[i];
+        let mut f = p.force[i];
+        if GRAV {
+            f += m * g;
+        }
+        let tq = p.torque[i];
+        let v0 = p.velocity[i];
+        let w0 = p.spin[i];
+        // one DOF: (new velocity, damping force change, reaction)
+        let dof = |d: Dof, f: Real, v0: Real, mass: Real| -> (Real, Real, Real) {
+            match d {
+                Dof::Free => {
+                    let vs = v0 + (half / mass) * f;
+                    let fd = crate::local_damping::damp_component(f, vs, alpha);
+                    (v0 + (dt / mass) * fd, fd - f, 0.0)
+                }
+                Dof::Fixed => (0.0, 0.0, mass * (0.0 - v0) / dt - f),
+                Dof::Velocity(u) => (u, 0.0, mass * (u - v0) / dt - f),
+            }
+        };
+        let (vx, dfx, rx) = dof(dofs.x, f.x, v0.x, m);
+        let (vy, dfy, ry) = dof(dofs.y, f.y, v0.y, m);
+        let (w1, dtq, rt) = dof(dofs.rotation, tq, w0, inertia);
+        let v1 = Vec2::new(vx, vy);
+        p.velocity[i] = v1;
+        p.spin[i] = w1;
+        let x1 = p.position[i] + dt * v1;
+        p.position[i] = x1;
+        p.rotation[i] += dt * w1;
+        let s = &mut acc.sums;
+        s.kinetic_sync += 0.5 * (m * v0.dot(v1) + inertia * w0 * w1);
+        s.kinetic_half += 0.5 * (m * v1.length_squared() + inertia * w1 * w1);
+        let dfv = Vec2::new(dfx, dfy);
+        s.damping.q += half * (dfv.dot(v0) + dtq * w0);
+        s.damping.p += half * (dfv.dot(v1) + dtq * w1);
+        let r = Vec2::new(rx, ry);
+        s.reaction.q += half * (r.dot(v0) + rt * w0);
+        s.reaction.p += half * (r.dot(v1) + rt * w1);
+        if GRAV {
+            let fg = m * g;
+            s.body.q += half * fg.dot(v0);
+            s.body.p += half * fg.dot(v1);
+        }
+        let lim = self.params.guard.max_step_displacement * p.radius[i];
+        acc.diverged |=
+            !within(v1.length_squared() * dt * dt, lim * lim) | !w1.is_finite() | !x1.is_finite();
+        Reaction {
+            force: r,
+            torque: rt,
+        }
+    }
+
+    /// First particle (lowest index) whose state is non-finite or moved too far, and why.
+    fn locate_divergence(&self, p: &Particles, dt: Real) -> IntegratorError {
+        let ratio = self.params.guard.max_step_displacement;
+        for i in 0..p.len() {
+            let id = ParticleId(i as u32);
+            let checks: [(&'static str, Real); 9] = [
+                ("force.x", p.force[i].x),
+                ("force.y", p.force[i].y),
+                ("torque", p.torque[i]),
+                ("velocity.x", p.velocity[i].x),
+                ("velocity.y", p.velocity[i].y),
+                ("spin", p.spin[i]),
+                ("position.x", p.position[i].x),
+                ("position.y", p.position[i].y),
+                ("rotation", p.rotation[i]),
+            ];
+            if let Some(&(quantity, value)) = checks.iter().find(|(_, v)| !v.is_finite()) {
+                return IntegratorError::Diverged {
+                    particle: id,
+                    quantity,
+                    value,
+                };
+            }
+            let lim = ratio * p.radius[i];
+            if !within(p.velocity[i].length_squared() * dt * dt, lim * lim) {
+                let value = p.velocity[i].length() * dt / p.radius[i];
+                return IntegratorError::Diverged {
+                    particle: id,
+                    quantity: "step displacement",
+                    value,
+                };
+            }
+        }
+        // unreachable in practice: the flag was raised by one of the checks above
+        IntegratorError::Diverged {
+            particle: ParticleId(0),
+            quantity: "unknown",
+            value: f64::NAN,
+        }
+    }
+}
+
+/// `a <= b`, false when either is NaN.
+#[inline]
+fn within(a: Real, b: Real) -> bool {
+    a <= b
+}
+
+fn check_lengths(p: &Particles) -> Result<(), IntegratorError> {
+    let n = p.len();
+    let lens: [(&'static str, usize); 8] = [
+        ("velocity", p.velocity.len()),
+        ("rotation", p.rotation.len()),
+        ("spin", p.spin.len()),
+        ("radius", p.radius.len()),
+        ("mass", p.mass.len()),
+        ("inertia", p.inertia.len()),
+        ("force", p.force.len()),
+        ("torque", p.torque.len()),
+    ];
+    for (name, len) in lens {
+        if len != n {
+            return Err(IntegratorError::LengthMismatch {
+                name,
+                len,
+                expected: n,
+            });
+        }
+    }
+    Ok(())
+}
+
+/// Leap-frog start: the half-step velocity v(−½Δt) = v(0) − ½Δt·a(0) that makes the scheme
+/// reproduce a motion with on-step velocity v(0) and acceleration a(0).
+#[inline]
+#[must_use]
+pub fn half_step_back(v0: Vec2, a0: Vec2, dt: Real) -> Vec2 {
+    v0 - 0.5 * dt * a0
+}

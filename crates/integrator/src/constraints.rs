@@ -1,0 +1,201 @@
+//! Fixed and prescribed-velocity degrees of freedom (grips, gauge particles, supports).
+
+use mesodem_core::{ParticleId, Real, Vec2};
+use serde::{Deserialize, Serialize};
+
+use crate::IntegratorError;
+
+/// What one degree of freedom (x, y or rotation) of a particle does.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub enum Dof {
+    /// Integrated from the unbalanced force (with local damping).
+    #[default]
+    Free,
+    /// Held at zero velocity.
+    Fixed,
+    /// Moves at the given velocity (m/s, or rad/s for rotation) over the coming step.
+    Velocity(Real),
+}
+
+impl Dof {
+    /// `true` unless the DOF is free.
+    #[must_use]
+    pub fn is_constrained(self) -> bool {
+        !matches!(self, Dof::Free)
+    }
+}
+
+/// The three degrees of freedom of a disk.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct DofSet {
+    /// x translation.
+    pub x: Dof,
+    /// y translation.
+    pub y: Dof,
+    /// Rotation about +z.
+    pub rotation: Dof,
+}
+
+impl DofSet {
+    /// All three DOFs fixed.
+    pub const FIXED: Self = Self {
+        x: Dof::Fixed,
+        y: Dof::Fixed,
+        rotation: Dof::Fixed,
+    };
+
+    /// Translation at velocity `v` (m/s), rotation fixed (a grip or a platen particle).
+    #[must_use]
+    pub fn translating(v: Vec2) -> Self {
+        Self {
+            x: Dof::Velocity(v.x),
+            y: Dof::Velocity(v.y),
+            rotation: Dof::Fixed,
+        }
+    }
+
+    /// `true` when at least one DOF is constrained.
+    #[must_use]
+    pub fn any(self) -> bool {
+        self.x.is_constrained() || self.y.is_constrained() || self.rotation.is_constrained()
+    }
+}
+
+/// Reaction on a constrained particle during the last step: the force and torque the
+/// constraint had to add, `R = m·(v(t+½Δt) − v(t−½Δt))/Δt − F_unbalanced` per constrained DOF
+/// (just −F_unbalanced for a constant prescribed velocity), zero on free DOFs.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Reaction {
+    /// Reaction force (N).
+    pub force: Vec2,
+    /// Reaction torque (N·m).
+    pub torque: Real,
+}
+
+/// The constrained particles of a store, sorted by id; every other particle is free.
+///
+/// Sparse on purpose: the integrator streams over the free particles between two constrained
+/// ones without a per-particle branch.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct Constraints {
+    ids: Vec<u32>,
+    dofs: Vec<DofSet>,
+    reactions: Vec<Reaction>,
+}
+
+impl Constraints {
+    /// No constraint.
+    #[must_use]
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Sets the DOFs of particle `id` (a free `DofSet` removes the entry). `count` is the
+    /// number of particles in the store, to reject unknown ids.
+    pub fn set(
+        &mut self,
+        id: ParticleId,
+        dofs: DofSet,
+        count: usize,
+    ) -> Result<(), IntegratorError> {
+        if id.index() >= count {
+            return Err(IntegratorError::UnknownParticle {
+                particle: id,
+                count,
+            });
+        }
+        for d in [dofs.x, dofs.y, dofs.rotation] {
+            if let Dof::Velocity(v) = d
+                && !v.is_finite()
+            {
+                return Err(IntegratorError::InvalidParameter {
+                    name: "prescribed velocity",
+                    value: v,
+                    min: f64::MIN,
+                    max: f64::MAX,
+                });
+            }
+        }
+        match self.ids.binary_search(&id.0) {
+            Ok(k) if dofs.any() => self.dofs[k] = dofs,
+            Ok(k) => {
+                self.ids.remove(k);
+                self.dofs.remove(k);
+                self.reactions.remove(k);
+            }
+            Err(k) if dofs.any() => {
+                self.ids.insert(k, id.0);
+                self.dofs.insert(k, dofs);
+                self.reactions.insert(k, Reaction::default());
+            }
+            Err(_) => {}
+        }
+        Ok(())
+    }
+
+    /// Removes every constraint.
+    pub fn clear(&mut self) {
+        self.ids.clear();
+        self.dofs.clear();
+        self.reactions.clear();
+    }
+
+    /// The DOFs of `id` (free when not listed).
+    #[must_use]
+    pub fn get(&self, id: ParticleId) -> DofSet {
+        self.ids
+            .binary_search(&id.0)
+            .map_or(DofSet::default(), |k| self.dofs[k])
+    }
+
+    /// Reaction on `id` during the last step (zero for a free particle).
+    #[must_use]
+    pub fn reaction(&self, id: ParticleId) -> Reaction {
+        self.ids
+            .binary_search(&id.0)
+            .map_or(Reaction::default(), |k| self.reactions[k])
+    }
+
+    /// Number of constrained particles.
+    #[must_use]
+    pub fn len(&self) -> usize {
+        self.ids.len()
+    }
+
+    /// `true` when no particle is constrained.
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.ids.is_empty()
+    }
+
+    /// `(id, dofs, reaction)` of every constrained particle, by increasing id.
+    pub fn iter(&self) -> impl Iterator<Item = (ParticleId, DofSet, Reaction)> + '_ {
+        self.ids
+            .iter()
+            .zip(&self.dofs)
+            .zip(&self.reactions)
+            .map(|((&i, &d), &r)| (ParticleId(i), d, r))
+    }
+
+    /// Sum of the reactions on the listed particles (a grip's load cell).
+    #[must_use]
+    pub fn total_reaction(&self, ids: &[ParticleId]) -> Reaction {
+        let mut r = Reaction::default();
+        for &id in ids {
+            let q = self.reaction(id);
+            r.force += q.force;
+            r.torque += q.torque;
+        }
+        r
+    }
+
+    /// Constrained particle ids, sorted.
+    #[must_use]
+    pub fn ids(&self) -> &[u32] {
+        &self.ids
+    }
+
+    pub(crate) fn parts_mut(&mut self) -> (&[u32], &[DofSet], &mut [Reaction]) {
+        (&self.ids, &self.dofs, &mut self.reactions)
+    }
+}

@@ -1,0 +1,150 @@
+//! Throughput of the scene step on a fully bonded flat-joint assembly (N_r = 2).
+//!
+//! `cargo run --release -p mesodem-scene --example bonded_throughput -- [particles] [steps]`
+//! (defaults 25,000 and 2,000); runs at 1 and 2 threads and prints particle-steps/s, ns per
+//! contact-step and the speed-up, then the cost of the scene alone under a trivial bonded law.
+
+use std::time::Instant;
+
+use mesodem_contact::{
+    ContactKinematics, ContactLaw, ContactResponse, ContactStiffness, ElasticProps, FlatJoint,
+    FlatJointParams, FlatJointedMaterial, InstallBond, LinearLaw, LinearParams, LinearStiffness,
+    PhaseTable,
+};
+use mesodem_core::{Particles, Phase, Vec2};
+use mesodem_integrator::IntegratorParams;
+use mesodem_scene::Scene;
+
+/// A hexagonal lattice of touching disks (R = 1 mm), 20 % aggregate, with a small
+/// deterministic agitation so that every joint works.
+fn assembly(n: usize) -> Particles {
+    let r = 1e-3;
+    let nx = ((n as f64 * 2.5).sqrt().round() as usize).max(1);
+    let mut p = Particles::new(1.0);
+    for k in 0..n {
+        let (i, j) = (k % nx, k / nx);
+        let x = 2.0 * r * i as f64 + if j % 2 == 1 { r } else { 0.0 };
+        let phase = if (i * 7 + j * 3) % 5 == 0 {
+            Phase::Aggregate
+        } else {
+            Phase::Paste
+        };
+        let at = Vec2::new(x, 3f64.sqrt() * r * j as f64);
+        let id = p.push_disk(at, r, 2500.0, phase).expect("valid disk");
+        let s = ((k as f64) * 0.618_034).fract() - 0.5;
+        p.velocity[id.index()] = Vec2::new(1e-3 * s, -1e-3 * s);
+    }
+    p
+}
+
+/// The flat-jointed material of the benchmark: N_r = 2, paste and aggregate phases.
+fn material() -> Result<FlatJointedMaterial, mesodem_contact::ContactError> {
+    let table = PhaseTable {
+        paste: ElasticProps::new(29e9, 2.3)?,
+        aggregate: ElasticProps::new(60e9, 2.0)?,
+    };
+    let joint =
+        FlatJoint::new(FlatJointParams::new(table, 15e6, 180e6, 0.5, 0.0)?.with_elements(2)?)?;
+    let linear = LinearLaw::new(LinearParams::new(
+        LinearStiffness::Deformability(table),
+        0.5,
+        0.0,
+    )?)?;
+    Ok(FlatJointedMaterial { joint, linear })
+}
+
+/// A bonded linear normal spring with no history: the cost of the scene without the law.
+struct TrivialBond(f64);
+
+impl ContactLaw for TrivialBond {
+    type State = ();
+    fn new_state(&self, _: &ContactKinematics) {}
+    fn respond(&self, k: &ContactKinematics, _: &mut ()) -> ContactResponse {
+        let f = self.0 * k.gap;
+        ContactResponse {
+            force: -f * k.normal,
+            normal_force: f,
+            ..ContactResponse::default()
+        }
+    }
+    fn stiffness(&self, _: &ContactKinematics, _: &()) -> ContactStiffness {
+        ContactStiffness {
+            normal: self.0,
+            shear: 0.0,
+            rotational: 0.0,
+        }
+    }
+    fn persists(&self, _: &()) -> bool {
+        true
+    }
+}
+
+impl InstallBond for TrivialBond {
+    fn install(&self, _: &ContactKinematics) {}
+}
+
+/// Times `steps` steps under `law`: (seconds, active contacts, cracks).
+fn time_law<L: InstallBond>(
+    law: L,
+    n: usize,
+    steps: u64,
+    threads: usize,
+) -> Result<(f64, u64, usize), Box<dyn std::error::Error>> {
+    let mut s = Scene::builder(assembly(n), law)
+        .skin(1e-4)
+        .threads(threads)
+        .integrator(IntegratorParams::new().with_damping(0.1)?)
+        .build()?;
+    s.install_bonds_within(1e-9)?;
+    s.run(10, &mut [])?; // warm-up: first contact pass, buffers
+    let t0 = Instant::now();
+    s.run(steps, &mut [])?;
+    Ok((
+        t0.elapsed().as_secs_f64(),
+        s.report().contacts,
+        s.cracks().len(),
+    ))
+}
+
+fn run() -> Result<(), Box<dyn std::error::Error>> {
+    let mut args = std::env::args().skip(1);
+    let n: usize = args.next().map_or(Ok(25_000), |a| a.parse())?;
+    let steps: u64 = args.next().map_or(Ok(2_000), |a| a.parse())?;
+    println!(
+        "| law | threads | particles | contacts | steps | wall s | particle-steps/s | ns/contact-step |"
+    );
+    println!("|---|---|---|---|---|---|---|---|");
+    let mut base = 0.0;
+    let mut summary = String::new();
+    for threads in [1usize, 2] {
+        let (secs, contacts, cracks) = time_law(material()?, n, steps, threads)?;
+        let ps = n as f64 * steps as f64 / secs;
+        let ns = secs * 1e9 / (contacts as f64 * steps as f64);
+        println!(
+            "| flat joint N_r=2 | {threads} | {n} | {contacts} | {steps} | {secs:.3} | {ps:.3e} | {ns:.1} |"
+        );
+        if threads == 1 {
+            base = secs;
+        } else {
+            summary = format!(
+                "speed-up on 2 threads: {:.2}x (cracks: {cracks})",
+                base / secs
+            );
+        }
+    }
+    let (secs, contacts, _) = time_law(TrivialBond(2.9e10), n, steps, 1)?;
+    let ps = n as f64 * steps as f64 / secs;
+    let ns = secs * 1e9 / (contacts as f64 * steps as f64);
+    println!(
+        "| trivial bonded spring | 1 | {n} | {contacts} | {steps} | {secs:.3} | {ps:.3e} | {ns:.1} |"
+    );
+    println!("\n{summary}");
+    Ok(())
+}
+
+fn main() {
+    if let Err(e) = run() {
+        eprintln!("error: {e}");
+        std::process::exit(1);
+    }
+}

@@ -1,0 +1,194 @@
+//! The contact store: candidate pairs sorted by (i, j), each with an optional contact state
+//! and one force slot, and the CSR adjacency that lets every particle sum its slots in a fixed
+//! order.
+//!
+//! A pair is *active* while it holds a state. Pairs come from the neighbour grid (all pairs
+//! within the Verlet skin); a rebuild merges the new candidates with the old store, keeping
+//! every pair that still holds a state even if it has left the skin (a stretched bonded joint).
+
+use mesodem_contact::BreakEvents;
+use mesodem_core::{ContactId, ParticleId, Real, Vec2};
+
+/// What one contact contributed in the last force pass.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ContactSlot {
+    /// Force on body 2 (N); body 1 receives its negative.
+    pub force: Vec2,
+    /// Torque on body 1 about its centre (N·m).
+    pub torque1: Real,
+    /// Torque on body 2 about its centre (N·m).
+    pub torque2: Real,
+    /// Elements that broke in the last update.
+    pub events: BreakEvents,
+}
+
+/// Pairs, states, slots and per-particle adjacency.
+#[derive(Debug, Clone)]
+pub struct ContactStore<S> {
+    pub(crate) pairs: Vec<(u32, u32)>,
+    pub(crate) states: Vec<Option<S>>,
+    pub(crate) slots: Vec<ContactSlot>,
+    /// CSR row starts, one per particle plus one.
+    pub(crate) csr_start: Vec<u32>,
+    /// CSR entries `pair << 1 | side`, side 1 when the particle is body 2; increasing pair
+    /// order within a row.
+    pub(crate) csr: Vec<u32>,
+    merged_pairs: Vec<(u32, u32)>,
+    merged_states: Vec<Option<S>>,
+}
+
+impl<S> Default for ContactStore<S> {
+    fn default() -> Self {
+        Self {
+            pairs: Vec::new(),
+            states: Vec::new(),
+            slots: Vec::new(),
+            csr_start: vec![0],
+            csr: Vec::new(),
+            merged_pairs: Vec::new(),
+            merged_states: Vec::new(),
+        }
+    }
+}
+
+impl<S> ContactStore<S> {
+    /// An empty store.
+    #[must_use]
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Number of candidate pairs (active or not).
+    #[must_use]
+    pub fn pair_count(&self) -> usize {
+        self.pairs.len()
+    }
+
+    /// Number of active contacts (pairs holding a state). O(pairs).
+    #[must_use]
+    pub fn active_count(&self) -> usize {
+        self.states.iter().filter(|s| s.is_some()).count()
+    }
+
+    /// The two particles of pair `id` (valid until the next neighbour rebuild).
+    #[must_use]
+    pub fn particles(&self, id: ContactId) -> Option<(ParticleId, ParticleId)> {
+        self.pairs
+            .get(id.index())
+            .map(|&(i, j)| (ParticleId(i), ParticleId(j)))
+    }
+
+    /// The state of pair `id`, `None` when inactive or unknown.
+    #[must_use]
+    pub fn state(&self, id: ContactId) -> Option<&S> {
+        self.states.get(id.index()).and_then(Option::as_ref)
+    }
+
+    /// The slot of pair `id` from the last force pass.
+    #[must_use]
+    pub fn slot(&self, id: ContactId) -> Option<&ContactSlot> {
+        self.slots.get(id.index())
+    }
+
+    /// Active contacts: `(id, particle 1, particle 2, state, slot)` in store order.
+    pub fn iter(
+        &self,
+    ) -> impl Iterator<Item = (ContactId, ParticleId, ParticleId, &S, &ContactSlot)> + '_ {
+        self.pairs
+            .iter()
+            .zip(&self.states)
+            .zip(&self.slots)
+            .enumerate()
+            .filter_map(|(k, ((&(i, j), s), slot))| {
+                s.as_ref()
+                    .map(|s| (ContactId(k as u32), ParticleId(i), ParticleId(j), s, slot))
+            })
+    }
+
+    /// Replaces the pair list by the union of `candidates` (sorted, unique) and every old pair
+    /// that holds a state; states move with their pairs, new pairs start inactive. Then
+    /// rebuilds the CSR adjacency for `n` particles. O(pairs + n).
+    pub(crate) fn merge(&mut self, candidates: &[(u32, u32)], n: usize) {
+        self.merge_pairs(candidates, n);
+        self.rebuild_csr(n);
+    }
+
+    /// [`Self::merge`] without the CSR (disk–wall pairs `(wall, particle)`).
+    pub(crate) fn merge_without_adjacency(&mut self, candidates: &[(u32, u32)], n: usize) {
+        self.merge_pairs(candidates, n);
+    }
+
+    fn merge_pairs(&mut self, candidates: &[(u32, u32)], n: usize) {
+        let mut old_pairs = std::mem::take(&mut self.pairs);
+        let mut old_states = std::mem::take(&mut self.states);
+        let mut pairs = std::mem::take(&mut self.merged_pairs);
+        let mut states = std::mem::take(&mut self.merged_states);
+        pairs.clear();
+        states.clear();
+        let mut old = old_pairs
+            .iter()
+            .copied()
+            .zip(old_states.drain(..))
+            .peekable();
+        let mut cand = candidates.iter().copied().peekable();
+        loop {
+            match (old.peek(), cand.peek()) {
+                (Some((po, _)), Some(pc)) if po == pc => {
+                    let (p, s) = old.next().expect("peeked");
+                    cand.next();
+                    pairs.push(p);
+                    states.push(s);
+                }
+                (Some((po, _)), Some(pc)) if po < pc => {
+                    let (p, s) = old.next().expect("peeked");
+                    if s.is_some() && (p.1 as usize) < n {
+                        pairs.push(p);
+                        states.push(s);
+                    }
+                }
+                (_, Some(_)) => {
+                    pairs.push(cand.next().expect("peeked"));
+                    states.push(None);
+                }
+                (Some(_), None) => {
+                    let (p, s) = old.next().expect("peeked");
+                    if s.is_some() && (p.1 as usize) < n {
+                        pairs.push(p);
+                        states.push(s);
+                    }
+                }
+                (None, None) => break,
+            }
+        }
+        drop(old);
+        old_pairs.clear();
+        self.merged_pairs = old_pairs;
+        self.merged_states = old_states;
+        self.pairs = pairs;
+        self.states = states;
+        self.slots.clear();
+        self.slots.resize(self.pairs.len(), ContactSlot::default());
+    }
+
+    fn rebuild_csr(&mut self, n: usize) {
+        self.csr_start.clear();
+        self.csr_start.resize(n + 1, 0);
+        for &(i, j) in &self.pairs {
+            self.csr_start[i as usize + 1] += 1;
+            self.csr_start[j as usize + 1] += 1;
+        }
+        for k in 0..n {
+            self.csr_start[k + 1] += self.csr_start[k];
+        }
+        self.csr.clear();
+        self.csr.resize(2 * self.pairs.len(), 0);
+        let mut fill: Vec<u32> = self.csr_start[..n].to_vec();
+        for (k, &(i, j)) in self.pairs.iter().enumerate() {
+            let k = k as u32;
+            self.csr[fill[i as usize] as usize] = k << 1;
+            fill[i as usize] += 1;
+            self.csr[fill[j as usize] as usize] = (k << 1) | 1;
+            fill[j as usize] += 1;
+        }
+    }
+}

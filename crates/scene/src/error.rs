@@ -1,0 +1,120 @@
+//! Errors of the scene crate.
+
+use mesodem_core::{CoreError, ParticleId, WallId};
+use mesodem_integrator::IntegratorError;
+
+/// What can go wrong when building or running a scene.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum SceneError {
+    /// A parameter lies outside its admissible range `[min, max]`.
+    #[error("{name} = {value} is outside the admissible range [{min}, {max}]")]
+    InvalidParameter {
+        /// Parameter name.
+        name: &'static str,
+        /// Offending value.
+        value: f64,
+        /// Lower bound (inclusive).
+        min: f64,
+        /// Upper bound (inclusive).
+        max: f64,
+    },
+    /// The run diverged: a non-finite value, a particle moving more than its guard distance in
+    /// one step, or runaway kinetic energy.
+    #[error("diverged at step {step}, particle {}: {quantity} = {value}", particle.0)]
+    Diverged {
+        /// Step at which it was detected.
+        step: u64,
+        /// The lowest-index particle concerned (for kinetic energy: the one with the most).
+        particle: ParticleId,
+        /// What ran away.
+        quantity: &'static str,
+        /// Its value.
+        value: f64,
+    },
+    /// The balanced-state solve reached its cycle cap.
+    #[error("not balanced after {cycles} cycles: ratio {ratio} > tolerance {tol}")]
+    NotBalanced {
+        /// Cycles run.
+        cycles: u64,
+        /// Last balanced ratio.
+        ratio: f64,
+        /// Requested tolerance.
+        tol: f64,
+    },
+    /// A particle id does not exist.
+    #[error("particle {} does not exist (scene holds {count})", particle.0)]
+    UnknownParticle {
+        /// The id given.
+        particle: ParticleId,
+        /// Number of particles.
+        count: usize,
+    },
+    /// A wall id does not exist.
+    #[error("wall {} does not exist (scene holds {count})", wall.0)]
+    UnknownWall {
+        /// The id given.
+        wall: WallId,
+        /// Number of walls.
+        count: usize,
+    },
+    /// The store would exceed the 32-bit index range.
+    #[error("too many {what}: {count} (limit {limit})")]
+    TooMany {
+        /// What overflowed.
+        what: &'static str,
+        /// How many were requested.
+        count: usize,
+        /// The limit.
+        limit: usize,
+    },
+    /// The rayon thread pool could not be built.
+    #[error("cannot build a thread pool with {threads} threads: {message}")]
+    ThreadPool {
+        /// Requested thread count.
+        threads: usize,
+        /// rayon's message.
+        message: String,
+    },
+    /// An observer failed.
+    #[error("observer failed at step {step}: {message}")]
+    Observer {
+        /// Step at which it failed.
+        step: u64,
+        /// Its message.
+        message: String,
+    },
+    /// An integrator value was rejected.
+    #[error(transparent)]
+    Integrator {
+        /// The integrator error.
+        #[from]
+        source: IntegratorError,
+    },
+    /// A core value was rejected.
+    #[error(transparent)]
+    Core {
+        /// The core error.
+        #[from]
+        source: CoreError,
+    },
+}
+
+/// `value` must be finite and in `[min, max]`.
+pub(crate) fn in_closed(
+    name: &'static str,
+    value: f64,
+    min: f64,
+    max: f64,
+) -> Result<f64, SceneError> {
+    if value.is_finite() && value >= min && value <= max {
+        Ok(value)
+    } else {
+        Err(SceneError::InvalidParameter {
+            name,
+            value,
+            min,
+            max,
+        })
+    }
+}

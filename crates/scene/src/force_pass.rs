@@ -1,0 +1,244 @@
+//! The deterministic parallel force pass (ARCHITECTURE.md, "Determinism and parallel
+//! stepping").
+//!
+//! 1. Contact pass: the pair list is cut into fixed chunks of [`CONTACT_CHUNK`] pairs; each pair
+//!    writes its force and torques into its own slot and each chunk writes its partial energy
+//!    and force sums into its own entry. No two tasks write the same memory.
+//! 2. Sum pass: particles are cut into fixed chunks; each particle sums its slots in CSR order
+//!    (increasing pair index).
+//!
+//! Chunk boundaries do not depend on the thread count and chunk sums are folded in chunk order,
+//! so 1 and N threads give bitwise identical results. With one thread the same chunk loop runs
+//! on the calling thread, without rayon.
+
+use mesodem_contact::{ContactKinematics, ContactLaw, DiskState};
+use mesodem_core::{Particles, Real, Vec2};
+use rayon::prelude::*;
+
+use crate::contact_store::{ContactSlot, ContactStore};
+
+/// Pairs per task in the contact pass.
+pub const CONTACT_CHUNK: usize = 512;
+/// Particles per task in the sum pass.
+pub const PARTICLE_CHUNK: usize = 1024;
+
+/// Partial sums of one chunk of contacts.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub(crate) struct ContactSums {
+    pub stored: Real,
+    pub friction: Real,
+    pub breakage: Real,
+    pub force: Real,
+    pub active: u64,
+    pub breaks: u64,
+}
+
+impl ContactSums {
+    pub fn add(&mut self, o: &Self) {
+        self.stored += o.stored;
+        self.friction += o.friction;
+        self.breakage += o.breakage;
+        self.force += o.force;
+        self.active += o.active;
+        self.breaks += o.breaks;
+    }
+}
+
+#[inline(always)]
+pub(crate) fn disk(p: &Particles, i: usize) -> DiskState {
+    DiskState {
+        position: p.position[i],
+        velocity: p.velocity[i],
+        spin: p.spin[i],
+        radius: p.radius[i],
+        mass: p.mass[i],
+        phase: p.phase[i],
+    }
+}
+
+/// Advances one contact: create when within `range`, respond, delete when it no longer
+/// persists and its gap exceeds `range`. Returns the response's energy and force terms.
+#[inline(always)]
+pub(crate) fn advance_contact<L: ContactLaw>(
+    law: &L,
+    kin: &ContactKinematics,
+    state: &mut Option<L::State>,
+    slot: &mut ContactSlot,
+    range: Real,
+    sums: &mut ContactSums,
+) {
+    let st = match state {
+        Some(s) => s,
+        None if kin.gap <= range => state.insert(law.new_state(kin)),
+        None => {
+            *slot = ContactSlot::default();
+            return;
+        }
+    };
+    let r = law.respond(kin, st);
+    let (t1, t2) = kin.torques(r.force, r.moment);
+    *slot = ContactSlot {
+        force: r.force,
+        torque1: t1,
+        torque2: t2,
+        events: r.events,
+    };
+    sums.stored += r.stored_energy;
+    sums.friction += r.dissipated_friction;
+    sums.breakage += r.dissipated_breakage;
+    sums.force += r.force.length();
+    sums.active += 1;
+    sums.breaks += u64::from(r.events.count());
+    if kin.gap > range && !law.persists(st) {
+        *state = None;
+    }
+}
+
+/// What every task of the contact pass reads.
+struct PassInput<'a, L> {
+    law: &'a L,
+    p: &'a Particles,
+    dt: Real,
+    range: Real,
+}
+
+fn contact_chunk<L: ContactLaw>(
+    input: &PassInput<'_, L>,
+    pairs: &[(u32, u32)],
+    states: &mut [Option<L::State>],
+    slots: &mut [ContactSlot],
+    sums: &mut ContactSums,
+) {
+    let PassInput { law, p, dt, range } = *input;
+    let mut s = ContactSums::default();
+    let t = p.thickness;
+    for ((&(i, j), state), slot) in pairs.iter().zip(states.iter_mut()).zip(slots.iter_mut()) {
+        let (i, j) = (i as usize, j as usize);
+        if state.is_none() {
+            // cheap rejection of candidate pairs that are not touching
+            let reach = p.radius[i] + p.radius[j] + range;
+            if (p.position[j] - p.position[i]).length_squared() > reach * reach {
+                *slot = ContactSlot::default();
+                continue;
+            }
+        }
+        let kin = ContactKinematics::disk_disk(&disk(p, i), &disk(p, j), t, dt);
+        advance_contact(law, &kin, state, slot, range, &mut s);
+    }
+    *sums = s;
+}
+
+/// Contact pass over the whole store; `sums` gets one entry per chunk.
+pub(crate) fn contact_pass<L: ContactLaw>(
+    pool: Option<&rayon::ThreadPool>,
+    law: &L,
+    p: &Particles,
+    dt: Real,
+    range: Real,
+    store: &mut ContactStore<L::State>,
+    sums: &mut Vec<ContactSums>,
+) -> ContactSums {
+    let chunks = store.pairs.len().div_ceil(CONTACT_CHUNK);
+    sums.clear();
+    sums.resize(chunks, ContactSums::default());
+    let ContactStore {
+        pairs,
+        states,
+        slots,
+        ..
+    } = store;
+    let input = PassInput { law, p, dt, range };
+    match pool {
+        Some(pool) => pool.install(|| {
+            pairs
+                .par_chunks(CONTACT_CHUNK)
+                .zip(states.par_chunks_mut(CONTACT_CHUNK))
+                .zip(slots.par_chunks_mut(CONTACT_CHUNK))
+                .zip(sums.par_iter_mut())
+                .for_each(|(((pc, st), sl), s)| contact_chunk(&input, pc, st, sl, s));
+        }),
+        None => pairs
+            .chunks(CONTACT_CHUNK)
+            .zip(states.chunks_mut(CONTACT_CHUNK))
+            .zip(slots.chunks_mut(CONTACT_CHUNK))
+            .zip(sums.iter_mut())
+            .for_each(|(((pc, st), sl), s)| contact_chunk(&input, pc, st, sl, s)),
+    }
+    let mut total = ContactSums::default();
+    for s in sums.iter() {
+        total.add(s);
+    }
+    total
+}
+
+fn sum_chunk<S>(store: &ContactStore<S>, base: usize, force: &mut [Vec2], torque: &mut [Real]) {
+    for (k, (f, t)) in force.iter_mut().zip(torque.iter_mut()).enumerate() {
+        let i = base + k;
+        let (a, b) = (store.csr_start[i] as usize, store.csr_start[i + 1] as usize);
+        let mut fi = Vec2::ZERO;
+        let mut ti = 0.0;
+        for &e in &store.csr[a..b] {
+            let slot = &store.slots[(e >> 1) as usize];
+            if e & 1 == 1 {
+                fi += slot.force;
+                ti += slot.torque2;
+            } else {
+                fi -= slot.force;
+                ti += slot.torque1;
+            }
+        }
+        *f = fi;
+        *t = ti;
+    }
+}
+
+/// Sets every particle's force and torque to the sum of its contact slots, in CSR order.
+pub(crate) fn sum_pass<S: Send + Sync>(
+    pool: Option<&rayon::ThreadPool>,
+    store: &ContactStore<S>,
+    force: &mut [Vec2],
+    torque: &mut [Real],
+) {
+    match pool {
+        Some(pool) => pool.install(|| {
+            force
+                .par_chunks_mut(PARTICLE_CHUNK)
+                .zip(torque.par_chunks_mut(PARTICLE_CHUNK))
+                .enumerate()
+                .for_each(|(c, (f, t))| sum_chunk(store, c * PARTICLE_CHUNK, f, t));
+        }),
+        None => force
+            .chunks_mut(PARTICLE_CHUNK)
+            .zip(torque.chunks_mut(PARTICLE_CHUNK))
+            .enumerate()
+            .for_each(|(c, (f, t))| sum_chunk(store, c * PARTICLE_CHUNK, f, t)),
+    }
+}
+
+/// Largest squared displacement since `reference` (m²); a max is order-independent.
+pub(crate) fn max_displacement2(
+    pool: Option<&rayon::ThreadPool>,
+    x: &[Vec2],
+    reference: &[Vec2],
+) -> Real {
+    let chunk = |(a, b): (&[Vec2], &[Vec2])| {
+        a.iter().zip(b).fold(0.0, |m: Real, (x, r)| {
+            let d = (*x - *r).length_squared();
+            // NaN counts as infinitely far, so a broken state forces a rebuild, not a skip
+            if d.is_nan() { Real::INFINITY } else { m.max(d) }
+        })
+    };
+    match pool {
+        Some(pool) => pool.install(|| {
+            x.par_chunks(4 * PARTICLE_CHUNK)
+                .zip(reference.par_chunks(4 * PARTICLE_CHUNK))
+                .map(chunk)
+                .reduce(|| 0.0, Real::max)
+        }),
+        None => x
+            .chunks(4 * PARTICLE_CHUNK)
+            .zip(reference.chunks(4 * PARTICLE_CHUNK))
+            .map(chunk)
+            .fold(0.0, Real::max),
+    }
+}

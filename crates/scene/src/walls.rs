@@ -1,0 +1,336 @@
+//! Rigid walls: line segments and circular arcs moving at a prescribed velocity, each recording
+//! the reaction force and moment the particles exert on it.
+//!
+//! Wall contacts use their own law (a linear law whose stiffness the caller gives), never the
+//! flat joint. Geometry is one function per shape pair: [`disk_segment`], [`disk_arc`].
+
+use mesodem_contact::ContactLaw;
+use mesodem_core::{Real, Vec2, WallId, cross};
+use serde::{Deserialize, Serialize};
+
+use crate::SceneError;
+use crate::error::in_closed;
+
+/// The optional wall part of a scene. `()` is "no walls" and costs nothing.
+pub trait Walls: Send + Sync {
+    /// `false` only for the absent implementation `()`.
+    const PRESENT: bool;
+    /// Law of disk–wall contacts.
+    type Law: ContactLaw;
+    /// The disk–wall law.
+    fn law(&self) -> &Self::Law;
+    /// Number of walls.
+    fn count(&self) -> usize;
+    /// Point of wall `w` closest to `x` (m).
+    fn closest_point(&self, w: usize, x: Vec2) -> Vec2;
+    /// Velocity of wall `w` over the coming step (m/s).
+    fn velocity(&self, w: usize) -> Vec2;
+    /// Reference point of wall `w` for its reaction moment (segment midpoint, arc centre).
+    fn reference_point(&self, w: usize) -> Vec2;
+    /// Moves every wall by `velocity·dt`.
+    fn advance(&mut self, dt: Real);
+    /// Stores the reaction on wall `w` from the last force pass.
+    fn set_reaction(&mut self, w: usize, force: Vec2, moment: Real);
+}
+
+/// Placeholder law of the absent wall set; never called.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct NoWallLaw;
+
+impl ContactLaw for NoWallLaw {
+    type State = ();
+    fn new_state(&self, _: &mesodem_contact::ContactKinematics) {}
+    fn respond(
+        &self,
+        _: &mesodem_contact::ContactKinematics,
+        _: &mut (),
+    ) -> mesodem_contact::ContactResponse {
+        mesodem_contact::ContactResponse::default()
+    }
+    fn stiffness(
+        &self,
+        _: &mesodem_contact::ContactKinematics,
+        _: &(),
+    ) -> mesodem_contact::ContactStiffness {
+        mesodem_contact::ContactStiffness::default()
+    }
+    fn persists(&self, _: &()) -> bool {
+        false
+    }
+}
+
+impl Walls for () {
+    const PRESENT: bool = false;
+    type Law = NoWallLaw;
+    fn law(&self) -> &NoWallLaw {
+        &NoWallLaw
+    }
+    fn count(&self) -> usize {
+        0
+    }
+    fn closest_point(&self, _: usize, x: Vec2) -> Vec2 {
+        x
+    }
+    fn velocity(&self, _: usize) -> Vec2 {
+        Vec2::ZERO
+    }
+    fn reference_point(&self, _: usize) -> Vec2 {
+        Vec2::ZERO
+    }
+    fn advance(&mut self, _: Real) {}
+    fn set_reaction(&mut self, _: usize, _: Vec2, _: Real) {}
+}
+
+/// Closest point to the disk centre `x` on the segment [a, b]: a + clamp((x−a)·d/|d|², 0, 1)·d.
+#[inline]
+#[must_use]
+pub fn disk_segment(x: Vec2, a: Vec2, b: Vec2) -> Vec2 {
+    let d = b - a;
+    let l2 = d.length_squared();
+    if l2 > 0.0 {
+        a + ((x - a).dot(d) / l2).clamp(0.0, 1.0) * d
+    } else {
+        a
+    }
+}
+
+/// Closest point to the disk centre `x` on the arc of `centre`, `radius`, from angle `start`
+/// counter-clockwise over `sweep` ∈ (0, 2π] (rad): the radial projection when its angle lies on
+/// the arc, else the nearer end point. A disk at the centre itself gets the start point.
+#[inline]
+#[must_use]
+pub fn disk_arc(x: Vec2, centre: Vec2, radius: Real, start: Real, sweep: Real) -> Vec2 {
+    let d = x - centre;
+    let dist = d.length();
+    let tau = std::f64::consts::TAU;
+    let at = |a: Real| centre + radius * Vec2::new(a.cos(), a.sin());
+    if dist.is_nan() || dist <= 0.0 {
+        return at(start);
+    }
+    let rel = (d.y.atan2(d.x) - start).rem_euclid(tau);
+    if rel <= sweep {
+        return centre + (radius / dist) * d;
+    }
+    let (p0, p1) = (at(start), at(start + sweep));
+    if (x - p0).length_squared() <= (x - p1).length_squared() {
+        p0
+    } else {
+        p1
+    }
+}
+
+/// Shape of one wall.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub enum WallShape {
+    /// Line segment from `a` to `b` (m).
+    Segment {
+        /// First end.
+        a: Vec2,
+        /// Second end.
+        b: Vec2,
+    },
+    /// Circular arc (a full circle when `sweep` = 2π): loading cylinders, supports.
+    Arc {
+        /// Centre (m).
+        centre: Vec2,
+        /// Radius (m).
+        radius: Real,
+        /// Start angle (rad).
+        start: Real,
+        /// Counter-clockwise sweep (rad), in (0, 2π].
+        sweep: Real,
+    },
+}
+
+impl WallShape {
+    /// Point closest to `x`.
+    #[must_use]
+    pub fn closest_point(&self, x: Vec2) -> Vec2 {
+        match *self {
+            WallShape::Segment { a, b } => disk_segment(x, a, b),
+            WallShape::Arc {
+                centre,
+                radius,
+                start,
+                sweep,
+            } => disk_arc(x, centre, radius, start, sweep),
+        }
+    }
+
+    /// Segment midpoint or arc centre.
+    #[must_use]
+    pub fn reference_point(&self) -> Vec2 {
+        match *self {
+            WallShape::Segment { a, b } => 0.5 * (a + b),
+            WallShape::Arc { centre, .. } => centre,
+        }
+    }
+
+    fn translate(&mut self, d: Vec2) {
+        match self {
+            WallShape::Segment { a, b } => {
+                *a += d;
+                *b += d;
+            }
+            WallShape::Arc { centre, .. } => *centre += d,
+        }
+    }
+}
+
+/// One wall with its prescribed velocity and last reaction.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Wall {
+    /// Current shape and position.
+    pub shape: WallShape,
+    /// Prescribed velocity (m/s).
+    pub velocity: Vec2,
+    /// Total displacement since creation (m).
+    pub displacement: Vec2,
+    /// Force the particles exert on the wall (N), from the last force pass.
+    pub reaction_force: Vec2,
+    /// Moment of that force about the reference point plus the contact couples (N·m).
+    pub reaction_moment: Real,
+}
+
+/// A set of segment and arc walls sharing one disk–wall law `WL`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WallSet<WL> {
+    law: WL,
+    walls: Vec<Wall>,
+}
+
+impl<WL: ContactLaw> WallSet<WL> {
+    /// An empty set whose contacts follow `law` (e.g. a `LinearLaw` of the caller's stiffness).
+    #[must_use]
+    pub fn new(law: WL) -> Self {
+        Self {
+            law,
+            walls: Vec::new(),
+        }
+    }
+
+    fn push(&mut self, shape: WallShape) -> Result<WallId, SceneError> {
+        let id = u32::try_from(self.walls.len()).map_err(|_| SceneError::TooMany {
+            what: "walls",
+            count: self.walls.len(),
+            limit: u32::MAX as usize,
+        })?;
+        self.walls.push(Wall {
+            shape,
+            velocity: Vec2::ZERO,
+            displacement: Vec2::ZERO,
+            reaction_force: Vec2::ZERO,
+            reaction_moment: 0.0,
+        });
+        Ok(WallId(id))
+    }
+
+    /// Adds the segment [a, b] (distinct, finite ends).
+    pub fn add_segment(&mut self, a: Vec2, b: Vec2) -> Result<WallId, SceneError> {
+        for v in [a.x, a.y, b.x, b.y] {
+            in_closed("segment end", v, f64::MIN, f64::MAX)?;
+        }
+        in_closed(
+            "segment length",
+            (b - a).length(),
+            f64::MIN_POSITIVE,
+            f64::MAX,
+        )?;
+        self.push(WallShape::Segment { a, b })
+    }
+
+    /// Adds an arc of `radius` > 0 about `centre`, from `start` over `sweep` ∈ (0, 2π] (rad).
+    pub fn add_arc(
+        &mut self,
+        centre: Vec2,
+        radius: Real,
+        start: Real,
+        sweep: Real,
+    ) -> Result<WallId, SceneError> {
+        in_closed("arc centre.x", centre.x, f64::MIN, f64::MAX)?;
+        in_closed("arc centre.y", centre.y, f64::MIN, f64::MAX)?;
+        in_closed("arc radius", radius, f64::MIN_POSITIVE, f64::MAX)?;
+        in_closed("arc start", start, f64::MIN, f64::MAX)?;
+        in_closed("arc sweep", sweep, f64::MIN_POSITIVE, std::f64::consts::TAU)?;
+        self.push(WallShape::Arc {
+            centre,
+            radius,
+            start,
+            sweep,
+        })
+    }
+
+    /// Adds a full circle (a cylindrical support or punch).
+    pub fn add_circle(&mut self, centre: Vec2, radius: Real) -> Result<WallId, SceneError> {
+        self.add_arc(centre, radius, 0.0, std::f64::consts::TAU)
+    }
+
+    /// Sets the prescribed velocity of wall `id` (m/s).
+    pub fn set_velocity(&mut self, id: WallId, v: Vec2) -> Result<(), SceneError> {
+        in_closed("wall velocity.x", v.x, f64::MIN, f64::MAX)?;
+        in_closed("wall velocity.y", v.y, f64::MIN, f64::MAX)?;
+        let count = self.walls.len();
+        self.walls
+            .get_mut(id.index())
+            .ok_or(SceneError::UnknownWall { wall: id, count })?
+            .velocity = v;
+        Ok(())
+    }
+
+    /// Wall `id`.
+    #[must_use]
+    pub fn wall(&self, id: WallId) -> Option<&Wall> {
+        self.walls.get(id.index())
+    }
+
+    /// All walls, by id.
+    #[must_use]
+    pub fn walls(&self) -> &[Wall] {
+        &self.walls
+    }
+
+    /// Reaction (force, moment) on wall `id` from the last force pass.
+    #[must_use]
+    pub fn reaction(&self, id: WallId) -> Option<(Vec2, Real)> {
+        self.walls
+            .get(id.index())
+            .map(|w| (w.reaction_force, w.reaction_moment))
+    }
+}
+
+impl<WL: ContactLaw> Walls for WallSet<WL> {
+    const PRESENT: bool = true;
+    type Law = WL;
+    fn law(&self) -> &WL {
+        &self.law
+    }
+    fn count(&self) -> usize {
+        self.walls.len()
+    }
+    fn closest_point(&self, w: usize, x: Vec2) -> Vec2 {
+        self.walls[w].shape.closest_point(x)
+    }
+    fn velocity(&self, w: usize) -> Vec2 {
+        self.walls[w].velocity
+    }
+    fn reference_point(&self, w: usize) -> Vec2 {
+        self.walls[w].shape.reference_point()
+    }
+    fn advance(&mut self, dt: Real) {
+        for w in &mut self.walls {
+            let d = dt * w.velocity;
+            w.shape.translate(d);
+            w.displacement += d;
+        }
+    }
+    fn set_reaction(&mut self, w: usize, force: Vec2, moment: Real) {
+        self.walls[w].reaction_force = force;
+        self.walls[w].reaction_moment = moment;
+    }
+}
+
+/// Moment about `reference` of a force `f` applied at `point` plus a couple `m`.
+#[inline]
+pub(crate) fn moment_about(reference: Vec2, point: Vec2, f: Vec2, m: Real) -> Real {
+    cross(point - reference, f) + m
+}

@@ -1,0 +1,128 @@
+//! Shared test helpers: a bonded linear spring law with an exact energy, and assemblies.
+#![allow(dead_code)]
+
+use mesodem_contact::{
+    ContactKinematics, ContactLaw, ContactResponse, ContactStiffness, InstallBond,
+};
+use mesodem_core::{Particles, Phase, Vec2};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// Linear normal spring K_n (tension and compression while bonded, compression only once
+/// broken) and an incremental shear spring K_s; the bond breaks when the tensile normal force
+/// exceeds `strength`. Stored energy ½F_n²/K_n + ½F_s²/K_s.
+#[derive(Debug, Clone, Copy)]
+pub struct BondSpring {
+    pub kn: f64,
+    pub ks: f64,
+    pub strength: f64,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SpringState {
+    pub bonded: bool,
+    pub shear: f64,
+}
+
+impl ContactLaw for BondSpring {
+    type State = SpringState;
+    fn new_state(&self, _: &ContactKinematics) -> SpringState {
+        SpringState {
+            bonded: false,
+            shear: 0.0,
+        }
+    }
+    fn respond(&self, kin: &ContactKinematics, st: &mut SpringState) -> ContactResponse {
+        let mut normal = self.kn * kin.gap; // tension positive
+        let mut events = mesodem_contact::BreakEvents::default();
+        let mut breakage = 0.0;
+        if st.bonded && normal > self.strength {
+            st.bonded = false;
+            events.tension = 1;
+            breakage = 0.5 * normal * normal / self.kn + 0.5 * st.shear * st.shear / self.ks;
+            st.shear = 0.0;
+        }
+        if !st.bonded {
+            normal = normal.min(0.0);
+        }
+        if st.bonded || normal < 0.0 {
+            st.shear -= self.ks * kin.rel_velocity.dot(kin.tangent()) * kin.dt;
+        } else {
+            st.shear = 0.0;
+        }
+        ContactResponse {
+            force: -normal * kin.normal + st.shear * kin.tangent(),
+            moment: 0.0,
+            normal_force: normal,
+            shear_force: st.shear,
+            stored_energy: 0.5 * normal * normal / self.kn + 0.5 * st.shear * st.shear / self.ks,
+            dissipated_breakage: breakage,
+            events,
+            ..ContactResponse::default()
+        }
+    }
+    fn stiffness(&self, _: &ContactKinematics, _: &SpringState) -> ContactStiffness {
+        ContactStiffness {
+            normal: self.kn,
+            shear: self.ks,
+            rotational: 0.0,
+        }
+    }
+    fn persists(&self, st: &SpringState) -> bool {
+        st.bonded
+    }
+}
+
+impl InstallBond for BondSpring {
+    fn install(&self, _: &ContactKinematics) -> SpringState {
+        SpringState {
+            bonded: true,
+            shear: 0.0,
+        }
+    }
+}
+
+/// A triangular (hexagonal) lattice of `nx × ny` touching disks of radius `r`, density `rho`.
+pub fn hex_lattice(nx: usize, ny: usize, r: f64, rho: f64) -> Particles {
+    let mut p = Particles::new(1.0);
+    let dy = r * 3f64.sqrt();
+    for j in 0..ny {
+        for i in 0..nx {
+            let x = 2.0 * r * i as f64 + if j % 2 == 1 { r } else { 0.0 };
+            let phase = if (i * 7 + j * 3) % 5 == 0 {
+                Phase::Aggregate
+            } else {
+                Phase::Paste
+            };
+            p.push_disk(Vec2::new(x, dy * j as f64), r, rho, phase)
+                .unwrap();
+        }
+    }
+    p
+}
+
+/// Seeded random velocities and spins of magnitude up to `v` (m/s) and `v / r` (rad/s).
+pub fn shake(p: &mut Particles, v: f64, seed: u64) {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    for i in 0..p.len() {
+        p.velocity[i] = Vec2::new(rng.gen_range(-v..v), rng.gen_range(-v..v));
+        p.spin[i] = rng.gen_range(-v..v) / p.radius[i];
+    }
+}
+
+/// Bitwise equality of two particle stores' kinematic state.
+pub fn assert_bitwise_equal(a: &Particles, b: &Particles) {
+    assert_eq!(a.len(), b.len());
+    for i in 0..a.len() {
+        let ok = a.position[i].x.to_bits() == b.position[i].x.to_bits()
+            && a.position[i].y.to_bits() == b.position[i].y.to_bits()
+            && a.velocity[i].x.to_bits() == b.velocity[i].x.to_bits()
+            && a.velocity[i].y.to_bits() == b.velocity[i].y.to_bits()
+            && a.spin[i].to_bits() == b.spin[i].to_bits()
+            && a.rotation[i].to_bits() == b.rotation[i].to_bits()
+            && a.force[i].x.to_bits() == b.force[i].x.to_bits()
+            && a.force[i].y.to_bits() == b.force[i].y.to_bits()
+            && a.torque[i].to_bits() == b.torque[i].to_bits();
+        assert!(ok, "particle {i} differs");
+    }
+}
