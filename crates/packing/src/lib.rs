@@ -9,6 +9,8 @@ pub use sampling::{NumberTable, SamplingBasis, ks_distance_by_volume, sample_dia
 pub use size_distribution::{SieveCurve, SizeDistribution};
 pub mod mixture;
 pub mod presets;
+pub mod specimen;
 
 pub use mixture::{Mixture, PhaseSpec};
 pub use presets::{Geometry, Paste, paper_mixture};
+pub use specimen::{SPECIMEN_FORMAT, Specimen, SpecimenContact, write_atomic};

@@ -105,6 +105,51 @@ impl<S> ContactStore<S> {
             })
     }
 
+    /// Replaces the store by `contacts` (pairs `(i, j)` with i < j < n, strictly increasing,
+    /// each with its state), as when a specimen is loaded. The pairs are then kept through
+    /// every rebuild while they hold a state.
+    pub(crate) fn seed(
+        &mut self,
+        contacts: Vec<(u32, u32, S)>,
+        n: usize,
+    ) -> Result<(), crate::SceneError> {
+        let mut last: Option<(u32, u32)> = None;
+        for &(i, j, _) in &contacts {
+            if i >= j || j as usize >= n || last.is_some_and(|l| l >= (i, j)) {
+                return Err(crate::SceneError::InvalidParameter {
+                    name: "seeded contact (i, j): need i < j < particle count, strictly increasing",
+                    value: f64::from(j),
+                    min: 0.0,
+                    max: n as f64,
+                });
+            }
+            last = Some((i, j));
+        }
+        self.pairs.clear();
+        self.states.clear();
+        for (i, j, st) in contacts {
+            self.pairs.push((i, j));
+            self.states.push(Some(st));
+        }
+        self.slots.clear();
+        self.slots.resize(self.pairs.len(), ContactSlot::default());
+        self.rebuild_csr(n);
+        Ok(())
+    }
+
+    /// Active contacts as `(i, j, state)` in store order (for saving a specimen).
+    #[must_use]
+    pub fn to_states(&self) -> Vec<(u32, u32, S)>
+    where
+        S: Clone,
+    {
+        self.pairs
+            .iter()
+            .zip(&self.states)
+            .filter_map(|(&(i, j), s)| s.as_ref().map(|s| (i, j, s.clone())))
+            .collect()
+    }
+
     /// Replaces the pair list by the union of `candidates` (sorted, unique) and every old pair
     /// that holds a state; states move with their pairs, new pairs start inactive. Then
     /// rebuilds the CSR adjacency for `n` particles. O(pairs + n).

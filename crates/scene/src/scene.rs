@@ -172,6 +172,7 @@ pub struct SceneBuilder<L: ContactLaw, W: Walls = (), G: BodyForce = (), D: Load
     dt: Option<Real>,
     safety: TimeStepParams,
     constraints: Constraints,
+    seeded: Option<Vec<(u32, u32, L::State)>>,
 }
 
 impl<L: ContactLaw> Scene<L> {
@@ -188,6 +189,7 @@ impl<L: ContactLaw> Scene<L> {
             dt: None,
             safety: TimeStepParams::default(),
             constraints: Constraints::new(),
+            seeded: None,
         }
     }
 }
@@ -205,6 +207,7 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> SceneBuilder<L, W, G, D>
             dt,
             safety,
             constraints,
+            seeded,
             ..
         } = self;
         SceneBuilder {
@@ -218,6 +221,7 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> SceneBuilder<L, W, G, D>
             dt,
             safety,
             constraints,
+            seeded,
         }
     }
 
@@ -233,6 +237,7 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> SceneBuilder<L, W, G, D>
             dt,
             safety,
             constraints,
+            seeded,
             ..
         } = self;
         SceneBuilder {
@@ -246,6 +251,7 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> SceneBuilder<L, W, G, D>
             dt,
             safety,
             constraints,
+            seeded,
         }
     }
 
@@ -261,6 +267,7 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> SceneBuilder<L, W, G, D>
             dt,
             safety,
             constraints,
+            seeded,
             ..
         } = self;
         SceneBuilder {
@@ -274,6 +281,7 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> SceneBuilder<L, W, G, D>
             dt,
             safety,
             constraints,
+            seeded,
         }
     }
 
@@ -325,6 +333,13 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> SceneBuilder<L, W, G, D>
         self
     }
 
+    /// Starts from existing contacts `(i, j, state)` (i < j, strictly increasing), e.g. the
+    /// joints of a saved specimen; checked by [`SceneBuilder::build`].
+    pub fn contacts(mut self, contacts: Vec<(u32, u32, L::State)>) -> Self {
+        self.seeded = Some(contacts);
+        self
+    }
+
     /// Validates everything and builds the scene.
     pub fn build(self) -> Result<Scene<L, W, G, D>, SceneError> {
         let SceneBuilder {
@@ -338,6 +353,7 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> SceneBuilder<L, W, G, D>
             dt,
             safety,
             constraints,
+            seeded,
         } = self;
         let n = particles.len();
         if n > (u32::MAX >> 1) as usize {
@@ -413,6 +429,9 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> SceneBuilder<L, W, G, D>
             dirty: true,
         };
         scene.set_threads(params.threads)?;
+        if let Some(c) = seeded {
+            scene.contacts.seed(c, n)?;
+        }
         scene.wall_prev_velocity = (0..nw).map(|w| scene.walls.velocity(w)).collect();
         match dt {
             Some(dt) => scene.set_time_step(dt)?,

@@ -1,0 +1,172 @@
+//! A specimen: everything needed to start (or restart) a test on a packed, jointed assembly —
+//! particles, contacts with their law states, the bounding box, and a record of how it was
+//! made. Saved as JSON (readable) or as compact binary (bincode); loading validates it.
+
+use std::path::Path;
+
+use mesodem_core::{Particles, Real, Vec2};
+use serde::de::DeserializeOwned;
+use serde::{Deserialize, Serialize};
+
+use crate::PackingError;
+
+/// Version of the specimen file layout written by this crate.
+pub const SPECIMEN_FORMAT: u32 = 1;
+
+/// One contact of a specimen: the particle indices (i < j) and the law state.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SpecimenContact<S> {
+    /// Index of body 1.
+    pub i: u32,
+    /// Index of body 2.
+    pub j: u32,
+    /// Contact-law state (for the flat-jointed material: linear contact or flat joint).
+    pub state: S,
+}
+
+/// A packed specimen with its contact states `S` and a provenance record `P` (the generator's
+/// parameters and seed).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Specimen<S, P = ()> {
+    /// File layout version ([`SPECIMEN_FORMAT`]).
+    pub format: u32,
+    /// The particles (positions, radii, masses, phases; velocities as saved).
+    pub particles: Particles,
+    /// Contacts sorted by (i, j).
+    pub contacts: Vec<SpecimenContact<S>>,
+    /// Lower-left corner of the specimen's nominal outline (m).
+    pub min: Vec2,
+    /// Upper-right corner of the specimen's nominal outline (m).
+    pub max: Vec2,
+    /// How it was made (parameters, seed, measured statistics).
+    pub provenance: P,
+}
+
+impl<S, P> Specimen<S, P> {
+    /// Width of the nominal outline (m).
+    #[must_use]
+    pub fn width(&self) -> Real {
+        self.max.x - self.min.x
+    }
+
+    /// Height of the nominal outline (m).
+    #[must_use]
+    pub fn height(&self) -> Real {
+        self.max.y - self.min.y
+    }
+
+    /// Checks the layout version, the outline, the particle arrays and the contact indices
+    /// (in range, i < j, strictly increasing pairs).
+    pub fn validate(&self) -> Result<(), PackingError> {
+        let bad = |message: String| Err(PackingError::InvalidSpecimen(message));
+        if self.format != SPECIMEN_FORMAT {
+            return bad(format!(
+                "format {} is not the supported format {SPECIMEN_FORMAT}",
+                self.format
+            ));
+        }
+        if !(self.min.is_finite()
+            && self.max.is_finite()
+            && self.max.x > self.min.x
+            && self.max.y > self.min.y)
+        {
+            return bad(format!(
+                "outline {:?}–{:?} is empty or not finite",
+                self.min, self.max
+            ));
+        }
+        let p = &self.particles;
+        if !p.is_consistent() {
+            return bad("particle arrays differ in length or hold non-finite values".into());
+        }
+        if !(p.thickness.is_finite() && p.thickness > 0.0) {
+            return bad(format!("thickness {} must be finite and > 0", p.thickness));
+        }
+        for k in 0..p.len() {
+            if !(p.radius[k] > 0.0 && p.mass[k] > 0.0 && p.inertia[k] > 0.0) {
+                return bad(format!(
+                    "particle {k} has a non-positive radius, mass or inertia"
+                ));
+            }
+        }
+        let n = p.len() as u64;
+        let mut last: Option<(u32, u32)> = None;
+        for (k, c) in self.contacts.iter().enumerate() {
+            if u64::from(c.j) >= n || c.i >= c.j {
+                return bad(format!(
+                    "contact {k} joins particles {} and {} (count {n}; need i < j < count)",
+                    c.i, c.j
+                ));
+            }
+            if last.is_some_and(|l| l >= (c.i, c.j)) {
+                return bad(format!(
+                    "contact {k} ({}, {}) is out of order or repeated",
+                    c.i, c.j
+                ));
+            }
+            last = Some((c.i, c.j));
+        }
+        Ok(())
+    }
+}
+
+impl<S: Serialize + DeserializeOwned, P: Serialize + DeserializeOwned> Specimen<S, P> {
+    /// Writes the specimen as pretty JSON to `path` (via a temporary file and a rename, so an
+    /// interrupted write never leaves a truncated file).
+    pub fn save_json(&self, path: &Path) -> Result<(), PackingError> {
+        let text = serde_json::to_vec_pretty(self)
+            .map_err(|e| PackingError::InvalidSpecimen(e.to_string()))?;
+        write_atomic(path, &text)
+    }
+
+    /// Reads and validates a JSON specimen.
+    pub fn load_json(path: &Path) -> Result<Self, PackingError> {
+        let bytes = read(path)?;
+        let s: Self = serde_json::from_slice(&bytes)
+            .map_err(|e| PackingError::InvalidSpecimen(format!("{}: {e}", path.display())))?;
+        s.validate()?;
+        Ok(s)
+    }
+
+    /// Writes the specimen as compact binary (bincode, little-endian, fixed-width integers).
+    pub fn save_binary(&self, path: &Path) -> Result<(), PackingError> {
+        let bytes =
+            bincode::serialize(self).map_err(|e| PackingError::InvalidSpecimen(e.to_string()))?;
+        write_atomic(path, &bytes)
+    }
+
+    /// Reads and validates a binary specimen. Size fields are bounded by the file length, so
+    /// a corrupted file is an error, not an allocation failure.
+    pub fn load_binary(path: &Path) -> Result<Self, PackingError> {
+        use bincode::Options;
+        let bytes = read(path)?;
+        let s: Self = bincode::DefaultOptions::new()
+            .with_fixint_encoding()
+            .allow_trailing_bytes()
+            .with_limit(bytes.len() as u64 * 8 + 1024)
+            .deserialize(&bytes)
+            .map_err(|e| PackingError::InvalidSpecimen(format!("{}: {e}", path.display())))?;
+        s.validate()?;
+        Ok(s)
+    }
+}
+
+fn read(path: &Path) -> Result<Vec<u8>, PackingError> {
+    std::fs::read(path).map_err(|source| PackingError::Io {
+        path: path.display().to_string(),
+        source,
+    })
+}
+
+/// Writes `bytes` to a temporary file next to `path`, then renames it over `path`.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), PackingError> {
+    let io = |source: std::io::Error| PackingError::Io {
+        path: path.display().to_string(),
+        source,
+    };
+    let mut tmp = path.as_os_str().to_owned();
+    tmp.push(format!(".tmp{}", std::process::id()));
+    let tmp = std::path::PathBuf::from(tmp);
+    std::fs::write(&tmp, bytes).map_err(io)?;
+    std::fs::rename(&tmp, path).map_err(io)
+}
