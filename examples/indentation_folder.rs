@@ -1,5 +1,5 @@
 //! Analyses a folder of indentation curves: Oliver–Pharr per indent, quality control, grid
-//! statistics, microporomechanics inversion, and writes
+//! statistics, Gaussian-mixture phases (k by BIC), microporomechanics inversion, and writes
 //! `indents.csv`, `summary.json`, `modulus_hardness.svg`, `c_alpha.svg`.
 //!
 //! Usage: `cargo run --release --example indentation_folder -- [FOLDER] [OUTPUT_DIR]`.
@@ -9,6 +9,7 @@
 
 use mesodem_indentation::Error;
 use mesodem_indentation::elastic_scaling::PorousScheme;
+use mesodem_indentation::gaussian_mixture::{ComponentCount, GaussianMixtureParams, free_parameters};
 use mesodem_indentation::grid_report::{GridParams, GridSummary, analyse_folder, write_text};
 use mesodem_indentation::hardness_scaling::HardnessCoefficients;
 use mesodem_indentation::homogenisation::{Scheme, paste_aggregate_3d};
@@ -48,8 +49,21 @@ fn run() -> Result<(), Error> {
         println!("  {}: {:?} ({})", r.name, r.status, r.reason.as_deref().unwrap_or(""));
     }
 
-    let scaling = HardnessCoefficients::reconstruction(PorousScheme::SelfConsistent);
     let values = report.accepted_values();
+    // Phases by BIC over k = 1..=3, where there are more indents than free parameters.
+    let k_max = (1..=3).rev().find(|&k| values.len() > free_parameters(k));
+    let phases = match k_max {
+        Some(max) => Some(report.deconvolve_phases(&GaussianMixtureParams { components: ComponentCount::ByBic { max }, ..Default::default() })?),
+        None => None,
+    };
+    if let Some(g) = &phases {
+        println!("Gaussian mixture: {} phase(s) by BIC ({:?})", g.phases.len(), g.candidates.iter().map(|c| (c.components, c.bic.round())).collect::<Vec<_>>());
+        for p in &g.phases {
+            println!("  weight {:.3}: M = {:.2} ± {:.2} GPa, H = {:.3} ± {:.3} GPa, rho {:.2}", p.weight, p.modulus_mean / 1e9, p.modulus_std / 1e9, p.hardness_mean / 1e9, p.hardness_std / 1e9, p.correlation);
+        }
+    }
+
+    let scaling = HardnessCoefficients::reconstruction(PorousScheme::SelfConsistent);
     let inversion = if values.len() >= 4 {
         let inv = invert(&values, &scaling, &InversionParams::default())?;
         plot_c_alpha(&inv, &out.join("c_alpha.svg"))?;
@@ -63,7 +77,11 @@ fn run() -> Result<(), Error> {
     } else {
         None
     };
-    write_text(&out.join("summary.json"), &GridSummary::new(&report, inversion).to_json()?)?;
+    let mut summary = GridSummary::new(&report, inversion);
+    if let Some(g) = phases {
+        summary = summary.with_phases(g);
+    }
+    write_text(&out.join("summary.json"), &summary.to_json()?)?;
     println!("outputs in {}", out.display());
     Ok(())
 }

@@ -78,7 +78,7 @@ impl CalibratedSeries {
 
     /// From coefficients for h in nm and A in nm² (vendor convention).
     ///
-    /// Term k has exponent e_k = 2^(1−k); A[m²] = 1e-18·Σ C_k (1e9·h[m])^e_k, so the SI
+    /// Term k has exponent e_k = 2^(1−k); A\[m²\] = 1e-18·Σ C_k (1e9·h\[m\])^e_k, so the SI
     /// coefficient is C_k·1e-18·1e9^e_k.
     pub fn from_nm(coefficients_nm: &[f64]) -> Result<Self> {
         let si = coefficients_nm

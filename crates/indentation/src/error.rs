@@ -193,6 +193,30 @@ pub enum Error {
         /// The value.
         value: f64,
     },
+    /// The (M, H) cloud does not vary along one axis, so no mixture can be fitted.
+    #[error(
+        "the (M, H) cloud has no spread in {quantity}: std {std} is not above the round-off \
+         level {resolution}"
+    )]
+    DegenerateCloud {
+        /// "M" or "H".
+        quantity: &'static str,
+        /// The population standard deviation found (Pa).
+        std: f64,
+        /// N·ε·|mean| (Pa), the smallest spread distinguishable from round-off.
+        resolution: f64,
+    },
+    /// A Gaussian-mixture phase lost all its points during expectation–maximisation.
+    #[error(
+        "Gaussian-mixture phase {component} has no points left at EM iteration {iteration}; \
+         fit fewer phases"
+    )]
+    EmptyMixtureComponent {
+        /// Index of the phase (in the fit's internal order).
+        component: usize,
+        /// EM iteration (0: the k-means start).
+        iteration: usize,
+    },
     /// A plot or report could not be produced.
     #[error("output: {message}")]
     Output {

@@ -4,6 +4,7 @@
 use crate::area_function::AreaFunction;
 use crate::curve::IndentationCurve;
 use crate::error::{Error, Result};
+use crate::gaussian_mixture::{GaussianMixtureFit, GaussianMixtureParams, fit_gaussian_mixture};
 use crate::grid_statistics::GridStatistics;
 use crate::inversion::{IndentValue, InversionResult};
 use crate::oliver_pharr::{OliverPharrParams, oliver_pharr};
@@ -202,6 +203,12 @@ impl GridReport {
             .collect()
     }
 
+    /// Gaussian-mixture deconvolution of the accepted (M, H) cloud into phases
+    /// ([`crate::gaussian_mixture`]).
+    pub fn deconvolve_phases(&self, params: &GaussianMixtureParams) -> Result<GaussianMixtureFit> {
+        fit_gaussian_mixture(&self.accepted_values(), params)
+    }
+
     /// The table as CSV (SI units): name, P_max, h_max, S, h_c, A_c, M, H, status, reason.
     pub fn to_csv(&self) -> String {
         let mut s = String::from(
@@ -227,7 +234,8 @@ impl GridReport {
     }
 }
 
-/// The JSON summary: grid statistics, the inversion (if run) and its labelled provenance.
+/// The JSON summary: grid statistics, the inversion (if run) and its labelled provenance, and
+/// the Gaussian-mixture phases (if run; `null` otherwise).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct GridSummary {
     /// Statistics of the accepted indents.
@@ -238,6 +246,9 @@ pub struct GridSummary {
     pub coefficients_source: Option<String>,
     /// The inversion result.
     pub inversion: Option<InversionResult>,
+    /// The Gaussian-mixture deconvolution of the accepted (M, H) cloud.
+    #[serde(default)]
+    pub phases: Option<GaussianMixtureFit>,
 }
 
 impl GridSummary {
@@ -248,7 +259,15 @@ impl GridSummary {
             discarded_fraction: report.statistics.discarded_fraction(),
             coefficients_source: inversion.as_ref().map(|i| i.coefficients_source.clone()),
             inversion,
+            phases: None,
         }
+    }
+
+    /// Adds the Gaussian-mixture phases.
+    #[must_use]
+    pub fn with_phases(mut self, phases: GaussianMixtureFit) -> Self {
+        self.phases = Some(phases);
+        self
     }
 
     /// Pretty JSON.

@@ -61,7 +61,7 @@ pub enum Pi1 {
 
 /// A coefficient table for one scheme and indenter; also the [`HardnessScaling`] it defines.
 ///
-/// Π_2(α, η) = S(η)·Σ_i Σ_j p2[i][j] α^i (1 − η)^j.
+/// Π_2(α, η) = S(η)·Σ_i Σ_j p2\[i\]\[j\] α^i (1 − η)^j.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct HardnessCoefficients {
     /// Porous scheme (fixes η_0 and S(η)).
@@ -76,7 +76,7 @@ pub struct HardnessCoefficients {
     pub h_s: SolidHardness,
     /// Π_1.
     pub pi_1: Pi1,
-    /// Π_2 coefficient matrix p2[i][j] (α^i (1 − η)^j).
+    /// Π_2 coefficient matrix p2\[i\]\[j\] (α^i (1 − η)^j).
     pub pi_2: Vec<Vec<f64>>,
     /// Largest α the fits may be used at (default 0.9, reference note §3.1).
     pub alpha_max: f64,

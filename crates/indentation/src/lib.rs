@@ -10,6 +10,7 @@ pub mod elastic;
 pub mod elastic_scaling;
 pub mod error;
 pub mod friction;
+pub mod gaussian_mixture;
 pub mod grid_report;
 pub mod grid_statistics;
 pub mod hardness_scaling;
@@ -27,6 +28,9 @@ pub mod units;
 pub use area_function::{AreaFunction, CalibratedSeries, IdealBerkovich};
 pub use curve::{IndentationCurve, Segment, SegmentKind, SegmentSource};
 pub use error::{Error, Result};
+pub use gaussian_mixture::{
+    ComponentCount, GaussianMixtureFit, GaussianMixtureParams, MixturePhase, fit_gaussian_mixture,
+};
 pub use oliver_pharr::{
     IndenterElasticity, OliverPharrParams, OliverPharrResult, StiffnessAt, ThermalDrift,
     oliver_pharr,

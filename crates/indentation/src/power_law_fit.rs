@@ -83,7 +83,7 @@ fn solve3(a: [[f64; 3]; 3], r: [f64; 3]) -> Option<[f64; 3]> {
 /// Fits P = B (h − h_f)^m to the points (h, P), normalised by `h_ref` and `p_ref`.
 ///
 /// Needs at least 4 points with positive loads. Returns the fit whatever its exponent; the
-/// physical checks (1 < m ≤ 2, h_f < h_max) are the caller's ([`crate::oliver_pharr`]).
+/// physical checks (1 < m ≤ 2, h_f < h_max) are the caller's ([`crate::oliver_pharr()`]).
 pub fn fit_power_law(h: &[f64], p: &[f64], h_ref: f64, p_ref: f64) -> Result<PowerLawFit> {
     let n = h.len().min(p.len());
     if n < 4 {
