@@ -77,6 +77,17 @@ pub enum PackingError {
     /// A contact-law parameter is invalid.
     #[error(transparent)]
     Contact(#[from] mesodem_contact::ContactError),
+    /// The scene failed (divergence, no balance within the cycle cap, …).
+    #[error("genesis stage '{stage}': {source}")]
+    Scene {
+        /// Genesis stage.
+        stage: &'static str,
+        /// The cause.
+        source: mesodem_scene::SceneError,
+    },
+    /// An integrator parameter is invalid.
+    #[error(transparent)]
+    Integrator(#[from] mesodem_integrator::IntegratorError),
     /// A core value is invalid.
     #[error(transparent)]
     Core(#[from] mesodem_core::CoreError),

@@ -1,16 +1,20 @@
 #![doc = include_str!("../README.md")]
 
 pub mod error;
+pub mod genesis;
 pub mod sampling;
 pub mod size_distribution;
 
 pub use error::PackingError;
-pub use sampling::{NumberTable, SamplingBasis, ks_distance_by_volume, sample_diameters};
+pub use sampling::{
+    NumberTable, SamplingBasis, ks_distance_by_number, ks_distance_by_volume, sample_diameters,
+};
 pub use size_distribution::{SieveCurve, SizeDistribution};
 pub mod mixture;
 pub mod presets;
 pub mod specimen;
 
+pub use genesis::{GeneratedSpecimen, GenesisParams, GenesisRecord, GenesisReport, generate};
 pub use mixture::{Mixture, PhaseSpec};
 pub use presets::{Geometry, Paste, paper_mixture};
 pub use specimen::{SPECIMEN_FORMAT, Specimen, SpecimenContact, write_atomic};

@@ -49,7 +49,7 @@ impl NumberTable {
             number[i] = number[i - 1] + dp / d2;
         }
         let total = number[GRID];
-        if !(total > 0.0) || !total.is_finite() {
+        if total.is_nan() || total <= 0.0 || !total.is_finite() {
             return Err(PackingError::OutOfRange {
                 name: "distribution volume",
                 value: total,
@@ -188,6 +188,27 @@ pub fn ks_distance_by_volume(diameters: &[f64], dist: &SizeDistribution) -> f64 
         worst = worst.max((acc / total - p).abs());
     }
     worst
+}
+
+/// Kolmogorov–Smirnov distance between the number-weighted empirical CDF of `diameters` and
+/// the distribution's number CDF (the right measure for a phase with a few large particles,
+/// whose volume-weighted CDF jumps by each particle's share).
+pub fn ks_distance_by_number(
+    diameters: &[f64],
+    dist: &SizeDistribution,
+) -> Result<f64, PackingError> {
+    let table = NumberTable::new(dist)?;
+    let mut d: Vec<f64> = diameters.to_vec();
+    d.sort_by(f64::total_cmp);
+    let n = d.len() as f64;
+    let mut worst = 0.0f64;
+    for (k, &x) in d.iter().enumerate() {
+        let p = table.number_cdf(x);
+        worst = worst
+            .max((k as f64 / n - p).abs())
+            .max(((k + 1) as f64 / n - p).abs());
+    }
+    Ok(worst)
 }
 
 #[cfg(test)]

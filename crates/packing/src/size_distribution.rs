@@ -136,7 +136,7 @@ impl SieveCurve {
 
 /// A size distribution of one phase (diameters in m, volume basis).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case")]
+#[serde(rename_all = "snake_case")]
 pub enum SizeDistribution {
     /// A tabulated sieve curve.
     Sieve(SieveCurve),

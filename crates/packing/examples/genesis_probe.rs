@@ -1,0 +1,25 @@
+//! Quick probe of the genesis on a small prism (development aid).
+use mesodem_packing::*;
+fn main() -> Result<(), PackingError> {
+    let args: Vec<String> = std::env::args().collect();
+    let which = args.get(1).map(String::as_str).unwrap_or("quick");
+    let g = match which {
+        "prism" => Geometry::PRISM,
+        "beam" => Geometry::FLEXURE,
+        "qbeam" => Geometry::QUICK_FLEXURE,
+        _ => Geometry::QUICK_PRISM,
+    };
+    let threads = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(1);
+    let mix = paper_mixture(Paste::M20L30, presets::PASTE_MEDIAN)?;
+    let mut p = GenesisParams::paper(g, mix, 7)?;
+    p.threads = threads;
+    if let Some(phi) = args.get(3).and_then(|s| s.parse().ok()) {
+        p.solid_fraction = phi;
+    }
+    let s0 = std::time::Instant::now();
+    let s = generate(&p)?;
+    let r = &s.provenance.report;
+    println!("{}", serde_json::to_string_pretty(r).unwrap());
+    eprintln!("total {:.2} s", s0.elapsed().as_secs_f64());
+    Ok(())
+}

@@ -1,0 +1,782 @@
+//! Specimen genesis (Yang et al. 2026 §4.3.2; Itasca fistPkg material genesis, flat-joint note
+//! §B.7): place the particles of a mixture with overlap inside rigid walls at a target solid
+//! fraction, relax them with the linear law and high local damping to a balanced state,
+//! install flat joints on every contact within the installation gap, balance again, and
+//! (optionally) remove the walls and balance once more.
+
+use std::time::Instant;
+
+use mesodem_contact::{
+    ElasticProps, FlatJoint, FlatJointParams, FlatJointedMaterial, LinearLaw, LinearParams,
+    LinearStiffness, MaterialContact, PhaseTable, estimate_deformability,
+};
+use mesodem_core::{Particles, Phase, Vec2};
+use mesodem_integrator::IntegratorParams;
+use mesodem_scene::{BalanceParams, Scene, SceneError, WallSet, Walls};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+use crate::error::{PackingError, check, positive};
+use crate::{Geometry, Mixture, SamplingBasis, Specimen, SpecimenContact, sample_diameters};
+
+/// Largest target solid fraction accepted: beyond about 0.9 a random polydisperse disk packing
+/// cannot relax inside rigid walls without locked-in overlap.
+pub const MAX_SOLID_FRACTION: f64 = 0.9;
+
+/// Parameters of the genesis.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GenesisParams {
+    /// Specimen outline (m); the specimen occupies [0, width] × [0, height].
+    pub geometry: Geometry,
+    /// The mixture (phases, fractions, properties, size distributions).
+    pub mixture: Mixture,
+    /// Seed of the placement and size sampling.
+    pub seed: u64,
+    /// Target solid fraction Σπr²/(width·height), overlaps ignored (fistPkg cloud porosity).
+    pub solid_fraction: f64,
+    /// How sizes are sampled.
+    pub sampling: SamplingBasis,
+    /// Disk thickness t (m).
+    pub thickness: f64,
+    /// Local damping during genesis (Yang et al.: 0.5).
+    pub damping: f64,
+    /// Isotropic wall pressure the packing is brought to by grain scaling before the joints
+    /// are installed (Pa; fistPkg material pressure P_m), or `None` to keep the pressure the
+    /// relaxation leaves. Below jamming a relaxed packing has almost no contacts; a target
+    /// solid fraction above jamming, or grain scaling, makes the contact network percolate.
+    pub packing_pressure: Option<f64>,
+    /// Relative tolerance on the packing pressure (fistPkg: 1 %).
+    pub pressure_tolerance: f64,
+    /// Balanced-ratio tolerance (Yang et al.: 1e-5).
+    pub balance_tol: f64,
+    /// Cycle cap of each balanced solve.
+    pub max_cycles: u64,
+    /// Flat joints are installed on contacts with gap ≤ this value (m, ≥ 0; fistPkg g_i = 0).
+    pub installation_gap: f64,
+    /// Strengths and options of the installed joints; their E* and κ* are replaced by the
+    /// estimate from each phase's E and ν ([`deformability_from_mixture`]).
+    pub joint: FlatJointParams,
+    /// Remove the walls at the end and balance again.
+    pub release: bool,
+    /// Worker threads.
+    pub threads: usize,
+    /// Attempts per particle to find a spot with little overlap.
+    pub placement_attempts: u32,
+}
+
+impl GenesisParams {
+    /// The paper's procedure for `geometry` and `mixture`, joint strengths of M20L30
+    /// (σ_t = 15 MPa, c = 180 MPa, φ = 11.35°, μ = 0; N_r = 2), seed `seed`.
+    pub fn paper(geometry: Geometry, mixture: Mixture, seed: u64) -> Result<Self, PackingError> {
+        let placeholder = PhaseTable::uniform(ElasticProps::new(1.0, 1.0)?);
+        Ok(Self {
+            geometry,
+            mixture,
+            seed,
+            solid_fraction: 0.86,
+            sampling: SamplingBasis::Volume,
+            thickness: 1.0,
+            damping: 0.5,
+            packing_pressure: Some(1e6),
+            pressure_tolerance: 0.05,
+            balance_tol: 1e-5,
+            max_cycles: 500_000,
+            installation_gap: 0.0,
+            joint: FlatJointParams::new(placeholder, 15e6, 180e6, 11.35f64.to_radians(), 0.0)?,
+            release: true,
+            threads: 1,
+            placement_attempts: 40,
+        })
+    }
+
+    /// Checks every field.
+    pub fn validate(&self) -> Result<(), PackingError> {
+        positive("width", self.geometry.width)?;
+        positive("height", self.geometry.height)?;
+        if !(self.solid_fraction > 0.0 && self.solid_fraction <= MAX_SOLID_FRACTION) {
+            return Err(PackingError::UnreachableSolidFraction {
+                requested: self.solid_fraction,
+                max: MAX_SOLID_FRACTION,
+            });
+        }
+        positive("thickness", self.thickness)?;
+        check("damping", self.damping, "[0, 1)", |v| {
+            (0.0..1.0).contains(&v)
+        })?;
+        check(
+            "pressure_tolerance",
+            self.pressure_tolerance,
+            "(0, 1)",
+            |v| v > 0.0 && v < 1.0,
+        )?;
+        if let Some(p) = self.packing_pressure {
+            positive("packing_pressure", p)?;
+        }
+        check("balance_tol", self.balance_tol, "(0, 1)", |v| {
+            v > 0.0 && v < 1.0
+        })?;
+        check("installation_gap", self.installation_gap, "[0, ∞)", |v| {
+            v >= 0.0
+        })?;
+        check("threads", self.threads as f64, "[1, 1024]", |v| {
+            (1.0..=1024.0).contains(&v)
+        })?;
+        if self.max_cycles == 0 || self.placement_attempts == 0 {
+            return Err(PackingError::OutOfRange {
+                name: "max_cycles/placement_attempts",
+                value: 0.0,
+                range: "[1, ∞)",
+            });
+        }
+        let limit = self.geometry.particle_cap();
+        for p in self.mixture.phases() {
+            if p.sizes.min() >= limit {
+                return Err(PackingError::ParticleTooLarge {
+                    diameter: p.sizes.min(),
+                    limit,
+                });
+            }
+        }
+        self.joint.validate()?;
+        Ok(())
+    }
+}
+
+/// Contact properties (E*, κ*) of each phase from its E and ν, by the affine estimate of
+/// `estimate_deformability` for a random disk packing (coordination 4, porosity 0.16, λ = 1).
+/// An estimate: the elastic protocol calibrates it.
+pub fn deformability_from_mixture(
+    mixture: &Mixture,
+) -> Result<PhaseTable<ElasticProps>, PackingError> {
+    let one = |phase: Phase| -> Result<ElasticProps, PackingError> {
+        let p = mixture
+            .phase(phase)
+            .or_else(|| mixture.phases().first())
+            .ok_or(PackingError::FractionsDoNotSumToOne { sum: 0.0 })?;
+        let est = estimate_deformability(p.modulus, p.poisson, 4.0, 0.16, 1.0)?;
+        Ok(ElasticProps::new(est.modulus, est.stiffness_ratio)?)
+    };
+    Ok(PhaseTable {
+        paste: one(Phase::Paste)?,
+        aggregate: one(Phase::Aggregate)?,
+    })
+}
+
+/// Cycles and wall time of one genesis stage.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StageReport {
+    /// Stage name.
+    pub stage: String,
+    /// Cycles run.
+    pub cycles: u64,
+    /// Balanced ratio at the end.
+    pub ratio: f64,
+    /// Wall time (s).
+    pub seconds: f64,
+}
+
+/// What the genesis achieved.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GenesisReport {
+    /// Particles generated.
+    pub particles: usize,
+    /// Particles per phase (paste, aggregate).
+    pub count_by_phase: (usize, usize),
+    /// Solid area per phase over total solid area (paste, aggregate).
+    pub phase_fractions: (f64, f64),
+    /// Σπr² over the outline area, overlaps ignored.
+    pub solid_fraction: f64,
+    /// Area fraction net of contact overlaps (PFC porosity definition, note §E.4).
+    pub area_fraction: f64,
+    /// Mean number of contacts per particle, 2N_c/N_p.
+    pub coordination: f64,
+    /// Flat joints installed.
+    pub joints: usize,
+    /// Fraction of each phase's volume moved below the size cap (paste, aggregate).
+    pub capped_volume: (f64, f64),
+    /// Size cap (m).
+    pub cap: f64,
+    /// The stages.
+    pub stages: Vec<StageReport>,
+    /// Total wall time (s).
+    pub seconds: f64,
+}
+
+/// How a specimen was made: the parameters and what they achieved.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GenesisRecord {
+    /// The parameters (with the joint's E*, κ* as installed).
+    pub params: GenesisParams,
+    /// The outcome.
+    pub report: GenesisReport,
+    /// The law the specimen's states belong to.
+    pub law: FlatJointedMaterial,
+}
+
+/// A genesis specimen.
+pub type GeneratedSpecimen = Specimen<MaterialContact, GenesisRecord>;
+
+/// The flat-jointed material of a genesis: joints with `params.joint` strengths and the
+/// mixture's deformability, frictionless linear contacts elsewhere.
+pub fn genesis_law(params: &GenesisParams) -> Result<FlatJointedMaterial, PackingError> {
+    let materials = deformability_from_mixture(&params.mixture)?;
+    let joint = FlatJoint::new(FlatJointParams {
+        materials,
+        ..params.joint
+    })?;
+    let linear = LinearLaw::new(LinearParams::new(
+        LinearStiffness::Deformability(materials),
+        0.0,
+        0.0,
+    )?)?;
+    Ok(FlatJointedMaterial { joint, linear })
+}
+
+/// Runs the genesis.
+pub fn generate(params: &GenesisParams) -> Result<GeneratedSpecimen, PackingError> {
+    let start = Instant::now();
+    params.validate()?;
+    let g = params.geometry;
+    let cap = g.particle_cap();
+    let (mixture, moved) = params.mixture.capped(cap)?;
+    let moved_of = |ph: Phase| moved.iter().find(|(p, _)| *p == ph).map_or(0.0, |m| m.1);
+    let law = genesis_law(params)?;
+    let mut rng = ChaCha8Rng::seed_from_u64(params.seed);
+
+    // 1. sizes per phase, placed largest first with bounded overlap
+    let solid = params.solid_fraction * g.area();
+    let mut disks: Vec<(f64, Phase, f64)> = Vec::new();
+    for p in mixture.phases() {
+        for d in sample_diameters(
+            &p.sizes,
+            p.volume_fraction * solid,
+            params.sampling,
+            &mut rng,
+        )? {
+            disks.push((0.5 * d, p.phase, p.density));
+        }
+    }
+    disks.sort_by(|a, b| b.0.total_cmp(&a.0));
+    let positions = place(&disks, g, params.placement_attempts, &mut rng);
+    let mut particles = Particles::new(params.thickness);
+    for ((r, phase, rho), x) in disks.iter().zip(&positions) {
+        particles.push_disk(*x, *r, *rho, *phase)?;
+    }
+
+    // 2. relax inside rigid, frictionless walls
+    let wall_law = law.linear;
+    let mut walls = WallSet::new(wall_law);
+    let (w, h) = (g.width, g.height);
+    let corners = [
+        Vec2::ZERO,
+        Vec2::new(w, 0.0),
+        Vec2::new(w, h),
+        Vec2::new(0.0, h),
+    ];
+    for k in 0..4 {
+        walls
+            .add_segment(corners[k], corners[(k + 1) % 4])
+            .map_err(scene_err("walls"))?;
+    }
+    let integrator = IntegratorParams::new().with_damping(params.damping)?;
+    let mut scene = Scene::builder(particles, law)
+        .walls(walls)
+        .threads(params.threads)
+        .integrator(integrator)
+        .build()
+        .map_err(scene_err("build"))?;
+    let balance =
+        BalanceParams::new(params.balance_tol, params.max_cycles).map_err(scene_err("balance"))?;
+    let mut stages = Vec::new();
+    let true_mass = scene.particles().mass.clone();
+    let true_inertia_ratio: Vec<f64> = {
+        let p = scene.particles();
+        (0..p.len())
+            .map(|k| p.inertia[k] / (p.mass[k] * p.radius[k] * p.radius[k]))
+            .collect()
+    };
+    let true_density: Vec<f64> = {
+        let p = scene.particles();
+        (0..p.len())
+            .map(|k| p.mass[k] / (std::f64::consts::PI * p.radius[k] * p.radius[k] * p.thickness))
+            .collect()
+    };
+    let _ = true_mass;
+    stages.push(calm(&mut scene, 0.25, params.max_cycles)?);
+    equalise_masses(&mut scene)?;
+    let coarse = BalanceParams::new(1e-3_f64.max(params.balance_tol), params.max_cycles)
+        .map_err(scene_err("balance"))?;
+    let mean_d =
+        2.0 * scene.particles().radius.iter().sum::<f64>() / scene.particles().len().max(1) as f64;
+    let reference_pressure = params.packing_pressure.unwrap_or(1e6);
+    let floor = reference_pressure * mean_d * params.thickness;
+    stages.push(solve(&mut scene, &coarse, floor, "relax")?);
+    if let Some(target) = params.packing_pressure {
+        stages.push(grain_scaling(
+            &mut scene,
+            target,
+            params.pressure_tolerance,
+            &coarse,
+            floor,
+        )?);
+    }
+    stages.push(solve(&mut scene, &balance, floor, "balance at pressure")?);
+
+    // 3. joints on every contact within the installation gap, balance again
+    let joints = scene
+        .install_bonds_within(params.installation_gap)
+        .map_err(scene_err("install"))?;
+    equalise_masses(&mut scene)?;
+    stages.push(solve(&mut scene, &balance, floor, "balance with joints")?);
+
+    // 4. release
+    let (particles, contacts) = if params.release {
+        let particles = scene.particles().clone();
+        let contacts = scene.contacts().to_states();
+        let mut free = Scene::builder(particles, law)
+            .contacts(contacts)
+            .threads(params.threads)
+            .integrator(integrator)
+            .build()
+            .map_err(scene_err("release"))?;
+        equalise_masses(&mut free)?;
+        stages.push(solve(&mut free, &balance, floor, "release")?);
+        (free.particles().clone(), free.contacts().to_states())
+    } else {
+        (scene.particles().clone(), scene.contacts().to_states())
+    };
+    let mut particles = particles;
+    // true masses back: m = ρπR²t with the grown radii, I in the original proportion (½mR²)
+    for k in 0..particles.len() {
+        let r = particles.radius[k];
+        particles.mass[k] = true_density[k] * std::f64::consts::PI * r * r * particles.thickness;
+        particles.inertia[k] = true_inertia_ratio[k] * particles.mass[k] * r * r;
+    }
+    particles.velocity.fill(Vec2::ZERO);
+    particles.spin.fill(0.0);
+    particles.clear_forces();
+
+    let report = measure(
+        &particles,
+        &contacts,
+        g,
+        joints,
+        (moved_of(Phase::Paste), moved_of(Phase::Aggregate)),
+        cap,
+        stages,
+        start,
+    );
+    Ok(Specimen {
+        format: crate::SPECIMEN_FORMAT,
+        particles,
+        contacts: contacts
+            .into_iter()
+            .map(|(i, j, state)| SpecimenContact { i, j, state })
+            .collect(),
+        min: Vec2::ZERO,
+        max: Vec2::new(w, h),
+        provenance: GenesisRecord {
+            params: params.clone(),
+            report,
+            law,
+        },
+    })
+}
+
+fn scene_err(stage: &'static str) -> impl Fn(SceneError) -> PackingError {
+    move |source| PackingError::Scene { stage, source }
+}
+
+fn refresh_time_step<W: Walls>(
+    scene: &mut Scene<FlatJointedMaterial, W>,
+) -> Result<(), PackingError> {
+    let dt = scene
+        .stable_time_step(&Default::default())
+        .map_err(scene_err("time step"))?;
+    scene.set_time_step(dt).map_err(scene_err("time step"))
+}
+
+/// Cycles until the balanced ratio ⟨|F_unbal|⟩ / max(⟨|F_c|⟩, F_ref) < tol, with
+/// F_ref = P_m·d̄·t the typical contact force at the packing pressure. The floor keeps the
+/// paper's ratio meaningful when the joints were installed force-free and the walls are gone
+/// (then ⟨|F_c|⟩ → 0 and the plain ratio is noise over noise).
+fn solve<W: Walls>(
+    scene: &mut Scene<FlatJointedMaterial, W>,
+    balance: &BalanceParams,
+    force_floor: f64,
+    stage: &'static str,
+) -> Result<StageReport, PackingError> {
+    let t = Instant::now();
+    for cycles in 1..=balance.max_cycles {
+        scene.step().map_err(scene_err(stage))?;
+        let r = scene.report();
+        let ratio = r.mean_unbalanced / r.mean_contact_force.max(force_floor);
+        if ratio < balance.tol {
+            return Ok(StageReport {
+                stage: stage.into(),
+                cycles,
+                ratio,
+                seconds: t.elapsed().as_secs_f64(),
+            });
+        }
+    }
+    let r = scene.report();
+    Err(PackingError::Scene {
+        stage,
+        source: SceneError::NotBalanced {
+            cycles: balance.max_cycles,
+            ratio: r.mean_unbalanced / r.mean_contact_force.max(force_floor),
+            tol: balance.tol,
+        },
+    })
+}
+
+/// fistPkg calming: cycle in bursts of 5 steps, zeroing all velocities after each, until the
+/// largest overlap over the smaller diameter is ≤ `limit` (fistPkg: 0.25); the time step is
+/// re-estimated as contacts appear.
+fn calm<W: Walls>(
+    scene: &mut Scene<FlatJointedMaterial, W>,
+    limit: f64,
+    max_cycles: u64,
+) -> Result<StageReport, PackingError> {
+    let t = Instant::now();
+    let mut cycles = 0;
+    loop {
+        if cycles % 50 == 0 {
+            refresh_time_step(scene)?;
+        }
+        for _ in 0..5 {
+            scene.step().map_err(scene_err("calm"))?;
+        }
+        cycles += 5;
+        let p = scene.particles_mut();
+        p.velocity.fill(Vec2::ZERO);
+        p.spin.fill(0.0);
+        let worst = max_overlap_ratio(scene);
+        if worst <= limit {
+            break;
+        }
+        if cycles >= max_cycles {
+            return Err(PackingError::Scene {
+                stage: "calm",
+                source: SceneError::NotBalanced {
+                    cycles,
+                    ratio: worst,
+                    tol: limit,
+                },
+            });
+        }
+    }
+    refresh_time_step(scene)?;
+    Ok(StageReport {
+        stage: "calm".into(),
+        cycles,
+        ratio: scene.report().ratio,
+        seconds: t.elapsed().as_secs_f64(),
+    })
+}
+
+/// Largest overlap over the smaller diameter among the active contacts.
+fn max_overlap_ratio<W: Walls>(scene: &Scene<FlatJointedMaterial, W>) -> f64 {
+    let p = scene.particles();
+    scene
+        .contacts()
+        .iter()
+        .fold(0.0, |m: f64, (_, i, j, _, _)| {
+            let (i, j) = (i.index(), j.index());
+            let overlap = p.radius[i] + p.radius[j] - (p.position[j] - p.position[i]).length();
+            m.max(overlap / (2.0 * p.radius[i].min(p.radius[j])))
+        })
+}
+
+/// Mean wall pressure p = ½(F_x/(H t) + F_y/(W t)) from the right and top walls (Pa).
+fn wall_pressure(scene: &Scene<FlatJointedMaterial, WallSet<LinearLaw>>) -> f64 {
+    let w = scene.walls().walls();
+    let t = scene.particles().thickness;
+    let (width, height) = match (w[0].shape, w[1].shape) {
+        (
+            mesodem_scene::WallShape::Segment { a, b },
+            mesodem_scene::WallShape::Segment { a: c, b: d },
+        ) => ((b - a).length(), (d - c).length()),
+        _ => (1.0, 1.0),
+    };
+    0.5 * (w[1].reaction_force.x.abs() / (height * t) + w[2].reaction_force.y.abs() / (width * t))
+}
+
+/// Grain scaling to the pressure `target` (fistPkg `ft_grainScaling`, note §B.7): all radii
+/// are multiplied by 1 + α and the packing re-equilibrated (balanced ratio below
+/// `balance.tol`), until the mean wall pressure p is within `tolerance` of the target. Once the packing
+/// is jammed (more contacts than particles) α = (P_m − p)·2At / Σ_c K_n L² (a uniform radius
+/// change α·L per contact changes the mean stress by Σ K_n α L²/(2At)), limited to ±0.5 %,
+/// and from the second step on the secant through the last two (factor, pressure) points
+/// (the affine formula overestimates the packing's stiffness, non-affine relaxation softens it);
+/// before that the radii grow by 0.2 % a time; once the pressure is bracketed, a guess outside
+/// the bracket is replaced by bisection. Masses follow the radii.
+fn grain_scaling(
+    scene: &mut Scene<FlatJointedMaterial, WallSet<LinearLaw>>,
+    target: f64,
+    tolerance: f64,
+    balance: &BalanceParams,
+    force_floor: f64,
+) -> Result<StageReport, PackingError> {
+    let t = Instant::now();
+    let area = {
+        let w = scene.walls().walls();
+        match (w[0].shape, w[1].shape) {
+            (
+                mesodem_scene::WallShape::Segment { a, b },
+                mesodem_scene::WallShape::Segment { a: c, b: d },
+            ) => (b - a).length() * (d - c).length(),
+            _ => 1.0,
+        }
+    };
+    let thickness = scene.particles().thickness;
+    let mut cycles = 0;
+    // cumulative radius factor, with a bracket (p < target below, p > target above)
+    let (mut scale, mut lo, mut hi) = (1.0f64, None::<f64>, None::<f64>);
+    let mut previous: Option<(f64, f64)> = None;
+    for _ in 0..200 {
+        let p = wall_pressure(scene);
+        if (p - target).abs() <= tolerance * target {
+            return Ok(StageReport {
+                stage: "grain scaling".into(),
+                cycles,
+                ratio: p,
+                seconds: t.elapsed().as_secs_f64(),
+            });
+        }
+        if p < target {
+            lo = Some(scale);
+        } else {
+            hi = Some(scale);
+        }
+        let mut sum = 0.0;
+        let mut touching = 0usize;
+        {
+            let part = scene.particles();
+            for (_, i, j, state, _) in scene.contacts().iter() {
+                let (i, j) = (i.index(), j.index());
+                let l = (part.position[j] - part.position[i]).length();
+                if l < part.radius[i] + part.radius[j]
+                    && let MaterialContact::Linear(s) = state
+                {
+                    sum += s.normal_stiffness * l * l;
+                    touching += 1;
+                }
+            }
+        }
+        let secant = previous.and_then(|(s0, p0)| {
+            let slope = (p - p0) / (scale - s0);
+            (slope.is_finite() && slope > 0.0).then(|| scale + (target - p) / slope)
+        });
+        previous = Some((scale, p));
+        let guess = if let Some(g) = secant {
+            g.clamp(scale * (1.0 - 5e-3), scale * (1.0 + 5e-3))
+        } else if touching > scene.particles().len() / 2 && sum > 0.0 {
+            scale * (1.0 + ((target - p) * 2.0 * area * thickness / sum).clamp(-5e-3, 5e-3))
+        } else {
+            scale * 1.002
+        };
+        let next = match (lo, hi) {
+            (Some(a), Some(b)) if !(guess > a && guess < b) => 0.5 * (a + b),
+            _ => guess,
+        };
+        let part = scene.particles_mut();
+        let f = next / scale;
+        for k in 0..part.len() {
+            part.radius[k] *= f;
+        }
+        scale = next;
+        // radii changed: force a neighbour rebuild, re-equalise the masses, re-equilibrate
+        scene
+            .modify_contacts_within(0.0, |_, _, _| {})
+            .map_err(scene_err("grain scaling"))?;
+        equalise_masses(scene)?;
+        cycles += solve(scene, balance, force_floor, "grain scaling")?.cycles;
+    }
+    Err(PackingError::Scene {
+        stage: "grain scaling",
+        source: SceneError::NotBalanced {
+            cycles,
+            ratio: wall_pressure(scene),
+            tol: target,
+        },
+    })
+}
+
+/// Density scaling for the static stages of the genesis: each particle gets the mass
+/// m_i = k_i τ² (k_i its contact stiffness sum; particles without contacts get the median) and
+/// I_i = ½m_iR_i², so every particle has the same critical step and the slow, heavy
+/// aggregates settle as fast as the paste. A balanced state does not depend on the masses;
+/// [`generate`] restores the true masses at the end. Then the time step is re-estimated.
+fn equalise_masses<W: Walls>(
+    scene: &mut Scene<FlatJointedMaterial, W>,
+) -> Result<(), PackingError> {
+    let k = scene.stiffness_per_particle();
+    let mut nonzero: Vec<f64> = k
+        .iter()
+        .map(|d| d.translational)
+        .filter(|&x| x > 0.0)
+        .collect();
+    nonzero.sort_by(f64::total_cmp);
+    let fallback = if nonzero.is_empty() {
+        1.0
+    } else {
+        nonzero[nonzero.len() / 2]
+    };
+    let tau2 = 1e-12;
+    let p = scene.particles_mut();
+    for (i, ki) in k.iter().enumerate() {
+        let kt = if ki.translational > 0.0 {
+            ki.translational
+        } else {
+            fallback
+        };
+        p.mass[i] = kt * tau2;
+        p.inertia[i] = 0.5 * p.mass[i] * p.radius[i] * p.radius[i];
+    }
+    refresh_time_step(scene)
+}
+
+/// Random placement, largest first, fully inside the outline: of `attempts` uniform candidate
+/// spots the one with the smallest overlap relative to the particle's radius is kept (the
+/// first spot with none is taken at once). A uniform cell grid keeps it O(N).
+fn place<R: Rng>(
+    disks: &[(f64, Phase, f64)],
+    g: Geometry,
+    attempts: u32,
+    rng: &mut R,
+) -> Vec<Vec2> {
+    let rmax = disks.iter().map(|d| d.0).fold(0.0, f64::max);
+    let rmin = disks.iter().map(|d| d.0).fold(f64::INFINITY, f64::min);
+    // cells sized for the small particles; large ones are registered in every cell they cover
+    let cell = (4.0 * rmin).max(rmax / 8.0);
+    let nx = ((g.width / cell).ceil() as usize).max(1);
+    let ny = ((g.height / cell).ceil() as usize).max(1);
+    let mut grid: Vec<Vec<u32>> = vec![Vec::new(); nx * ny];
+    let cell_of = |x: f64, y: f64| {
+        let cx = ((x / cell) as usize).min(nx - 1);
+        let cy = ((y / cell) as usize).min(ny - 1);
+        (cx, cy)
+    };
+    let mut out: Vec<Vec2> = Vec::with_capacity(disks.len());
+    for (k, &(r, _, _)) in disks.iter().enumerate() {
+        let mut best = (f64::INFINITY, Vec2::new(0.5 * g.width, 0.5 * g.height));
+        for _ in 0..attempts {
+            let x = Vec2::new(
+                r + rng.r#gen::<f64>() * (g.width - 2.0 * r),
+                r + rng.r#gen::<f64>() * (g.height - 2.0 * r),
+            );
+            let reach = r + rmax;
+            let (x0, y0) = cell_of((x.x - reach).max(0.0), (x.y - reach).max(0.0));
+            let (x1, y1) = cell_of(x.x + reach, x.y + reach);
+            let mut overlap = 0.0f64;
+            for cy in y0..=y1 {
+                for cx in x0..=x1 {
+                    for &o in &grid[cy * nx + cx] {
+                        let o = o as usize;
+                        let d = (out[o] - x).length();
+                        overlap = overlap.max((r + disks[o].0 - d) / r);
+                    }
+                }
+            }
+            if overlap < best.0 {
+                best = (overlap, x);
+            }
+            if overlap <= 0.0 {
+                break;
+            }
+        }
+        let x = best.1;
+        let (x0, y0) = cell_of((x.x - r).max(0.0), (x.y - r).max(0.0));
+        let (x1, y1) = cell_of(x.x + r, x.y + r);
+        for cy in y0..=y1 {
+            for cx in x0..=x1 {
+                grid[cy * nx + cx].push(k as u32);
+            }
+        }
+        out.push(x);
+    }
+    out
+}
+
+#[allow(clippy::too_many_arguments)]
+fn measure<S>(
+    p: &Particles,
+    contacts: &[(u32, u32, S)],
+    g: Geometry,
+    joints: usize,
+    capped_volume: (f64, f64),
+    cap: f64,
+    stages: Vec<StageReport>,
+    start: Instant,
+) -> GenesisReport {
+    let pi = std::f64::consts::PI;
+    let (mut paste, mut agg, mut np, mut na) = (0.0, 0.0, 0, 0);
+    for k in 0..p.len() {
+        let a = pi * p.radius[k] * p.radius[k];
+        match p.phase[k] {
+            Phase::Paste => {
+                paste += a;
+                np += 1;
+            }
+            Phase::Aggregate => {
+                agg += a;
+                na += 1;
+            }
+        }
+    }
+    let total = paste + agg;
+    let mut lens = 0.0;
+    let mut touching = 0usize;
+    for &(i, j, _) in contacts {
+        let (i, j) = (i as usize, j as usize);
+        let (r1, r2) = (p.radius[i], p.radius[j]);
+        let d = (p.position[j] - p.position[i]).length();
+        if d < r1 + r2 {
+            touching += 1;
+            lens += lens_area(r1, r2, d);
+        }
+    }
+    GenesisReport {
+        particles: p.len(),
+        count_by_phase: (np, na),
+        phase_fractions: (paste / total, agg / total),
+        solid_fraction: total / g.area(),
+        area_fraction: (total - lens) / g.area(),
+        coordination: 2.0 * touching as f64 / p.len().max(1) as f64,
+        joints,
+        capped_volume,
+        cap,
+        stages,
+        seconds: start.elapsed().as_secs_f64(),
+    }
+}
+
+/// Area of the intersection of two disks of radii r₁, r₂ at centre distance d (PFC porosity
+/// correction, note §E.4).
+fn lens_area(r1: f64, r2: f64, d: f64) -> f64 {
+    if d >= r1 + r2 {
+        return 0.0;
+    }
+    let (r, s) = (r1.min(r2), r1.max(r2));
+    if d <= s - r {
+        return std::f64::consts::PI * r * r;
+    }
+    let a1 = r1
+        * r1
+        * ((d * d + r1 * r1 - r2 * r2) / (2.0 * d * r1))
+            .clamp(-1.0, 1.0)
+            .acos();
+    let a2 = r2
+        * r2
+        * ((d * d + r2 * r2 - r1 * r1) / (2.0 * d * r2))
+            .clamp(-1.0, 1.0)
+            .acos();
+    let k = 0.5
+        * ((-d + r1 + r2) * (d + r1 - r2) * (d - r1 + r2) * (d + r1 + r2))
+            .max(0.0)
+            .sqrt();
+    a1 + a2 - k
+}
