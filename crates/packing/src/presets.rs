@@ -176,6 +176,60 @@ impl Geometry {
     }
 }
 
+/// The paper's specimens and their quick test variants.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum SpecimenPreset {
+    /// Four-point flexure beam, 45 × 10 mm (Yang et al. §4.3.2).
+    Flexure,
+    /// Compression prism, 20 × 40 mm, about 25,000 particles (§4.3.3).
+    Compression,
+    /// Direct-tension prism, 20 × 40 mm (§4.3.4; the same packing procedure as compression).
+    Tension,
+    /// Flexure beam for tests, 9 × 2 mm, with the paste enlarged ×2 (a few hundred particles).
+    QuickFlexure,
+    /// Prism for tests, 4 × 8 mm, paste enlarged ×2.
+    QuickCompression,
+    /// Prism for tests, 4 × 8 mm, paste enlarged ×2.
+    QuickTension,
+}
+
+impl SpecimenPreset {
+    /// Outline of the specimen.
+    #[must_use]
+    pub fn geometry(self) -> Geometry {
+        match self {
+            SpecimenPreset::Flexure => Geometry::FLEXURE,
+            SpecimenPreset::Compression | SpecimenPreset::Tension => Geometry::PRISM,
+            SpecimenPreset::QuickFlexure => Geometry::QUICK_FLEXURE,
+            SpecimenPreset::QuickCompression | SpecimenPreset::QuickTension => {
+                Geometry::QUICK_PRISM
+            }
+        }
+    }
+
+    /// Volume median of the numerical paste (m): [`PASTE_MEDIAN`], doubled for the quick
+    /// variants (a quarter of the particles per area).
+    #[must_use]
+    pub fn paste_median(self) -> f64 {
+        match self {
+            SpecimenPreset::Flexure | SpecimenPreset::Compression | SpecimenPreset::Tension => {
+                PASTE_MEDIAN
+            }
+            _ => 2.0 * PASTE_MEDIAN,
+        }
+    }
+
+    /// Genesis parameters of this specimen for `paste`, seed `seed` (the procedure of
+    /// [`crate::GenesisParams::paper`]).
+    pub fn genesis(self, paste: Paste, seed: u64) -> Result<crate::GenesisParams, PackingError> {
+        crate::GenesisParams::paper(
+            self.geometry(),
+            paper_mixture(paste, self.paste_median())?,
+            seed,
+        )
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -1,0 +1,320 @@
+//! The bad-input catalogue: each entry is an invalid input to the public API or a file format
+//! and the exact error variant it must produce. Nothing here may panic.
+
+use std::path::PathBuf;
+
+use mesodem::contact::{
+    ContactError, ElasticProps, FlatJoint, FlatJointParams, LinearParams, LinearStiffness,
+    PhaseTable, estimate_deformability,
+};
+use mesodem::core::{CoreError, Particles, Phase, Vec2};
+use mesodem::indentation::{self as ind, ReaderParams};
+use mesodem::integrator::{IntegratorError, IntegratorParams, TimeStepParams};
+use mesodem_packing::{
+    GeneratedSpecimen, GenesisParams, Geometry, Mixture, PackingError, Paste, SieveCurve,
+    SizeDistribution, generate, paper_mixture,
+};
+use mesodem_scene::{BalanceParams, SceneError};
+
+fn joint() -> FlatJointParams {
+    let p = PhaseTable::uniform(ElasticProps {
+        modulus: 40e9,
+        stiffness_ratio: 3.0,
+    });
+    FlatJointParams::new(p, 15e6, 180e6, 0.2, 0.0).unwrap()
+}
+
+fn fj(p: FlatJointParams) -> ContactError {
+    FlatJoint::new(p).unwrap_err()
+}
+
+fn named(err: &ContactError) -> &'static str {
+    match err {
+        ContactError::OutOfRange { name, .. } | ContactError::NotFinite { name, .. } => name,
+        ContactError::ElementCount { .. } => "elements",
+        _ => "?",
+    }
+}
+
+fn read(text: &str) -> Result<ind::IndentationCurve, ind::Error> {
+    ind::read_curve_str(text, &ReaderParams::default())
+}
+
+fn temp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("mesodem-bad-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+#[test]
+fn contact_parameters() {
+    // 1–9: flat-joint fields
+    assert_eq!(
+        named(&fj(FlatJointParams {
+            tensile_strength: -1.0,
+            ..joint()
+        })),
+        "tensile_strength"
+    );
+    assert_eq!(
+        named(&fj(FlatJointParams {
+            cohesion: -1.0,
+            ..joint()
+        })),
+        "cohesion"
+    );
+    assert_eq!(
+        named(&fj(FlatJointParams {
+            friction_angle: 1.6,
+            ..joint()
+        })),
+        "friction_angle"
+    );
+    assert_eq!(
+        named(&fj(FlatJointParams {
+            friction: -0.1,
+            ..joint()
+        })),
+        "friction"
+    );
+    assert!(matches!(
+        fj(FlatJointParams {
+            elements: 0,
+            ..joint()
+        }),
+        ContactError::ElementCount { value: 0, .. }
+    ));
+    assert_eq!(
+        named(&fj(FlatJointParams {
+            radius_multiplier: 0.0,
+            ..joint()
+        })),
+        "radius_multiplier"
+    );
+    assert!(matches!(
+        fj(FlatJointParams {
+            tensile_strength: f64::NAN,
+            ..joint()
+        }),
+        ContactError::NotFinite { .. }
+    ));
+    let zero_modulus = PhaseTable::uniform(ElasticProps {
+        modulus: 0.0,
+        stiffness_ratio: 3.0,
+    });
+    assert_eq!(
+        named(&fj(FlatJointParams {
+            materials: zero_modulus,
+            ..joint()
+        })),
+        "modulus"
+    );
+    let inf_ratio = PhaseTable::uniform(ElasticProps {
+        modulus: 1e9,
+        stiffness_ratio: f64::INFINITY,
+    });
+    assert!(matches!(
+        fj(FlatJointParams {
+            materials: inf_ratio,
+            ..joint()
+        }),
+        ContactError::NotFinite {
+            name: "stiffness_ratio",
+            ..
+        }
+    ));
+    // 10–12: linear law
+    let k = LinearStiffness::Constant {
+        normal: -1.0,
+        shear: 1.0,
+    };
+    assert_eq!(
+        named(&LinearParams::new(k, 0.5, 0.0).unwrap_err()),
+        "normal_stiffness"
+    );
+    let k = LinearStiffness::Constant {
+        normal: 1.0,
+        shear: 1.0,
+    };
+    assert_eq!(
+        named(&LinearParams::new(k, 0.5, 2.0).unwrap_err()),
+        "normal_damping"
+    );
+    assert_eq!(
+        named(&LinearParams::new(k, f64::NAN, 0.0).unwrap_err()),
+        "friction"
+    );
+    // 13–14: deformability estimate beyond the 2-D affine limit ν < 1/3, porosity ≥ 1
+    assert_eq!(
+        named(&estimate_deformability(35e9, 0.4, 4.0, 0.16, 1.0).unwrap_err()),
+        "poisson"
+    );
+    assert_eq!(
+        named(&estimate_deformability(35e9, 0.2, 4.0, 1.0, 1.0).unwrap_err()),
+        "porosity"
+    );
+}
+
+#[test]
+fn particles_integrator_and_scene() {
+    let mut p = Particles::new(1.0);
+    // 15–17: particles
+    assert!(matches!(
+        p.push_disk(Vec2::ZERO, -1e-3, 2100.0, Phase::Paste),
+        Err(CoreError::NotPositive { name: "radius", .. })
+    ));
+    assert!(matches!(
+        p.push_disk(Vec2::ZERO, 1e-3, 0.0, Phase::Paste),
+        Err(CoreError::NotPositive {
+            name: "density",
+            ..
+        })
+    ));
+    assert!(matches!(
+        p.push_disk(Vec2::new(f64::NAN, 0.0), 1e-3, 2100.0, Phase::Paste),
+        Err(CoreError::NotFinite { .. })
+    ));
+    // 18–19: integrator
+    assert!(matches!(
+        IntegratorParams::new().with_damping(1.5),
+        Err(IntegratorError::InvalidParameter { .. })
+    ));
+    assert!(matches!(
+        TimeStepParams::new(0.0),
+        Err(IntegratorError::InvalidParameter { .. })
+    ));
+    // 20–21: balanced solve
+    assert!(matches!(
+        BalanceParams::new(0.0, 100),
+        Err(SceneError::InvalidParameter { .. })
+    ));
+    assert!(matches!(
+        BalanceParams::new(1e-5, 0),
+        Err(SceneError::InvalidParameter { .. })
+    ));
+}
+
+#[test]
+fn distributions_mixtures_and_genesis() {
+    // 22–26: sieve curves and distributions
+    assert!(matches!(
+        SieveCurve::from_csv(""),
+        Err(PackingError::EmptySieveCurve)
+    ));
+    assert!(matches!(
+        SieveCurve::from_csv("diameter,passing\n1,100\n"),
+        Err(PackingError::Csv { line: 1, .. })
+    ));
+    assert!(matches!(
+        SieveCurve::from_csv("diameter [mm],passing [%]\n1,0\nx,100\n"),
+        Err(PackingError::Csv { line: 3, .. })
+    ));
+    assert!(matches!(
+        SieveCurve::from_csv("diameter [mm],passing [%]\n2,0\n1,100\n"),
+        Err(PackingError::NonMonotoneSieveCurve { index: 1, .. })
+    ));
+    assert!(matches!(
+        SieveCurve::from_csv("diameter [mm],passing [%]\n1,0\n2,90\n"),
+        Err(PackingError::SieveCurveNotClosed { .. })
+    ));
+    assert!(matches!(
+        SizeDistribution::Uniform {
+            min: 2e-3,
+            max: 1e-3
+        }
+        .validate(),
+        Err(PackingError::OutOfRange {
+            name: "max diameter",
+            ..
+        })
+    ));
+    // 28: fractions that do not add up
+    let mut phases = paper_mixture(Paste::M20L30, 0.162e-3)
+        .unwrap()
+        .phases()
+        .to_vec();
+    phases[1].volume_fraction = 0.5;
+    assert!(matches!(
+        Mixture::new(phases),
+        Err(PackingError::FractionsDoNotSumToOne { .. })
+    ));
+    // 29–30: genesis
+    let mix = paper_mixture(Paste::M20L30, 0.162e-3).unwrap();
+    let dense = GenesisParams {
+        solid_fraction: 0.97,
+        ..GenesisParams::paper(Geometry::QUICK_PRISM, mix.clone(), 1).unwrap()
+    };
+    assert!(
+        matches!(generate(&dense), Err(PackingError::UnreachableSolidFraction { max, .. }) if max > 0.85 && max < 0.95)
+    );
+    let tiny = GenesisParams::paper(
+        Geometry {
+            width: 0.2e-3,
+            height: 0.2e-3,
+        },
+        mix,
+        1,
+    )
+    .unwrap();
+    assert!(matches!(
+        generate(&tiny),
+        Err(PackingError::ParticleTooLarge { .. })
+    ));
+}
+
+#[test]
+fn specimen_files() {
+    // 31: a file that does not exist
+    assert!(matches!(
+        GeneratedSpecimen::load_json(&temp("none.json")),
+        Err(PackingError::Io { .. })
+    ));
+    // 32: not JSON at all
+    let f = temp("garbage.json");
+    std::fs::write(&f, b"\x00\x01not json").unwrap();
+    assert!(matches!(
+        GeneratedSpecimen::load_json(&f),
+        Err(PackingError::InvalidSpecimen(_))
+    ));
+    // 33: an empty binary file
+    let f = temp("empty.bin");
+    std::fs::write(&f, b"").unwrap();
+    assert!(matches!(
+        GeneratedSpecimen::load_binary(&f),
+        Err(PackingError::InvalidSpecimen(_))
+    ));
+    // 34: a binary file whose length prefix claims 2^60 contacts
+    let f = temp("huge.bin");
+    let mut bytes = vec![1, 0, 0, 0]; // format
+    bytes.extend_from_slice(&1.0f64.to_le_bytes());
+    bytes.extend_from_slice(&(1u64 << 60).to_le_bytes());
+    std::fs::write(&f, &bytes).unwrap();
+    assert!(matches!(
+        GeneratedSpecimen::load_binary(&f),
+        Err(PackingError::InvalidSpecimen(_))
+    ));
+}
+
+#[test]
+fn indentation_files() {
+    // 35: empty file
+    assert!(matches!(read(""), Err(ind::Error::Empty)));
+    // 36: no depth column
+    let no_depth = "Fn [mN],Time [s]\n".to_string() + &"1,0.1\n".repeat(20);
+    assert!(matches!(
+        read(&no_depth),
+        Err(ind::Error::MissingColumn { .. })
+    ));
+    // 37: a unit that is not a length on the depth column
+    let wrong = "Pd [mN],Fn [mN]\n".to_string() + &"1,1\n".repeat(20);
+    assert!(matches!(read(&wrong), Err(ind::Error::WrongUnit { .. })));
+    // 38: NaN in the data
+    let nan =
+        "Pd [nm],Fn [mN]\n".to_string() + &"1,1\n".repeat(10) + "NaN,2\n" + &"1,1\n".repeat(10);
+    assert!(matches!(read(&nan), Err(ind::Error::NonFinite { .. })));
+    // 39: fewer than the points a fit needs
+    assert!(matches!(
+        read("Pd [nm],Fn [mN]\n1,1\n2,2\n"),
+        Err(ind::Error::TooFewPoints { .. })
+    ));
+}
