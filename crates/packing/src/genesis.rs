@@ -606,34 +606,20 @@ fn grain_scaling(
 }
 
 /// Density scaling for the static stages of the genesis: each particle gets the mass
-/// m_i = k_i τ² (k_i its contact stiffness sum; particles without contacts get the median) and
-/// I_i = ½m_iR_i², so every particle has the same critical step and the slow, heavy
-/// aggregates settle as fast as the paste. A balanced state does not depend on the masses;
-/// [`generate`] restores the true masses at the end. Then the time step is re-estimated.
-fn equalise_masses<W: Walls>(
-    scene: &mut Scene<FlatJointedMaterial, W>,
-) -> Result<(), PackingError> {
+/// m_i = max(2k_i, k₉₀) τ² (k_i its contact stiffness sum, k₉₀ the 90th percentile over the
+/// particles) and I_i = ½m_iR_i², so the heavy aggregates settle about as fast as the paste
+/// while every particle may double its stiffness (new contacts) before its step becomes
+/// critical. A balanced state does not depend on the masses; [`generate`] restores the true
+/// masses at the end. Then the time step is re-estimated.
+fn equalise_masses<W: Walls>(scene: &mut Scene<FlatJointedMaterial, W>) -> Result<(), PackingError> {
     let k = scene.stiffness_per_particle();
-    let mut nonzero: Vec<f64> = k
-        .iter()
-        .map(|d| d.translational)
-        .filter(|&x| x > 0.0)
-        .collect();
-    nonzero.sort_by(f64::total_cmp);
-    let fallback = if nonzero.is_empty() {
-        1.0
-    } else {
-        nonzero[nonzero.len() / 2]
-    };
+    let mut sorted: Vec<f64> = k.iter().map(|d| d.translational).filter(|&x| x > 0.0).collect();
+    sorted.sort_by(f64::total_cmp);
+    let floor = if sorted.is_empty() { 1.0 } else { sorted[(sorted.len() * 9) / 10] };
     let tau2 = 1e-12;
     let p = scene.particles_mut();
     for (i, ki) in k.iter().enumerate() {
-        let kt = if ki.translational > 0.0 {
-            ki.translational
-        } else {
-            fallback
-        };
-        p.mass[i] = kt * tau2;
+        p.mass[i] = (2.0 * ki.translational).max(floor) * tau2;
         p.inertia[i] = 0.5 * p.mass[i] * p.radius[i] * p.radius[i];
     }
     refresh_time_step(scene)

@@ -1,1 +1,32 @@
-//! mesodem-protocols: empty member; filled by a later issue (see ARCHITECTURE.md).
+#![doc = include_str!("../README.md")]
+
+pub mod average_stress;
+pub mod beam_theory;
+pub mod compression;
+pub mod error;
+pub mod flexure;
+pub mod lattice;
+mod loading_loop;
+pub mod measurements;
+pub mod run_config;
+mod specimen_input;
+pub mod strain_gauge;
+pub mod tension;
+
+pub use average_stress::{Region, Tensor2, average_stress};
+pub use beam_theory::{
+    SHEAR_COEFFICIENT_RECTANGLE, flexural_strain, flexural_stress, four_point_compliance,
+};
+pub use compression::{CompressionConfig, CompressionResult, CompressionSample, run_compression};
+pub use error::ProtocolError;
+pub use flexure::{
+    DeflectionReference, FlexureConfig, FlexureResult, FlexureSample, Seating, run_flexure,
+};
+pub use lattice::{HexLattice, hex_lattice_moduli};
+pub use measurements::{
+    BreakCounts, CurvePoint, EnergySummary, ForceSegment, Measurements, Peak, StopReason,
+    force_network,
+};
+pub use run_config::{ProtocolConfig, RunConfig};
+pub use strain_gauge::Gauge;
+pub use tension::{TensionConfig, TensionResult, TensionSample, run_tension};

@@ -1,0 +1,267 @@
+//! Uniaxial compression between frictionless platens (Yang et al. 2026, §4.3.3; flat-joint
+//! note §E.2).
+//!
+//! Two segment walls touch the specimen's lowest and highest particles and move toward the
+//! centre at `platen_velocity` each. Stress σ = ½(F_top − F_bottom)/(W·t) (the mean platen
+//! force, compression positive), axial strain ε = (H₀ − H)/H₀ from the platen separation,
+//! lateral strain from the side particles' mean positions, and the average stress and strain
+//! tensors of a central measurement region. The test stops when the stress falls below
+//! `post_peak_fraction` (70 %) of the peak after the peak. E and ν are 2-D plane-stress values.
+
+use mesodem_contact::ContactLaw;
+use mesodem_core::Vec2;
+use mesodem_packing::Specimen;
+use mesodem_scene::{Scene, WallSet};
+use serde::{Deserialize, Serialize};
+
+use crate::error::{fraction, in_range, positive};
+use crate::loading_loop::{Sample, StopRule, drive};
+use crate::measurements::{secant, secant_window};
+use crate::specimen_input::prepare;
+use crate::strain_gauge::{Gauge, region_gauge};
+use crate::{
+    CurvePoint, Measurements, ProtocolConfig, ProtocolError, Region, RunConfig, Tensor2,
+    average_stress,
+};
+
+/// Configuration of the compression test; defaults are the paper's values.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct CompressionConfig {
+    /// Speed of each platen toward the centre (m/s; paper 10 mm/s).
+    pub platen_velocity: f64,
+    /// Stop when the stress falls below this fraction of the peak after the peak (paper 0.7).
+    pub post_peak_fraction: f64,
+    /// Optional axial-strain limit (-) that also ends the test (elastic-only runs).
+    pub max_strain: Option<f64>,
+    /// Secant-modulus window as fractions of the peak stress (default 10 % and 40 %).
+    pub modulus_window: [f64; 2],
+    /// Central measurement region as fractions of the outline (width, height); default
+    /// (1.0, 0.6): the whole width, away from the platens.
+    pub region: [f64; 2],
+    /// Height fraction (centred) of the side gauges for the lateral strain (default 0.5).
+    pub side_gauge_height: f64,
+    /// Platen overhang beyond each side, as a fraction of the width (default 0.5).
+    pub platen_overhang: f64,
+    /// Integration and bookkeeping.
+    pub run: RunConfig,
+}
+
+impl Default for CompressionConfig {
+    fn default() -> Self {
+        Self {
+            platen_velocity: 10e-3,
+            post_peak_fraction: 0.7,
+            max_strain: None,
+            modulus_window: [0.1, 0.4],
+            region: [1.0, 0.6],
+            side_gauge_height: 0.5,
+            platen_overhang: 0.5,
+            run: RunConfig::default(),
+        }
+    }
+}
+
+impl ProtocolConfig for CompressionConfig {
+    fn validate(&self) -> Result<(), ProtocolError> {
+        in_range(
+            "platen_velocity",
+            self.platen_velocity,
+            1e-9,
+            1e3,
+            "[1e-9, 1e3] m/s",
+        )?;
+        fraction("post_peak_fraction", self.post_peak_fraction)?;
+        if let Some(e) = self.max_strain {
+            in_range("max_strain", e, 1e-12, 0.5, "(0, 0.5]")?;
+        }
+        validate_window("modulus_window", self.modulus_window)?;
+        in_range("region[0]", self.region[0], 1e-3, 1.0, "(0, 1]")?;
+        in_range("region[1]", self.region[1], 1e-3, 1.0, "(0, 1]")?;
+        in_range(
+            "side_gauge_height",
+            self.side_gauge_height,
+            1e-3,
+            1.0,
+            "(0, 1]",
+        )?;
+        positive("platen_overhang", self.platen_overhang)?;
+        self.run.validate()
+    }
+}
+
+pub(crate) fn validate_window(field: &'static str, w: [f64; 2]) -> Result<(), ProtocolError> {
+    fraction(field, w[0])?;
+    fraction(field, w[1])?;
+    if w[1] <= w[0] {
+        return Err(ProtocolError::InvalidConfig {
+            field,
+            value: w[1],
+            range: "second entry > first entry, both in (0, 1)",
+        });
+    }
+    Ok(())
+}
+
+/// Compression-specific values of one curve point.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct CompressionSample {
+    /// Lateral strain from the side gauges, positive when the specimen widens (-).
+    pub lateral_strain: f64,
+    /// y components of the forces the particles exert on the `[bottom, top]` platens (N).
+    pub platen_forces: [f64; 2],
+    /// Average stress tensor of the measurement region (Pa, tension positive).
+    pub region_stress: Tensor2,
+    /// Displacement-gradient strain of the measurement region (symmetric part, tension
+    /// positive).
+    pub region_strain: Tensor2,
+}
+
+/// Result of a compression test.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CompressionResult {
+    /// The configuration used.
+    pub config: CompressionConfig,
+    /// Stress–strain curve (compression positive).
+    pub curve: Vec<CurvePoint>,
+    /// Compression-specific values, one per curve point.
+    pub samples: Vec<CompressionSample>,
+    /// Peak, modulus (platen force and separation), cracks, networks, energies.
+    pub measurements: Measurements,
+    /// Poisson ratio from the side gauges over the modulus window (2-D).
+    pub poisson_ratio: Option<f64>,
+    /// Modulus from the region's average stress and strain tensors, −Δσ_yy/−Δε_yy over the
+    /// same window (Pa).
+    pub region_modulus: Option<f64>,
+    /// Poisson ratio from the region's strain tensor, Δε_xx/(−Δε_yy).
+    pub region_poisson_ratio: Option<f64>,
+    /// Initial platen separation H₀ (m).
+    pub initial_height: f64,
+    /// Width W used for the stress (the specimen outline, m).
+    pub width: f64,
+    /// Particles in the measurement region and in the two side gauges.
+    pub gauge_sizes: [usize; 3],
+}
+
+/// Runs the compression test on `specimen` under `law`; platen contacts follow `wall_law`
+/// (frictionless: give it μ = 0).
+pub fn run_compression<L, WL, P>(
+    specimen: &Specimen<L::State, P>,
+    law: L,
+    wall_law: WL,
+    config: &CompressionConfig,
+) -> Result<CompressionResult, ProtocolError>
+where
+    L: ContactLaw,
+    WL: ContactLaw,
+{
+    config.validate()?;
+    let prep = prepare(specimen)?;
+    let run = &config.run;
+    let width = prep.max.x - prep.min.x;
+    let height = prep.max.y - prep.min.y;
+    let centre = 0.5 * (prep.min + prep.max);
+    let t = prep.particles.thickness;
+
+    let over = config.platen_overhang * width;
+    let mut walls = WallSet::new(wall_law);
+    let (x0, x1) = (
+        prep.left.min(prep.min.x) - over,
+        prep.right.max(prep.max.x) + over,
+    );
+    let bottom = walls.add_segment(Vec2::new(x0, prep.bottom), Vec2::new(x1, prep.bottom))?;
+    let top = walls.add_segment(Vec2::new(x0, prep.top), Vec2::new(x1, prep.top))?;
+    let v = config.platen_velocity;
+    walls.set_velocity(bottom, Vec2::new(0.0, v))?;
+    walls.set_velocity(top, Vec2::new(0.0, -v))?;
+    let h0 = prep.top - prep.bottom;
+
+    let region = Region {
+        min: centre - 0.5 * Vec2::new(config.region[0] * width, config.region[1] * height),
+        max: centre + 0.5 * Vec2::new(config.region[0] * width, config.region[1] * height),
+    };
+    let region_g = region_gauge("measurement region", &prep.particles, &region)?;
+    let band = 0.5 * config.side_gauge_height * height;
+    let reach = 1.5 * prep.mean_radius;
+    let (left, right) = (prep.left, prep.right);
+    let left_g = Gauge::select("left side", &prep.particles, |x, r| {
+        (x.y - centre.y).abs() <= band && x.x - r <= left + reach
+    })?;
+    let right_g = Gauge::select("right side", &prep.particles, |x, r| {
+        (x.y - centre.y).abs() <= band && x.x + r >= right - reach
+    })?;
+    let w0 = right_g.reference_centroid().x - left_g.reference_centroid().x;
+    let gauge_sizes = [
+        region_g.members.len(),
+        left_g.members.len(),
+        right_g.members.len(),
+    ];
+
+    let builder = Scene::builder(prep.particles, law)
+        .walls(walls)
+        .contacts(prep.contacts)
+        .skin(run.skin_fraction * prep.mean_radius)
+        .threads(run.threads)
+        .integrator(run.integrator(run.damping)?)
+        .time_step_safety(run.safety()?);
+    let builder = match run.time_step {
+        Some(dt) => builder.time_step(dt),
+        None => builder,
+    };
+    let mut scene = builder.build()?;
+
+    let rule = StopRule {
+        post_peak_fraction: config.post_peak_fraction,
+        limit: config.max_strain,
+    };
+    let driven = drive(&mut scene, run, rule, |s| {
+        let walls = s.walls();
+        let (Some(fb), Some(ft)) = (walls.wall(bottom), walls.wall(top)) else {
+            return Err(ProtocolError::EmptyGauge { gauge: "platens" });
+        };
+        let stress = 0.5 * (ft.reaction_force.y - fb.reaction_force.y) / (width * t);
+        let strain = (fb.displacement.y - ft.displacement.y) / h0;
+        let p = s.particles();
+        let wl = right_g.mean_displacement(p).x - left_g.mean_displacement(p).x;
+        let (region_stress, _) = average_stress(p, s.contacts(), &region);
+        Ok(Sample {
+            strain,
+            stress,
+            limit_measure: strain,
+            extra: CompressionSample {
+                lateral_strain: wl / w0,
+                platen_forces: [fb.reaction_force.y, ft.reaction_force.y],
+                region_stress: region_stress.symmetric(),
+                region_strain: region_g.displacement_gradient(p).symmetric(),
+            },
+        })
+    })?;
+
+    let mut measurements = driven.measurements;
+    let strain: Vec<f64> = driven.curve.iter().map(|c| c.strain).collect();
+    let stress: Vec<f64> = driven.curve.iter().map(|c| c.stress).collect();
+    let window = secant_window(&stress, config.modulus_window[0], config.modulus_window[1]);
+    let (mut poisson, mut region_modulus, mut region_poisson) = (None, None, None);
+    if let Some(w) = window {
+        measurements.modulus = secant(&strain, &stress, w);
+        let lat: Vec<f64> = driven.extras.iter().map(|e| e.lateral_strain).collect();
+        poisson = secant(&strain, &lat, w);
+        let ryy: Vec<f64> = driven.extras.iter().map(|e| -e.region_strain.yy).collect();
+        let rxx: Vec<f64> = driven.extras.iter().map(|e| e.region_strain.xx).collect();
+        let syy: Vec<f64> = driven.extras.iter().map(|e| -e.region_stress.yy).collect();
+        region_modulus = secant(&ryy, &syy, w);
+        region_poisson = secant(&ryy, &rxx, w);
+    }
+    Ok(CompressionResult {
+        config: *config,
+        curve: driven.curve,
+        samples: driven.extras,
+        measurements,
+        poisson_ratio: poisson,
+        region_modulus,
+        region_poisson_ratio: region_poisson,
+        initial_height: h0,
+        width,
+        gauge_sizes,
+    })
+}

@@ -1,0 +1,422 @@
+//! Four-point flexure (Yang et al. 2026, §4.3.2; ASTM C1609 third-point loading; flat-joint
+//! note §E.1).
+//!
+//! Two circular rigid supports under the beam, their centres `support_inset` (2.5 mm) from the
+//! ends, and two circular punches on top at the third points of the span. The beam is seated
+//! under gravity to the balanced ratio with the punches at rest, then the punches move down at
+//! `punch_velocity` (5 mm/s). Measured: the total punch force P, the mid-span deflection δ from
+//! a gauge of bottom mid-span particles (and, for the continuum check, δ relative to the
+//! bottom particles above the supports), the support reactions. Flexural stress
+//! σ = 3P(L − s)/(2bd²) = PL/(bd²) and equivalent strain ε = 12dδ/(3L² − 4a²) = 108dδ/(23L²).
+//! The test stops after a post-peak drop or at the deflection limit.
+
+use mesodem_contact::ContactLaw;
+use mesodem_core::Vec2;
+use mesodem_packing::Specimen;
+use mesodem_scene::{BalanceParams, Gravity, Scene, WallSet};
+use serde::{Deserialize, Serialize};
+
+use crate::beam_theory::{flexural_strain, flexural_stress};
+use crate::compression::validate_window;
+use crate::error::{fraction, in_range, positive};
+use crate::loading_loop::{Sample, StopRule, drive};
+use crate::measurements::{secant, secant_window};
+use crate::specimen_input::prepare;
+use crate::strain_gauge::Gauge;
+use crate::{CurvePoint, Measurements, ProtocolConfig, ProtocolError, RunConfig};
+
+/// Which deflection enters the flexural strain and the stop rule.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum DeflectionReference {
+    /// The mid-span gauge's own downward displacement (the paper's gauge).
+    #[default]
+    Absolute,
+    /// Mid-span gauge minus the mean of the gauges above the supports (removes the local
+    /// indentation at the supports).
+    Supports,
+}
+
+/// Configuration of the four-point flexure test; defaults are the paper's beam (45 × 10 mm)
+/// where the paper gives values. Use [`FlexureConfig::scaled`] for a scaled beam.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct FlexureConfig {
+    /// Downward speed of each punch (m/s; paper 5 mm/s).
+    pub punch_velocity: f64,
+    /// Distance of each support centre from its end of the beam (m; paper 2.5 mm).
+    pub support_inset: f64,
+    /// Support radius (m; default 1 mm, not given by the paper).
+    pub support_radius: f64,
+    /// Punch radius (m; default 1 mm, not given by the paper).
+    pub punch_radius: f64,
+    /// Punch spacing s as a fraction of the span L (1/3: third points, ASTM C1609).
+    pub load_span_fraction: f64,
+    /// Width of the deflection gauges along the beam (m; default 2 mm).
+    pub gauge_width: f64,
+    /// Depth of the gauges in mean particle radii: particles whose lowest point lies within
+    /// this distance of the beam's lowest point (default 1).
+    pub gauge_depth_radii: f64,
+    /// Deflection used for the strain and the limit.
+    pub deflection_reference: DeflectionReference,
+    /// Stop when P falls below this fraction of the peak after the peak (default 0.5).
+    pub post_peak_fraction: f64,
+    /// Stop when the deflection reaches this fraction of the span (default 1/150, the last
+    /// residual-strength point of ASTM C1609).
+    pub max_deflection_over_span: f64,
+    /// Gravity for seating and loading (m/s², default 9.80665).
+    pub gravity: f64,
+    /// Balanced-ratio tolerance of the seating stage (paper 1e-5).
+    pub seat_tolerance: f64,
+    /// Cycle cap of the seating stage; reaching it is an error (`SceneError::NotBalanced`).
+    pub seat_max_cycles: u64,
+    /// Local damping during seating; `None` uses `run.damping`. A different value rebuilds
+    /// the scene after seating (linear wall-contact shear history is then restarted).
+    pub seat_damping: Option<f64>,
+    /// Secant window of the flexural modulus, fractions of the peak (default 10 %, 40 %).
+    pub modulus_window: [f64; 2],
+    /// Integration and bookkeeping of the loading stage.
+    pub run: RunConfig,
+}
+
+impl Default for FlexureConfig {
+    fn default() -> Self {
+        Self {
+            punch_velocity: 5e-3,
+            support_inset: 2.5e-3,
+            support_radius: 1e-3,
+            punch_radius: 1e-3,
+            load_span_fraction: 1.0 / 3.0,
+            gauge_width: 2e-3,
+            gauge_depth_radii: 1.0,
+            deflection_reference: DeflectionReference::Absolute,
+            post_peak_fraction: 0.5,
+            max_deflection_over_span: 1.0 / 150.0,
+            gravity: 9.80665,
+            seat_tolerance: 1e-5,
+            seat_max_cycles: 2_000_000,
+            seat_damping: None,
+            modulus_window: [0.1, 0.4],
+            run: RunConfig::default(),
+        }
+    }
+}
+
+impl FlexureConfig {
+    /// The same configuration for a beam `factor` times the size: every length (inset,
+    /// radii, gauge width) multiplied by `factor`; velocities unchanged.
+    #[must_use]
+    pub fn scaled(mut self, factor: f64) -> Self {
+        self.support_inset *= factor;
+        self.support_radius *= factor;
+        self.punch_radius *= factor;
+        self.gauge_width *= factor;
+        self
+    }
+}
+
+impl ProtocolConfig for FlexureConfig {
+    fn validate(&self) -> Result<(), ProtocolError> {
+        in_range(
+            "punch_velocity",
+            self.punch_velocity,
+            1e-9,
+            1e3,
+            "[1e-9, 1e3] m/s",
+        )?;
+        positive("support_inset", self.support_inset)?;
+        positive("support_radius", self.support_radius)?;
+        positive("punch_radius", self.punch_radius)?;
+        fraction("load_span_fraction", self.load_span_fraction)?;
+        positive("gauge_width", self.gauge_width)?;
+        in_range(
+            "gauge_depth_radii",
+            self.gauge_depth_radii,
+            0.1,
+            10.0,
+            "[0.1, 10]",
+        )?;
+        fraction("post_peak_fraction", self.post_peak_fraction)?;
+        in_range(
+            "max_deflection_over_span",
+            self.max_deflection_over_span,
+            1e-9,
+            0.2,
+            "(0, 0.2]",
+        )?;
+        in_range("gravity", self.gravity, 0.0, 1e4, "[0, 1e4] m/s²")?;
+        in_range("seat_tolerance", self.seat_tolerance, 1e-300, 1.0, "(0, 1]")?;
+        if self.seat_max_cycles == 0 {
+            return Err(ProtocolError::InvalidConfig {
+                field: "seat_max_cycles",
+                value: 0.0,
+                range: "[1, ∞)",
+            });
+        }
+        if let Some(a) = self.seat_damping {
+            in_range("seat_damping", a, 0.0, 0.999_999, "[0, 1)")?;
+        }
+        validate_window("modulus_window", self.modulus_window)?;
+        self.run.validate()
+    }
+}
+
+/// Flexure-specific values of one curve point.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct FlexureSample {
+    /// Total punch force P (N), positive pressing down on the beam.
+    pub load: f64,
+    /// Downward displacement of the mid-span gauge (m).
+    pub deflection: f64,
+    /// Mid-span deflection relative to the bottom particles above the supports (m).
+    pub relative_deflection: f64,
+    /// Upward reactions of the `[left, right]` supports on the beam (N).
+    pub support_reactions: [f64; 2],
+}
+
+/// Seating stage figures.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Seating {
+    /// Cycles run.
+    pub cycles: u64,
+    /// Final balanced ratio.
+    pub ratio: f64,
+    /// Support reactions after seating (N), which carry the beam's weight.
+    pub support_reactions: [f64; 2],
+}
+
+/// Result of a four-point flexure test.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FlexureResult {
+    /// The configuration used.
+    pub config: FlexureConfig,
+    /// Flexural stress–equivalent strain curve.
+    pub curve: Vec<CurvePoint>,
+    /// Load, deflections and reactions, one per curve point.
+    pub samples: Vec<FlexureSample>,
+    /// Peak (the flexural strength), flexural modulus, cracks, networks, energies.
+    pub measurements: Measurements,
+    /// Elastic load–deflection slope P/δ over the modulus window (N/m), with δ per
+    /// `deflection_reference`.
+    pub stiffness: Option<f64>,
+    /// Elastic slope P/δ_rel with the deflection relative to the supports (N/m).
+    pub relative_stiffness: Option<f64>,
+    /// Support span L (m).
+    pub span: f64,
+    /// Punch spacing s (m).
+    pub load_span: f64,
+    /// Beam depth d (the outline height, m).
+    pub depth: f64,
+    /// Seating stage.
+    pub seating: Seating,
+    /// Particles in the mid-span, left and right support gauges.
+    pub gauge_sizes: [usize; 3],
+}
+
+/// Runs the four-point flexure test on the beam `specimen` under `law`; supports and punches
+/// use `wall_law`.
+pub fn run_flexure<L, WL, P>(
+    specimen: &Specimen<L::State, P>,
+    law: L,
+    wall_law: WL,
+    config: &FlexureConfig,
+) -> Result<FlexureResult, ProtocolError>
+where
+    L: ContactLaw + Clone,
+    WL: ContactLaw + Clone,
+{
+    config.validate()?;
+    let prep = prepare(specimen)?;
+    let run = &config.run;
+    let width = prep.max.x - prep.min.x;
+    let depth = prep.max.y - prep.min.y;
+    let span = width - 2.0 * config.support_inset;
+    if span <= 0.0 {
+        return Err(ProtocolError::InvalidConfig {
+            field: "support_inset",
+            value: config.support_inset,
+            range: "[0, half the beam length)",
+        });
+    }
+    let load_span = config.load_span_fraction * span;
+    let xm = 0.5 * (prep.min.x + prep.max.x);
+    let t = prep.particles.thickness;
+
+    let mut walls = WallSet::new(wall_law);
+    let (rs, rp) = (config.support_radius, config.punch_radius);
+    let xs = [
+        prep.min.x + config.support_inset,
+        prep.max.x - config.support_inset,
+    ];
+    let pp = &prep.particles;
+    let ys = [
+        touching_centre(pp, xs[0], rs, -1.0)?,
+        touching_centre(pp, xs[1], rs, -1.0)?,
+    ];
+    let xp = [xm - 0.5 * load_span, xm + 0.5 * load_span];
+    let yp = [
+        touching_centre(pp, xp[0], rp, 1.0)?,
+        touching_centre(pp, xp[1], rp, 1.0)?,
+    ];
+    let supports = [
+        walls.add_circle(Vec2::new(xs[0], ys[0]), rs)?,
+        walls.add_circle(Vec2::new(xs[1], ys[1]), rs)?,
+    ];
+    let punches = [
+        walls.add_circle(Vec2::new(xp[0], yp[0]), rp)?,
+        walls.add_circle(Vec2::new(xp[1], yp[1]), rp)?,
+    ];
+    let gravity = Gravity::new(Vec2::new(0.0, -config.gravity))?;
+    let seat_damping = config.seat_damping.unwrap_or(run.damping);
+    let skin = run.skin_fraction * prep.mean_radius;
+    let build = |particles, contacts, walls, damping| -> Result<_, ProtocolError> {
+        let b = Scene::builder(particles, law.clone())
+            .walls(walls)
+            .gravity(gravity)
+            .contacts(contacts)
+            .skin(skin)
+            .threads(run.threads)
+            .integrator(run.integrator(damping)?)
+            .time_step_safety(run.safety()?);
+        let b = match run.time_step {
+            Some(dt) => b.time_step(dt),
+            None => b,
+        };
+        Ok(b.build()?)
+    };
+    let mut scene = build(prep.particles, prep.contacts, walls, seat_damping)?;
+    let balance = BalanceParams::new(config.seat_tolerance, config.seat_max_cycles)?;
+    let seat = scene.solve_balanced(&balance, &mut [])?;
+    let reactions = |s: &Scene<L, WallSet<WL>, Gravity>, ids: &[mesodem_core::WallId; 2]| {
+        let w = s.walls();
+        let f = |k: usize| w.reaction(ids[k]).map_or(0.0, |(f, _)| f.y);
+        [f(0), f(1)]
+    };
+    let seated = reactions(&scene, &supports).map(|f| -f);
+    if config
+        .seat_damping
+        .is_some_and(|a| (a - run.damping).abs() > f64::EPSILON)
+    {
+        let dt = scene.dt();
+        let particles = scene.particles().clone();
+        let contacts = scene.contacts().to_states();
+        let walls = scene.walls().clone();
+        scene = build(particles, contacts, walls, run.damping)?;
+        scene.set_time_step(dt)?;
+    }
+    for &p in &punches {
+        scene
+            .walls_mut()
+            .set_velocity(p, Vec2::new(0.0, -config.punch_velocity))?;
+    }
+
+    let p = scene.particles();
+    let depth_reach = config.gauge_depth_radii * prep.mean_radius;
+    let bottom_now = p
+        .position
+        .iter()
+        .zip(&p.radius)
+        .fold(f64::INFINITY, |m, (x, r)| m.min(x.y - r));
+    let half = 0.5 * config.gauge_width;
+    let gauge_at = |name, xc: f64| {
+        Gauge::select(name, p, |x, r| {
+            (x.x - xc).abs() <= half && x.y - r <= bottom_now + depth_reach
+        })
+    };
+    let mid = gauge_at("mid-span", xm)?;
+    let left = gauge_at("left support", xs[0])?;
+    let right = gauge_at("right support", xs[1])?;
+    let gauge_sizes = [mid.members.len(), left.members.len(), right.members.len()];
+
+    let limit = config.max_deflection_over_span * span;
+    let rule = StopRule {
+        post_peak_fraction: config.post_peak_fraction,
+        limit: Some(limit),
+    };
+    let reference = config.deflection_reference;
+    let driven = drive(&mut scene, run, rule, |s| {
+        let pf = reactions(s, &punches);
+        let load = pf[0] + pf[1];
+        let sr = reactions(s, &supports).map(|f| -f);
+        let p = s.particles();
+        let d_abs = -mid.mean_displacement(p).y;
+        let d_sup = -0.5 * (left.mean_displacement(p).y + right.mean_displacement(p).y);
+        let d_rel = d_abs - d_sup;
+        let d = match reference {
+            DeflectionReference::Absolute => d_abs,
+            DeflectionReference::Supports => d_rel,
+        };
+        Ok(Sample {
+            strain: flexural_strain(d, span, load_span, depth),
+            stress: flexural_stress(load, span, load_span, t, depth),
+            limit_measure: d,
+            extra: FlexureSample {
+                load,
+                deflection: d_abs,
+                relative_deflection: d_rel,
+                support_reactions: sr,
+            },
+        })
+    })?;
+
+    let mut measurements = driven.measurements;
+    let strain: Vec<f64> = driven.curve.iter().map(|c| c.strain).collect();
+    let stress: Vec<f64> = driven.curve.iter().map(|c| c.stress).collect();
+    let (mut stiffness, mut relative_stiffness) = (None, None);
+    if let Some(w) = secant_window(&stress, config.modulus_window[0], config.modulus_window[1]) {
+        measurements.modulus = secant(&strain, &stress, w);
+        let load: Vec<f64> = driven.extras.iter().map(|e| e.load).collect();
+        let d_abs: Vec<f64> = driven.extras.iter().map(|e| e.deflection).collect();
+        let d_rel: Vec<f64> = driven
+            .extras
+            .iter()
+            .map(|e| e.relative_deflection)
+            .collect();
+        let d = match reference {
+            DeflectionReference::Absolute => &d_abs,
+            DeflectionReference::Supports => &d_rel,
+        };
+        stiffness = secant(d, &load, w);
+        relative_stiffness = secant(&d_rel, &load, w);
+    }
+    Ok(FlexureResult {
+        config: *config,
+        curve: driven.curve,
+        samples: driven.extras,
+        measurements,
+        stiffness,
+        relative_stiffness,
+        span,
+        load_span,
+        depth,
+        seating: Seating {
+            cycles: seat.cycles,
+            ratio: seat.ratio,
+            support_reactions: seated,
+        },
+        gauge_sizes,
+    })
+}
+
+/// Height of the centre of a circle of radius `rc` at abscissa `xc` that touches the particles
+/// from below (`side` = −1) or above (`side` = +1) without overlapping any of them: the circle
+/// rests on the particle that first meets it.
+fn touching_centre(
+    p: &mesodem_core::Particles,
+    xc: f64,
+    rc: f64,
+    side: f64,
+) -> Result<f64, ProtocolError> {
+    let mut best: Option<f64> = None;
+    for (x, &r) in p.position.iter().zip(&p.radius) {
+        let reach = rc + r;
+        let dx = x.x - xc;
+        if dx.abs() >= reach {
+            continue;
+        }
+        let y = x.y + side * (reach * reach - dx * dx).sqrt();
+        best = Some(best.map_or(y, |b| if side > 0.0 { b.max(y) } else { b.min(y) }));
+    }
+    best.ok_or(ProtocolError::EmptyGauge {
+        gauge: "support or punch: no particle beneath or above it",
+    })
+}

@@ -1,0 +1,128 @@
+//! A reference specimen for verification: the regular hexagonal (triangular) lattice of equal
+//! touching disks, fully bonded. It is centrosymmetric, deforms affinely and has closed-form
+//! plane elastic constants (flat-joint note §A.11, ρ = 2√3):
+//!
+//! E_2D = 2√3·K_n(K_n + K_s)/((3K_n + K_s)·t),  ν_2D = (K_n − K_s)/(3K_n + K_s),
+//!
+//! with K_n, K_s the contact spring stiffnesses (N/m) and t the thickness. For a flat joint
+//! with λ = 1 between equal disks, K_n = k_n·2R·t = E*·t and K_s = K_n/κ*.
+
+use mesodem_contact::{ContactKinematics, DiskState, InstallBond};
+use mesodem_core::{Particles, Phase, Vec2};
+use mesodem_packing::{SPECIMEN_FORMAT, Specimen, SpecimenContact};
+
+use crate::ProtocolError;
+
+/// Plane elastic constants (E_2D in Pa, ν_2D) of the bonded hexagonal lattice with contact
+/// stiffnesses `kn`, `ks` (N/m) and thickness `t` (m).
+#[must_use]
+pub fn hex_lattice_moduli(kn: f64, ks: f64, thickness: f64) -> (f64, f64) {
+    let e = 2.0 * 3f64.sqrt() * kn * (kn + ks) / ((3.0 * kn + ks) * thickness);
+    let nu = (kn - ks) / (3.0 * kn + ks);
+    (e, nu)
+}
+
+/// Layout of a hexagonal lattice specimen.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HexLattice {
+    /// Disks in the even rows (x direction).
+    pub columns: usize,
+    /// Rows (y direction), spacing √3·R.
+    pub rows: usize,
+    /// Disk radius R (m).
+    pub radius: f64,
+    /// Density (kg/m³).
+    pub density: f64,
+    /// Thickness t (m).
+    pub thickness: f64,
+    /// `true`: odd rows hold `columns − 1` disks, so the specimen is mirror-symmetric about
+    /// its vertical mid-line (flexure); `false`: every row holds `columns` disks and every row
+    /// is 2·R·columns wide in Voronoi cells (compression, tension).
+    pub symmetric: bool,
+}
+
+impl HexLattice {
+    /// Builds the particles and bonds every touching pair with `law.install` (pairs closer
+    /// than 1.01 × 2R). The outline is the union of the disks' Voronoi cells (its width is
+    /// 2R·columns, its height √3R·rows), so that stress = force/(width·t) is exact for the
+    /// lattice. `mutate(k, position, radius)` may change each particle before bonding
+    /// (jitter); bonds are still the lattice neighbours.
+    pub fn build<L: InstallBond>(
+        &self,
+        law: &L,
+        phase: impl Fn(usize) -> Phase,
+        mut mutate: impl FnMut(usize, &mut Vec2, &mut f64),
+    ) -> Result<Specimen<L::State>, ProtocolError> {
+        let r = self.radius;
+        if !(r > 0.0 && r.is_finite()) || self.columns < 2 || self.rows < 2 {
+            return Err(ProtocolError::InvalidSpecimen {
+                message: format!(
+                    "hex lattice needs radius > 0, ≥ 2 columns and rows (got {r}, {}, {})",
+                    self.columns, self.rows
+                ),
+            });
+        }
+        let h = 3f64.sqrt() * r;
+        let mut p = Particles::new(self.thickness);
+        let mut lattice_pos = Vec::new();
+        for row in 0..self.rows {
+            let odd = row % 2 == 1;
+            let n = if odd && self.symmetric {
+                self.columns - 1
+            } else {
+                self.columns
+            };
+            for c in 0..n {
+                let x0 = Vec2::new(
+                    2.0 * r * c as f64 + if odd { r } else { 0.0 },
+                    h * row as f64,
+                );
+                let k = p.len();
+                let (mut x, mut rk) = (x0, r);
+                mutate(k, &mut x, &mut rk);
+                p.push_disk(x, rk, self.density, phase(k)).map_err(|e| {
+                    ProtocolError::InvalidSpecimen {
+                        message: e.to_string(),
+                    }
+                })?;
+                lattice_pos.push(x0);
+            }
+        }
+        let disk = |k: usize| DiskState {
+            position: p.position[k],
+            velocity: Vec2::ZERO,
+            spin: 0.0,
+            radius: p.radius[k],
+            mass: p.mass[k],
+            phase: p.phase[k],
+        };
+        let mut contacts = Vec::new();
+        let n = p.len();
+        for i in 0..n {
+            for j in i + 1..n {
+                if (lattice_pos[j] - lattice_pos[i]).length() < 2.02 * r {
+                    let kin = ContactKinematics::disk_disk(&disk(i), &disk(j), self.thickness, 1.0);
+                    contacts.push(SpecimenContact {
+                        i: i as u32,
+                        j: j as u32,
+                        state: law.install(&kin),
+                    });
+                }
+            }
+        }
+        let right = if self.symmetric {
+            2.0 * r * (self.columns as f64 - 1.0) + r
+        } else {
+            2.0 * r * self.columns as f64 - 0.5 * r
+        };
+        let left = if self.symmetric { -r } else { -0.5 * r };
+        Ok(Specimen {
+            format: SPECIMEN_FORMAT,
+            particles: p,
+            contacts,
+            min: Vec2::new(left, -0.5 * h),
+            max: Vec2::new(right, h * (self.rows as f64 - 0.5)),
+            provenance: (),
+        })
+    }
+}

@@ -1,0 +1,132 @@
+//! Settings every protocol shares: integration, sampling, step cap, threads; and TOML loading.
+
+use std::path::Path;
+
+use mesodem_integrator::{IntegratorParams, TimeStepParams};
+use serde::de::DeserializeOwned;
+use serde::{Deserialize, Serialize};
+
+use crate::ProtocolError;
+use crate::error::{in_range, positive};
+
+/// Integration and bookkeeping settings of one test run (the `[run]` table of a config).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RunConfig {
+    /// Cundall local damping coefficient α during loading, in [0, 1) (Yang et al. 2026,
+    /// Table 4: 0.1).
+    pub damping: f64,
+    /// Fixed time step (s); `None` uses the stable step `safety·min √(m/k)` at build time.
+    pub time_step: Option<f64>,
+    /// Safety factor of the stable time step, in (0, 1] (default 0.8).
+    pub time_step_safety: f64,
+    /// Verlet skin as a fraction of the mean particle radius, in [0, 10] (default 0.1).
+    pub skin_fraction: f64,
+    /// A curve point is recorded, and the stop rule checked, every `sample_every` steps (≥ 1).
+    pub sample_every: u64,
+    /// Step cap of the loading stage (≥ 1). Reaching it ends the test with
+    /// [`StopReason::MaxSteps`](crate::StopReason::MaxSteps): the result is returned,
+    /// flagged as not finished.
+    pub max_steps: u64,
+    /// Worker threads (results do not depend on it), in [1, 1024].
+    pub threads: usize,
+}
+
+impl Default for RunConfig {
+    fn default() -> Self {
+        Self {
+            damping: 0.1,
+            time_step: None,
+            time_step_safety: 0.8,
+            skin_fraction: 0.1,
+            sample_every: 100,
+            max_steps: 20_000_000,
+            threads: 1,
+        }
+    }
+}
+
+impl RunConfig {
+    /// Checks every field; the error names the field (`run.<name>`) and its range.
+    pub fn validate(&self) -> Result<(), ProtocolError> {
+        in_range("run.damping", self.damping, 0.0, 0.999_999, "[0, 1)")?;
+        if let Some(dt) = self.time_step {
+            positive("run.time_step", dt)?;
+        }
+        in_range(
+            "run.time_step_safety",
+            self.time_step_safety,
+            1e-6,
+            1.0,
+            "(0, 1]",
+        )?;
+        in_range(
+            "run.skin_fraction",
+            self.skin_fraction,
+            0.0,
+            10.0,
+            "[0, 10]",
+        )?;
+        if self.sample_every == 0 {
+            return Err(ProtocolError::InvalidConfig {
+                field: "run.sample_every",
+                value: 0.0,
+                range: "[1, ∞)",
+            });
+        }
+        if self.max_steps == 0 {
+            return Err(ProtocolError::InvalidConfig {
+                field: "run.max_steps",
+                value: 0.0,
+                range: "[1, ∞)",
+            });
+        }
+        in_range("run.threads", self.threads as f64, 1.0, 1024.0, "[1, 1024]")?;
+        Ok(())
+    }
+
+    /// Integrator parameters with this damping.
+    pub(crate) fn integrator(&self, damping: f64) -> Result<IntegratorParams, ProtocolError> {
+        IntegratorParams::new()
+            .with_damping(damping)
+            .map_err(|e| ProtocolError::Scene(e.into()))
+    }
+
+    /// Time-step safety parameters.
+    pub(crate) fn safety(&self) -> Result<TimeStepParams, ProtocolError> {
+        TimeStepParams::new(self.time_step_safety).map_err(|e| ProtocolError::Scene(e.into()))
+    }
+}
+
+/// A protocol configuration: serde with the paper's values as defaults, validated after
+/// loading.
+pub trait ProtocolConfig: Sized + DeserializeOwned + Serialize {
+    /// Checks every field; the error names the field and the admissible range.
+    fn validate(&self) -> Result<(), ProtocolError>;
+
+    /// Parses TOML text (missing keys take their defaults, unknown keys are errors) and
+    /// validates the result.
+    fn from_toml_str(text: &str) -> Result<Self, ProtocolError> {
+        let c: Self = toml::from_str(text).map_err(|e| ProtocolError::Toml {
+            message: e.to_string(),
+        })?;
+        c.validate()?;
+        Ok(c)
+    }
+
+    /// Reads, parses and validates a TOML file.
+    fn from_toml_file(path: &Path) -> Result<Self, ProtocolError> {
+        let text = std::fs::read_to_string(path).map_err(|e| ProtocolError::Io {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        })?;
+        Self::from_toml_str(&text)
+    }
+
+    /// The configuration as TOML text (every field written, defaults included).
+    fn to_toml_string(&self) -> Result<String, ProtocolError> {
+        toml::to_string(self).map_err(|e| ProtocolError::Toml {
+            message: e.to_string(),
+        })
+    }
+}

@@ -1,0 +1,241 @@
+//! Direct tension through particle grips (Yang et al. 2026, §4.3.4; flat-joint note §E.3).
+//!
+//! No walls. The particles in the top and bottom `grip_fraction` (5 %) of the height are grips
+//! moved rigidly at ±`grip_velocity` (10 mm/s each), rotation fixed. The stress is σ_yy of
+//! the average contact stress tensor σ̄ = −(1/V)ΣF⊗L of the central section (a band of
+//! `section_fraction` of the height across the whole width, V = W·h·t); the strain is the
+//! relative mean displacement of the particles on the section's top and bottom edges divided
+//! by their initial distance. The grip reaction gives a second, load-based stress. The test
+//! stops when the stress falls below `post_peak_fraction` of the peak after the peak.
+
+use mesodem_contact::ContactLaw;
+use mesodem_core::Vec2;
+use mesodem_packing::Specimen;
+use mesodem_scene::{Grips, Scene};
+use serde::{Deserialize, Serialize};
+
+use crate::compression::validate_window;
+use crate::error::{fraction, in_range};
+use crate::loading_loop::{Sample, StopRule, drive};
+use crate::measurements::{secant, secant_window};
+use crate::specimen_input::prepare;
+use crate::strain_gauge::{Gauge, region_gauge};
+use crate::{
+    CurvePoint, Measurements, ProtocolConfig, ProtocolError, Region, RunConfig, Tensor2,
+    average_stress,
+};
+
+/// Configuration of the direct tension test; defaults are the paper's values where it gives
+/// them.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TensionConfig {
+    /// Speed of each grip away from the centre (m/s; paper 10 mm/s).
+    pub grip_velocity: f64,
+    /// Height fraction of each grip (paper 0.05).
+    pub grip_fraction: f64,
+    /// Height fraction of the central measurement section (default 1/3; not given by the
+    /// paper).
+    pub section_fraction: f64,
+    /// Half-thickness of the edge gauges, in mean particle radii (default 1: the particles
+    /// whose centres lie within one mean radius of the section's edge lines).
+    pub edge_gauge_radii: f64,
+    /// Stop when the stress falls below this fraction of the peak after the peak (default 0.5;
+    /// the paper says only "after the peak").
+    pub post_peak_fraction: f64,
+    /// Optional strain limit (-) that also ends the test.
+    pub max_strain: Option<f64>,
+    /// Secant-modulus window as fractions of the peak stress (default 10 % and 40 %).
+    pub modulus_window: [f64; 2],
+    /// Integration and bookkeeping.
+    pub run: RunConfig,
+}
+
+impl Default for TensionConfig {
+    fn default() -> Self {
+        Self {
+            grip_velocity: 10e-3,
+            grip_fraction: 0.05,
+            section_fraction: 1.0 / 3.0,
+            edge_gauge_radii: 1.0,
+            post_peak_fraction: 0.5,
+            max_strain: None,
+            modulus_window: [0.1, 0.4],
+            run: RunConfig::default(),
+        }
+    }
+}
+
+impl ProtocolConfig for TensionConfig {
+    fn validate(&self) -> Result<(), ProtocolError> {
+        in_range(
+            "grip_velocity",
+            self.grip_velocity,
+            1e-9,
+            1e3,
+            "[1e-9, 1e3] m/s",
+        )?;
+        in_range("grip_fraction", self.grip_fraction, 1e-4, 0.3, "(0, 0.3]")?;
+        in_range(
+            "section_fraction",
+            self.section_fraction,
+            1e-3,
+            0.8,
+            "(0, 0.8]",
+        )?;
+        in_range(
+            "edge_gauge_radii",
+            self.edge_gauge_radii,
+            0.5,
+            10.0,
+            "[0.5, 10]",
+        )?;
+        fraction("post_peak_fraction", self.post_peak_fraction)?;
+        if let Some(e) = self.max_strain {
+            in_range("max_strain", e, 1e-12, 0.5, "(0, 0.5]")?;
+        }
+        validate_window("modulus_window", self.modulus_window)?;
+        if self.section_fraction + 2.0 * self.grip_fraction >= 1.0 {
+            return Err(ProtocolError::InvalidConfig {
+                field: "section_fraction",
+                value: self.section_fraction,
+                range: "section_fraction + 2·grip_fraction < 1",
+            });
+        }
+        self.run.validate()
+    }
+}
+
+/// Tension-specific values of one curve point.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct TensionSample {
+    /// Load-based stress from the grip reactions, ½(R_top − R_bottom)/(W·t) (Pa).
+    pub grip_stress: f64,
+    /// Average stress tensor of the central section (Pa, tension positive).
+    pub section_stress: Tensor2,
+    /// Displacement-gradient strain of the central section's particles (tension positive).
+    pub section_strain: Tensor2,
+}
+
+/// Result of a direct tension test.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TensionResult {
+    /// The configuration used.
+    pub config: TensionConfig,
+    /// Stress–strain curve (tension positive).
+    pub curve: Vec<CurvePoint>,
+    /// Tension-specific values, one per curve point.
+    pub samples: Vec<TensionSample>,
+    /// Peak, modulus (section stress and edge-gauge strain), cracks, networks, energies.
+    pub measurements: Measurements,
+    /// Poisson ratio of the section, −Δε_xx/Δε_yy over the modulus window (2-D).
+    pub poisson_ratio: Option<f64>,
+    /// Gauge length: initial distance between the edge gauges (m).
+    pub gauge_length: f64,
+    /// Particles in the bottom grip, top grip, bottom and top edge gauges.
+    pub gauge_sizes: [usize; 4],
+}
+
+/// Runs the direct tension test on `specimen` under `law`.
+pub fn run_tension<L, P>(
+    specimen: &Specimen<L::State, P>,
+    law: L,
+    config: &TensionConfig,
+) -> Result<TensionResult, ProtocolError>
+where
+    L: ContactLaw,
+{
+    config.validate()?;
+    let prep = prepare(specimen)?;
+    let run = &config.run;
+    let n = prep.particles.len();
+    let width = prep.max.x - prep.min.x;
+    let height = prep.max.y - prep.min.y;
+    let cy = 0.5 * (prep.min.y + prep.max.y);
+    let t = prep.particles.thickness;
+    let tg = config.grip_fraction * height;
+    let (ymin, ymax) = (prep.min.y, prep.max.y);
+    let bottom_g = Gauge::select("bottom grip", &prep.particles, |x, _| x.y <= ymin + tg)?;
+    let top_g = Gauge::select("top grip", &prep.particles, |x, _| x.y >= ymax - tg)?;
+    let v = config.grip_velocity;
+    let mut grips = Grips::new();
+    let gb = grips.add(bottom_g.members.clone(), Vec2::new(0.0, -v), 0.0, n)?;
+    let gt = grips.add(top_g.members.clone(), Vec2::new(0.0, v), 0.0, n)?;
+
+    let h = config.section_fraction * height;
+    let section = Region {
+        min: Vec2::new(prep.min.x, cy - 0.5 * h),
+        max: Vec2::new(prep.max.x, cy + 0.5 * h),
+    };
+    let reach = config.edge_gauge_radii * prep.mean_radius;
+    let edge_bottom = Gauge::select("section bottom edge", &prep.particles, |x, _| {
+        (x.y - section.min.y).abs() <= reach
+    })?;
+    let edge_top = Gauge::select("section top edge", &prep.particles, |x, _| {
+        (x.y - section.max.y).abs() <= reach
+    })?;
+    let section_g = region_gauge("central section", &prep.particles, &section)?;
+    let gauge_length = edge_top.reference_centroid().y - edge_bottom.reference_centroid().y;
+    let gauge_sizes = [
+        bottom_g.members.len(),
+        top_g.members.len(),
+        edge_bottom.members.len(),
+        edge_top.members.len(),
+    ];
+
+    let builder = Scene::builder(prep.particles, law)
+        .loading(grips)
+        .contacts(prep.contacts)
+        .skin(run.skin_fraction * prep.mean_radius)
+        .threads(run.threads)
+        .integrator(run.integrator(run.damping)?)
+        .time_step_safety(run.safety()?);
+    let builder = match run.time_step {
+        Some(dt) => builder.time_step(dt),
+        None => builder,
+    };
+    let mut scene = builder.build()?;
+
+    let rule = StopRule {
+        post_peak_fraction: config.post_peak_fraction,
+        limit: config.max_strain,
+    };
+    let driven = drive(&mut scene, run, rule, |s| {
+        let p = s.particles();
+        let (sigma, _) = average_stress(p, s.contacts(), &section);
+        let du = edge_top.mean_displacement(p).y - edge_bottom.mean_displacement(p).y;
+        let strain = du / gauge_length;
+        let rt = s.loading().reaction(gt, s.constraints()).force.y;
+        let rb = s.loading().reaction(gb, s.constraints()).force.y;
+        Ok(Sample {
+            strain,
+            stress: sigma.yy,
+            limit_measure: strain,
+            extra: TensionSample {
+                grip_stress: 0.5 * (rt - rb) / (width * t),
+                section_stress: sigma.symmetric(),
+                section_strain: section_g.displacement_gradient(p).symmetric(),
+            },
+        })
+    })?;
+
+    let mut measurements = driven.measurements;
+    let strain: Vec<f64> = driven.curve.iter().map(|c| c.strain).collect();
+    let stress: Vec<f64> = driven.curve.iter().map(|c| c.stress).collect();
+    let mut poisson = None;
+    if let Some(w) = secant_window(&stress, config.modulus_window[0], config.modulus_window[1]) {
+        measurements.modulus = secant(&strain, &stress, w);
+        let eyy: Vec<f64> = driven.extras.iter().map(|e| e.section_strain.yy).collect();
+        let exx: Vec<f64> = driven.extras.iter().map(|e| -e.section_strain.xx).collect();
+        poisson = secant(&eyy, &exx, w);
+    }
+    Ok(TensionResult {
+        config: *config,
+        curve: driven.curve,
+        samples: driven.extras,
+        measurements,
+        poisson_ratio: poisson,
+        gauge_length,
+        gauge_sizes,
+    })
+}

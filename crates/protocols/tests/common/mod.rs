@@ -1,0 +1,133 @@
+//! Shared test helpers: flat-jointed materials, frictionless wall laws and lattice specimens.
+#![allow(dead_code)]
+
+use mesodem_contact::{
+    ElasticProps, FlatJoint, FlatJointParams, FlatJointedMaterial, LinearLaw, LinearParams,
+    LinearStiffness, MaterialContact, PhaseTable,
+};
+use mesodem_core::Phase;
+use mesodem_packing::Specimen;
+use mesodem_protocols::HexLattice;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// Paste-like deformability: E* = 30 GPa, κ* = 2.5.
+pub const E_STAR: f64 = 30e9;
+pub const KAPPA: f64 = 2.5;
+
+pub fn table(e_star: f64, kappa: f64) -> PhaseTable<ElasticProps> {
+    PhaseTable::uniform(ElasticProps::new(e_star, kappa).unwrap())
+}
+
+/// Flat-jointed material with the given strengths (Pa) and friction angle (rad), μ = 0.
+pub fn material(
+    materials: PhaseTable<ElasticProps>,
+    sigma_t: f64,
+    cohesion: f64,
+    phi: f64,
+) -> FlatJointedMaterial {
+    let joint =
+        FlatJoint::new(FlatJointParams::new(materials, sigma_t, cohesion, phi, 0.0).unwrap())
+            .unwrap();
+    FlatJointedMaterial {
+        joint,
+        linear: wall_law(materials),
+    }
+}
+
+/// Strong paste material (elastic tests): σt = 1 GPa, c = 5 GPa.
+pub fn strong() -> FlatJointedMaterial {
+    material(table(E_STAR, KAPPA), 1e9, 5e9, 0.3)
+}
+
+/// Frictionless deformability linear law (walls and new contacts).
+pub fn wall_law(materials: PhaseTable<ElasticProps>) -> LinearLaw {
+    LinearLaw::new(LinearParams::new(LinearStiffness::Deformability(materials), 0.0, 0.0).unwrap())
+        .unwrap()
+}
+
+/// Hexagonal prism lattice: `columns` × `rows` disks of radius `r`.
+pub fn prism(
+    law: &FlatJointedMaterial,
+    columns: usize,
+    rows: usize,
+    r: f64,
+) -> Specimen<MaterialContact> {
+    HexLattice {
+        columns,
+        rows,
+        radius: r,
+        density: 2100.0,
+        thickness: 1.0,
+        symmetric: false,
+    }
+    .build(law, |_| Phase::Paste, |_, _, _| {})
+    .unwrap()
+}
+
+/// Mirror-symmetric hexagonal beam.
+pub fn beam(
+    law: &FlatJointedMaterial,
+    columns: usize,
+    rows: usize,
+    r: f64,
+) -> Specimen<MaterialContact> {
+    HexLattice {
+        columns,
+        rows,
+        radius: r,
+        density: 2100.0,
+        thickness: 1.0,
+        symmetric: true,
+    }
+    .build(law, |_| Phase::Paste, |_, _, _| {})
+    .unwrap()
+}
+
+/// A disordered lattice: radii drawn in [0.8, 1]·r and centres jittered by up to 0.05·r
+/// (seeded) except in the first and last rows, bonded on the lattice neighbours (faces created
+/// touching, force-free); every seventh particle is aggregate.
+pub fn jittered(
+    law: &FlatJointedMaterial,
+    columns: usize,
+    rows: usize,
+    r: f64,
+    symmetric: bool,
+    seed: u64,
+) -> Specimen<MaterialContact> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    HexLattice {
+        columns,
+        rows,
+        radius: r,
+        density: 2100.0,
+        thickness: 1.0,
+        symmetric,
+    }
+    .build(
+        law,
+        |k| {
+            if k % 7 == 3 {
+                Phase::Aggregate
+            } else {
+                Phase::Paste
+            }
+        },
+        |_, x, rk| {
+            let (a, b, c) = (
+                rng.gen_range(0.8..1.0),
+                rng.gen_range(-0.05..0.05),
+                rng.gen_range(-0.05..0.05),
+            );
+            // the first and last rows stay regular: flat faces for platens, supports, punches
+            let row = (x.y / (3f64.sqrt() * r)).round() as usize;
+            if row == 0 || row + 1 == rows {
+                return;
+            }
+            *rk = r * a;
+            x.x += r * b;
+            x.y += r * c;
+        },
+    )
+    .unwrap()
+}

@@ -1,0 +1,151 @@
+//! Stiff and extreme cases run to their stop rule or return a typed error, never NaN:
+//! 100× aggregate/paste stiffness contrast, 10× the default velocity, σt → 0, zero damping,
+//! and the step cap.
+
+mod common;
+
+use common::*;
+use mesodem_contact::{ElasticProps, PhaseTable};
+use mesodem_protocols::*;
+
+fn finite_curve(curve: &[CurvePoint]) -> bool {
+    curve.iter().all(|p| {
+        p.stress.is_finite()
+            && p.strain.is_finite()
+            && p.kinetic_energy.is_finite()
+            && p.stored_energy.is_finite()
+    })
+}
+
+fn check(name: &str, r: Result<CompressionResult, ProtocolError>) {
+    match r {
+        Ok(r) => {
+            let m = &r.measurements;
+            eprintln!(
+                "{name}: stop {:?} after {} steps, peak {:.3e} Pa, breaks {:?}",
+                m.stop,
+                m.steps,
+                m.peak.map_or(f64::NAN, |p| p.stress),
+                m.breaks
+            );
+            assert!(finite_curve(&r.curve));
+            assert!(serde_json::to_string(&r).is_ok());
+        }
+        Err(e) => eprintln!("{name}: typed error: {e}"),
+    }
+}
+
+fn small_run() -> RunConfig {
+    RunConfig {
+        max_steps: 400_000,
+        ..RunConfig::default()
+    }
+}
+
+#[test]
+fn stiffness_contrast_100x_runs_to_the_stop_rule() {
+    let materials = PhaseTable {
+        paste: ElasticProps::new(E_STAR, KAPPA).unwrap(),
+        aggregate: ElasticProps::new(100.0 * E_STAR, KAPPA).unwrap(),
+    };
+    let law = material(materials, 15e6, 150e6, 0.35);
+    let sp = jittered(&law, 10, 20, 1e-4, false, 3);
+    let cfg = TensionConfig {
+        run: small_run(),
+        ..TensionConfig::default()
+    };
+    let r = run_tension(&sp, law, &cfg).unwrap();
+    eprintln!(
+        "contrast 100x tension: dt {:.3e}, stop {:?}, {} steps, peak {:?}",
+        r.measurements.time_step,
+        r.measurements.stop,
+        r.measurements.steps,
+        r.measurements.peak.map(|p| p.stress)
+    );
+    assert!(r.measurements.finished());
+    assert!(finite_curve(&r.curve));
+}
+
+#[test]
+fn ten_times_the_velocity_runs_to_the_stop_rule() {
+    let law = material(table(E_STAR, KAPPA), 15e6, 150e6, 0.35);
+    let sp = jittered(&law, 10, 20, 1e-4, false, 5);
+    let cfg = TensionConfig {
+        grip_velocity: 0.1,
+        run: small_run(),
+        ..TensionConfig::default()
+    };
+    let r = run_tension(&sp, law, &cfg).unwrap();
+    eprintln!(
+        "tension 10x: stop {:?}, {} steps, peak {:?}",
+        r.measurements.stop, r.measurements.steps, r.measurements.peak
+    );
+    assert!(r.measurements.finished());
+    assert!(finite_curve(&r.curve));
+}
+
+#[test]
+fn vanishing_tensile_strength_falls_apart_gracefully() {
+    let law = material(table(E_STAR, KAPPA), 1e-3, 1e-3, 0.35);
+    let sp = jittered(&law, 10, 20, 1e-4, false, 9);
+    let cfg = TensionConfig {
+        run: small_run(),
+        ..TensionConfig::default()
+    };
+    match run_tension(&sp, law, &cfg) {
+        Ok(r) => {
+            eprintln!(
+                "σt→0 tension: stop {:?}, {} steps, peak {:?}, breaks {:?}",
+                r.measurements.stop,
+                r.measurements.steps,
+                r.measurements.peak.map(|p| p.stress),
+                r.measurements.breaks
+            );
+            assert!(finite_curve(&r.curve));
+            assert!(r.measurements.breaks.total() > 0);
+        }
+        Err(e) => eprintln!("σt→0 tension: typed error {e}"),
+    }
+    let cfg = CompressionConfig {
+        run: small_run(),
+        ..CompressionConfig::default()
+    };
+    check(
+        "σt→0 compression",
+        run_compression(&sp, law, law.linear, &cfg),
+    );
+}
+
+#[test]
+fn zero_damping_runs_to_the_stop_rule_or_a_typed_error() {
+    let law = material(table(E_STAR, KAPPA), 15e6, 150e6, 0.35);
+    let sp = jittered(&law, 10, 20, 1e-4, false, 13);
+    let cfg = CompressionConfig {
+        run: RunConfig {
+            damping: 0.0,
+            ..small_run()
+        },
+        ..CompressionConfig::default()
+    };
+    check("zero damping", run_compression(&sp, law, law.linear, &cfg));
+}
+
+#[test]
+fn step_cap_returns_an_unfinished_result() {
+    let law = strong();
+    let sp = prism(&law, 6, 10, 1e-4);
+    let cfg = CompressionConfig {
+        run: RunConfig {
+            max_steps: 500,
+            ..RunConfig::default()
+        },
+        ..CompressionConfig::default()
+    };
+    let r = run_compression(&sp, law, law.linear, &cfg).unwrap();
+    assert_eq!(r.measurements.stop, StopReason::MaxSteps);
+    assert_eq!(r.measurements.steps, 500);
+    assert!(matches!(
+        r.measurements.require_finished(),
+        Err(ProtocolError::NotFinished { max_steps: 500 })
+    ));
+}
