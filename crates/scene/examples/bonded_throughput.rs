@@ -3,6 +3,9 @@
 //! `cargo run --release -p mesodem-scene --example bonded_throughput -- [particles] [steps]`
 //! (defaults 25,000 and 2,000); runs at 1 and 2 threads and prints particle-steps/s, ns per
 //! contact-step and the speed-up, then the cost of the scene alone under a trivial bonded law.
+//! The `cpu s` column is the CPU time of the process over the timed steps (Linux; from
+//! `/proc/self/stat`, 10 ms resolution): on a shared machine a 1-thread run whose CPU time is
+//! well below its wall time was time-sliced, and CPU time is the better figure.
 
 use std::time::Instant;
 
@@ -83,13 +86,35 @@ impl InstallBond for TrivialBond {
     fn install(&self, _: &ContactKinematics) {}
 }
 
-/// Times `steps` steps under `law`: (seconds, active contacts, cracks).
+/// CPU time of this process so far (s), user + system, or NaN where `/proc` is not there.
+fn cpu_seconds() -> f64 {
+    let Ok(stat) = std::fs::read_to_string("/proc/self/stat") else {
+        return f64::NAN;
+    };
+    // fields after the parenthesised command name; utime and stime are fields 14 and 15
+    let after = stat.rsplit_once(')').map_or("", |(_, rest)| rest);
+    let mut fields = after.split_whitespace().skip(11);
+    let mut tick = || fields.next().and_then(|f| f.parse::<f64>().ok());
+    match (tick(), tick()) {
+        // clock ticks of 10 ms (USER_HZ = 100 on Linux)
+        (Some(u), Some(s)) => (u + s) / 100.0,
+        _ => f64::NAN,
+    }
+}
+
+/// Wall and CPU seconds of a timed run.
+struct Timing {
+    wall: f64,
+    cpu: f64,
+}
+
+/// Times `steps` steps under `law`: (timing, active contacts, cracks).
 fn time_law<L: InstallBond>(
     law: L,
     n: usize,
     steps: u64,
     threads: usize,
-) -> Result<(f64, u64, usize), Box<dyn std::error::Error>> {
+) -> Result<(Timing, u64, usize), Box<dyn std::error::Error>> {
     let mut s = Scene::builder(assembly(n), law)
         .skin(1e-4)
         .threads(threads)
@@ -97,10 +122,13 @@ fn time_law<L: InstallBond>(
         .build()?;
     s.install_bonds_within(1e-9)?;
     s.run(10, &mut [])?; // warm-up: first contact pass, buffers
-    let t0 = Instant::now();
+    let (t0, c0) = (Instant::now(), cpu_seconds());
     s.run(steps, &mut [])?;
     Ok((
-        t0.elapsed().as_secs_f64(),
+        Timing {
+            wall: t0.elapsed().as_secs_f64(),
+            cpu: cpu_seconds() - c0,
+        },
         s.report().contacts,
         s.cracks().len(),
     ))
@@ -111,17 +139,18 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     let n: usize = args.next().map_or(Ok(25_000), |a| a.parse())?;
     let steps: u64 = args.next().map_or(Ok(2_000), |a| a.parse())?;
     println!(
-        "| law | threads | particles | contacts | steps | wall s | particle-steps/s | ns/contact-step |"
+        "| law | threads | particles | contacts | steps | wall s | cpu s | particle-steps/s | ns/contact-step |"
     );
-    println!("|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|");
     let mut base = 0.0;
     let mut summary = String::new();
     for threads in [1usize, 2] {
-        let (secs, contacts, cracks) = time_law(material()?, n, steps, threads)?;
+        let (time, contacts, cracks) = time_law(material()?, n, steps, threads)?;
+        let (secs, cpu) = (time.wall, time.cpu);
         let ps = n as f64 * steps as f64 / secs;
         let ns = secs * 1e9 / (contacts as f64 * steps as f64);
         println!(
-            "| flat joint N_r=2 | {threads} | {n} | {contacts} | {steps} | {secs:.3} | {ps:.3e} | {ns:.1} |"
+            "| flat joint N_r=2 | {threads} | {n} | {contacts} | {steps} | {secs:.3} | {cpu:.2} | {ps:.3e} | {ns:.1} |"
         );
         if threads == 1 {
             base = secs;
@@ -132,11 +161,12 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
             );
         }
     }
-    let (secs, contacts, _) = time_law(TrivialBond(2.9e10), n, steps, 1)?;
+    let (time, contacts, _) = time_law(TrivialBond(2.9e10), n, steps, 1)?;
+    let (secs, cpu) = (time.wall, time.cpu);
     let ps = n as f64 * steps as f64 / secs;
     let ns = secs * 1e9 / (contacts as f64 * steps as f64);
     println!(
-        "| trivial bonded spring | 1 | {n} | {contacts} | {steps} | {secs:.3} | {ps:.3e} | {ns:.1} |"
+        "| trivial bonded spring | 1 | {n} | {contacts} | {steps} | {secs:.3} | {cpu:.2} | {ps:.3e} | {ns:.1} |"
     );
     println!("\n{summary}");
     Ok(())

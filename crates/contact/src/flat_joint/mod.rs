@@ -141,6 +141,163 @@ impl FlatJoint {
     }
 }
 
+/// Relative margin by which the intact-joint screen of [`FlatJoint::respond`] keeps clear of
+/// the strength envelope (the screen's stresses differ from the element loop's by a few ulps).
+const SCREEN_MARGIN: Real = 1e-10;
+
+/// |ξ| of the end elements' centroids in units of R, 1 − 1/N_r, indexed by N_r.
+const END_CENTROID: [Real; MAX_ELEMENTS + 1] = {
+    let mut table = [0.0; MAX_ELEMENTS + 1];
+    let mut n = 1;
+    while n <= MAX_ELEMENTS {
+        table[n] = 1.0 - 1.0 / n as Real;
+        n += 1;
+    }
+    table
+};
+
+impl FlatJoint {
+    /// `true` when a bonded element with centroid stress `sigma` and shear stress `tau` breaks
+    /// (in tension if σ > σ_t, else in shear if τ > c − σ tan φ).
+    #[inline(always)]
+    fn breaks(&self, sigma: Real, tau: Real) -> bool {
+        sigma > self.params.tensile_strength
+            || tau > self.params.cohesion - sigma * self.tan_friction_angle
+    }
+
+    /// Steps 2–5 of [`ContactLaw::respond`] for a joint whose elements are all bonded and all
+    /// stay bonded: the element sums in closed form, or `None` when the joint is not intact or
+    /// an element may break on this update (then [`Self::respond_elements`] decides, element
+    /// by element, with the same operations as [`FlatJoint::element`]).
+    ///
+    /// Bonded elements share δ_s, so τ = k_s|δ_s| in every element, and σ_e = k_n(g_s − θ_b ξ_e)
+    /// is linear in ξ_e: the most loaded element is an end one, ξ = ±(R − h/2), where σ is at
+    /// most σ_end = k_n(g_s + |θ_b|(R − h/2)). The joint is taken as intact when σ_end and τ lie
+    /// inside the envelope by a margin [`SCREEN_MARGIN`] of the stress scales, far above the
+    /// round-off that separates these values from the element loop's own (a few ulps), so the
+    /// screen never keeps an element that the element loop would break. Summed over the N_r
+    /// elements (A = 2Rt, Σξ_e = 0, ΣA_e ξ_e² + N_r I_e = I = ⅔R³t): F_n = k_n A g_s,
+    /// M = −k_n I θ_b, F_s = −k_s A δ_s and U = ½k_n(A g_s² + I θ_b²) + ½k_s A δ_s², independent
+    /// of N_r.
+    #[inline(always)]
+    fn intact(
+        &self,
+        kin: &ContactKinematics,
+        st: &mut FlatJointState,
+        gs: Real,
+        shear_total: Real,
+    ) -> Option<ContactResponse> {
+        let n = usize::from(st.elements);
+        // n ≤ MAX_ELEMENTS < 32 was validated
+        if st.bonded != (1u32 << n) - 1 {
+            return None;
+        }
+        let (kn, ks, r) = (st.kn, st.ks, st.radius);
+        let theta = st.bend();
+        let bending = kn * theta.abs() * r;
+        let sigma = kn * gs + bending * END_CENTROID[n];
+        let tau = ks * shear_total.abs();
+        let tan_phi = self.tan_friction_angle;
+        let scale = kn * gs.abs() + bending;
+        let p = &self.params;
+        let holds = sigma + SCREEN_MARGIN * scale < p.tensile_strength
+            && tau + tan_phi * sigma + SCREEN_MARGIN * (tau + tan_phi * scale + p.cohesion)
+                < p.cohesion;
+        if !holds {
+            return None;
+        }
+        let t = kin.thickness;
+        let full_area = 2.0 * r * t;
+        let full_inertia = full_area * r * r * (1.0 / 3.0);
+        // F_s of each element, −k_s A_e δ_s, as the element loop writes it
+        let element_area = st.element_length() * t;
+        st.shear[..n].fill(-(ks * element_area) * shear_total);
+        st.slipping = 0;
+        Some(ContactResponse {
+            normal_force: kn * full_area * gs,
+            moment: -kn * full_inertia * theta,
+            shear_force: -ks * full_area * shear_total,
+            stored_energy: 0.5
+                * (kn * (full_area * gs * gs + full_inertia * theta * theta)
+                    + ks * full_area * shear_total * shear_total),
+            ..ContactResponse::default()
+        })
+    }
+
+    /// Steps 2–5 of [`ContactLaw::respond`] element by element (any bonded/unbonded mix,
+    /// breakage); `out.force` is left for the caller.
+    #[inline(never)]
+    fn respond_elements(
+        &self,
+        kin: &ContactKinematics,
+        st: &mut FlatJointState,
+        gs: Real,
+        shear_total: Real,
+        d_shear: Real,
+    ) -> ContactResponse {
+        let p = &self.params;
+        let t = kin.thickness;
+        let theta = st.bend();
+        let h = st.element_length();
+        let area = h * t;
+        let (kn, ks_area) = (st.kn, st.ks * area);
+        let mut out = ContactResponse::default();
+        let mut slipping = 0u32;
+        for e in 0..usize::from(st.elements) {
+            let bit = 1u32 << e;
+            let xi = st.centroid(e);
+            let ge = gs - theta * xi;
+            let mut shear;
+            let mut normal;
+            if st.bonded & bit != 0 {
+                shear = -ks_area * shear_total;
+                normal = element::bonded(ge, theta, xi, h, t);
+                let sigma = kn * normal.force / area;
+                let tau = shear.abs() / area;
+                if self.breaks(sigma, tau) {
+                    if sigma > p.tensile_strength {
+                        out.events.tension |= bit;
+                    } else {
+                        out.events.shear |= bit;
+                    }
+                    st.bonded &= !bit;
+                    let bonded_energy = normal.energy;
+                    normal = element::unbonded(ge, theta, xi, h, t);
+                    let shear_before = shear;
+                    if p.shear_after_break == ShearAfterBreak::Zero {
+                        shear = 0.0;
+                    }
+                    let limit = p.friction * (-kn * normal.force).max(0.0);
+                    shear = shear.clamp(-limit, limit);
+                    // both parts are ≥ 0: ∫g² over the closed part ≤ over the element (max()
+                    // absorbs round-off), and |F_s| only shrinks
+                    out.dissipated_breakage += (kn * (bonded_energy - normal.energy)).max(0.0)
+                        + (shear_before * shear_before - shear * shear) / (2.0 * ks_area);
+                }
+            } else {
+                shear = st.shear[e] - ks_area * d_shear;
+                normal = element::unbonded(ge, theta, xi, h, t);
+                let limit = p.friction * (-kn * normal.force).max(0.0);
+                if shear.abs() > limit {
+                    // slip (|F*| − μ|F_n|)/(k_s A_e) at the sliding force μ|F_n|
+                    out.dissipated_friction += limit * (shear.abs() - limit) / ks_area;
+                    shear = limit.copysign(shear);
+                    slipping |= bit;
+                }
+            }
+            st.shear[e] = shear;
+            out.normal_force += kn * normal.force;
+            out.moment += kn * normal.first_moment;
+            out.stored_energy += kn * normal.energy + shear * shear / (2.0 * ks_area);
+            out.shear_force += shear;
+        }
+        st.broken_tension |= out.events.tension;
+        st.broken_shear |= out.events.shear;
+        st.slipping = slipping;
+        out
+    }
+}
+
 /// Resultants of one interface element (tension positive).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct ElementForce {
@@ -197,76 +354,24 @@ impl ContactLaw for FlatJoint {
     /// 4. Unbonded: |F_s| ≤ μ·max(−F_n, 0) (Coulomb slip); the sliding force times the slip,
     ///    μ|F_n|·(|F_s*| − μ|F_n|)/(k_s A_e), is `dissipated_friction` (zero when μ = 0).
     /// 5. F = −(ΣF_n)n̂ + (ΣF_s)t̂ on body 2 at x_c, couple M = ΣS_e.
+    ///
+    /// A joint that is fully bonded and stays so (the common case before failure) skips the
+    /// element loop: its sums have a closed form, independent of N_r, and a division-free
+    /// screen of the most loaded element keeps it clear of the envelope (`FlatJoint::intact`).
+    /// Cost: a few tens of flops, one division and no libm call per update (`angle_between`
+    /// evaluates the small rotation Δψ by its series).
+    #[inline]
     fn respond(&self, kin: &ContactKinematics, st: &mut FlatJointState) -> ContactResponse {
-        let p = &self.params;
-        let t = kin.thickness;
         let gs = st.surface_gap(kin.gap);
         st.rotation1 += kin.spin1 * kin.dt;
         st.rotation2 += kin.spin2 * kin.dt;
         let shear_total = shear_displacement(kin, st);
         let d_shear = shear_total - st.shear_displacement;
         st.shear_displacement = shear_total;
-        let theta = st.bend();
-        let h = st.element_length();
-        let area = h * t;
-        let (kn, ks_area) = (st.kn, st.ks * area);
-        let mut out = ContactResponse::default();
-        let mut slipping = 0u32;
-        for e in 0..usize::from(st.elements) {
-            let bit = 1u32 << e;
-            let xi = st.centroid(e);
-            let ge = gs - theta * xi;
-            let mut shear;
-            let mut normal;
-            if st.bonded & bit != 0 {
-                shear = -ks_area * shear_total;
-                normal = element::bonded(ge, theta, xi, h, t);
-                let sigma = kn * normal.force / area;
-                let tau = shear.abs() / area;
-                let broke = if sigma > p.tensile_strength {
-                    out.events.tension |= bit;
-                    true
-                } else if tau > p.cohesion - sigma * self.tan_friction_angle {
-                    out.events.shear |= bit;
-                    true
-                } else {
-                    false
-                };
-                if broke {
-                    st.bonded &= !bit;
-                    let bonded_energy = normal.energy;
-                    normal = element::unbonded(ge, theta, xi, h, t);
-                    let shear_before = shear;
-                    if p.shear_after_break == ShearAfterBreak::Zero {
-                        shear = 0.0;
-                    }
-                    let limit = p.friction * (-kn * normal.force).max(0.0);
-                    shear = shear.clamp(-limit, limit);
-                    // both parts are ≥ 0: ∫g² over the closed part ≤ over the element (max()
-                    // absorbs round-off), and |F_s| only shrinks
-                    out.dissipated_breakage += (kn * (bonded_energy - normal.energy)).max(0.0)
-                        + (shear_before * shear_before - shear * shear) / (2.0 * ks_area);
-                }
-            } else {
-                shear = st.shear[e] - ks_area * d_shear;
-                normal = element::unbonded(ge, theta, xi, h, t);
-                let limit = p.friction * (-kn * normal.force).max(0.0);
-                if shear.abs() > limit {
-                    // slip (|F*| − μ|F_n|)/(k_s A_e) at the sliding force μ|F_n|
-                    out.dissipated_friction += limit * (shear.abs() - limit) / ks_area;
-                    shear = limit.copysign(shear);
-                    slipping |= bit;
-                }
-            }
-            st.shear[e] = shear;
-            out.normal_force += kn * normal.force;
-            out.moment += kn * normal.first_moment;
-            out.stored_energy += kn * normal.energy + shear * shear / (2.0 * ks_area);
-            out.shear_force += shear;
-        }
-        st.broken_tension |= out.events.tension;
-        st.broken_shear |= out.events.shear;
-        st.slipping = slipping;
+        let mut out = match self.intact(kin, st, gs, shear_total) {
+            Some(out) => out,
+            None => self.respond_elements(kin, st, gs, shear_total, d_shear),
+        };
         out.force = -out.normal_force * kin.normal + out.shear_force * kin.tangent();
         out
     }
@@ -307,11 +412,139 @@ pub fn shear_displacement(kin: &ContactKinematics, st: &FlatJointState) -> Real 
     match kin.second {
         SecondBody::Disk => {
             let n0 = st.installed_normal;
-            let dpsi = cross(n0, kin.normal).atan2(n0.dot(kin.normal));
+            let dpsi = angle_between(n0.dot(kin.normal), cross(n0, kin.normal));
             let half_gap = 0.5 * kin.gap;
             (kin.radius1 + half_gap) * (dpsi - st.rotation1)
                 + (kin.radius2 + half_gap) * (dpsi - st.rotation2)
         }
         SecondBody::Wall => st.shear_displacement + kin.rel_velocity.dot(kin.tangent()) * kin.dt,
+    }
+}
+
+/// The angle atan2(s, c) between two unit vectors with cosine c and sine s, in (−π, π].
+///
+/// In the small-angle range that bonded joints live in (c > 0 and |s| ≤ 1/64, i.e. |angle| ≤
+/// 0.9°) the series asin s = s + s³/6 + 3s⁵/40 + 5s⁷/112 replaces the libm call: its
+/// truncation error is below 35s⁹/1152, 1.1e-16 of the angle, and the unit lengths of the two
+/// vectors (each to an ulp or two) bound the rest. Larger angles go to `atan2`. Either way the
+/// result is a deterministic function of (c, s).
+#[inline]
+#[must_use]
+fn angle_between(c: Real, s: Real) -> Real {
+    if c > 0.0 && s.abs() <= 1.0 / 64.0 {
+        let s2 = s * s;
+        // Estrin's scheme: the two halves of the polynomial in s² are independent
+        let p = (1.0 / 6.0 + 3.0 / 40.0 * s2) + (s2 * s2) * (5.0 / 112.0);
+        s + s * s2 * p
+    } else {
+        s.atan2(c)
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::float_cmp)] // exact arithmetic is asserted on purpose
+mod tests {
+    use super::*;
+    use crate::{ElasticProps, PairRig, PhaseTable};
+    use mesodem_core::{Phase, Vec2};
+
+    /// The series branch agrees with `atan2` to a few ulps over its whole range and at its edge,
+    /// and the fallback is `atan2` itself.
+    #[test]
+    fn angle_between_matches_atan2() {
+        let edge = (1.0f64 / 64.0).asin();
+        for k in -4000..=4000 {
+            let a = edge * f64::from(k) / 4000.0;
+            let (c, s) = (a.cos(), a.sin());
+            let exact = s.atan2(c);
+            let got = angle_between(c, s);
+            assert!(
+                (got - exact).abs() <= 4.0 * f64::EPSILON * exact.abs(),
+                "{a}: {got} vs {exact}"
+            );
+            // as the joint sees it: unit vectors from normalised differences
+            let n0 = mesodem_core::Vec2::new(3.0, -1.7).normalize();
+            let n = mesodem_core::Vec2::from_angle(a)
+                .rotate(n0 * 7.3)
+                .normalize();
+            let exact = cross(n0, n).atan2(n0.dot(n));
+            let got = angle_between(n0.dot(n), cross(n0, n));
+            assert!((got - exact).abs() <= 8.0 * f64::EPSILON * exact.abs() + 1e-300);
+        }
+        for &(c, s) in &[
+            (0.0, 1.0),
+            (-1.0, 1e-9),
+            (1.0, 0.5),
+            (-1.0, -0.0),
+            (0.0, 0.0),
+        ] {
+            assert_eq!(angle_between(c, s).to_bits(), s.atan2(c).to_bits());
+        }
+        assert_eq!(angle_between(1.0, 0.0), 0.0);
+    }
+
+    /// The intact-joint closed form gives the element loop's resultants, and it hands over to
+    /// the element loop whenever an element breaks: a sweep of openings, slides and bends
+    /// across the strength envelope for N_r = 1 … 16 gives the same events, bond masks and
+    /// resultants (to round-off) either way.
+    #[test]
+    fn closed_form_matches_element_loop_across_the_envelope() {
+        let props = PhaseTable::uniform(ElasticProps::new(30e9, 2.5).unwrap());
+        let mut fast_taken = 0;
+        for n in [1usize, 2, 3, 4, 7, 8, 16] {
+            for k in 0..400 {
+                let f = f64::from(k) / 400.0;
+                let params = FlatJointParams::new(props, 5e6 + 2e7 * f, 3e7 * (1.0 - f), 0.6, 0.4)
+                    .unwrap()
+                    .with_elements(n)
+                    .unwrap();
+                let joint = FlatJoint::new(params).unwrap();
+                let mut rig = PairRig::new(1e-3, 1.5e-3, 0.0, (Phase::Paste, Phase::Aggregate));
+                let mut fast = joint.install(&rig.kinematics());
+                let mut slow = fast;
+                let phase = 7.0 * f;
+                for step in 0..60 {
+                    let a = 1e-7 * f64::from(step);
+                    let d = Vec2::new(a * phase.cos(), 0.7 * a * phase.sin());
+                    let kin = rig.step(Vec2::ZERO, -0.3 * a, d, 0.5 * a * (2.0 - f));
+                    let was_intact = fast.bonded == (1u32 << n) - 1;
+                    let r = joint.respond(&kin, &mut fast);
+                    // the reference: the same update done element by element
+                    let gs = slow.surface_gap(kin.gap);
+                    slow.rotation1 += kin.spin1 * kin.dt;
+                    slow.rotation2 += kin.spin2 * kin.dt;
+                    let total = shear_displacement(&kin, &slow);
+                    let d_shear = total - slow.shear_displacement;
+                    slow.shear_displacement = total;
+                    let e = joint.respond_elements(&kin, &mut slow, gs, total, d_shear);
+                    if was_intact && r.events.is_empty() {
+                        fast_taken += 1;
+                    }
+                    assert_eq!(r.events, e.events, "n = {n}, k = {k}, step {step}");
+                    assert_eq!(fast.bonded, slow.bonded);
+                    let scale = slow.kn * 2.0 * slow.radius * kin.thickness * 1e-9
+                        + e.normal_force.abs()
+                        + e.shear_force.abs();
+                    let close = |a: f64, b: f64, s: f64| (a - b).abs() <= 1e-12 * s;
+                    assert!(
+                        close(r.normal_force, e.normal_force, scale),
+                        "n = {n}, k = {k}"
+                    );
+                    assert!(close(r.shear_force, e.shear_force, scale));
+                    assert!(close(r.moment, e.moment, scale * slow.radius));
+                    assert!(close(
+                        r.stored_energy,
+                        e.stored_energy,
+                        e.stored_energy + scale * 1e-9
+                    ));
+                    for el in 0..n {
+                        assert!(close(fast.shear[el], slow.shear[el], scale));
+                    }
+                    fast = slow;
+                }
+            }
+        }
+        // both paths ran
+        assert!(fast_taken > 1000, "closed form taken {fast_taken} times");
     }
 }
