@@ -12,6 +12,7 @@ pub mod run_config;
 mod specimen_input;
 pub mod strain_gauge;
 pub mod tension;
+pub mod work_precision;
 
 pub use average_stress::{Region, Tensor2, average_stress};
 pub use beam_theory::{
@@ -30,3 +31,9 @@ pub use measurements::{
 pub use run_config::{ProtocolConfig, RunConfig};
 pub use strain_gauge::Gauge;
 pub use tension::{TensionConfig, TensionResult, TensionSample, run_tension};
+pub use work_precision::{
+    Case, ErrorBand, ErrorBands, ExpectedError, Knob, KnobSweep, LabTest, NOISE_FLOOR_LABEL,
+    Protocol, Recommendation, Setting, StudyLevel, Sweep, SweepReport, SweepRow, Tolerance,
+    combine, disordered_lattice, extend_sweep, largest_joint_cluster, recommend, run_sweep,
+    with_flat_joint_elements,
+};

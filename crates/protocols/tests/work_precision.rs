@@ -1,0 +1,230 @@
+//! The work–precision machinery on a tiny bonded hexagonal prism (6 × 12 disks, elastic
+//! compression to 2e-4 strain; brittle tension): the reference has zero error, every error is
+//! finite, a coarser time step never gives a smaller energy-balance error than a finer one, re-partitioning
+//! intact joints into another N_r leaves the elastic response unchanged, and the outputs
+//! (CSV, SVG, error bands) are written and consistent.
+
+mod common;
+
+use common::*;
+use mesodem_protocols::work_precision::{CSV_HEADER, write_csv, write_svg};
+use mesodem_protocols::*;
+
+fn study(test: LabTest, law: mesodem_contact::FlatJointedMaterial) -> (Sweep, SweepReport) {
+    let base = prism(&law, 6, 12, 1e-4);
+    let sweep = Sweep {
+        test,
+        reference: Setting {
+            time_step_safety: 0.2,
+            velocity_factor: 1.0,
+            damping: 0.1,
+            elements: 2,
+            particle_scale: 1.0,
+        },
+        knobs: vec![
+            KnobSweep {
+                knob: Knob::TimeStepSafety,
+                values: vec![0.2, 0.5, 0.9],
+            },
+            KnobSweep {
+                knob: Knob::LoadingVelocity,
+                values: vec![4.0],
+            },
+            KnobSweep {
+                knob: Knob::FlatJointElements,
+                values: vec![5.0],
+            },
+        ],
+        sample_every: 10,
+        extra: vec![("paper".to_owned(), Setting::PAPER)],
+    };
+    let mut built = 0;
+    let report = run_sweep(
+        &sweep,
+        |s: &Setting| {
+            built += 1;
+            let (specimen, law) = with_flat_joint_elements(&base, &law, s.elements)?;
+            Ok(Case {
+                specimen,
+                law,
+                wall_law: law.linear,
+            })
+        },
+        |r| {
+            eprintln!(
+                "{:18} {:>4} steps {:>6} dt {:.3e} σ {:.6e} errors {:?} {:?} {:?} energy {:.3e} K/U {:?}",
+                r.label,
+                r.value,
+                r.steps,
+                r.time_step,
+                r.peak_stress.unwrap_or(f64::NAN),
+                r.peak_stress_error,
+                r.peak_strain_error,
+                r.modulus_error,
+                r.energy_balance_error,
+                r.kinetic_to_stored
+            )
+        },
+    )
+    .unwrap();
+    // one case per distinct N_r (2 and 5), reused by the other runs
+    assert_eq!(built, 2);
+    (sweep, report)
+}
+
+/// Coarser step ⇒ energy-balance error not smaller, on the same test (σt = 20 MPa: the joints
+/// break; measured 6.8e-3, 1.9e-2, 5.0e-2 at safety 0.2, 0.5, 0.9).
+#[test]
+fn brittle_tension_energy_error_grows_with_the_time_step() {
+    let law = material(table(E_STAR, KAPPA), 20e6, 150e6, 0.35);
+    let (_, report) = study(LabTest::Tension(TensionConfig::default()), law);
+    let e: Vec<f64> = report.rows[..3]
+        .iter()
+        .map(|r| r.energy_balance_error)
+        .collect();
+    assert!(e[0] <= e[1] && e[1] <= e[2], "{e:?}");
+}
+
+#[test]
+fn sweep_errors_reference_energy_and_outputs() {
+    let config = CompressionConfig {
+        max_strain: Some(2e-4),
+        ..CompressionConfig::default()
+    };
+    let (_, report) = study(LabTest::Compression(config), strong());
+    let rows = &report.rows;
+    // reference, safety 0.5 and 0.9 (0.2 is the reference), velocity ×4, N_r = 5, paper
+    assert_eq!(rows.len(), 6);
+    let reference = &rows[0];
+    assert_eq!(reference.label, "reference");
+    assert_eq!(reference.headline_error(), Some(0.0));
+    for r in rows {
+        assert_eq!(r.stop, StopReason::StrainLimit, "{}", r.label);
+        for e in [r.peak_stress_error, r.peak_strain_error, r.modulus_error] {
+            assert!(e.is_some_and(f64::is_finite), "{}: {e:?}", r.label);
+        }
+        assert!(r.energy_balance_error.is_finite());
+        assert!(r.particle_steps_per_s > 0.0 && r.wall_time > 0.0);
+    }
+
+    // elastic loading: the balance error (1.36e-5 of the work) does not depend on the step
+    // (0.2/0.5/0.9 differ by 5e-4 of it, not in order); the ordering is checked on a breaking
+    // run, where the error is O(dt) (`brittle_tension_energy_error_grows_with_the_time_step`)
+    let by_safety = |s: f64| {
+        rows.iter()
+            .find(|r| r.label != "paper" && (r.setting.time_step_safety - s).abs() < 1e-12)
+            .unwrap()
+    };
+    assert!(by_safety(0.9).steps < by_safety(0.2).steps);
+
+    // intact joints re-partitioned from N_r = 2 to 5: the same elastic response
+    let nr = rows
+        .iter()
+        .find(|r| r.knob == Some(Knob::FlatJointElements))
+        .unwrap();
+    assert_eq!(nr.setting.elements, 5);
+    assert!(
+        nr.headline_error().unwrap() < 1e-9,
+        "{:?}",
+        nr.headline_error()
+    );
+
+    // recommendations: one per swept knob, a swept or the reference value
+    let rec = recommend(&report, Tolerance::default());
+    assert_eq!(rec.len(), 3);
+    for r in &rec {
+        let ok = rows
+            .iter()
+            .any(|row| (row.setting.value(r.knob) - r.value).abs() < 1e-12);
+        assert!(ok && r.headline_error <= 0.02, "{r:?}");
+    }
+
+    // error bands: zero at the reference, the measured error at a studied value, in between
+    let bands = ErrorBands::from_reports(std::slice::from_ref(&report), "test");
+    let at = |s: Setting| bands.expected(Protocol::Compression, &s).unwrap();
+    let zero = at(reference.setting);
+    assert!(zero.headline() <= 0.0 && !zero.extrapolated);
+    let e9_band = at(reference.setting.with(Knob::TimeStepSafety, 0.9));
+    let measured = by_safety(0.9).peak_stress_error.unwrap();
+    assert!(
+        (e9_band.peak_stress - measured.max(by_safety(0.5).peak_stress_error.unwrap())).abs()
+            < 1e-15
+    );
+    let e7 = at(reference.setting.with(Knob::TimeStepSafety, 0.7));
+    assert!(e7.peak_stress <= e9_band.peak_stress && !e7.extrapolated);
+    assert!(at(reference.setting.with(Knob::Damping, 0.5)).extrapolated);
+    assert!(
+        bands
+            .expected(Protocol::Tension, &reference.setting)
+            .is_none()
+    );
+
+    // outputs
+    let dir = std::env::temp_dir().join(format!("mesodem_wp_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    write_csv(&dir.join("c.csv"), rows).unwrap();
+    write_svg(&dir.join("c.svg"), &report).unwrap();
+    let csv = std::fs::read_to_string(dir.join("c.csv")).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(lines.next(), Some(CSV_HEADER));
+    let columns = CSV_HEADER.split(',').count();
+    assert!(lines.clone().all(|l| l.split(',').count() == columns));
+    assert_eq!(lines.count(), rows.len());
+    let svg = std::fs::read_to_string(dir.join("c.svg")).unwrap();
+    assert!(svg.contains("<svg") && svg.contains("time_step_safety"));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn broken_joints_cannot_be_repartitioned_and_bad_settings_are_rejected() {
+    let law = strong();
+    let mut sp = prism(&law, 4, 4, 1e-4);
+    assert!(with_flat_joint_elements(&sp, &law, 17).is_err());
+    if let mesodem_contact::MaterialContact::Joint(st) = &mut sp.contacts[0].state {
+        st.bonded = 0b01;
+        st.broken_tension = 0b10;
+    }
+    assert!(matches!(
+        with_flat_joint_elements(&sp, &law, 4),
+        Err(ProtocolError::InvalidSpecimen { .. })
+    ));
+    let sweep = Sweep {
+        test: LabTest::Tension(TensionConfig::default()),
+        reference: Setting {
+            velocity_factor: 0.0,
+            ..Setting::PAPER
+        },
+        knobs: Vec::new(),
+        sample_every: 10,
+        extra: Vec::new(),
+    };
+    let r = run_sweep(
+        &sweep,
+        |_: &Setting| {
+            Ok(Case {
+                specimen: sp.clone(),
+                law,
+                wall_law: law.linear,
+            })
+        },
+        |_| {},
+    );
+    assert!(matches!(r, Err(ProtocolError::InvalidConfig { .. })));
+}
+
+/// The tabulated study: zero at each reference, the measured band at a studied value.
+#[test]
+fn study_bands_are_tabulated() {
+    let bands = ErrorBands::study();
+    for protocol in [Protocol::Tension, Protocol::Compression] {
+        let (_, reference) = *bands
+            .references
+            .iter()
+            .find(|(p, _)| *p == protocol)
+            .unwrap();
+        assert!(bands.expected(protocol, &reference).unwrap().headline() <= 0.0);
+        let fast = reference.with(Knob::LoadingVelocity, 2.0);
+        let e = bands.expected(protocol, &fast).unwrap();
+        assert!(e.peak_stress > 0.0 && e.headline().is_finite() && !e.extrapolated);
+    }
+}
