@@ -16,6 +16,9 @@ fn main() -> Result<(), PackingError> {
     if let Some(phi) = args.get(3).and_then(|s| s.parse().ok()) {
         p.solid_fraction = phi;
     }
+    if let Some(g) = args.get(4).and_then(|s| s.parse::<f64>().ok()) {
+        p.installation_gap = g;
+    }
     let s0 = std::time::Instant::now();
     let s = generate(&p)?;
     let r = &s.provenance.report;

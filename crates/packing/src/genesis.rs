@@ -52,13 +52,18 @@ pub struct GenesisParams {
     pub balance_tol: f64,
     /// Cycle cap of each balanced solve.
     pub max_cycles: u64,
-    /// Flat joints are installed on contacts with gap ≤ this value (m, ≥ 0; fistPkg g_i = 0).
+    /// Flat joints are installed on contacts with gap ≤ this value (m, ≥ 0; fistPkg g_i = 0;
+    /// the paper preset uses 2 % of the smallest phase's number-median diameter, so that the small
+    /// particles caged in the pores are bonded too).
     pub installation_gap: f64,
     /// Strengths and options of the installed joints; their E* and κ* are replaced by the
     /// estimate from each phase's E and ν ([`deformability_from_mixture`]).
     pub joint: FlatJointParams,
     /// Remove the walls at the end and balance again.
     pub release: bool,
+    /// Keep only the largest cluster of particles connected by bonded joints (drops rattlers,
+    /// which carry no joint and would fly off under gravity or loading).
+    pub keep_largest_cluster: bool,
     /// Worker threads.
     pub threads: usize,
     /// Attempts per particle to find a spot with little overlap.
@@ -70,6 +75,16 @@ impl GenesisParams {
     /// (σ_t = 15 MPa, c = 180 MPa, φ = 11.35°, μ = 0; N_r = 2), seed `seed`.
     pub fn paper(geometry: Geometry, mixture: Mixture, seed: u64) -> Result<Self, PackingError> {
         let placeholder = PhaseTable::uniform(ElasticProps::new(1.0, 1.0)?);
+        let finest = mixture
+            .phases()
+            .iter()
+            .map(|p| {
+                let t = crate::NumberTable::new(&p.sizes)?;
+                Ok(t.quantile(0.5))
+            })
+            .collect::<Result<Vec<f64>, PackingError>>()?
+            .into_iter()
+            .fold(f64::INFINITY, f64::min);
         Ok(Self {
             geometry,
             mixture,
@@ -82,9 +97,10 @@ impl GenesisParams {
             pressure_tolerance: 0.05,
             balance_tol: 1e-5,
             max_cycles: 500_000,
-            installation_gap: 0.0,
+            installation_gap: 0.02 * finest,
             joint: FlatJointParams::new(placeholder, 15e6, 180e6, 11.35f64.to_radians(), 0.0)?,
             release: true,
+            keep_largest_cluster: true,
             threads: 1,
             placement_attempts: 40,
         })
@@ -193,6 +209,8 @@ pub struct GenesisReport {
     pub coordination: f64,
     /// Flat joints installed.
     pub joints: usize,
+    /// Particles removed because they were not in the largest bonded cluster.
+    pub removed_particles: usize,
     /// Fraction of each phase's volume moved below the size cap (paste, aggregate).
     pub capped_volume: (f64, f64),
     /// Size cap (m).
@@ -353,11 +371,16 @@ pub fn generate(params: &GenesisParams) -> Result<GeneratedSpecimen, PackingErro
         particles.mass[k] = true_density[k] * std::f64::consts::PI * r * r * particles.thickness;
         particles.inertia[k] = true_inertia_ratio[k] * particles.mass[k] * r * r;
     }
+    let (mut particles, contacts, removed) = if params.keep_largest_cluster {
+        largest_bonded_cluster(particles, contacts)?
+    } else {
+        (particles, contacts, 0)
+    };
     particles.velocity.fill(Vec2::ZERO);
     particles.spin.fill(0.0);
     particles.clear_forces();
 
-    let report = measure(
+    let mut report = measure(
         &particles,
         &contacts,
         g,
@@ -367,6 +390,7 @@ pub fn generate(params: &GenesisParams) -> Result<GeneratedSpecimen, PackingErro
         stages,
         start,
     );
+    report.removed_particles = removed;
     Ok(Specimen {
         format: crate::SPECIMEN_FORMAT,
         particles,
@@ -611,11 +635,21 @@ fn grain_scaling(
 /// while every particle may double its stiffness (new contacts) before its step becomes
 /// critical. A balanced state does not depend on the masses; [`generate`] restores the true
 /// masses at the end. Then the time step is re-estimated.
-fn equalise_masses<W: Walls>(scene: &mut Scene<FlatJointedMaterial, W>) -> Result<(), PackingError> {
+fn equalise_masses<W: Walls>(
+    scene: &mut Scene<FlatJointedMaterial, W>,
+) -> Result<(), PackingError> {
     let k = scene.stiffness_per_particle();
-    let mut sorted: Vec<f64> = k.iter().map(|d| d.translational).filter(|&x| x > 0.0).collect();
+    let mut sorted: Vec<f64> = k
+        .iter()
+        .map(|d| d.translational)
+        .filter(|&x| x > 0.0)
+        .collect();
     sorted.sort_by(f64::total_cmp);
-    let floor = if sorted.is_empty() { 1.0 } else { sorted[(sorted.len() * 9) / 10] };
+    let floor = if sorted.is_empty() {
+        1.0
+    } else {
+        sorted[(sorted.len() * 9) / 10]
+    };
     let tau2 = 1e-12;
     let p = scene.particles_mut();
     for (i, ki) in k.iter().enumerate() {
@@ -733,6 +767,7 @@ fn measure<S>(
         area_fraction: (total - lens) / g.area(),
         coordination: 2.0 * touching as f64 / p.len().max(1) as f64,
         joints,
+        removed_particles: 0,
         capped_volume,
         cap,
         stages,
@@ -765,4 +800,70 @@ fn lens_area(r1: f64, r2: f64, d: f64) -> f64 {
             .max(0.0)
             .sqrt();
     a1 + a2 - k
+}
+
+/// The particles of the largest cluster connected by joints with at least one bonded element
+/// (union–find over the joints), the contacts among them re-indexed in the same order, and the
+/// number of particles dropped. Particle order is kept, so the result stays deterministic.
+fn largest_bonded_cluster(
+    p: Particles,
+    contacts: Vec<(u32, u32, MaterialContact)>,
+) -> Result<(Particles, Vec<(u32, u32, MaterialContact)>, usize), PackingError> {
+    let n = p.len();
+    let mut parent: Vec<usize> = (0..n).collect();
+    fn root(parent: &mut [usize], mut i: usize) -> usize {
+        while parent[i] != i {
+            parent[i] = parent[parent[i]];
+            i = parent[i];
+        }
+        i
+    }
+    for (i, j, st) in &contacts {
+        if let MaterialContact::Joint(j_state) = st
+            && j_state.bonded != 0
+        {
+            let (a, b) = (
+                root(&mut parent, *i as usize),
+                root(&mut parent, *j as usize),
+            );
+            if a != b {
+                parent[a.max(b)] = a.min(b);
+            }
+        }
+    }
+    let mut size = vec![0usize; n];
+    for i in 0..n {
+        let r = root(&mut parent, i);
+        size[r] += 1;
+    }
+    let Some(best) = (0..n).max_by_key(|&r| (size[r], std::cmp::Reverse(r))) else {
+        return Ok((p, contacts, 0));
+    };
+    let mut index = vec![u32::MAX; n];
+    let mut kept = Particles::new(p.thickness);
+    for i in 0..n {
+        if root(&mut parent, i) == best {
+            index[i] = kept.len() as u32;
+            kept.push(
+                p.position[i],
+                p.radius[i],
+                p.mass[i],
+                p.inertia[i],
+                p.phase[i],
+            )?;
+            let k = kept.len() - 1;
+            kept.velocity[k] = p.velocity[i];
+            kept.rotation[k] = p.rotation[i];
+            kept.spin[k] = p.spin[i];
+        }
+    }
+    let removed = n - kept.len();
+    let contacts = contacts
+        .into_iter()
+        .filter_map(|(i, j, st)| {
+            let (a, b) = (index[i as usize], index[j as usize]);
+            (a != u32::MAX && b != u32::MAX).then_some((a, b, st))
+        })
+        .collect();
+    Ok((kept, contacts, removed))
 }

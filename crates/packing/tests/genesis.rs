@@ -84,7 +84,13 @@ fn small_prism_meets_the_genesis_targets() {
         .unwrap()
         .ratio;
     assert!((pressure - 1e6).abs() <= 0.05 * 1e6);
-    // a connected, jointed packing
+    // a connected, jointed packing: few particles outside the largest bonded cluster
+    assert!(
+        r.removed_particles * 20 < r.particles,
+        "{} removed of {}",
+        r.removed_particles,
+        r.particles
+    );
     assert!(
         r.coordination > 3.0 && r.joints > q.len(),
         "{} joints, coordination {}",
