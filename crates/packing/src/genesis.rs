@@ -802,13 +802,16 @@ fn lens_area(r1: f64, r2: f64, d: f64) -> f64 {
     a1 + a2 - k
 }
 
+/// A contact `(i, j, state)` as the scene stores it.
+type Joined = (u32, u32, MaterialContact);
+
 /// The particles of the largest cluster connected by joints with at least one bonded element
 /// (union–find over the joints), the contacts among them re-indexed in the same order, and the
 /// number of particles dropped. Particle order is kept, so the result stays deterministic.
 fn largest_bonded_cluster(
     p: Particles,
-    contacts: Vec<(u32, u32, MaterialContact)>,
-) -> Result<(Particles, Vec<(u32, u32, MaterialContact)>, usize), PackingError> {
+    contacts: Vec<Joined>,
+) -> Result<(Particles, Vec<Joined>, usize), PackingError> {
     let n = p.len();
     let mut parent: Vec<usize> = (0..n).collect();
     fn root(parent: &mut [usize], mut i: usize) -> usize {
@@ -841,9 +844,9 @@ fn largest_bonded_cluster(
     };
     let mut index = vec![u32::MAX; n];
     let mut kept = Particles::new(p.thickness);
-    for i in 0..n {
+    for (i, slot) in index.iter_mut().enumerate() {
         if root(&mut parent, i) == best {
-            index[i] = kept.len() as u32;
+            *slot = kept.len() as u32;
             kept.push(
                 p.position[i],
                 p.radius[i],
