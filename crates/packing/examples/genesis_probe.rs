@@ -7,6 +7,10 @@ fn main() -> Result<(), PackingError> {
         "prism" => Geometry::PRISM,
         "beam" => Geometry::FLEXURE,
         "qbeam" => Geometry::QUICK_FLEXURE,
+        "half" => Geometry {
+            width: 10e-3,
+            height: 20e-3,
+        },
         _ => Geometry::QUICK_PRISM,
     };
     let threads = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(1);

@@ -415,10 +415,28 @@ fn scene_err(stage: &'static str) -> impl Fn(SceneError) -> PackingError {
 fn refresh_time_step<W: Walls>(
     scene: &mut Scene<FlatJointedMaterial, W>,
 ) -> Result<(), PackingError> {
-    let dt = scene
-        .stable_time_step(&Default::default())
-        .map_err(scene_err("time step"))?;
+    let dt = match scene.stable_time_step(&Default::default()) {
+        Ok(dt) => dt,
+        // no contact anywhere (a loose packing between grain-scaling steps): the step of a
+        // particle with a full set of the stiffest contacts
+        Err(SceneError::Integrator {
+            source: mesodem_integrator::IntegratorError::NoStiffness,
+        }) => {
+            let k = fallback_stiffness(scene);
+            let p = scene.particles();
+            let m = p.mass.iter().copied().fold(f64::INFINITY, f64::min);
+            0.8 * (m / k).sqrt()
+        }
+        Err(e) => return Err(scene_err("time step")(e)),
+    };
     scene.set_time_step(dt).map_err(scene_err("time step"))
+}
+
+/// Stiffness of a particle with six contacts of the stiffest phase, 6·2t·E*_max (N/m): an upper
+/// bound of a disk's contact stiffness sum in a 2-D packing, for steps taken without contacts.
+fn fallback_stiffness<W: Walls>(scene: &Scene<FlatJointedMaterial, W>) -> f64 {
+    let m = scene.law().joint.params().materials;
+    6.0 * 2.0 * scene.particles().thickness * m.paste.modulus.max(m.aggregate.modulus)
 }
 
 /// Cycles until the balanced ratio ⟨|F_unbal|⟩ / max(⟨|F_c|⟩, F_ref) < tol, with
@@ -646,7 +664,7 @@ fn equalise_masses<W: Walls>(
         .collect();
     sorted.sort_by(f64::total_cmp);
     let floor = if sorted.is_empty() {
-        1.0
+        fallback_stiffness(scene)
     } else {
         sorted[(sorted.len() * 9) / 10]
     };
