@@ -1,1 +1,32 @@
-//! mesodem-calibration: empty member; filled by a later issue (see ARCHITECTURE.md).
+#![doc = include_str!("../README.md")]
+// `!(x > 0.0)` is the NaN-rejecting form of a positivity check, used on purpose throughout.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
+pub mod bonded_skeleton;
+pub mod compression_stage;
+pub mod dem_runs;
+pub mod error;
+pub mod flexure_stage;
+pub mod indentation_stage;
+pub mod mixture_preset;
+pub mod outputs;
+pub mod pipeline;
+pub mod plots;
+pub mod progress;
+pub mod report;
+pub mod root_finding;
+pub mod scene_file;
+pub mod specimens;
+pub mod targets;
+pub mod tension_stage;
+pub mod vtk;
+
+pub use error::{CalibrationError, Result};
+pub use indentation_stage::{CohesionFriction, IndentationSource, indentation_stage};
+pub use mixture_preset::{
+    DemInputs, IndentationStatistics, MixturePreset, PaperCalibration, Proportions,
+};
+pub use pipeline::{MixtureCalibration, MixtureSummary, PipelineConfig, run_mixture, run_mixtures};
+pub use root_finding::{Evaluation, Response, RootFinderParams, RootResult, RootStop, find_root};
+pub use specimens::{SpecimenScale, Strengths};
+pub use targets::{Targets, relative_error};

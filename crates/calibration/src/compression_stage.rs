@@ -1,0 +1,204 @@
+//! Stage (c) (Yang et al. 2026, §4.3.3): the cohesion c (with the friction angle that goes
+//! with it in the indentation family) from the compressive strength, σ_t fixed by stage (b).
+//!
+//! The admissible family, in increasing cohesion, is walked by one parameter s ∈ [0, 1]
+//! (piecewise-linear between members, s·(n − 1) the fractional member index); Brent
+//! ([`crate::root_finding`]) finds compressive strength(s) = target. When the family's ends do
+//! not bracket the target — the 2-D model cannot reach the measured strength with any
+//! admissible pair — the stage does not fail: it keeps the end closer to the target and says
+//! so ([`CompressionMatch::bracketed`] false, with both end responses).
+
+use mesodem_packing::GeneratedSpecimen;
+use serde::{Deserialize, Serialize};
+
+use crate::dem_runs::{Protocol, RunContext, RunOutcome, RunRecord, run_protocol};
+use crate::error::{CalibrationError, Result, positive};
+use crate::indentation_stage::CohesionFriction;
+use crate::root_finding::{Response, RootFinderParams, RootResult, find_root};
+use crate::specimens::Strengths;
+
+/// Settings of stage (c).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct CompressionStageParams {
+    /// Response tolerance as a fraction of the target compressive strength.
+    pub relative_tolerance: f64,
+    /// Tolerance on the family parameter s ∈ [0, 1].
+    pub parameter_tolerance: f64,
+    /// Most Brent iterations.
+    pub max_iterations: u64,
+}
+
+impl Default for CompressionStageParams {
+    fn default() -> Self {
+        Self {
+            relative_tolerance: 0.01,
+            parameter_tolerance: 0.01,
+            max_iterations: 8,
+        }
+    }
+}
+
+/// Output of stage (c).
+#[derive(Debug, Clone)]
+pub struct CompressionMatch {
+    /// σ_t used (from stage (b), Pa).
+    pub tensile_strength: f64,
+    /// The chosen (c, φ).
+    pub chosen: CohesionFriction,
+    /// Family parameter of the choice.
+    pub parameter: f64,
+    /// `true` when the family's ends bracket the target.
+    pub bracketed: bool,
+    /// The root finder's result, when bracketed.
+    pub root: Option<RootResult>,
+    /// Every compression run, in order (their curves span the family, as in paper Fig. 11).
+    pub runs: Vec<RunRecord>,
+    /// The run at the choice.
+    pub best: RunOutcome,
+}
+
+/// The family member at parameter `s` ∈ [0, 1] (module doc); `family` non-empty.
+#[must_use]
+pub fn family_at(family: &[CohesionFriction], s: f64) -> CohesionFriction {
+    let n = family.len();
+    if n < 2 {
+        return family[0];
+    }
+    let x = s.clamp(0.0, 1.0) * (n - 1) as f64;
+    let k = (x.floor() as usize).min(n - 2);
+    CohesionFriction::lerp(&family[k], &family[k + 1], x - k as f64)
+}
+
+struct CompressionResponse<'a> {
+    prism: &'a GeneratedSpecimen,
+    family: &'a [CohesionFriction],
+    tensile_strength: f64,
+    ctx: &'a RunContext<'a>,
+    stage: &'a str,
+    runs: Vec<(f64, RunOutcome)>,
+}
+
+impl Response for CompressionResponse<'_> {
+    fn evaluate(&mut self, s: f64) -> Result<f64> {
+        if let Some((_, o)) = self.runs.iter().find(|r| r.0.to_bits() == s.to_bits()) {
+            return Ok(o.record.peak_stress);
+        }
+        let p = family_at(self.family, s);
+        let st = Strengths {
+            tensile_strength: self.tensile_strength,
+            cohesion: p.cohesion,
+            friction_angle: p.friction_angle,
+        };
+        let o = run_protocol(Protocol::Compression, self.prism, &st, self.ctx.settings)?;
+        self.ctx.progress.advance(
+            self.stage,
+            &format!(
+                "c {:.0} MPa → {:.1} MPa",
+                p.cohesion / 1e6,
+                o.record.peak_stress / 1e6
+            ),
+        );
+        let y = o.record.peak_stress;
+        self.runs.push((s, o));
+        Ok(y)
+    }
+}
+
+/// Runs stage (c) on `prism` with σ_t = `tensile_strength` against `target` (Pa).
+pub fn match_cohesion(
+    prism: &GeneratedSpecimen,
+    family: &[CohesionFriction],
+    tensile_strength: f64,
+    target: f64,
+    params: &CompressionStageParams,
+    ctx: &RunContext<'_>,
+    stage: &str,
+) -> Result<CompressionMatch> {
+    positive("compression target", target)?;
+    positive("tensile strength", tensile_strength)?;
+    if family.is_empty() {
+        return Err(CalibrationError::MissingInput {
+            stage: "compression",
+            what: "a non-empty (c, phi) family from stage (a)",
+        });
+    }
+    ctx.progress.begin(stage, params.max_iterations + 2);
+    let mut resp = CompressionResponse {
+        prism,
+        family,
+        tensile_strength,
+        ctx,
+        stage,
+        runs: Vec::new(),
+    };
+    let root_params = RootFinderParams {
+        response_tolerance: params.relative_tolerance * target,
+        parameter_tolerance: params.parameter_tolerance,
+        max_iterations: params.max_iterations,
+    };
+    let (parameter, bracketed, root) = if family.len() == 1 {
+        resp.evaluate(0.0)?;
+        (0.0, false, None)
+    } else {
+        match find_root(&mut resp, target, 0.0, 1.0, &root_params) {
+            Ok(r) => (r.parameter, true, Some(r)),
+            Err(CalibrationError::NotBracketed {
+                response_lower,
+                response_upper,
+                ..
+            }) => {
+                let s = if (response_lower - target).abs() <= (response_upper - target).abs() {
+                    0.0
+                } else {
+                    1.0
+                };
+                (s, false, None)
+            }
+            Err(e) => {
+                ctx.progress.end(stage);
+                return Err(e);
+            }
+        }
+    };
+    ctx.progress.end(stage);
+    let best = resp
+        .runs
+        .iter()
+        .find(|r| r.0.to_bits() == parameter.to_bits())
+        .map(|r| r.1.clone())
+        .ok_or(CalibrationError::MissingInput {
+            stage: "compression",
+            what: "the run at the chosen parameter",
+        })?;
+    Ok(CompressionMatch {
+        tensile_strength,
+        chosen: family_at(family, parameter),
+        parameter,
+        bracketed,
+        root,
+        runs: resp.runs.into_iter().map(|r| r.1.record).collect(),
+        best,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn family_parameter_walks_the_members_in_order() {
+        let m = |c: f64, phi: f64| CohesionFriction {
+            cohesion: c,
+            friction_angle: phi,
+            alpha: 0.0,
+            dp_cohesion: c,
+            objective: 0.0,
+        };
+        let fam = [m(100.0, 0.3), m(150.0, 0.2), m(200.0, 0.1)];
+        assert!((family_at(&fam, 0.0).cohesion - 100.0).abs() < 1e-12);
+        assert!((family_at(&fam, 0.5).cohesion - 150.0).abs() < 1e-12);
+        assert!((family_at(&fam, 0.75).friction_angle - 0.15).abs() < 1e-12);
+        assert!((family_at(&fam, 1.0).cohesion - 200.0).abs() < 1e-12);
+        assert!((family_at(&fam[..1], 0.7).cohesion - 100.0).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,235 @@
+//! One DEM test run as the calibration sees it: the protocol call (from `mesodem-protocols`),
+//! its wall time, steps and particle-steps per second, and the compact record the report,
+//! the CSV files and the plots use.
+
+use std::time::Instant;
+
+use mesodem_contact::FlatJointedMaterial;
+use mesodem_packing::GeneratedSpecimen;
+use mesodem_protocols::{
+    CompressionConfig, FlexureConfig, ForceSegment, Measurements, StopReason, TensionConfig,
+    run_compression, run_flexure, run_tension,
+};
+use mesodem_scene::Crack;
+use serde::{Deserialize, Serialize};
+
+use crate::error::{CalibrationError, Result};
+use crate::specimens::{SpecimenScale, Strengths, material, wall_law};
+
+/// Which test.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Protocol {
+    /// Four-point flexure (§4.3.2).
+    Flexure,
+    /// Uniaxial compression (§4.3.3).
+    Compression,
+    /// Direct tension (§4.3.4).
+    Tension,
+}
+
+impl Protocol {
+    /// Lower-case name.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Flexure => "flexure",
+            Self::Compression => "compression",
+            Self::Tension => "tension",
+        }
+    }
+}
+
+/// Protocol settings of the pipeline.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ProtocolSettings {
+    /// Flexure rig (lengths scaled to the beam).
+    pub flexure: FlexureConfig,
+    /// Compression rig.
+    pub compression: CompressionConfig,
+    /// Tension rig.
+    pub tension: TensionConfig,
+    /// Coulomb friction of the flexure supports and punches. The paper does not give it;
+    /// frictionless circular supports leave a random beam free to drift sideways, so its
+    /// seating never balances (default 0.5).
+    pub support_friction: f64,
+    /// Coulomb friction of the compression platens (paper: frictionless, 0).
+    pub platen_friction: f64,
+    /// Residual friction μ of unbonded elements (paper Table 4: 0).
+    pub joint_friction: f64,
+}
+
+impl ProtocolSettings {
+    /// The paper's rigs at `scale`, loading damping `damping` (Table 4: 0.1), seating damping
+    /// 0.7, each run single-threaded.
+    #[must_use]
+    pub fn paper(scale: SpecimenScale, damping: f64, joint_friction: f64) -> Self {
+        let mut flexure = FlexureConfig::default().scaled(scale.beam_factor());
+        flexure.seat_damping = Some(0.7);
+        flexure.run.damping = damping;
+        flexure.run.threads = 1;
+        let mut compression = CompressionConfig::default();
+        compression.run.damping = damping;
+        compression.run.threads = 1;
+        let mut tension = TensionConfig::default();
+        tension.run.damping = damping;
+        tension.run.threads = 1;
+        Self {
+            flexure,
+            compression,
+            tension,
+            support_friction: 0.5,
+            platen_friction: 0.0,
+            joint_friction,
+        }
+    }
+}
+
+/// What every stage's runs share: the rig settings and where progress goes.
+#[derive(Clone, Copy)]
+pub struct RunContext<'a> {
+    /// Rig settings.
+    pub settings: &'a ProtocolSettings,
+    /// Progress receiver.
+    pub progress: &'a dyn crate::progress::Progress,
+}
+
+/// The compact record of one run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunRecord {
+    /// Which test.
+    pub protocol: Protocol,
+    /// Bond strengths of the run.
+    pub strengths: Strengths,
+    /// Peak stress (Pa): flexural strength, compressive strength or tensile strength.
+    pub peak_stress: f64,
+    /// Strain at the peak (-).
+    pub peak_strain: f64,
+    /// Secant modulus over the protocol's window (Pa, 2-D), if crossed.
+    pub modulus: Option<f64>,
+    /// Why the run ended.
+    pub stop: StopReason,
+    /// Particles in the specimen.
+    pub particles: usize,
+    /// Loading steps.
+    pub steps: u64,
+    /// Seating cycles (flexure only; 0 otherwise).
+    pub seating_cycles: u64,
+    /// Wall time of the protocol call (s).
+    pub wall_seconds: f64,
+    /// particles × (steps + seating cycles) / wall time.
+    pub particle_steps_per_second: f64,
+    /// Elements broken in tension / shear.
+    pub broken: [u64; 2],
+    /// (strain, stress) of the curve.
+    pub curve: Vec<[f64; 2]>,
+}
+
+/// A run with what the VTK and network outputs need.
+#[derive(Debug, Clone)]
+pub struct RunOutcome {
+    /// The record.
+    pub record: RunRecord,
+    /// Contact-force network at the end.
+    pub network_final: Vec<ForceSegment>,
+    /// Broken elements.
+    pub cracks: Vec<Crack>,
+}
+
+fn outcome(
+    protocol: Protocol,
+    strengths: Strengths,
+    particles: usize,
+    m: Measurements,
+    curve: Vec<[f64; 2]>,
+    seating_cycles: u64,
+    wall_seconds: f64,
+) -> Result<RunOutcome> {
+    let peak = m.peak.ok_or(CalibrationError::NoPeak {
+        protocol: protocol.name(),
+    })?;
+    if m.stop == StopReason::MaxSteps {
+        return Err(CalibrationError::RunNotFinished {
+            protocol: protocol.name(),
+            max_steps: m.max_steps,
+        });
+    }
+    let work = particles as f64 * (m.steps + seating_cycles) as f64;
+    Ok(RunOutcome {
+        record: RunRecord {
+            protocol,
+            strengths,
+            peak_stress: peak.stress,
+            peak_strain: peak.strain,
+            modulus: m.modulus,
+            stop: m.stop,
+            particles,
+            steps: m.steps,
+            seating_cycles,
+            wall_seconds,
+            particle_steps_per_second: work / wall_seconds.max(1e-9),
+            broken: [m.breaks.tension, m.breaks.shear],
+            curve,
+        },
+        network_final: m.network_final,
+        cracks: m.cracks,
+    })
+}
+
+/// Runs `protocol` on `specimen` with strengths `s` (a beam for flexure, a prism otherwise).
+/// A run that hits its step cap is [`CalibrationError::RunNotFinished`].
+pub fn run_protocol(
+    protocol: Protocol,
+    specimen: &GeneratedSpecimen,
+    s: &Strengths,
+    settings: &ProtocolSettings,
+) -> Result<RunOutcome> {
+    let base: &FlatJointedMaterial = &specimen.provenance.law;
+    let law = material(base, s, settings.joint_friction)?;
+    let n = specimen.particles.len();
+    let t = Instant::now();
+    let pts =
+        |c: &[mesodem_protocols::CurvePoint]| c.iter().map(|p| [p.strain, p.stress]).collect();
+    match protocol {
+        Protocol::Flexure => {
+            let walls = wall_law(base, settings.support_friction)?;
+            let r = run_flexure(specimen, law, walls, &settings.flexure)?;
+            let c = pts(&r.curve);
+            outcome(
+                protocol,
+                *s,
+                n,
+                r.measurements,
+                c,
+                r.seating.cycles,
+                t.elapsed().as_secs_f64(),
+            )
+        }
+        Protocol::Compression => {
+            let walls = wall_law(base, settings.platen_friction)?;
+            let r = run_compression(specimen, law, walls, &settings.compression)?;
+            let c = pts(&r.curve);
+            outcome(
+                protocol,
+                *s,
+                n,
+                r.measurements,
+                c,
+                0,
+                t.elapsed().as_secs_f64(),
+            )
+        }
+        Protocol::Tension => {
+            let r = run_tension(specimen, law, &settings.tension)?;
+            let c = pts(&r.curve);
+            outcome(
+                protocol,
+                *s,
+                n,
+                r.measurements,
+                c,
+                0,
+                t.elapsed().as_secs_f64(),
+            )
+        }
+    }
+}

@@ -1,0 +1,170 @@
+//! Errors of the calibration crate.
+
+use mesodem_indentation::Error as IndentationError;
+use mesodem_packing::PackingError;
+use mesodem_protocols::ProtocolError;
+
+/// What can go wrong in the calibration pipeline. argmin's own errors are wrapped as
+/// [`CalibrationError::Solver`] (their message only), never exposed.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum CalibrationError {
+    /// A target or preset value is NaN, infinite or outside its admissible range.
+    #[error("`{field}` = {value} is not admissible: expected {expected}")]
+    InvalidValue {
+        /// Field name.
+        field: &'static str,
+        /// Offending value (SI units).
+        value: f64,
+        /// What was expected.
+        expected: &'static str,
+    },
+    /// Two targets contradict each other (e.g. a flexural strength at or above the compressive
+    /// strength, or a failure-strain interval with its ends reversed).
+    #[error("inconsistent targets: {field} = {value} must be below {other} = {limit}")]
+    InconsistentTargets {
+        /// The quantity that must be smaller.
+        field: &'static str,
+        /// Its value.
+        value: f64,
+        /// The quantity that bounds it.
+        other: &'static str,
+        /// The bound.
+        limit: f64,
+    },
+    /// The interval given to a bracketing root finder does not bracket the target.
+    #[error(
+        "the interval [{lower}, {upper}] does not bracket the target {target}: responses {response_lower} and {response_upper}"
+    )]
+    NotBracketed {
+        /// Lower end of the interval (parameter, SI).
+        lower: f64,
+        /// Upper end of the interval.
+        upper: f64,
+        /// Target response.
+        target: f64,
+        /// Response at the lower end.
+        response_lower: f64,
+        /// Response at the upper end.
+        response_upper: f64,
+    },
+    /// The response evaluated at a parameter was NaN or infinite.
+    #[error("the response at parameter {parameter} is not finite ({value})")]
+    NonFiniteResponse {
+        /// The parameter.
+        parameter: f64,
+        /// The response.
+        value: f64,
+    },
+    /// The root finder stopped without meeting its tolerance.
+    #[error("the root finder stopped after {iterations} iterations without meeting its tolerance")]
+    NotConverged {
+        /// Iterations run.
+        iterations: u64,
+    },
+    /// The optimisation library failed (its message).
+    #[error("root finder failed: {message}")]
+    Solver {
+        /// argmin's message.
+        message: String,
+    },
+    /// The indentation data gave no usable (c, φ) pair.
+    #[error("the indentation inversion gave no admissible (c, phi) pair: {reason}")]
+    EmptyFamily {
+        /// Why.
+        reason: String,
+    },
+    /// Too few indents to invert.
+    #[error("{found} indents given; the inversion needs at least {required}")]
+    TooFewIndents {
+        /// Indents given.
+        found: usize,
+        /// Indents required.
+        required: usize,
+    },
+    /// A stage needs the result of an earlier stage that is missing or empty.
+    #[error("stage `{stage}` needs {what}")]
+    MissingInput {
+        /// The stage.
+        stage: &'static str,
+        /// What it needs.
+        what: &'static str,
+    },
+    /// A protocol run (flexure, compression, tension) stopped at its step cap.
+    #[error("{protocol} run stopped at its step cap of {max_steps} steps before its stop rule")]
+    RunNotFinished {
+        /// Which protocol.
+        protocol: &'static str,
+        /// The cap.
+        max_steps: u64,
+    },
+    /// A protocol run recorded no curve point, so it has no peak.
+    #[error("{protocol} run recorded no peak")]
+    NoPeak {
+        /// Which protocol.
+        protocol: &'static str,
+    },
+    /// The indentation crate failed.
+    #[error(transparent)]
+    Indentation(#[from] IndentationError),
+    /// Specimen genesis failed.
+    #[error(transparent)]
+    Packing(#[from] PackingError),
+    /// A protocol failed.
+    #[error(transparent)]
+    Protocol(#[from] ProtocolError),
+    /// The contact law refused its parameters.
+    #[error(transparent)]
+    Contact(#[from] mesodem_contact::ContactError),
+    /// An output could not be written.
+    #[error("cannot write {path}: {message}")]
+    Output {
+        /// The file.
+        path: String,
+        /// The reason.
+        message: String,
+    },
+    /// An input file could not be read or parsed.
+    #[error("cannot read {path}: {message}")]
+    Input {
+        /// The file.
+        path: String,
+        /// The reason.
+        message: String,
+    },
+}
+
+/// Result alias of the crate.
+pub type Result<T, E = CalibrationError> = std::result::Result<T, E>;
+
+/// Checks `value` finite and > 0.
+pub(crate) fn positive(field: &'static str, value: f64) -> Result<f64> {
+    if value.is_finite() && value > 0.0 {
+        Ok(value)
+    } else {
+        Err(CalibrationError::InvalidValue {
+            field,
+            value,
+            expected: "a finite value > 0",
+        })
+    }
+}
+
+/// Checks `value` finite and in the open interval (lo, hi).
+pub(crate) fn in_open(
+    field: &'static str,
+    value: f64,
+    lo: f64,
+    hi: f64,
+    expected: &'static str,
+) -> Result<f64> {
+    if value.is_finite() && value > lo && value < hi {
+        Ok(value)
+    } else {
+        Err(CalibrationError::InvalidValue {
+            field,
+            value,
+            expected,
+        })
+    }
+}

@@ -1,0 +1,261 @@
+//! Stage (b) (Yang et al. 2026, §4.3.2): the bond tensile strength σ_t from the flexural
+//! strength.
+//!
+//! Two modes on the same beam:
+//! - the paper's **grid**: every chosen (c, φ) pair × σ_t ∈ {5, 10, 15, 20} MPa, run in
+//!   parallel (rayon over runs, each run single-threaded, results in the fixed pair-major
+//!   order, so they do not depend on the thread count);
+//! - a **bracketing root finder** (Brent, [`crate::root_finding`]) on
+//!   flexural strength(σ_t) = target at one pair (the paper keeps c fixed: the flexural peak
+//!   does not depend on it, §4.3.2). The bracket comes from the grid when it was run (the two
+//!   neighbouring grid values around the target, their runs reused), otherwise from
+//!   `bracket`, widened by doubling when the target lies outside.
+
+use mesodem_packing::GeneratedSpecimen;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::dem_runs::{
+    Protocol, ProtocolSettings, RunContext, RunOutcome, RunRecord, run_protocol,
+};
+use crate::error::{Result, positive};
+use crate::indentation_stage::CohesionFriction;
+use crate::progress::Progress;
+use crate::root_finding::{Response, RootFinderParams, RootResult, find_root};
+use crate::specimens::Strengths;
+
+/// Settings of stage (b).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FlexureStageParams {
+    /// σ_t values of the grid (Pa; paper 5, 10, 15, 20 MPa). Empty: no grid.
+    pub grid_tensile_strengths: Vec<f64>,
+    /// Initial bracket of the root finder when no grid bracket exists (Pa).
+    pub bracket: [f64; 2],
+    /// Most doublings (or halvings) of the bracket when it does not contain the target.
+    pub bracket_expansions: u32,
+    /// Response tolerance as a fraction of the target flexural strength.
+    pub relative_tolerance: f64,
+    /// Bracket-width tolerance on σ_t (Pa).
+    pub parameter_tolerance: f64,
+    /// Most Brent iterations.
+    pub max_iterations: u64,
+}
+
+impl Default for FlexureStageParams {
+    fn default() -> Self {
+        Self {
+            grid_tensile_strengths: vec![5e6, 10e6, 15e6, 20e6],
+            bracket: [5e6, 20e6],
+            bracket_expansions: 3,
+            relative_tolerance: 0.01,
+            parameter_tolerance: 0.02e6,
+            max_iterations: 10,
+        }
+    }
+}
+
+impl FlexureStageParams {
+    /// Checks every field.
+    pub fn validate(&self) -> Result<()> {
+        for &s in &self.grid_tensile_strengths {
+            positive("flexure.grid_tensile_strengths", s)?;
+        }
+        positive("flexure.bracket[0]", self.bracket[0])?;
+        positive(
+            "flexure.bracket[1] - bracket[0]",
+            self.bracket[1] - self.bracket[0],
+        )?;
+        positive("flexure.relative_tolerance", self.relative_tolerance)?;
+        Ok(())
+    }
+
+    /// Root-finder settings for `target` (Pa).
+    #[must_use]
+    pub fn root(&self, target: f64) -> RootFinderParams {
+        RootFinderParams {
+            response_tolerance: self.relative_tolerance * target,
+            parameter_tolerance: self.parameter_tolerance,
+            max_iterations: self.max_iterations,
+        }
+    }
+}
+
+/// Runs the grid: each pair × each σ_t, in parallel, results pair-major in input order.
+pub fn flexure_grid(
+    beam: &GeneratedSpecimen,
+    pairs: &[CohesionFriction],
+    tensile_strengths: &[f64],
+    ctx: &RunContext<'_>,
+    stage: &str,
+) -> Result<Vec<RunRecord>> {
+    let (settings, progress) = (ctx.settings, ctx.progress);
+    let jobs: Vec<Strengths> = pairs
+        .iter()
+        .flat_map(|p| {
+            tensile_strengths.iter().map(move |&t| Strengths {
+                tensile_strength: t,
+                cohesion: p.cohesion,
+                friction_angle: p.friction_angle,
+            })
+        })
+        .collect();
+    progress.begin(stage, jobs.len() as u64);
+    let out: Result<Vec<RunRecord>> = jobs
+        .par_iter()
+        .map(|s| {
+            let r = run_protocol(Protocol::Flexure, beam, s, settings).map(|o| o.record);
+            if let Ok(rec) = &r {
+                progress.advance(stage, &describe(rec));
+            }
+            r
+        })
+        .collect();
+    progress.end(stage);
+    out
+}
+
+fn describe(r: &RunRecord) -> String {
+    format!(
+        "σt {:.2} MPa, c {:.0} MPa → {:.2} MPa",
+        r.strengths.tensile_strength / 1e6,
+        r.strengths.cohesion / 1e6,
+        r.peak_stress / 1e6
+    )
+}
+
+/// Output of the root-finding mode.
+#[derive(Debug, Clone)]
+pub struct FlexureMatch {
+    /// The pair σ_t was matched at.
+    pub pair: CohesionFriction,
+    /// The root finder's result (σ_t in Pa against the flexural strength in Pa).
+    pub root: RootResult,
+    /// The bracket the root finder started from (Pa).
+    pub bracket: [f64; 2],
+    /// Every flexure run of the matching (grid runs reused are not repeated), in order.
+    pub runs: Vec<RunRecord>,
+    /// The run at the matched σ_t (for the crack pattern and force network).
+    pub best: RunOutcome,
+}
+
+/// Flexural strength as a function of σ_t at one pair, with every run kept.
+struct FlexureResponse<'a> {
+    beam: &'a GeneratedSpecimen,
+    pair: CohesionFriction,
+    settings: &'a ProtocolSettings,
+    known: Vec<(f64, f64)>,
+    runs: Vec<RunOutcome>,
+    progress: &'a dyn Progress,
+    stage: &'a str,
+}
+
+impl Response for FlexureResponse<'_> {
+    fn evaluate(&mut self, x: f64) -> Result<f64> {
+        if let Some(o) = self
+            .runs
+            .iter()
+            .find(|o| o.record.strengths.tensile_strength.to_bits() == x.to_bits())
+        {
+            return Ok(o.record.peak_stress);
+        }
+        if let Some(&(_, y)) = self.known.iter().find(|k| k.0.to_bits() == x.to_bits()) {
+            // a grid run: re-run only if it becomes the answer (see `match_tensile_strength`);
+            // parameters are compared bit for bit: these are cache keys, not measurements
+            return Ok(y);
+        }
+        let s = Strengths {
+            tensile_strength: x,
+            cohesion: self.pair.cohesion,
+            friction_angle: self.pair.friction_angle,
+        };
+        let o = run_protocol(Protocol::Flexure, self.beam, &s, self.settings)?;
+        self.progress.advance(self.stage, &describe(&o.record));
+        let y = o.record.peak_stress;
+        self.runs.push(o);
+        Ok(y)
+    }
+}
+
+/// Matches σ_t to `target` (Pa) at `pair` (module doc). `grid`: the grid's records, whose
+/// runs at `pair` give the bracket and are not repeated.
+pub fn match_tensile_strength(
+    beam: &GeneratedSpecimen,
+    pair: CohesionFriction,
+    target: f64,
+    grid: &[RunRecord],
+    params: &FlexureStageParams,
+    ctx: &RunContext<'_>,
+    stage: &str,
+) -> Result<FlexureMatch> {
+    let (settings, progress) = (ctx.settings, ctx.progress);
+    params.validate()?;
+    positive("flexure target", target)?;
+    let mut known: Vec<(f64, f64)> = grid
+        .iter()
+        .filter(|r| r.strengths.cohesion.to_bits() == pair.cohesion.to_bits())
+        .map(|r| (r.strengths.tensile_strength, r.peak_stress))
+        .collect();
+    known.sort_by(|a, b| a.0.total_cmp(&b.0));
+    progress.begin(stage, params.max_iterations + 2);
+    let mut resp = FlexureResponse {
+        beam,
+        pair,
+        settings,
+        known: known.clone(),
+        runs: Vec::new(),
+        progress,
+        stage,
+    };
+    let from_grid = known
+        .windows(2)
+        .find(|w| (w[0].1 - target) * (w[1].1 - target) <= 0.0)
+        .map(|w| [w[0].0, w[1].0]);
+    let mut bracket = from_grid.unwrap_or(params.bracket);
+    if from_grid.is_none() {
+        for _ in 0..params.bracket_expansions {
+            let (lo, hi) = (resp.evaluate(bracket[0])?, resp.evaluate(bracket[1])?);
+            if lo > target && hi > target {
+                bracket = [0.5 * bracket[0], bracket[0]];
+            } else if lo < target && hi < target {
+                bracket = [bracket[1], 2.0 * bracket[1]];
+            } else {
+                break;
+            }
+        }
+    }
+    let root = find_root(
+        &mut resp,
+        target,
+        bracket[0],
+        bracket[1],
+        &params.root(target),
+    );
+    progress.end(stage);
+    let root = root?;
+    let mut runs = resp.runs;
+    // The answer may be a grid point: run it once more to keep its network (deterministic,
+    // so the same peak).
+    let best = match runs
+        .iter()
+        .position(|o| o.record.strengths.tensile_strength.to_bits() == root.parameter.to_bits())
+    {
+        Some(k) => runs[k].clone(),
+        None => {
+            let s = Strengths {
+                tensile_strength: root.parameter,
+                cohesion: pair.cohesion,
+                friction_angle: pair.friction_angle,
+            };
+            let o = run_protocol(Protocol::Flexure, beam, &s, settings)?;
+            runs.push(o.clone());
+            o
+        }
+    };
+    Ok(FlexureMatch {
+        pair,
+        root,
+        bracket,
+        runs: runs.into_iter().map(|o| o.record).collect(),
+        best,
+    })
+}

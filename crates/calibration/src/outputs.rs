@@ -1,0 +1,324 @@
+//! Writes a pipeline's output folder: `report.md`, `summary.json`, `curves/*.csv`, the SVG
+//! figures, and `vtk/*.vtk` (final crack patterns and force networks). Every file is written
+//! to a temporary name and renamed into place, so an interrupted run never leaves a truncated
+//! file. Layout and columns: `docs/guide.md`.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use mesodem_indentation::plots::plot_c_alpha;
+
+use crate::dem_runs::{RunOutcome, RunRecord};
+use crate::error::{CalibrationError, Result};
+use crate::pipeline::MixtureCalibration;
+use crate::plots::{Reference, Series, chart, percent_mpa};
+use crate::report::{RunMeta, Summary, report_markdown};
+use crate::vtk::{crack_damage, cracks_vtk, network_vtk, particles_vtk};
+
+fn io(path: &Path) -> impl Fn(String) -> CalibrationError + '_ {
+    move |message| CalibrationError::Output {
+        path: path.display().to_string(),
+        message,
+    }
+}
+
+fn write(path: &Path, text: &str, written: &mut Vec<PathBuf>) -> Result<()> {
+    mesodem_packing::write_atomic(path, text.as_bytes()).map_err(|e| io(path)(e.to_string()))?;
+    written.push(path.to_path_buf());
+    Ok(())
+}
+
+/// Runs `draw` on a temporary file next to `path`, then renames it over `path`.
+fn atomically<F: FnOnce(&Path) -> Result<()>>(
+    path: &Path,
+    draw: F,
+    written: &mut Vec<PathBuf>,
+) -> Result<()> {
+    let tmp = path.with_extension(format!("tmp{}.svg", std::process::id()));
+    draw(&tmp)?;
+    std::fs::rename(&tmp, path).map_err(|e| io(path)(e.to_string()))?;
+    written.push(path.to_path_buf());
+    Ok(())
+}
+
+/// Long-format CSV of runs: one row per curve point.
+#[must_use]
+pub fn curves_csv(runs: &[RunRecord]) -> String {
+    let mut s = String::from(
+        "run,protocol,tensile_strength_Pa,cohesion_Pa,friction_angle_rad,strain,stress_Pa\n",
+    );
+    for (k, r) in runs.iter().enumerate() {
+        for p in &r.curve {
+            let _ = writeln!(
+                s,
+                "{k},{},{:.6e},{:.6e},{:.6e},{:.9e},{:.9e}",
+                r.protocol.name(),
+                r.strengths.tensile_strength,
+                r.strengths.cohesion,
+                r.strengths.friction_angle,
+                p[0],
+                p[1]
+            );
+        }
+    }
+    s
+}
+
+fn vtk_set(
+    dir: &Path,
+    stem: &str,
+    specimen: &mesodem_packing::GeneratedSpecimen,
+    o: &RunOutcome,
+    written: &mut Vec<PathBuf>,
+) -> Result<()> {
+    let p = &specimen.particles;
+    let damage = crack_damage(p.len(), &o.cracks);
+    let title = format!(
+        "{stem}: reference configuration, damage = broken elements per particle (normalised)"
+    );
+    write(
+        &dir.join(format!("{stem}_particles.vtk")),
+        &particles_vtk(&title, p, &damage),
+        written,
+    )?;
+    write(
+        &dir.join(format!("{stem}_network.vtk")),
+        &network_vtk(
+            &format!("{stem}: contact forces at the end"),
+            &o.network_final,
+        ),
+        written,
+    )?;
+    write(
+        &dir.join(format!("{stem}_cracks.vtk")),
+        &cracks_vtk(&format!("{stem}: broken elements"), &o.cracks),
+        written,
+    )
+}
+
+/// Writes every output of `results` into `dir` (created if needed); returns the files written.
+pub fn write_outputs(
+    dir: &Path,
+    results: &[MixtureCalibration],
+    meta: &RunMeta,
+) -> Result<Vec<PathBuf>> {
+    let mut w = Vec::new();
+    let (curves, vtk) = (dir.join("curves"), dir.join("vtk"));
+    for d in [dir, curves.as_path(), vtk.as_path()] {
+        std::fs::create_dir_all(d).map_err(|e| io(d)(e.to_string()))?;
+    }
+    let summary = Summary {
+        meta: meta.clone(),
+        mixtures: results.iter().map(|r| r.summary.clone()).collect(),
+    };
+    let json = serde_json::to_string_pretty(&summary).map_err(|e| io(dir)(e.to_string()))?;
+    write(&dir.join("summary.json"), &json, &mut w)?;
+    write(&dir.join("report.md"), &report_markdown(&summary), &mut w)?;
+
+    let mut fig5 = Vec::new();
+    let (mut fig14, mut fig15) = (Vec::new(), Vec::new());
+    for r in results {
+        let m = &r.summary;
+        let slug = m.preset.slug();
+        let name = &m.preset.name;
+        let t = &m.preset.targets;
+        let ind = &m.indentation;
+        let mut csv = String::from("modulus_Pa,hardness_Pa,synthetic\n");
+        for v in &ind.values {
+            let _ = writeln!(
+                csv,
+                "{:.6e},{:.6e},{}",
+                v.modulus, v.hardness, ind.synthetic
+            );
+        }
+        write(
+            &curves.join(format!("{slug}_indentation.csv")),
+            &csv,
+            &mut w,
+        )?;
+        let label = if ind.synthetic {
+            format!("{name} (SYNTHETIC)")
+        } else {
+            name.clone()
+        };
+        fig5.push(Series {
+            label,
+            points: ind
+                .values
+                .iter()
+                .map(|v| (v.hardness / 1e9, v.modulus / 1e9))
+                .collect(),
+            markers: true,
+        });
+        atomically(
+            &dir.join(format!("c_alpha_{slug}.svg")),
+            |p| Ok(plot_c_alpha(&ind.inversion, p)?),
+            &mut w,
+        )?;
+
+        let mut flex: Vec<RunRecord> = m.flexure_grid.clone();
+        flex.extend(m.flexure_runs.iter().cloned());
+        write(
+            &curves.join(format!("{slug}_flexure.csv")),
+            &curves_csv(&flex),
+            &mut w,
+        )?;
+        write(
+            &curves.join(format!("{slug}_compression.csv")),
+            &curves_csv(&m.compression_runs),
+            &mut w,
+        )?;
+        write(
+            &curves.join(format!("{slug}_tension.csv")),
+            &curves_csv(std::slice::from_ref(&m.tension)),
+            &mut w,
+        )?;
+
+        let pair_c = r.flexure.record.strengths.cohesion;
+        let mut s10: Vec<Series> = m
+            .flexure_grid
+            .iter()
+            .filter(|g| g.strengths.cohesion.to_bits() == pair_c.to_bits())
+            .map(|g| Series {
+                label: format!("σt {:.1} MPa (grid)", g.strengths.tensile_strength / 1e6),
+                points: percent_mpa(&g.curve, 1.0),
+                markers: false,
+            })
+            .collect();
+        s10.push(Series {
+            label: format!(
+                "σt {:.2} MPa (calibrated)",
+                m.calibrated.tensile_strength / 1e6
+            ),
+            points: percent_mpa(&r.flexure.record.curve, 1.0),
+            markers: false,
+        });
+        let refs = [Reference {
+            label: format!("experiment ≈ {:.0} MPa", t.flexural_strength / 1e6),
+            y: t.flexural_strength / 1e6,
+        }];
+        atomically(
+            &dir.join(format!("fig10b_flexure_{slug}.svg")),
+            |p| {
+                chart(
+                    p,
+                    &format!("{name}: flexural stress-strain (cf. paper Fig. 10b)"),
+                    "equivalent flexural strain (%)",
+                    "flexural stress (MPa)",
+                    &s10,
+                    &refs,
+                )
+            },
+            &mut w,
+        )?;
+
+        let s11: Vec<Series> = m
+            .compression_runs
+            .iter()
+            .map(|c| Series {
+                label: format!("c = {:.0} MPa", c.strengths.cohesion / 1e6),
+                points: percent_mpa(&c.curve, 1.0),
+                markers: false,
+            })
+            .collect();
+        let refs = [Reference {
+            label: format!("experiment {:.0} MPa", t.compressive_strength / 1e6),
+            y: t.compressive_strength / 1e6,
+        }];
+        atomically(
+            &dir.join(format!("fig11_compression_{slug}.svg")),
+            |p| {
+                chart(
+                    p,
+                    &format!("{name}: uniaxial compression (cf. paper Fig. 11)"),
+                    "axial strain (%)",
+                    "axial stress (MPa)",
+                    &s11,
+                    &refs,
+                )
+            },
+            &mut w,
+        )?;
+
+        fig14.push(Series {
+            label: name.clone(),
+            points: percent_mpa(&m.tension.curve, 1.0),
+            markers: false,
+        });
+        fig15.push(Series {
+            label: format!("{name} compression"),
+            points: percent_mpa(&m.compression.curve, 1.0),
+            markers: false,
+        });
+        fig15.push(Series {
+            label: format!("{name} tension"),
+            points: percent_mpa(&m.tension.curve, -1.0),
+            markers: false,
+        });
+
+        vtk_set(
+            &vtk,
+            &format!("{slug}_flexure"),
+            &r.specimens.beam.specimen,
+            &r.flexure,
+            &mut w,
+        )?;
+        vtk_set(
+            &vtk,
+            &format!("{slug}_compression"),
+            &r.specimens.prism.specimen,
+            &r.compression,
+            &mut w,
+        )?;
+        vtk_set(
+            &vtk,
+            &format!("{slug}_tension"),
+            &r.specimens.prism.specimen,
+            &r.tension,
+            &mut w,
+        )?;
+    }
+    atomically(
+        &dir.join("fig05_modulus_hardness.svg"),
+        |p| {
+            chart(
+                p,
+                "Indentation modulus vs hardness (cf. paper Fig. 5)",
+                "hardness H (GPa)",
+                "indentation modulus M (GPa)",
+                &fig5,
+                &[],
+            )
+        },
+        &mut w,
+    )?;
+    atomically(
+        &dir.join("fig14a_tension.svg"),
+        |p| {
+            chart(
+                p,
+                "Direct tension, predicted (cf. paper Fig. 14a)",
+                "axial strain (%)",
+                "axial stress (MPa)",
+                &fig14,
+                &[],
+            )
+        },
+        &mut w,
+    )?;
+    atomically(
+        &dir.join("fig15_uniaxial.svg"),
+        |p| {
+            chart(
+                p,
+                "Compression (+) and tension (-) (cf. paper Fig. 15)",
+                "axial strain (%)",
+                "axial stress (MPa)",
+                &fig15,
+                &[],
+            )
+        },
+        &mut w,
+    )?;
+    Ok(w)
+}

@@ -1,0 +1,305 @@
+//! The micro → meso pipeline of Yang et al. (2026, §4.3) for one mixture: (a) indentation →
+//! (c, φ) family, (b) flexure → σ_t (grid and root finder), (c) compression → c (with its φ),
+//! (d) tension prediction. Each stage is its own library call (the modules of this crate);
+//! this module only chains them, times them and collects what the report needs.
+
+use std::time::Instant;
+
+use serde::{Deserialize, Serialize};
+
+use crate::compression_stage::{CompressionMatch, CompressionStageParams, match_cohesion};
+use crate::dem_runs::{ProtocolSettings, RunContext, RunOutcome, RunRecord};
+use crate::error::Result;
+use crate::flexure_stage::{
+    FlexureMatch, FlexureStageParams, flexure_grid, match_tensile_strength,
+};
+use crate::indentation_stage::{
+    IndentationSource, IndentationStage, IndentationStageParams, indentation_stage,
+};
+use crate::mixture_preset::MixturePreset;
+use crate::progress::Progress;
+use crate::root_finding::RootResult;
+use crate::specimens::{MixtureSpecimens, SpecimenScale, Strengths, mixture_specimens};
+use crate::tension_stage::predict_tension;
+
+/// Settings of a pipeline run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PipelineConfig {
+    /// Specimen size.
+    pub scale: SpecimenScale,
+    /// Seed of the genesis (and of the synthetic indentation grid by default).
+    pub seed: u64,
+    /// Indentation data; `None`: the SYNTHETIC grid from the preset's Table 3 statistics.
+    pub indentation: Option<IndentationSource>,
+    /// Stage (a) settings.
+    pub indentation_params: IndentationStageParams,
+    /// Stage (b) settings.
+    pub flexure: FlexureStageParams,
+    /// Stage (c) settings.
+    pub compression: CompressionStageParams,
+    /// Rig settings; `None`: [`ProtocolSettings::paper`] at `scale` with the preset's damping.
+    pub protocols: Option<ProtocolSettings>,
+}
+
+impl PipelineConfig {
+    /// The paper's pipeline at `scale`: 5 pairs × σ_t ∈ {5, 10, 15, 20} MPa, Brent on σ_t and
+    /// on c, synthetic indentation.
+    #[must_use]
+    pub fn paper(scale: SpecimenScale, seed: u64) -> Self {
+        Self {
+            scale,
+            seed,
+            indentation: None,
+            indentation_params: IndentationStageParams::default(),
+            flexure: FlexureStageParams::default(),
+            compression: CompressionStageParams::default(),
+            protocols: None,
+        }
+    }
+}
+
+/// Wall time of one stage.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StageTime {
+    /// Stage name.
+    pub stage: String,
+    /// Wall time (s).
+    pub seconds: f64,
+}
+
+/// The calibrated parameters and predictions of one mixture (serde; the JSON summary).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MixtureSummary {
+    /// The preset (targets and the paper's values included).
+    pub preset: MixturePreset,
+    /// Specimen scale.
+    pub scale: SpecimenScale,
+    /// Seed.
+    pub seed: u64,
+    /// Rig settings used.
+    pub protocols: ProtocolSettings,
+    /// Particles in the beam and the prism (after the skeleton reduction) and removed from
+    /// each.
+    pub specimen_particles: [usize; 2],
+    /// Floaters and islands removed from the beam and the prism.
+    pub specimen_removed: [usize; 2],
+    /// Genesis seeds of the beam and the prism, and the attempts they took (a seed whose
+    /// genesis fails is replaced, see `specimens::GENESIS_ATTEMPTS`).
+    pub specimen_seeds: [(u64, u32); 2],
+    /// Genesis wall time of the beam and the prism (s).
+    pub genesis_seconds: [f64; 2],
+    /// Stage (a).
+    pub indentation: IndentationStage,
+    /// Grid runs (pair-major, σ_t-minor).
+    pub flexure_grid: Vec<RunRecord>,
+    /// Root finder of stage (b).
+    pub flexure_root: RootResult,
+    /// Runs of stage (b)'s root finder.
+    pub flexure_runs: Vec<RunRecord>,
+    /// Runs of stage (c).
+    pub compression_runs: Vec<RunRecord>,
+    /// Root finder of stage (c), when the family bracketed the target.
+    pub compression_root: Option<RootResult>,
+    /// Whether the family bracketed the compressive target.
+    pub compression_bracketed: bool,
+    /// The calibrated strengths.
+    pub calibrated: Strengths,
+    /// Flexural strength at the calibrated σ_t (Pa).
+    pub flexural_strength: f64,
+    /// Compressive strength, strain at peak and secant modulus at the calibrated strengths.
+    pub compression: RunRecord,
+    /// The tension prediction.
+    pub tension: RunRecord,
+    /// Stage wall times.
+    pub stage_times: Vec<StageTime>,
+    /// Total wall time (s).
+    pub wall_seconds: f64,
+}
+
+/// A mixture's pipeline result: the summary and the final runs' networks and cracks.
+#[derive(Debug, Clone)]
+pub struct MixtureCalibration {
+    /// The serde summary.
+    pub summary: MixtureSummary,
+    /// The specimens (for the VTK particle files).
+    pub specimens: MixtureSpecimens,
+    /// The flexure run at the calibrated σ_t.
+    pub flexure: RunOutcome,
+    /// The compression run at the calibrated strengths.
+    pub compression: RunOutcome,
+    /// The tension prediction.
+    pub tension: RunOutcome,
+}
+
+/// Stage (b) whole: the grid (if configured) and the root finder at the middle pair.
+pub fn flexure_stage(
+    specimens: &MixtureSpecimens,
+    pairs: &[crate::indentation_stage::CohesionFriction],
+    target: f64,
+    params: &FlexureStageParams,
+    ctx: &RunContext<'_>,
+    name: &str,
+) -> Result<(Vec<RunRecord>, FlexureMatch)> {
+    let pair =
+        pairs
+            .get(pairs.len() / 2)
+            .copied()
+            .ok_or(crate::CalibrationError::MissingInput {
+                stage: "flexure",
+                what: "at least one (c, phi) pair",
+            })?;
+    let beam = &specimens.beam.specimen;
+    let grid = if params.grid_tensile_strengths.is_empty() {
+        Vec::new()
+    } else {
+        flexure_grid(
+            beam,
+            pairs,
+            &params.grid_tensile_strengths,
+            ctx,
+            &format!("{name} flexure grid"),
+        )?
+    };
+    let m = match_tensile_strength(
+        beam,
+        pair,
+        target,
+        &grid,
+        params,
+        ctx,
+        &format!("{name} flexure → σt"),
+    )?;
+    Ok((grid, m))
+}
+
+/// Runs stages (a)–(d) for `preset` (module doc).
+pub fn run_mixture(
+    preset: &MixturePreset,
+    config: &PipelineConfig,
+    progress: &dyn Progress,
+) -> Result<MixtureCalibration> {
+    preset.validate()?;
+    config.flexure.validate()?;
+    let t0 = Instant::now();
+    let mut times = Vec::new();
+    let mut lap = |stage: &str, t: &mut Instant| {
+        times.push(StageTime {
+            stage: stage.to_string(),
+            seconds: t.elapsed().as_secs_f64(),
+        });
+        *t = Instant::now();
+    };
+    let mut t = Instant::now();
+    let name = preset.name.as_str();
+    let source = config
+        .indentation
+        .clone()
+        .unwrap_or(IndentationSource::Synthetic { seed: config.seed });
+    let ind = indentation_stage(&source, &preset.indentation, &config.indentation_params)?;
+    lap("indentation", &mut t);
+
+    progress.begin(&format!("{name} genesis"), 2);
+    let specimens = mixture_specimens(preset, config.scale, config.seed)?;
+    progress.advance(&format!("{name} genesis"), "beam and prism");
+    progress.end(&format!("{name} genesis"));
+    lap("genesis", &mut t);
+
+    let settings = config.protocols.unwrap_or_else(|| {
+        ProtocolSettings::paper(config.scale, preset.dem.damping, preset.dem.friction)
+    });
+    let ctx = RunContext {
+        settings: &settings,
+        progress,
+    };
+    let targets = &preset.targets;
+    let (grid, flex) = flexure_stage(
+        &specimens,
+        &ind.selected,
+        targets.flexural_strength,
+        &config.flexure,
+        &ctx,
+        name,
+    )?;
+    lap("flexure", &mut t);
+    let sigma_t = flex.root.parameter;
+
+    let comp: CompressionMatch = match_cohesion(
+        &specimens.prism.specimen,
+        &ind.family,
+        sigma_t,
+        targets.compressive_strength,
+        &config.compression,
+        &ctx,
+        &format!("{name} compression → c"),
+    )?;
+    lap("compression", &mut t);
+    let calibrated = Strengths {
+        tensile_strength: sigma_t,
+        cohesion: comp.chosen.cohesion,
+        friction_angle: comp.chosen.friction_angle,
+    };
+    let tension = predict_tension(
+        &specimens.prism.specimen,
+        &calibrated,
+        &ctx,
+        &format!("{name} tension"),
+    )?;
+    lap("tension", &mut t);
+
+    let summary = MixtureSummary {
+        preset: preset.clone(),
+        scale: config.scale,
+        seed: config.seed,
+        protocols: settings,
+        specimen_particles: [
+            specimens.beam.skeleton.particles_kept,
+            specimens.prism.skeleton.particles_kept,
+        ],
+        specimen_removed: [
+            specimens.beam.skeleton.particles_before - specimens.beam.skeleton.particles_kept,
+            specimens.prism.skeleton.particles_before - specimens.prism.skeleton.particles_kept,
+        ],
+        specimen_seeds: [
+            (specimens.beam.seed, specimens.beam.attempts),
+            (specimens.prism.seed, specimens.prism.attempts),
+        ],
+        genesis_seconds: [
+            specimens.beam.genesis_seconds,
+            specimens.prism.genesis_seconds,
+        ],
+        indentation: ind,
+        flexure_grid: grid,
+        flexure_root: flex.root.clone(),
+        flexure_runs: flex.runs.clone(),
+        compression_runs: comp.runs.clone(),
+        compression_root: comp.root.clone(),
+        compression_bracketed: comp.bracketed,
+        calibrated,
+        flexural_strength: flex.best.record.peak_stress,
+        compression: comp.best.record.clone(),
+        tension: tension.record.clone(),
+        stage_times: times,
+        wall_seconds: t0.elapsed().as_secs_f64(),
+    };
+    Ok(MixtureCalibration {
+        summary,
+        specimens,
+        flexure: flex.best,
+        compression: comp.best,
+        tension,
+    })
+}
+
+/// Runs [`run_mixture`] for every preset, mixtures in parallel (rayon), results in input order.
+/// Each DEM run is single-threaded, so the results do not depend on the thread count.
+pub fn run_mixtures(
+    presets: &[MixturePreset],
+    config: &PipelineConfig,
+    progress: &dyn Progress,
+) -> Result<Vec<MixtureCalibration>> {
+    use rayon::prelude::*;
+    presets
+        .par_iter()
+        .map(|p| run_mixture(p, config, progress))
+        .collect()
+}

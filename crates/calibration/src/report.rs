@@ -1,0 +1,294 @@
+//! Stage (e): the Markdown report — calibrated parameters and predicted strengths next to the
+//! experimental values and the paper's, with relative errors; the indentation family; the
+//! flexure grid and root-finder history; the compression runs; timings of every run.
+
+use std::fmt::Write as _;
+
+use serde::{Deserialize, Serialize};
+
+use crate::dem_runs::RunRecord;
+use crate::pipeline::MixtureSummary;
+use crate::targets::relative_error;
+
+/// How the whole run was made (for the report header and the JSON summary).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunMeta {
+    /// The command line.
+    pub command: String,
+    /// Worker threads of the rayon pool.
+    pub threads: usize,
+    /// Total wall time (s).
+    pub wall_seconds: f64,
+    /// Crate version.
+    pub version: String,
+}
+
+/// The JSON summary: run metadata and each mixture's summary.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Summary {
+    /// How the run was made.
+    pub meta: RunMeta,
+    /// One per mixture.
+    pub mixtures: Vec<MixtureSummary>,
+}
+
+fn rel(ours: f64, reference: f64) -> String {
+    relative_error(ours, reference).map_or_else(|| "–".into(), |e| format!("{:+.1} %", 100.0 * e))
+}
+
+fn mpa(x: f64) -> String {
+    format!("{:.2}", x / 1e6)
+}
+
+fn runs_table(s: &mut String, runs: &[RunRecord]) {
+    s.push_str("| σt (MPa) | c (MPa) | φ (°) | peak (MPa) | strain at peak (%) | particles | steps | wall (s) | particle-steps/s |\n|---|---|---|---|---|---|---|---|---|\n");
+    for r in runs {
+        let _ = writeln!(
+            s,
+            "| {} | {} | {:.2} | {} | {:.4} | {} | {} | {:.2} | {:.3e} |",
+            mpa(r.strengths.tensile_strength),
+            mpa(r.strengths.cohesion),
+            r.strengths.friction_angle.to_degrees(),
+            mpa(r.peak_stress),
+            100.0 * r.peak_strain,
+            r.particles,
+            r.steps + r.seating_cycles,
+            r.wall_seconds,
+            r.particle_steps_per_second
+        );
+    }
+}
+
+fn mixture_section(s: &mut String, m: &MixtureSummary) {
+    let p = &m.preset;
+    let t = &p.targets;
+    let _ = writeln!(s, "## {}\n", p.name);
+    let ind = &m.indentation;
+    let _ = writeln!(
+        s,
+        "Specimens ({:?} scale): beam {} particles, prism {} particles after removing {} / {} floaters and islands (bonded skeleton); genesis seeds {} / {} ({} / {} attempts), {:.1} / {:.1} s.\n",
+        m.scale,
+        m.specimen_particles[0],
+        m.specimen_particles[1],
+        m.specimen_removed[0],
+        m.specimen_removed[1],
+        m.specimen_seeds[0].0,
+        m.specimen_seeds[1].0,
+        m.specimen_seeds[0].1,
+        m.specimen_seeds[1].1,
+        m.genesis_seconds[0],
+        m.genesis_seconds[1]
+    );
+    s.push_str("### Calibrated parameters\n\n| parameter | this run | paper | difference |\n|---|---|---|---|\n");
+    let c = &m.calibrated;
+    let (ps, pc, pf) = p.paper.map_or((f64::NAN, f64::NAN, f64::NAN), |q| {
+        (q.tensile_strength, q.cohesion, q.friction_angle)
+    });
+    let _ = writeln!(
+        s,
+        "| σt (MPa) | {} | {} | {} |",
+        mpa(c.tensile_strength),
+        mpa(ps),
+        rel(c.tensile_strength, ps)
+    );
+    let _ = writeln!(
+        s,
+        "| c (MPa) | {} | {} | {} |",
+        mpa(c.cohesion),
+        mpa(pc),
+        rel(c.cohesion, pc)
+    );
+    let _ = writeln!(
+        s,
+        "| φ (°) | {:.2} | {:.2} | {} |\n",
+        c.friction_angle.to_degrees(),
+        pf.to_degrees(),
+        rel(c.friction_angle, pf)
+    );
+    s.push_str("### Strengths: simulated, measured, and the paper's simulations\n\n| quantity | this run | experiment | error vs experiment | paper (PFC2D) | difference vs paper |\n|---|---|---|---|---|---|\n");
+    let _ = writeln!(
+        s,
+        "| flexural strength (MPa) | {} | {} | {} | ≈ {} (matched) | {} |",
+        mpa(m.flexural_strength),
+        mpa(t.flexural_strength),
+        rel(m.flexural_strength, t.flexural_strength),
+        mpa(t.flexural_strength),
+        rel(m.flexural_strength, t.flexural_strength)
+    );
+    let cr = &m.compression;
+    let _ = writeln!(
+        s,
+        "| compressive strength (MPa) | {} | {} | {} | – | – |",
+        mpa(cr.peak_stress),
+        mpa(t.compressive_strength),
+        rel(cr.peak_stress, t.compressive_strength)
+    );
+    let e = cr.modulus.unwrap_or(f64::NAN);
+    let _ = writeln!(
+        s,
+        "| elastic modulus (GPa, 2-D secant 10–40 %) | {:.2} | {:.2} | {} | – | – |",
+        e / 1e9,
+        t.elastic_modulus / 1e9,
+        rel(e, t.elastic_modulus)
+    );
+    let _ = writeln!(
+        s,
+        "| strain at compressive peak (%) | {:.3} | {:.2}–{:.2} | {} | – | – |",
+        100.0 * cr.peak_strain,
+        100.0 * t.failure_strain[0],
+        100.0 * t.failure_strain[1],
+        rel(cr.peak_strain, t.failure_strain_mid())
+    );
+    let tr = &m.tension;
+    let (pt, pe) = p.paper.map_or((f64::NAN, f64::NAN), |q| {
+        (q.tensile_prediction, q.tensile_prediction_strain)
+    });
+    let _ = writeln!(
+        s,
+        "| tensile strength (MPa, predicted) | {} | not measured | – | {} | {} |",
+        mpa(tr.peak_stress),
+        mpa(pt),
+        rel(tr.peak_stress, pt)
+    );
+    let _ = writeln!(
+        s,
+        "| strain at tensile peak (%) | {:.4} | not measured | – | {:.4} | {} |\n",
+        100.0 * tr.peak_strain,
+        100.0 * pe,
+        rel(tr.peak_strain, pe)
+    );
+    s.push_str(
+        "Strain errors against the experiment use the middle of the failure-strain interval.\n\n",
+    );
+    if !m.compression_bracketed {
+        s.push_str("**The admissible (c, φ) family does not reach the compressive target in this model**: the compression stage kept the family end closest to it (table of compression runs below).\n\n");
+    }
+
+    s.push_str("### (a) Indentation → (c, φ) family\n\n");
+    let _ = writeln!(
+        s,
+        "Source: **{}**. {} indents inverted ({} discarded).\n",
+        ind.source,
+        ind.values.len(),
+        ind.discarded
+    );
+    if let (Some(mm), Some(hh)) = (ind.modulus, ind.hardness) {
+        let _ = writeln!(
+            s,
+            "| | this run | paper Table 3 |\n|---|---|---|\n| M (GPa) | {:.2} ± {:.3} | {:.2} ± {:.3} |\n| H (GPa) | {:.3} ± {:.3} | {:.3} ± {:.3} |\n",
+            mm.mean / 1e9,
+            mm.std / 1e9,
+            p.indentation.modulus_mean / 1e9,
+            p.indentation.modulus_std / 1e9,
+            hh.mean / 1e9,
+            hh.std / 1e9,
+            p.indentation.hardness_mean / 1e9,
+            p.indentation.hardness_std / 1e9
+        );
+    }
+    let _ = writeln!(
+        s,
+        "Hardness-scaling coefficients: {}. Friction convention: {:?}.\n",
+        ind.inversion.coefficients_source, ind.friction_convention
+    );
+    if let (Some(a), Some(b)) = (ind.family.first(), ind.family.last()) {
+        let _ = write!(
+            s,
+            "Admissible family: {} members, c {}–{} MPa, φ {:.2}–{:.2}°",
+            ind.family.len(),
+            mpa(a.cohesion),
+            mpa(b.cohesion),
+            a.friction_angle.to_degrees(),
+            b.friction_angle.to_degrees()
+        );
+        if let Some(q) = p.paper {
+            let _ = write!(
+                s,
+                " (paper: c {}–{} MPa, φ {:.0}–{:.0}°)",
+                mpa(q.cohesion_range[0]),
+                mpa(q.cohesion_range[1]),
+                q.friction_angle_range[0].to_degrees(),
+                q.friction_angle_range[1].to_degrees()
+            );
+        }
+        s.push_str(".\n\n");
+    }
+    s.push_str("Pairs chosen for the flexure sweep: ");
+    let pairs: Vec<String> = ind
+        .selected
+        .iter()
+        .map(|q| {
+            format!(
+                "({} MPa, {:.2}°)",
+                mpa(q.cohesion),
+                q.friction_angle.to_degrees()
+            )
+        })
+        .collect();
+    s.push_str(&pairs.join(", "));
+    s.push_str(".\n\n");
+
+    s.push_str("### (b) Flexure → σt\n\nGrid (pairs × σt, run in parallel):\n\n");
+    runs_table(s, &m.flexure_grid);
+    let r = &m.flexure_root;
+    let _ = writeln!(
+        s,
+        "\nBrent root finder on flexural strength(σt) = {} MPa (tolerance {} MPa): stopped by {:?} after {} evaluations; σt = {} MPa gives {} MPa. Runs made by the root finder (grid runs reused are not repeated):\n",
+        mpa(r.target),
+        mpa(r.params.response_tolerance),
+        r.stop,
+        r.evaluations.len(),
+        mpa(r.parameter),
+        mpa(r.response)
+    );
+    runs_table(s, &m.flexure_runs);
+    s.push_str("\n### (c) Compression → c\n\n");
+    match &m.compression_root {
+        Some(r) => {
+            let _ = writeln!(
+                s,
+                "Brent along the family: {:?} after {} evaluations.\n",
+                r.stop,
+                r.evaluations.len()
+            );
+        }
+        None => {
+            s.push_str("Family ends did not bracket the target (or the family has one member).\n\n")
+        }
+    }
+    runs_table(s, &m.compression_runs);
+    s.push_str("\n### (d) Tension prediction\n\n");
+    runs_table(s, std::slice::from_ref(&m.tension));
+    s.push_str("\n### Stage wall times\n\n| stage | wall (s) |\n|---|---|\n");
+    for st in &m.stage_times {
+        let _ = writeln!(s, "| {} | {:.1} |", st.stage, st.seconds);
+    }
+    let _ = writeln!(s, "| total | {:.1} |\n", m.wall_seconds);
+}
+
+/// The report (Markdown).
+#[must_use]
+pub fn report_markdown(summary: &Summary) -> String {
+    let mut s = String::from("# mesodem calibration report\n\n");
+    let m = &summary.meta;
+    let _ = writeln!(
+        s,
+        "Yang et al., Appl. Sci. 2026, 16, 1230, reproduced with mesodem {}: `{}`, {} worker thread(s), **total wall time {:.1} s ({:.1} min)**.\n",
+        m.version,
+        m.command,
+        m.threads,
+        m.wall_seconds,
+        m.wall_seconds / 60.0
+    );
+    s.push_str("Read this first:\n\n");
+    if summary.mixtures.iter().any(|x| x.indentation.synthetic) {
+        s.push_str("- The indentation data are **SYNTHETIC** (drawn from the paper's Table 3 means and standard deviations; the paper's raw curves are not public).\n");
+    }
+    s.push_str("- The hardness-scaling coefficients of the inversion are a reconstruction (UNCONFIRMED); the (c, φ) family inherits that.\n");
+    s.push_str("- The specimens are 2-D and, below the `Paper` scale, smaller than the paper's (same aspect ratios); strengths are plane-stress values (force / (length · thickness)).\n");
+    s.push_str("- Flexure supports and punches carry Coulomb friction (see `protocols.support_friction` in summary.json): frictionless circles let a random beam drift and its seating never balance.\n\n");
+    for x in &summary.mixtures {
+        mixture_section(&mut s, x);
+    }
+    s
+}

@@ -1,0 +1,368 @@
+//! Matching one model response to one target by a bracketing root finder: Brent's method
+//! (Brent 1973, ch. 4; argmin's `BrentRoot`) on r(x) = response(x) − target.
+//!
+//! The response is anything behind the tiny [`Response`] trait — a DEM flexure run as a
+//! function of σ_t in the pipeline, an analytic stand-in in tests. Evaluations are cached by
+//! parameter value (a DEM run is deterministic, and Brent's initialisation re-evaluates the
+//! bracket ends), and every evaluation is kept in order for the report.
+//!
+//! Termination: |r(x)| ≤ `response_tolerance` (argmin's target cost on |r|), or the bracket
+//! shrinks below `parameter_tolerance`, or `max_iterations`. The answer is the evaluated
+//! parameter with the smallest |r| (for a bracketed continuous response Brent's iterate). Cost:
+//! at most `max_iterations + 2` distinct evaluations; superlinear convergence on smooth
+//! responses, never worse than bisection.
+
+use std::cell::RefCell;
+
+use argmin::core::{CostFunction, Executor, State, TerminationReason, TerminationStatus};
+use argmin::solver::brent::BrentRoot;
+use serde::{Deserialize, Serialize};
+
+use crate::error::{CalibrationError, Result, positive};
+
+/// A scalar model response to a scalar parameter (SI units on both sides).
+pub trait Response {
+    /// The response at parameter `x`.
+    fn evaluate(&mut self, x: f64) -> Result<f64>;
+}
+
+impl<F: FnMut(f64) -> Result<f64>> Response for F {
+    fn evaluate(&mut self, x: f64) -> Result<f64> {
+        self(x)
+    }
+}
+
+/// Settings of [`find_root`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RootFinderParams {
+    /// Stop when |response − target| ≤ this (in the response's units, e.g. Pa).
+    pub response_tolerance: f64,
+    /// Stop when the bracket is narrower than this (in the parameter's units).
+    pub parameter_tolerance: f64,
+    /// Most Brent iterations after the two bracket evaluations.
+    pub max_iterations: u64,
+}
+
+impl RootFinderParams {
+    /// Checks every field.
+    pub fn validate(&self) -> Result<()> {
+        positive("root.response_tolerance", self.response_tolerance)?;
+        positive("root.parameter_tolerance", self.parameter_tolerance)?;
+        if self.max_iterations == 0 {
+            return Err(CalibrationError::InvalidValue {
+                field: "root.max_iterations",
+                value: 0.0,
+                expected: ">= 1",
+            });
+        }
+        Ok(())
+    }
+}
+
+/// Why the root finder stopped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum RootStop {
+    /// |response − target| within the response tolerance.
+    ResponseTolerance,
+    /// The bracket became narrower than the parameter tolerance (a response that jumps
+    /// across the target stops here).
+    ParameterTolerance,
+    /// The iteration cap.
+    MaxIterations,
+}
+
+/// One evaluation of the response.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Evaluation {
+    /// Parameter.
+    pub parameter: f64,
+    /// Response.
+    pub response: f64,
+}
+
+/// Outcome of [`find_root`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RootResult {
+    /// The parameter whose response is closest to the target.
+    pub parameter: f64,
+    /// Its response.
+    pub response: f64,
+    /// The target.
+    pub target: f64,
+    /// Why the iteration stopped.
+    pub stop: RootStop,
+    /// Every distinct evaluation, in the order it was made.
+    pub evaluations: Vec<Evaluation>,
+    /// The settings.
+    pub params: RootFinderParams,
+}
+
+impl RootResult {
+    /// `true` when the response is within the response tolerance of the target.
+    #[must_use]
+    pub fn within_tolerance(&self) -> bool {
+        (self.response - self.target).abs() <= self.params.response_tolerance
+    }
+}
+
+struct Residual<'a, R: Response + ?Sized> {
+    response: RefCell<&'a mut R>,
+    target: f64,
+    log: RefCell<Vec<Evaluation>>,
+    failure: RefCell<Option<CalibrationError>>,
+}
+
+impl<R: Response + ?Sized> Residual<'_, R> {
+    fn eval(&self, x: f64) -> Result<f64> {
+        if let Some(e) = self
+            .log
+            .borrow()
+            .iter()
+            .find(|e| e.parameter.to_bits() == x.to_bits())
+        {
+            return Ok(e.response);
+        }
+        let y = self.response.borrow_mut().evaluate(x)?;
+        if !y.is_finite() {
+            return Err(CalibrationError::NonFiniteResponse {
+                parameter: x,
+                value: y,
+            });
+        }
+        self.log.borrow_mut().push(Evaluation {
+            parameter: x,
+            response: y,
+        });
+        Ok(y)
+    }
+}
+
+#[derive(Debug, thiserror::Error)]
+#[error("response evaluation failed")]
+struct EvaluationFailed;
+
+/// argmin owns its problem; this lends it the residual, which keeps the log.
+struct Lent<'p, 'a, R: Response + ?Sized>(&'p Residual<'a, R>);
+
+impl<R: Response + ?Sized> CostFunction for Lent<'_, '_, R> {
+    type Param = f64;
+    type Output = f64;
+
+    fn cost(&self, x: &f64) -> std::result::Result<f64, argmin::core::Error> {
+        match self.0.eval(*x) {
+            Ok(y) => Ok(y - self.0.target),
+            Err(e) => {
+                *self.0.failure.borrow_mut() = Some(e);
+                Err(EvaluationFailed.into())
+            }
+        }
+    }
+}
+
+/// Finds x in `[lower, upper]` with response(x) = `target` (module doc). The bracket ends are
+/// evaluated first; [`CalibrationError::NotBracketed`] when their residuals have the same sign
+/// (neither within the response tolerance).
+pub fn find_root<R: Response + ?Sized>(
+    response: &mut R,
+    target: f64,
+    lower: f64,
+    upper: f64,
+    params: &RootFinderParams,
+) -> Result<RootResult> {
+    params.validate()?;
+    if !(target.is_finite() && lower.is_finite() && upper.is_finite() && lower < upper) {
+        return Err(CalibrationError::InvalidValue {
+            field: "root bracket",
+            value: upper - lower,
+            expected: "finite target and lower < upper",
+        });
+    }
+    let problem = Residual {
+        response: RefCell::new(response),
+        target,
+        log: RefCell::new(Vec::new()),
+        failure: RefCell::new(None),
+    };
+    let (ya, yb) = (problem.eval(lower)?, problem.eval(upper)?);
+    let tol = params.response_tolerance;
+    let finish = |problem: &Residual<'_, R>, stop: RootStop, last: Option<f64>| {
+        let log = problem.log.borrow().clone();
+        let closest = log.iter().copied().min_by(|a, b| {
+            (a.response - target)
+                .abs()
+                .total_cmp(&(b.response - target).abs())
+        });
+        let last = last.and_then(|x| {
+            log.iter()
+                .copied()
+                .find(|e| e.parameter.to_bits() == x.to_bits())
+        });
+        // Within tolerance: the closest evaluation. Otherwise Brent's last iterate, which sits
+        // at the jump when the response jumps across the target.
+        let best = match (closest, last) {
+            (Some(c), _) if (c.response - target).abs() <= tol => c,
+            (_, Some(l)) => l,
+            (Some(c), None) => c,
+            (None, None) => {
+                return Err(CalibrationError::MissingInput {
+                    stage: "root finder",
+                    what: "at least one evaluation",
+                });
+            }
+        };
+        let stop = if (best.response - target).abs() <= tol {
+            RootStop::ResponseTolerance
+        } else {
+            stop
+        };
+        Ok(RootResult {
+            parameter: best.parameter,
+            response: best.response,
+            target,
+            stop,
+            evaluations: log,
+            params: *params,
+        })
+    };
+    if (ya - target).abs() <= tol || (yb - target).abs() <= tol {
+        return finish(&problem, RootStop::ResponseTolerance, None);
+    }
+    if (ya - target) * (yb - target) > 0.0 {
+        return Err(CalibrationError::NotBracketed {
+            lower,
+            upper,
+            target,
+            response_lower: ya,
+            response_upper: yb,
+        });
+    }
+    let solver = BrentRoot::new(lower, upper, params.parameter_tolerance);
+    let run = Executor::new(Lent(&problem), solver)
+        .configure(|s| {
+            s.param(upper)
+                .max_iters(params.max_iterations)
+                .target_cost(tol)
+        })
+        .run();
+    let (stop, last) = match run {
+        Ok(r) => (
+            match r.state().get_termination_status() {
+                TerminationStatus::Terminated(TerminationReason::MaxItersReached) => {
+                    RootStop::MaxIterations
+                }
+                _ => RootStop::ParameterTolerance,
+            },
+            r.state().get_param().copied(),
+        ),
+        Err(e) => {
+            if let Some(f) = problem.failure.borrow_mut().take() {
+                return Err(f);
+            }
+            return Err(CalibrationError::Solver {
+                message: e.to_string(),
+            });
+        }
+    };
+    finish(&problem, stop, last)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn params() -> RootFinderParams {
+        RootFinderParams {
+            response_tolerance: 1e3,
+            parameter_tolerance: 1e-3,
+            max_iterations: 50,
+        }
+    }
+
+    /// An analytic stand-in for the flexure response: strength(σ_t) = 0.6 σ_t − 5e-9 σ_t²
+    /// (Pa), monotone on [5, 20] MPa; the target 8 MPa has its root at x = (0.6 − √0.2)/1e-8.
+    #[test]
+    fn hits_an_analytic_target_within_tolerance() {
+        let mut calls = 0;
+        let mut f = |x: f64| -> Result<f64> {
+            calls += 1;
+            Ok(0.6 * x - 5e-9 * x * x)
+        };
+        let target = 8e6;
+        let r = find_root(&mut f, target, 5e6, 20e6, &params()).unwrap();
+        let exact = (0.6 - (0.36 - 4.0 * 5e-9 * target).sqrt()) / (2.0 * 5e-9);
+        assert_eq!(r.stop, RootStop::ResponseTolerance);
+        assert!(r.within_tolerance());
+        assert!((r.response - target).abs() <= 1e3);
+        // |Δx| ≤ tol / min slope on the bracket (slope ≥ 0.6 − 1e-8·20e6 = 0.4)
+        assert!(
+            (r.parameter - exact).abs() <= 1e3 / 0.4,
+            "{} vs {exact}",
+            r.parameter
+        );
+        assert_eq!(calls, r.evaluations.len(), "no evaluation repeated");
+        assert!(
+            r.evaluations.len() <= 12,
+            "{} evaluations",
+            r.evaluations.len()
+        );
+    }
+
+    #[test]
+    fn a_non_bracketing_interval_is_a_typed_error() {
+        let mut f = |x: f64| -> Result<f64> { Ok(0.5 * x) };
+        let e = find_root(&mut f, 50e6, 5e6, 20e6, &params()).unwrap_err();
+        assert!(matches!(
+            e,
+            CalibrationError::NotBracketed {
+                response_lower,
+                response_upper,
+                ..
+            } if (response_lower - 2.5e6).abs() < 1.0 && (response_upper - 10e6).abs() < 1.0
+        ));
+    }
+
+    #[test]
+    fn a_jump_across_the_target_stops_on_the_parameter_tolerance() {
+        let mut f = |x: f64| -> Result<f64> { Ok(if x < 12e6 { 1e6 } else { 9e6 }) };
+        let p = RootFinderParams {
+            parameter_tolerance: 1e3,
+            ..params()
+        };
+        let r = find_root(&mut f, 4e6, 5e6, 20e6, &p).unwrap();
+        assert_eq!(r.stop, RootStop::ParameterTolerance);
+        assert!(!r.within_tolerance());
+        assert!((r.parameter - 12e6).abs() < 2e3, "{r:?}");
+    }
+
+    #[test]
+    fn response_errors_and_bad_settings_are_typed() {
+        let mut f = |_x: f64| -> Result<f64> { Ok(f64::NAN) };
+        assert!(matches!(
+            find_root(&mut f, 1.0, 0.0, 1.0, &params()),
+            Err(CalibrationError::NonFiniteResponse { .. })
+        ));
+        let mut g = |x: f64| -> Result<f64> {
+            if x > 0.7 {
+                Err(CalibrationError::NoPeak { protocol: "test" })
+            } else {
+                Ok(x - 0.1)
+            }
+        };
+        // bracket [0, 0.6] → ok; [0, 1] → the error of the evaluation at 1, typed
+        assert!(find_root(&mut g, 0.3, 0.0, 0.6, &params()).is_ok());
+        assert!(matches!(
+            find_root(&mut g, 0.3, 0.0, 1.0, &params()),
+            Err(CalibrationError::NoPeak { .. })
+        ));
+        let bad = RootFinderParams {
+            max_iterations: 0,
+            ..params()
+        };
+        assert!(matches!(
+            find_root(&mut g, 0.3, 0.0, 0.6, &bad),
+            Err(CalibrationError::InvalidValue { .. })
+        ));
+        assert!(find_root(&mut g, 0.3, 0.6, 0.0, &params()).is_err());
+    }
+}

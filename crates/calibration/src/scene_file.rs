@@ -1,0 +1,173 @@
+//! One protocol run described by a TOML file: which test, which mixture, specimen scale and
+//! seed, the bond strengths, and optionally the rig's own configuration table (the
+//! `mesodem-protocols` config structs, every key optional). Format: `docs/guide.md`.
+//!
+//! ```toml
+//! protocol = "Compression"        # Flexure | Compression | Tension
+//! mixture = "M20L30"              # M20L30 | F17.5M7.5L5 | a path to a preset .json/.toml
+//! scale = "Quick"                 # Quick | Standard | Paper
+//! seed = 7
+//!
+//! [strengths]
+//! tensile_strength = 15e6         # Pa
+//! cohesion = 180e6                # Pa
+//! friction_angle_deg = 11.35      # degrees (file surface only)
+//!
+//! [compression]                   # optional: CompressionConfig keys
+//! post_peak_fraction = 0.7
+//! ```
+
+use std::path::{Path, PathBuf};
+
+use mesodem_protocols::{CompressionConfig, FlexureConfig, ProtocolConfig, TensionConfig};
+use serde::{Deserialize, Serialize};
+
+use crate::dem_runs::{Protocol, ProtocolSettings, RunOutcome, run_protocol};
+use crate::error::{CalibrationError, Result};
+use crate::mixture_preset::MixturePreset;
+use crate::specimens::{SpecimenScale, Strengths, TestSpecimen, mixture_specimens};
+
+/// Bond strengths as written in the file (angle in degrees).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FileStrengths {
+    /// σ_t (Pa).
+    pub tensile_strength: f64,
+    /// c (Pa).
+    pub cohesion: f64,
+    /// φ (degrees).
+    pub friction_angle_deg: f64,
+}
+
+/// The TOML scene of one run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ProtocolScene {
+    /// Which test.
+    pub protocol: Protocol,
+    /// A preset name or a preset file path (relative to the scene file).
+    pub mixture: String,
+    /// Specimen scale.
+    pub scale: SpecimenScale,
+    /// Genesis seed.
+    pub seed: u64,
+    /// Bond strengths.
+    pub strengths: FileStrengths,
+    /// Flexure rig configuration (default: the paper's, scaled to the beam).
+    pub flexure: Option<FlexureConfig>,
+    /// Compression rig configuration.
+    pub compression: Option<CompressionConfig>,
+    /// Tension rig configuration.
+    pub tension: Option<TensionConfig>,
+}
+
+/// A finished scene run.
+#[derive(Debug, Clone)]
+pub struct SceneRun {
+    /// The specimen tested.
+    pub specimen: TestSpecimen,
+    /// The run.
+    pub outcome: RunOutcome,
+    /// The rig settings used.
+    pub settings: ProtocolSettings,
+}
+
+impl ProtocolScene {
+    /// Parses and checks a scene (`origin` names it in errors).
+    pub fn from_toml_str(text: &str, origin: &str) -> Result<Self> {
+        let s: Self = toml::from_str(text).map_err(|e| CalibrationError::Input {
+            path: origin.to_string(),
+            message: e.to_string(),
+        })?;
+        for c in [
+            &s.flexure.map(|c| c.validate()),
+            &s.compression.map(|c| c.validate()),
+            &s.tension.map(|c| c.validate()),
+        ] {
+            if let Some(Err(e)) = c {
+                return Err(e.clone().into());
+            }
+        }
+        Ok(s)
+    }
+
+    /// Reads a scene file.
+    pub fn from_file(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(|e| CalibrationError::Input {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        })?;
+        let mut s = Self::from_toml_str(&text, &path.display().to_string())?;
+        if !matches!(s.mixture.as_str(), "M20L30" | "F17.5M7.5L5") {
+            let p: PathBuf = path.parent().unwrap_or(Path::new(".")).join(&s.mixture);
+            s.mixture = p.display().to_string();
+        }
+        Ok(s)
+    }
+
+    /// The mixture preset the scene names.
+    pub fn preset(&self) -> Result<MixturePreset> {
+        match self.mixture.as_str() {
+            "M20L30" => Ok(MixturePreset::m20l30()),
+            "F17.5M7.5L5" => Ok(MixturePreset::f17_5m7_5l5()),
+            path => MixturePreset::from_file(Path::new(path)),
+        }
+    }
+
+    /// Generates the specimen and runs the test.
+    pub fn run(&self) -> Result<SceneRun> {
+        let preset = self.preset()?;
+        let mut settings =
+            ProtocolSettings::paper(self.scale, preset.dem.damping, preset.dem.friction);
+        if let Some(c) = self.flexure {
+            settings.flexure = c;
+        }
+        if let Some(c) = self.compression {
+            settings.compression = c;
+        }
+        if let Some(c) = self.tension {
+            settings.tension = c;
+        }
+        let sp = mixture_specimens(&preset, self.scale, self.seed)?;
+        let specimen = if self.protocol == Protocol::Flexure {
+            sp.beam
+        } else {
+            sp.prism
+        };
+        let s = Strengths {
+            tensile_strength: self.strengths.tensile_strength,
+            cohesion: self.strengths.cohesion,
+            friction_angle: self.strengths.friction_angle_deg.to_radians(),
+        };
+        let outcome = run_protocol(self.protocol, &specimen.specimen, &s, &settings)?;
+        Ok(SceneRun {
+            specimen,
+            outcome,
+            settings,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_documented_scene_parses_and_bad_keys_are_refused() {
+        let text = "protocol = \"Compression\"\nmixture = \"M20L30\"\nscale = \"Quick\"\nseed = 7\n[strengths]\ntensile_strength = 15e6\ncohesion = 180e6\nfriction_angle_deg = 11.35\n[compression]\npost_peak_fraction = 0.7\n";
+        let s = ProtocolScene::from_toml_str(text, "t").unwrap();
+        assert_eq!(s.protocol, Protocol::Compression);
+        assert!(s.compression.is_some() && s.flexure.is_none());
+        assert!(matches!(
+            ProtocolScene::from_toml_str(&text.replace("seed", "sead"), "t"),
+            Err(CalibrationError::Input { .. })
+        ));
+        assert!(matches!(
+            ProtocolScene::from_toml_str(
+                &text.replace("post_peak_fraction = 0.7", "post_peak_fraction = 1.7"),
+                "t"
+            ),
+            Err(CalibrationError::Protocol(_))
+        ));
+    }
+}

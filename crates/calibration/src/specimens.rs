@@ -1,0 +1,187 @@
+//! The numerical specimens of one mixture (Yang et al. 2026, §4.2, §4.3.2–4.3.4): a flexure
+//! beam and a prism (compression and tension use the same packing procedure, §4.3.4), made
+//! by `mesodem_packing::generate` and reduced to their bonded skeleton
+//! ([`crate::bonded_skeleton`]); and the flat-jointed material with given strengths.
+
+use mesodem_contact::{FlatJoint, FlatJointedMaterial, LinearLaw, LinearParams, LinearStiffness};
+use mesodem_packing::presets::PASTE_MEDIAN;
+use mesodem_packing::{GeneratedSpecimen, GenesisParams, Geometry, generate};
+use serde::{Deserialize, Serialize};
+
+use crate::bonded_skeleton::{SkeletonReport, bonded_skeleton};
+use crate::error::Result;
+use crate::mixture_preset::MixturePreset;
+
+/// Size of the specimens: the paper's, or reduced so the whole pipeline fits a time budget.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum SpecimenScale {
+    /// The paper's: beam 45 × 10 mm, prism 20 × 40 mm (about 25,000 particles), paste volume
+    /// median 0.162 mm. About an hour per compression run on one core: not for the full sweep.
+    Paper,
+    /// Half the paper's lengths (beam 22.5 × 5 mm, prism 10 × 20 mm), paste median doubled
+    /// (0.324 mm): the same aspect ratios with about 1/16 of the particles.
+    Standard,
+    /// The packing crate's quick presets: beam 9 × 2 mm, prism 4 × 8 mm, paste median 0.324 mm
+    /// (a few hundred particles each).
+    Quick,
+}
+
+impl SpecimenScale {
+    /// Beam outline.
+    #[must_use]
+    pub fn beam(self) -> Geometry {
+        match self {
+            Self::Paper => Geometry::FLEXURE,
+            Self::Standard => Geometry {
+                width: 0.5 * Geometry::FLEXURE.width,
+                height: 0.5 * Geometry::FLEXURE.height,
+            },
+            Self::Quick => Geometry::QUICK_FLEXURE,
+        }
+    }
+
+    /// Prism outline (compression and tension).
+    #[must_use]
+    pub fn prism(self) -> Geometry {
+        match self {
+            Self::Paper => Geometry::PRISM,
+            Self::Standard => Geometry {
+                width: 0.5 * Geometry::PRISM.width,
+                height: 0.5 * Geometry::PRISM.height,
+            },
+            Self::Quick => Geometry::QUICK_PRISM,
+        }
+    }
+
+    /// Volume median of the numerical paste (m).
+    #[must_use]
+    pub fn paste_median(self) -> f64 {
+        match self {
+            Self::Paper => PASTE_MEDIAN,
+            Self::Standard | Self::Quick => 2.0 * PASTE_MEDIAN,
+        }
+    }
+
+    /// Beam length over the paper's 45 mm: the factor the flexure rig's lengths scale by.
+    #[must_use]
+    pub fn beam_factor(self) -> f64 {
+        self.beam().width / Geometry::FLEXURE.width
+    }
+}
+
+/// A specimen with how it was reduced to its skeleton.
+#[derive(Debug, Clone)]
+pub struct TestSpecimen {
+    /// The specimen (skeleton).
+    pub specimen: GeneratedSpecimen,
+    /// What the reduction removed.
+    pub skeleton: SkeletonReport,
+    /// Genesis wall time (s), failed attempts included.
+    pub genesis_seconds: f64,
+    /// The seed of the genesis that succeeded.
+    pub seed: u64,
+    /// Genesis attempts (1 unless a seed failed, see [`GENESIS_ATTEMPTS`]).
+    pub attempts: u32,
+}
+
+/// Most genesis attempts per specimen. A genesis can fail for one seed (e.g. no contact left
+/// for the stable time step); the next attempt uses seed + [`RESEED_STRIDE`]. The seed used
+/// and the attempts are recorded with the specimen.
+pub const GENESIS_ATTEMPTS: u32 = 3;
+
+/// Seed increment between genesis attempts.
+pub const RESEED_STRIDE: u64 = 1_000_003;
+
+/// The beam and the prism of one mixture.
+#[derive(Debug, Clone)]
+pub struct MixtureSpecimens {
+    /// Flexure beam.
+    pub beam: TestSpecimen,
+    /// Prism for compression and tension.
+    pub prism: TestSpecimen,
+    /// The scale they were made at.
+    pub scale: SpecimenScale,
+}
+
+fn make(
+    preset: &MixturePreset,
+    geometry: Geometry,
+    median: f64,
+    seed: u64,
+) -> Result<TestSpecimen> {
+    let t = std::time::Instant::now();
+    let mixture = preset.packing_mixture(median)?;
+    let mut attempt = 1;
+    loop {
+        let s = seed.wrapping_add(RESEED_STRIDE * u64::from(attempt - 1));
+        let params = GenesisParams::paper(geometry, mixture.clone(), s)?;
+        match generate(&params) {
+            Ok(raw) => {
+                let (specimen, skeleton) = bonded_skeleton(&raw);
+                return Ok(TestSpecimen {
+                    specimen,
+                    skeleton,
+                    genesis_seconds: t.elapsed().as_secs_f64(),
+                    seed: s,
+                    attempts: attempt,
+                });
+            }
+            Err(e) if attempt >= GENESIS_ATTEMPTS => return Err(e.into()),
+            Err(_) => attempt += 1,
+        }
+    }
+}
+
+/// Generates the beam (seed `seed`) and the prism (seed `seed + 1`) of `preset` at `scale`.
+pub fn mixture_specimens(
+    preset: &MixturePreset,
+    scale: SpecimenScale,
+    seed: u64,
+) -> Result<MixtureSpecimens> {
+    let median = scale.paste_median();
+    Ok(MixtureSpecimens {
+        beam: make(preset, scale.beam(), median, seed)?,
+        prism: make(preset, scale.prism(), median, seed.wrapping_add(1))?,
+        scale,
+    })
+}
+
+/// The bond strengths of a run (paper Table 4's calibrated entries).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Strengths {
+    /// Tensile strength σ_t (Pa).
+    pub tensile_strength: f64,
+    /// Cohesion c (Pa).
+    pub cohesion: f64,
+    /// Friction angle φ (rad).
+    pub friction_angle: f64,
+}
+
+/// The specimen's flat-jointed material with strengths `s` and residual friction `friction`:
+/// stiffnesses unchanged (the joint states carry k_n, k_s from the installation).
+pub fn material(
+    base: &FlatJointedMaterial,
+    s: &Strengths,
+    friction: f64,
+) -> Result<FlatJointedMaterial> {
+    let mut p = base
+        .joint
+        .params()
+        .with_strengths(s.tensile_strength, s.cohesion)?;
+    p.friction_angle = s.friction_angle;
+    p.friction = friction;
+    Ok(FlatJointedMaterial {
+        joint: FlatJoint::new(p)?,
+        linear: base.linear,
+    })
+}
+
+/// A linear law for rig walls (supports, punches, platens) with the specimen's deformability
+/// and Coulomb friction `friction`.
+pub fn wall_law(base: &FlatJointedMaterial, friction: f64) -> Result<LinearLaw> {
+    Ok(LinearLaw::new(LinearParams::new(
+        LinearStiffness::Deformability(base.joint.params().materials),
+        friction,
+        0.0,
+    )?)?)
+}

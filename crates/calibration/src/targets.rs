@@ -1,0 +1,174 @@
+//! Experimental targets of a calibration (Yang et al. 2026, §3.1; paper-data "Experiments").
+//!
+//! All values SI: strengths and moduli in Pa, strains as fractions (0.003 = 0.30 %).
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{CalibrationError, Result, positive};
+
+/// What the calibrated model must reproduce, measured on the concrete.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Targets {
+    /// Flexural strength of the four-point beams (Pa; paper ≈ 8 / 10 MPa).
+    pub flexural_strength: f64,
+    /// Compressive strength of the cylinders (Pa; paper 140 / 155 MPa).
+    pub compressive_strength: f64,
+    /// Elastic modulus in compression (Pa; paper 43.10 / 47.53 GPa).
+    pub elastic_modulus: f64,
+    /// Interval of the compressive failure strain, `[low, high]` as fractions
+    /// (paper 0.30–0.45 %: `[0.0030, 0.0045]`).
+    pub failure_strain: [f64; 2],
+}
+
+impl Targets {
+    /// Refuses inconsistent targets: every value finite and > 0; failure strains in (0, 1)
+    /// with low ≤ high; flexural strength below the compressive strength; and the strain
+    /// σ_c/E a linear-elastic material would need to reach the compressive strength not above
+    /// the upper failure strain (a secant modulus at the peak cannot exceed the initial one).
+    pub fn validate(&self) -> Result<()> {
+        positive("targets.flexural_strength", self.flexural_strength)?;
+        positive("targets.compressive_strength", self.compressive_strength)?;
+        positive("targets.elastic_modulus", self.elastic_modulus)?;
+        let [lo, hi] = self.failure_strain;
+        for (field, v) in [
+            ("targets.failure_strain[0]", lo),
+            ("targets.failure_strain[1]", hi),
+        ] {
+            if !(v.is_finite() && v > 0.0 && v < 1.0) {
+                return Err(CalibrationError::InvalidValue {
+                    field,
+                    value: v,
+                    expected: "a strain fraction in (0, 1)",
+                });
+            }
+        }
+        if lo > hi {
+            return Err(CalibrationError::InconsistentTargets {
+                field: "targets.failure_strain[0]",
+                value: lo,
+                other: "targets.failure_strain[1]",
+                limit: hi,
+            });
+        }
+        if self.flexural_strength >= self.compressive_strength {
+            return Err(CalibrationError::InconsistentTargets {
+                field: "targets.flexural_strength",
+                value: self.flexural_strength,
+                other: "targets.compressive_strength",
+                limit: self.compressive_strength,
+            });
+        }
+        let elastic_strain = self.compressive_strength / self.elastic_modulus;
+        if elastic_strain > hi {
+            return Err(CalibrationError::InconsistentTargets {
+                field: "compressive_strength / elastic_modulus",
+                value: elastic_strain,
+                other: "targets.failure_strain[1]",
+                limit: hi,
+            });
+        }
+        Ok(())
+    }
+
+    /// The middle of the failure-strain interval.
+    #[must_use]
+    pub fn failure_strain_mid(&self) -> f64 {
+        0.5 * (self.failure_strain[0] + self.failure_strain[1])
+    }
+}
+
+/// Signed relative error (value − reference)/reference; `None` when the reference is zero or
+/// either value is not finite.
+#[must_use]
+pub fn relative_error(value: f64, reference: f64) -> Option<f64> {
+    let e = (value - reference) / reference;
+    (e.is_finite() && reference.abs() > 0.0).then_some(e)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn ok() -> Targets {
+        Targets {
+            flexural_strength: 8e6,
+            compressive_strength: 140e6,
+            elastic_modulus: 43.1e9,
+            failure_strain: [0.003, 0.0045],
+        }
+    }
+
+    #[test]
+    fn paper_targets_pass() {
+        ok().validate().unwrap();
+        assert!((ok().failure_strain_mid() - 0.00375).abs() < 1e-15);
+    }
+
+    #[test]
+    fn each_inconsistency_has_its_typed_error() {
+        let t = Targets {
+            flexural_strength: f64::NAN,
+            ..ok()
+        };
+        assert!(matches!(
+            t.validate(),
+            Err(CalibrationError::InvalidValue {
+                field: "targets.flexural_strength",
+                ..
+            })
+        ));
+        let t = Targets {
+            compressive_strength: -1.0,
+            ..ok()
+        };
+        assert!(matches!(
+            t.validate(),
+            Err(CalibrationError::InvalidValue { .. })
+        ));
+        let t = Targets {
+            flexural_strength: 150e6,
+            ..ok()
+        };
+        assert!(matches!(
+            t.validate(),
+            Err(CalibrationError::InconsistentTargets {
+                field: "targets.flexural_strength",
+                ..
+            })
+        ));
+        let t = Targets {
+            failure_strain: [0.003, 1.5],
+            ..ok()
+        };
+        assert!(matches!(
+            t.validate(),
+            Err(CalibrationError::InvalidValue { .. })
+        ));
+        let t = Targets {
+            failure_strain: [0.0045, 0.003],
+            ..ok()
+        };
+        assert!(matches!(
+            t.validate(),
+            Err(CalibrationError::InconsistentTargets { .. })
+        ));
+        let t = Targets {
+            elastic_modulus: 10e9,
+            ..ok()
+        };
+        assert!(matches!(
+            t.validate(),
+            Err(CalibrationError::InconsistentTargets {
+                field: "compressive_strength / elastic_modulus",
+                ..
+            })
+        ));
+    }
+
+    #[test]
+    fn relative_error_is_signed_and_guarded() {
+        assert!((relative_error(110.0, 100.0).unwrap() - 0.1).abs() < 1e-15);
+        assert!(relative_error(1.0, 0.0).is_none());
+    }
+}

@@ -1,0 +1,133 @@
+//! The paper end to end (Yang et al., Appl. Sci. 2026, 16, 1230, §4.3): for M20L30 and
+//! F17.5M7.5L5, indentation → (c, φ) family (SYNTHETIC grid from Table 3 by default), flexure
+//! → σt (grid in parallel + Brent), compression → c, tension prediction, and an output folder
+//! with report.md, summary.json, CSV curves, SVG figures and VTK files.
+//!
+//! Usage: `cargo run --release --example paper -- [--quick] [--scale standard|paper]
+//! [--out DIR] [--seed N] [--threads N] [--indentation DIR]`.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use clap::{Parser, ValueEnum};
+use mesodem_calibration::indentation_stage::IndentationSource;
+use mesodem_calibration::outputs::write_outputs;
+use mesodem_calibration::pipeline::{PipelineConfig, run_mixtures};
+use mesodem_calibration::progress::Bars;
+use mesodem_calibration::report::RunMeta;
+use mesodem_calibration::specimens::SpecimenScale;
+use mesodem_calibration::{CalibrationError, MixturePreset};
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+enum Scale {
+    /// Half the paper's lengths, paste doubled (fits 30 min on 2 cores).
+    Standard,
+    /// The paper's specimens (hours).
+    Paper,
+}
+
+/// Reproduce Yang et al. (2026) end to end.
+#[derive(Debug, Parser)]
+struct Args {
+    /// Quick mode: the small test specimens, same pipeline (a few minutes).
+    #[arg(long)]
+    quick: bool,
+    /// Specimen scale when not --quick.
+    #[arg(long, value_enum, default_value = "standard")]
+    scale: Scale,
+    /// Output folder.
+    #[arg(long, default_value = "paper-output")]
+    out: PathBuf,
+    /// Seed of the genesis and the synthetic indentation grid.
+    #[arg(long, default_value_t = 2026)]
+    seed: u64,
+    /// Worker threads (default: all cores); results do not depend on it.
+    #[arg(long)]
+    threads: Option<usize>,
+    /// A folder of indentation curve files used for both mixtures instead of the synthetic grid.
+    #[arg(long)]
+    indentation: Option<PathBuf>,
+    /// Mixture preset files (JSON or TOML) instead of the paper's two mixtures.
+    #[arg(long = "mixture")]
+    mixtures: Vec<PathBuf>,
+}
+
+#[derive(Debug, thiserror::Error)]
+enum Error {
+    #[error(transparent)]
+    Calibration(#[from] CalibrationError),
+    #[error("cannot start the thread pool: {0}")]
+    Threads(String),
+}
+
+fn run() -> Result<(), Error> {
+    let args = Args::parse();
+    let start = Instant::now();
+    let threads = args
+        .threads
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, usize::from));
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build_global()
+        .map_err(|e| Error::Threads(e.to_string()))?;
+    let scale = match (args.quick, args.scale) {
+        (true, _) => SpecimenScale::Quick,
+        (false, Scale::Standard) => SpecimenScale::Standard,
+        (false, Scale::Paper) => SpecimenScale::Paper,
+    };
+    let mut config = PipelineConfig::paper(scale, args.seed);
+    config.indentation = args.indentation.clone().map(IndentationSource::Folder);
+    let presets = if args.mixtures.is_empty() {
+        MixturePreset::paper_mixtures()
+    } else {
+        args.mixtures
+            .iter()
+            .map(|p| MixturePreset::from_file(p))
+            .collect::<Result<Vec<_>, _>>()?
+    };
+    println!(
+        "mesodem paper pipeline: {} mixture(s), {scale:?} specimens, seed {}, {threads} thread(s)",
+        presets.len(),
+        args.seed
+    );
+    let bars = Bars::new();
+    let results = run_mixtures(&presets, &config, &bars)?;
+    let meta = RunMeta {
+        command: std::env::args().collect::<Vec<_>>().join(" "),
+        threads,
+        wall_seconds: start.elapsed().as_secs_f64(),
+        version: env!("CARGO_PKG_VERSION").to_string(),
+    };
+    let files = write_outputs(&args.out, &results, &meta)?;
+    for r in &results {
+        let s = &r.summary;
+        let t = &s.preset.targets;
+        println!(
+            "{:<12} σt {:6.2} MPa  c {:6.1} MPa  φ {:5.2}°  | flexure {:6.2} (target {:.1})  compression {:6.1} (target {:.0})  tension {:5.2} MPa at {:.4} %",
+            s.preset.name,
+            s.calibrated.tensile_strength / 1e6,
+            s.calibrated.cohesion / 1e6,
+            s.calibrated.friction_angle.to_degrees(),
+            s.flexural_strength / 1e6,
+            t.flexural_strength / 1e6,
+            s.compression.peak_stress / 1e6,
+            t.compressive_strength / 1e6,
+            s.tension.peak_stress / 1e6,
+            100.0 * s.tension.peak_strain
+        );
+    }
+    println!(
+        "{} files in {} ({:.1} s)",
+        files.len(),
+        args.out.display(),
+        meta.wall_seconds
+    );
+    Ok(())
+}
+
+fn main() {
+    if let Err(e) = run() {
+        eprintln!("error: {e}");
+        std::process::exit(1);
+    }
+}

@@ -1,0 +1,88 @@
+//! Runs one protocol (flexure, compression or tension) described by a TOML scene file and
+//! writes its curve (CSV), record (JSON) and final crack pattern and force network (VTK).
+//!
+//! Usage: `cargo run --release --example protocol_from_toml -- [SCENE.toml] [OUTPUT_DIR]`
+//! (default scene: `crates/calibration/scenes/compression_quick.toml`; format: docs/guide.md).
+
+use std::path::PathBuf;
+
+use mesodem_calibration::CalibrationError;
+use mesodem_calibration::outputs::curves_csv;
+use mesodem_calibration::scene_file::ProtocolScene;
+use mesodem_calibration::vtk::{crack_damage, cracks_vtk, network_vtk, particles_vtk};
+
+fn write(path: PathBuf, text: &str) -> Result<(), CalibrationError> {
+    mesodem_packing::write_atomic(&path, text.as_bytes()).map_err(|e| CalibrationError::Output {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    })
+}
+
+fn run() -> Result<(), CalibrationError> {
+    let mut args = std::env::args().skip(1);
+    let scene_path = PathBuf::from(
+        args.next()
+            .unwrap_or_else(|| "crates/calibration/scenes/compression_quick.toml".into()),
+    );
+    let out = args
+        .next()
+        .map_or_else(|| PathBuf::from("protocol-output"), PathBuf::from);
+    std::fs::create_dir_all(&out).map_err(|e| CalibrationError::Output {
+        path: out.display().to_string(),
+        message: e.to_string(),
+    })?;
+    let scene = ProtocolScene::from_file(&scene_path)?;
+    println!(
+        "{}: {:?} on {} ({:?} scale, seed {})",
+        scene_path.display(),
+        scene.protocol,
+        scene.mixture,
+        scene.scale,
+        scene.seed
+    );
+    let r = scene.run()?;
+    let rec = &r.outcome.record;
+    println!(
+        "{} particles: peak {:.2} MPa at strain {:.4} %, {} steps in {:.1} s ({:.2e} particle-steps/s), broken tension/shear {:?}",
+        rec.particles,
+        rec.peak_stress / 1e6,
+        100.0 * rec.peak_strain,
+        rec.steps + rec.seating_cycles,
+        rec.wall_seconds,
+        rec.particle_steps_per_second,
+        rec.broken
+    );
+    let stem = rec.protocol.name();
+    write(
+        out.join(format!("{stem}_curve.csv")),
+        &curves_csv(std::slice::from_ref(rec)),
+    )?;
+    let json = serde_json::to_string_pretty(rec).map_err(|e| CalibrationError::Output {
+        path: stem.into(),
+        message: e.to_string(),
+    })?;
+    write(out.join(format!("{stem}_record.json")), &json)?;
+    let p = &r.specimen.specimen.particles;
+    let damage = crack_damage(p.len(), &r.outcome.cracks);
+    write(
+        out.join(format!("{stem}_particles.vtk")),
+        &particles_vtk(stem, p, &damage),
+    )?;
+    write(
+        out.join(format!("{stem}_network.vtk")),
+        &network_vtk(stem, &r.outcome.network_final),
+    )?;
+    write(
+        out.join(format!("{stem}_cracks.vtk")),
+        &cracks_vtk(stem, &r.outcome.cracks),
+    )?;
+    println!("outputs in {}", out.display());
+    Ok(())
+}
+
+fn main() {
+    if let Err(e) = run() {
+        eprintln!("error: {e}");
+        std::process::exit(1);
+    }
+}
