@@ -12,3 +12,15 @@ pub use mesodem_integrator as integrator;
 
 #[cfg(feature = "indentation")]
 pub use mesodem_indentation as indentation;
+
+#[cfg(feature = "scene")]
+pub use mesodem_scene as scene;
+
+#[cfg(feature = "packing")]
+pub use mesodem_packing as packing;
+
+#[cfg(feature = "protocols")]
+pub use mesodem_protocols as protocols;
+
+#[cfg(feature = "calibration")]
+pub use mesodem_calibration as calibration;
