@@ -9,13 +9,12 @@
 //! `cargo run --release --example work_precision` (quick study, minutes on 2 cores);
 //! `--quick` smoke run; `--full` the fuller study; `--out DIR` (default target/work_precision).
 
-use std::collections::HashMap;
 use std::path::PathBuf;
 
 use clap::Parser;
-use mesodem_contact::{FlatJointedMaterial, LinearLaw, MaterialContact};
-use mesodem_packing::{Geometry, Paste, Specimen, SpecimenPreset, generate, paper_mixture};
-use mesodem_protocols::work_precision::{write_csv, write_svg};
+use mesodem_protocols::work_precision::{
+    SpecimenCache, quick_test, recommended_extras, write_csv, write_svg,
+};
 use mesodem_protocols::*;
 
 #[derive(Parser)]
@@ -49,36 +48,6 @@ fn main() {
     }
 }
 
-type Prepared = (Specimen<MaterialContact>, FlatJointedMaterial);
-
-/// The specimen of `preset` at particle scale `scale` (paste median = scale × PASTE_MEDIAN).
-fn specimen(preset: SpecimenPreset, scale: f64) -> Result<Prepared, ProtocolError> {
-    let bad = |e: mesodem_packing::PackingError| ProtocolError::InvalidSpecimen {
-        message: e.to_string(),
-    };
-    let mut g = preset.genesis(Paste::M20L30, 7).map_err(bad)?;
-    g.mixture = paper_mixture(
-        Paste::M20L30,
-        mesodem_packing::presets::PASTE_MEDIAN * scale,
-    )
-    .map_err(bad)?;
-    let made = generate(&g).map_err(bad)?;
-    let law = made.provenance.law;
-    if preset != SpecimenPreset::QuickFlexure {
-        return Ok((largest_joint_cluster(&made), law));
-    }
-    let r = 0.05e-3 * scale;
-    let beam = HexLattice {
-        columns: (9e-3 / (2.0 * r)).round() as usize,
-        rows: (2e-3 / (3f64.sqrt() * r)).round() as usize,
-        radius: r,
-        density: 2100.0,
-        thickness: 1.0,
-        symmetric: true,
-    };
-    Ok((disordered_lattice(&beam, &law, 7)?, law))
-}
-
 fn run() -> Result<(), Error> {
     let args = Args::parse();
     let level = match (args.quick, args.full) {
@@ -89,80 +58,26 @@ fn run() -> Result<(), Error> {
     std::fs::create_dir_all(&args.out).map_err(|e| Error::Other(e.to_string()))?;
     let (mut reports, mut recs) = (Vec::new(), Vec::new());
     for name in args.protocols.split(',') {
-        let (preset, test) = match name {
-            "compression" => (
-                SpecimenPreset::QuickCompression,
-                LabTest::Compression(Default::default()),
-            ),
-            "tension" => (
-                SpecimenPreset::QuickTension,
-                LabTest::Tension(Default::default()),
-            ),
-            "flexure" => {
-                let f = Geometry::QUICK_FLEXURE.width / Geometry::FLEXURE.width;
-                let c = FlexureConfig {
-                    seat_damping: Some(0.7),
-                    seat_tolerance: 1e-4,
-                    ..FlexureConfig::default().scaled(f)
-                };
-                (SpecimenPreset::QuickFlexure, LabTest::Flexure(c))
-            }
-            other => return Err(Error::Other(format!("unknown protocol `{other}`"))),
-        };
-        let mut made: HashMap<u64, Prepared> = HashMap::new();
-        let mut factory = |s: &Setting| -> Result<Case<_, LinearLaw, _>, ProtocolError> {
-            let key = s.particle_scale.to_bits();
-            if let std::collections::hash_map::Entry::Vacant(e) = made.entry(key) {
-                let p = e.insert(specimen(preset, s.particle_scale)?);
-                eprintln!(
-                    "  scale {}: {} particles",
-                    s.particle_scale,
-                    p.0.particles.len()
-                );
-            }
-            let (sp, law) = &made[&key];
-            let (specimen, law) = with_flat_joint_elements(sp, law, s.elements)?;
-            Ok(Case {
-                specimen,
-                law,
-                wall_law: law.linear,
-            })
-        };
+        let (preset, test) =
+            quick_test(name).ok_or_else(|| Error::Other(format!("unknown protocol `{name}`")))?;
+        let mut cache = SpecimenCache::new(preset);
+        let mut factory =
+            |s: &Setting| cache.case(s, |scale, n| eprintln!("  scale {scale}: {n} particles"));
         let mut sweep = Sweep::standard(test, level);
         let mut report = run_sweep(&sweep, &mut factory, |r| eprintln!("{r}"))?;
         let noise = report.noise_floor().unwrap_or(0.0);
         let strict = recommend(&report, Tolerance::default());
-        let rec = recommend(
-            &report,
-            Tolerance {
-                noise_floor: noise,
-                ..Tolerance::default()
-            },
-        );
+        let tolerance = Tolerance {
+            noise_floor: noise,
+            ..Tolerance::default()
+        };
+        let rec = recommend(&report, tolerance);
         // damping and N_r are model choices (Table 4; strengths calibrated at N_r = 2): kept
         let paper = Setting {
             particle_scale: 2.0,
             ..Setting::PAPER
         };
-        let chosen = |rs: &[Recommendation]| {
-            let pick = |k: Knob| {
-                rs.iter()
-                    .find(|r| r.knob == k)
-                    .map_or(paper.value(k), |r| r.value)
-            };
-            paper
-                .with(Knob::TimeStepSafety, pick(Knob::TimeStepSafety))
-                .with(Knob::LoadingVelocity, pick(Knob::LoadingVelocity))
-        };
-        sweep.extra = vec![
-            ("paper".into(), paper),
-            ("recommended".into(), chosen(&rec)),
-        ];
-        if chosen(&strict) != chosen(&rec) {
-            sweep
-                .extra
-                .push(("recommended_strict".into(), chosen(&strict)));
-        }
+        sweep.extra = recommended_extras(paper, &rec, &strict);
         extend_sweep(&sweep, &mut report, &sweep.extra, &mut factory, |r| {
             eprintln!("{r}")
         })?;

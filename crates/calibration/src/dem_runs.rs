@@ -6,6 +6,8 @@ use std::time::Instant;
 
 use mesodem_contact::FlatJointedMaterial;
 use mesodem_packing::GeneratedSpecimen;
+use mesodem_packing::presets::PASTE_MEDIAN;
+use mesodem_protocols::work_precision::{self as wp, ErrorBands, ExpectedError, Setting};
 use mesodem_protocols::{
     CompressionConfig, FlexureConfig, ForceSegment, Measurements, StopReason, TensionConfig,
     run_compression, run_flexure, run_tension,
@@ -37,6 +39,16 @@ impl Protocol {
             Self::Tension => "tension",
         }
     }
+
+    /// The same test in the work–precision study's terms.
+    #[must_use]
+    pub fn study_protocol(self) -> wp::Protocol {
+        match self {
+            Self::Flexure => wp::Protocol::Flexure,
+            Self::Compression => wp::Protocol::Compression,
+            Self::Tension => wp::Protocol::Tension,
+        }
+    }
 }
 
 /// Protocol settings of the pipeline.
@@ -56,6 +68,15 @@ pub struct ProtocolSettings {
     pub platen_friction: f64,
     /// Residual friction μ of unbonded elements (paper Table 4: 0).
     pub joint_friction: f64,
+    /// Paste volume median of the specimens over the paper's
+    /// (`mesodem_packing::presets::PASTE_MEDIAN`): the work–precision study's particle scale,
+    /// used only to look up the expected error of each run (default 1).
+    #[serde(default = "unit_scale")]
+    pub particle_scale: f64,
+}
+
+fn unit_scale() -> f64 {
+    1.0
 }
 
 impl ProtocolSettings {
@@ -80,7 +101,37 @@ impl ProtocolSettings {
             support_friction: 0.5,
             platen_friction: 0.0,
             joint_friction,
+            particle_scale: scale.paste_median() / PASTE_MEDIAN,
         }
+    }
+
+    /// The work–precision setting of `protocol`'s runs with flat joints of `elements` elements:
+    /// time-step safety and loading damping of the rig, loading velocity over the paper's, and
+    /// [`Self::particle_scale`].
+    #[must_use]
+    pub fn study_setting(&self, protocol: Protocol, elements: usize) -> Setting {
+        let (run, velocity) = match protocol {
+            Protocol::Flexure => (&self.flexure.run, self.flexure.punch_velocity),
+            Protocol::Compression => (&self.compression.run, self.compression.platen_velocity),
+            Protocol::Tension => (&self.tension.run, self.tension.grip_velocity),
+        };
+        Setting {
+            time_step_safety: run.time_step_safety,
+            velocity_factor: velocity / protocol.study_protocol().paper_velocity(),
+            damping: run.damping,
+            elements,
+            particle_scale: self.particle_scale,
+        }
+    }
+
+    /// The expected error of `protocol`'s runs from the work–precision study
+    /// ([`ErrorBands::study`]); `None` where the study has no bands for the protocol.
+    #[must_use]
+    pub fn expected_error(&self, protocol: Protocol, elements: usize) -> Option<ExpectedError> {
+        ErrorBands::study().expected(
+            protocol.study_protocol(),
+            &self.study_setting(protocol, elements),
+        )
     }
 }
 
@@ -122,6 +173,11 @@ pub struct RunRecord {
     pub broken: [u64; 2],
     /// (strain, stress) of the curve.
     pub curve: Vec<[f64; 2]>,
+    /// Expected relative errors of the run's numerical settings (time step, loading velocity,
+    /// damping, N_r, particle scale) from the work–precision study
+    /// ([`ErrorBands::study`]); `None` where the study has no bands for the protocol (flexure).
+    #[serde(default)]
+    pub expected_error: Option<ExpectedError>,
 }
 
 /// A run with what the VTK and network outputs need.
@@ -169,6 +225,7 @@ fn outcome(
             particle_steps_per_second: work / wall_seconds.max(1e-9),
             broken: [m.breaks.tension, m.breaks.shear],
             curve,
+            expected_error: None,
         },
         network_final: m.network_final,
         cracks: m.cracks,
@@ -186,10 +243,11 @@ pub fn run_protocol(
     let base: &FlatJointedMaterial = &specimen.provenance.law;
     let law = material(base, s, settings.joint_friction)?;
     let n = specimen.particles.len();
+    let expected = settings.expected_error(protocol, law.joint.params().elements);
     let t = Instant::now();
     let pts =
         |c: &[mesodem_protocols::CurvePoint]| c.iter().map(|p| [p.strain, p.stress]).collect();
-    match protocol {
+    let mut o = match protocol {
         Protocol::Flexure => {
             let walls = wall_law(base, settings.support_friction)?;
             let r = run_flexure(specimen, law, walls, &settings.flexure)?;
@@ -231,5 +289,7 @@ pub fn run_protocol(
                 t.elapsed().as_secs_f64(),
             )
         }
-    }
+    }?;
+    o.record.expected_error = expected;
+    Ok(o)
 }

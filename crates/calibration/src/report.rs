@@ -6,7 +6,7 @@ use std::fmt::Write as _;
 
 use serde::{Deserialize, Serialize};
 
-use crate::dem_runs::RunRecord;
+use crate::dem_runs::{Protocol, RunRecord};
 use crate::pipeline::MixtureSummary;
 use crate::targets::relative_error;
 
@@ -40,12 +40,30 @@ fn mpa(x: f64) -> String {
     format!("{:.2}", x / 1e6)
 }
 
+/// The expected error band of a run: peak stress, strain at peak and modulus errors, marked
+/// when a knob lies outside the study's range.
+fn band(r: &RunRecord) -> String {
+    r.expected_error.map_or_else(
+        || "– (not studied)".into(),
+        |e| {
+            format!(
+                "≤ {:.1} % (σ {:.1} %, ε {:.1} %, E {:.1} %){}",
+                100.0 * e.headline(),
+                100.0 * e.peak_stress,
+                100.0 * e.peak_strain,
+                100.0 * e.modulus,
+                if e.extrapolated { " †" } else { "" }
+            )
+        },
+    )
+}
+
 fn runs_table(s: &mut String, runs: &[RunRecord]) {
-    s.push_str("| σt (MPa) | c (MPa) | φ (°) | peak (MPa) | strain at peak (%) | particles | steps | wall (s) | particle-steps/s |\n|---|---|---|---|---|---|---|---|---|\n");
+    s.push_str("| σt (MPa) | c (MPa) | φ (°) | peak (MPa) | strain at peak (%) | particles | steps | wall (s) | expected error (study) | particle-steps/s |\n|---|---|---|---|---|---|---|---|---|---|\n");
     for r in runs {
         let _ = writeln!(
             s,
-            "| {} | {} | {:.2} | {} | {:.4} | {} | {} | {:.2} | {:.3e} |",
+            "| {} | {} | {:.2} | {} | {:.4} | {} | {} | {:.2} | {} | {:.3e} |",
             mpa(r.strengths.tensile_strength),
             mpa(r.strengths.cohesion),
             r.strengths.friction_angle.to_degrees(),
@@ -54,8 +72,16 @@ fn runs_table(s: &mut String, runs: &[RunRecord]) {
             r.particles,
             r.steps + r.seating_cycles,
             r.wall_seconds,
+            band(r),
             r.particle_steps_per_second
         );
+    }
+    if runs.iter().any(|r| r.expected_error.is_some()) {
+        s.push_str("\nExpected error (study): relative errors of peak stress σ, strain at peak ε and secant modulus E of the run's numerical settings (time step, loading velocity, damping, N_r, particle scale) against the converged reference of the work–precision study (`docs/performance.md`); † a setting lies outside the studied range, the band is that of the nearest studied value and understates the error.");
+        if runs.iter().any(|r| r.protocol == Protocol::Compression) {
+            s.push_str(" Compression bands are limited by the ~12 % noise floor of quick specimens (a 0.1 % longer step moves the compressive peak by about 12 %): smaller differences are not resolved.");
+        }
+        s.push('\n');
     }
 }
 
@@ -286,7 +312,8 @@ pub fn report_markdown(summary: &Summary) -> String {
     }
     s.push_str("- The hardness-scaling coefficients of the inversion are a reconstruction (UNCONFIRMED); the (c, φ) family inherits that.\n");
     s.push_str("- The specimens are 2-D and, below the `Paper` scale, smaller than the paper's (same aspect ratios); strengths are plane-stress values (force / (length · thickness)).\n");
-    s.push_str("- Flexure supports and punches carry Coulomb friction (see `protocols.support_friction` in summary.json): frictionless circles let a random beam drift and its seating never balance.\n\n");
+    s.push_str("- Flexure supports and punches carry Coulomb friction (see `protocols.support_friction` in summary.json): frictionless circles let a random beam drift and its seating never balance.\n");
+    s.push_str("- Every run table gives, next to the wall time, the expected error of the run's numerical settings from the work–precision study (`docs/performance.md`); flexure is not tabulated there yet, and compression bands are limited by a ~12 % noise floor on quick specimens.\n\n");
     for x in &summary.mixtures {
         mixture_section(&mut s, x);
     }

@@ -3,7 +3,7 @@
 //! flexural strength within the root finder's tolerance, the refusal of inconsistent
 //! targets, and grid results independent of the thread count.
 
-use mesodem_calibration::dem_runs::{ProtocolSettings, RunContext};
+use mesodem_calibration::dem_runs::{Protocol, ProtocolSettings, RunContext};
 use mesodem_calibration::flexure_stage::flexure_grid;
 use mesodem_calibration::indentation_stage::CohesionFriction;
 use mesodem_calibration::outputs::write_outputs;
@@ -93,6 +93,17 @@ fn quick_pipeline_runs_end_to_end_and_writes_its_outputs() {
                 && rec.particle_steps_per_second > 0.0
                 && !rec.curve.is_empty()
         );
+        // the work–precision study covers tension and compression, not flexure
+        let studied = matches!(rec.protocol, Protocol::Tension | Protocol::Compression);
+        assert_eq!(
+            rec.expected_error.is_some(),
+            studied,
+            "{:?}: expected error band",
+            rec.protocol
+        );
+        if let Some(e) = rec.expected_error {
+            assert!(e.headline().is_finite() && e.headline() >= 0.0);
+        }
     }
 
     // (e) outputs
@@ -124,6 +135,7 @@ fn quick_pipeline_runs_end_to_end_and_writes_its_outputs() {
         report.contains("SYNTHETIC")
             && report.contains("| σt (MPa) |")
             && report.contains("total wall time")
+            && report.contains("expected error (study)")
     );
     let summary: Summary =
         serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();

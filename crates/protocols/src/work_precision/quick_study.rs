@@ -1,0 +1,150 @@
+//! The specimens, rigs and extra settings of the quick study (`examples/work_precision`):
+//! prisms from the quick genesis presets reduced to their largest joint-connected cluster, and
+//! a disordered lattice beam of the quick size with the genesis law for flexure (quick genesis
+//! beams do not seat yet: the rough bottom rocks on the supports).
+
+use std::collections::HashMap;
+use std::collections::hash_map::Entry;
+
+use mesodem_contact::{FlatJointedMaterial, LinearLaw, MaterialContact};
+use mesodem_packing::presets::PASTE_MEDIAN;
+use mesodem_packing::{
+    Geometry, PackingError, Paste, Specimen, SpecimenPreset, generate, paper_mixture,
+};
+
+use super::{
+    Case, Knob, LabTest, Recommendation, Setting, disordered_lattice, largest_joint_cluster,
+    with_flat_joint_elements,
+};
+use crate::{FlexureConfig, HexLattice, ProtocolError};
+
+/// A specimen with its flat-jointed law.
+pub type Prepared = (Specimen<MaterialContact>, FlatJointedMaterial);
+
+/// The specimen of `preset` (mixture M20L30, seed 7) at particle scale `scale` (paste median =
+/// scale × `PASTE_MEDIAN`): the largest joint cluster of a genesis prism, or for
+/// [`SpecimenPreset::QuickFlexure`] a disordered 9 × 2 mm lattice beam (R = 0.05 mm × scale)
+/// with the genesis law.
+pub fn quick_specimen(preset: SpecimenPreset, scale: f64) -> Result<Prepared, ProtocolError> {
+    let bad = |e: PackingError| ProtocolError::InvalidSpecimen {
+        message: e.to_string(),
+    };
+    let mut g = preset.genesis(Paste::M20L30, 7).map_err(bad)?;
+    g.mixture = paper_mixture(Paste::M20L30, PASTE_MEDIAN * scale).map_err(bad)?;
+    let made = generate(&g).map_err(bad)?;
+    let law = made.provenance.law;
+    if preset != SpecimenPreset::QuickFlexure {
+        return Ok((largest_joint_cluster(&made), law));
+    }
+    let r = 0.05e-3 * scale;
+    let beam = HexLattice {
+        columns: (9e-3 / (2.0 * r)).round() as usize,
+        rows: (2e-3 / (3f64.sqrt() * r)).round() as usize,
+        radius: r,
+        density: 2100.0,
+        thickness: 1.0,
+        symmetric: true,
+    };
+    Ok((disordered_lattice(&beam, &law, 7)?, law))
+}
+
+/// The specimen preset and rig of the protocol named `name` (`tension`, `compression`,
+/// `flexure`): the default rigs, the flexure rig scaled to the quick beam with seating damping
+/// 0.7 and seating tolerance 1e-4. `None` for another name.
+#[must_use]
+pub fn quick_test(name: &str) -> Option<(SpecimenPreset, LabTest)> {
+    Some(match name {
+        "compression" => (
+            SpecimenPreset::QuickCompression,
+            LabTest::Compression(Default::default()),
+        ),
+        "tension" => (
+            SpecimenPreset::QuickTension,
+            LabTest::Tension(Default::default()),
+        ),
+        "flexure" => {
+            let f = Geometry::QUICK_FLEXURE.width / Geometry::FLEXURE.width;
+            let c = FlexureConfig {
+                seat_damping: Some(0.7),
+                seat_tolerance: 1e-4,
+                ..FlexureConfig::default().scaled(f)
+            };
+            (SpecimenPreset::QuickFlexure, LabTest::Flexure(c))
+        }
+        _ => return None,
+    })
+}
+
+/// The specimens of one preset, made once per particle scale ([`quick_specimen`]).
+#[derive(Debug, Clone)]
+pub struct SpecimenCache {
+    preset: SpecimenPreset,
+    made: HashMap<u64, Prepared>,
+}
+
+impl SpecimenCache {
+    /// An empty cache for `preset`.
+    #[must_use]
+    pub fn new(preset: SpecimenPreset) -> Self {
+        Self {
+            preset,
+            made: HashMap::new(),
+        }
+    }
+
+    /// The case of setting `s`: the specimen at `s.particle_scale` (made on first use, then
+    /// `on_made(scale, particles)` is called) re-partitioned into `s.elements` flat-joint
+    /// elements ([`with_flat_joint_elements`]), walls with the law's linear part.
+    pub fn case(
+        &mut self,
+        s: &Setting,
+        mut on_made: impl FnMut(f64, usize),
+    ) -> Result<Case<FlatJointedMaterial, LinearLaw>, ProtocolError> {
+        let key = s.particle_scale.to_bits();
+        if let Entry::Vacant(e) = self.made.entry(key) {
+            let p = e.insert(quick_specimen(self.preset, s.particle_scale)?);
+            on_made(s.particle_scale, p.0.particles.len());
+        }
+        let (sp, law) = &self.made[&key];
+        let (specimen, law) = with_flat_joint_elements(sp, law, s.elements)?;
+        Ok(Case {
+            specimen,
+            law,
+            wall_law: law.linear,
+        })
+    }
+}
+
+/// `paper` with the recommended time-step safety factor and loading velocity of `rs` (the
+/// knobs not recommended keep `paper`'s value). Damping and N_r are model choices (Table 4;
+/// strengths calibrated at N_r = 2) and are kept.
+#[must_use]
+pub fn with_recommended(paper: Setting, rs: &[Recommendation]) -> Setting {
+    let pick = |k: Knob| {
+        rs.iter()
+            .find(|r| r.knob == k)
+            .map_or(paper.value(k), |r| r.value)
+    };
+    paper
+        .with(Knob::TimeStepSafety, pick(Knob::TimeStepSafety))
+        .with(Knob::LoadingVelocity, pick(Knob::LoadingVelocity))
+}
+
+/// The extra settings of a study: `paper`, `recommended` (with the recommendations `rec`,
+/// [`with_recommended`]) and, where it differs, `recommended_strict` (with `strict`).
+#[must_use]
+pub fn recommended_extras(
+    paper: Setting,
+    rec: &[Recommendation],
+    strict: &[Recommendation],
+) -> Vec<(String, Setting)> {
+    let (chosen, chosen_strict) = (
+        with_recommended(paper, rec),
+        with_recommended(paper, strict),
+    );
+    let mut extra = vec![("paper".into(), paper), ("recommended".into(), chosen)];
+    if chosen_strict != chosen {
+        extra.push(("recommended_strict".into(), chosen_strict));
+    }
+    extra
+}
