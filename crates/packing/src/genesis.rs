@@ -371,8 +371,14 @@ pub fn generate(params: &GenesisParams) -> Result<GeneratedSpecimen, PackingErro
         particles.mass[k] = true_density[k] * std::f64::consts::PI * r * r * particles.thickness;
         particles.inertia[k] = true_inertia_ratio[k] * particles.mass[k] * r * r;
     }
+    let contacts: Vec<SpecimenContact<MaterialContact>> = contacts
+        .into_iter()
+        .map(|(i, j, state)| SpecimenContact { i, j, state })
+        .collect();
     let (mut particles, contacts, removed) = if params.keep_largest_cluster {
-        largest_bonded_cluster(particles, contacts)?
+        let (kept, joined) = crate::largest_joint_cluster(&particles, &contacts);
+        let removed = particles.len() - kept.len();
+        (kept, joined, removed)
     } else {
         (particles, contacts, 0)
     };
@@ -394,10 +400,7 @@ pub fn generate(params: &GenesisParams) -> Result<GeneratedSpecimen, PackingErro
     Ok(Specimen {
         format: crate::SPECIMEN_FORMAT,
         particles,
-        contacts: contacts
-            .into_iter()
-            .map(|(i, j, state)| SpecimenContact { i, j, state })
-            .collect(),
+        contacts,
         min: Vec2::ZERO,
         max: Vec2::new(w, h),
         provenance: GenesisRecord {
@@ -742,7 +745,7 @@ fn place<R: Rng>(
 #[allow(clippy::too_many_arguments)]
 fn measure<S>(
     p: &Particles,
-    contacts: &[(u32, u32, S)],
+    contacts: &[SpecimenContact<S>],
     g: Geometry,
     joints: usize,
     capped_volume: (f64, f64),
@@ -768,8 +771,8 @@ fn measure<S>(
     let total = paste + agg;
     let mut lens = 0.0;
     let mut touching = 0usize;
-    for &(i, j, _) in contacts {
-        let (i, j) = (i as usize, j as usize);
+    for c in contacts {
+        let (i, j) = (c.i as usize, c.j as usize);
         let (r1, r2) = (p.radius[i], p.radius[j]);
         let d = (p.position[j] - p.position[i]).length();
         if d < r1 + r2 {
@@ -818,73 +821,4 @@ fn lens_area(r1: f64, r2: f64, d: f64) -> f64 {
             .max(0.0)
             .sqrt();
     a1 + a2 - k
-}
-
-/// A contact `(i, j, state)` as the scene stores it.
-type Joined = (u32, u32, MaterialContact);
-
-/// The particles of the largest cluster connected by joints with at least one bonded element
-/// (union–find over the joints), the contacts among them re-indexed in the same order, and the
-/// number of particles dropped. Particle order is kept, so the result stays deterministic.
-fn largest_bonded_cluster(
-    p: Particles,
-    contacts: Vec<Joined>,
-) -> Result<(Particles, Vec<Joined>, usize), PackingError> {
-    let n = p.len();
-    let mut parent: Vec<usize> = (0..n).collect();
-    fn root(parent: &mut [usize], mut i: usize) -> usize {
-        while parent[i] != i {
-            parent[i] = parent[parent[i]];
-            i = parent[i];
-        }
-        i
-    }
-    for (i, j, st) in &contacts {
-        if let MaterialContact::Joint(j_state) = st
-            && j_state.bonded != 0
-        {
-            let (a, b) = (
-                root(&mut parent, *i as usize),
-                root(&mut parent, *j as usize),
-            );
-            if a != b {
-                parent[a.max(b)] = a.min(b);
-            }
-        }
-    }
-    let mut size = vec![0usize; n];
-    for i in 0..n {
-        let r = root(&mut parent, i);
-        size[r] += 1;
-    }
-    let Some(best) = (0..n).max_by_key(|&r| (size[r], std::cmp::Reverse(r))) else {
-        return Ok((p, contacts, 0));
-    };
-    let mut index = vec![u32::MAX; n];
-    let mut kept = Particles::new(p.thickness);
-    for (i, slot) in index.iter_mut().enumerate() {
-        if root(&mut parent, i) == best {
-            *slot = kept.len() as u32;
-            kept.push(
-                p.position[i],
-                p.radius[i],
-                p.mass[i],
-                p.inertia[i],
-                p.phase[i],
-            )?;
-            let k = kept.len() - 1;
-            kept.velocity[k] = p.velocity[i];
-            kept.rotation[k] = p.rotation[i];
-            kept.spin[k] = p.spin[i];
-        }
-    }
-    let removed = n - kept.len();
-    let contacts = contacts
-        .into_iter()
-        .filter_map(|(i, j, st)| {
-            let (a, b) = (index[i as usize], index[j as usize]);
-            (a != u32::MAX && b != u32::MAX).then_some((a, b, st))
-        })
-        .collect();
-    Ok((kept, contacts, removed))
 }

@@ -17,4 +17,6 @@ pub mod specimen;
 pub use genesis::{GeneratedSpecimen, GenesisParams, GenesisRecord, GenesisReport, generate};
 pub use mixture::{Mixture, PhaseSpec};
 pub use presets::{Geometry, Paste, SpecimenPreset, paper_mixture};
-pub use specimen::{SPECIMEN_FORMAT, Specimen, SpecimenContact, write_atomic};
+pub use specimen::{
+    SPECIMEN_FORMAT, Specimen, SpecimenContact, largest_joint_cluster, write_atomic,
+};

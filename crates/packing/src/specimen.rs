@@ -4,6 +4,7 @@
 
 use std::path::Path;
 
+use mesodem_contact::MaterialContact;
 use mesodem_core::{Particles, Real, Vec2};
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
@@ -169,4 +170,71 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), PackingError> {
     let tmp = std::path::PathBuf::from(tmp);
     std::fs::write(&tmp, bytes).map_err(io)?;
     std::fs::rename(&tmp, path).map_err(io)
+}
+
+/// The particles of the largest cluster connected by flat joints with at least one bonded
+/// element (union–find over the joint graph, O(N + C·α(N)); ties: the cluster holding the
+/// lowest index), and the contacts among them re-indexed in the same (i, j) order. Particle
+/// order is kept, so the result is deterministic. A genesis leaves floaters (no joint) and, in
+/// small specimens, jointed islands that nothing holds; PFC practice is to delete them before
+/// a test. The number removed is `particles.len()` minus the kept count.
+#[must_use]
+pub fn largest_joint_cluster(
+    particles: &Particles,
+    contacts: &[SpecimenContact<MaterialContact>],
+) -> (Particles, Vec<SpecimenContact<MaterialContact>>) {
+    fn root(parent: &mut [usize], mut k: usize) -> usize {
+        while parent[k] != k {
+            parent[k] = parent[parent[k]];
+            k = parent[k];
+        }
+        k
+    }
+    let n = particles.len();
+    let mut parent: Vec<usize> = (0..n).collect();
+    for c in contacts {
+        if let MaterialContact::Joint(joint) = &c.state
+            && joint.bonded != 0
+        {
+            let (a, b) = (
+                root(&mut parent, c.i as usize),
+                root(&mut parent, c.j as usize),
+            );
+            parent[a.max(b)] = a.min(b);
+        }
+    }
+    let mut size = vec![0usize; n];
+    for k in 0..n {
+        size[root(&mut parent, k)] += 1;
+    }
+    let best = (0..n).max_by_key(|&k| (size[k], std::cmp::Reverse(k)));
+    let mut index = vec![u32::MAX; n];
+    let mut kept = Particles::new(particles.thickness);
+    for (k, slot) in index.iter_mut().enumerate() {
+        if Some(root(&mut parent, k)) != best {
+            continue;
+        }
+        // a valid specimen's indices fit u32 (its contacts store them so)
+        *slot = kept.len() as u32;
+        kept.position.push(particles.position[k]);
+        kept.velocity.push(particles.velocity[k]);
+        kept.rotation.push(particles.rotation[k]);
+        kept.spin.push(particles.spin[k]);
+        kept.radius.push(particles.radius[k]);
+        kept.mass.push(particles.mass[k]);
+        kept.inertia.push(particles.inertia[k]);
+        kept.phase.push(particles.phase[k]);
+        kept.force.push(particles.force[k]);
+        kept.torque.push(particles.torque[k]);
+    }
+    let contacts = contacts
+        .iter()
+        .filter(|c| index[c.i as usize] != u32::MAX && index[c.j as usize] != u32::MAX)
+        .map(|c| SpecimenContact {
+            i: index[c.i as usize],
+            j: index[c.j as usize],
+            state: c.state,
+        })
+        .collect();
+    (kept, contacts)
 }

@@ -59,68 +59,16 @@ pub fn with_flat_joint_elements<P: Clone>(
 }
 
 /// The specimen restricted to its largest cluster of particles connected by flat joints
-/// (union–find, O(N + C·α(N)); ties: the cluster of the lowest index), contacts re-indexed,
-/// provenance dropped. A genesis leaves floaters and, in small specimens, jointed islands that
-/// nothing holds; PFC practice is to delete them before a test.
+/// ([`mesodem_packing::largest_joint_cluster`]), provenance dropped.
 #[must_use]
 pub fn largest_joint_cluster<P>(
     specimen: &Specimen<MaterialContact, P>,
 ) -> Specimen<MaterialContact> {
-    fn find(parent: &mut [usize], mut k: usize) -> usize {
-        while parent[k] != k {
-            parent[k] = parent[parent[k]];
-            k = parent[k];
-        }
-        k
-    }
-    let n = specimen.particles.len();
-    let mut parent: Vec<usize> = (0..n).collect();
-    for c in &specimen.contacts {
-        if matches!(c.state, MaterialContact::Joint(_)) {
-            let (a, b) = (
-                find(&mut parent, c.i as usize),
-                find(&mut parent, c.j as usize),
-            );
-            parent[a.max(b)] = a.min(b);
-        }
-    }
-    let mut size = vec![0usize; n];
-    for k in 0..n {
-        size[find(&mut parent, k)] += 1;
-    }
-    let root = (0..n).max_by_key(|&k| (size[k], std::cmp::Reverse(k)));
-    let src = &specimen.particles;
-    let mut p = mesodem_core::Particles::new(src.thickness);
-    let mut index = vec![u32::MAX; n];
-    for (k, slot) in index.iter_mut().enumerate() {
-        if Some(find(&mut parent, k)) != root {
-            continue;
-        }
-        *slot = p.len() as u32;
-        p.position.push(src.position[k]);
-        p.velocity.push(src.velocity[k]);
-        p.rotation.push(src.rotation[k]);
-        p.spin.push(src.spin[k]);
-        p.radius.push(src.radius[k]);
-        p.mass.push(src.mass[k]);
-        p.inertia.push(src.inertia[k]);
-        p.phase.push(src.phase[k]);
-        p.force.push(src.force[k]);
-        p.torque.push(src.torque[k]);
-    }
-    let contacts = specimen
-        .contacts
-        .iter()
-        .filter(|c| index[c.i as usize] != u32::MAX && index[c.j as usize] != u32::MAX)
-        .map(|c| mesodem_packing::SpecimenContact {
-            i: index[c.i as usize],
-            j: index[c.j as usize],
-            state: c.state,
-        })
-        .collect();
+    let (particles, contacts) =
+        mesodem_packing::largest_joint_cluster(&specimen.particles, &specimen.contacts);
     Specimen {
         format: specimen.format,
-        particles: p,
+        particles,
         contacts,
         min: specimen.min,
         max: specimen.max,
