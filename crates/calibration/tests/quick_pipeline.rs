@@ -152,6 +152,22 @@ fn quick_pipeline_runs_end_to_end_and_writes_its_outputs() {
             .unwrap()
             .contains("<svg")
     );
+    // no non-finite number reaches a CSV, JSON or VTK file
+    for f in &files {
+        let name = f.to_string_lossy();
+        if name.ends_with(".csv") || name.ends_with(".json") || name.ends_with(".vtk") {
+            let text = std::fs::read_to_string(f).unwrap();
+            let bad = text
+                .split(|c: char| c == ',' || c.is_whitespace() || c == ':' || c == '[' || c == ']')
+                .any(|tok| {
+                    matches!(
+                        tok.trim_matches('"'),
+                        "NaN" | "nan" | "inf" | "-inf" | "Infinity" | "-Infinity"
+                    )
+                });
+            assert!(!bad, "{name} holds a non-finite number");
+        }
+    }
     let _ = std::fs::remove_dir_all(&dir);
 }
 
