@@ -195,11 +195,15 @@ impl<L: ContactLaw> Scene<L> {
 }
 
 impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> SceneBuilder<L, W, G, D> {
-    /// Adds walls.
-    pub fn walls<W2: Walls>(self, walls: W2) -> SceneBuilder<L, W2, G, D> {
+    /// The same builder with its optional parts replaced by `f(walls, gravity, loading)`.
+    fn map_parts<W2: Walls, G2: BodyForce, D2: Loading>(
+        self,
+        f: impl FnOnce(W, G, D) -> (W2, G2, D2),
+    ) -> SceneBuilder<L, W2, G2, D2> {
         let SceneBuilder {
             particles,
             law,
+            walls,
             gravity,
             loading,
             params,
@@ -208,8 +212,8 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> SceneBuilder<L, W, G, D>
             safety,
             constraints,
             seeded,
-            ..
         } = self;
+        let (walls, gravity, loading) = f(walls, gravity, loading);
         SceneBuilder {
             particles,
             law,
@@ -223,66 +227,21 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> SceneBuilder<L, W, G, D>
             constraints,
             seeded,
         }
+    }
+
+    /// Adds walls.
+    pub fn walls<W2: Walls>(self, walls: W2) -> SceneBuilder<L, W2, G, D> {
+        self.map_parts(|_, g, d| (walls, g, d))
     }
 
     /// Adds a body force.
     pub fn gravity<G2: BodyForce>(self, gravity: G2) -> SceneBuilder<L, W, G2, D> {
-        let SceneBuilder {
-            particles,
-            law,
-            walls,
-            loading,
-            params,
-            skin,
-            dt,
-            safety,
-            constraints,
-            seeded,
-            ..
-        } = self;
-        SceneBuilder {
-            particles,
-            law,
-            walls,
-            gravity,
-            loading,
-            params,
-            skin,
-            dt,
-            safety,
-            constraints,
-            seeded,
-        }
+        self.map_parts(|w, _, d| (w, gravity, d))
     }
 
     /// Adds loading.
     pub fn loading<D2: Loading>(self, loading: D2) -> SceneBuilder<L, W, G, D2> {
-        let SceneBuilder {
-            particles,
-            law,
-            walls,
-            gravity,
-            params,
-            skin,
-            dt,
-            safety,
-            constraints,
-            seeded,
-            ..
-        } = self;
-        SceneBuilder {
-            particles,
-            law,
-            walls,
-            gravity,
-            loading,
-            params,
-            skin,
-            dt,
-            safety,
-            constraints,
-            seeded,
-        }
+        self.map_parts(|w, g, _| (w, g, loading))
     }
 
     /// Fixed time step (s). Default: the stable step at build time with safety 0.8.
