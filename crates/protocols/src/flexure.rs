@@ -267,21 +267,13 @@ where
     ];
     let gravity = Gravity::new(Vec2::new(0.0, -config.gravity))?;
     let seat_damping = config.seat_damping.unwrap_or(run.damping);
-    let skin = run.skin_fraction * prep.mean_radius;
+    let mean_radius = prep.mean_radius;
     let build = |particles, contacts, walls, damping| -> Result<_, ProtocolError> {
         let b = Scene::builder(particles, law.clone())
             .walls(walls)
             .gravity(gravity)
-            .contacts(contacts)
-            .skin(skin)
-            .threads(run.threads)
-            .integrator(run.integrator(damping)?)
-            .time_step_safety(run.safety()?);
-        let b = match run.time_step {
-            Some(dt) => b.time_step(dt),
-            None => b,
-        };
-        Ok(b.build()?)
+            .contacts(contacts);
+        Ok(run.configure(b, mean_radius, damping)?.build()?)
     };
     let mut scene = build(prep.particles, prep.contacts, walls, seat_damping)?;
     let balance = BalanceParams::new(config.seat_tolerance, config.seat_max_cycles)?;

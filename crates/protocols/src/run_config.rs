@@ -2,7 +2,9 @@
 
 use std::path::Path;
 
+use mesodem_contact::ContactLaw;
 use mesodem_integrator::{IntegratorParams, TimeStepParams};
+use mesodem_scene::{BodyForce, Loading, SceneBuilder, Walls};
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
@@ -90,6 +92,31 @@ impl RunConfig {
         IntegratorParams::new()
             .with_damping(damping)
             .map_err(|e| ProtocolError::Scene(e.into()))
+    }
+
+    /// `builder` with this run's skin (`skin_fraction` × `mean_radius`), threads, integrator
+    /// with `damping`, time-step safety and, if set, fixed time step.
+    pub(crate) fn configure<L, W, G, D>(
+        &self,
+        builder: SceneBuilder<L, W, G, D>,
+        mean_radius: f64,
+        damping: f64,
+    ) -> Result<SceneBuilder<L, W, G, D>, ProtocolError>
+    where
+        L: ContactLaw,
+        W: Walls,
+        G: BodyForce,
+        D: Loading,
+    {
+        let b = builder
+            .skin(self.skin_fraction * mean_radius)
+            .threads(self.threads)
+            .integrator(self.integrator(damping)?)
+            .time_step_safety(self.safety()?);
+        Ok(match self.time_step {
+            Some(dt) => b.time_step(dt),
+            None => b,
+        })
     }
 
     /// Time-step safety parameters.

@@ -185,16 +185,10 @@ where
 
     let builder = Scene::builder(prep.particles, law)
         .loading(grips)
-        .contacts(prep.contacts)
-        .skin(run.skin_fraction * prep.mean_radius)
-        .threads(run.threads)
-        .integrator(run.integrator(run.damping)?)
-        .time_step_safety(run.safety()?);
-    let builder = match run.time_step {
-        Some(dt) => builder.time_step(dt),
-        None => builder,
-    };
-    let mut scene = builder.build()?;
+        .contacts(prep.contacts);
+    let mut scene = run
+        .configure(builder, prep.mean_radius, run.damping)?
+        .build()?;
 
     let rule = StopRule {
         post_peak_fraction: config.post_peak_fraction,
