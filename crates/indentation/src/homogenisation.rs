@@ -69,6 +69,31 @@ pub enum Scheme {
     SelfConsistent,
 }
 
+/// Bulk and shear modulus of the Mori–Tanaka matrix phase `matrix` (`None` when the index is
+/// out of range); its shear modulus must be positive.
+fn matrix_moduli(m: Option<(f64, f64)>, matrix: usize) -> Result<Moduli> {
+    let (bulk, shear) = m.ok_or(Error::InvalidParameter {
+        name: "matrix index",
+        value: matrix as f64,
+        expected: "< number of phases",
+    })?;
+    if shear.is_nan() || shear <= 0.0 {
+        return Err(Error::InvalidParameter {
+            name: "matrix shear modulus",
+            value: shear,
+            expected: "> 0",
+        });
+    }
+    Ok(Moduli { bulk, shear })
+}
+
+/// Bulk and shear modulus of a matrix phase (Pa).
+#[derive(Debug, Clone, Copy)]
+struct Moduli {
+    bulk: f64,
+    shear: f64,
+}
+
 /// 3-D estimate for spherical phases.
 pub fn homogenise_3d(phases: &[Phase<Isotropic>], scheme: Scheme) -> Result<Isotropic> {
     check_fractions(phases)?;
@@ -78,21 +103,10 @@ pub fn homogenise_3d(phases: &[Phase<Isotropic>], scheme: Scheme) -> Result<Isot
         .collect();
     match scheme {
         Scheme::MoriTanaka { matrix } => {
-            let m = phases
-                .get(matrix)
-                .ok_or(Error::InvalidParameter {
-                    name: "matrix index",
-                    value: matrix as f64,
-                    expected: "< number of phases",
-                })?
-                .moduli;
-            if !(m.shear > 0.0) {
-                return Err(Error::InvalidParameter {
-                    name: "matrix shear modulus",
-                    value: m.shear,
-                    expected: "> 0",
-                });
-            }
+            let m = matrix_moduli(
+                phases.get(matrix).map(|p| (p.moduli.bulk, p.moduli.shear)),
+                matrix,
+            )?;
             let (k, g) = hill(&v, 4.0 * m.shear / 3.0, zeta(m.bulk, m.shear));
             Isotropic::new(k.max(0.0), g.max(0.0))
         }
@@ -155,21 +169,10 @@ pub fn homogenise_2d(phases: &[Phase<Plane>], scheme: Scheme) -> Result<Plane> {
         .collect();
     match scheme {
         Scheme::MoriTanaka { matrix } => {
-            let m = phases
-                .get(matrix)
-                .ok_or(Error::InvalidParameter {
-                    name: "matrix index",
-                    value: matrix as f64,
-                    expected: "< number of phases",
-                })?
-                .moduli;
-            if !(m.shear > 0.0) {
-                return Err(Error::InvalidParameter {
-                    name: "matrix shear modulus",
-                    value: m.shear,
-                    expected: "> 0",
-                });
-            }
+            let m = matrix_moduli(
+                phases.get(matrix).map(|p| (p.moduli.bulk, p.moduli.shear)),
+                matrix,
+            )?;
             let (k, g) = hill(&v, m.shear, mu_star(m.bulk, m.shear));
             Ok(Plane {
                 bulk: k.max(0.0),
