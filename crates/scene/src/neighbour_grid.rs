@@ -1,11 +1,17 @@
-//! Cell-list neighbour search with a Verlet skin (Allen & Tildesley 1987, §5.3).
+//! Cell-list neighbour search with a Verlet skin (Allen & Tildesley 1987, §5.3), for
+//! polydisperse disks.
 //!
-//! Cells are squares of side h ≥ 2·R_max + margin over the bounding box of the current
-//! positions, so every pair with |x_i − x_j| ≤ R_i + R_j + margin lies in the same or in
-//! adjacent cells. Cell ids are row-major (`cx + nx·cy`) and particles are counting-sorted by
-//! cell, so a rebuild is O(N + cells) and deterministic. If the box is so large that there
-//! would be more than max(4N, 64) cells (a particle far away from the rest), h grows until
-//! there are not: the search stays correct, only denser.
+//! Cells are squares of side h = 2·R₉₀ + margin (R₉₀ the 90th percentile of the radii) over
+//! the bounding box of the current positions; each particle sits in the cell of its centre.
+//! A pair is found once, from its larger member i (radii ordered by (R, index)): every j with
+//! R_j ≤ R_i and |x_i − x_j| ≤ R_i + R_j + margin has its centre within 2R_i + margin of
+//! x_i, so i scans only the cells that square covers. Small particles scan a 3×3 block, the
+//! few large ones a wider one, and a 40:1 size ratio costs no more than a monodisperse set
+//! (a single grid sized for the largest disk would put thousands of small ones in a cell).
+//! Cell ids are row-major (`cx + nx·cy`) and particles are counting-sorted by cell, so a
+//! rebuild is O(N + cells) plus the sort of the pairs, and deterministic. If the box is so
+//! large that there would be more than max(4N, 64) cells (a particle far away from the
+//! rest), h grows until there are not: the search stays correct, only denser.
 
 use mesodem_core::{Real, Vec2};
 
@@ -16,6 +22,7 @@ pub struct NeighbourGrid {
     sorted: Vec<u32>,
     cell_of: Vec<u32>,
     scratch: Vec<u32>,
+    radii_scratch: Vec<Real>,
     nx: usize,
     ny: usize,
     h: Real,
@@ -59,19 +66,27 @@ impl NeighbourGrid {
         // bounding box of the finite positions (a non-finite one lands in an edge cell and,
         // failing every distance test, pairs with nothing)
         let (mut lo, mut hi) = (Vec2::splat(Real::INFINITY), Vec2::splat(Real::NEG_INFINITY));
-        let mut r_max: Real = 0.0;
-        for (x, &r) in positions.iter().zip(radii) {
+        for x in positions {
             if x.is_finite() {
                 lo = lo.min(*x);
                 hi = hi.max(*x);
             }
-            r_max = r_max.max(r);
         }
         if lo.x > hi.x {
             (lo, hi) = (Vec2::ZERO, Vec2::ZERO);
         }
+        // R₉₀ by selection, O(N)
+        self.radii_scratch.clear();
+        self.radii_scratch.extend_from_slice(radii);
+        let k90 = (9 * (n - 1)) / 10;
+        let (_, r90, _) = self
+            .radii_scratch
+            .select_nth_unstable_by(k90, Real::total_cmp);
         let ext = hi - lo;
-        let mut h = (2.0 * r_max + margin).max(Real::MIN_POSITIVE);
+        let mut h = (2.0 * *r90 + margin).max(Real::MIN_POSITIVE);
+        if !h.is_finite() {
+            h = Real::MAX;
+        }
         let cap = (4 * n).max(64) as Real;
         let count = |h: Real| ((ext.x / h).floor() + 1.0) * ((ext.y / h).floor() + 1.0);
         while count(h) > cap {
@@ -103,41 +118,53 @@ impl NeighbourGrid {
             self.sorted[*slot as usize] = i as u32;
             *slot += 1;
         }
-        // candidates of each i among j > i in the 3×3 block, sorted per i
-        let mut near: Vec<u32> = std::mem::take(&mut self.scratch);
+        // each pair from its larger member: j smaller than i in the (R, index) order
+        let smaller = |j: usize, i: usize| match radii[j].total_cmp(&radii[i]) {
+            std::cmp::Ordering::Less => true,
+            std::cmp::Ordering::Equal => j < i,
+            std::cmp::Ordering::Greater => false,
+        };
         for i in 0..n {
-            near.clear();
-            let c = self.cell_of[i] as usize;
-            let (cx, cy) = (c % self.nx, c / self.nx);
             let (xi, ri) = (positions[i], radii[i]);
-            for yy in cy.saturating_sub(1)..=(cy + 1).min(self.ny - 1) {
-                for xx in cx.saturating_sub(1)..=(cx + 1).min(self.nx - 1) {
+            if !xi.is_finite() {
+                continue;
+            }
+            let reach = 2.0 * ri + margin;
+            let (x0, y0) = self.cell_coords(xi - Vec2::splat(reach));
+            let (x1, y1) = self.cell_coords(xi + Vec2::splat(reach));
+            for yy in y0..=y1 {
+                for xx in x0..=x1 {
                     let cc = xx + self.nx * yy;
                     let (a, b) = (
                         self.cell_start[cc] as usize,
                         self.cell_start[cc + 1] as usize,
                     );
                     for &j in &self.sorted[a..b] {
-                        if (j as usize) <= i {
+                        let j = j as usize;
+                        if !smaller(j, i) {
                             continue;
                         }
-                        let reach = ri + radii[j as usize] + margin;
-                        if (positions[j as usize] - xi).length_squared() <= reach * reach {
-                            near.push(j);
+                        let reach = ri + radii[j] + margin;
+                        if (positions[j] - xi).length_squared() <= reach * reach {
+                            out.push((i.min(j) as u32, i.max(j) as u32));
                         }
                     }
                 }
             }
-            near.sort_unstable();
-            out.extend(near.iter().map(|&j| (i as u32, j)));
         }
-        self.scratch = near;
+        out.sort_unstable();
+    }
+
+    /// Cell column and row of the point `x`, clamped to the grid.
+    fn cell_coords(&self, x: Vec2) -> (usize, usize) {
+        let d = (x - self.origin) / self.h;
+        let cx = (d.x.floor().max(0.0) as usize).min(self.nx - 1);
+        let cy = (d.y.floor().max(0.0) as usize).min(self.ny - 1);
+        (cx, cy)
     }
 
     fn cell_index(&self, x: Vec2) -> usize {
-        let d = (x - self.origin) / self.h;
-        let cx = (d.x.floor() as usize).min(self.nx - 1);
-        let cy = (d.y.floor() as usize).min(self.ny - 1);
+        let (cx, cy) = self.cell_coords(x);
         cx + self.nx * cy
     }
 }
