@@ -23,6 +23,9 @@ fn main() -> Result<(), PackingError> {
     if let Some(g) = args.get(4).and_then(|s| s.parse::<f64>().ok()) {
         p.installation_gap = g;
     }
+    if let Some(pm) = std::env::var("MESO_P").ok().and_then(|s| s.parse().ok()) {
+        p.packing_pressure = Some(pm);
+    }
     let s0 = std::time::Instant::now();
     let s = generate(&p)?;
     let r = &s.provenance.report;

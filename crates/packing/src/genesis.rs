@@ -12,7 +12,7 @@ use mesodem_contact::{
 };
 use mesodem_core::{Particles, Phase, Vec2};
 use mesodem_integrator::IntegratorParams;
-use mesodem_scene::{BalanceParams, Scene, SceneError, WallSet, Walls};
+use mesodem_scene::{BalanceParams, NeighbourGrid, Scene, SceneError, WallSet, Walls};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -23,6 +23,20 @@ use crate::{Geometry, Mixture, SamplingBasis, Specimen, SpecimenContact, sample_
 /// Largest target solid fraction accepted: beyond about 0.9 a random polydisperse disk packing
 /// cannot relax inside rigid walls without locked-in overlap.
 pub const MAX_SOLID_FRACTION: f64 = 0.9;
+
+/// Largest overlap over the smaller diameter that the calming stage accepts (fistPkg: 0.25).
+const CALM_OVERLAP: f64 = 0.25;
+
+/// Largest overlap over the smaller diameter left by the geometric separation: below the calming
+/// limit, since the first dynamic steps push some small disks deeper again.
+const SEPARATED_OVERLAP: f64 = 0.1;
+
+/// Balanced ratio of the intermediate states of grain scaling: loose, since only the full
+/// balance that follows decides the pressure.
+const SCALING_BALANCE: f64 = 1e-2;
+
+/// Extra grain-scaling rounds allowed when the full balance moves the pressure off target.
+const PRESSURE_ROUNDS: usize = 3;
 
 /// Parameters of the genesis.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -45,8 +59,14 @@ pub struct GenesisParams {
     /// are installed (Pa; fistPkg material pressure P_m), or `None` to keep the pressure the
     /// relaxation leaves. Below jamming a relaxed packing has almost no contacts; a target
     /// solid fraction above jamming, or grain scaling, makes the contact network percolate.
+    /// The paper preset uses 300 MPa, P_m/E* ≈ 0.7 % for the paste's contact modulus (fistPkg's
+    /// 2-D example: 30 MPa on E* = 1.5 GPa, 2 %): far enough above jamming that the
+    /// frictionless packing stops rearranging and balances in a few thousand cycles (at 1 MPa,
+    /// P_m/E* ≈ 3e-5, it creeps by avalanches for 10⁵ cycles). The joints are installed
+    /// force-free and the wall overlaps removed, so none of this pressure stays in the specimen.
     pub packing_pressure: Option<f64>,
-    /// Relative tolerance on the packing pressure (fistPkg: 1 %).
+    /// Relative tolerance on the packing pressure (fistPkg: 1 %; the paper preset: 10 %, as the
+    /// pressure only sets how far above jamming the joints are installed).
     pub pressure_tolerance: f64,
     /// Balanced-ratio tolerance (Yang et al.: 1e-5).
     pub balance_tol: f64,
@@ -93,8 +113,8 @@ impl GenesisParams {
             sampling: SamplingBasis::Volume,
             thickness: 1.0,
             damping: 0.5,
-            packing_pressure: Some(1e6),
-            pressure_tolerance: 0.05,
+            packing_pressure: Some(3e8),
+            pressure_tolerance: 0.1,
             balance_tol: 1e-5,
             max_cycles: 500_000,
             installation_gap: 0.02 * finest,
@@ -209,6 +229,9 @@ pub struct GenesisReport {
     pub coordination: f64,
     /// Flat joints installed.
     pub joints: usize,
+    /// Mean wall pressure of the balanced packing when the joints were installed (Pa).
+    #[serde(default)]
+    pub pressure: f64,
     /// Particles removed because they were not in the largest bonded cluster.
     pub removed_particles: usize,
     /// Fraction of each phase's volume moved below the size cap (paste, aggregate).
@@ -276,27 +299,18 @@ pub fn generate(params: &GenesisParams) -> Result<GeneratedSpecimen, PackingErro
         }
     }
     disks.sort_by(|a, b| b.0.total_cmp(&a.0));
-    let positions = place(&disks, g, params.placement_attempts, &mut rng);
+    let mut positions = place(&disks, g, params.placement_attempts, &mut rng);
+    let radii: Vec<f64> = disks.iter().map(|d| d.0).collect();
+    let separate_t = Instant::now();
+    let sweeps = separate_overlaps(&mut positions, &radii, g, SEPARATED_OVERLAP, 2000);
     let mut particles = Particles::new(params.thickness);
     for ((r, phase, rho), x) in disks.iter().zip(&positions) {
         particles.push_disk(*x, *r, *rho, *phase)?;
     }
 
     // 2. relax inside rigid, frictionless walls
-    let wall_law = law.linear;
-    let mut walls = WallSet::new(wall_law);
     let (w, h) = (g.width, g.height);
-    let corners = [
-        Vec2::ZERO,
-        Vec2::new(w, 0.0),
-        Vec2::new(w, h),
-        Vec2::new(0.0, h),
-    ];
-    for k in 0..4 {
-        walls
-            .add_segment(corners[k], corners[(k + 1) % 4])
-            .map_err(scene_err("walls"))?;
-    }
+    let walls = box_walls(Vec2::ZERO, Vec2::new(w, h), law.linear)?;
     let integrator = IntegratorParams::new().with_damping(params.damping)?;
     let mut scene = Scene::builder(particles, law)
         .walls(walls)
@@ -321,7 +335,13 @@ pub fn generate(params: &GenesisParams) -> Result<GeneratedSpecimen, PackingErro
             .collect()
     };
     let _ = true_mass;
-    stages.push(calm(&mut scene, 0.25, params.max_cycles)?);
+    stages.push(StageReport {
+        stage: "geometric separation".into(),
+        cycles: sweeps,
+        ratio: max_overlap_of(scene.particles()),
+        seconds: separate_t.elapsed().as_secs_f64(),
+    });
+    stages.push(calm(&mut scene, CALM_OVERLAP, params.max_cycles)?);
     equalise_masses(&mut scene)?;
     let coarse = BalanceParams::new(1e-3_f64.max(params.balance_tol), params.max_cycles)
         .map_err(scene_err("balance"))?;
@@ -330,20 +350,54 @@ pub fn generate(params: &GenesisParams) -> Result<GeneratedSpecimen, PackingErro
     let reference_pressure = params.packing_pressure.unwrap_or(1e6);
     let floor = reference_pressure * mean_d * params.thickness;
     stages.push(solve(&mut scene, &coarse, floor, "relax")?);
+    let mut pressure = wall_pressure(&scene);
     if let Some(target) = params.packing_pressure {
-        stages.push(grain_scaling(
-            &mut scene,
-            target,
-            params.pressure_tolerance,
-            &coarse,
-            floor,
-        )?);
+        // grain scaling between loosely balanced states, then the full balance; the pressure
+        // drifts a little on the way to 1e-5, so the pair is repeated while it is off target
+        let loose = BalanceParams::new(SCALING_BALANCE.max(params.balance_tol), params.max_cycles)
+            .map_err(scene_err("balance"))?;
+        let tol = params.pressure_tolerance;
+        for round in 0..=PRESSURE_ROUNDS {
+            stages.push(grain_scaling(&mut scene, target, tol, &loose, floor)?);
+            stages.push(solve(&mut scene, &balance, floor, "balance at pressure")?);
+            pressure = wall_pressure(&scene);
+            if (pressure - target).abs() <= tol * target {
+                break;
+            }
+            if round == PRESSURE_ROUNDS {
+                return Err(PackingError::Scene {
+                    stage: "balance at pressure",
+                    source: SceneError::NotBalanced {
+                        cycles: stages.iter().map(|s| s.cycles).sum(),
+                        ratio: pressure,
+                        tol: target,
+                    },
+                });
+            }
+        }
+    } else {
+        stages.push(solve(&mut scene, &balance, floor, "balance at pressure")?);
     }
-    stages.push(solve(&mut scene, &balance, floor, "balance at pressure")?);
 
     // 3. joints on every contact within the installation gap, balance again
     let joints = scene
         .install_bonds_within(params.installation_gap)
+        .map_err(scene_err("install"))?;
+    // The joints start force-free (Installation::Touching), so the grain–wall overlaps would be
+    // the only load left and would crush the boundary layer of the fresh bonds. As fistPkg's
+    // ft_SmoothGrainWallInterface (note §B.1), remove them: each wall moves out to the
+    // farthest grain surface.
+    let (lo, hi) = grain_extent(scene.particles());
+    let mut scene = Scene::builder(scene.particles().clone(), law)
+        .walls(box_walls(
+            lo.min(Vec2::ZERO),
+            hi.max(Vec2::new(w, h)),
+            law.linear,
+        )?)
+        .contacts(scene.contacts().to_states())
+        .threads(params.threads)
+        .integrator(integrator)
+        .build()
         .map_err(scene_err("install"))?;
     equalise_masses(&mut scene)?;
     stages.push(solve(&mut scene, &balance, floor, "balance with joints")?);
@@ -397,6 +451,7 @@ pub fn generate(params: &GenesisParams) -> Result<GeneratedSpecimen, PackingErro
         start,
     );
     report.removed_particles = removed;
+    report.pressure = pressure;
     Ok(Specimen {
         format: crate::SPECIMEN_FORMAT,
         particles,
@@ -409,6 +464,30 @@ pub fn generate(params: &GenesisParams) -> Result<GeneratedSpecimen, PackingErro
             law,
         },
     })
+}
+
+/// Four frictionless segment walls along the rectangle [min, max] (counter-clockwise from the
+/// bottom edge: bottom, right, top, left).
+fn box_walls(min: Vec2, max: Vec2, law: LinearLaw) -> Result<WallSet<LinearLaw>, PackingError> {
+    let mut walls = WallSet::new(law);
+    let corners = [min, Vec2::new(max.x, min.y), max, Vec2::new(min.x, max.y)];
+    for k in 0..4 {
+        walls
+            .add_segment(corners[k], corners[(k + 1) % 4])
+            .map_err(scene_err("walls"))?;
+    }
+    Ok(walls)
+}
+
+/// Lower-left and upper-right corners of the grains' bounding box (m).
+fn grain_extent(p: &Particles) -> (Vec2, Vec2) {
+    (0..p.len()).fold(
+        (Vec2::splat(f64::INFINITY), Vec2::splat(f64::NEG_INFINITY)),
+        |(lo, hi), k| {
+            let r = Vec2::splat(p.radius[k]);
+            (lo.min(p.position[k] - r), hi.max(p.position[k] + r))
+        },
+    )
 }
 
 fn scene_err(stage: &'static str) -> impl Fn(SceneError) -> PackingError {
@@ -680,6 +759,70 @@ fn equalise_masses<W: Walls>(
     refresh_time_step(scene)
 }
 
+/// Largest overlap over the smaller diameter of any two disks of `p` (0 when none touch).
+fn max_overlap_of(p: &Particles) -> f64 {
+    let mut pairs = Vec::new();
+    NeighbourGrid::new().pairs(&p.position, &p.radius, 0.0, &mut pairs);
+    pairs.iter().fold(0.0, |m: f64, &(i, j)| {
+        let (i, j) = (i as usize, j as usize);
+        let overlap = p.radius[i] + p.radius[j] - (p.position[j] - p.position[i]).length();
+        m.max(overlap / (2.0 * p.radius[i].min(p.radius[j])))
+    })
+}
+
+/// Geometric overlap reduction before any dynamics (a Jacobi projection, as in position-based
+/// dynamics): each sweep pushes every overlapping pair apart along its centre line by half its
+/// overlap δ, shared in inverse proportion to the disks' areas (the small disk moves), sums
+/// the pushes, moves the disks and keeps them inside the outline; until the largest δ/(2R_min)
+/// is ≤ `limit` or after `max_sweeps`. Placement at a high solid fraction leaves late, small
+/// disks deep inside others; removing that overlap by calming (steps of a few hundred
+/// nanoseconds with the velocities zeroed) costs thousands of cycles, by projection a few
+/// dozen sweeps. Returns the sweeps made.
+fn separate_overlaps(
+    x: &mut [Vec2],
+    radii: &[f64],
+    g: Geometry,
+    limit: f64,
+    max_sweeps: u64,
+) -> u64 {
+    let mut grid = NeighbourGrid::new();
+    let mut pairs = Vec::new();
+    let mut push = vec![Vec2::ZERO; x.len()];
+    for sweep in 0..max_sweeps {
+        grid.pairs(x, radii, 0.0, &mut pairs);
+        push.fill(Vec2::ZERO);
+        let mut worst: f64 = 0.0;
+        for &(i, j) in &pairs {
+            let (i, j) = (i as usize, j as usize);
+            let (ri, rj) = (radii[i], radii[j]);
+            let d = x[j] - x[i];
+            let l = d.length();
+            let overlap = ri + rj - l;
+            if overlap <= 0.0 {
+                continue;
+            }
+            worst = worst.max(overlap / (2.0 * ri.min(rj)));
+            // coincident centres: split along x
+            let n = if l > 0.0 { d / l } else { Vec2::X };
+            let (ai, aj) = (ri * ri, rj * rj);
+            push[i] -= n * (0.5 * overlap * aj / (ai + aj));
+            push[j] += n * (0.5 * overlap * ai / (ai + aj));
+        }
+        if worst <= limit {
+            return sweep;
+        }
+        for (k, xk) in x.iter_mut().enumerate() {
+            let r = radii[k];
+            let moved = *xk + push[k];
+            *xk = Vec2::new(
+                moved.x.clamp(r, g.width - r),
+                moved.y.clamp(r, g.height - r),
+            );
+        }
+    }
+    max_sweeps
+}
+
 /// Random placement, largest first, fully inside the outline: of `attempts` uniform candidate
 /// spots the one with the smallest overlap relative to the particle's radius is kept (the
 /// first spot with none is taken at once). A uniform cell grid keeps it O(N).
@@ -788,6 +931,7 @@ fn measure<S>(
         area_fraction: (total - lens) / g.area(),
         coordination: 2.0 * touching as f64 / p.len().max(1) as f64,
         joints,
+        pressure: 0.0,
         removed_particles: 0,
         capped_volume,
         cap,

@@ -55,35 +55,46 @@ fn small_prism_meets_the_genesis_targets() {
         "KS aggregate {ks_a} for {} particles",
         agg_sizes.len()
     );
-    // every particle inside the walls (up to its wall overlap, ≤ 1 % of its radius)
+    // every particle inside the walls up to its wall overlap: a wall contact of stiffness
+    // 2E*t carrying the mean force P_m·2R·t overlaps by P_m·R/E* (0.7 % of R at 300 MPa on
+    // the paste's E* = 41 GPa); force chains carry a few times the mean, and no disk may
+    // poke out by more than 5 % of its radius
+    let target = p.packing_pressure.unwrap();
+    let m = s.provenance.law.joint.params().materials;
+    let softest = m.paste.modulus.min(m.aggregate.modulus);
     let q = &s.particles;
+    let mut worst: f64 = 0.0;
     for k in 0..q.len() {
         let (x, r) = (q.position[k], q.radius[k]);
-        let tol = 0.01 * r;
-        assert!(
-            x.x - r >= -tol
-                && x.x + r <= SMALL.width + tol
-                && x.y - r >= -tol
-                && x.y + r <= SMALL.height + tol,
-            "particle {k} at {x:?}"
-        );
+        let out = [
+            -(x.x - r),
+            x.x + r - SMALL.width,
+            -(x.y - r),
+            x.y + r - SMALL.height,
+        ]
+        .into_iter()
+        .fold(0.0, f64::max);
+        worst = worst.max(out / r);
     }
-    // every stage balanced to the paper's 1e-5 (the pressure stage reports its pressure)
-    for st in r
-        .stages
-        .iter()
-        .filter(|st| st.stage != "calm" && st.stage != "grain scaling")
-    {
+    eprintln!(
+        "largest wall overlap {:.2} % of R = {:.2} P_m·R/E*",
+        100.0 * worst,
+        worst / (target / softest)
+    );
+    assert!(worst < 0.05, "a particle pokes out by {worst} of its radius");
+    // every stage balanced to the paper's 1e-5 (the pressure stage reports its pressure, the
+    // separation its largest overlap ratio)
+    for st in r.stages.iter().filter(|st| {
+        !["calm", "grain scaling", "geometric separation"].contains(&st.stage.as_str())
+    }) {
         let tol = if st.stage == "relax" { 1e-3 } else { 1e-5 };
         assert!(st.ratio < tol, "{} ended at ratio {}", st.stage, st.ratio);
     }
-    let pressure = r
-        .stages
-        .iter()
-        .find(|st| st.stage == "grain scaling")
-        .unwrap()
-        .ratio;
-    assert!((pressure - 1e6).abs() <= 0.05 * 1e6);
+    assert!(
+        (r.pressure - target).abs() <= p.pressure_tolerance * target,
+        "pressure {} for {target}",
+        r.pressure
+    );
     // a connected, jointed packing: few particles outside the largest bonded cluster
     assert!(
         r.removed_particles * 20 < r.particles,
