@@ -35,6 +35,11 @@ const SEPARATED_OVERLAP: f64 = 0.1;
 /// balance that follows decides the pressure.
 const SCALING_BALANCE: f64 = 1e-2;
 
+/// Verlet skin of the genesis scenes over the mean radius: the packing creeps through its
+/// rearrangements for thousands of cycles, and a wider skin than the scene default (0.1)
+/// saves most neighbour rebuilds for a few more candidate pairs.
+const GENESIS_SKIN: f64 = 0.5;
+
 /// Extra grain-scaling rounds allowed when the full balance moves the pressure off target.
 const PRESSURE_ROUNDS: usize = 3;
 
@@ -314,6 +319,7 @@ pub fn generate(params: &GenesisParams) -> Result<GeneratedSpecimen, PackingErro
     let integrator = IntegratorParams::new().with_damping(params.damping)?;
     let mut scene = Scene::builder(particles, law)
         .walls(walls)
+        .skin(GENESIS_SKIN * radii.iter().sum::<f64>() / radii.len().max(1) as f64)
         .threads(params.threads)
         .integrator(integrator)
         .build()
