@@ -363,8 +363,17 @@ pub fn generate(params: &GenesisParams) -> Result<GeneratedSpecimen, PackingErro
         let loose = BalanceParams::new(SCALING_BALANCE.max(params.balance_tol), params.max_cycles)
             .map_err(scene_err("balance"))?;
         let tol = params.pressure_tolerance;
+        // the full balance only ever lowered the pressure (the last rearrangements relax
+        // it, by up to 10 %), so the scaling aims at the upper half of the band
+        let aim = target * (1.0 + 0.5 * tol);
         for round in 0..=PRESSURE_ROUNDS {
-            stages.push(grain_scaling(&mut scene, target, tol, &loose, floor)?);
+            stages.push(grain_scaling(
+                &mut scene,
+                aim,
+                0.5 * tol / (1.0 + 0.5 * tol),
+                &loose,
+                floor,
+            )?);
             stages.push(solve(&mut scene, &balance, floor, "balance at pressure")?);
             pressure = wall_pressure(&scene);
             if (pressure - target).abs() <= tol * target {

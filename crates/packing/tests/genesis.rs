@@ -81,7 +81,10 @@ fn small_prism_meets_the_genesis_targets() {
         100.0 * worst,
         worst / (target / softest)
     );
-    assert!(worst < 0.05, "a particle pokes out by {worst} of its radius");
+    assert!(
+        worst < 0.05,
+        "a particle pokes out by {worst} of its radius"
+    );
     // every stage balanced to the paper's 1e-5 (the pressure stage reports its pressure, the
     // separation its largest overlap ratio)
     for st in r.stages.iter().filter(|st| {
