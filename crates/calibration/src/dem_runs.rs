@@ -52,7 +52,7 @@ impl Protocol {
 }
 
 /// Protocol settings of the pipeline.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ProtocolSettings {
     /// Flexure rig (lengths scaled to the beam).
     pub flexure: FlexureConfig,

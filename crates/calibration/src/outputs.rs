@@ -28,15 +28,14 @@ fn write(path: &Path, text: &str, written: &mut Vec<PathBuf>) -> Result<()> {
     Ok(())
 }
 
-/// Runs `draw` on a temporary file next to `path`, then renames it over `path`.
-fn atomically<F: FnOnce(&Path) -> Result<()>>(
+/// Runs `draw` on `path` (an SVG writer that writes atomically itself: [`chart`],
+/// `plot_c_alpha`) and records it.
+fn plot<F: FnOnce(&Path) -> Result<()>>(
     path: &Path,
     draw: F,
     written: &mut Vec<PathBuf>,
 ) -> Result<()> {
-    let tmp = path.with_extension(format!("tmp{}.svg", std::process::id()));
-    draw(&tmp)?;
-    std::fs::rename(&tmp, path).map_err(|e| io(path)(e.to_string()))?;
+    draw(path)?;
     written.push(path.to_path_buf());
     Ok(())
 }
@@ -150,7 +149,7 @@ pub fn write_outputs(
                 .collect(),
             markers: true,
         });
-        atomically(
+        plot(
             &dir.join(format!("c_alpha_{slug}.svg")),
             |p| Ok(plot_c_alpha(&ind.inversion, p)?),
             &mut w,
@@ -197,7 +196,7 @@ pub fn write_outputs(
             label: format!("experiment ≈ {:.0} MPa", t.flexural_strength / 1e6),
             y: t.flexural_strength / 1e6,
         }];
-        atomically(
+        plot(
             &dir.join(format!("fig10b_flexure_{slug}.svg")),
             |p| {
                 chart(
@@ -225,7 +224,7 @@ pub fn write_outputs(
             label: format!("experiment {:.0} MPa", t.compressive_strength / 1e6),
             y: t.compressive_strength / 1e6,
         }];
-        atomically(
+        plot(
             &dir.join(format!("fig11_compression_{slug}.svg")),
             |p| {
                 chart(
@@ -278,7 +277,7 @@ pub fn write_outputs(
             &mut w,
         )?;
     }
-    atomically(
+    plot(
         &dir.join("fig05_modulus_hardness.svg"),
         |p| {
             chart(
@@ -292,7 +291,7 @@ pub fn write_outputs(
         },
         &mut w,
     )?;
-    atomically(
+    plot(
         &dir.join("fig14a_tension.svg"),
         |p| {
             chart(
@@ -306,7 +305,7 @@ pub fn write_outputs(
         },
         &mut w,
     )?;
-    atomically(
+    plot(
         &dir.join("fig15_uniaxial.svg"),
         |p| {
             chart(

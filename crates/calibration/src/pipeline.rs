@@ -204,7 +204,7 @@ pub fn run_mixture(
     progress.end(&format!("{name} genesis"));
     lap("genesis", &mut t);
 
-    let settings = config.protocols.unwrap_or_else(|| {
+    let settings = config.protocols.clone().unwrap_or_else(|| {
         ProtocolSettings::paper(config.scale, preset.dem.damping, preset.dem.friction)
     });
     let ctx = RunContext {

@@ -57,8 +57,9 @@ fn bounds(series: &[Series], refs: &[Reference]) -> ((f64, f64), (f64, f64)) {
     (span(&mut xs), span(&mut ys))
 }
 
-/// Writes an SVG chart of `series` and `refs` to `path` (written whole by plotters; the
-/// caller writes into a fresh output folder).
+/// Writes an SVG chart of `series` and `refs` to `path`: drawn in memory, then written
+/// atomically (temporary file and rename), so a failed or interrupted run leaves no partial
+/// file.
 pub fn chart(
     path: &Path,
     title: &str,
@@ -69,59 +70,63 @@ pub fn chart(
 ) -> Result<()> {
     let e = out(path);
     let ((x0, x1), (y0, y1)) = bounds(series, refs);
-    let root = SVGBackend::new(path, (760, 520)).into_drawing_area();
-    root.fill(&WHITE).map_err(|x| e(x.to_string()))?;
-    let mut c = ChartBuilder::on(&root)
-        .caption(title, ("sans-serif", 18))
-        .margin(12)
-        .x_label_area_size(42)
-        .y_label_area_size(62)
-        .build_cartesian_2d(x0..x1, y0..y1)
-        .map_err(|x| e(x.to_string()))?;
-    c.configure_mesh()
-        .x_desc(x_label)
-        .y_desc(y_label)
-        .draw()
-        .map_err(|x| e(x.to_string()))?;
-    for (k, s) in series.iter().enumerate() {
-        let colour = Palette99::pick(k).to_rgba();
-        if s.markers {
-            c.draw_series(s.points.iter().map(|&p| Circle::new(p, 3, colour.filled())))
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (760, 520)).into_drawing_area();
+        root.fill(&WHITE).map_err(|x| e(x.to_string()))?;
+        let mut c = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 18))
+            .margin(12)
+            .x_label_area_size(42)
+            .y_label_area_size(62)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(|x| e(x.to_string()))?;
+        c.configure_mesh()
+            .x_desc(x_label)
+            .y_desc(y_label)
+            .draw()
+            .map_err(|x| e(x.to_string()))?;
+        for (k, s) in series.iter().enumerate() {
+            let colour = Palette99::pick(k).to_rgba();
+            if s.markers {
+                c.draw_series(s.points.iter().map(|&p| Circle::new(p, 3, colour.filled())))
+                    .map_err(|x| e(x.to_string()))?
+                    .label(s.label.clone())
+                    .legend(move |(x, y)| Circle::new((x + 10, y), 3, colour.filled()));
+            } else {
+                c.draw_series(LineSeries::new(
+                    s.points.iter().copied(),
+                    colour.stroke_width(2),
+                ))
                 .map_err(|x| e(x.to_string()))?
                 .label(s.label.clone())
-                .legend(move |(x, y)| Circle::new((x + 10, y), 3, colour.filled()));
-        } else {
-            c.draw_series(LineSeries::new(
-                s.points.iter().copied(),
-                colour.stroke_width(2),
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
+                });
+            }
+        }
+        for (k, r) in refs.iter().enumerate() {
+            let colour = Palette99::pick(series.len() + k).to_rgba();
+            let y = r.y;
+            c.draw_series(DashedLineSeries::new(
+                vec![(x0, y), (x1, y)],
+                8,
+                5,
+                colour.stroke_width(1),
             ))
             .map_err(|x| e(x.to_string()))?
-            .label(s.label.clone())
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
-            });
+            .label(r.label.clone())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour));
         }
+        c.configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .position(SeriesLabelPosition::UpperLeft)
+            .draw()
+            .map_err(|x| e(x.to_string()))?;
+        root.present().map_err(|x| e(x.to_string()))?;
     }
-    for (k, r) in refs.iter().enumerate() {
-        let colour = Palette99::pick(series.len() + k).to_rgba();
-        let y = r.y;
-        c.draw_series(DashedLineSeries::new(
-            vec![(x0, y), (x1, y)],
-            8,
-            5,
-            colour.stroke_width(1),
-        ))
-        .map_err(|x| e(x.to_string()))?
-        .label(r.label.clone())
-        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour));
-    }
-    c.configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .position(SeriesLabelPosition::UpperLeft)
-        .draw()
-        .map_err(|x| e(x.to_string()))?;
-    root.present().map_err(|x| e(x.to_string()))
+    mesodem_core::write_atomic(path, svg.as_bytes()).map_err(|x| e(x.to_string()))
 }
 
 /// (strain %, stress MPa) of a (strain, stress) curve in SI, `sign` = ±1.

@@ -80,9 +80,9 @@ impl ProtocolScene {
             message: e.to_string(),
         })?;
         for c in [
-            &s.flexure.map(|c| c.validate()),
-            &s.compression.map(|c| c.validate()),
-            &s.tension.map(|c| c.validate()),
+            &s.flexure.as_ref().map(ProtocolConfig::validate),
+            &s.compression.as_ref().map(ProtocolConfig::validate),
+            &s.tension.as_ref().map(ProtocolConfig::validate),
         ] {
             if let Some(Err(e)) = c {
                 return Err(e.clone().into());
@@ -119,14 +119,14 @@ impl ProtocolScene {
         let preset = self.preset()?;
         let mut settings =
             ProtocolSettings::paper(self.scale, preset.dem.damping, preset.dem.friction);
-        if let Some(c) = self.flexure {
-            settings.flexure = c;
+        if let Some(c) = &self.flexure {
+            settings.flexure = c.clone();
         }
-        if let Some(c) = self.compression {
-            settings.compression = c;
+        if let Some(c) = &self.compression {
+            settings.compression = c.clone();
         }
-        if let Some(c) = self.tension {
-            settings.tension = c;
+        if let Some(c) = &self.tension {
+            settings.tension = c.clone();
         }
         let sp = mixture_specimens(&preset, self.scale, self.seed)?;
         let specimen = if self.protocol == Protocol::Flexure {

@@ -1,12 +1,16 @@
 #![doc = include_str!("../README.md")]
 
+pub mod atomic_write;
 pub mod checks;
 pub mod error;
+#[cfg(feature = "proptest-support")]
+pub mod fuzz;
 pub mod ids;
 pub mod math;
 pub mod particles;
 pub mod phase;
 
+pub use atomic_write::write_atomic;
 pub use error::CoreError;
 pub use ids::{ContactId, ParticleId, WallId};
 pub use math::{Real, Vec2, cross, perp};

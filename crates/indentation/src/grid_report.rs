@@ -278,9 +278,11 @@ impl GridSummary {
     }
 }
 
-/// Writes `text` to `path`, mapping I/O errors.
+/// Writes `text` to `path` atomically (a temporary file in the same folder, synced, then
+/// renamed over `path`: an interrupted write never leaves a truncated file, a failed one
+/// leaves the old file and no temporary), mapping I/O errors.
 pub fn write_text(path: &Path, text: &str) -> Result<()> {
-    std::fs::write(path, text).map_err(|e| Error::Io {
+    mesodem_core::write_atomic(path, text.as_bytes()).map_err(|e| Error::Io {
         path: path.display().to_string(),
         message: e.to_string(),
     })

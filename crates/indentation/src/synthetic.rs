@@ -262,10 +262,7 @@ pub fn write_synthetic_grid(dir: &std::path::Path, seed: u64) -> Result<usize> {
         };
         let (curve, _) = synthetic_curve(&p, &crate::area_function::IdealBerkovich)?;
         let path = dir.join(format!("indent_{:02}_{:02}.csv", k / 10, k % 10));
-        std::fs::write(&path, curve_to_text(&curve)).map_err(|e| Error::Io {
-            path: path.display().to_string(),
-            message: e.to_string(),
-        })?;
+        crate::grid_report::write_text(&path, &curve_to_text(&curve))?;
     }
     Ok(100)
 }

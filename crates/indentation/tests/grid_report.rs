@@ -213,3 +213,41 @@ fn folder_analysis_writes_consistent_csv_json_and_svg() {
         assert_eq!(svg.matches("<circle").count(), circles, "{path:?}");
     }
 }
+
+#[test]
+fn outputs_are_written_atomically() {
+    let tmp = TempDir::new("atomic");
+    let names = |dir: &Path| {
+        let mut v: Vec<String> = std::fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        v.sort();
+        v
+    };
+    let path = tmp.0.join("summary.json");
+    write_text(&path, "{\"old\": true}").unwrap();
+    write_text(&path, "{\"new\": true}").unwrap();
+    assert_eq!(std::fs::read_to_string(&path).unwrap(), "{\"new\": true}");
+    // a target that cannot be replaced (a non-empty folder): typed error, no temporary left
+    let blocked = tmp.0.join("blocked.csv");
+    std::fs::create_dir_all(blocked.join("inside")).unwrap();
+    assert!(matches!(
+        write_text(&blocked, "x"),
+        Err(mesodem_indentation::Error::Io { .. })
+    ));
+    assert_eq!(names(&tmp.0), ["blocked.csv", "summary.json"]);
+    // the synthetic grid writer goes through the same path: 100 files and nothing else
+    let grid = tmp.0.join("grid");
+    assert_eq!(
+        mesodem_indentation::synthetic::write_synthetic_grid(&grid, 1).unwrap(),
+        100
+    );
+    let files = names(&grid);
+    assert_eq!(files.len(), 100);
+    assert!(
+        files
+            .iter()
+            .all(|f| f.starts_with("indent_") && f.ends_with(".csv"))
+    );
+}

@@ -6,6 +6,7 @@ use mesodem_indentation::{
     oliver_pharr, read_curve_bytes, read_curve_str,
 };
 use proptest::prelude::*;
+use std::sync::LazyLock;
 
 fn rd(s: &str) -> Result<mesodem_indentation::IndentationCurve, Error> {
     read_curve_str(s, &ReaderParams::default())
@@ -230,27 +231,55 @@ fn typed_errors_on_bad_input() {
     );
 }
 
-proptest! {
-    #![proptest_config(ProptestConfig::with_cases(256))]
+/// Valid files of every supported layout, as bytes: semicolon + decimal comma + CRLF (Anton
+/// Paar), tab, whitespace with units in parentheses, Hysitron CR line ends, UTF-16.
+fn valid_files() -> Vec<Vec<u8>> {
+    let crlf = table(";", true, "Pd [µm];Fn [mN];Time [s]", 60).replace("\n", "\r\n");
+    let tab = table("\t", false, "Depth (nm)\tLoad (µN)\tTime (s)", 40);
+    let space = table(" ", false, "Depth (nm) Load (µN) Time (s)", 30);
+    let cr = table("\t", false, "Depth (nm)\tLoad (µN)\tTime (s)", 30).replace('\n', "\r");
+    let mut utf16 = vec![0xFF, 0xFE];
+    utf16.extend(tab.encode_utf16().flat_map(u16::to_le_bytes));
+    vec![
+        crlf.into_bytes(),
+        tab.into_bytes(),
+        space.into_bytes(),
+        cr.into_bytes(),
+        utf16,
+    ]
+}
 
-    /// Random bytes never panic.
-    #[test]
-    fn random_bytes_never_panic(bytes in proptest::collection::vec(any::<u8>(), 0..2000)) {
-        let _ = read_curve_bytes(&bytes, &ReaderParams::default());
+static FILES: LazyLock<Vec<Vec<u8>>> = LazyLock::new(valid_files);
+
+#[test]
+fn the_fuzzed_valid_files_read() {
+    for f in FILES.iter() {
+        assert!(read_curve_bytes(f, &ReaderParams::default()).unwrap().len() >= 30);
     }
+}
 
-    /// A valid file cut at any byte, or with one byte replaced, never panics; a cut file
-    /// either reads (a shorter curve) or gives a typed error.
+proptest! {
+    #![proptest_config(mesodem_core::fuzz::config())]
+
+    /// Curve reader fuzz target: random bytes and mutated valid files (flips, cuts,
+    /// insertions, deletions, duplications) read as a curve of equal-length finite arrays
+    /// or give a typed error, never a panic.
     #[test]
-    fn truncated_or_mutated_files_never_panic(cut in 0usize..4000, pos in 0usize..4000, byte in any::<u8>()) {
-        let text = table(";", true, "Pd [µm];Fn [mN];Time [s]", 60).replace("\n", "\r\n");
-        let bytes = text.as_bytes();
-        let cut = cut.min(bytes.len());
-        let _ = read_curve_bytes(&bytes[..cut], &ReaderParams::default());
-        let mut m = bytes.to_vec();
-        let pos = pos % m.len();
-        m[pos] = byte;
-        let _ = read_curve_bytes(&m, &ReaderParams::default());
+    fn fuzz_curve_reader(
+        k in 0usize..5,
+        random in mesodem_core::fuzz::bytes(2000),
+        edits in proptest::collection::vec(mesodem_core::fuzz::mutation(), 1..=8),
+    ) {
+        let mut m = FILES[k].clone();
+        for e in &edits {
+            e.apply(&mut m);
+        }
+        for bytes in [random, m] {
+            if let Ok(c) = read_curve_bytes(&bytes, &ReaderParams::default()) {
+                prop_assert_eq!(c.depth.len(), c.load.len());
+                prop_assert!(c.depth.iter().chain(&c.load).all(|v| v.is_finite()));
+            }
+        }
     }
 
     /// Random printable text with separators and numbers never panics.

@@ -195,7 +195,100 @@ impl Constraints {
         &self.ids
     }
 
+    /// Checks a set that did not come from [`Constraints::set`] (a deserialized snapshot):
+    /// equal array lengths, ids strictly increasing and below `count`, finite prescribed
+    /// velocities. A set that passes cannot make the integrator index out of bounds.
+    pub fn validate(&self, count: usize) -> Result<(), IntegratorError> {
+        let n = self.ids.len();
+        for (name, len) in [
+            ("constraint dofs", self.dofs.len()),
+            ("constraint reactions", self.reactions.len()),
+        ] {
+            if len != n {
+                return Err(IntegratorError::LengthMismatch {
+                    name,
+                    len,
+                    expected: n,
+                });
+            }
+        }
+        for (k, &id) in self.ids.iter().enumerate() {
+            if id as usize >= count {
+                return Err(IntegratorError::UnknownParticle {
+                    particle: ParticleId(id),
+                    count,
+                });
+            }
+            if k > 0 && self.ids[k - 1] >= id {
+                return Err(IntegratorError::InvalidParameter {
+                    name: "constrained particle id (strictly increasing)",
+                    value: f64::from(id),
+                    min: f64::from(self.ids[k - 1]) + 1.0,
+                    max: count as f64 - 1.0,
+                });
+            }
+        }
+        for d in &self.dofs {
+            for dof in [d.x, d.y, d.rotation] {
+                if let Dof::Velocity(v) = dof
+                    && !v.is_finite()
+                {
+                    return Err(IntegratorError::InvalidParameter {
+                        name: "prescribed velocity",
+                        value: v,
+                        min: f64::MIN,
+                        max: f64::MAX,
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+
     pub(crate) fn parts_mut(&mut self) -> (&[u32], &[DofSet], &mut [Reaction]) {
         (&self.ids, &self.dofs, &mut self.reactions)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn validate_rejects_what_set_cannot_build() {
+        let mut c = Constraints::new();
+        c.set(ParticleId(2), DofSet::FIXED, 5).unwrap();
+        c.set(ParticleId(4), DofSet::translating(Vec2::X), 5)
+            .unwrap();
+        assert_eq!(c.validate(5), Ok(()));
+        assert!(matches!(
+            c.validate(4),
+            Err(IntegratorError::UnknownParticle { count: 4, .. })
+        ));
+        let mut unsorted = c.clone();
+        unsorted.ids.swap(0, 1);
+        assert!(matches!(
+            unsorted.validate(5),
+            Err(IntegratorError::InvalidParameter { .. })
+        ));
+        let mut short = c.clone();
+        short.reactions.pop();
+        assert!(matches!(
+            short.validate(5),
+            Err(IntegratorError::LengthMismatch {
+                len: 1,
+                expected: 2,
+                ..
+            })
+        ));
+        let mut nan = c;
+        nan.dofs[1].y = Dof::Velocity(f64::NAN);
+        assert!(matches!(
+            nan.validate(5),
+            Err(IntegratorError::InvalidParameter {
+                name: "prescribed velocity",
+                ..
+            })
+        ));
     }
 }

@@ -122,9 +122,18 @@ impl<S: Serialize + DeserializeOwned, P: Serialize + DeserializeOwned> Specimen<
 
     /// Reads and validates a JSON specimen.
     pub fn load_json(path: &Path) -> Result<Self, PackingError> {
-        let bytes = read(path)?;
-        let s: Self = serde_json::from_slice(&bytes)
-            .map_err(|e| PackingError::InvalidSpecimen(format!("{}: {e}", path.display())))?;
+        Self::decode_json(&read(path)?, &path.display().to_string())
+    }
+
+    /// Parses and validates a JSON specimen from `bytes` (any bytes: malformed input is an
+    /// error, never a panic).
+    pub fn from_json_bytes(bytes: &[u8]) -> Result<Self, PackingError> {
+        Self::decode_json(bytes, "specimen JSON")
+    }
+
+    fn decode_json(bytes: &[u8], origin: &str) -> Result<Self, PackingError> {
+        let s: Self = serde_json::from_slice(bytes)
+            .map_err(|e| PackingError::InvalidSpecimen(format!("{origin}: {e}")))?;
         s.validate()?;
         Ok(s)
     }
@@ -139,14 +148,22 @@ impl<S: Serialize + DeserializeOwned, P: Serialize + DeserializeOwned> Specimen<
     /// Reads and validates a binary specimen. Size fields are bounded by the file length, so
     /// a corrupted file is an error, not an allocation failure.
     pub fn load_binary(path: &Path) -> Result<Self, PackingError> {
+        Self::decode_binary(&read(path)?, &path.display().to_string())
+    }
+
+    /// Decodes and validates a binary specimen from `bytes` (see [`Specimen::load_binary`]).
+    pub fn from_binary_bytes(bytes: &[u8]) -> Result<Self, PackingError> {
+        Self::decode_binary(bytes, "binary specimen")
+    }
+
+    fn decode_binary(bytes: &[u8], origin: &str) -> Result<Self, PackingError> {
         use bincode::Options;
-        let bytes = read(path)?;
         let s: Self = bincode::DefaultOptions::new()
             .with_fixint_encoding()
             .allow_trailing_bytes()
             .with_limit(bytes.len() as u64 * 8 + 1024)
-            .deserialize(&bytes)
-            .map_err(|e| PackingError::InvalidSpecimen(format!("{}: {e}", path.display())))?;
+            .deserialize(bytes)
+            .map_err(|e| PackingError::InvalidSpecimen(format!("{origin}: {e}")))?;
         s.validate()?;
         Ok(s)
     }
@@ -159,17 +176,14 @@ fn read(path: &Path) -> Result<Vec<u8>, PackingError> {
     })
 }
 
-/// Writes `bytes` to a temporary file next to `path`, then renames it over `path`.
+/// Writes `bytes` to a temporary file next to `path`, syncs it and renames it over `path`
+/// ([`mesodem_core::write_atomic`], with the error as a [`PackingError::Io`]); on failure the
+/// old file is untouched and no temporary file is left.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), PackingError> {
-    let io = |source: std::io::Error| PackingError::Io {
+    mesodem_core::write_atomic(path, bytes).map_err(|source| PackingError::Io {
         path: path.display().to_string(),
         source,
-    };
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(format!(".tmp{}", std::process::id()));
-    let tmp = std::path::PathBuf::from(tmp);
-    std::fs::write(&tmp, bytes).map_err(io)?;
-    std::fs::rename(&tmp, path).map_err(io)
+    })
 }
 
 /// The particles of the largest cluster connected by flat joints with at least one bonded

@@ -8,9 +8,12 @@
 
 use mesodem_contact::BreakEvents;
 use mesodem_core::{ContactId, ParticleId, Real, Vec2};
+use serde::{Deserialize, Serialize};
+
+use crate::SceneError;
 
 /// What one contact contributed in the last force pass.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct ContactSlot {
     /// Force on body 2 (N); body 1 receives its negative.
     pub force: Vec2,
@@ -215,6 +218,60 @@ impl<S> ContactStore<S> {
         self.slots.resize(self.pairs.len(), ContactSlot::default());
     }
 
+    /// The pairs, states and slots in storage order, for a snapshot.
+    pub(crate) fn to_store_state(&self) -> StoreState<S>
+    where
+        S: Clone,
+    {
+        StoreState {
+            pairs: self.pairs.clone(),
+            states: self.states.clone(),
+            slots: self.slots.clone(),
+        }
+    }
+
+    /// Replaces the store by `state` after checking it: equal lengths, pairs strictly
+    /// increasing with `a < first_bound`, `b < n`, and `a < b` when `ordered` (disk–disk
+    /// pairs). With `adjacency` the CSR rows of `n` particles are rebuilt. On error the store
+    /// is unchanged.
+    pub(crate) fn restore(
+        &mut self,
+        state: StoreState<S>,
+        n: usize,
+        first_bound: usize,
+        ordered: bool,
+        adjacency: bool,
+    ) -> Result<(), SceneError> {
+        let StoreState {
+            pairs,
+            states,
+            slots,
+        } = state;
+        if states.len() != pairs.len() || slots.len() != pairs.len() {
+            return Err(SceneError::SnapshotMismatch {
+                what: "contact states or slots per pair",
+                snapshot: states.len().min(slots.len()) as f64,
+                scene: pairs.len() as f64,
+            });
+        }
+        for (k, &(a, b)) in pairs.iter().enumerate() {
+            let in_range = (a as usize) < first_bound && (b as usize) < n && (!ordered || a < b);
+            if !in_range || (k > 0 && pairs[k - 1] >= (a, b)) {
+                return Err(SceneError::InvalidSnapshot {
+                    what: "contact pair out of range, out of order or repeated",
+                    index: k,
+                });
+            }
+        }
+        self.pairs = pairs;
+        self.states = states;
+        self.slots = slots;
+        if adjacency {
+            self.rebuild_csr(n);
+        }
+        Ok(())
+    }
+
     fn rebuild_csr(&mut self, n: usize) {
         self.csr_start.clear();
         self.csr_start.resize(n + 1, 0);
@@ -236,4 +293,16 @@ impl<S> ContactStore<S> {
             fill[j as usize] += 1;
         }
     }
+}
+
+/// A contact store as saved in a snapshot: the pairs in storage order, their states (`None`:
+/// a candidate pair not in contact) and the slots of the last force pass.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StoreState<S> {
+    /// Pairs `(i, j)` (disk–disk, i < j) or `(wall, particle)`, strictly increasing.
+    pub pairs: Vec<(u32, u32)>,
+    /// One state per pair.
+    pub states: Vec<Option<S>>,
+    /// One slot per pair.
+    pub slots: Vec<ContactSlot>,
 }

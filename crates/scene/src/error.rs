@@ -84,6 +84,34 @@ pub enum SceneError {
         /// Its message.
         message: String,
     },
+    /// A snapshot was written in another layout version.
+    #[error("scene snapshot format {found} is not the supported format {supported}")]
+    SnapshotFormat {
+        /// Version found in the snapshot.
+        found: u32,
+        /// Version this build reads.
+        supported: u32,
+    },
+    /// A snapshot does not belong to this scene: a count or a fixed parameter differs.
+    #[error(
+        "scene snapshot does not match the scene: {what} is {snapshot} in the snapshot, {scene} in the scene"
+    )]
+    SnapshotMismatch {
+        /// What differs (`"particle count"`, `"skin"`, …).
+        what: &'static str,
+        /// Its value in the snapshot.
+        snapshot: f64,
+        /// Its value in the scene.
+        scene: f64,
+    },
+    /// A snapshot is internally inconsistent (corrupt or built by hand).
+    #[error("invalid scene snapshot: {what} (entry {index})")]
+    InvalidSnapshot {
+        /// What is wrong.
+        what: &'static str,
+        /// The offending entry (particle, pair, wall, …).
+        index: usize,
+    },
     /// An integrator value was rejected.
     #[error(transparent)]
     Integrator {

@@ -11,13 +11,14 @@ pub mod scene;
 pub mod walls;
 
 pub use body_force::{BodyForce, Gravity};
-pub use contact_store::{ContactSlot, ContactStore};
+pub use contact_store::{ContactSlot, ContactStore, StoreState};
 pub use error::SceneError;
 pub use loading::{AppliedLoad, AppliedLoads, Grip, Grips, Loading, PointLoads};
 pub use neighbour_grid::{NeighbourGrid, brute_force_pairs};
 pub use observer::{Every, Observer, ObserverError};
 pub use scene::{
-    BalanceParams, BalanceReport, Crack, Scene, SceneBuilder, SceneParams, StepReport,
+    BalanceParams, BalanceReport, Crack, PartState, SCENE_STATE_FORMAT, Scene, SceneBuilder,
+    SceneParams, SceneState, SceneStateOf, StepReport,
 };
 pub use walls::{NoWallLaw, Wall, WallSet, WallShape, Walls, disk_arc, disk_segment};
 

@@ -5,8 +5,8 @@ use mesodem_core::{ParticleId, Real, Vec2};
 use mesodem_integrator::{Constraints, DofSet, Reaction};
 use serde::{Deserialize, Serialize};
 
-use crate::SceneError;
 use crate::error::in_closed;
+use crate::{PartState, SceneError};
 
 /// A force and torque applied to one particle during one step.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -162,6 +162,34 @@ impl Loading for Grips {
     }
 }
 
+/// The grips' state is their current final velocities (members and ramps are fixed at
+/// construction).
+impl PartState for Grips {
+    type State = Vec<Vec2>;
+    fn state(&self) -> Vec<Vec2> {
+        self.grips.iter().map(|g| g.velocity).collect()
+    }
+    fn restore_state(&mut self, state: Vec<Vec2>) -> Result<(), SceneError> {
+        if state.len() != self.grips.len() {
+            return Err(SceneError::SnapshotMismatch {
+                what: "grip count",
+                snapshot: state.len() as f64,
+                scene: self.grips.len() as f64,
+            });
+        }
+        if let Some(k) = state.iter().position(|v| !v.is_finite()) {
+            return Err(SceneError::InvalidSnapshot {
+                what: "non-finite grip velocity",
+                index: k,
+            });
+        }
+        for (g, v) in self.grips.iter_mut().zip(state) {
+            g.velocity = v;
+        }
+        Ok(())
+    }
+}
+
 /// Constant point forces and torques.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct PointLoads {
@@ -187,6 +215,15 @@ impl PointLoads {
         in_closed("load force.y", load.force.y, f64::MIN, f64::MAX)?;
         in_closed("load torque", load.torque, f64::MIN, f64::MAX)?;
         self.loads.push(load);
+        Ok(())
+    }
+}
+
+/// Point loads are constant: nothing to save.
+impl PartState for PointLoads {
+    type State = ();
+    fn state(&self) {}
+    fn restore_state(&mut self, (): ()) -> Result<(), SceneError> {
         Ok(())
     }
 }

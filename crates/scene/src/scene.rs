@@ -2,7 +2,7 @@
 //! walls, body force and loading, stepped deterministically in parallel.
 
 use mesodem_contact::{BreakMode, ContactKinematics, ContactLaw, InstallBond};
-use mesodem_core::{ParticleId, Particles, Real, Vec2};
+use mesodem_core::{ParticleId, Particles, Real, Vec2, WallId};
 use mesodem_integrator::{
     Constraints, DofStiffness, EnergyLedger, INTEGRATOR_CHUNK, Integrator, IntegratorError,
     IntegratorParams, PartialSums, ParticleChunk, StepSums, TimeStepParams, WorkSums,
@@ -15,7 +15,13 @@ use crate::contact_store::{ContactSlot, ContactStore};
 use crate::error::in_closed;
 use crate::force_pass::{self, ContactSums, advance_contact, disk};
 use crate::walls::moment_about;
-use crate::{AppliedLoads, BodyForce, Loading, NeighbourGrid, Observer, SceneError, Walls};
+use crate::{
+    AppliedLoads, BodyForce, Loading, NeighbourGrid, Observer, SceneError, WallSet, Walls,
+};
+
+mod snapshot;
+
+pub use snapshot::{PartState, SCENE_STATE_FORMAT, SceneState, SceneStateOf};
 
 /// Run-time parameters of a scene.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -400,6 +406,15 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> SceneBuilder<L, W, G, D>
             }
         }
         Ok(scene)
+    }
+}
+
+impl<L: ContactLaw, WL: ContactLaw, G: BodyForce, D: Loading> Scene<L, WallSet<WL>, G, D> {
+    /// Sets the velocity of wall `id` (m/s) without forcing a neighbour rebuild: the walls'
+    /// travel since the last rebuild already triggers one when needed (a loading ramp changes
+    /// the speed every step).
+    pub fn set_wall_velocity(&mut self, id: WallId, velocity: Vec2) -> Result<(), SceneError> {
+        self.walls.set_velocity(id, velocity)
     }
 }
 

@@ -8,8 +8,8 @@ use mesodem_contact::ContactLaw;
 use mesodem_core::{Real, Vec2, WallId, cross};
 use serde::{Deserialize, Serialize};
 
-use crate::SceneError;
 use crate::error::in_closed;
+use crate::{PartState, SceneError};
 
 /// The optional wall part of a scene. `()` is "no walls" and costs nothing.
 pub trait Walls: Send + Sync {
@@ -326,6 +326,71 @@ impl<WL: ContactLaw> Walls for WallSet<WL> {
     fn set_reaction(&mut self, w: usize, force: Vec2, moment: Real) {
         self.walls[w].reaction_force = force;
         self.walls[w].reaction_moment = moment;
+    }
+}
+
+/// The walls' state is their current shape, velocity, displacement and last reaction; the
+/// restored walls must have the same count, kinds and arc geometry.
+impl<WL: ContactLaw> PartState for WallSet<WL> {
+    type State = Vec<Wall>;
+    fn state(&self) -> Vec<Wall> {
+        self.walls.clone()
+    }
+    fn restore_state(&mut self, state: Vec<Wall>) -> Result<(), SceneError> {
+        if state.len() != self.walls.len() {
+            return Err(SceneError::SnapshotMismatch {
+                what: "wall count",
+                snapshot: state.len() as f64,
+                scene: self.walls.len() as f64,
+            });
+        }
+        for (k, (new, old)) in state.iter().zip(&self.walls).enumerate() {
+            let same_kind = match (new.shape, old.shape) {
+                (WallShape::Segment { .. }, WallShape::Segment { .. }) => true,
+                (
+                    WallShape::Arc {
+                        radius,
+                        start,
+                        sweep,
+                        ..
+                    },
+                    WallShape::Arc {
+                        radius: r,
+                        start: s,
+                        sweep: w,
+                        ..
+                    },
+                ) => {
+                    radius.to_bits() == r.to_bits()
+                        && start.to_bits() == s.to_bits()
+                        && sweep.to_bits() == w.to_bits()
+                }
+                _ => false,
+            };
+            if !same_kind {
+                return Err(SceneError::InvalidSnapshot {
+                    what: "wall kind or arc geometry differs from the scene's",
+                    index: k,
+                });
+            }
+            let points = match new.shape {
+                WallShape::Segment { a, b } => [a, b],
+                WallShape::Arc { centre, .. } => [centre, centre],
+            };
+            let finite = points
+                .iter()
+                .chain([&new.velocity, &new.displacement, &new.reaction_force])
+                .all(|v| v.is_finite())
+                && new.reaction_moment.is_finite();
+            if !finite {
+                return Err(SceneError::InvalidSnapshot {
+                    what: "non-finite wall position, velocity, displacement or reaction",
+                    index: k,
+                });
+            }
+        }
+        self.walls = state;
+        Ok(())
     }
 }
 

@@ -4,12 +4,17 @@ use mesodem_core::{Real, Vec2};
 use serde::{Deserialize, Serialize};
 
 use super::params::MAX_ELEMENTS;
-use crate::BreakMode;
+use crate::error::check;
+use crate::{BreakMode, ContactError};
 
 /// History of one flat-jointed interface: fixed geometry and stiffness from installation, the
 /// accumulated relative motion, and per-element bond flags and shear forces (bit e of each mask
 /// is element e; elements are numbered along +t̂ from ξ = −R).
+///
+/// Deserializing checks the state ([`FlatJointState::validate`]): a state read from a specimen
+/// or checkpoint file that the law could not use is a decoding error, not a panic later.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "StoredFlatJointState")]
 pub struct FlatJointState {
     /// Normal stiffness per unit area k_n (Pa/m).
     pub kn: Real,
@@ -43,7 +48,114 @@ pub struct FlatJointState {
     pub shear: [Real; MAX_ELEMENTS],
 }
 
+/// The fields of a [`FlatJointState`] as stored, before [`FlatJointState::validate`].
+#[derive(Deserialize)]
+struct StoredFlatJointState {
+    /// Normal stiffness per unit area k_n (Pa/m).
+    kn: Real,
+    /// Shear stiffness per unit area k_s (Pa/m).
+    ks: Real,
+    /// Interface half-length R = λ·min(R₁, R₂) (m).
+    radius: Real,
+    /// Contact gap g_c at installation (m).
+    installed_gap: Real,
+    /// Initial surface gap g₀ (m).
+    initial_gap: Real,
+    /// Contact normal n̂ at installation.
+    installed_normal: Vec2,
+    /// Rotation of body 1 since installation, ∫ω₁dt (rad).
+    rotation1: Real,
+    /// Rotation of body 2 since installation, ∫ω₂dt (rad).
+    rotation2: Real,
+    /// Relative shear displacement δ_s since installation at the last update (m).
+    shear_displacement: Real,
+    /// Number of elements N_r.
+    elements: u8,
+    /// Bonded elements.
+    bonded: u32,
+    /// Elements that broke in tension.
+    broken_tension: u32,
+    /// Elements that broke in shear.
+    broken_shear: u32,
+    /// Unbonded elements whose shear force sat on the Coulomb limit at the last update.
+    slipping: u32,
+    /// Element shear forces on body 2 along t̂ (N); entries past `elements` stay zero.
+    shear: [Real; MAX_ELEMENTS],
+}
+
+impl TryFrom<StoredFlatJointState> for FlatJointState {
+    type Error = ContactError;
+    fn try_from(f: StoredFlatJointState) -> Result<Self, ContactError> {
+        let s = Self {
+            kn: f.kn,
+            ks: f.ks,
+            radius: f.radius,
+            installed_gap: f.installed_gap,
+            initial_gap: f.initial_gap,
+            installed_normal: f.installed_normal,
+            rotation1: f.rotation1,
+            rotation2: f.rotation2,
+            shear_displacement: f.shear_displacement,
+            elements: f.elements,
+            bonded: f.bonded,
+            broken_tension: f.broken_tension,
+            broken_shear: f.broken_shear,
+            slipping: f.slipping,
+            shear: f.shear,
+        };
+        s.validate()?;
+        Ok(s)
+    }
+}
+
 impl FlatJointState {
+    /// Checks what the law relies on: 1 ≤ `elements` ≤ [`MAX_ELEMENTS`], every mask within
+    /// the element bits, finite values, `kn`, `ks` and `radius` > 0. Installed states always
+    /// pass; the check guards states read from files.
+    pub fn validate(&self) -> Result<(), ContactError> {
+        let n = usize::from(self.elements);
+        if n == 0 || n > MAX_ELEMENTS {
+            return Err(ContactError::ElementCount {
+                value: n,
+                max: MAX_ELEMENTS,
+            });
+        }
+        let all = (1u32 << n) - 1;
+        for (name, mask) in [
+            ("bonded", self.bonded),
+            ("broken_tension", self.broken_tension),
+            ("broken_shear", self.broken_shear),
+            ("slipping", self.slipping),
+        ] {
+            if mask & !all != 0 {
+                return Err(ContactError::OutOfRange {
+                    name,
+                    value: f64::from(mask),
+                    range: "a bit mask of the elements (bits below `elements`)",
+                });
+            }
+        }
+        for (name, v) in [("kn", self.kn), ("ks", self.ks), ("radius", self.radius)] {
+            check(name, v, "(0, ∞)", |v| v > 0.0)?;
+        }
+        let rest = [
+            ("installed_gap", self.installed_gap),
+            ("initial_gap", self.initial_gap),
+            ("installed_normal.x", self.installed_normal.x),
+            ("installed_normal.y", self.installed_normal.y),
+            ("rotation1", self.rotation1),
+            ("rotation2", self.rotation2),
+            ("shear_displacement", self.shear_displacement),
+        ];
+        for (name, v) in rest {
+            check(name, v, "(-∞, ∞)", |_| true)?;
+        }
+        for &v in &self.shear {
+            check("shear", v, "(-∞, ∞)", |_| true)?;
+        }
+        Ok(())
+    }
+
     /// Surface gap at the interface centre, g_s = g₀ + g_c − g_c(installation) (m).
     #[inline]
     #[must_use]
