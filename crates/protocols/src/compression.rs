@@ -11,11 +11,13 @@
 use mesodem_contact::ContactLaw;
 use mesodem_core::Vec2;
 use mesodem_packing::Specimen;
-use mesodem_scene::{Scene, WallSet};
+use mesodem_scene::{CompressionScene, Scene, WallSet};
+use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
+use crate::checkpoint::{Checkpointer, Progress, specimen_identity};
 use crate::error::{fraction, in_range, positive};
-use crate::loading_loop::{Sample, StopRule, drive};
+use crate::loading_loop::{Ramp, Sample, Saver, StopRule, drive};
 use crate::measurements::{secant, secant_window};
 use crate::specimen_input::prepare;
 use crate::strain_gauge::{Gauge, region_gauge};
@@ -25,13 +27,16 @@ use crate::{
 };
 
 /// Configuration of the compression test; defaults are the paper's values.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct CompressionConfig {
     /// Speed of each platen toward the centre (m/s; paper 10 mm/s).
     pub platen_velocity: f64,
     /// Stop when the stress falls below this fraction of the peak after the peak (paper 0.7).
     pub post_peak_fraction: f64,
+    /// Duration of the smooth start of the platens (s, ≥ 0; a half-cosine ramp from rest to
+    /// full speed). Default 4e-5 s, about four P-wave transits of the 40 mm prism (c ≈ 4 km/s).
+    pub ramp_time: f64,
     /// Optional axial-strain limit (-) that also ends the test (elastic-only runs).
     pub max_strain: Option<f64>,
     /// Secant-modulus window as fractions of the peak stress (default 10 % and 40 %).
@@ -51,6 +56,7 @@ impl Default for CompressionConfig {
     fn default() -> Self {
         Self {
             platen_velocity: 10e-3,
+            ramp_time: 4e-5,
             post_peak_fraction: 0.7,
             max_strain: None,
             modulus_window: [0.1, 0.4],
@@ -71,6 +77,7 @@ impl ProtocolConfig for CompressionConfig {
             1e3,
             "[1e-9, 1e3] m/s",
         )?;
+        in_range("ramp_time", self.ramp_time, 0.0, 1.0, "[0, 1] s")?;
         fraction("post_peak_fraction", self.post_peak_fraction)?;
         if let Some(e) = self.max_strain {
             in_range("max_strain", e, 1e-12, 0.5, "(0, 0.5]")?;
@@ -144,7 +151,9 @@ pub struct CompressionResult {
 }
 
 /// Runs the compression test on `specimen` under `law`; platen contacts follow `wall_law`
-/// (frictionless: give it μ = 0).
+/// (frictionless: give it μ = 0). With `config.run.checkpoint` it writes checkpoints and, with
+/// `resume`, continues from an existing one (bitwise the uninterrupted result; see
+/// [`crate::checkpoint`]).
 pub fn run_compression<L, WL, P>(
     specimen: &Specimen<L::State, P>,
     law: L,
@@ -153,9 +162,20 @@ pub fn run_compression<L, WL, P>(
 ) -> Result<CompressionResult, ProtocolError>
 where
     L: ContactLaw,
+    L::State: Serialize + DeserializeOwned,
     WL: ContactLaw,
+    WL::State: Serialize + DeserializeOwned,
 {
     config.validate()?;
+    let identity = CompressionConfig {
+        run: config.run.identity(),
+        ..config.clone()
+    };
+    let ck = Checkpointer::new(
+        config.run.checkpoint.as_ref(),
+        "compression",
+        &(identity, specimen_identity(specimen)),
+    )?;
     let prep = prepare(specimen)?;
     let run = &config.run;
     let width = prep.max.x - prep.min.x;
@@ -204,11 +224,36 @@ where
         .configure(builder, prep.mean_radius, run.damping)?
         .build()?;
 
+    let mut resume = None;
+    if let Some(ck) = &ck
+        && let Some(c) = ck.load::<_, CompressionSample, ()>()?
+    {
+        ck.restore(&mut scene, c.scene)?;
+        resume = Some(ck.check_progress(c.progress, &scene, run.max_steps)?);
+    }
+    let mut write = |s: &CompressionScene<L, WL>, p: &Progress<CompressionSample>| match &ck {
+        Some(ck) => ck.save(&s.snapshot(), &(), Some(p)),
+        None => Ok(()),
+    };
+    let save = ck.as_ref().map(|c| Saver {
+        every: c.every(),
+        write: &mut write,
+    });
+
     let rule = StopRule {
         post_peak_fraction: config.post_peak_fraction,
         limit: config.max_strain,
     };
-    let driven = drive(&mut scene, run, rule, |s| {
+    let mut speed = |s: &mut CompressionScene<L, WL>, f: f64| -> Result<(), ProtocolError> {
+        s.set_wall_velocity(bottom, Vec2::new(0.0, f * v))?;
+        s.set_wall_velocity(top, Vec2::new(0.0, -f * v))?;
+        Ok(())
+    };
+    let ramp = Ramp {
+        time: config.ramp_time,
+        set: &mut speed,
+    };
+    let driven = drive(&mut scene, run, rule, resume, save, ramp, |s| {
         let walls = s.walls();
         let (Some(fb), Some(ft)) = (walls.wall(bottom), walls.wall(top)) else {
             return Err(ProtocolError::EmptyGauge { gauge: "platens" });
@@ -247,7 +292,7 @@ where
         region_poisson = secant(&ryy, &rxx, w);
     }
     Ok(CompressionResult {
-        config: *config,
+        config: config.clone(),
         curve: driven.curve,
         samples: driven.extras,
         measurements,

@@ -59,6 +59,14 @@ pub enum ProtocolError {
         /// The cap.
         max_steps: u64,
     },
+    /// A checkpoint cannot be used (corrupt, of another run, inconsistent).
+    #[error("checkpoint {path}: {source}")]
+    Checkpoint {
+        /// The checkpoint file.
+        path: String,
+        /// What is wrong with it.
+        source: crate::CheckpointError,
+    },
     /// The scene failed to build or diverged.
     #[error(transparent)]
     Scene(#[from] SceneError),

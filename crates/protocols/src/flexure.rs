@@ -13,17 +13,22 @@
 use mesodem_contact::ContactLaw;
 use mesodem_core::Vec2;
 use mesodem_packing::Specimen;
-use mesodem_scene::{BalanceParams, Gravity, Scene, WallSet};
+use mesodem_scene::{BalanceParams, FlexureScene, Gravity, Scene, SceneError, WallSet};
+use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
 use crate::beam_theory::{flexural_strain, flexural_stress};
+use crate::checkpoint::{Checkpointer, Progress, specimen_identity};
 use crate::compression::validate_window;
 use crate::error::{fraction, in_range, positive};
-use crate::loading_loop::{Sample, StopRule, drive};
+use crate::loading_loop::{Ramp, Sample, Saver, StopRule, drive};
 use crate::measurements::{secant, secant_window};
 use crate::specimen_input::prepare;
 use crate::strain_gauge::Gauge;
-use crate::{CurvePoint, Measurements, ProtocolConfig, ProtocolError, RunConfig};
+use crate::{
+    Checkpoint, CheckpointError, CurvePoint, FlexureStage, GaugeState, Measurements,
+    ProtocolConfig, ProtocolError, RunConfig,
+};
 
 /// Which deflection enters the flexural strain and the stop rule.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -38,11 +43,16 @@ pub enum DeflectionReference {
 
 /// Configuration of the four-point flexure test; defaults are the paper's beam (45 × 10 mm)
 /// where the paper gives values. Use [`FlexureConfig::scaled`] for a scaled beam.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct FlexureConfig {
     /// Downward speed of each punch (m/s; paper 5 mm/s).
     pub punch_velocity: f64,
+    /// Duration of the smooth start of the punches (s, ≥ 0; a half-cosine ramp from rest to
+    /// full speed). Default 2e-4 s, about two periods of the first bending mode of the paper's
+    /// beam (T₁ ≈ 2.2(L/d)L/c ≈ 90 µs for span 40 mm, depth 10 mm, c ≈ 4 km/s); scaled with
+    /// the beam by [`FlexureConfig::scaled`].
+    pub ramp_time: f64,
     /// Distance of each support centre from its end of the beam (m; paper 2.5 mm).
     pub support_inset: f64,
     /// Support radius (m; default 1 mm, not given by the paper).
@@ -82,6 +92,7 @@ impl Default for FlexureConfig {
     fn default() -> Self {
         Self {
             punch_velocity: 5e-3,
+            ramp_time: 2e-4,
             support_inset: 2.5e-3,
             support_radius: 1e-3,
             punch_radius: 1e-3,
@@ -110,6 +121,7 @@ impl FlexureConfig {
         self.support_radius *= factor;
         self.punch_radius *= factor;
         self.gauge_width *= factor;
+        self.ramp_time *= factor;
         self
     }
 }
@@ -123,6 +135,7 @@ impl ProtocolConfig for FlexureConfig {
             1e3,
             "[1e-9, 1e3] m/s",
         )?;
+        in_range("ramp_time", self.ramp_time, 0.0, 1.0, "[0, 1] s")?;
         positive("support_inset", self.support_inset)?;
         positive("support_radius", self.support_radius)?;
         positive("punch_radius", self.punch_radius)?;
@@ -213,7 +226,9 @@ pub struct FlexureResult {
 }
 
 /// Runs the four-point flexure test on the beam `specimen` under `law`; supports and punches
-/// use `wall_law`.
+/// use `wall_law`. With `config.run.checkpoint` it writes checkpoints during seating and
+/// loading and, with `resume`, continues from an existing one (bitwise the uninterrupted
+/// result; see [`crate::checkpoint`]).
 pub fn run_flexure<L, WL, P>(
     specimen: &Specimen<L::State, P>,
     law: L,
@@ -222,7 +237,9 @@ pub fn run_flexure<L, WL, P>(
 ) -> Result<FlexureResult, ProtocolError>
 where
     L: ContactLaw + Clone,
+    L::State: Serialize + DeserializeOwned,
     WL: ContactLaw + Clone,
+    WL::State: Serialize + DeserializeOwned,
 {
     config.validate()?;
     let prep = prepare(specimen)?;
@@ -267,6 +284,11 @@ where
     ];
     let gravity = Gravity::new(Vec2::new(0.0, -config.gravity))?;
     let seat_damping = config.seat_damping.unwrap_or(run.damping);
+    // a different seating damping rebuilds the scene after seating
+    let rebuild = config
+        .seat_damping
+        .is_some_and(|a| (a - run.damping).abs() > f64::EPSILON);
+    let loading_damping = if rebuild { run.damping } else { seat_damping };
     let mean_radius = prep.mean_radius;
     let build = |particles, contacts, walls, damping| -> Result<_, ProtocolError> {
         let b = Scene::builder(particles, law.clone())
@@ -275,49 +297,161 @@ where
             .contacts(contacts);
         Ok(run.configure(b, mean_radius, damping)?.build()?)
     };
-    let mut scene = build(prep.particles, prep.contacts, walls, seat_damping)?;
     let balance = BalanceParams::new(config.seat_tolerance, config.seat_max_cycles)?;
-    let seat = scene.solve_balanced(&balance, &mut [])?;
-    let reactions = |s: &Scene<L, WallSet<WL>, Gravity>, ids: &[mesodem_core::WallId; 2]| {
+    let reactions = |s: &FlexureScene<L, WL>, ids: &[mesodem_core::WallId; 2]| {
         let w = s.walls();
         let f = |k: usize| w.reaction(ids[k]).map_or(0.0, |(f, _)| f.y);
         [f(0), f(1)]
     };
-    let seated = reactions(&scene, &supports).map(|f| -f);
-    if config
-        .seat_damping
-        .is_some_and(|a| (a - run.damping).abs() > f64::EPSILON)
-    {
-        let dt = scene.dt();
-        let particles = scene.particles().clone();
-        let contacts = scene.contacts().to_states();
-        let walls = scene.walls().clone();
-        scene = build(particles, contacts, walls, run.damping)?;
-        scene.set_time_step(dt)?;
-    }
-    for &p in &punches {
-        scene
-            .walls_mut()
-            .set_velocity(p, Vec2::new(0.0, -config.punch_velocity))?;
-    }
-
-    let p = scene.particles();
-    let depth_reach = config.gauge_depth_radii * prep.mean_radius;
-    let bottom_now = p
-        .position
-        .iter()
-        .zip(&p.radius)
-        .fold(f64::INFINITY, |m, (x, r)| m.min(x.y - r));
-    let half = 0.5 * config.gauge_width;
-    let gauge_at = |name, xc: f64| {
-        Gauge::select(name, p, |x, r| {
-            (x.x - xc).abs() <= half && x.y - r <= bottom_now + depth_reach
-        })
+    let identity = FlexureConfig {
+        run: run.identity(),
+        ..config.clone()
     };
-    let mid = gauge_at("mid-span", xm)?;
-    let left = gauge_at("left support", xs[0])?;
-    let right = gauge_at("right support", xs[1])?;
+    let ck = Checkpointer::new(
+        run.checkpoint.as_ref(),
+        "flexure",
+        &(identity, specimen_identity(specimen)),
+    )?;
+    let loaded = match &ck {
+        Some(ck) => ck
+            .load::<_, FlexureSample, FlexureStage>()?
+            .map(|c| (ck, c)),
+        None => None,
+    };
+
+    let (seating_resume, loading_resume) = match loaded {
+        Some((
+            ck,
+            Checkpoint {
+                scene,
+                stage: FlexureStage::Seating { cycles },
+                ..
+            },
+        )) => (Some((ck, scene, cycles)), None),
+        Some((
+            ck,
+            Checkpoint {
+                scene,
+                stage: FlexureStage::Loading { seating, gauges },
+                progress,
+                ..
+            },
+        )) => (None, Some((ck, scene, seating, gauges, progress))),
+        None => (None, None),
+    };
+
+    let (mut scene, seating, [mid, left, right], resume) = match loading_resume {
+        Some((ck, state, seating, gauges, progress)) => {
+            let mut scene = build(prep.particles, prep.contacts, walls, loading_damping)?;
+            ck.restore(&mut scene, state)?;
+            let n = scene.particles().len();
+            let [m, l, r] = gauges;
+            let gauges = [
+                m.gauge("mid-span", n),
+                l.gauge("left support", n),
+                r.gauge("right support", n),
+            ];
+            let [m, l, r] = gauges.map(|g| g.map_err(|e| ck.error(e)));
+            let progress = ck.check_progress(progress, &scene, run.max_steps)?;
+            (scene, seating, [m?, l?, r?], Some(progress))
+        }
+        None => {
+            let mut scene = build(prep.particles, prep.contacts, walls, seat_damping)?;
+            let mut done = 0;
+            if let Some((ck, state, cycles)) = seating_resume {
+                ck.restore(&mut scene, state)?;
+                if cycles != scene.step_count() || cycles >= balance.max_cycles {
+                    return Err(ck.error(CheckpointError::Inconsistent {
+                        what: "seating cycles",
+                        value: cycles,
+                        limit: scene.step_count().min(balance.max_cycles - 1),
+                    }));
+                }
+                done = cycles;
+            }
+            // the balanced-state solve of `Scene::solve_balanced`, step for step, with
+            // checkpoints
+            let mut seat = None;
+            for cycles in done + 1..=balance.max_cycles {
+                scene.step()?;
+                let ratio = scene.report().ratio;
+                if ratio < balance.tol {
+                    seat = Some((cycles, ratio));
+                    break;
+                }
+                if let Some(ck) = &ck
+                    && cycles % ck.every() == 0
+                {
+                    let stage = FlexureStage::Seating { cycles };
+                    ck.save(&scene.snapshot(), &stage, None::<&Progress<FlexureSample>>)?;
+                }
+            }
+            let Some((cycles, ratio)) = seat else {
+                return Err(SceneError::NotBalanced {
+                    cycles: balance.max_cycles,
+                    ratio: scene.report().ratio,
+                    tol: balance.tol,
+                }
+                .into());
+            };
+            let support_reactions = reactions(&scene, &supports).map(|f| -f);
+            if rebuild {
+                let dt = scene.dt();
+                let particles = scene.particles().clone();
+                let contacts = scene.contacts().to_states();
+                let walls = scene.walls().clone();
+                scene = build(particles, contacts, walls, run.damping)?;
+                scene.set_time_step(dt)?;
+            }
+            for &p in &punches {
+                scene
+                    .walls_mut()
+                    .set_velocity(p, Vec2::new(0.0, -config.punch_velocity))?;
+            }
+            let p = scene.particles();
+            let depth_reach = config.gauge_depth_radii * prep.mean_radius;
+            let bottom_now = p
+                .position
+                .iter()
+                .zip(&p.radius)
+                .fold(f64::INFINITY, |m, (x, r)| m.min(x.y - r));
+            let half = 0.5 * config.gauge_width;
+            let gauge_at = |name, xc: f64| {
+                Gauge::select(name, p, |x, r| {
+                    (x.x - xc).abs() <= half && x.y - r <= bottom_now + depth_reach
+                })
+            };
+            let gauges = [
+                gauge_at("mid-span", xm)?,
+                gauge_at("left support", xs[0])?,
+                gauge_at("right support", xs[1])?,
+            ];
+            let seating = Seating {
+                cycles,
+                ratio,
+                support_reactions,
+            };
+            (scene, seating, gauges, None)
+        }
+    };
     let gauge_sizes = [mid.members.len(), left.members.len(), right.members.len()];
+
+    let stage = FlexureStage::Loading {
+        seating,
+        gauges: [
+            GaugeState::of(&mid),
+            GaugeState::of(&left),
+            GaugeState::of(&right),
+        ],
+    };
+    let mut write = |s: &FlexureScene<L, WL>, p: &Progress<FlexureSample>| match &ck {
+        Some(ck) => ck.save(&s.snapshot(), &stage, Some(p)),
+        None => Ok(()),
+    };
+    let save = ck.as_ref().map(|c| Saver {
+        every: c.every(),
+        write: &mut write,
+    });
 
     let limit = config.max_deflection_over_span * span;
     let rule = StopRule {
@@ -325,7 +459,17 @@ where
         limit: Some(limit),
     };
     let reference = config.deflection_reference;
-    let driven = drive(&mut scene, run, rule, |s| {
+    let mut speed = |s: &mut FlexureScene<L, WL>, f: f64| -> Result<(), ProtocolError> {
+        for &p in &punches {
+            s.set_wall_velocity(p, Vec2::new(0.0, -f * config.punch_velocity))?;
+        }
+        Ok(())
+    };
+    let ramp = Ramp {
+        time: config.ramp_time,
+        set: &mut speed,
+    };
+    let driven = drive(&mut scene, run, rule, resume, save, ramp, |s| {
         let pf = reactions(s, &punches);
         let load = pf[0] + pf[1];
         let sr = reactions(s, &supports).map(|f| -f);
@@ -371,7 +515,7 @@ where
         relative_stiffness = secant(&d_rel, &load, w);
     }
     Ok(FlexureResult {
-        config: *config,
+        config: config.clone(),
         curve: driven.curve,
         samples: driven.extras,
         measurements,
@@ -380,11 +524,7 @@ where
         span,
         load_span,
         depth,
-        seating: Seating {
-            cycles: seat.cycles,
-            ratio: seat.ratio,
-            support_reactions: seated,
-        },
+        seating,
         gauge_sizes,
     })
 }

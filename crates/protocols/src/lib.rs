@@ -2,6 +2,7 @@
 
 pub mod average_stress;
 pub mod beam_theory;
+pub mod checkpoint;
 pub mod compression;
 pub mod error;
 pub mod flexure;
@@ -17,6 +18,11 @@ pub mod work_precision;
 pub use average_stress::{Region, Tensor2, average_stress};
 pub use beam_theory::{
     SHEAR_COEFFICIENT_RECTANGLE, flexural_strain, flexural_stress, four_point_compliance,
+};
+pub use checkpoint::{
+    CHECKPOINT_FORMAT, CHECKPOINT_MAGIC, Checkpoint, CheckpointConfig, CheckpointError,
+    CompressionCheckpoint, FlexureCheckpoint, FlexureStage, GaugeState, Progress,
+    TensionCheckpoint,
 };
 pub use compression::{CompressionConfig, CompressionResult, CompressionSample, run_compression};
 pub use error::ProtocolError;

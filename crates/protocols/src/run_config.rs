@@ -8,11 +8,11 @@ use mesodem_scene::{BodyForce, Loading, SceneBuilder, Walls};
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
-use crate::ProtocolError;
 use crate::error::{in_range, positive};
+use crate::{CheckpointConfig, ProtocolError};
 
 /// Integration and bookkeeping settings of one test run (the `[run]` table of a config).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct RunConfig {
     /// Cundall local damping coefficient α during loading, in [0, 1) (Yang et al. 2026,
@@ -32,6 +32,9 @@ pub struct RunConfig {
     pub max_steps: u64,
     /// Worker threads (results do not depend on it), in [1, 1024].
     pub threads: usize,
+    /// Checkpoints of the run and restart from them (the `[run.checkpoint]` table; default
+    /// none). See [`crate::checkpoint`].
+    pub checkpoint: Option<CheckpointConfig>,
 }
 
 impl Default for RunConfig {
@@ -44,6 +47,7 @@ impl Default for RunConfig {
             sample_every: 100,
             max_steps: 20_000_000,
             threads: 1,
+            checkpoint: None,
         }
     }
 }
@@ -84,6 +88,9 @@ impl RunConfig {
             });
         }
         in_range("run.threads", self.threads as f64, 1.0, 1024.0, "[1, 1024]")?;
+        if let Some(c) = &self.checkpoint {
+            c.validate()?;
+        }
         Ok(())
     }
 
@@ -117,6 +124,16 @@ impl RunConfig {
             Some(dt) => b.time_step(dt),
             None => b,
         })
+    }
+
+    /// This configuration as it enters a checkpoint fingerprint: without the checkpoint
+    /// settings and with one thread (results do not depend on either).
+    pub(crate) fn identity(&self) -> Self {
+        Self {
+            checkpoint: None,
+            threads: 1,
+            ..self.clone()
+        }
     }
 
     /// Time-step safety parameters.

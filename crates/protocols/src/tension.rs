@@ -11,12 +11,14 @@
 use mesodem_contact::ContactLaw;
 use mesodem_core::Vec2;
 use mesodem_packing::Specimen;
-use mesodem_scene::{Grips, Scene};
+use mesodem_scene::{Grips, Scene, TensionScene};
+use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
+use crate::checkpoint::{Checkpointer, Progress, specimen_identity};
 use crate::compression::validate_window;
 use crate::error::{fraction, in_range};
-use crate::loading_loop::{Sample, StopRule, drive};
+use crate::loading_loop::{Ramp, Sample, Saver, StopRule, drive};
 use crate::measurements::{secant, secant_window};
 use crate::specimen_input::prepare;
 use crate::strain_gauge::{Gauge, region_gauge};
@@ -27,11 +29,14 @@ use crate::{
 
 /// Configuration of the direct tension test; defaults are the paper's values where it gives
 /// them.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct TensionConfig {
     /// Speed of each grip away from the centre (m/s; paper 10 mm/s).
     pub grip_velocity: f64,
+    /// Duration of the smooth start of the grips (s, ≥ 0; a half-cosine ramp from rest to
+    /// full speed). Default 4e-5 s, about four P-wave transits of the 40 mm prism (c ≈ 4 km/s).
+    pub ramp_time: f64,
     /// Height fraction of each grip (paper 0.05).
     pub grip_fraction: f64,
     /// Height fraction of the central measurement section (default 1/3; not given by the
@@ -55,6 +60,7 @@ impl Default for TensionConfig {
     fn default() -> Self {
         Self {
             grip_velocity: 10e-3,
+            ramp_time: 4e-5,
             grip_fraction: 0.05,
             section_fraction: 1.0 / 3.0,
             edge_gauge_radii: 1.0,
@@ -75,6 +81,7 @@ impl ProtocolConfig for TensionConfig {
             1e3,
             "[1e-9, 1e3] m/s",
         )?;
+        in_range("ramp_time", self.ramp_time, 0.0, 1.0, "[0, 1] s")?;
         in_range("grip_fraction", self.grip_fraction, 1e-4, 0.3, "(0, 0.3]")?;
         in_range(
             "section_fraction",
@@ -136,7 +143,9 @@ pub struct TensionResult {
     pub gauge_sizes: [usize; 4],
 }
 
-/// Runs the direct tension test on `specimen` under `law`.
+/// Runs the direct tension test on `specimen` under `law`. With `config.run.checkpoint` it
+/// writes checkpoints and, with `resume`, continues from an existing one (bitwise the
+/// uninterrupted result; see [`crate::checkpoint`]).
 pub fn run_tension<L, P>(
     specimen: &Specimen<L::State, P>,
     law: L,
@@ -144,8 +153,18 @@ pub fn run_tension<L, P>(
 ) -> Result<TensionResult, ProtocolError>
 where
     L: ContactLaw,
+    L::State: Serialize + DeserializeOwned,
 {
     config.validate()?;
+    let identity = TensionConfig {
+        run: config.run.identity(),
+        ..config.clone()
+    };
+    let ck = Checkpointer::new(
+        config.run.checkpoint.as_ref(),
+        "tension",
+        &(identity, specimen_identity(specimen)),
+    )?;
     let prep = prepare(specimen)?;
     let run = &config.run;
     let n = prep.particles.len();
@@ -190,11 +209,37 @@ where
         .configure(builder, prep.mean_radius, run.damping)?
         .build()?;
 
+    let mut resume = None;
+    if let Some(ck) = &ck
+        && let Some(c) = ck.load::<_, TensionSample, ()>()?
+    {
+        ck.restore(&mut scene, c.scene)?;
+        resume = Some(ck.check_progress(c.progress, &scene, run.max_steps)?);
+    }
+    let mut write = |s: &TensionScene<L>, p: &Progress<TensionSample>| match &ck {
+        Some(ck) => ck.save(&s.snapshot(), &(), Some(p)),
+        None => Ok(()),
+    };
+    let save = ck.as_ref().map(|c| Saver {
+        every: c.every(),
+        write: &mut write,
+    });
+
     let rule = StopRule {
         post_peak_fraction: config.post_peak_fraction,
         limit: config.max_strain,
     };
-    let driven = drive(&mut scene, run, rule, |s| {
+    let mut speed = |s: &mut TensionScene<L>, f: f64| -> Result<(), ProtocolError> {
+        let grips = s.loading_mut();
+        grips.set_velocity(gb, Vec2::new(0.0, -f * v))?;
+        grips.set_velocity(gt, Vec2::new(0.0, f * v))?;
+        Ok(())
+    };
+    let ramp = Ramp {
+        time: config.ramp_time,
+        set: &mut speed,
+    };
+    let driven = drive(&mut scene, run, rule, resume, save, ramp, |s| {
         let p = s.particles();
         let (sigma, _) = average_stress(p, s.contacts(), &section);
         let du = edge_top.mean_displacement(p).y - edge_bottom.mean_displacement(p).y;
@@ -224,7 +269,7 @@ where
         poisson = secant(&eyy, &exx, w);
     }
     Ok(TensionResult {
-        config: *config,
+        config: config.clone(),
         curve: driven.curve,
         samples: driven.extras,
         measurements,

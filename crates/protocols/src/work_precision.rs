@@ -27,6 +27,7 @@ use std::time::Instant;
 
 use mesodem_contact::{ContactLaw, MAX_ELEMENTS};
 use mesodem_packing::Specimen;
+use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
 use crate::{
@@ -239,7 +240,9 @@ impl LabTest {
     fn run<L, WL, P>(&self, case: &Case<L, WL, P>) -> Result<(Measurements, u64), ProtocolError>
     where
         L: ContactLaw + Clone,
+        L::State: Serialize + DeserializeOwned,
         WL: ContactLaw + Clone,
+        WL::State: Serialize + DeserializeOwned,
     {
         let (sp, law, wl) = (&case.specimen, case.law.clone(), case.wall_law.clone());
         Ok(match self {
@@ -525,7 +528,9 @@ pub fn run_sweep<L, WL, P, F>(
 ) -> Result<SweepReport, ProtocolError>
 where
     L: ContactLaw + Clone,
+    L::State: Serialize + DeserializeOwned,
     WL: ContactLaw + Clone,
+    WL::State: Serialize + DeserializeOwned,
     F: FnMut(&Setting) -> Result<Case<L, WL, P>, ProtocolError>,
 {
     let mut plan = vec![(None, "reference".to_owned(), 0.0, sweep.reference)];
@@ -561,7 +566,9 @@ pub fn extend_sweep<L, WL, P, F>(
 ) -> Result<(), ProtocolError>
 where
     L: ContactLaw + Clone,
+    L::State: Serialize + DeserializeOwned,
     WL: ContactLaw + Clone,
+    WL::State: Serialize + DeserializeOwned,
     F: FnMut(&Setting) -> Result<Case<L, WL, P>, ProtocolError>,
 {
     let plan = settings
@@ -583,7 +590,9 @@ fn run_plan<L, WL, P, F>(
 ) -> Result<(), ProtocolError>
 where
     L: ContactLaw + Clone,
+    L::State: Serialize + DeserializeOwned,
     WL: ContactLaw + Clone,
+    WL::State: Serialize + DeserializeOwned,
     F: FnMut(&Setting) -> Result<Case<L, WL, P>, ProtocolError>,
 {
     // one case per (particle scale bits, N_r)

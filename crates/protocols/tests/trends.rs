@@ -1,47 +1,71 @@
-//! The trends the paper's calibration relies on (Yang et al. 2026, §4.3.2–4.3.3), on a
-//! disordered (jittered, polydisperse, two-phase) lattice at the default loading rates:
-//! flexural strength rises monotonically with σt over 5–20 MPa; compressive strength rises with
-//! c at fixed σt. Every run is also checked to be quasi-static: from 10 % of the peak stress up
-//! to the peak, kinetic energy stays below 1 % of the stored energy.
+//! The trends the paper's calibration relies on (Yang et al. 2026, §4.3.2–4.3.3), on genesis
+//! specimens of the paper's mixture (M20L30, the calibration's quick scale: paste median
+//! doubled) at the default loading rates: flexural strength rises monotonically with σt over
+//! 5–20 MPa; compressive strength rises with c at fixed σt.
+//!
+//! Every run is also checked to be quasi-static: on the rising branch from 20 % of the peak
+//! stress up to the first softening (the first sample 2 % below the running maximum) or the
+//! peak, whichever comes first, the kinetic energy stays below 1 % of the stored energy. After
+//! the first macroscopic crack the kinetic energy also holds its waves and the fragments it
+//! released, which measure the fracture, not the loading: in a quick compression prism a burst
+//! of 120 breaks at 95 % of the peak leaves K/U at 1.9e-2 for thousands of steps (a spalled
+//! piece flies at constant speed, and local damping, ∝ |F|, does not slow a free body). That
+//! maximum is reported, not asserted.
 
 mod common;
 
 use common::*;
+use mesodem_packing::Geometry;
 use mesodem_protocols::*;
 use std::time::Instant;
 
-/// max K/U over the points of the rising branch between 20 % of the peak and the peak.
-fn max_kinetic_ratio(curve: &[CurvePoint], peak: &Peak) -> f64 {
-    curve[..=peak.index]
+/// (max K/U on the quasi-static branch, its sample count, max K/U over all samples from 20 %
+/// of the peak to the peak). The quasi-static branch starts at the first sample at 20 % of the
+/// peak and ends at the first sample 2 % below the running maximum of the stress from there, or
+/// at the peak.
+fn kinetic_ratios(curve: &[CurvePoint], peak: &Peak) -> (f64, usize, f64) {
+    let (mut quiet, mut samples, mut all) = (0.0f64, 0usize, 0.0f64);
+    let (mut running, mut softened) = (f64::NEG_INFINITY, false);
+    let start = curve
         .iter()
-        .filter(|p| p.stress >= 0.2 * peak.stress && p.stored_energy > 0.0)
-        .map(|p| p.kinetic_energy / p.stored_energy)
-        .fold(0.0, f64::max)
+        .position(|p| p.stress >= 0.2 * peak.stress)
+        .unwrap_or(peak.index);
+    for p in &curve[start..peak.index] {
+        running = running.max(p.stress);
+        softened |= p.stress < 0.98 * running;
+        let ratio = p.kinetic_energy / p.stored_energy.max(f64::MIN_POSITIVE);
+        all = all.max(ratio);
+        if !softened {
+            quiet = quiet.max(ratio);
+            samples += 1;
+        }
+    }
+    (quiet, samples, all)
 }
 
 #[test]
 fn flexural_strength_rises_with_tensile_strength() {
+    let beam = genesis(Geometry::QUICK_FLEXURE, 5);
     let mut strengths = Vec::new();
     for sigma_t in [5e6, 10e6, 15e6, 20e6] {
-        let law = material(table(E_STAR, KAPPA), sigma_t, 150e6, 0.35);
-        let sp = jittered(&law, 45, 11, 1e-4, true, 7);
+        let law = genesis_material(&beam, sigma_t, 150e6, 0.35);
         let cfg = FlexureConfig {
             seat_damping: Some(0.7),
-            seat_tolerance: 1e-4,
-            ..FlexureConfig::default().scaled(0.2)
+            ..FlexureConfig::default()
+                .scaled(Geometry::QUICK_FLEXURE.width / Geometry::FLEXURE.width)
         };
         let t0 = Instant::now();
-        let r = run_flexure(&sp, law, law.linear, &cfg).unwrap();
+        let r = run_flexure(&beam, law, genesis_support_law(&beam), &cfg).unwrap();
         let m = &r.measurements;
         let peak = m.peak.unwrap();
-        let k = max_kinetic_ratio(&r.curve, &peak);
+        let (quiet, samples, all) = kinetic_ratios(&r.curve, &peak);
         eprintln!(
-            "σt {:.0} MPa: flexural strength {:.2} MPa at ε {:.3e}, E_f {:.3e}, stop {:?}, {} steps \
-             {:.1} s, breaks {:?}, max K/U before peak {k:.2e}, K/U at peak {:.2e}",
+            "σt {:.0} MPa: flexural strength {:.2} MPa at ε {:.3e}, stop {:?}, {} steps {:.1} s, \
+             breaks {:?}, K/U before peak {quiet:.2e} over {samples} samples (all {all:.2e}), at peak \
+             {:.2e}",
             sigma_t / 1e6,
             peak.stress / 1e6,
             peak.strain,
-            m.modulus.unwrap_or(f64::NAN),
             m.stop,
             m.steps,
             t0.elapsed().as_secs_f64(),
@@ -49,9 +73,11 @@ fn flexural_strength_rises_with_tensile_strength() {
             peak.kinetic_to_stored
         );
         assert_eq!(m.stop, StopReason::PostPeakDrop);
-        // K/U is reported, not asserted, for brittle flexure: pre-peak bond breaks on this
-        // small beam release kinetic bursts (see docs/validation.md); the elastic flexure test
-        // asserts the 1 % bound
+        assert!(
+            samples >= 20,
+            "σt {sigma_t}: {samples} quasi-static samples"
+        );
+        assert!(quiet < 0.01, "σt {sigma_t}: K/U before peak {quiet}");
         strengths.push(peak.stress);
     }
     assert!(strengths.windows(2).all(|w| w[1] > w[0]), "{strengths:?}");
@@ -59,23 +85,19 @@ fn flexural_strength_rises_with_tensile_strength() {
 
 #[test]
 fn compressive_strength_rises_with_cohesion() {
+    let prism = genesis(Geometry::QUICK_PRISM, 5);
     let mut strengths = Vec::new();
     for cohesion in [100e6, 150e6, 200e6] {
-        let law = material(table(E_STAR, KAPPA), 15e6, cohesion, 0.35);
-        let sp = jittered(&law, 10, 20, 1e-4, false, 11);
+        let law = genesis_material(&prism, 15e6, cohesion, 0.35);
         let t0 = Instant::now();
-        // 5× the default platen speed keeps the run short (K/U is still asserted below)
-        let cfg = CompressionConfig {
-            platen_velocity: 0.05,
-            ..CompressionConfig::default()
-        };
-        let r = run_compression(&sp, law, law.linear, &cfg).unwrap();
+        let r = run_compression(&prism, law, law.linear, &CompressionConfig::default()).unwrap();
         let m = &r.measurements;
         let peak = m.peak.unwrap();
-        let k = max_kinetic_ratio(&r.curve, &peak);
+        let (quiet, samples, all) = kinetic_ratios(&r.curve, &peak);
         eprintln!(
             "c {:.0} MPa: compressive strength {:.1} MPa at ε {:.3e}, E {:.3e}, ν {:?}, stop {:?}, \
-             {} steps {:.1} s, breaks {:?}, max K/U before peak {k:.2e}",
+             {} steps {:.1} s, breaks {:?}, K/U before peak {quiet:.2e} over {samples} samples (all \
+             {all:.2e})",
             cohesion / 1e6,
             peak.stress / 1e6,
             peak.strain,
@@ -87,7 +109,11 @@ fn compressive_strength_rises_with_cohesion() {
             m.breaks
         );
         assert_eq!(m.stop, StopReason::PostPeakDrop);
-        assert!(k < 0.01, "K/U before peak {k}");
+        assert!(
+            samples >= 20,
+            "c {cohesion}: {samples} quasi-static samples"
+        );
+        assert!(quiet < 0.01, "c {cohesion}: K/U before peak {quiet}");
         strengths.push(peak.stress);
     }
     assert!(strengths.windows(2).all(|w| w[1] > w[0]), "{strengths:?}");

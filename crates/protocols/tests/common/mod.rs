@@ -131,3 +131,39 @@ pub fn jittered(
     )
     .unwrap()
 }
+
+/// A genesis specimen of the paper's mixture (M20L30, paste median doubled as the calibration's
+/// quick scale) on `geometry`, seed `seed`: the packing crate's procedure end to end.
+pub fn genesis(
+    geometry: mesodem_packing::Geometry,
+    seed: u64,
+) -> mesodem_packing::GeneratedSpecimen {
+    use mesodem_packing::{GenesisParams, Paste, generate, paper_mixture, presets};
+    let mix = paper_mixture(Paste::M20L30, 2.0 * presets::PASTE_MEDIAN).unwrap();
+    generate(&GenesisParams::paper(geometry, mix, seed).unwrap()).unwrap()
+}
+
+/// The genesis specimen's material with strengths σt, c (Pa) and friction angle φ (rad).
+pub fn genesis_material(
+    s: &mesodem_packing::GeneratedSpecimen,
+    sigma_t: f64,
+    cohesion: f64,
+    phi: f64,
+) -> FlatJointedMaterial {
+    let base = s.provenance.law;
+    let joint = FlatJoint::new(FlatJointParams {
+        tensile_strength: sigma_t,
+        cohesion,
+        friction_angle: phi,
+        ..*base.joint.params()
+    })
+    .unwrap();
+    FlatJointedMaterial { joint, ..base }
+}
+
+/// Frictional linear law of the genesis material (flexure supports and punches: μ = 0.5, as
+/// the calibration's rig).
+pub fn genesis_support_law(s: &mesodem_packing::GeneratedSpecimen) -> LinearLaw {
+    let m = s.provenance.law.joint.params().materials;
+    LinearLaw::new(LinearParams::new(LinearStiffness::Deformability(m), 0.5, 0.0).unwrap()).unwrap()
+}

@@ -1,0 +1,590 @@
+//! Checkpoint and restart of a protocol run.
+//!
+//! With [`RunConfig::checkpoint`](crate::RunConfig::checkpoint) set, a run writes a
+//! checkpoint every `every_steps` steps of each stage (flexure seating cycles, loading steps):
+//! the complete scene state ([`mesodem_scene::SceneState`]: particles, contact states and
+//! candidate pairs in storage order, walls, ledger, cracks, neighbour-list bookkeeping, time
+//! step, time, step count) and the measurement so far ([`Progress`]: curve, samples, peak,
+//! break counts, loop counter). With `resume = true` a run that finds the file continues from
+//! it, and its result is **bitwise** the result of the uninterrupted run (any thread count).
+//!
+//! ## File layout
+//!
+//! | bytes | content |
+//! |---|---|
+//! | 0–7 | signature [`CHECKPOINT_MAGIC`] |
+//! | 8–11 | layout version [`CHECKPOINT_FORMAT`], u32 little-endian |
+//! | 12–19 | payload length, u64 little-endian |
+//! | 20–27 | FNV-1a 64 checksum of the payload, u64 little-endian |
+//! | 28– | payload: the [`Checkpoint`] in bincode (fixed-width little-endian integers) |
+//!
+//! Files are written to a temporary name and renamed ([`mesodem_core::write_atomic`]), so a
+//! run killed while writing leaves the previous checkpoint intact. Reading checks the
+//! signature, version, length and checksum, decodes with a size limit, and then the run
+//! checks that the checkpoint is its own (protocol and a fingerprint of the specimen and the
+//! configuration) and consistent with the scene; every failure is a typed
+//! [`CheckpointError`], never a panic.
+//!
+//! The fingerprint covers the protocol, the specimen (particles, contacts, outline) and the
+//! configuration except `run.checkpoint` and `run.threads` (results do not depend on the
+//! thread count). The contact laws are not part of it: resume with the same laws.
+
+use std::path::{Path, PathBuf};
+
+use bincode::Options;
+use mesodem_contact::ContactLaw;
+use mesodem_core::{ParticleId, Vec2};
+use mesodem_scene::{BodyForce, Grips, Loading, PartState, Scene, SceneError, SceneStateOf};
+use mesodem_scene::{WallSet, Walls};
+use serde::de::DeserializeOwned;
+use serde::{Deserialize, Serialize};
+
+use crate::measurements::ForceSegment;
+use crate::strain_gauge::Gauge;
+use crate::{
+    BreakCounts, CompressionSample, CurvePoint, FlexureSample, Peak, ProtocolError, Seating,
+    TensionSample,
+};
+
+/// Version of the checkpoint layout written by this crate.
+pub const CHECKPOINT_FORMAT: u32 = 1;
+/// First eight bytes of every checkpoint file.
+pub const CHECKPOINT_MAGIC: [u8; 8] = *b"MESODEMC";
+const HEADER: usize = 28;
+
+/// Where and how often a run writes checkpoints (the `[run.checkpoint]` table of a config).
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CheckpointConfig {
+    /// The checkpoint file (overwritten at each checkpoint).
+    pub path: PathBuf,
+    /// A checkpoint every this many steps of each stage (≥ 1).
+    pub every_steps: u64,
+    /// Continue from `path` when it exists (default `false`: start afresh and overwrite it).
+    /// A missing file starts afresh; a file of another run or a corrupt one is an error.
+    #[serde(default)]
+    pub resume: bool,
+}
+
+impl CheckpointConfig {
+    /// Checks every field; the error names the field and its range.
+    pub fn validate(&self) -> Result<(), ProtocolError> {
+        if self.every_steps == 0 {
+            return Err(ProtocolError::InvalidConfig {
+                field: "run.checkpoint.every_steps",
+                value: 0.0,
+                range: "[1, ∞)",
+            });
+        }
+        if self.path.as_os_str().is_empty() {
+            return Err(ProtocolError::InvalidConfig {
+                field: "run.checkpoint.path",
+                value: 0.0,
+                range: "a non-empty file path",
+            });
+        }
+        Ok(())
+    }
+}
+
+/// Why a checkpoint cannot be used.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum CheckpointError {
+    /// The file does not start with [`CHECKPOINT_MAGIC`].
+    #[error("not a mesodem checkpoint: the file does not start with the checkpoint signature")]
+    NotACheckpoint,
+    /// Written in another layout version.
+    #[error("checkpoint format {found} is not the supported format {supported}")]
+    Format {
+        /// Version in the file.
+        found: u32,
+        /// Version this build reads.
+        supported: u32,
+    },
+    /// The file is shorter or longer than its header says (truncated or padded).
+    #[error("checkpoint file holds {len} bytes, its header announces {expected}")]
+    Length {
+        /// Bytes in the file.
+        len: u64,
+        /// Bytes the file must hold: the 28-byte header plus the announced payload (just the
+        /// header when the file is too short to hold one).
+        expected: u64,
+    },
+    /// The payload does not match its checksum (corrupt file).
+    #[error("checkpoint checksum {found:#018x} does not match its header's {expected:#018x}")]
+    Checksum {
+        /// Checksum of the payload as read.
+        found: u64,
+        /// Checksum in the header.
+        expected: u64,
+    },
+    /// The payload does not decode as this run's checkpoint type (when writing: does not
+    /// encode).
+    #[error("cannot decode the checkpoint: {message}")]
+    Decode {
+        /// The decoder's message.
+        message: String,
+    },
+    /// The checkpoint was written by another run (protocol, specimen or configuration).
+    #[error(
+        "the checkpoint belongs to another run: its {what} is {found}, this run's is {expected}"
+    )]
+    OtherRun {
+        /// `"protocol"` or `"fingerprint"`.
+        what: &'static str,
+        /// The checkpoint's value.
+        found: String,
+        /// This run's value.
+        expected: String,
+    },
+    /// A counter of the checkpoint is out of range for this run.
+    #[error("inconsistent checkpoint: {what} = {value}, admissible limit {limit}")]
+    Inconsistent {
+        /// Which counter.
+        what: &'static str,
+        /// Its value.
+        value: u64,
+        /// The limit it breaks.
+        limit: u64,
+    },
+    /// The saved scene state does not fit the scene of this run.
+    #[error("the checkpoint's scene state does not fit this run: {0}")]
+    Scene(SceneError),
+}
+
+/// The measurement of the loading stage so far: what the loading loop needs to continue.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Progress<X> {
+    /// Loading steps completed (the loop counter).
+    pub steps: u64,
+    /// Scene step count at the start of loading.
+    pub start_step: u64,
+    /// Scene time at the start of loading (s).
+    pub start_time: f64,
+    /// Cracks in the scene before loading.
+    pub start_cracks: u64,
+    /// Cracks already counted into `counts`.
+    pub counted_cracks: u64,
+    /// Broken elements by mode at the last sample.
+    pub counts: BreakCounts,
+    /// Curve so far.
+    pub curve: Vec<CurvePoint>,
+    /// Protocol-specific samples so far, one per curve point.
+    pub samples: Vec<X>,
+    /// Peak so far.
+    pub peak: Option<Peak>,
+    /// Force network at the peak so far.
+    pub network_at_peak: Vec<ForceSegment>,
+}
+
+/// A checkpoint: which run wrote it, the scene state `St`, the protocol's stage `U` and the
+/// loading progress (`None` before loading).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Checkpoint<St, X, U> {
+    /// `"compression"`, `"tension"` or `"flexure"`.
+    pub protocol: String,
+    /// Fingerprint of the specimen and the configuration (see the module docs).
+    pub fingerprint: u64,
+    /// The scene state.
+    pub scene: St,
+    /// The protocol's stage (flexure: seating or loading; `()` otherwise).
+    pub stage: U,
+    /// The loading progress, `None` while seating.
+    pub progress: Option<Progress<X>>,
+}
+
+/// The same layout as [`Checkpoint`], borrowed, for writing without copies.
+#[derive(Serialize)]
+struct CheckpointRef<'a, St, X, U> {
+    protocol: &'a str,
+    fingerprint: u64,
+    scene: &'a St,
+    stage: &'a U,
+    progress: Option<&'a Progress<X>>,
+}
+
+/// A deflection gauge as saved in a flexure checkpoint.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GaugeState {
+    /// Members, by increasing id.
+    pub members: Vec<ParticleId>,
+    /// Their reference positions (m).
+    pub reference: Vec<Vec2>,
+}
+
+impl GaugeState {
+    pub(crate) fn of(g: &Gauge) -> Self {
+        Self {
+            members: g.members.clone(),
+            reference: g.reference.clone(),
+        }
+    }
+
+    /// The gauge, after checking its ids against `count` particles.
+    pub(crate) fn gauge(self, name: &'static str, count: usize) -> Result<Gauge, CheckpointError> {
+        let bad = |value: u64, limit: u64| CheckpointError::Inconsistent {
+            what: "gauge member count or id",
+            value,
+            limit,
+        };
+        if self.members.is_empty() || self.members.len() != self.reference.len() {
+            return Err(bad(self.members.len() as u64, self.reference.len() as u64));
+        }
+        if let Some(id) = self.members.iter().find(|id| id.index() >= count) {
+            return Err(bad(u64::from(id.0), count as u64));
+        }
+        if !self.reference.iter().all(|x| x.is_finite()) {
+            return Err(bad(u64::MAX, 0));
+        }
+        Ok(Gauge {
+            name,
+            members: self.members,
+            reference: self.reference,
+        })
+    }
+}
+
+/// Where a flexure run stood.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum FlexureStage {
+    /// Seating under gravity, after this many cycles.
+    Seating {
+        /// Cycles run.
+        cycles: u64,
+    },
+    /// Loading, after seating.
+    Loading {
+        /// The seating stage's figures.
+        seating: Seating,
+        /// The mid-span, left-support and right-support gauges.
+        gauges: [GaugeState; 3],
+    },
+}
+
+/// Checkpoint of [`run_compression`](crate::run_compression) with laws `L`, `WL`.
+pub type CompressionCheckpoint<L, WL> =
+    Checkpoint<SceneStateOf<L, WallSet<WL>, ()>, CompressionSample, ()>;
+/// Checkpoint of [`run_tension`](crate::run_tension) with law `L`.
+pub type TensionCheckpoint<L> = Checkpoint<SceneStateOf<L, (), Grips>, TensionSample, ()>;
+/// Checkpoint of [`run_flexure`](crate::run_flexure) with laws `L`, `WL`.
+pub type FlexureCheckpoint<L, WL> =
+    Checkpoint<SceneStateOf<L, WallSet<WL>, ()>, FlexureSample, FlexureStage>;
+
+/// FNV-1a 64-bit hash (the checkpoint checksum and fingerprint).
+#[must_use]
+pub fn fnv1a64(bytes: &[u8]) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for &b in bytes {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    h
+}
+
+fn codec() -> impl Options {
+    bincode::DefaultOptions::new()
+        .with_fixint_encoding()
+        .with_little_endian()
+}
+
+fn encode<T: Serialize>(body: &T) -> Result<Vec<u8>, CheckpointError> {
+    let payload = codec()
+        .serialize(body)
+        .map_err(|e| CheckpointError::Decode {
+            message: e.to_string(),
+        })?;
+    let mut out = Vec::with_capacity(HEADER + payload.len());
+    out.extend_from_slice(&CHECKPOINT_MAGIC);
+    out.extend_from_slice(&CHECKPOINT_FORMAT.to_le_bytes());
+    out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
+    out.extend_from_slice(&fnv1a64(&payload).to_le_bytes());
+    out.extend_from_slice(&payload);
+    Ok(out)
+}
+
+fn word<const N: usize>(bytes: &[u8], at: usize) -> [u8; N] {
+    let mut w = [0u8; N];
+    w.copy_from_slice(&bytes[at..at + N]);
+    w
+}
+
+impl<St, X, U> Checkpoint<St, X, U>
+where
+    St: Serialize + DeserializeOwned,
+    X: Serialize + DeserializeOwned,
+    U: Serialize + DeserializeOwned,
+{
+    /// The checkpoint as file bytes (header and payload, see the module docs).
+    pub fn to_bytes(&self) -> Result<Vec<u8>, CheckpointError> {
+        encode(self)
+    }
+
+    /// Reads checkpoint bytes: signature, version, length and checksum, then the payload
+    /// (decoded with a size limit, trailing bytes refused). Never panics.
+    pub fn from_bytes(bytes: &[u8]) -> Result<Self, CheckpointError> {
+        if bytes.len() < 8 || bytes[..8] != CHECKPOINT_MAGIC {
+            return Err(CheckpointError::NotACheckpoint);
+        }
+        if bytes.len() < HEADER {
+            return Err(CheckpointError::Length {
+                len: bytes.len() as u64,
+                expected: HEADER as u64,
+            });
+        }
+        let format = u32::from_le_bytes(word(bytes, 8));
+        if format != CHECKPOINT_FORMAT {
+            return Err(CheckpointError::Format {
+                found: format,
+                supported: CHECKPOINT_FORMAT,
+            });
+        }
+        let expected = u64::from_le_bytes(word(bytes, 12));
+        let payload = &bytes[HEADER..];
+        if payload.len() as u64 != expected {
+            return Err(CheckpointError::Length {
+                len: bytes.len() as u64,
+                expected: expected.saturating_add(HEADER as u64),
+            });
+        }
+        let sum = u64::from_le_bytes(word(bytes, 20));
+        let found = fnv1a64(payload);
+        if found != sum {
+            return Err(CheckpointError::Checksum {
+                found,
+                expected: sum,
+            });
+        }
+        codec()
+            .reject_trailing_bytes()
+            .with_limit(payload.len() as u64 * 8 + 1024)
+            .deserialize(payload)
+            .map_err(|e| CheckpointError::Decode {
+                message: e.to_string(),
+            })
+    }
+
+    /// Reads a checkpoint file.
+    pub fn read(path: &Path) -> Result<Self, ProtocolError> {
+        let bytes = std::fs::read(path).map_err(|e| ProtocolError::Io {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        })?;
+        Self::from_bytes(&bytes).map_err(|source| ProtocolError::Checkpoint {
+            path: path.display().to_string(),
+            source,
+        })
+    }
+
+    /// Writes the checkpoint atomically (temporary file, then rename).
+    pub fn write(&self, path: &Path) -> Result<(), ProtocolError> {
+        let bytes = self
+            .to_bytes()
+            .map_err(|source| ProtocolError::Checkpoint {
+                path: path.display().to_string(),
+                source,
+            })?;
+        write_file(path, &bytes)
+    }
+}
+
+fn write_file(path: &Path, bytes: &[u8]) -> Result<(), ProtocolError> {
+    mesodem_core::write_atomic(path, bytes).map_err(|e| ProtocolError::Io {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    })
+}
+
+/// The checkpointing of one run: its configuration, protocol name and fingerprint.
+pub(crate) struct Checkpointer {
+    config: CheckpointConfig,
+    protocol: &'static str,
+    fingerprint: u64,
+}
+
+impl Checkpointer {
+    /// `None` when `checkpoint` is `None`. `identity` is everything the fingerprint covers,
+    /// serialized by the caller (configuration without checkpoint and threads, specimen).
+    pub fn new<I: Serialize>(
+        checkpoint: Option<&CheckpointConfig>,
+        protocol: &'static str,
+        identity: &I,
+    ) -> Result<Option<Self>, ProtocolError> {
+        let Some(config) = checkpoint else {
+            return Ok(None);
+        };
+        let bytes = codec().serialize(&(protocol, identity)).map_err(|e| {
+            self_error(
+                config,
+                CheckpointError::Decode {
+                    message: e.to_string(),
+                },
+            )
+        })?;
+        Ok(Some(Self {
+            config: config.clone(),
+            protocol,
+            fingerprint: fnv1a64(&bytes),
+        }))
+    }
+
+    /// Steps between checkpoints.
+    pub fn every(&self) -> u64 {
+        self.config.every_steps
+    }
+
+    /// `error` about this run's checkpoint file.
+    pub fn error(&self, source: CheckpointError) -> ProtocolError {
+        self_error(&self.config, source)
+    }
+
+    /// The checkpoint to resume from: `None` unless `resume` is set and the file exists.
+    pub fn load<St, X, U>(&self) -> Result<Option<Checkpoint<St, X, U>>, ProtocolError>
+    where
+        St: Serialize + DeserializeOwned,
+        X: Serialize + DeserializeOwned,
+        U: Serialize + DeserializeOwned,
+    {
+        if !self.config.resume {
+            return Ok(None);
+        }
+        let path = &self.config.path;
+        let bytes = match std::fs::read(path) {
+            Ok(b) => b,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+            Err(e) => {
+                return Err(ProtocolError::Io {
+                    path: path.display().to_string(),
+                    message: e.to_string(),
+                });
+            }
+        };
+        let c = Checkpoint::<St, X, U>::from_bytes(&bytes).map_err(|e| self.error(e))?;
+        if c.protocol != self.protocol {
+            return Err(self.error(CheckpointError::OtherRun {
+                what: "protocol",
+                found: c.protocol,
+                expected: self.protocol.to_string(),
+            }));
+        }
+        if c.fingerprint != self.fingerprint {
+            return Err(self.error(CheckpointError::OtherRun {
+                what: "fingerprint",
+                found: format!("{:#018x}", c.fingerprint),
+                expected: format!("{:#018x}", self.fingerprint),
+            }));
+        }
+        Ok(Some(c))
+    }
+
+    /// Writes a checkpoint of `scene`, `stage` and `progress`.
+    pub fn save<St: Serialize, X: Serialize, U: Serialize>(
+        &self,
+        scene: &St,
+        stage: &U,
+        progress: Option<&Progress<X>>,
+    ) -> Result<(), ProtocolError> {
+        let bytes = encode(&CheckpointRef {
+            protocol: self.protocol,
+            fingerprint: self.fingerprint,
+            scene,
+            stage,
+            progress,
+        })
+        .map_err(|e| self.error(e))?;
+        write_file(&self.config.path, &bytes)
+    }
+
+    /// Restores `state` into `scene` (a typed error if it does not fit).
+    pub fn restore<L, W, G, D>(
+        &self,
+        scene: &mut Scene<L, W, G, D>,
+        state: SceneStateOf<L, W, D>,
+    ) -> Result<(), ProtocolError>
+    where
+        L: ContactLaw,
+        W: Walls + PartState,
+        G: BodyForce,
+        D: Loading + PartState,
+    {
+        scene
+            .restore(state)
+            .map_err(|e| self.error(CheckpointError::Scene(e)))
+    }
+
+    /// Checks restored loading `progress` against the scene it continues and the step cap.
+    pub fn check_progress<X, L, W, G, D>(
+        &self,
+        progress: Option<Progress<X>>,
+        scene: &Scene<L, W, G, D>,
+        max_steps: u64,
+    ) -> Result<Progress<X>, ProtocolError>
+    where
+        L: ContactLaw,
+        W: Walls,
+        G: BodyForce,
+        D: Loading,
+    {
+        let bad =
+            |what, value, limit| self.error(CheckpointError::Inconsistent { what, value, limit });
+        let p = progress.ok_or_else(|| bad("loading progress present", 0, 1))?;
+        if p.steps >= max_steps {
+            return Err(bad("loading steps", p.steps, max_steps - 1));
+        }
+        if p.start_step.checked_add(p.steps) != Some(scene.step_count()) {
+            return Err(bad(
+                "loading start step + loading steps",
+                p.start_step.saturating_add(p.steps),
+                scene.step_count(),
+            ));
+        }
+        let cracks = scene.cracks().len() as u64;
+        if p.counted_cracks > cracks {
+            return Err(bad("counted cracks", p.counted_cracks, cracks));
+        }
+        if p.start_cracks > p.counted_cracks {
+            return Err(bad(
+                "cracks before loading",
+                p.start_cracks,
+                p.counted_cracks,
+            ));
+        }
+        let n = p.curve.len() as u64;
+        if p.samples.len() as u64 != n {
+            return Err(bad("samples", p.samples.len() as u64, n));
+        }
+        if let Some(peak) = p.peak
+            && peak.index as u64 >= n
+        {
+            return Err(bad("peak index", peak.index as u64, n.saturating_sub(1)));
+        }
+        if !p.start_time.is_finite() {
+            return Err(bad("start time (finite)", u64::MAX, 0));
+        }
+        Ok(p)
+    }
+}
+
+/// The part of a specimen a checkpoint fingerprint covers: particles, contacts, outline.
+pub(crate) fn specimen_identity<S, P>(
+    specimen: &mesodem_packing::Specimen<S, P>,
+) -> (
+    &mesodem_core::Particles,
+    &[mesodem_packing::SpecimenContact<S>],
+    Vec2,
+    Vec2,
+) {
+    (
+        &specimen.particles,
+        &specimen.contacts,
+        specimen.min,
+        specimen.max,
+    )
+}
+
+fn self_error(config: &CheckpointConfig, source: CheckpointError) -> ProtocolError {
+    ProtocolError::Checkpoint {
+        path: config.path.display().to_string(),
+        source,
+    }
+}
