@@ -11,7 +11,7 @@ use mesodem_contact::{
     LinearStiffness, MaterialContact, PhaseTable, estimate_deformability,
 };
 use mesodem_core::{Particles, Phase, Vec2};
-use mesodem_integrator::IntegratorParams;
+use mesodem_integrator::{IntegratorParams, TimeStepParams};
 use mesodem_scene::{BalanceParams, NeighbourGrid, Scene, SceneError, WallSet, Walls};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -39,6 +39,13 @@ const SCALING_BALANCE: f64 = 1e-2;
 /// rearrangements for thousands of cycles, and a wider skin than the scene default (0.1)
 /// saves most neighbour rebuilds for a few more candidate pairs.
 const GENESIS_SKIN: f64 = 0.5;
+
+/// Time-step safety factor of the static stages. The density scaling (`equalise_masses`) gives
+/// every particle m_i ≥ 2k_i τ², so by Gershgorin's theorem the largest translational eigenvalue of M⁻¹K is
+/// at most 2k_i/m_i ≤ 1/τ² and central differences are stable up to Δt = 2τ; the stiffness
+/// estimate with s = 1 gives Δt ≈ 1.2–1.4 τ, a margin of 1.4 for contacts that appear before
+/// the next re-estimate. (The protocols keep the general 0.8.)
+const GENESIS_STEP: TimeStepParams = TimeStepParams { safety: 1.0 };
 
 /// Extra grain-scaling rounds allowed when the full balance moves the pressure off target.
 const PRESSURE_ROUNDS: usize = 3;
@@ -308,6 +315,12 @@ pub fn generate(params: &GenesisParams) -> Result<GeneratedSpecimen, PackingErro
     let radii: Vec<f64> = disks.iter().map(|d| d.0).collect();
     let separate_t = Instant::now();
     let sweeps = separate_overlaps(&mut positions, &radii, g, SEPARATED_OVERLAP, 2000);
+    // neighbours in space become neighbours in memory (spatial_order.rs)
+    let mean_d = 2.0 * radii.iter().sum::<f64>() / radii.len().max(1) as f64;
+    let order = crate::spatial_order::morton_order(&positions, mean_d);
+    let disks: Vec<(f64, Phase, f64)> = order.iter().map(|&k| disks[k]).collect();
+    let positions: Vec<Vec2> = order.iter().map(|&k| positions[k]).collect();
+    let radii: Vec<f64> = disks.iter().map(|d| d.0).collect();
     let mut particles = Particles::new(params.thickness);
     for ((r, phase, rho), x) in disks.iter().zip(&positions) {
         particles.push_disk(*x, *r, *rho, *phase)?;
@@ -512,7 +525,7 @@ fn scene_err(stage: &'static str) -> impl Fn(SceneError) -> PackingError {
 fn refresh_time_step<W: Walls>(
     scene: &mut Scene<FlatJointedMaterial, W>,
 ) -> Result<(), PackingError> {
-    let dt = match scene.stable_time_step(&Default::default()) {
+    let dt = match scene.stable_time_step(&GENESIS_STEP) {
         Ok(dt) => dt,
         // no contact anywhere (a loose packing between grain-scaling steps): the step of a
         // particle with a full set of the stiffest contacts

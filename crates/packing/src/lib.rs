@@ -12,6 +12,7 @@ pub use sampling::{
 pub use size_distribution::{SieveCurve, SizeDistribution};
 pub mod mixture;
 pub mod presets;
+pub mod spatial_order;
 pub mod specimen;
 
 pub use genesis::{GeneratedSpecimen, GenesisParams, GenesisRecord, GenesisReport, generate};

@@ -87,7 +87,9 @@ fn flexural_strength_rises_with_tensile_strength() {
 fn compressive_strength_rises_with_cohesion() {
     let prism = genesis(Geometry::QUICK_PRISM, 5);
     let mut strengths = Vec::new();
-    for cohesion in [100e6, 150e6, 200e6] {
+    // c doubles per step: on a 366-particle prism the peak moves by up to 12 % from the
+    // trajectory alone (docs/performance.md, noise floor), so 150 vs 100 MPa is not resolved
+    for cohesion in [50e6, 100e6, 200e6] {
         let law = genesis_material(&prism, 15e6, cohesion, 0.35);
         let t0 = Instant::now();
         let r = run_compression(&prism, law, law.linear, &CompressionConfig::default()).unwrap();
@@ -116,5 +118,9 @@ fn compressive_strength_rises_with_cohesion() {
         assert!(quiet < 0.01, "c {cohesion}: K/U before peak {quiet}");
         strengths.push(peak.stress);
     }
-    assert!(strengths.windows(2).all(|w| w[1] > w[0]), "{strengths:?}");
+    // measured (seeds 5 and 7): ×1.31–1.47 per doubling of c
+    assert!(
+        strengths.windows(2).all(|w| w[1] > 1.15 * w[0]),
+        "{strengths:?}"
+    );
 }
