@@ -1,4 +1,10 @@
-//! Quick probe of the genesis on a small prism (development aid).
+//! Times the specimen genesis and prints its `GenesisReport` as JSON (the figure of
+//! `docs/performance.md`, "Specimen genesis").
+//!
+//! `genesis_probe [quick|half|prism|beam|qbeam] [threads] [solid fraction] [installation gap]`:
+//! the quick 4 × 8 mm prism (default), a 10 × 20 mm prism, the paper's 20 × 40 mm prism
+//! (about 25,000 particles), the 45 × 10 mm beam or the quick beam; mixture M20L30 at the preset
+//! paste median, seed 7, 1 thread by default. `MESO_P` overrides the packing pressure (Pa).
 use mesodem_packing::*;
 fn main() -> Result<(), PackingError> {
     let args: Vec<String> = std::env::args().collect();
