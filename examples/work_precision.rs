@@ -1,10 +1,9 @@
 //! Work–precision study of the three protocols (Yang et al. 2026, mixture M20L30): a converged
 //! reference, then time-step safety, loading velocity, damping, flat-joint elements N_r and
 //! particle size swept one at a time; CSV, SVG, recommended defaults and error bands (JSON).
-//! Prisms: quick genesis presets, floaters and islands removed (largest joint-connected
-//! cluster). Flexure: a disordered lattice beam of the quick size (9 × 2 mm, R = 0.05 mm ×
-//! scale) with the genesis law, because quick genesis beams do not seat yet (the rough bottom
-//! rocks on the supports).
+//! Specimens: the quick genesis presets (prisms 4 × 8 mm, beam 9 × 2 mm), floaters and islands
+//! removed (largest joint-connected cluster); the beam's supports and punches have Coulomb
+//! friction 0.5, as the calibration's rig.
 //!
 //! `cargo run --release --example work_precision` (quick study, minutes on 2 cores);
 //! `--quick` smoke run; `--full` the fuller study; `--out DIR` (default target/work_precision).
@@ -81,6 +80,9 @@ fn run() -> Result<(), Error> {
         extend_sweep(&sweep, &mut report, &sweep.extra, &mut factory, |r| {
             eprintln!("{r}")
         })?;
+        for (label, value, why) in &report.skipped {
+            println!("{name}: {label} = {value} skipped: {why}");
+        }
         let stem = args.out.join(name);
         write_csv(&stem.with_extension("csv"), &report.rows)?;
         write_svg(&stem.with_extension("svg"), &report)?;

@@ -318,3 +318,46 @@ fn indentation_files() {
         Err(ind::Error::TooFewPoints { .. })
     ));
 }
+
+#[test]
+fn protocol_configuration_files() {
+    use mesodem_protocols::{
+        CompressionConfig, FlexureConfig, ProtocolConfig, ProtocolError, TensionConfig,
+    };
+    // 40: not TOML
+    assert!(matches!(
+        CompressionConfig::from_toml_str("platen_velocity = = 3"),
+        Err(ProtocolError::Toml { .. })
+    ));
+    // 41: a misspelt key (unknown keys are errors, not silently ignored)
+    assert!(matches!(
+        TensionConfig::from_toml_str("grip_velocty = 0.01\n"),
+        Err(ProtocolError::Toml { .. })
+    ));
+    // 42: a negative loading velocity
+    assert!(matches!(
+        CompressionConfig::from_toml_str("platen_velocity = -0.01\n"),
+        Err(ProtocolError::InvalidConfig { field: "platen_velocity", value, .. }) if (value + 0.01).abs() < 1e-15
+    ));
+    // 43: a stop fraction outside (0, 1)
+    assert!(matches!(
+        TensionConfig::from_toml_str("post_peak_fraction = 1.5\n"),
+        Err(ProtocolError::InvalidConfig {
+            field: "post_peak_fraction",
+            ..
+        })
+    ));
+    // 44: local damping of 1 or more in the run table
+    assert!(matches!(
+        FlexureConfig::from_toml_str("[run]\ndamping = 1.0\n"),
+        Err(ProtocolError::InvalidConfig {
+            field: "run.damping",
+            ..
+        })
+    ));
+    // 45: a file that does not exist
+    assert!(matches!(
+        FlexureConfig::from_toml_file(&temp("no_such_config.toml")),
+        Err(ProtocolError::Io { .. })
+    ));
+}

@@ -79,9 +79,17 @@ fn unit_scale() -> f64 {
     1.0
 }
 
+/// Grip speed of the pipeline's tension runs over the paper's 10 mm/s: the fastest of the
+/// work–precision study (`docs/performance.md`, quick study of 2026-12-17) whose tensile peak
+/// moves by ≤ 1 % against the reference at half the paper's rate (×4: 0.63 %; ×8: 1.1 %).
+/// Compression and flexure keep the paper's rates: their rate effect is not resolved on quick
+/// specimens.
+pub const TENSION_VELOCITY_FACTOR: f64 = 4.0;
+
 impl ProtocolSettings {
     /// The paper's rigs at `scale`, loading damping `damping` (Table 4: 0.1), seating damping
-    /// 0.7, each run single-threaded.
+    /// 0.7, each run single-threaded; the tension grips at [`TENSION_VELOCITY_FACTOR`] × the
+    /// paper's 10 mm/s (the work–precision study's loading-rate answer).
     #[must_use]
     pub fn paper(scale: SpecimenScale, damping: f64, joint_friction: f64) -> Self {
         let mut flexure = FlexureConfig::default().scaled(scale.beam_factor());
@@ -92,6 +100,7 @@ impl ProtocolSettings {
         compression.run.damping = damping;
         compression.run.threads = 1;
         let mut tension = TensionConfig::default();
+        tension.grip_velocity *= TENSION_VELOCITY_FACTOR;
         tension.run.damping = damping;
         tension.run.threads = 1;
         Self {

@@ -79,7 +79,10 @@ fn runs_table(s: &mut String, runs: &[RunRecord]) {
     if runs.iter().any(|r| r.expected_error.is_some()) {
         s.push_str("\nExpected error (study): relative errors of peak stress σ, strain at peak ε and secant modulus E of the run's numerical settings (time step, loading velocity, damping, N_r, particle scale) against the converged reference of the work–precision study (`docs/performance.md`); † a setting lies outside the studied range, the band is that of the nearest studied value and understates the error.");
         if runs.iter().any(|r| r.protocol == Protocol::Compression) {
-            s.push_str(" Compression bands are limited by the ~12 % noise floor of quick specimens (a 0.1 % longer step moves the compressive peak by about 12 %): smaller differences are not resolved.");
+            s.push_str(" Compression bands are limited by the trajectory sensitivity of quick prisms (every knob value of the study moves the compressive peak by 6–40 % without a trend): smaller differences are not resolved.");
+        }
+        if runs.iter().any(|r| r.protocol == Protocol::Flexure) {
+            s.push_str(" Flexure bands hold the numerical knobs only: the quick beam's resolution is not converged (a 1.4× finer beam has 2.2× its flexural strength).");
         }
         s.push('\n');
     }
@@ -313,7 +316,7 @@ pub fn report_markdown(summary: &Summary) -> String {
     s.push_str("- The hardness-scaling coefficients of the inversion are a reconstruction (UNCONFIRMED); the (c, φ) family inherits that.\n");
     s.push_str("- The specimens are 2-D and, below the `Paper` scale, smaller than the paper's (same aspect ratios); strengths are plane-stress values (force / (length · thickness)).\n");
     s.push_str("- Flexure supports and punches carry Coulomb friction (see `protocols.support_friction` in summary.json): frictionless circles let a random beam drift and its seating never balance.\n");
-    s.push_str("- Every run table gives, next to the wall time, the expected error of the run's numerical settings from the work–precision study (`docs/performance.md`); flexure is not tabulated there yet, and compression bands are limited by a ~12 % noise floor on quick specimens.\n\n");
+    s.push_str("- Every run table gives, next to the wall time, the expected error of the run's numerical settings from the work–precision study (`docs/performance.md`); compression bands are limited by the trajectory sensitivity of quick prisms (peaks move by 6–40 % with any knob) and the quick beam's resolution is not converged.\n\n");
     for x in &summary.mixtures {
         mixture_section(&mut s, x);
     }

@@ -3,7 +3,7 @@
 //! flexural strength within the root finder's tolerance, the refusal of inconsistent
 //! targets, and grid results independent of the thread count.
 
-use mesodem_calibration::dem_runs::{Protocol, ProtocolSettings, RunContext};
+use mesodem_calibration::dem_runs::{ProtocolSettings, RunContext};
 use mesodem_calibration::flexure_stage::flexure_grid;
 use mesodem_calibration::indentation_stage::CohesionFriction;
 use mesodem_calibration::outputs::write_outputs;
@@ -93,11 +93,9 @@ fn quick_pipeline_runs_end_to_end_and_writes_its_outputs() {
                 && rec.particle_steps_per_second > 0.0
                 && !rec.curve.is_empty()
         );
-        // the work–precision study covers tension and compression, not flexure
-        let studied = matches!(rec.protocol, Protocol::Tension | Protocol::Compression);
-        assert_eq!(
+        // the work–precision study covers all three protocols
+        assert!(
             rec.expected_error.is_some(),
-            studied,
             "{:?}: expected error band",
             rec.protocol
         );

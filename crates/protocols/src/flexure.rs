@@ -63,8 +63,8 @@ pub struct FlexureConfig {
     pub load_span_fraction: f64,
     /// Width of the deflection gauges along the beam (m; default 2 mm).
     pub gauge_width: f64,
-    /// Depth of the gauges in mean particle radii: particles whose lowest point lies within
-    /// this distance of the beam's lowest point (default 1).
+    /// Depth of the gauges in mean particle radii: particles in the gauge's window whose
+    /// lowest point lies within this distance of the lowest point in that window (default 1).
     pub gauge_depth_radii: f64,
     /// Deflection used for the strain and the limit.
     pub deflection_reference: DeflectionReference,
@@ -410,16 +410,18 @@ where
             }
             let p = scene.particles();
             let depth_reach = config.gauge_depth_radii * prep.mean_radius;
-            let bottom_now = p
-                .position
-                .iter()
-                .zip(&p.radius)
-                .fold(f64::INFINITY, |m, (x, r)| m.min(x.y - r));
             let half = 0.5 * config.gauge_width;
+            // the bottom is taken within each gauge's window: a seated random beam is not
+            // level, and one low grain elsewhere would leave a gauge empty
             let gauge_at = |name, xc: f64| {
-                Gauge::select(name, p, |x, r| {
-                    (x.x - xc).abs() <= half && x.y - r <= bottom_now + depth_reach
-                })
+                let inside = |x: Vec2| (x.x - xc).abs() <= half;
+                let bottom = p
+                    .position
+                    .iter()
+                    .zip(&p.radius)
+                    .filter(|(x, _)| inside(**x))
+                    .fold(f64::INFINITY, |m, (x, r)| m.min(x.y - r));
+                Gauge::select(name, p, |x, r| inside(x) && x.y - r <= bottom + depth_reach)
             };
             let gauges = [
                 gauge_at("mid-span", xm)?,

@@ -479,6 +479,11 @@ pub struct SweepReport {
     /// 1-minute load average at the start and at the end (Linux `/proc/loadavg`; `None`
     /// elsewhere): wall times are only comparable at similar load.
     pub load_average: [Option<f64>; 2],
+    /// Settings left out because their specimen could not be prepared (label, value, the
+    /// [`ProtocolError::InvalidSpecimen`] message), e.g. a coarse genesis whose release broke
+    /// joints that N_r re-partitioning cannot carry over. The reference is never skipped.
+    #[serde(default)]
+    pub skipped: Vec<(String, f64, String)>,
 }
 
 /// Label of the extra run of [`Sweep::standard`] that repeats the reference with the time step
@@ -549,6 +554,7 @@ where
         protocol: sweep.test.protocol(),
         rows: Vec::with_capacity(plan.len()),
         load_average: [load_average(), None],
+        skipped: Vec::new(),
     };
     run_plan(sweep, &mut report, plan, factory, observe)?;
     Ok(report)
@@ -602,10 +608,17 @@ where
         let key = (s.particle_scale.to_bits(), s.elements);
         let at = match cases.iter().position(|(k, _)| *k == key) {
             Some(i) => i,
-            None => {
-                cases.push((key, factory(&s)?));
-                cases.len() - 1
-            }
+            None => match factory(&s) {
+                Ok(case) => {
+                    cases.push((key, case));
+                    cases.len() - 1
+                }
+                Err(ProtocolError::InvalidSpecimen { message }) if !report.rows.is_empty() => {
+                    report.skipped.push((label, value, message));
+                    continue;
+                }
+                Err(e) => return Err(e),
+            },
         };
         let case = &cases[at].1;
         let test = sweep.test.configured(&s, sweep.sample_every(&s));

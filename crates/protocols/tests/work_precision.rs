@@ -216,7 +216,7 @@ fn broken_joints_cannot_be_repartitioned_and_bad_settings_are_rejected() {
 #[test]
 fn study_bands_are_tabulated() {
     let bands = ErrorBands::study();
-    for protocol in [Protocol::Tension, Protocol::Compression] {
+    for protocol in [Protocol::Tension, Protocol::Compression, Protocol::Flexure] {
         let (_, reference) = *bands
             .references
             .iter()
@@ -227,4 +227,59 @@ fn study_bands_are_tabulated() {
         let e = bands.expected(protocol, &fast).unwrap();
         assert!(e.peak_stress > 0.0 && e.headline().is_finite() && !e.extrapolated);
     }
+}
+
+/// A setting whose specimen cannot be prepared is listed as skipped and the sweep goes on; a
+/// reference that cannot be prepared is an error.
+#[test]
+fn unpreparable_settings_are_skipped_but_not_the_reference() {
+    let law = strong();
+    let base = prism(&law, 6, 12, 1e-4);
+    let config = CompressionConfig {
+        max_strain: Some(2e-4),
+        ..CompressionConfig::default()
+    };
+    let reference = Setting {
+        time_step_safety: 0.5,
+        velocity_factor: 4.0,
+        damping: 0.1,
+        elements: 2,
+        particle_scale: 1.0,
+    };
+    let sweep = Sweep {
+        test: LabTest::Compression(config),
+        reference,
+        knobs: vec![KnobSweep {
+            knob: Knob::Resolution,
+            values: vec![2.0],
+        }],
+        sample_every: 10,
+        extra: vec![],
+    };
+    let factory = |fail_at: f64| {
+        let base = base.clone();
+        move |s: &Setting| {
+            if (s.particle_scale - fail_at).abs() < 1e-12 {
+                return Err(ProtocolError::InvalidSpecimen {
+                    message: "too coarse".into(),
+                });
+            }
+            let (specimen, law) = with_flat_joint_elements(&base, &law, s.elements)?;
+            Ok(Case {
+                specimen,
+                law,
+                wall_law: law.linear,
+            })
+        }
+    };
+    let report = run_sweep(&sweep, factory(2.0), |_| {}).unwrap();
+    assert_eq!(report.rows.len(), 1);
+    assert_eq!(
+        report.skipped,
+        vec![("particle_scale".to_owned(), 2.0, "too coarse".to_owned())]
+    );
+    assert!(matches!(
+        run_sweep(&sweep, factory(1.0), |_| {}),
+        Err(ProtocolError::InvalidSpecimen { .. })
+    ));
 }

@@ -1,30 +1,31 @@
 //! The specimens, rigs and extra settings of the quick study (`examples/work_precision`):
-//! prisms from the quick genesis presets reduced to their largest joint-connected cluster, and
-//! a disordered lattice beam of the quick size with the genesis law for flexure (quick genesis
-//! beams do not seat yet: the rough bottom rocks on the supports).
+//! the quick genesis prisms and beam reduced to their largest joint-connected cluster; the
+//! beam rests on supports and is loaded by punches with Coulomb friction μ = 0.5 (as the
+//! calibration's rig: frictionless circular supports leave a random beam free to drift).
 
 use std::collections::HashMap;
 use std::collections::hash_map::Entry;
 
-use mesodem_contact::{FlatJointedMaterial, LinearLaw, MaterialContact};
+use mesodem_contact::{FlatJointedMaterial, LinearLaw, LinearParams, MaterialContact};
 use mesodem_packing::presets::PASTE_MEDIAN;
 use mesodem_packing::{
     Geometry, PackingError, Paste, Specimen, SpecimenPreset, generate, paper_mixture,
 };
 
 use super::{
-    Case, Knob, LabTest, Recommendation, Setting, disordered_lattice, largest_joint_cluster,
-    with_flat_joint_elements,
+    Case, Knob, LabTest, Recommendation, Setting, largest_joint_cluster, with_flat_joint_elements,
 };
-use crate::{FlexureConfig, HexLattice, ProtocolError};
+use crate::{FlexureConfig, ProtocolError};
+
+/// Coulomb friction of the flexure supports and punches (the calibration's `support_friction`).
+pub const SUPPORT_FRICTION: f64 = 0.5;
 
 /// A specimen with its flat-jointed law.
 pub type Prepared = (Specimen<MaterialContact>, FlatJointedMaterial);
 
 /// The specimen of `preset` (mixture M20L30, seed 7) at particle scale `scale` (paste median =
-/// scale × `PASTE_MEDIAN`): the largest joint cluster of a genesis prism, or for
-/// [`SpecimenPreset::QuickFlexure`] a disordered 9 × 2 mm lattice beam (R = 0.05 mm × scale)
-/// with the genesis law.
+/// scale × `PASTE_MEDIAN`): the largest joint cluster of its genesis specimen, with the genesis
+/// law.
 pub fn quick_specimen(preset: SpecimenPreset, scale: f64) -> Result<Prepared, ProtocolError> {
     let bad = |e: PackingError| ProtocolError::InvalidSpecimen {
         message: e.to_string(),
@@ -32,25 +33,12 @@ pub fn quick_specimen(preset: SpecimenPreset, scale: f64) -> Result<Prepared, Pr
     let mut g = preset.genesis(Paste::M20L30, 7).map_err(bad)?;
     g.mixture = paper_mixture(Paste::M20L30, PASTE_MEDIAN * scale).map_err(bad)?;
     let made = generate(&g).map_err(bad)?;
-    let law = made.provenance.law;
-    if preset != SpecimenPreset::QuickFlexure {
-        return Ok((largest_joint_cluster(&made), law));
-    }
-    let r = 0.05e-3 * scale;
-    let beam = HexLattice {
-        columns: (9e-3 / (2.0 * r)).round() as usize,
-        rows: (2e-3 / (3f64.sqrt() * r)).round() as usize,
-        radius: r,
-        density: 2100.0,
-        thickness: 1.0,
-        symmetric: true,
-    };
-    Ok((disordered_lattice(&beam, &law, 7)?, law))
+    Ok((largest_joint_cluster(&made), made.provenance.law))
 }
 
 /// The specimen preset and rig of the protocol named `name` (`tension`, `compression`,
 /// `flexure`): the default rigs, the flexure rig scaled to the quick beam with seating damping
-/// 0.7 and seating tolerance 1e-4. `None` for another name.
+/// 0.7 (the calibration's). `None` for another name.
 #[must_use]
 pub fn quick_test(name: &str) -> Option<(SpecimenPreset, LabTest)> {
     Some(match name {
@@ -66,7 +54,6 @@ pub fn quick_test(name: &str) -> Option<(SpecimenPreset, LabTest)> {
             let f = Geometry::QUICK_FLEXURE.width / Geometry::FLEXURE.width;
             let c = FlexureConfig {
                 seat_damping: Some(0.7),
-                seat_tolerance: 1e-4,
                 ..FlexureConfig::default().scaled(f)
             };
             (SpecimenPreset::QuickFlexure, LabTest::Flexure(c))
@@ -94,7 +81,8 @@ impl SpecimenCache {
 
     /// The case of setting `s`: the specimen at `s.particle_scale` (made on first use, then
     /// `on_made(scale, particles)` is called) re-partitioned into `s.elements` flat-joint
-    /// elements ([`with_flat_joint_elements`]), walls with the law's linear part.
+    /// elements ([`with_flat_joint_elements`]), walls with the law's linear part (flexure:
+    /// with friction [`SUPPORT_FRICTION`]).
     pub fn case(
         &mut self,
         s: &Setting,
@@ -107,10 +95,21 @@ impl SpecimenCache {
         }
         let (sp, law) = &self.made[&key];
         let (specimen, law) = with_flat_joint_elements(sp, law, s.elements)?;
+        let wall_law = if self.preset == SpecimenPreset::QuickFlexure {
+            LinearLaw::new(LinearParams {
+                friction: SUPPORT_FRICTION,
+                ..*law.linear.params()
+            })
+            .map_err(|e| ProtocolError::InvalidSpecimen {
+                message: e.to_string(),
+            })?
+        } else {
+            law.linear
+        };
         Ok(Case {
             specimen,
             law,
-            wall_law: law.linear,
+            wall_law,
         })
     }
 }
