@@ -38,7 +38,8 @@ use crate::{
 pub use bands::{ErrorBand, ErrorBands, ExpectedError};
 pub use output::{CSV_HEADER, write_csv, write_svg};
 pub use quick_study::{
-    Prepared, SpecimenCache, quick_specimen, quick_test, recommended_extras, with_recommended,
+    Prepared, SUPPORT_FRICTION, SpecimenCache, quick_specimen, quick_test, recommended_extras,
+    with_recommended,
 };
 pub use recommend::{Recommendation, Tolerance, combine, recommend};
 pub use specimen_edit::{disordered_lattice, largest_joint_cluster, with_flat_joint_elements};
