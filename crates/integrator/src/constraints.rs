@@ -59,6 +59,22 @@ impl DofSet {
     pub fn any(self) -> bool {
         self.x.is_constrained() || self.y.is_constrained() || self.rotation.is_constrained()
     }
+    /// Every prescribed velocity is finite, else [`IntegratorError::InvalidParameter`].
+    fn check_velocities(self) -> Result<(), IntegratorError> {
+        for d in [self.x, self.y, self.rotation] {
+            if let Dof::Velocity(v) = d
+                && !v.is_finite()
+            {
+                return Err(IntegratorError::InvalidParameter {
+                    name: "prescribed velocity",
+                    value: v,
+                    min: f64::MIN,
+                    max: f64::MAX,
+                });
+            }
+        }
+        Ok(())
+    }
 }
 
 /// Reaction on a constrained particle during the last step: the force and torque the
@@ -104,18 +120,7 @@ impl Constraints {
                 count,
             });
         }
-        for d in [dofs.x, dofs.y, dofs.rotation] {
-            if let Dof::Velocity(v) = d
-                && !v.is_finite()
-            {
-                return Err(IntegratorError::InvalidParameter {
-                    name: "prescribed velocity",
-                    value: v,
-                    min: f64::MIN,
-                    max: f64::MAX,
-                });
-            }
-        }
+        dofs.check_velocities()?;
         match self.ids.binary_search(&id.0) {
             Ok(k) if dofs.any() => self.dofs[k] = dofs,
             Ok(k) => {
@@ -229,18 +234,7 @@ impl Constraints {
             }
         }
         for d in &self.dofs {
-            for dof in [d.x, d.y, d.rotation] {
-                if let Dof::Velocity(v) = dof
-                    && !v.is_finite()
-                {
-                    return Err(IntegratorError::InvalidParameter {
-                        name: "prescribed velocity",
-                        value: v,
-                        min: f64::MIN,
-                        max: f64::MAX,
-                    });
-                }
-            }
+            d.check_velocities()?;
         }
         Ok(())
     }
