@@ -340,7 +340,6 @@ pub fn generate(params: &GenesisParams) -> Result<GeneratedSpecimen, PackingErro
     let balance =
         BalanceParams::new(params.balance_tol, params.max_cycles).map_err(scene_err("balance"))?;
     let mut stages = Vec::new();
-    let true_mass = scene.particles().mass.clone();
     let true_inertia_ratio: Vec<f64> = {
         let p = scene.particles();
         (0..p.len())
@@ -353,7 +352,6 @@ pub fn generate(params: &GenesisParams) -> Result<GeneratedSpecimen, PackingErro
             .map(|k| p.mass[k] / (std::f64::consts::PI * p.radius[k] * p.radius[k] * p.thickness))
             .collect()
     };
-    let _ = true_mass;
     stages.push(StageReport {
         stage: "geometric separation".into(),
         cycles: sweeps,

@@ -2,28 +2,13 @@
 
 mod common;
 
-use common::{assert_bitwise_equal, hex_lattice, shake};
-use mesodem_contact::{
-    ElasticProps, FlatJoint, FlatJointParams, FlatJointedMaterial, LinearLaw, LinearParams,
-    LinearStiffness, PhaseTable,
-};
+use common::{assert_bitwise_equal, hex_lattice, material, shake};
+use mesodem_contact::{LinearLaw, LinearParams, LinearStiffness};
 use mesodem_core::Vec2;
 use mesodem_integrator::IntegratorParams;
 use mesodem_scene::{Gravity, Scene, WallSet, Walls};
 
 const R: f64 = 1e-3;
-
-fn material() -> FlatJointedMaterial {
-    let table = PhaseTable {
-        paste: ElasticProps::new(29e9, 2.3).unwrap(),
-        aggregate: ElasticProps::new(60e9, 2.0).unwrap(),
-    };
-    let joint = FlatJoint::new(FlatJointParams::new(table, 5e6, 20e6, 0.5, 0.3).unwrap()).unwrap();
-    let linear =
-        LinearLaw::new(LinearParams::new(LinearStiffness::Deformability(table), 0.5, 0.0).unwrap())
-            .unwrap();
-    FlatJointedMaterial { joint, linear }
-}
 
 fn assembly() -> mesodem_core::Particles {
     let mut p = hex_lattice(50, 40, R, 2500.0);

@@ -4,11 +4,8 @@
 
 mod common;
 
-use common::{assert_bitwise_equal, hex_lattice, shake};
-use mesodem_contact::{
-    ElasticProps, FlatJoint, FlatJointParams, FlatJointedMaterial, LinearLaw, LinearParams,
-    LinearStiffness, PhaseTable,
-};
+use common::{assert_bitwise_equal, hex_lattice, material, shake};
+use mesodem_contact::{FlatJointedMaterial, LinearLaw};
 use mesodem_core::{ParticleId, Vec2};
 use mesodem_integrator::IntegratorParams;
 use mesodem_scene::{Gravity, Grips, Scene, SceneError, SceneStateOf, WallSet};
@@ -19,18 +16,6 @@ const NY: usize = 16;
 
 type Rig = Scene<FlatJointedMaterial, WallSet<LinearLaw>, Gravity, Grips>;
 type State = SceneStateOf<FlatJointedMaterial, WallSet<LinearLaw>, Grips>;
-
-fn material() -> FlatJointedMaterial {
-    let table = PhaseTable {
-        paste: ElasticProps::new(29e9, 2.3).unwrap(),
-        aggregate: ElasticProps::new(60e9, 2.0).unwrap(),
-    };
-    let joint = FlatJoint::new(FlatJointParams::new(table, 5e6, 20e6, 0.5, 0.3).unwrap()).unwrap();
-    let linear =
-        LinearLaw::new(LinearParams::new(LinearStiffness::Deformability(table), 0.5, 0.0).unwrap())
-            .unwrap();
-    FlatJointedMaterial { joint, linear }
-}
 
 /// Every part present and moving: a platen under the lattice pushing up, gravity, a grip on
 /// the top row pulling up, random initial motion strong enough to break joints, form new

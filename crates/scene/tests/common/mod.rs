@@ -2,7 +2,9 @@
 #![allow(dead_code)]
 
 use mesodem_contact::{
-    ContactKinematics, ContactLaw, ContactResponse, ContactStiffness, InstallBond,
+    ContactKinematics, ContactLaw, ContactResponse, ContactStiffness, ElasticProps, FlatJoint,
+    FlatJointParams, FlatJointedMaterial, InstallBond, LinearLaw, LinearParams, LinearStiffness,
+    PhaseTable,
 };
 use mesodem_core::{Particles, Phase, Vec2};
 use rand::{Rng, SeedableRng};
@@ -125,4 +127,18 @@ pub fn assert_bitwise_equal(a: &Particles, b: &Particles) {
             && a.torque[i].to_bits() == b.torque[i].to_bits();
         assert!(ok, "particle {i} differs");
     }
+}
+
+/// A two-phase flat-jointed material (paste E* 29 GPa, aggregate 60 GPa; σt 5 MPa, c 20 MPa,
+/// φ 0.5 rad, μ 0.3; linear law with μ 0.5).
+pub fn material() -> FlatJointedMaterial {
+    let table = PhaseTable {
+        paste: ElasticProps::new(29e9, 2.3).unwrap(),
+        aggregate: ElasticProps::new(60e9, 2.0).unwrap(),
+    };
+    let joint = FlatJoint::new(FlatJointParams::new(table, 5e6, 20e6, 0.5, 0.3).unwrap()).unwrap();
+    let linear =
+        LinearLaw::new(LinearParams::new(LinearStiffness::Deformability(table), 0.5, 0.0).unwrap())
+            .unwrap();
+    FlatJointedMaterial { joint, linear }
 }
