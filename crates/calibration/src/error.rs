@@ -4,8 +4,7 @@ use mesodem_indentation::Error as IndentationError;
 use mesodem_packing::PackingError;
 use mesodem_protocols::ProtocolError;
 
-/// What can go wrong in the calibration pipeline. argmin's own errors are wrapped as
-/// [`CalibrationError::Solver`] (their message only), never exposed.
+/// What can go wrong in the calibration pipeline.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum CalibrationError {
@@ -62,10 +61,11 @@ pub enum CalibrationError {
         /// Iterations run.
         iterations: u64,
     },
-    /// The optimisation library failed (its message).
+    /// The root finder failed (its message). Kept for callers that match on it; the crate's
+    /// own Brent iteration does not return it.
     #[error("root finder failed: {message}")]
     Solver {
-        /// argmin's message.
+        /// The message.
         message: String,
     },
     /// The indentation data gave no usable (c, φ) pair.

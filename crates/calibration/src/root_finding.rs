@@ -1,12 +1,13 @@
 //! Matching one model response to one target by a bracketing root finder: Brent's method
-//! (Brent 1973, ch. 4; argmin's `BrentRoot`) on r(x) = response(x) − target.
+//! (Brent 1973, ch. 4, the `zero` procedure; the same iteration as argmin 0.10's `BrentRoot`,
+//! which this crate used before) on r(x) = response(x) − target.
 //!
 //! The response is anything behind the tiny [`Response`] trait — a DEM flexure run as a
 //! function of σ_t in the pipeline, an analytic stand-in in tests. Evaluations are cached by
 //! parameter value (a DEM run is deterministic, and Brent's initialisation re-evaluates the
 //! bracket ends), and every evaluation is kept in order for the report.
 //!
-//! Termination: |r(x)| ≤ `response_tolerance` (argmin's target cost on |r|), or the bracket
+//! Termination: |r(x)| ≤ `response_tolerance`, or the bracket
 //! shrinks below `parameter_tolerance`, or `max_iterations`. The answer is the evaluated
 //! parameter with the smallest |r| (for a bracketed continuous response Brent's iterate). Cost:
 //! at most `max_iterations + 2` distinct evaluations; superlinear convergence on smooth
@@ -14,8 +15,6 @@
 
 use std::cell::RefCell;
 
-use argmin::core::{CostFunction, Executor, State, TerminationReason, TerminationStatus};
-use argmin::solver::brent::BrentRoot;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{CalibrationError, Result, positive};
@@ -108,9 +107,7 @@ impl RootResult {
 
 struct Residual<'a, R: Response + ?Sized> {
     response: RefCell<&'a mut R>,
-    target: f64,
     log: RefCell<Vec<Evaluation>>,
-    failure: RefCell<Option<CalibrationError>>,
 }
 
 impl<R: Response + ?Sized> Residual<'_, R> {
@@ -138,26 +135,91 @@ impl<R: Response + ?Sized> Residual<'_, R> {
     }
 }
 
-#[derive(Debug, thiserror::Error)]
-#[error("response evaluation failed")]
-struct EvaluationFailed;
-
-/// argmin owns its problem; this lends it the residual, which keeps the log.
-struct Lent<'p, 'a, R: Response + ?Sized>(&'p Residual<'a, R>);
-
-impl<R: Response + ?Sized> CostFunction for Lent<'_, '_, R> {
-    type Param = f64;
-    type Output = f64;
-
-    fn cost(&self, x: &f64) -> std::result::Result<f64, argmin::core::Error> {
-        match self.0.eval(*x) {
-            Ok(y) => Ok(y - self.0.target),
-            Err(e) => {
-                *self.0.failure.borrow_mut() = Some(e);
-                Err(EvaluationFailed.into())
-            }
+/// Brent's root iteration on `f` from a bracket whose residuals `fa`, `fb` have opposite signs
+/// (Brent 1973, ch. 4): inverse quadratic interpolation or the secant step when it stays well
+/// inside the bracket, bisection otherwise. Stops when |f(b)| ≤ `response_tolerance`, when the
+/// half-bracket is within 2ε|b| + tol/2 (`tol`: the parameter tolerance), or after
+/// `max_iterations` steps; returns why and the last iterate b. Each step costs one evaluation.
+fn brent_root(
+    mut f: impl FnMut(f64) -> Result<f64>,
+    (mut a, mut fa): (f64, f64),
+    (mut b, mut fb): (f64, f64),
+    params: &RootFinderParams,
+) -> Result<(RootStop, f64)> {
+    let tol = params.parameter_tolerance;
+    let (mut c, mut fc) = (b, fb);
+    let (mut d, mut e) = (f64::NAN, f64::NAN);
+    let mut best = fb.abs();
+    for _ in 0..params.max_iterations {
+        if best <= params.response_tolerance {
+            return Ok((RootStop::ResponseTolerance, b));
         }
+        if (fb > 0.0 && fc > 0.0) || (fb < 0.0 && fc < 0.0) {
+            c = a;
+            fc = fa;
+            d = b - a;
+            e = d;
+        }
+        if fc.abs() < fb.abs() {
+            a = b;
+            b = c;
+            c = a;
+            fa = fb;
+            fb = fc;
+            fc = fa;
+        }
+        let eff_tol = 2.0 * f64::EPSILON * b.abs() + 0.5 * tol;
+        let mid = 0.5 * (c - b);
+        if mid.abs() <= eff_tol || fb == 0.0 {
+            return Ok((RootStop::ParameterTolerance, b));
+        }
+        if e.abs() >= eff_tol && fa.abs() > fb.abs() {
+            let s = fb / fa;
+            let (mut p, mut q) = if a.to_bits() == c.to_bits() {
+                (2.0 * mid * s, 1.0 - s)
+            } else {
+                let q = fa / fc;
+                let r = fb / fc;
+                (
+                    s * (2.0 * mid * q * (q - r) - (b - a) * (r - 1.0)),
+                    (q - 1.0) * (r - 1.0) * (s - 1.0),
+                )
+            };
+            if p > 0.0 {
+                q = -q;
+            }
+            p = p.abs();
+            let min1 = 3.0 * mid * q - (eff_tol * q).abs();
+            let min2 = (e * q).abs();
+            if 2.0 * p < min1.min(min2) {
+                e = d;
+                d = p / q;
+            } else {
+                d = mid;
+                e = d;
+            }
+        } else {
+            d = mid;
+            e = d;
+        }
+        a = b;
+        fa = fb;
+        b += if d.abs() > eff_tol {
+            d
+        } else if mid >= 0.0 {
+            eff_tol.abs()
+        } else {
+            -eff_tol.abs()
+        };
+        fb = f(b)?;
+        best = best.min(fb.abs());
     }
+    let stop = if best <= params.response_tolerance {
+        RootStop::ResponseTolerance
+    } else {
+        RootStop::MaxIterations
+    };
+    Ok((stop, b))
 }
 
 /// Finds x in `[lower, upper]` with response(x) = `target` (module doc). The bracket ends are
@@ -180,9 +242,7 @@ pub fn find_root<R: Response + ?Sized>(
     }
     let problem = Residual {
         response: RefCell::new(response),
-        target,
         log: RefCell::new(Vec::new()),
-        failure: RefCell::new(None),
     };
     let (ya, yb) = (problem.eval(lower)?, problem.eval(upper)?);
     let tol = params.response_tolerance;
@@ -237,34 +297,13 @@ pub fn find_root<R: Response + ?Sized>(
             response_upper: yb,
         });
     }
-    let solver = BrentRoot::new(lower, upper, params.parameter_tolerance);
-    let run = Executor::new(Lent(&problem), solver)
-        .configure(|s| {
-            s.param(upper)
-                .max_iters(params.max_iterations)
-                .target_cost(tol)
-        })
-        .run();
-    let (stop, last) = match run {
-        Ok(r) => (
-            match r.state().get_termination_status() {
-                TerminationStatus::Terminated(TerminationReason::MaxItersReached) => {
-                    RootStop::MaxIterations
-                }
-                _ => RootStop::ParameterTolerance,
-            },
-            r.state().get_param().copied(),
-        ),
-        Err(e) => {
-            if let Some(f) = problem.failure.borrow_mut().take() {
-                return Err(f);
-            }
-            return Err(CalibrationError::Solver {
-                message: e.to_string(),
-            });
-        }
-    };
-    finish(&problem, stop, last)
+    let (stop, last) = brent_root(
+        |x| Ok(problem.eval(x)? - target),
+        (lower, ya - target),
+        (upper, yb - target),
+        params,
+    )?;
+    finish(&problem, stop, Some(last))
 }
 
 #[cfg(test)]

@@ -66,6 +66,18 @@ pub enum PackingError {
     /// A specimen file is malformed or inconsistent.
     #[error("invalid specimen: {0}")]
     InvalidSpecimen(String),
+    /// A signed binary specimen file of another container version.
+    #[error(
+        "{origin}: binary specimen format {found} is not the supported format {supported} (write it again as JSON with the version that made it)"
+    )]
+    SpecimenFormat {
+        /// The file (or "binary specimen" for bytes).
+        origin: String,
+        /// The container version in the file.
+        found: u32,
+        /// The version this build reads ([`crate::specimen::SPECIMEN_BINARY_FORMAT`]).
+        supported: u32,
+    },
     /// Reading or writing a file failed.
     #[error("I/O error on {path}: {source}")]
     Io {

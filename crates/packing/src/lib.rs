@@ -19,5 +19,6 @@ pub use genesis::{GeneratedSpecimen, GenesisParams, GenesisRecord, GenesisReport
 pub use mixture::{Mixture, PhaseSpec};
 pub use presets::{Geometry, Paste, SpecimenPreset, paper_mixture};
 pub use specimen::{
-    SPECIMEN_FORMAT, Specimen, SpecimenContact, largest_joint_cluster, write_atomic,
+    SPECIMEN_BINARY_FORMAT, SPECIMEN_FORMAT, SPECIMEN_MAGIC, Specimen, SpecimenContact,
+    largest_joint_cluster, write_atomic,
 };

@@ -1,6 +1,7 @@
 //! A specimen: everything needed to start (or restart) a test on a packed, jointed assembly —
 //! particles, contacts with their law states, the bounding box, and a record of how it was
-//! made. Saved as JSON (readable) or as compact binary (bincode); loading validates it.
+//! made. Saved as JSON (readable) or as compact binary (a signed, versioned header and a postcard
+//! payload, [`SPECIMEN_MAGIC`], [`SPECIMEN_BINARY_FORMAT`]); loading validates it.
 
 use std::path::Path;
 
@@ -11,7 +12,18 @@ use serde::{Deserialize, Serialize};
 
 use crate::PackingError;
 
-/// Version of the specimen file layout written by this crate.
+/// Signature of a binary specimen file (its first 8 bytes).
+pub const SPECIMEN_MAGIC: [u8; 8] = *b"MESOSPEC";
+
+/// Version of the binary specimen container this build writes and reads: 2 (postcard behind
+/// [`SPECIMEN_MAGIC`]). Binary format 1 (mesodem 0.1) was bincode without a signature; such a
+/// file is refused as [`PackingError::InvalidSpecimen`] with a message that says so, and a
+/// signed file of another version as [`PackingError::SpecimenFormat`]. JSON files are not
+/// affected (their layout is [`SPECIMEN_FORMAT`]).
+pub const SPECIMEN_BINARY_FORMAT: u32 = 2;
+
+/// Version of the specimen layout (the `format` field, JSON and binary payload alike) written
+/// by this crate.
 pub const SPECIMEN_FORMAT: u32 = 1;
 
 /// One contact of a specimen: the particle indices (i < j) and the law state.
@@ -138,15 +150,30 @@ impl<S: Serialize + DeserializeOwned, P: Serialize + DeserializeOwned> Specimen<
         Ok(s)
     }
 
-    /// Writes the specimen as compact binary (bincode, little-endian, fixed-width integers).
-    pub fn save_binary(&self, path: &Path) -> Result<(), PackingError> {
-        let bytes =
-            bincode::serialize(self).map_err(|e| PackingError::InvalidSpecimen(e.to_string()))?;
-        write_atomic(path, &bytes)
+    /// The specimen as binary file bytes: [`SPECIMEN_MAGIC`] (8 bytes),
+    /// [`SPECIMEN_BINARY_FORMAT`] (u32 little-endian), then the specimen in postcard (serde; f64 verbatim, integers as
+    /// varints).
+    pub fn to_binary_bytes(&self) -> Result<Vec<u8>, PackingError> {
+        let payload =
+            postcard::to_stdvec(self).map_err(|e| PackingError::InvalidSpecimen(e.to_string()))?;
+        let mut out = Vec::with_capacity(12 + payload.len());
+        out.extend_from_slice(&SPECIMEN_MAGIC);
+        out.extend_from_slice(&SPECIMEN_BINARY_FORMAT.to_le_bytes());
+        out.extend_from_slice(&payload);
+        Ok(out)
     }
 
-    /// Reads and validates a binary specimen. Size fields are bounded by the file length, so
-    /// a corrupted file is an error, not an allocation failure.
+    /// Writes the specimen as compact binary ([`Specimen::to_binary_bytes`]), via a temporary
+    /// file and a rename.
+    pub fn save_binary(&self, path: &Path) -> Result<(), PackingError> {
+        write_atomic(path, &self.to_binary_bytes()?)
+    }
+
+    /// Reads and validates a binary specimen. A signed file of another container version is
+    /// [`PackingError::SpecimenFormat`]; a file without the signature (binary format 1 of
+    /// mesodem 0.1, or not a specimen) or with a corrupted payload is
+    /// [`PackingError::InvalidSpecimen`], never an allocation failure (sequence lengths are
+    /// bounded by the bytes present).
     pub fn load_binary(path: &Path) -> Result<Self, PackingError> {
         Self::decode_binary(&read(path)?, &path.display().to_string())
     }
@@ -157,12 +184,23 @@ impl<S: Serialize + DeserializeOwned, P: Serialize + DeserializeOwned> Specimen<
     }
 
     fn decode_binary(bytes: &[u8], origin: &str) -> Result<Self, PackingError> {
-        use bincode::Options;
-        let s: Self = bincode::DefaultOptions::new()
-            .with_fixint_encoding()
-            .allow_trailing_bytes()
-            .with_limit(bytes.len() as u64 * 8 + 1024)
-            .deserialize(bytes)
+        if bytes.len() < 12 || bytes[..8] != SPECIMEN_MAGIC {
+            return Err(PackingError::InvalidSpecimen(format!(
+                "{origin}: no binary specimen signature; binary format 1 (mesodem 0.1, bincode, \
+                 unsigned) is no longer read: load such a file with mesodem 0.1 and save it as JSON"
+            )));
+        }
+        let mut version = [0u8; 4];
+        version.copy_from_slice(&bytes[8..12]);
+        let found = u32::from_le_bytes(version);
+        if found != SPECIMEN_BINARY_FORMAT {
+            return Err(PackingError::SpecimenFormat {
+                origin: origin.to_string(),
+                found,
+                supported: SPECIMEN_BINARY_FORMAT,
+            });
+        }
+        let (s, _rest): (Self, &[u8]) = postcard::take_from_bytes(&bytes[12..])
             .map_err(|e| PackingError::InvalidSpecimen(format!("{origin}: {e}")))?;
         s.validate()?;
         Ok(s)

@@ -101,7 +101,7 @@ fn specimen() -> GeneratedSpecimen {
 }
 
 static JSON: LazyLock<Vec<u8>> = LazyLock::new(|| serde_json::to_vec_pretty(&specimen()).unwrap());
-static BINARY: LazyLock<Vec<u8>> = LazyLock::new(|| bincode::serialize(&specimen()).unwrap());
+static BINARY: LazyLock<Vec<u8>> = LazyLock::new(|| specimen().to_binary_bytes().unwrap());
 const SIEVE: &str =
     "# coarse sand\ndiameter [mm]; passing [%]\n0.15;0\n0.3;12\n0.6;35\n1.18;70\n2.36;100\n";
 
@@ -136,7 +136,10 @@ proptest! {
     fn fuzz_specimen_binary(bytes in fuzz::input(BINARY.clone(), 4096)) {
         match GeneratedSpecimen::from_binary_bytes(&bytes) {
             Ok(s) => prop_assert!(s.validate().is_ok()),
-            Err(e) => prop_assert!(matches!(e, PackingError::InvalidSpecimen(_)), "{e:?}"),
+            Err(e) => prop_assert!(
+                matches!(e, PackingError::InvalidSpecimen(_) | PackingError::SpecimenFormat { .. }),
+                "{e:?}"
+            ),
         }
     }
 

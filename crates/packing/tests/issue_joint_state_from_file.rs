@@ -54,7 +54,7 @@ fn with_joint(edit: impl Fn(&mut mesodem_contact::FlatJointState)) -> Specimen<M
 fn corrupt_joint_states_in_files_are_typed_errors() {
     let good = two_disks();
     let json = serde_json::to_vec(&good).unwrap();
-    let bin = bincode::serialize(&good).unwrap();
+    let bin = good.to_binary_bytes().unwrap();
     assert_eq!(
         Specimen::<MaterialContact>::from_json_bytes(&json).unwrap(),
         good
@@ -74,7 +74,7 @@ fn corrupt_joint_states_in_files_are_typed_errors() {
     for s in &bad {
         // the in-memory state is not checked until it is read back
         let json = serde_json::to_vec(s).unwrap();
-        let bin = bincode::serialize(s).unwrap();
+        let bin = s.to_binary_bytes().unwrap();
         let e = Specimen::<MaterialContact>::from_binary_bytes(&bin).unwrap_err();
         assert!(matches!(e, PackingError::InvalidSpecimen(_)), "{e:?}");
         match Specimen::<MaterialContact>::from_json_bytes(&json) {

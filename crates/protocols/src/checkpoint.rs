@@ -16,7 +16,10 @@
 //! | 8–11 | layout version [`CHECKPOINT_FORMAT`], u32 little-endian |
 //! | 12–19 | payload length, u64 little-endian |
 //! | 20–27 | FNV-1a 64 checksum of the payload, u64 little-endian |
-//! | 28– | payload: the [`Checkpoint`] in bincode (fixed-width little-endian integers) |
+//! | 28– | payload: the [`Checkpoint`] in postcard (serde; f64 verbatim, integers as varints) |
+//!
+//! Format 1 (mesodem 0.1) held a bincode payload; it is refused with
+//! [`CheckpointError::Format`] (start the run again).
 //!
 //! Files are written to a temporary name and renamed ([`mesodem_core::write_atomic`]), so a
 //! run killed while writing leaves the previous checkpoint intact. Reading checks the
@@ -31,7 +34,6 @@
 
 use std::path::{Path, PathBuf};
 
-use bincode::Options;
 use mesodem_contact::ContactLaw;
 use mesodem_core::{ParticleId, Vec2};
 use mesodem_scene::{BodyForce, Grips, Loading, PartState, Scene, SceneError, SceneStateOf};
@@ -47,7 +49,7 @@ use crate::{
 };
 
 /// Version of the checkpoint layout written by this crate.
-pub const CHECKPOINT_FORMAT: u32 = 1;
+pub const CHECKPOINT_FORMAT: u32 = 2;
 /// First eight bytes of every checkpoint file.
 pub const CHECKPOINT_MAGIC: [u8; 8] = *b"MESODEMC";
 const HEADER: usize = 28;
@@ -95,7 +97,9 @@ pub enum CheckpointError {
     #[error("not a mesodem checkpoint: the file does not start with the checkpoint signature")]
     NotACheckpoint,
     /// Written in another layout version.
-    #[error("checkpoint format {found} is not the supported format {supported}")]
+    #[error(
+        "checkpoint format {found} is not the supported format {supported} (format 1 was written by mesodem 0.1 with bincode; start the run again)"
+    )]
     Format {
         /// Version in the file.
         found: u32,
@@ -282,18 +286,10 @@ pub fn fnv1a64(bytes: &[u8]) -> u64 {
     h
 }
 
-fn codec() -> impl Options {
-    bincode::DefaultOptions::new()
-        .with_fixint_encoding()
-        .with_little_endian()
-}
-
 fn encode<T: Serialize>(body: &T) -> Result<Vec<u8>, CheckpointError> {
-    let payload = codec()
-        .serialize(body)
-        .map_err(|e| CheckpointError::Decode {
-            message: e.to_string(),
-        })?;
+    let payload = postcard::to_stdvec(body).map_err(|e| CheckpointError::Decode {
+        message: e.to_string(),
+    })?;
     let mut out = Vec::with_capacity(HEADER + payload.len());
     out.extend_from_slice(&CHECKPOINT_MAGIC);
     out.extend_from_slice(&CHECKPOINT_FORMAT.to_le_bytes());
@@ -355,13 +351,15 @@ where
                 expected: sum,
             });
         }
-        codec()
-            .reject_trailing_bytes()
-            .with_limit(payload.len() as u64 * 8 + 1024)
-            .deserialize(payload)
-            .map_err(|e| CheckpointError::Decode {
+        match postcard::take_from_bytes(payload) {
+            Ok((body, [])) => Ok(body),
+            Ok((_, rest)) => Err(CheckpointError::Decode {
+                message: format!("{} trailing bytes after the checkpoint", rest.len()),
+            }),
+            Err(e) => Err(CheckpointError::Decode {
                 message: e.to_string(),
-            })
+            }),
+        }
     }
 
     /// Reads a checkpoint file.
@@ -413,7 +411,7 @@ impl Checkpointer {
         let Some(config) = checkpoint else {
             return Ok(None);
         };
-        let bytes = codec().serialize(&(protocol, identity)).map_err(|e| {
+        let bytes = postcard::to_stdvec(&(protocol, identity)).map_err(|e| {
             self_error(
                 config,
                 CheckpointError::Decode {

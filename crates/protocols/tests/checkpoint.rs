@@ -22,9 +22,9 @@ fn scratch(name: &str) -> PathBuf {
     dir
 }
 
-/// Every f64 as its bits: bincode writes them verbatim.
+/// Every f64 as its bits: postcard writes them verbatim.
 fn bits<T: Serialize + ?Sized>(x: &T) -> Vec<u8> {
-    bincode::serialize(x).unwrap()
+    postcard::to_stdvec(x).unwrap()
 }
 
 fn checkpointing(path: &Path, every_steps: u64, resume: bool) -> Option<CheckpointConfig> {

@@ -46,7 +46,7 @@ fn setup() -> (
 fn result_bits(r: &CompressionResult) -> Vec<u8> {
     let mut r = r.clone();
     r.config.run.checkpoint = None;
-    bincode::serialize(&r).unwrap()
+    postcard::to_stdvec(&r).unwrap()
 }
 
 /// The child's job (run by the kill test in a child process, a no-op without its environment):
@@ -143,7 +143,7 @@ fn a_killed_and_resumed_run_gives_the_uninterrupted_result_bitwise() {
         resumed.len(),
         expected.len()
     );
-    let back: CompressionResult = bincode::deserialize(&resumed).unwrap();
+    let back: CompressionResult = postcard::from_bytes(&resumed).unwrap();
     assert_eq!(back.curve.len(), plain.curve.len());
     assert!(
         back.curve

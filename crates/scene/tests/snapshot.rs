@@ -46,8 +46,8 @@ fn rig(threads: usize, skin: f64) -> Rig {
     s
 }
 
-fn through_bincode(state: &State) -> State {
-    bincode::deserialize(&bincode::serialize(state).unwrap()).unwrap()
+fn through_postcard(state: &State) -> State {
+    postcard::from_bytes(&postcard::to_stdvec(state).unwrap()).unwrap()
 }
 
 #[test]
@@ -55,7 +55,7 @@ fn a_restored_scene_continues_bitwise_for_any_thread_count() {
     let (first, rest) = (10, 400);
     let mut whole = rig(1, 0.002 * R);
     whole.run(first, &mut []).unwrap();
-    let state = through_bincode(&whole.snapshot());
+    let state = through_postcard(&whole.snapshot());
     let (rebuilds_half, cracks_half) = (whole.rebuilds(), whole.cracks().len());
     whole.run(rest, &mut []).unwrap();
     eprintln!(
