@@ -17,7 +17,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::checkpoint::{Checkpointer, Progress, specimen_identity};
 use crate::error::{fraction, in_range, positive};
-use crate::loading_loop::{Ramp, Sample, Saver, StopRule, drive};
+use crate::loading_loop::{Observers, Ramp, Sample, Saver, StopRule, drive};
 use crate::measurements::{secant, secant_window};
 use crate::specimen_input::prepare;
 use crate::strain_gauge::{Gauge, region_gauge};
@@ -166,6 +166,25 @@ where
     WL: ContactLaw,
     WL::State: Serialize + DeserializeOwned,
 {
+    run_compression_observed(specimen, law, wall_law, config, &mut [])
+}
+
+/// [`run_compression`] with `observers` called during the loading stage: each sees loading step 0
+/// and every multiple of its period, and `finish` once at the end (frame writers for
+/// ParaView, recorders). They never change the result.
+pub fn run_compression_observed<L, WL, P>(
+    specimen: &Specimen<L::State, P>,
+    law: L,
+    wall_law: WL,
+    config: &CompressionConfig,
+    observers: &mut Observers<'_, CompressionScene<L, WL>>,
+) -> Result<CompressionResult, ProtocolError>
+where
+    L: ContactLaw,
+    L::State: Serialize + DeserializeOwned,
+    WL: ContactLaw,
+    WL::State: Serialize + DeserializeOwned,
+{
     config.validate()?;
     let identity = CompressionConfig {
         run: config.run.identity(),
@@ -253,7 +272,7 @@ where
         time: config.ramp_time,
         set: &mut speed,
     };
-    let driven = drive(&mut scene, run, rule, resume, save, ramp, |s| {
+    let driven = drive(&mut scene, run, rule, resume, save, ramp, observers, |s| {
         let walls = s.walls();
         let (Some(fb), Some(ft)) = (walls.wall(bottom), walls.wall(top)) else {
             return Err(ProtocolError::EmptyGauge { gauge: "platens" });

@@ -21,7 +21,7 @@ use crate::beam_theory::{flexural_strain, flexural_stress};
 use crate::checkpoint::{Checkpointer, Progress, specimen_identity};
 use crate::compression::validate_window;
 use crate::error::{fraction, in_range, positive};
-use crate::loading_loop::{Ramp, Sample, Saver, StopRule, drive};
+use crate::loading_loop::{Observers, Ramp, Sample, Saver, StopRule, drive};
 use crate::measurements::{secant, secant_window};
 use crate::specimen_input::prepare;
 use crate::strain_gauge::Gauge;
@@ -234,6 +234,25 @@ pub fn run_flexure<L, WL, P>(
     law: L,
     wall_law: WL,
     config: &FlexureConfig,
+) -> Result<FlexureResult, ProtocolError>
+where
+    L: ContactLaw + Clone,
+    L::State: Serialize + DeserializeOwned,
+    WL: ContactLaw + Clone,
+    WL::State: Serialize + DeserializeOwned,
+{
+    run_flexure_observed(specimen, law, wall_law, config, &mut [])
+}
+
+/// [`run_flexure`] with `observers` called during the loading stage: each sees loading step 0
+/// and every multiple of its period, and `finish` once at the end (frame writers for
+/// ParaView, recorders). They never change the result. Seating is not observed.
+pub fn run_flexure_observed<L, WL, P>(
+    specimen: &Specimen<L::State, P>,
+    law: L,
+    wall_law: WL,
+    config: &FlexureConfig,
+    observers: &mut Observers<'_, FlexureScene<L, WL>>,
 ) -> Result<FlexureResult, ProtocolError>
 where
     L: ContactLaw + Clone,
@@ -471,7 +490,7 @@ where
         time: config.ramp_time,
         set: &mut speed,
     };
-    let driven = drive(&mut scene, run, rule, resume, save, ramp, |s| {
+    let driven = drive(&mut scene, run, rule, resume, save, ramp, observers, |s| {
         let pf = reactions(s, &punches);
         let load = pf[0] + pf[1];
         let sr = reactions(s, &supports).map(|f| -f);

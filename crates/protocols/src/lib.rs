@@ -24,19 +24,24 @@ pub use checkpoint::{
     CompressionCheckpoint, FlexureCheckpoint, FlexureStage, GaugeState, Progress,
     TensionCheckpoint,
 };
-pub use compression::{CompressionConfig, CompressionResult, CompressionSample, run_compression};
+pub use compression::{
+    CompressionConfig, CompressionResult, CompressionSample, run_compression,
+    run_compression_observed,
+};
 pub use error::ProtocolError;
 pub use flexure::{
     DeflectionReference, FlexureConfig, FlexureResult, FlexureSample, Seating, run_flexure,
+    run_flexure_observed,
 };
 pub use lattice::{HexLattice, hex_lattice_moduli};
+pub use loading_loop::Observers;
 pub use measurements::{
     BreakCounts, CurvePoint, EnergySummary, ForceSegment, Measurements, Peak, StopReason,
     force_network,
 };
 pub use run_config::{ProtocolConfig, RunConfig};
 pub use strain_gauge::Gauge;
-pub use tension::{TensionConfig, TensionResult, TensionSample, run_tension};
+pub use tension::{TensionConfig, TensionResult, TensionSample, run_tension, run_tension_observed};
 pub use work_precision::{
     Case, ErrorBand, ErrorBands, ExpectedError, Knob, KnobSweep, LabTest, NOISE_FLOOR_LABEL,
     Protocol, Recommendation, Setting, StudyLevel, Sweep, SweepReport, SweepRow, Tolerance,

@@ -2,7 +2,7 @@
 //! broken elements, apply the stop rule, respect the step cap.
 
 use mesodem_contact::{BreakMode, ContactLaw};
-use mesodem_scene::{BodyForce, Loading, Scene, Walls};
+use mesodem_scene::{BodyForce, Loading, Observer, Scene, SceneError, Walls};
 
 use crate::checkpoint::Progress;
 use crate::measurements::force_network;
@@ -82,6 +82,18 @@ pub(crate) fn ramp_factor(t: f64, ramp_time: f64) -> f64 {
 pub(crate) type SetSpeed<'a, L, W, G, D> =
     dyn FnMut(&mut Scene<L, W, G, D>, f64) -> Result<(), ProtocolError> + 'a;
 
+/// The observers of a protocol's loading stage (frame writers, recorders).
+pub type Observers<'o, S> = [&'o mut dyn Observer<S>];
+
+fn observer_failed(step: u64) -> impl Fn(mesodem_scene::ObserverError) -> ProtocolError {
+    move |e| {
+        ProtocolError::Scene(SceneError::Observer {
+            step,
+            message: e.to_string(),
+        })
+    }
+}
+
 /// The loading ramp: its duration t_r (s, 0 for none) and how to apply a speed fraction.
 pub(crate) struct Ramp<'a, L, W, G, D>
 where
@@ -99,7 +111,10 @@ where
 /// steps. Cracks and energies count from the call. With `resume` (a restored scene and its
 /// checked progress) the loop continues after the saved step exactly as the uninterrupted run
 /// would; with `save`, its `write` is called after every `every`-th loading step that does
-/// not end the test. The prescribed speeds follow `ramp` ([`ramp_factor`]).
+/// not end the test. The prescribed speeds follow `ramp` ([`ramp_factor`]). Each observer
+/// sees the initial state (loading step 0) and every loading step that is a multiple of its
+/// period, and [`Observer::finish`] once at the end; observers never change the result.
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn drive<L, W, G, D, X>(
     scene: &mut Scene<L, W, G, D>,
     run: &RunConfig,
@@ -107,6 +122,7 @@ pub(crate) fn drive<L, W, G, D, X>(
     resume: Option<Progress<X>>,
     mut save: Option<Saver<'_, L, W, G, D, X>>,
     ramp: Ramp<'_, L, W, G, D>,
+    observers: &mut Observers<'_, Scene<L, W, G, D>>,
     mut measure: impl FnMut(&Scene<L, W, G, D>) -> Result<Sample<X>, ProtocolError>,
 ) -> Result<Driven<X>, ProtocolError>
 where
@@ -151,6 +167,11 @@ where
         step_first = true;
         let k = pr.steps;
         let last = k == run.max_steps;
+        for o in observers.iter_mut() {
+            if k % o.every().max(1) == 0 {
+                o.observe(scene).map_err(observer_failed(k))?;
+            }
+        }
         if k % run.sample_every == 0 || last {
             // counts checked against the crack list when the progress was restored
             let counted = pr.counted_cracks as usize;
@@ -208,6 +229,9 @@ where
         {
             (s.write)(scene, &pr)?;
         }
+    }
+    for o in observers.iter_mut() {
+        o.finish(scene).map_err(observer_failed(pr.steps))?;
     }
     let crack_start = pr.start_cracks as usize;
     let measurements = Measurements {

@@ -18,7 +18,7 @@ use serde::{Deserialize, Serialize};
 use crate::checkpoint::{Checkpointer, Progress, specimen_identity};
 use crate::compression::validate_window;
 use crate::error::{fraction, in_range};
-use crate::loading_loop::{Ramp, Sample, Saver, StopRule, drive};
+use crate::loading_loop::{Observers, Ramp, Sample, Saver, StopRule, drive};
 use crate::measurements::{secant, secant_window};
 use crate::specimen_input::prepare;
 use crate::strain_gauge::{Gauge, region_gauge};
@@ -155,6 +155,22 @@ where
     L: ContactLaw,
     L::State: Serialize + DeserializeOwned,
 {
+    run_tension_observed(specimen, law, config, &mut [])
+}
+
+/// [`run_tension`] with `observers` called during the loading stage: each sees loading step 0
+/// and every multiple of its period, and `finish` once at the end (frame writers for
+/// ParaView, recorders). They never change the result.
+pub fn run_tension_observed<L, P>(
+    specimen: &Specimen<L::State, P>,
+    law: L,
+    config: &TensionConfig,
+    observers: &mut Observers<'_, TensionScene<L>>,
+) -> Result<TensionResult, ProtocolError>
+where
+    L: ContactLaw,
+    L::State: Serialize + DeserializeOwned,
+{
     config.validate()?;
     let identity = TensionConfig {
         run: config.run.identity(),
@@ -239,7 +255,7 @@ where
         time: config.ramp_time,
         set: &mut speed,
     };
-    let driven = drive(&mut scene, run, rule, resume, save, ramp, |s| {
+    let driven = drive(&mut scene, run, rule, resume, save, ramp, observers, |s| {
         let p = s.particles();
         let (sigma, _) = average_stress(p, s.contacts(), &section);
         let du = edge_top.mean_displacement(p).y - edge_bottom.mean_displacement(p).y;

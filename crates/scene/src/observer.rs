@@ -9,6 +9,13 @@ pub trait Observer<S: ?Sized> {
     fn every(&self) -> u64;
     /// Looks at the scene after a step whose count is a multiple of `every`.
     fn observe(&mut self, scene: &S) -> Result<(), ObserverError>;
+    /// Looks at the scene once more when a driver that stops on a rule of its own (a
+    /// protocol's loading loop) ends, whatever the step count; a writer closes its series
+    /// here. [`crate::Scene::run`] never calls it. Default: nothing.
+    fn finish(&mut self, scene: &S) -> Result<(), ObserverError> {
+        let _ = scene;
+        Ok(())
+    }
 }
 
 /// A closure observer: `Every::new(100, |s: &MyScene| { … })`.
