@@ -10,12 +10,13 @@ use mesodem_packing::presets::PASTE_MEDIAN;
 use mesodem_protocols::work_precision::{self as wp, ErrorBands, ExpectedError, Setting};
 use mesodem_protocols::{
     CompressionConfig, FlexureConfig, ForceSegment, Measurements, StopReason, TensionConfig,
-    run_compression, run_flexure, run_tension,
+    run_compression_observed, run_flexure_observed, run_tension_observed,
 };
 use mesodem_scene::Crack;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{CalibrationError, Result};
+use crate::recorder::{FrameRecorder, LastParticles};
 use crate::specimens::{SpecimenScale, Strengths, material, wall_law};
 
 /// Which test.
@@ -198,6 +199,10 @@ pub struct RunOutcome {
     pub network_final: Vec<ForceSegment>,
     /// Broken elements.
     pub cracks: Vec<Crack>,
+    /// The particles when the test ended (the configuration of `network_final`).
+    pub particles_final: mesodem_core::Particles,
+    /// Particle positions at the start of loading (m), the reference of the displacements.
+    pub reference_positions: Vec<mesodem_core::Vec2>,
 }
 
 fn outcome(
@@ -238,6 +243,8 @@ fn outcome(
         },
         network_final: m.network_final,
         cracks: m.cracks,
+        particles_final: mesodem_core::Particles::new(1.0),
+        reference_positions: Vec::new(),
     })
 }
 
@@ -249,6 +256,18 @@ pub fn run_protocol(
     s: &Strengths,
     settings: &ProtocolSettings,
 ) -> Result<RunOutcome> {
+    run_protocol_recorded(protocol, specimen, s, settings, None)
+}
+
+/// [`run_protocol`] with a frame recorder on the loading stage (the result is the same).
+pub fn run_protocol_recorded(
+    protocol: Protocol,
+    specimen: &GeneratedSpecimen,
+    s: &Strengths,
+    settings: &ProtocolSettings,
+    mut recorder: Option<&mut FrameRecorder>,
+) -> Result<RunOutcome> {
+    let mut ends = LastParticles::default();
     let base: &FlatJointedMaterial = &specimen.provenance.law;
     let law = material(base, s, settings.joint_friction)?;
     let n = specimen.particles.len();
@@ -259,7 +278,18 @@ pub fn run_protocol(
     let mut o = match protocol {
         Protocol::Flexure => {
             let walls = wall_law(base, settings.support_friction)?;
-            let r = run_flexure(specimen, law, walls, &settings.flexure)?;
+            let r = match recorder.as_deref_mut() {
+                Some(rec) => run_flexure_observed(
+                    specimen,
+                    law,
+                    walls,
+                    &settings.flexure,
+                    &mut [&mut ends, rec],
+                )?,
+                None => {
+                    run_flexure_observed(specimen, law, walls, &settings.flexure, &mut [&mut ends])?
+                }
+            };
             let c = pts(&r.curve);
             outcome(
                 protocol,
@@ -273,7 +303,22 @@ pub fn run_protocol(
         }
         Protocol::Compression => {
             let walls = wall_law(base, settings.platen_friction)?;
-            let r = run_compression(specimen, law, walls, &settings.compression)?;
+            let r = match recorder.as_deref_mut() {
+                Some(rec) => run_compression_observed(
+                    specimen,
+                    law,
+                    walls,
+                    &settings.compression,
+                    &mut [&mut ends, rec],
+                )?,
+                None => run_compression_observed(
+                    specimen,
+                    law,
+                    walls,
+                    &settings.compression,
+                    &mut [&mut ends],
+                )?,
+            };
             let c = pts(&r.curve);
             outcome(
                 protocol,
@@ -286,7 +331,12 @@ pub fn run_protocol(
             )
         }
         Protocol::Tension => {
-            let r = run_tension(specimen, law, &settings.tension)?;
+            let r = match recorder.as_deref_mut() {
+                Some(rec) => {
+                    run_tension_observed(specimen, law, &settings.tension, &mut [&mut ends, rec])?
+                }
+                None => run_tension_observed(specimen, law, &settings.tension, &mut [&mut ends])?,
+            };
             let c = pts(&r.curve);
             outcome(
                 protocol,
@@ -300,5 +350,7 @@ pub fn run_protocol(
         }
     }?;
     o.record.expected_error = expected;
+    o.particles_final = ends.last.unwrap_or_else(|| specimen.particles.clone());
+    o.reference_positions = ends.reference;
     Ok(o)
 }

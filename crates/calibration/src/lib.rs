@@ -13,6 +13,7 @@ pub mod outputs;
 pub mod pipeline;
 pub mod plots;
 pub mod progress;
+pub mod recorder;
 pub mod report;
 pub mod root_finding;
 pub mod scene_file;
@@ -20,6 +21,7 @@ pub mod specimens;
 pub mod targets;
 pub mod tension_stage;
 pub mod vtk;
+pub mod vtu;
 
 pub use error::{CalibrationError, Result};
 pub use indentation_stage::{CohesionFriction, IndentationSource, indentation_stage};

@@ -1,19 +1,22 @@
 //! Writes a pipeline's output folder: `report.md`, `summary.json`, `curves/*.csv`, the SVG
-//! figures, and `vtk/*.vtk` (final crack patterns and force networks). Every file is written
-//! to a temporary name and renamed into place, so an interrupted run never leaves a truncated
-//! file. Layout and columns: `docs/guide.md`.
+//! figures, and `vtk/*.vtk` (the final particles, force networks and crack patterns, one
+//! configuration per run); [`write_series`] adds `vtk/<run>.pvd` time series of `.vtu`
+//! frames. Every file is written to a temporary name and renamed into place, so an
+//! interrupted run never leaves a truncated file. Layout and columns: `docs/guide.md`.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use mesodem_indentation::plots::plot_c_alpha;
 
-use crate::dem_runs::{RunOutcome, RunRecord};
+use crate::dem_runs::{RunOutcome, RunRecord, run_protocol_recorded};
 use crate::error::{CalibrationError, Result};
 use crate::pipeline::MixtureCalibration;
 use crate::plots::{Reference, Series, chart, percent_mpa};
+use crate::progress::Progress;
+use crate::recorder::FrameRecorder;
 use crate::report::{RunMeta, Summary, report_markdown};
-use crate::vtk::{crack_damage, cracks_vtk, network_vtk, particles_vtk};
+use crate::vtk::{crack_damage, cracks_vtk, network_vtk, particles_vtk_with};
 
 fn io(path: &Path) -> impl Fn(String) -> CalibrationError + '_ {
     move |message| CalibrationError::Output {
@@ -63,21 +66,15 @@ pub fn curves_csv(runs: &[RunRecord]) -> String {
     s
 }
 
-fn vtk_set(
-    dir: &Path,
-    stem: &str,
-    specimen: &mesodem_packing::GeneratedSpecimen,
-    o: &RunOutcome,
-    written: &mut Vec<PathBuf>,
-) -> Result<()> {
-    let p = &specimen.particles;
+fn vtk_set(dir: &Path, stem: &str, o: &RunOutcome, written: &mut Vec<PathBuf>) -> Result<()> {
+    let p = &o.particles_final;
     let damage = crack_damage(p.len(), &o.cracks);
     let title = format!(
-        "{stem}: reference configuration, damage = broken elements per particle (normalised)"
+        "{stem}: particles at the end, damage = broken elements per particle (normalised), displacement since the start of loading"
     );
     write(
         &dir.join(format!("{stem}_particles.vtk")),
-        &particles_vtk(&title, p, &damage),
+        &particles_vtk_with(&title, p, &damage, Some(&o.reference_positions)),
         written,
     )?;
     write(
@@ -255,27 +252,9 @@ pub fn write_outputs(
             markers: false,
         });
 
-        vtk_set(
-            &vtk,
-            &format!("{slug}_flexure"),
-            &r.specimens.beam.specimen,
-            &r.flexure,
-            &mut w,
-        )?;
-        vtk_set(
-            &vtk,
-            &format!("{slug}_compression"),
-            &r.specimens.prism.specimen,
-            &r.compression,
-            &mut w,
-        )?;
-        vtk_set(
-            &vtk,
-            &format!("{slug}_tension"),
-            &r.specimens.prism.specimen,
-            &r.tension,
-            &mut w,
-        )?;
+        vtk_set(&vtk, &format!("{slug}_flexure"), &r.flexure, &mut w)?;
+        vtk_set(&vtk, &format!("{slug}_compression"), &r.compression, &mut w)?;
+        vtk_set(&vtk, &format!("{slug}_tension"), &r.tension, &mut w)?;
     }
     plot(
         &dir.join("fig05_modulus_hardness.svg"),
@@ -320,4 +299,63 @@ pub fn write_outputs(
         &mut w,
     )?;
     Ok(w)
+}
+
+/// Replays the calibrated flexure, compression and tension runs of every mixture with a
+/// [`FrameRecorder`] and writes `vtk/<slug>_<test>.pvd` with about `frames` `.vtu` frames each
+/// under `vtk/<slug>_<test>/` (the runs are deterministic, so a replay is the run the report
+/// shows: its peak is checked against the recorded one). Replays run in parallel (rayon);
+/// `progress` gets one stage, `"VTK series"`. Returns the files written.
+pub fn write_series(
+    dir: &Path,
+    results: &[MixtureCalibration],
+    frames: u64,
+    progress: &dyn Progress,
+) -> Result<Vec<PathBuf>> {
+    use rayon::prelude::*;
+    let vtk = dir.join("vtk");
+    std::fs::create_dir_all(&vtk).map_err(|e| io(&vtk)(e.to_string()))?;
+    let mut jobs = Vec::new();
+    for r in results {
+        let slug = r.summary.preset.slug();
+        let beam = &r.specimens.beam.specimen;
+        let prism = &r.specimens.prism.specimen;
+        jobs.push((format!("{slug}_flexure"), beam, &r.flexure, r));
+        jobs.push((format!("{slug}_compression"), prism, &r.compression, r));
+        jobs.push((format!("{slug}_tension"), prism, &r.tension, r));
+    }
+    let stage = "VTK series";
+    progress.begin(stage, jobs.len() as u64);
+    let out: Result<Vec<Vec<PathBuf>>> = jobs
+        .par_iter()
+        .map(|(stem, specimen, o, r)| {
+            let rec = &o.record;
+            let mut recorder = FrameRecorder::with_frame_count(&vtk, stem, rec.steps, frames);
+            let again = run_protocol_recorded(
+                rec.protocol,
+                specimen,
+                &rec.strengths,
+                &r.summary.protocols,
+                Some(&mut recorder),
+            )?;
+            if again.record.peak_stress.to_bits() != rec.peak_stress.to_bits()
+                || again.record.steps != rec.steps
+            {
+                return Err(CalibrationError::Output {
+                    path: recorder.collection_path().display().to_string(),
+                    message: format!(
+                        "the replay differs from the recorded run: peak {} vs {} Pa, {} vs {} steps",
+                        again.record.peak_stress, rec.peak_stress, again.record.steps, rec.steps
+                    ),
+                });
+            }
+            progress.advance(
+                stage,
+                &format!("{stem}: {} frames", recorder.frame_count()),
+            );
+            Ok(recorder.written().to_vec())
+        })
+        .collect();
+    progress.end(stage);
+    Ok(out?.into_iter().flatten().collect())
 }

@@ -1,0 +1,228 @@
+//! Scene observers for the outputs: [`FrameRecorder`] writes a `.vtu` frame every k loading
+//! steps and, when the test ends, the last frame and the `.pvd` collection, so ParaView plays
+//! the test as an animation; [`LastParticles`] keeps the first and the last particle state of
+//! a run, so the legacy particle file shows the same configuration as the network file.
+//!
+//! Both are generic over the scene's parts and are handed to the protocols'
+//! `run_*_observed` functions; they read the scene and never change it.
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+use mesodem_contact::ContactLaw;
+use mesodem_core::{Particles, Phase, Vec2};
+use mesodem_scene::{BodyForce, Crack, Loading, Observer, ObserverError, Scene, Walls};
+
+use crate::vtu::{Frame, Joint, collection_pvd, frame_vtu};
+
+/// Broken elements per contact pair and per particle.
+fn broken_counts(n: usize, cracks: &[Crack]) -> (HashMap<(u32, u32), u32>, Vec<u32>) {
+    let mut pairs = HashMap::new();
+    let mut per_particle = vec![0u32; n];
+    for c in cracks {
+        let (a, b) = (c.particles.0.index() as u32, c.particles.1.index() as u32);
+        *pairs.entry((a.min(b), a.max(b))).or_insert(0) += 1;
+        for k in [a, b] {
+            if let Some(x) = per_particle.get_mut(k as usize) {
+                *x += 1;
+            }
+        }
+    }
+    (pairs, per_particle)
+}
+
+/// The frame of `scene` now, displacements from `reference`.
+pub fn scene_frame<L, W, G, D>(scene: &Scene<L, W, G, D>, reference: &[Vec2]) -> Frame
+where
+    L: ContactLaw,
+    W: Walls,
+    G: BodyForce,
+    D: Loading,
+{
+    let p = scene.particles();
+    let (pairs, broken) = broken_counts(p.len(), scene.cracks());
+    let joints = scene
+        .contacts()
+        .iter()
+        .map(|(_, i, j, _, slot)| {
+            let (a, b) = (p.position[i.index()], p.position[j.index()]);
+            let n = (b - a).normalize_or(Vec2::X);
+            let key = (i.index() as u32, j.index() as u32);
+            Joint {
+                i: key.0,
+                j: key.1,
+                normal_force: -slot.force.dot(n),
+                shear_force: slot.force.dot(n.perp()),
+                broken_elements: pairs
+                    .get(&(key.0.min(key.1), key.0.max(key.1)))
+                    .copied()
+                    .unwrap_or(0),
+            }
+        })
+        .collect();
+    Frame {
+        position: p.position.clone(),
+        radius: p.radius.clone(),
+        phase: p
+            .phase
+            .iter()
+            .map(|ph| u8::from(*ph == Phase::Aggregate))
+            .collect(),
+        displacement: p
+            .position
+            .iter()
+            .zip(reference.iter().chain(std::iter::repeat(&Vec2::ZERO)))
+            .map(|(x, r)| {
+                if reference.is_empty() {
+                    Vec2::ZERO
+                } else {
+                    *x - *r
+                }
+            })
+            .collect(),
+        velocity: p.velocity.clone(),
+        broken,
+        joints,
+    }
+}
+
+/// Writes a `.vtu` frame every `every` loading steps into `dir/<stem>/`, the last state when
+/// the test ends (if not already written), and `dir/<stem>.pvd` listing the frames with their
+/// time since the start of loading (s). Displacements count from the first frame.
+#[derive(Debug)]
+pub struct FrameRecorder {
+    every: u64,
+    dir: PathBuf,
+    stem: String,
+    reference: Vec<Vec2>,
+    start_time: Option<f64>,
+    last_step: Option<u64>,
+    frames: Vec<(f64, String)>,
+    written: Vec<PathBuf>,
+}
+
+impl FrameRecorder {
+    /// A recorder of `stem` into `dir` (the frames' folder is created on the first frame),
+    /// one frame every `every` loading steps (0 is taken as 1).
+    #[must_use]
+    pub fn new(dir: &Path, stem: &str, every: u64) -> Self {
+        Self {
+            every: every.max(1),
+            dir: dir.to_path_buf(),
+            stem: stem.to_string(),
+            reference: Vec::new(),
+            start_time: None,
+            last_step: None,
+            frames: Vec::new(),
+            written: Vec::new(),
+        }
+    }
+
+    /// A recorder whose period gives about `frames` frames over a test of `steps` loading
+    /// steps (the last state is added when it is not on the period).
+    #[must_use]
+    pub fn with_frame_count(dir: &Path, stem: &str, steps: u64, frames: u64) -> Self {
+        Self::new(dir, stem, steps.div_ceil(frames.max(1)).max(1))
+    }
+
+    /// The files written so far (frames, then the collection once the test ended).
+    #[must_use]
+    pub fn written(&self) -> &[PathBuf] {
+        &self.written
+    }
+
+    /// Frames written so far.
+    #[must_use]
+    pub fn frame_count(&self) -> usize {
+        self.frames.len()
+    }
+
+    /// Path of the collection file.
+    #[must_use]
+    pub fn collection_path(&self) -> PathBuf {
+        self.dir.join(format!("{}.pvd", self.stem))
+    }
+
+    fn write<L, W, G, D>(&mut self, scene: &Scene<L, W, G, D>) -> Result<(), ObserverError>
+    where
+        L: ContactLaw,
+        W: Walls,
+        G: BodyForce,
+        D: Loading,
+    {
+        if self.reference.is_empty() {
+            self.reference = scene.particles().position.clone();
+            self.start_time = Some(scene.time());
+            std::fs::create_dir_all(self.dir.join(&self.stem))?;
+        }
+        let name = format!("{}/{}_{:04}.vtu", self.stem, self.stem, self.frames.len());
+        let path = self.dir.join(&name);
+        let frame = scene_frame(scene, &self.reference);
+        mesodem_packing::write_atomic(&path, frame_vtu(&frame).as_bytes())?;
+        let t = scene.time() - self.start_time.unwrap_or(0.0);
+        self.frames.push((t, name));
+        self.written.push(path);
+        self.last_step = Some(scene.step_count());
+        Ok(())
+    }
+}
+
+impl<L, W, G, D> Observer<Scene<L, W, G, D>> for FrameRecorder
+where
+    L: ContactLaw,
+    W: Walls,
+    G: BodyForce,
+    D: Loading,
+{
+    fn every(&self) -> u64 {
+        self.every
+    }
+
+    fn observe(&mut self, scene: &Scene<L, W, G, D>) -> Result<(), ObserverError> {
+        self.write(scene)
+    }
+
+    fn finish(&mut self, scene: &Scene<L, W, G, D>) -> Result<(), ObserverError> {
+        if self.last_step != Some(scene.step_count()) {
+            self.write(scene)?;
+        }
+        let path = self.collection_path();
+        mesodem_packing::write_atomic(&path, collection_pvd(&self.frames).as_bytes())?;
+        self.written.push(path);
+        Ok(())
+    }
+}
+
+/// Keeps the particles at the start of loading (`reference`) and at the end (`last`).
+#[derive(Debug, Default, Clone)]
+pub struct LastParticles {
+    /// Positions at the start of loading (empty until observed).
+    pub reference: Vec<Vec2>,
+    /// The particles when the test ended (`None` until it ended).
+    pub last: Option<Particles>,
+}
+
+impl<L, W, G, D> Observer<Scene<L, W, G, D>> for LastParticles
+where
+    L: ContactLaw,
+    W: Walls,
+    G: BodyForce,
+    D: Loading,
+{
+    fn every(&self) -> u64 {
+        // called at loading step 0 only
+        u64::MAX
+    }
+
+    fn observe(&mut self, scene: &Scene<L, W, G, D>) -> Result<(), ObserverError> {
+        if self.reference.is_empty() {
+            self.reference = scene.particles().position.clone();
+        }
+        Ok(())
+    }
+
+    fn finish(&mut self, scene: &Scene<L, W, G, D>) -> Result<(), ObserverError> {
+        self.last = Some(scene.particles().clone());
+        Ok(())
+    }
+}
