@@ -5,12 +5,19 @@
 //! σ_t = 15 MPa, c = 180 MPa, φ = 11.35°, μ = 0, N_r = 4; E* and κ* from the affine estimate
 //! for E = 35 GPa, ν = 0.2. Run with `cargo run --release --example flat_joint_pair`.
 
+use clap::Parser;
 use mesodem::contact::*;
 use mesodem::core::{Phase, Vec2};
 
 const RADIUS: f64 = 0.5e-3;
 
+/// A flat-joint pair (M20L30 paste) through tension, bending and breakage; prints each phase.
+#[derive(Debug, Parser)]
+#[command(version)]
+struct Args {}
+
 fn main() {
+    let Args {} = Args::parse();
     if let Err(e) = run() {
         eprintln!("error: {e}");
         std::process::exit(1);

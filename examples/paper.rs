@@ -4,16 +4,17 @@
 //! with report.md, summary.json, CSV curves, SVG figures and VTK files.
 //!
 //! Usage: `cargo run --release --example paper -- [--quick] [--scale standard|paper]
-//! [--out DIR] [--seed N] [--threads N] [--indentation DIR]`.
+//! [--out DIR] [--seed N] [--threads N] [--indentation DIR] [--mixture FILE]… [--frames N]
+//! [--quiet]` (`--help` for all).
 
 use std::path::PathBuf;
 use std::time::Instant;
 
 use clap::{Parser, ValueEnum};
 use mesodem_calibration::indentation_stage::IndentationSource;
-use mesodem_calibration::outputs::write_outputs;
+use mesodem_calibration::outputs::{write_outputs, write_series};
 use mesodem_calibration::pipeline::{PipelineConfig, run_mixtures};
-use mesodem_calibration::progress::Bars;
+use mesodem_calibration::progress::for_stdout;
 use mesodem_calibration::report::RunMeta;
 use mesodem_calibration::specimens::SpecimenScale;
 use mesodem_calibration::{CalibrationError, MixturePreset};
@@ -28,6 +29,7 @@ enum Scale {
 
 /// Reproduce Yang et al. (2026) end to end.
 #[derive(Debug, Parser)]
+#[command(version)]
 struct Args {
     /// Quick mode: the small test specimens, same pipeline (a few minutes).
     #[arg(long)]
@@ -50,6 +52,13 @@ struct Args {
     /// Mixture preset files (JSON or TOML) instead of the paper's two mixtures.
     #[arg(long = "mixture")]
     mixtures: Vec<PathBuf>,
+    /// Frames of each VTK time series (vtk/*.pvd) of the calibrated flexure, compression and
+    /// tension runs (replayed with a recorder); 0: no series.
+    #[arg(long, default_value_t = 30)]
+    frames: u64,
+    /// No progress output (bars on a terminal, one line per stage and run otherwise).
+    #[arg(long)]
+    quiet: bool,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -90,15 +99,23 @@ fn run() -> Result<(), Error> {
         presets.len(),
         args.seed
     );
-    let bars = Bars::new();
-    let results = run_mixtures(&presets, &config, &bars)?;
+    let progress = for_stdout(args.quiet);
+    let results = run_mixtures(&presets, &config, progress.as_ref())?;
     let meta = RunMeta {
         command: std::env::args().collect::<Vec<_>>().join(" "),
         threads,
         wall_seconds: start.elapsed().as_secs_f64(),
         version: env!("CARGO_PKG_VERSION").to_string(),
     };
-    let files = write_outputs(&args.out, &results, &meta)?;
+    let mut files = write_outputs(&args.out, &results, &meta)?;
+    if args.frames > 0 {
+        files.extend(write_series(
+            &args.out,
+            &results,
+            args.frames,
+            progress.as_ref(),
+        )?);
+    }
     for r in &results {
         let s = &r.summary;
         let t = &s.preset.targets;
@@ -120,7 +137,7 @@ fn run() -> Result<(), Error> {
         "{} files in {} ({:.1} s)",
         files.len(),
         args.out.display(),
-        meta.wall_seconds
+        start.elapsed().as_secs_f64()
     );
     Ok(())
 }

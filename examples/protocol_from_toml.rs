@@ -2,14 +2,16 @@
 //! writes its curve (CSV), record (JSON) and final crack pattern and force network (VTK).
 //!
 //! Usage: `cargo run --release --example protocol_from_toml -- [SCENE.toml] [OUTPUT_DIR]`
-//! (default scene: `crates/calibration/scenes/compression_quick.toml`; format: docs/guide.md).
+//! (default scene: `crates/calibration/scenes/compression_quick.toml`; format: docs/guide.md;
+//! `--help` for the options).
 
 use std::path::PathBuf;
 
+use clap::Parser;
 use mesodem_calibration::CalibrationError;
 use mesodem_calibration::outputs::curves_csv;
 use mesodem_calibration::scene_file::ProtocolScene;
-use mesodem_calibration::vtk::{crack_damage, cracks_vtk, network_vtk, particles_vtk};
+use mesodem_calibration::vtk::{crack_damage, cracks_vtk, network_vtk, particles_vtk_with};
 
 fn write(path: PathBuf, text: &str) -> Result<(), CalibrationError> {
     mesodem_packing::write_atomic(&path, text.as_bytes()).map_err(|e| CalibrationError::Output {
@@ -18,15 +20,23 @@ fn write(path: PathBuf, text: &str) -> Result<(), CalibrationError> {
     })
 }
 
+/// Run one protocol described by a TOML scene file; write its curve, record and VTK files.
+#[derive(Debug, Parser)]
+#[command(version)]
+struct Args {
+    /// The scene file (format: docs/guide.md).
+    #[arg(default_value = "crates/calibration/scenes/compression_quick.toml")]
+    scene: PathBuf,
+    /// Output folder.
+    #[arg(default_value = "protocol-output")]
+    out: PathBuf,
+}
+
 fn run() -> Result<(), CalibrationError> {
-    let mut args = std::env::args().skip(1);
-    let scene_path = PathBuf::from(
-        args.next()
-            .unwrap_or_else(|| "crates/calibration/scenes/compression_quick.toml".into()),
-    );
-    let out = args
-        .next()
-        .map_or_else(|| PathBuf::from("protocol-output"), PathBuf::from);
+    let Args {
+        scene: scene_path,
+        out,
+    } = Args::parse();
     std::fs::create_dir_all(&out).map_err(|e| CalibrationError::Output {
         path: out.display().to_string(),
         message: e.to_string(),
@@ -62,11 +72,11 @@ fn run() -> Result<(), CalibrationError> {
         message: e.to_string(),
     })?;
     write(out.join(format!("{stem}_record.json")), &json)?;
-    let p = &r.specimen.specimen.particles;
+    let p = &r.outcome.particles_final;
     let damage = crack_damage(p.len(), &r.outcome.cracks);
     write(
         out.join(format!("{stem}_particles.vtk")),
-        &particles_vtk(stem, p, &damage),
+        &particles_vtk_with(stem, p, &damage, Some(&r.outcome.reference_positions)),
     )?;
     write(
         out.join(format!("{stem}_network.vtk")),

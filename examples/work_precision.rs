@@ -16,7 +16,9 @@ use mesodem_protocols::work_precision::{
 };
 use mesodem_protocols::*;
 
+/// Work–precision study of flexure, compression and tension (M20L30).
 #[derive(Parser)]
+#[command(version)]
 struct Args {
     /// Smoke run: coarse reference, few values, no resolution sweep.
     #[arg(long)]
