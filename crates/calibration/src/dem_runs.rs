@@ -265,7 +265,7 @@ pub fn run_protocol_recorded(
     specimen: &GeneratedSpecimen,
     s: &Strengths,
     settings: &ProtocolSettings,
-    mut recorder: Option<&mut FrameRecorder>,
+    recorder: Option<&mut FrameRecorder>,
 ) -> Result<RunOutcome> {
     let mut ends = LastParticles::default();
     let base: &FlatJointedMaterial = &specimen.provenance.law;
@@ -278,7 +278,7 @@ pub fn run_protocol_recorded(
     let mut o = match protocol {
         Protocol::Flexure => {
             let walls = wall_law(base, settings.support_friction)?;
-            let r = match recorder.as_deref_mut() {
+            let r = match recorder {
                 Some(rec) => run_flexure_observed(
                     specimen,
                     law,
@@ -303,7 +303,7 @@ pub fn run_protocol_recorded(
         }
         Protocol::Compression => {
             let walls = wall_law(base, settings.platen_friction)?;
-            let r = match recorder.as_deref_mut() {
+            let r = match recorder {
                 Some(rec) => run_compression_observed(
                     specimen,
                     law,
@@ -331,7 +331,7 @@ pub fn run_protocol_recorded(
             )
         }
         Protocol::Tension => {
-            let r = match recorder.as_deref_mut() {
+            let r = match recorder {
                 Some(rec) => {
                     run_tension_observed(specimen, law, &settings.tension, &mut [&mut ends, rec])?
                 }

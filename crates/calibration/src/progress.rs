@@ -45,10 +45,10 @@ impl Bars {
     }
 
     fn with<F: FnOnce(&ProgressBar)>(&self, stage: &str, f: F) {
-        if let Ok(map) = self.bars.lock() {
-            if let Some(b) = map.get(stage) {
-                f(b);
-            }
+        if let Ok(map) = self.bars.lock()
+            && let Some(b) = map.get(stage)
+        {
+            f(b);
         }
     }
 }

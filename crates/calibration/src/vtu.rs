@@ -97,8 +97,9 @@ scalar!(u8, "UInt8");
 
 /// Appends one inline binary `DataArray`: base64 of the byte count (UInt64) and the values.
 fn array<T: Scalar>(s: &mut String, name: &str, components: usize, values: &[T]) {
-    let mut raw = Vec::with_capacity(8 + values.len() * std::mem::size_of::<T>());
-    raw.extend_from_slice(&((values.len() * std::mem::size_of::<T>()) as u64).to_le_bytes());
+    let bytes = std::mem::size_of_val(values);
+    let mut raw = Vec::with_capacity(8 + bytes);
+    raw.extend_from_slice(&(bytes as u64).to_le_bytes());
     for v in values {
         v.put(&mut raw);
     }

@@ -71,7 +71,7 @@ fn legacy_edge_cases() {
         ),
     ];
     for (name, text) in &files {
-        assert_eq!(text.lines().nth(1).map(str::len).unwrap_or(0) <= 255, true);
+        assert!(text.lines().nth(1).map_or(0, str::len) <= 255);
         assert!(!text.lines().nth(1).unwrap().is_empty());
         std::fs::write(dir.join(name), text).unwrap();
     }

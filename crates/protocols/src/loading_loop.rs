@@ -168,7 +168,7 @@ where
         let k = pr.steps;
         let last = k == run.max_steps;
         for o in observers.iter_mut() {
-            if k % o.every().max(1) == 0 {
+            if k.is_multiple_of(o.every().max(1)) {
                 o.observe(scene).map_err(observer_failed(k))?;
             }
         }

@@ -130,7 +130,7 @@ fn a_killed_and_resumed_run_gives_the_uninterrupted_result_bitwise() {
     let ck = CompressionCheckpoint::<FlatJointedMaterial, LinearLaw>::read(&ckpt).unwrap();
     let at = ck.progress.as_ref().unwrap().steps;
     eprintln!("killed after the checkpoint at step {at} of {steps}");
-    assert!(at > 0 && at % every == 0 && at < steps);
+    assert!(at > 0 && at.is_multiple_of(every) && at < steps);
 
     // second child: resume from the last checkpoint and finish
     let status = spawn(&dir, every, true).wait().unwrap();

@@ -1025,7 +1025,7 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> Scene<L, W, G, D> {
 
     fn notify(&self, observers: &mut [&mut dyn Observer<Self>]) -> Result<(), SceneError> {
         for o in observers.iter_mut() {
-            if self.step % o.every().max(1) == 0 {
+            if self.step.is_multiple_of(o.every().max(1)) {
                 o.observe(self).map_err(|e| SceneError::Observer {
                     step: self.step,
                     message: e.to_string(),
