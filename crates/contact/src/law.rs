@@ -23,6 +23,15 @@ pub trait ContactLaw: Send + Sync {
     /// `true` while the contact must be kept even with its surfaces apart (a bonded joint). A
     /// contact that does not persist is deleted once its gap exceeds the detection range.
     fn persists(&self, state: &Self::State) -> bool;
+
+    /// `true` while the contact must be kept, judged on the kinematics `kin` of the update just
+    /// made: the scene asks this once the contact's gap exceeds the detection range. The
+    /// default is [`ContactLaw::persists`]; a law whose contacts may carry load across a centre
+    /// gap (a flat joint installed within an installation gap) overrides it.
+    fn persists_at(&self, kin: &ContactKinematics, state: &Self::State) -> bool {
+        let _ = kin;
+        self.persists(state)
+    }
 }
 
 /// A law that can turn an existing contact into a bonded joint (material genesis: "install

@@ -18,7 +18,7 @@ pub use deformability::{
 pub use error::ContactError;
 pub use flat_joint::{
     Bonding, ElementForce, FlatJoint, FlatJointParams, FlatJointState, Installation, MAX_ELEMENTS,
-    ShearAfterBreak,
+    ShearAfterBreak, faces_engaged,
 };
 pub use kinematics::{ContactKinematics, DiskState, FALLBACK_NORMAL, SecondBody};
 pub use law::{ContactLaw, InstallBond};

@@ -56,6 +56,13 @@ impl ContactLaw for FlatJointedMaterial {
             MaterialContact::Joint(s) => self.joint.persists(s),
         }
     }
+
+    fn persists_at(&self, kin: &ContactKinematics, state: &MaterialContact) -> bool {
+        match state {
+            MaterialContact::Linear(s) => self.linear.persists_at(kin, s),
+            MaterialContact::Joint(s) => self.joint.persists_at(kin, s),
+        }
+    }
 }
 
 impl InstallBond for FlatJointedMaterial {

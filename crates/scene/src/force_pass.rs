@@ -56,8 +56,8 @@ pub(crate) fn disk(p: &Particles, i: usize) -> DiskState {
     }
 }
 
-/// Advances one contact: create when within `range`, respond, delete when it no longer
-/// persists and its gap exceeds `range`. Returns the response's energy and force terms.
+/// Advances one contact: create when within `range`, respond, delete when its gap exceeds
+/// `range` and it no longer persists (`ContactLaw::persists_at` on this update's kinematics). Returns the response's energy and force terms.
 #[inline(always)]
 pub(crate) fn advance_contact<L: ContactLaw>(
     law: &L,
@@ -89,7 +89,7 @@ pub(crate) fn advance_contact<L: ContactLaw>(
     sums.force += r.force.length();
     sums.active += 1;
     sums.breaks += u64::from(r.events.count());
-    if kin.gap > range && !law.persists(st) {
+    if kin.gap > range && !law.persists_at(kin, st) {
         *state = None;
     }
 }

@@ -387,9 +387,34 @@ impl ContactLaw for FlatJoint {
         }
     }
 
+    /// A joint with a bonded element always persists (its faces are glued).
     fn persists(&self, st: &FlatJointState) -> bool {
         st.bonded != 0
     }
+
+    /// A fully broken joint persists while its faces touch and have not slid past each other
+    /// ([`faces_engaged`]): PFC keeps a flat joint's faces until the relative shear
+    /// displacement exceeds the joint's length, after which the contact may be deleted and a
+    /// re-contact is a point contact under the linear law (Potyondy 2015, §"faced grains";
+    /// reference note pfc-fjm-practice). Without this, a joint installed across a centre gap
+    /// g_c > 0 would be deleted the moment its last element broke, even with its faces in
+    /// compression, and lose the face moment that makes the flat joint interlock.
+    fn persists_at(&self, kin: &ContactKinematics, st: &FlatJointState) -> bool {
+        st.bonded != 0 || faces_engaged(kin, st)
+    }
+}
+
+/// `true` while the two faces of a joint touch somewhere and have slid less than the joint
+/// length 2R past each other.
+///
+/// The surface gap along the interface is g(ξ) = g_s − θ_b ξ for ξ ∈ [−R, R] (flat-joint note
+/// §A.4), so the faces touch iff its least value g_s − |θ_b|R ≤ 0; they stay engaged while
+/// |δ_s| ≤ 2R (Potyondy 2015).
+#[inline]
+#[must_use]
+pub fn faces_engaged(kin: &ContactKinematics, st: &FlatJointState) -> bool {
+    let touching = st.surface_gap(kin.gap) - st.bend().abs() * st.radius <= 0.0;
+    touching && st.shear_displacement.abs() <= 2.0 * st.radius
 }
 
 impl InstallBond for FlatJoint {
