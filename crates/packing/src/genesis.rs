@@ -84,10 +84,10 @@ pub struct GenesisParams {
     pub balance_tol: f64,
     /// Cycle cap of each balanced solve.
     pub max_cycles: u64,
-    /// Flat joints are installed on contacts with gap ≤ this value (m, ≥ 0; fistPkg g_i = 0;
-    /// the paper preset uses 2 % of the smallest phase's number-median diameter, so that the small
-    /// particles caged in the pores are bonded too).
-    pub installation_gap: f64,
+    /// Flat joints are installed, faces touching (g₀ = 0), on every pair whose gap is at most
+    /// this installation gap g_i (fistPkg `fjm_igap`), given as a ratio to a named length of
+    /// the mixture ([`InstallationGap`]; the paper preset: [`DEFAULT_INSTALLATION_GAP`]).
+    pub installation_gap: InstallationGap,
     /// Strengths and options of the installed joints; their E* and κ* are replaced by the
     /// estimate from each phase's E and ν ([`deformability_from_mixture`]).
     pub joint: FlatJointParams,
@@ -107,16 +107,6 @@ impl GenesisParams {
     /// (σ_t = 15 MPa, c = 180 MPa, φ = 11.35°, μ = 0; N_r = 2), seed `seed`.
     pub fn paper(geometry: Geometry, mixture: Mixture, seed: u64) -> Result<Self, PackingError> {
         let placeholder = PhaseTable::uniform(ElasticProps::new(1.0, 1.0)?);
-        let finest = mixture
-            .phases()
-            .iter()
-            .map(|p| {
-                let t = crate::NumberTable::new(&p.sizes)?;
-                Ok(t.quantile(0.5))
-            })
-            .collect::<Result<Vec<f64>, PackingError>>()?
-            .into_iter()
-            .fold(f64::INFINITY, f64::min);
         Ok(Self {
             geometry,
             mixture,
@@ -129,7 +119,7 @@ impl GenesisParams {
             pressure_tolerance: 0.1,
             balance_tol: 1e-5,
             max_cycles: 500_000,
-            installation_gap: 0.02 * finest,
+            installation_gap: InstallationGap::default(),
             joint: FlatJointParams::new(placeholder, 15e6, 180e6, 11.35f64.to_radians(), 0.0)?,
             release: true,
             keep_largest_cluster: true,
@@ -164,9 +154,7 @@ impl GenesisParams {
         check("balance_tol", self.balance_tol, "(0, 1)", |v| {
             v > 0.0 && v < 1.0
         })?;
-        check("installation_gap", self.installation_gap, "[0, ∞)", |v| {
-            v >= 0.0
-        })?;
+        self.installation_gap.validate()?;
         check("threads", self.threads as f64, "[1, 1024]", |v| {
             (1.0..=1024.0).contains(&v)
         })?;
@@ -211,6 +199,103 @@ pub fn deformability_from_mixture(
     })
 }
 
+/// The length an installation gap is a ratio of.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum GapReference {
+    /// The number-median diameter of the paste phase (of the finest phase when the mixture has
+    /// no paste): the grain size that sets the bonded network's connectivity.
+    PasteMedianDiameter,
+    /// One metre: the ratio is the gap itself (m).
+    Metre,
+}
+
+/// Installation gap g_i of a flat-jointed material (PFC fistPkg `fjm_igap`, reference note
+/// pfc-fjm-practice): flat joints go, faces touching, on every grain pair whose centre gap
+/// g_c = d − R₁ − R₂ is at most g_i = `ratio` × the `reference` length.
+///
+/// fistPkg's default is 0 (touching pairs only). Potyondy (2015) names a positive installation
+/// gap as the way to raise the bonded network's connectivity and with it UCS/σ_t; Yang et al.
+/// (2026) do not state theirs, so mesodem's default is a calibration choice
+/// ([`DEFAULT_INSTALLATION_GAP`], defended by the forward check in docs/validation.md).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InstallationGap {
+    /// g_i over the reference length (-), ≥ 0.
+    pub ratio: f64,
+    /// The reference length.
+    pub reference: GapReference,
+}
+
+/// Default installation gap: 0.2 of the paste's number-median diameter. At 0.02 (the previous
+/// default) the bonded network has 4.1–4.5 joints per particle, barely above isostatic, and
+/// compression specimens fail by grain rotation at a third of the paper's strength; at 0.2
+/// they have about 4.9 and reach the paper's regime (reference note pfc-fjm-practice, MEASURED;
+/// docs/validation.md).
+pub const DEFAULT_INSTALLATION_GAP: InstallationGap = InstallationGap {
+    ratio: 0.2,
+    reference: GapReference::PasteMedianDiameter,
+};
+
+impl Default for InstallationGap {
+    fn default() -> Self {
+        DEFAULT_INSTALLATION_GAP
+    }
+}
+
+impl InstallationGap {
+    /// A gap of `ratio` × the paste's number-median diameter.
+    #[must_use]
+    pub fn of_paste_median(ratio: f64) -> Self {
+        Self {
+            ratio,
+            reference: GapReference::PasteMedianDiameter,
+        }
+    }
+
+    /// An absolute gap (m).
+    #[must_use]
+    pub fn absolute(gap: f64) -> Self {
+        Self {
+            ratio: gap,
+            reference: GapReference::Metre,
+        }
+    }
+
+    /// Checks the ratio (finite, ≥ 0).
+    pub fn validate(&self) -> Result<(), PackingError> {
+        check("installation_gap.ratio", self.ratio, "[0, ∞)", |v| {
+            v >= 0.0
+        })
+        .map(|_| ())
+    }
+
+    /// The gap g_i for `mixture` (m).
+    pub fn length(&self, mixture: &Mixture) -> Result<f64, PackingError> {
+        self.validate()?;
+        let reference = match self.reference {
+            GapReference::Metre => 1.0,
+            GapReference::PasteMedianDiameter => paste_median_diameter(mixture)?,
+        };
+        Ok(self.ratio * reference)
+    }
+}
+
+/// Number-median diameter of the paste phase, or of the finest phase when there is no paste (m).
+pub fn paste_median_diameter(mixture: &Mixture) -> Result<f64, PackingError> {
+    let median = |p: &crate::PhaseSpec| -> Result<f64, PackingError> {
+        Ok(crate::NumberTable::new(&p.sizes)?.quantile(0.5))
+    };
+    if let Some(p) = mixture.phase(Phase::Paste) {
+        return median(p);
+    }
+    mixture
+        .phases()
+        .iter()
+        .map(median)
+        .collect::<Result<Vec<f64>, PackingError>>()
+        .map(|m| m.into_iter().fold(f64::INFINITY, f64::min))
+}
+
 /// Cycles and wall time of one genesis stage.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct StageReport {
@@ -241,6 +326,14 @@ pub struct GenesisReport {
     pub coordination: f64,
     /// Flat joints installed.
     pub joints: usize,
+    /// Installation gap g_i used (m).
+    #[serde(default)]
+    pub installation_gap: f64,
+    /// Flat joints per particle in the finished specimen, 2·N_joints/N_particles (the bonded
+    /// network's coordination; isostatic for rigid frictionless disks at 3, Potyondy 2015
+    /// links UCS/σ_t to it).
+    #[serde(default)]
+    pub joints_per_particle: f64,
     /// Mean wall pressure of the balanced packing when the joints were installed (Pa).
     #[serde(default)]
     pub pressure: f64,
@@ -406,8 +499,9 @@ pub fn generate(params: &GenesisParams) -> Result<GeneratedSpecimen, PackingErro
     }
 
     // 3. joints on every contact within the installation gap, balance again
+    let gap = params.installation_gap.length(&params.mixture)?;
     let joints = scene
-        .install_bonds_within(params.installation_gap)
+        .install_bonds_within(gap)
         .map_err(scene_err("install"))?;
     // The joints start force-free (Installation::Touching), so the grain–wall overlaps would be
     // the only load left and would crush the boundary layer of the fresh bonds. As fistPkg's
@@ -478,6 +572,8 @@ pub fn generate(params: &GenesisParams) -> Result<GeneratedSpecimen, PackingErro
     );
     report.removed_particles = removed;
     report.pressure = pressure;
+    report.installation_gap = gap;
+    report.joints_per_particle = joints_per_particle(&particles, &contacts);
     Ok(Specimen {
         format: crate::SPECIMEN_FORMAT,
         particles,
@@ -490,6 +586,16 @@ pub fn generate(params: &GenesisParams) -> Result<GeneratedSpecimen, PackingErro
             law,
         },
     })
+}
+
+/// Flat joints per particle, 2·N_joints/N_particles (0 for an empty specimen).
+#[must_use]
+pub fn joints_per_particle(p: &Particles, contacts: &[SpecimenContact<MaterialContact>]) -> f64 {
+    let joints = contacts
+        .iter()
+        .filter(|c| matches!(c.state, MaterialContact::Joint(_)))
+        .count();
+    2.0 * joints as f64 / p.len().max(1) as f64
 }
 
 /// Four frictionless segment walls along the rectangle [min, max] (counter-clockwise from the
@@ -957,6 +1063,8 @@ fn measure<S>(
         area_fraction: (total - lens) / g.area(),
         coordination: 2.0 * touching as f64 / p.len().max(1) as f64,
         joints,
+        installation_gap: 0.0,
+        joints_per_particle: 0.0,
         pressure: 0.0,
         removed_particles: 0,
         capped_volume,

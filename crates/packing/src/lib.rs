@@ -15,7 +15,10 @@ pub mod presets;
 pub mod spatial_order;
 pub mod specimen;
 
-pub use genesis::{GeneratedSpecimen, GenesisParams, GenesisRecord, GenesisReport, generate};
+pub use genesis::{
+    DEFAULT_INSTALLATION_GAP, GapReference, GeneratedSpecimen, GenesisParams, GenesisRecord,
+    GenesisReport, InstallationGap, generate, joints_per_particle, paste_median_diameter,
+};
 pub use mixture::{Mixture, PhaseSpec};
 pub use presets::{Geometry, Paste, SpecimenPreset, paper_mixture};
 pub use specimen::{

@@ -77,6 +77,8 @@ fn specimen() -> GeneratedSpecimen {
         area_fraction: 0.8,
         coordination: 4.0,
         joints: contacts.len(),
+        installation_gap: 1e-5,
+        joints_per_particle: 2.0 * contacts.len() as f64 / 12.0,
         pressure: 1e5,
         removed_particles: 0,
         capped_volume: (0.0, 0.1),

@@ -260,3 +260,49 @@ fn aggregate_grading_of_the_prism() {
     let ks = ks_distance_by_number(&d, &agg).unwrap();
     assert!(ks < 0.05, "KS by number {ks} over {} aggregates", d.len());
 }
+
+/// The installation gap g_i is PFC's connectivity knob: on the same packing (same seed, same
+/// balanced state before installation) a wider gap can only add joints, every joint across a
+/// gap is installed with its faces touching (g₀ = 0), and the report states g_i in metres as
+/// the ratio times the paste's number-median diameter.
+#[test]
+fn joints_per_particle_rise_with_the_installation_gap_and_faces_start_touching() {
+    use mesodem_contact::MaterialContact;
+    let run = |ratio: f64| {
+        let mut p = params(5);
+        p.installation_gap = InstallationGap::of_paste_median(ratio);
+        (generate(&p).unwrap(), p)
+    };
+    let (narrow, p_narrow) = run(0.0);
+    let (wide, p_wide) = run(0.25);
+    let (rn, rw) = (&narrow.provenance.report, &wide.provenance.report);
+    eprintln!(
+        "joints per particle: g_i 0 → {:.3}, g_i 0.25 d50 → {:.3}",
+        rn.joints_per_particle, rw.joints_per_particle
+    );
+    let d50 = paste_median_diameter(&p_wide.mixture).unwrap();
+    assert_eq!(rw.installation_gap, 0.25 * d50);
+    assert_eq!(rn.installation_gap, 0.0);
+    assert_eq!(
+        p_narrow.installation_gap.length(&p_narrow.mixture).unwrap(),
+        0.0
+    );
+    assert!(
+        rw.joints > rn.joints,
+        "{} joints at g_i = 0.25 d50 against {} at 0",
+        rw.joints,
+        rn.joints
+    );
+    // the paper-regime connectivity: well above the isostatic 3 and above the touching-only
+    // network by at least half a joint per particle
+    assert!(rw.joints_per_particle > rn.joints_per_particle + 0.5);
+    let mut across_gap = 0;
+    for c in &wide.contacts {
+        if let MaterialContact::Joint(st) = c.state {
+            assert_eq!(st.initial_gap, 0.0, "faces touching at installation");
+            assert!(st.installed_gap <= rw.installation_gap);
+            across_gap += usize::from(st.installed_gap > 0.0);
+        }
+    }
+    assert!(across_gap > 0, "some joints were installed across a gap");
+}
