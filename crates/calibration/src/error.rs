@@ -98,6 +98,14 @@ pub enum CalibrationError {
         /// The cap.
         max_steps: u64,
     },
+    /// The static elastic solve of a bonded network failed (singular or non-physical).
+    #[error("static elastic solve of {dofs} unknowns failed: {message}")]
+    ElasticSolve {
+        /// Unknowns of the system.
+        dofs: usize,
+        /// What went wrong.
+        message: String,
+    },
     /// A protocol run recorded no curve point, so it has no peak.
     #[error("{protocol} run recorded no peak")]
     NoPeak {

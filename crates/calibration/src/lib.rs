@@ -4,7 +4,9 @@
 
 pub mod bonded_skeleton;
 pub mod compression_stage;
+pub mod deformability_stage;
 pub mod dem_runs;
+pub mod elastic_probe;
 pub mod error;
 pub mod flexure_stage;
 pub mod indentation_stage;

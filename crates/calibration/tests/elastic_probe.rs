@@ -1,0 +1,114 @@
+//! The static elastic probe against the thing it stands in for: the DEM compression protocol at
+//! small strain on the same genesis prism (intact joints, so both solve the same linear
+//! network), and its exact scaling laws.
+
+use mesodem_calibration::MixturePreset;
+use mesodem_calibration::dem_runs::ProtocolSettings;
+use mesodem_calibration::elastic_probe::{ElasticProbeParams, uniaxial_response};
+use mesodem_calibration::specimens::{
+    SpecimenScale, Strengths, material, mixture_specimens, wall_law,
+};
+use mesodem_contact::{ElasticProps, PhaseTable};
+use mesodem_protocols::run_compression;
+
+/// The DEM test solves the same linear network while every joint is intact, so the probe must
+/// give what the test measures in the bulk: the modulus and Poisson ratio of the central
+/// measurement region (average stress over displacement-gradient strain, as the paper's strain
+/// gauges read a cylinder's middle). The platen reading of a small prism is softer at first
+/// while the uneven end faces seat (tangent 28 GPa at ε = 1e-4 rising to 43 GPa at 2e-3 on this
+/// prism; 40.3 GPa secant over 50–90 % of the end stress); the probe's engaged layer stands for
+/// the seated state, which the platen reading approaches from below.
+#[test]
+fn static_probe_matches_the_dynamic_compression_test_at_small_strain() {
+    let preset = MixturePreset::m20l30();
+    let sp = mixture_specimens(&preset, SpecimenScale::Quick, 5).unwrap();
+    let prism = &sp.prism.specimen;
+    let base = &prism.provenance.law;
+    let materials = base.joint.params().materials;
+    let probe = uniaxial_response(prism, &materials, &ElasticProbeParams::default()).unwrap();
+
+    // the DEM test, elastic only: strengths far above any stress reached, stopped at 0.2 %
+    let s = Strengths {
+        tensile_strength: 1e10,
+        cohesion: 1e10,
+        friction_angle: 0.0,
+    };
+    let mut settings = ProtocolSettings::paper(SpecimenScale::Quick, 0.1, 0.0);
+    settings.compression.max_strain = Some(2e-3);
+    settings.compression.modulus_window = [0.5, 0.9];
+    let law = material(base, &s, 0.0).unwrap();
+    let walls = wall_law(base, 0.0).unwrap();
+    let r = run_compression(prism, law, walls, &settings.compression).unwrap();
+    assert_eq!(
+        r.measurements.breaks.tension + r.measurements.breaks.shear,
+        0
+    );
+    let e_region = r.region_modulus.unwrap();
+    let nu_region = r.region_poisson_ratio.unwrap();
+    let e_platen = r.measurements.modulus.unwrap();
+    eprintln!(
+        "DEM: region E = {:.2} GPa, ν = {:.3}; platen secant (50–90 % of the end stress) {:.2} GPa; static: E = {:.2} GPa, ν = {:.3} ({} unknowns, {:.3} s)",
+        e_region / 1e9,
+        nu_region,
+        e_platen / 1e9,
+        probe.modulus / 1e9,
+        probe.poisson,
+        probe.dofs,
+        probe.seconds
+    );
+    // the region of a 366-grain prism holds about 150 grains: its strain is a fit to their
+    // displacements, good to a few per cent (measured 4.2 % and 0.011 here)
+    let de = (probe.modulus - e_region).abs() / e_region;
+    assert!(
+        de < 0.07,
+        "E static {} against DEM region {}: {:.1} %",
+        probe.modulus,
+        e_region,
+        100.0 * de
+    );
+    assert!(
+        (probe.poisson - nu_region).abs() < 0.03,
+        "ν static {} against DEM region {}",
+        probe.poisson,
+        nu_region
+    );
+    // the platen reading includes the seating of the end faces, so it can only be softer
+    assert!(
+        e_platen < 1.02 * probe.modulus,
+        "platen {e_platen} above the probe"
+    );
+}
+
+#[test]
+fn the_probe_is_linear_in_the_moduli_and_poisson_depends_on_the_stiffness_ratio_only() {
+    let preset = MixturePreset::m20l30();
+    let sp = mixture_specimens(&preset, SpecimenScale::Quick, 7).unwrap();
+    let prism = &sp.prism.specimen;
+    let m0 = prism.provenance.law.joint.params().materials;
+    let scaled = |a: f64, kappa: f64| PhaseTable {
+        paste: ElasticProps::new(a * m0.paste.modulus, kappa).unwrap(),
+        aggregate: ElasticProps::new(a * m0.aggregate.modulus, kappa).unwrap(),
+    };
+    let params = ElasticProbeParams::default();
+    let one = uniaxial_response(prism, &scaled(1.0, 2.0), &params).unwrap();
+    let three = uniaxial_response(prism, &scaled(3.0, 2.0), &params).unwrap();
+    let stiff_shear = uniaxial_response(prism, &scaled(1.0, 1.0), &params).unwrap();
+    let soft_shear = uniaxial_response(prism, &scaled(1.0, 4.0), &params).unwrap();
+    // a common factor on every stiffness scales the force and leaves the displacements
+    let rel = (three.modulus / one.modulus - 3.0).abs() / 3.0;
+    assert!(
+        rel < 1e-9,
+        "E(3E*) / E(E*) = {}",
+        three.modulus / one.modulus
+    );
+    assert!((three.poisson - one.poisson).abs() < 1e-9);
+    // softer shear springs (larger κ* = k_n/k_s) widen the prism more
+    assert!(
+        stiff_shear.poisson < one.poisson && one.poisson < soft_shear.poisson,
+        "ν at κ* 1 / 2 / 4: {} / {} / {}",
+        stiff_shear.poisson,
+        one.poisson,
+        soft_shear.poisson
+    );
+    assert!(stiff_shear.modulus > soft_shear.modulus);
+}
