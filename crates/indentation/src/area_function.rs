@@ -10,6 +10,14 @@ pub trait AreaFunction {
     /// A_c(h_c) in m² for a contact depth in m.
     fn area(&self, contact_depth: f64) -> f64;
 
+    /// dA/dh_c at `contact_depth` (m² per m). The default is a central difference with step
+    /// 10⁻⁶·h_c (truncation error O(10⁻¹²) relative for a smooth A); implementations with a
+    /// closed form override it.
+    fn slope(&self, contact_depth: f64) -> f64 {
+        let d = 1e-6 * contact_depth.abs().max(1e-12);
+        (self.area(contact_depth + d) - self.area(contact_depth - d)) / (2.0 * d)
+    }
+
     /// The contact depth whose area is `area` (m² → m), by bisection on an increasing A.
     fn contact_depth_for_area(&self, area: f64) -> f64 {
         let (mut lo, mut hi) = (0.0_f64, 1e-9_f64);
@@ -38,6 +46,9 @@ pub struct IdealBerkovich;
 impl AreaFunction for IdealBerkovich {
     fn area(&self, h: f64) -> f64 {
         24.5 * h * h
+    }
+    fn slope(&self, h: f64) -> f64 {
+        49.0 * h
     }
     fn contact_depth_for_area(&self, area: f64) -> f64 {
         (area / 24.5).sqrt()
@@ -108,6 +119,16 @@ impl AreaFunction for CalibratedSeries {
             .map(|(k, c)| c * h.powf(exponent(k)))
             .sum()
     }
+
+    /// dA/dh = Σ C_k e_k h^(e_k − 1).
+    fn slope(&self, h: f64) -> f64 {
+        let h = h.max(f64::MIN_POSITIVE);
+        self.coefficients
+            .iter()
+            .enumerate()
+            .map(|(k, c)| c * exponent(k) * h.powf(exponent(k) - 1.0))
+            .sum()
+    }
 }
 
 #[cfg(test)]
@@ -128,5 +149,21 @@ mod tests {
         // C1 = 1000 nm: A = 24.5 h² + 1000 h; at h = 1000 nm: 24.5e6 + 1e6 nm².
         let s = CalibratedSeries::from_nm(&[24.5, 1000.0]).unwrap();
         assert!((s.area(1e-6) / 25.5e-12 - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn series_slope_matches_the_central_difference() {
+        // Central difference with step δ = 1e-6 h: truncation ~ (δ/h)² ≈ 1e-12 relative,
+        // round-off ~ ε·A/(δ·A') ≈ 1e-10 relative; 1e-8 covers both.
+        let s = CalibratedSeries::from_nm(&[24.5, 800.0, -2.0e4, 3.0e5, -1.0e5]).unwrap();
+        let h = 2.3e-6;
+        let d = 1e-6 * h;
+        let fd = (s.area(h + d) - s.area(h - d)) / (2.0 * d);
+        assert!(
+            (s.slope(h) / fd - 1.0).abs() < 1e-8,
+            "{} vs {fd}",
+            s.slope(h)
+        );
+        assert!((IdealBerkovich.slope(h) / (49.0 * h) - 1.0).abs() < 1e-15);
     }
 }

@@ -25,6 +25,39 @@ pub struct PowerLawFit {
     pub points: usize,
     /// Levenberg–Marquardt iterations used.
     pub iterations: usize,
+    /// Coefficient of determination of the fit in load, R² = 1 − Σ(P − P̂)²/Σ(P − P̄)².
+    pub r_squared: f64,
+    /// Covariance of the normalised parameters (b, x_f, m), see [`ParameterCovariance`];
+    /// `None` when JᵀJ is singular or the window has no residual degree of freedom.
+    pub covariance: Option<ParameterCovariance>,
+}
+
+/// Covariance of the fitted parameters in the fit's normalised variables x = h/h_ref,
+/// y = P/P_ref, where the law reads y = b (x − x_f)^m (b = B h_ref^m/P_ref, x_f = h_f/h_ref).
+///
+/// Σ = s² (JᵀJ)⁻¹ with s² = Σr²/(n − 3), J the Jacobian of the residuals at the optimum
+/// (the usual least-squares estimate, e.g. Seber & Wild 1989, §2.1). Kept in normalised
+/// variables, where b, x_f and m are of order one, so that propagation does not cancel digits.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ParameterCovariance {
+    /// h_ref (m), the depth the fit was normalised by (h_max).
+    pub h_ref: f64,
+    /// P_ref (N), the load the fit was normalised by (P_max).
+    pub p_ref: f64,
+    /// Σ for (b, x_f, m), row-major.
+    pub matrix: [[f64; 3]; 3],
+}
+
+impl ParameterCovariance {
+    fn variance(&self, g: [f64; 3]) -> f64 {
+        let mut v = 0.0;
+        for (a, ga) in g.iter().enumerate() {
+            for (c, gc) in g.iter().enumerate() {
+                v += ga * self.matrix[a][c] * gc;
+            }
+        }
+        v.max(0.0)
+    }
 }
 
 impl PowerLawFit {
@@ -36,6 +69,44 @@ impl PowerLawFit {
     /// Depth at which the fitted law carries `load` (m).
     pub fn depth_at_load(&self, load: f64) -> f64 {
         self.h_f + (load.max(0.0) / self.b).powf(1.0 / self.m)
+    }
+
+    /// Standard uncertainty of [`PowerLawFit::slope_at_depth`] at depth `h` (N/m), by linear
+    /// propagation of the parameter covariance: with d = x − x_f, S = (P_ref/h_ref)·b m d^(m−1)
+    /// and ∇S ∝ (m d^(m−1), −b m (m − 1) d^(m−2), b d^(m−1)(1 + m ln d)).
+    pub fn slope_uncertainty_at_depth(&self, h: f64) -> Option<f64> {
+        let c = self.covariance?;
+        let b = self.b * c.h_ref.powf(self.m) / c.p_ref;
+        let (xf, m) = (self.h_f / c.h_ref, self.m);
+        let d = h / c.h_ref - xf;
+        if !(d > 0.0) {
+            return None;
+        }
+        let g = [
+            m * d.powf(m - 1.0),
+            -b * m * (m - 1.0) * d.powf(m - 2.0),
+            b * d.powf(m - 1.0) * (1.0 + m * d.ln()),
+        ];
+        Some(c.p_ref / c.h_ref * c.variance(g).sqrt())
+    }
+
+    /// Standard uncertainty of the slope where the fitted law carries `load` (N/m): with
+    /// f = P/P_ref, S = (P_ref/h_ref)·m b^(1/m) f^((m−1)/m), independent of x_f, and
+    /// ∂ln S/∂b = 1/(m b), ∂ln S/∂m = 1/m + (ln f − ln b)/m².
+    pub fn slope_uncertainty_at_load(&self, load: f64) -> Option<f64> {
+        let c = self.covariance?;
+        let b = self.b * c.h_ref.powf(self.m) / c.p_ref;
+        let (m, f) = (self.m, load / c.p_ref);
+        if !(f > 0.0 && b > 0.0) {
+            return None;
+        }
+        let s = m * b.powf(1.0 / m) * f.powf((m - 1.0) / m);
+        let g = [
+            s / (m * b),
+            0.0,
+            s * (1.0 / m + (f.ln() - b.ln()) / (m * m)),
+        ];
+        Some(c.p_ref / c.h_ref * c.variance(g).sqrt())
     }
 }
 
@@ -175,7 +246,7 @@ pub fn fit_power_law(h: &[f64], p: &[f64], h_ref: f64, p_ref: f64) -> Result<Pow
                     lambda = (lambda / 10.0).max(1e-12);
                     improved = true;
                     if rel < 1e-14 || dc <= 1e-15 * cost || cost < 1e-30 {
-                        return Ok(finish(th, cost, n, iterations, h_ref, p_ref));
+                        return Ok(finish(th, cost, (&x, &y), iterations, h_ref, p_ref));
                     }
                     break;
                 }
@@ -184,7 +255,7 @@ pub fn fit_power_law(h: &[f64], p: &[f64], h_ref: f64, p_ref: f64) -> Result<Pow
         }
         if !improved {
             // No descent direction left: at a (numerical) minimum.
-            return Ok(finish(th, cost, n, iterations, h_ref, p_ref));
+            return Ok(finish(th, cost, (&x, &y), iterations, h_ref, p_ref));
         }
     }
     Err(Error::NoConvergence {
@@ -196,12 +267,43 @@ pub fn fit_power_law(h: &[f64], p: &[f64], h_ref: f64, p_ref: f64) -> Result<Pow
 fn finish(
     th: [f64; 3],
     cost: f64,
-    n: usize,
+    (x, y): (&[f64], &[f64]),
     iterations: usize,
     h_ref: f64,
     p_ref: f64,
 ) -> PowerLawFit {
     let [b, xf, m] = th;
+    let n = x.len();
+    let mean = y.iter().sum::<f64>() / n as f64;
+    let sst: f64 = y.iter().map(|v| (v - mean) * (v - mean)).sum();
+    let mut jtj = [[0.0; 3]; 3];
+    for &xi in x {
+        let d = xi - xf;
+        let u = d.powf(m);
+        let j = [u, -b * m * d.powf(m - 1.0), b * u * d.ln()];
+        for a in 0..3 {
+            for c in 0..3 {
+                jtj[a][c] += j[a] * j[c];
+            }
+        }
+    }
+    let covariance = (n > 3).then_some(()).and_then(|()| {
+        let s2 = cost / (n - 3) as f64;
+        let mut matrix = [[0.0; 3]; 3];
+        for k in 0..3 {
+            let mut e = [0.0; 3];
+            e[k] = 1.0;
+            let col = solve3(jtj, e)?;
+            for (row, v) in matrix.iter_mut().zip(col) {
+                row[k] = s2 * v;
+            }
+        }
+        Some(ParameterCovariance {
+            h_ref,
+            p_ref,
+            matrix,
+        })
+    });
     PowerLawFit {
         b: b * p_ref / h_ref.powf(m),
         h_f: xf * h_ref,
@@ -209,6 +311,8 @@ fn finish(
         relative_rms: (cost / n as f64).sqrt(),
         points: n,
         iterations,
+        r_squared: if sst > 0.0 { 1.0 - cost / sst } else { 0.0 },
+        covariance,
     }
 }
 
