@@ -10,10 +10,11 @@
 use crate::curve::{IndentationCurve, SegmentKind};
 use crate::error::{Error, Result};
 
-/// Least-squares slope dh/dt over the curve's thermal-drift hold segment (m/s).
+/// Least-squares slope dh/dt over the curve's (last) thermal-drift hold segment (m/s).
 pub fn drift_rate_from_hold(depth: &[f64], curve: &IndentationCurve) -> Result<f64> {
     let seg = curve
-        .segment(SegmentKind::ThermalDriftHold)
+        .segments_of(SegmentKind::ThermalDriftHold)
+        .last()
         .ok_or(Error::MissingSegment {
             segment: SegmentKind::ThermalDriftHold.name(),
         })?;

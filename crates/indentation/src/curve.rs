@@ -28,6 +28,11 @@ impl SegmentKind {
     }
 }
 
+/// Relative tolerance on the starting load within which an unloading segment counts as
+/// "from the peak" ([`IndentationCurve::unloading_from_peak`]); the hold tolerance of
+/// [`crate::segmentation`] (0.5 %).
+pub const PEAK_TOLERANCE: f64 = 0.005;
+
 /// A contiguous run of samples `start..end` (end exclusive) of one kind.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Segment {
@@ -39,6 +44,32 @@ pub struct Segment {
     pub end: usize,
 }
 
+impl Segment {
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.end.saturating_sub(self.start)
+    }
+
+    /// True when the segment holds no sample (never true in a constructed curve).
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
+
+impl std::fmt::Display for Segment {
+    /// `unloading (samples 445..745, 300 points)`: 0-based sample indices, end exclusive.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{} (samples {}..{}, {} points)",
+            self.kind.name(),
+            self.start,
+            self.end,
+            self.len()
+        )
+    }
+}
+
 /// Where the segments of a curve came from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum SegmentSource {
@@ -46,6 +77,16 @@ pub enum SegmentSource {
     FileLabels,
     /// Detected from the data ([`crate::segmentation`]).
     Detected,
+}
+
+impl SegmentSource {
+    /// `labels` or `detected`, as written in the grid table.
+    pub fn name(self) -> &'static str {
+        match self {
+            SegmentSource::FileLabels => "labels",
+            SegmentSource::Detected => "detected",
+        }
+    }
 }
 
 /// A force–depth curve: depth h (m), load P (N), optional time t (s), and its segments.
@@ -127,6 +168,34 @@ impl IndentationCurve {
     /// The first segment of `kind`, if any.
     pub fn segment(&self, kind: SegmentKind) -> Option<Segment> {
         self.segments.iter().copied().find(|s| s.kind == kind)
+    }
+
+    /// Every segment of `kind`, in sample order.
+    pub fn segments_of(&self, kind: SegmentKind) -> impl Iterator<Item = Segment> + '_ {
+        self.segments
+            .iter()
+            .copied()
+            .filter(move |s| s.kind == kind)
+    }
+
+    /// Number of load–unload cycles: the number of unloading segments (0 when there is none).
+    pub fn cycles(&self) -> usize {
+        self.segments_of(SegmentKind::Unloading).count()
+    }
+
+    /// The unloading segment the Oliver–Pharr analysis uses: the last one that starts from the
+    /// peak, i.e. whose first load is within [`PEAK_TOLERANCE`] of the largest first load of
+    /// all unloading segments (a multi-cycle test with rising peaks gives its final unloading;
+    /// repeated cycles to one peak give the last of them). `None` without unloading.
+    pub fn unloading_from_peak(&self) -> Option<Segment> {
+        let start_load = |s: &Segment| self.load[s.start];
+        let peak = self
+            .segments_of(SegmentKind::Unloading)
+            .map(|s| start_load(&s))
+            .fold(f64::NEG_INFINITY, f64::max);
+        self.segments_of(SegmentKind::Unloading)
+            .filter(|s| start_load(s) >= peak - PEAK_TOLERANCE * peak.abs())
+            .last()
     }
 }
 

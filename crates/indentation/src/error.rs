@@ -1,5 +1,6 @@
 //! The crate's error type: every failure on user input is one of these variants.
 
+use crate::curve::{Segment, SegmentSource};
 use thiserror::Error;
 
 /// Everything that can go wrong in `mesodem-indentation`.
@@ -121,6 +122,33 @@ pub enum Error {
         /// The segment kind.
         segment: &'static str,
     },
+    /// The curve has no unloading segment with enough points in the fit window, so
+    /// Oliver–Pharr cannot run. The message lists the segments found, with their lengths,
+    /// and what would fix it.
+    #[error(
+        "{}no usable unloading segment: {}; segments found ({}): {}; to fix: {}",
+        file_prefix(.file),
+        unloading_problem(*.unloading_points, *.window_points, *.required, *.fit_window),
+        .segment_source.name(),
+        segment_list(.segments),
+        unloading_fix(*.segment_source, .segments, *.unloading_points, *.fit_window)
+    )]
+    NoUsableUnloading {
+        /// The file (set by the caller that knows it, [`Error::in_file`]).
+        file: Option<String>,
+        /// Every segment of the curve.
+        segments: Vec<Segment>,
+        /// Where the segments came from.
+        segment_source: SegmentSource,
+        /// Points of the unloading segment used (0: there is none).
+        unloading_points: usize,
+        /// Points of that segment inside the fit window.
+        window_points: usize,
+        /// Least number of window points the fit needs.
+        required: usize,
+        /// The fit window, as fractions of P_max.
+        fit_window: (f64, f64),
+    },
     /// The curve needs a time channel for the requested operation.
     #[error("a time channel is needed for {what}")]
     MissingTime {
@@ -223,6 +251,93 @@ pub enum Error {
         /// What went wrong.
         message: String,
     },
+}
+
+impl Error {
+    /// Names the file an error came from, on the variants that carry one
+    /// ([`Error::NoUsableUnloading`]); other errors are returned unchanged.
+    #[must_use]
+    pub fn in_file(self, name: &str) -> Self {
+        match self {
+            Error::NoUsableUnloading {
+                segments,
+                segment_source,
+                unloading_points,
+                window_points,
+                required,
+                fit_window,
+                ..
+            } => Error::NoUsableUnloading {
+                file: Some(name.to_string()),
+                segments,
+                segment_source,
+                unloading_points,
+                window_points,
+                required,
+                fit_window,
+            },
+            other => other,
+        }
+    }
+}
+
+fn file_prefix(file: &Option<String>) -> String {
+    file.as_ref().map_or_else(String::new, |f| format!("{f}: "))
+}
+
+fn segment_list(segments: &[Segment]) -> String {
+    if segments.is_empty() {
+        return "none".to_string();
+    }
+    let shown: Vec<String> = segments.iter().take(12).map(Segment::to_string).collect();
+    match segments.len() {
+        n if n > 12 => format!("{} segments: {}, …", n, shown.join(", ")),
+        _ => shown.join(", "),
+    }
+}
+
+fn unloading_problem(
+    unloading_points: usize,
+    window_points: usize,
+    required: usize,
+    (lo, hi): (f64, f64),
+) -> String {
+    if unloading_points == 0 {
+        "the curve has no unloading segment".to_string()
+    } else {
+        format!(
+            "the unloading from the peak has {unloading_points} points, {window_points} of \
+             them in the fit window [{lo}, {hi}]·P_max, at least {required} needed"
+        )
+    }
+}
+
+fn unloading_fix(
+    source: SegmentSource,
+    segments: &[Segment],
+    unloading_points: usize,
+    (lo, _): (f64, f64),
+) -> String {
+    let many_tiny = segments.len() > 8 && segments.iter().filter(|s| s.len() <= 2).count() > 4;
+    match (unloading_points, source) {
+        (_, SegmentSource::FileLabels) if many_tiny => "the segment column changes on almost \
+             every row; check that it holds the segment label (e.g. 'Unload From Peak Segment \
+             Type') and not a row counter, or remove the column so that segments are detected \
+             from the data"
+            .to_string(),
+        (0, SegmentSource::FileLabels) => "no segment label names an unloading (a label \
+             containing 'unload'); rename it, or remove the segment column so that segments are \
+             detected from the data"
+            .to_string(),
+        (0, SegmentSource::Detected) => "the load never falls after its peak; check that the \
+             file holds the unloading part and that the load column is the load on sample"
+            .to_string(),
+        _ => format!(
+            "widen the fit window (e.g. --fit-window {},0.98) or export the unloading with more \
+             points",
+            (lo / 2.0).max(0.05)
+        ),
+    }
 }
 
 /// Shorthand for `Result<T, Error>`.

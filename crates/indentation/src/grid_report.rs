@@ -2,12 +2,12 @@
 //! control), grid statistics, and the CSV/JSON outputs.
 
 use crate::area_function::AreaFunction;
-use crate::curve::IndentationCurve;
+use crate::curve::{IndentationCurve, SegmentSource};
 use crate::error::{Error, Result};
 use crate::gaussian_mixture::{GaussianMixtureFit, GaussianMixtureParams, fit_gaussian_mixture};
 use crate::grid_statistics::GridStatistics;
 use crate::inversion::{IndentValue, InversionResult};
-use crate::oliver_pharr::{OliverPharrParams, oliver_pharr};
+use crate::oliver_pharr::{OliverPharrParams, OliverPharrResult, Uncertainty, oliver_pharr};
 use crate::quality::{QualityParams, check_curve};
 use crate::reader::{ReaderParams, read_curve_bytes};
 use serde::{Deserialize, Serialize};
@@ -58,6 +58,47 @@ pub struct IndentRow {
     pub indentation_modulus: Option<f64>,
     /// H (Pa).
     pub hardness: Option<f64>,
+    /// E = (1 − ν²) M (Pa), when a sample Poisson ratio is set.
+    #[serde(default)]
+    pub youngs_modulus: Option<f64>,
+    /// Quality numbers of the unloading fit and the segments; `None` when not analysed.
+    #[serde(default)]
+    pub fit: Option<FitQuality>,
+}
+
+/// Per-indent quality numbers, reported beside M and H (the grid statistics weight nothing by
+/// them).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct FitQuality {
+    /// Lowest and highest load of the fitted points, as fractions of P_max.
+    pub window: (f64, f64),
+    /// Number of points fitted.
+    pub points: usize,
+    /// Unloading exponent m.
+    pub m: f64,
+    /// Coefficient of determination of the unloading fit.
+    pub r_squared: f64,
+    /// Standard uncertainties of S, M, H, E from the fit's covariance.
+    pub uncertainty: Uncertainty,
+    /// Where the segments came from.
+    pub segment_source: SegmentSource,
+    /// Load–unload cycles in the curve (the last unloading from the peak was analysed).
+    pub cycles: usize,
+}
+
+impl FitQuality {
+    /// The quality numbers of an Oliver–Pharr result.
+    pub fn of(r: &OliverPharrResult) -> Self {
+        Self {
+            window: r.fit_window_used,
+            points: r.fit.points,
+            m: r.fit.m,
+            r_squared: r.fit.r_squared,
+            uncertainty: r.uncertainty,
+            segment_source: r.segment_source,
+            cycles: r.cycles,
+        }
+    }
 }
 
 /// All rows and the statistics of the accepted ones.
@@ -87,6 +128,8 @@ pub fn analyse_curve<A: AreaFunction + ?Sized>(
         contact_area: None,
         indentation_modulus: None,
         hardness: None,
+        youngs_modulus: None,
+        fit: None,
     };
     let curve = match curve {
         Ok(c) => c,
@@ -115,11 +158,14 @@ pub fn analyse_curve<A: AreaFunction + ?Sized>(
             row.contact_area = Some(r.contact_area);
             row.indentation_modulus = Some(r.indentation_modulus);
             row.hardness = Some(r.hardness);
+            row.youngs_modulus = r.youngs_modulus;
+            row.fit = Some(FitQuality::of(&r));
             if row.status == IndentStatus::Failed {
                 row.status = IndentStatus::Accepted;
             }
         }
         Err(e) => {
+            let e = e.in_file(name);
             row.status = IndentStatus::Failed;
             row.reason = Some(match row.reason {
                 Some(r) => format!("{r}; {e}"),
@@ -209,15 +255,18 @@ impl GridReport {
         fit_gaussian_mixture(&self.accepted_values(), params)
     }
 
-    /// The table as CSV (SI units): name, P_max, h_max, S, h_c, A_c, M, H, status, reason.
+    /// The table as CSV (SI units): name, P_max, h_max, S, h_c, A_c, M, H, E; the fit quality
+    /// (window lower and upper load fraction, points, m, R²), the standard uncertainties u(M),
+    /// u(H), u(E), the segment source (`labels`/`detected`) and the cycle count; status,
+    /// reason. Empty fields where a value does not exist.
     pub fn to_csv(&self) -> String {
-        let mut s = String::from(
-            "name,p_max_N,h_max_m,stiffness_N_per_m,contact_depth_m,contact_area_m2,indentation_modulus_Pa,hardness_Pa,status,reason\n",
-        );
+        let mut s = String::from(CSV_HEADER);
+        s.push('\n');
         let f = |v: Option<f64>| v.map_or_else(String::new, |x| format!("{x:.6e}"));
         for r in &self.rows {
-            s.push_str(&format!(
-                "{},{},{},{},{},{},{},{},{:?},\"{}\"\n",
+            let q = r.fit.as_ref();
+            let u = q.map(|q| q.uncertainty).unwrap_or_default();
+            let fields = [
                 r.name.replace(',', "_"),
                 f(r.p_max),
                 f(r.h_max),
@@ -226,16 +275,38 @@ impl GridReport {
                 f(r.contact_area),
                 f(r.indentation_modulus),
                 f(r.hardness),
-                r.status,
-                r.reason.clone().unwrap_or_default().replace('"', "'")
-            ));
+                f(r.youngs_modulus),
+                q.map_or_else(String::new, |q| format!("{:.4}", q.window.0)),
+                q.map_or_else(String::new, |q| format!("{:.4}", q.window.1)),
+                q.map_or_else(String::new, |q| q.points.to_string()),
+                q.map_or_else(String::new, |q| format!("{:.5}", q.m)),
+                q.map_or_else(String::new, |q| format!("{:.8}", q.r_squared)),
+                f(u.indentation_modulus),
+                f(u.hardness),
+                f(u.youngs_modulus),
+                q.map_or_else(String::new, |q| q.segment_source.name().to_string()),
+                q.map_or_else(String::new, |q| q.cycles.to_string()),
+                format!("{:?}", r.status),
+                format!(
+                    "\"{}\"",
+                    r.reason.clone().unwrap_or_default().replace('"', "'")
+                ),
+            ];
+            s.push_str(&fields.join(","));
+            s.push('\n');
         }
         s
     }
 }
 
-/// The JSON summary: grid statistics, the inversion (if run) and its labelled provenance, and
-/// the Gaussian-mixture phases (if run; `null` otherwise).
+/// The header of [`GridReport::to_csv`].
+pub const CSV_HEADER: &str = "name,p_max_N,h_max_m,stiffness_N_per_m,contact_depth_m,\
+contact_area_m2,indentation_modulus_Pa,hardness_Pa,youngs_modulus_Pa,fit_window_lower,\
+fit_window_upper,fit_points,m,r_squared,u_indentation_modulus_Pa,u_hardness_Pa,\
+u_youngs_modulus_Pa,segment_source,cycles,status,reason";
+
+/// The JSON summary: grid statistics, the inversion (if run) and its labelled provenance, the
+/// Gaussian-mixture phases (if run; `null` otherwise) and every indent's row (`indents`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct GridSummary {
     /// Statistics of the accepted indents.
@@ -249,6 +320,9 @@ pub struct GridSummary {
     /// The Gaussian-mixture deconvolution of the accepted (M, H) cloud.
     #[serde(default)]
     pub phases: Option<GaussianMixtureFit>,
+    /// Every indent's row, with its fit quality and uncertainties (the same as the CSV).
+    #[serde(default)]
+    pub indents: Vec<IndentRow>,
 }
 
 impl GridSummary {
@@ -260,6 +334,7 @@ impl GridSummary {
             coefficients_source: inversion.as_ref().map(|i| i.coefficients_source.clone()),
             inversion,
             phases: None,
+            indents: report.rows.clone(),
         }
     }
 

@@ -26,13 +26,13 @@ pub mod synthetic;
 pub mod units;
 
 pub use area_function::{AreaFunction, CalibratedSeries, IdealBerkovich};
-pub use curve::{IndentationCurve, Segment, SegmentKind, SegmentSource};
+pub use curve::{IndentationCurve, PEAK_TOLERANCE, Segment, SegmentKind, SegmentSource};
 pub use error::{Error, Result};
 pub use gaussian_mixture::{
     ComponentCount, GaussianMixtureFit, GaussianMixtureParams, MixturePhase, fit_gaussian_mixture,
 };
 pub use oliver_pharr::{
     IndenterElasticity, OliverPharrParams, OliverPharrResult, StiffnessAt, ThermalDrift,
-    oliver_pharr,
+    Uncertainty, oliver_pharr,
 };
 pub use reader::{ReaderParams, read_curve_bytes, read_curve_file, read_curve_str};

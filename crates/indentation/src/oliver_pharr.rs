@@ -7,10 +7,11 @@
 //! 3. h_c = h_max − ε P_max/S, ε = 0.75 (Berkovich).
 //! 4. A_c = A(h_c) ([`crate::area_function`]); E_r = √π S / (2 β √A_c).
 //! 5. M = [1/E_r − (1 − ν_i²)/E_i]⁻¹ (paper Eq. 1), E = (1 − ν²) M, H = P_max/A_c (Eq. 2).
+//! 6. Standard uncertainties of S, M, H, E from the fit's covariance ([`Uncertainty`]).
 
 use crate::area_function::AreaFunction;
 use crate::corrections::{drift_rate_from_hold, remove_drift, remove_frame_compliance};
-use crate::curve::{IndentationCurve, SegmentKind};
+use crate::curve::{IndentationCurve, SegmentSource};
 use crate::error::{Error, Result, in_open, positive};
 use crate::power_law_fit::{PowerLawFit, fit_power_law};
 use serde::{Deserialize, Serialize};
@@ -177,6 +178,39 @@ pub struct OliverPharrResult {
     pub hardness: f64,
     /// Thermal drift rate removed (m/s), if any.
     pub drift_rate: Option<f64>,
+    /// The fit window actually used: the loads of its lowest and highest point as fractions
+    /// of P_max (inside the requested window; the number of points is `fit.points`).
+    pub fit_window_used: (f64, f64),
+    /// Standard uncertainties from the unloading fit ([`Uncertainty`]).
+    pub uncertainty: Uncertainty,
+    /// Number of load–unload cycles in the curve ([`IndentationCurve::cycles`]); the analysis
+    /// uses the last unloading from the peak.
+    pub cycles: usize,
+    /// Where the curve's segments came from.
+    pub segment_source: SegmentSource,
+}
+
+/// Standard uncertainties (one standard deviation) of S, M, H and E from the covariance of the
+/// unloading fit, by linear propagation (GUM, JCGM 100:2008 §5.1). With P_max, h_max, ε, β
+/// and the area function held exact, every result depends on the fit through S alone:
+///
+/// - dh_c/dS = ε P_max/S², dA/dS = A'(h_c)·dh_c/dS, dH/dS = −(P_max/A²)·dA/dS;
+/// - dE_r/dS = E_r (1/S − (dA/dS)/(2A)), dM/dE_r = (M/E_r)² (from paper Eq. 1);
+/// - u(X) = |dX/dS|·u(S), u(E) = (1 − ν²) u(M).
+///
+/// Not included: the noise of the single samples read as P_max and h_max, the area-function
+/// calibration, frame compliance and drift corrections. `None` when the fit has no covariance
+/// (fewer than 4 points or a singular Jacobian).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Uncertainty {
+    /// u(S) (N/m).
+    pub stiffness: Option<f64>,
+    /// u(M) (Pa).
+    pub indentation_modulus: Option<f64>,
+    /// u(H) (Pa).
+    pub hardness: Option<f64>,
+    /// u(E) (Pa), when a sample Poisson ratio is given.
+    pub youngs_modulus: Option<f64>,
 }
 
 /// M from E_r: [1/E_r − (1 − ν_i²)/E_i]⁻¹ (paper Eq. 1).
@@ -193,21 +227,39 @@ pub fn indentation_modulus(reduced_modulus: f64, indenter: &IndenterElasticity) 
     }
 }
 
+/// E_r from the sample's E and ν: 1/E_r = (1 − ν²)/E + (1 − ν_i²)/E_i (paper Eq. 1 solved
+/// for E_r; Oliver & Pharr 1992 Eq. 2), for building test curves of a prescribed E.
+pub fn reduced_modulus_for(young: f64, poisson: f64, indenter: &IndenterElasticity) -> f64 {
+    1.0 / ((1.0 - poisson * poisson) / young
+        + (1.0 - indenter.poisson_ratio.powi(2)) / indenter.youngs_modulus)
+}
+
 /// Runs the analysis of the module doc on one curve.
 ///
-/// Failures name their reason: too few window points, m ∉ (1, 2], h_f ≥ h_max, h_c ≤ 0,
-/// E_r above the indenter's modulus, missing segments or time channel.
+/// The unloading analysed is the last one from the peak
+/// ([`IndentationCurve::unloading_from_peak`]), so a multi-cycle test gives its final
+/// unloading; `cycles` in the result says how many there were.
+///
+/// Failures name their reason: no unloading segment or too few points in the fit window
+/// ([`Error::NoUsableUnloading`], listing the segments and what would fix it), m ∉ (1, 2],
+/// h_f ≥ h_max, h_c ≤ 0, E_r above the indenter's modulus, missing drift hold or time channel.
 pub fn oliver_pharr<A: AreaFunction + ?Sized>(
     curve: &IndentationCurve,
     area: &A,
     params: &OliverPharrParams,
 ) -> Result<OliverPharrResult> {
     params.validate()?;
-    let unload = curve
-        .segment(SegmentKind::Unloading)
-        .ok_or(Error::MissingSegment {
-            segment: SegmentKind::Unloading.name(),
-        })?;
+    let (lo, hi) = params.fit_window;
+    let unusable = |unloading_points: usize, window_points: usize| Error::NoUsableUnloading {
+        file: None,
+        segments: curve.segments.clone(),
+        segment_source: curve.segment_source,
+        unloading_points,
+        window_points,
+        required: params.min_fit_points,
+        fit_window: (lo, hi),
+    };
+    let unload = curve.unloading_from_peak().ok_or_else(|| unusable(0, 0))?;
     let mut depth = curve.depth.clone();
     if params.frame_compliance > 0.0 {
         remove_frame_compliance(&mut depth, &curve.load, params.frame_compliance);
@@ -228,7 +280,6 @@ pub fn oliver_pharr<A: AreaFunction + ?Sized>(
     if !(p_max > 0.0) {
         return Err(Error::NonPositiveLoad { p_max });
     }
-    let (lo, hi) = params.fit_window;
     let (mut wh, mut wp) = (Vec::new(), Vec::new());
     let window = depth[unload.start..unload.end]
         .iter()
@@ -241,12 +292,13 @@ pub fn oliver_pharr<A: AreaFunction + ?Sized>(
         }
     }
     if wh.len() < params.min_fit_points {
-        return Err(Error::TooFewPoints {
-            what: "unloading fit window",
-            found: wh.len(),
-            required: params.min_fit_points,
-        });
+        return Err(unusable(unload.end - unload.start, wh.len()));
     }
+    let fit_window_used = wp
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &p| {
+            (a.min(p / p_max), b.max(p / p_max))
+        });
     let fit = fit_power_law(&wh, &wp, h_max, p_max)?;
     if !(fit.m > 1.0 && fit.m <= 2.0) {
         return Err(Error::ExponentOutOfRange { m: fit.m });
@@ -257,9 +309,15 @@ pub fn oliver_pharr<A: AreaFunction + ?Sized>(
             h_max,
         });
     }
-    let stiffness = match params.stiffness_at {
-        StiffnessAt::MaxLoad => fit.slope_at_depth(h_max),
-        StiffnessAt::FractionOfMaxLoad(f) => fit.slope_at_depth(fit.depth_at_load(f * p_max)),
+    let (stiffness, u_stiffness) = match params.stiffness_at {
+        StiffnessAt::MaxLoad => (
+            fit.slope_at_depth(h_max),
+            fit.slope_uncertainty_at_depth(h_max),
+        ),
+        StiffnessAt::FractionOfMaxLoad(f) => (
+            fit.slope_at_depth(fit.depth_at_load(f * p_max)),
+            fit.slope_uncertainty_at_load(f * p_max),
+        ),
     };
     let contact_depth = h_max - params.epsilon * p_max / stiffness;
     if !(contact_depth > 0.0) {
@@ -269,6 +327,22 @@ pub fn oliver_pharr<A: AreaFunction + ?Sized>(
     let reduced_modulus =
         std::f64::consts::PI.sqrt() * stiffness / (2.0 * params.beta * contact_area.sqrt());
     let indentation_modulus = indentation_modulus(reduced_modulus, &params.indenter)?;
+    let hardness = p_max / contact_area;
+    // Sensitivities to S (see `Uncertainty`).
+    let da_ds = area.slope(contact_depth) * params.epsilon * p_max / (stiffness * stiffness);
+    let dm_ds = (indentation_modulus / reduced_modulus).powi(2)
+        * reduced_modulus
+        * (1.0 / stiffness - da_ds / (2.0 * contact_area));
+    let dh_ds = -hardness / contact_area * da_ds;
+    let u_modulus = u_stiffness.map(|u| dm_ds.abs() * u);
+    let uncertainty = Uncertainty {
+        stiffness: u_stiffness,
+        indentation_modulus: u_modulus,
+        hardness: u_stiffness.map(|u| dh_ds.abs() * u),
+        youngs_modulus: params
+            .sample_poisson_ratio
+            .and_then(|nu| u_modulus.map(|u| (1.0 - nu * nu) * u)),
+    };
     Ok(OliverPharrResult {
         p_max,
         h_max,
@@ -281,7 +355,11 @@ pub fn oliver_pharr<A: AreaFunction + ?Sized>(
         youngs_modulus: params
             .sample_poisson_ratio
             .map(|nu| (1.0 - nu * nu) * indentation_modulus),
-        hardness: p_max / contact_area,
+        hardness,
         drift_rate,
+        fit_window_used,
+        uncertainty,
+        cycles: curve.cycles(),
+        segment_source: curve.segment_source,
     })
 }

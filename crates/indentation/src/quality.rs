@@ -126,17 +126,19 @@ fn median(v: &mut [f64]) -> f64 {
     }
 }
 
-/// Finds sudden jumps on the loading and unloading segments (see the module doc). An empty
-/// list means the curve passes.
+/// Finds sudden jumps on every loading and unloading segment (all cycles; see the module
+/// doc). An empty list means the curve passes.
 pub fn check_curve(curve: &IndentationCurve, params: &QualityParams) -> Result<Vec<Jump>> {
     params.validate()?;
     let p_max = curve.load.iter().copied().fold(0.0, f64::max);
     let h_max = curve.depth.iter().copied().fold(0.0, f64::max);
     let mut jumps = Vec::new();
-    for kind in [SegmentKind::Loading, SegmentKind::Unloading] {
-        let Some(seg) = curve.segment(kind) else {
-            continue;
-        };
+    let checked = curve
+        .segments
+        .iter()
+        .filter(|s| matches!(s.kind, SegmentKind::Loading | SegmentKind::Unloading));
+    for &seg in checked {
+        let kind = seg.kind;
         let idx: Vec<usize> = (seg.start..seg.end)
             .filter(|&i| curve.load[i] >= params.ignore_below_load_fraction * p_max)
             .collect();

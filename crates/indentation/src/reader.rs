@@ -261,7 +261,18 @@ fn is_unit_row(cells: &[&str]) -> bool {
         })
 }
 
+/// The header row: the first row naming both a depth and a load column that is followed by a
+/// unit row, data or nothing; failing that, the first such row naming either (so that a file
+/// lacking one column gets [`Error::MissingColumn`]). Preferring both keeps a preamble line
+/// such as `Load Rate\t0.5` from being taken for the header.
 fn find_header(lines: &[&str]) -> Result<Header> {
+    match find_header_naming(lines, true) {
+        Ok(h) => Ok(h),
+        Err(_) => find_header_naming(lines, false),
+    }
+}
+
+fn find_header_naming(lines: &[&str], both: bool) -> Result<Header> {
     let mut scanned = 0;
     for (i, line) in lines.iter().enumerate() {
         if line.trim().is_empty() {
@@ -284,7 +295,12 @@ fn find_header(lines: &[&str]) -> Result<Header> {
                 })
                 .collect();
             let has = |q: Quantity| cells.iter().any(|c| q.rank(&c.0).is_some());
-            if !(has(Quantity::Depth) || has(Quantity::Load)) {
+            let named = if both {
+                has(Quantity::Depth) && has(Quantity::Load)
+            } else {
+                has(Quantity::Depth) || has(Quantity::Load)
+            };
+            if !named {
                 continue;
             }
             // The next non-blank line must be a unit row, data, or absent.
@@ -342,7 +358,7 @@ pub fn read_curve_str(text: &str, params: &ReaderParams) -> Result<IndentationCu
     let time_col = choose(Quantity::Time, &header.cells)?;
     let label_col = header.cells.iter().position(|c| {
         let n = c.0.to_lowercase();
-        n == "segment" || n == "segment type" || n == "segment name"
+        ["segment", "segment type", "segment name", "segment label"].contains(&n.as_str())
     });
     let decimal_comma = header.delimiter != Delimiter::Comma;
     let needed = [
@@ -356,7 +372,7 @@ pub fn read_curve_str(text: &str, params: &ReaderParams) -> Result<IndentationCu
     .max()
     .map_or(0, |m| m + 1);
     let (mut depth, mut load, mut time) = (Vec::new(), Vec::new(), Vec::new());
-    let mut labels: Vec<(usize, Option<SegmentKind>)> = Vec::new();
+    let mut labels: Vec<(usize, String)> = Vec::new();
     for (k, line) in lines.iter().enumerate().skip(header.data_start) {
         if line.trim().is_empty() {
             continue;
@@ -381,7 +397,7 @@ pub fn read_curve_str(text: &str, params: &ReaderParams) -> Result<IndentationCu
         if let Some(lc) = label_col {
             let l = cells[lc].trim().trim_matches('"');
             if !l.is_empty() {
-                labels.push((depth.len() - 1, kind_from_label(l)));
+                labels.push((depth.len() - 1, l.to_string()));
             }
         }
     }
@@ -401,17 +417,35 @@ pub fn read_curve_str(text: &str, params: &ReaderParams) -> Result<IndentationCu
     IndentationCurve::with_segments(depth, load, time, segments, SegmentSource::Detected)
 }
 
-/// Converts label change points into segments; the unloading segment is made to start at
-/// the last sample before it (the end of the hold), the convention of [`crate::segmentation`].
-fn segments_from_labels(labels: &[(usize, Option<SegmentKind>)], n: usize) -> Option<Vec<Segment>> {
+/// Turns the label column into segments.
+///
+/// `labels` holds (row, text) for the rows whose label cell is not blank. A blank cell carries
+/// the label above it on (KLA writes the label on every row of a segment, or only on its first
+/// row; both read the same). Consecutive rows with the same text form one segment; a text that
+/// comes back later (a second loading cycle) starts a new segment of its kind. Runs whose text
+/// names no kind (`END`) and rows before the first label belong to no segment. Each unloading
+/// segment is made to start at the last sample before it (the end of the hold), the convention
+/// of [`crate::segmentation`]. `None` when no label names an unloading.
+fn segments_from_labels(labels: &[(usize, String)], n: usize) -> Option<Vec<Segment>> {
     let mut segs: Vec<Segment> = Vec::new();
-    for (w, &(start, kind)) in labels.iter().enumerate() {
-        let end = labels.get(w + 1).map_or(n, |l| l.0);
-        if let Some(kind) = kind {
-            if end > start {
-                segs.push(Segment { kind, start, end });
+    let mut w = 0;
+    while w < labels.len() {
+        let (start, text) = (&labels[w].0, &labels[w].1);
+        let mut next = w + 1;
+        while next < labels.len() && labels[next].1 == *text {
+            next += 1;
+        }
+        let end = labels.get(next).map_or(n, |l| l.0);
+        if let Some(kind) = kind_from_label(text) {
+            if end > *start {
+                segs.push(Segment {
+                    kind,
+                    start: *start,
+                    end,
+                });
             }
         }
+        w = next;
     }
     if !segs.iter().any(|s| s.kind == SegmentKind::Unloading) {
         return None;

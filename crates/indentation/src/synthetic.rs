@@ -8,7 +8,7 @@
 //! the load constant. Measured depth = true depth + C_f·P + ḣ_drift·t + noise.
 
 use crate::area_function::AreaFunction;
-use crate::curve::IndentationCurve;
+use crate::curve::{IndentationCurve, SegmentKind};
 use crate::error::{Error, Result, positive};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -91,6 +91,23 @@ impl Default for SyntheticCurveParams {
             pop_in: None,
             seed: 1,
         }
+    }
+}
+
+impl SyntheticCurveParams {
+    /// The segment each sample belongs to by construction, as an instrument labels it:
+    /// `loading_points` loading, `hold_points` hold (the last one at h_max, P_max),
+    /// `unloading_points` unloading, `drift_hold_points` thermal-drift hold.
+    pub fn sample_kinds(&self) -> Vec<SegmentKind> {
+        [
+            (SegmentKind::Loading, self.loading_points),
+            (SegmentKind::Hold, self.hold_points),
+            (SegmentKind::Unloading, self.unloading_points),
+            (SegmentKind::ThermalDriftHold, self.drift_hold_points),
+        ]
+        .into_iter()
+        .flat_map(|(k, n)| std::iter::repeat_n(k, n))
+        .collect()
     }
 }
 

@@ -37,7 +37,7 @@ pub struct Unit {
 }
 
 /// Parses a unit symbol (`nm`, `µm`, `um`, `mm`, `m`, `nN`, `µN`, `mN`, `N`, `ms`, `s`, `min`,
-/// and `V`, `mV`, `%` as [`Dimension::Other`]). Both micro signs (U+00B5, U+03BC) and `u` are
+/// and `V`, `mV`, `%`, rates, stiffnesses, moduli and `Hz` as [`Dimension::Other`]). Both micro signs (U+00B5, U+03BC) and `u` are
 /// accepted. Returns `None` for anything else.
 pub fn parse_unit(symbol: &str) -> Option<Unit> {
     let s = symbol.trim();
@@ -53,7 +53,7 @@ pub fn parse_unit(symbol: &str) -> Option<Unit> {
         "ms" => (Dimension::Time, 1e-3),
         "s" | "sec" => (Dimension::Time, 1.0),
         "min" => (Dimension::Time, 60.0),
-        "V" | "mV" | "%" | "nm/s" | "µN/nm" | "mN/nm" | "GPa" | "MPa" | "Pa" | "Hz" => {
+        "V" | "mV" | "%" | "nm/s" | "µN/nm" | "mN/nm" | "N/m" | "GPa" | "MPa" | "Pa" | "Hz" => {
             (Dimension::Other, 1.0)
         }
         _ => return None,

@@ -39,7 +39,9 @@ impl Drop for TempDir {
 }
 
 const CSV_HEADER: &str = "name,p_max_N,h_max_m,stiffness_N_per_m,contact_depth_m,\
-contact_area_m2,indentation_modulus_Pa,hardness_Pa,status,reason";
+contact_area_m2,indentation_modulus_Pa,hardness_Pa,youngs_modulus_Pa,fit_window_lower,\
+fit_window_upper,fit_points,m,r_squared,u_indentation_modulus_Pa,u_hardness_Pa,\
+u_youngs_modulus_Pa,segment_source,cycles,status,reason";
 
 /// Noise-free indents drawn from the microporomechanics model (SCS, ν_s 0.2, m_s 64 GPa,
 /// c_s 150 MPa, α 0.3, reconstructed hardness scaling), η_n evenly in [0.70, 0.80]; indents 3
@@ -110,13 +112,13 @@ fn folder_analysis_writes_consistent_csv_json_and_svg() {
     let csv = std::fs::read_to_string(out.join("indents.csv")).unwrap();
     let mut lines = csv.lines();
     assert_eq!(lines.next(), Some(CSV_HEADER));
-    let rows: Vec<Vec<&str>> = lines.map(|l| l.splitn(10, ',').collect()).collect();
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.splitn(21, ',').collect()).collect();
     assert_eq!(rows.len(), n + 1);
     for (k, f) in rows.iter().enumerate() {
-        assert_eq!(f.len(), 10, "row {k}: {f:?}");
+        assert_eq!(f.len(), 21, "row {k}: {f:?}");
         assert_eq!(f[0], report.rows[k].name);
-        assert_eq!(f[8], format!("{:?}", report.rows[k].status));
-        let reason = f[9].trim_matches('"');
+        assert_eq!(f[19], format!("{:?}", report.rows[k].status));
+        let reason = f[20].trim_matches('"');
         let nums: Vec<Option<f64>> = f[1..8]
             .iter()
             .map(|s| (!s.is_empty()).then(|| s.parse::<f64>().unwrap()))
@@ -137,6 +139,19 @@ fn folder_analysis_writes_consistent_csv_json_and_svg() {
                 );
                 assert!((m_csv / m - 1.0).abs() < 1e-6, "row {k}: M {m_csv} vs {m}");
                 assert!((h_csv / h - 1.0).abs() < 1e-6, "row {k}: H {h_csv} vs {h}");
+                // Quality numbers of a noise-free, single-cycle, detected-segment curve: the
+                // whole [0.40, 0.98] window of 300 unloading points (~175 of them), R² = 1.
+                assert_eq!((f[17], f[18]), ("detected", "1"), "row {k}");
+                let points: usize = f[11].parse().unwrap();
+                assert!(points > 100, "row {k}: {points} points");
+                let lower: f64 = f[9].parse().unwrap();
+                let upper: f64 = f[10].parse().unwrap();
+                assert!((0.40..0.41).contains(&lower) && (0.97..=0.98).contains(&upper));
+                assert!(
+                    f[13].parse::<f64>().unwrap() > 1.0 - 1e-9,
+                    "row {k}: R² {}",
+                    f[13]
+                );
                 if s == IndentStatus::Rejected {
                     assert!(reason.contains("depth jump"), "row {k}: {reason}");
                 } else {
@@ -195,6 +210,9 @@ fn folder_analysis_writes_consistent_csv_json_and_svg() {
     let back: GridSummary = serde_json::from_str(&text).unwrap();
     assert_eq!(back.coefficients_source, summary.coefficients_source);
     assert_eq!(back.phases.map(|p| p.phases.len()), Some(1));
+    // Per-indent rows with their fit quality, exactly as analysed (float round trip).
+    assert_eq!(back.indents, report.rows);
+    assert!(json["indents"][0]["fit"]["r_squared"].as_f64().is_some());
 
     // SVG: well-formed text, one filled circle per accepted indent in the M–H plot, one per
     // admissible member in the c–α plot.

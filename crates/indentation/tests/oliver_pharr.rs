@@ -236,3 +236,72 @@ fn invalid_parameters_are_rejected() {
         Err(Error::MissingSegment { .. })
     ));
 }
+
+/// The standard uncertainties from the fit's covariance match the scatter over noise seeds.
+///
+/// 40 seeds of 1 nm depth and 0.5 mN load noise on the paper-like indent. The sample standard
+/// deviation of 40 values has a relative standard error 1/√(2·39) = 11 %, so std/u must lie in
+/// [0.67, 1.33] (3 standard errors). u(M) is the fit's alone (the noisy h_max shifts S by
+/// (m − 1)σ_h/(h_max − h_f) ≈ 1e-4, 1 % of u in quadrature). For H the single samples read as
+/// h_max and P_max add (2H/h_c)·σ_h and (1/A + 2H ε/(h_c S))·σ_P in quadrature, which the
+/// uncertainty does not include (documented), so the test adds them to the comparison.
+#[test]
+fn fit_uncertainty_matches_the_scatter_over_noise_seeds() {
+    let (sigma_h, sigma_p) = (1e-9, 0.5e-3);
+    let n = 40;
+    let (mut m, mut h, mut um, mut uh) = (vec![], vec![], vec![], vec![]);
+    let mut reading = 0.0;
+    for seed in 1..=n {
+        let sp = SyntheticCurveParams {
+            depth_noise: sigma_h,
+            load_noise: sigma_p,
+            seed,
+            ..Default::default()
+        };
+        let (curve, truth) = synthetic_curve(&sp, &IdealBerkovich).unwrap();
+        let r = oliver_pharr(&curve, &IdealBerkovich, &OliverPharrParams::default()).unwrap();
+        m.push(r.indentation_modulus);
+        h.push(r.hardness);
+        um.push(r.uncertainty.indentation_modulus.unwrap());
+        uh.push(r.uncertainty.hardness.unwrap());
+        let (hc, a) = (truth.contact_depth, truth.contact_area);
+        let dh_dhmax = 2.0 * sp.hardness / hc;
+        let dh_dp = 1.0 / a + 2.0 * sp.hardness * 0.75 / (hc * truth.stiffness);
+        reading = (dh_dhmax * sigma_h).hypot(dh_dp * sigma_p);
+    }
+    let std = |v: &[f64]| {
+        let mean = v.iter().sum::<f64>() / v.len() as f64;
+        (v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (v.len() - 1) as f64).sqrt()
+    };
+    let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt();
+    let ratio_m = std(&m) / rms(&um);
+    let ratio_h = std(&h) / rms(&uh).hypot(reading);
+    println!(
+        "M: std {:.3e} Pa, rms u {:.3e} Pa, ratio {ratio_m:.3}; H: std {:.3e} Pa, rms u {:.3e} \
+         Pa (+ reading {:.3e}), ratio {ratio_h:.3}",
+        std(&m),
+        rms(&um),
+        std(&h),
+        rms(&uh),
+        reading
+    );
+    assert!((0.67..=1.33).contains(&ratio_m), "M: {ratio_m}");
+    assert!((0.67..=1.33).contains(&ratio_h), "H: {ratio_h}");
+}
+
+/// Noise-free curves fit exactly: R² = 1 to round-off, the whole window's points, zero
+/// uncertainty; m and the window bounds reported.
+#[test]
+fn noise_free_fit_quality_numbers() {
+    let sp = SyntheticCurveParams::default();
+    let (curve, _) = synthetic_curve(&sp, &IdealBerkovich).unwrap();
+    let r = oliver_pharr(&curve, &IdealBerkovich, &OliverPharrParams::default()).unwrap();
+    assert!(1.0 - r.fit.r_squared < 1e-12, "R² {}", r.fit.r_squared);
+    let (lo, hi) = r.fit_window_used;
+    assert!(
+        (0.40..0.41).contains(&lo) && (0.97..=0.98).contains(&hi),
+        "{lo} {hi}"
+    );
+    assert!(r.uncertainty.indentation_modulus.unwrap() < 1e-6 * r.indentation_modulus);
+    assert_eq!(r.cycles, 1);
+}
