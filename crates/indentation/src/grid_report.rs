@@ -4,7 +4,10 @@
 use crate::area_function::AreaFunction;
 use crate::curve::{IndentationCurve, SegmentSource};
 use crate::error::{Error, Result};
-use crate::gaussian_mixture::{GaussianMixtureFit, GaussianMixtureParams, fit_gaussian_mixture};
+use crate::gaussian_mixture::{
+    ComponentCount, GaussianMixtureFit, GaussianMixtureParams, fit_gaussian_mixture,
+    free_parameters,
+};
 use crate::grid_statistics::GridStatistics;
 use crate::inversion::{IndentValue, InversionResult};
 use crate::oliver_pharr::{OliverPharrParams, OliverPharrResult, Uncertainty, oliver_pharr};
@@ -253,6 +256,61 @@ impl GridReport {
     /// ([`crate::gaussian_mixture`]).
     pub fn deconvolve_phases(&self, params: &GaussianMixtureParams) -> Result<GaussianMixtureFit> {
         fit_gaussian_mixture(&self.accepted_values(), params)
+    }
+
+    /// A few lines for a terminal: counts, grid mean ± standard deviation of M and H (GPa),
+    /// the median standard uncertainty of M and H from the fits, and one line per rejected or
+    /// failed indent with its reason.
+    pub fn text_summary(&self) -> String {
+        let s = self.statistics;
+        let mut t = format!(
+            "{} accepted, {} rejected ({:.1} % discarded)\n",
+            s.accepted,
+            s.rejected,
+            100.0 * s.discarded_fraction()
+        );
+        if let (Some(m), Some(h)) = (s.indentation_modulus, s.hardness) {
+            let median_u = |f: fn(&Uncertainty) -> Option<f64>| {
+                let mut u: Vec<f64> = self
+                    .rows
+                    .iter()
+                    .filter(|r| r.status == IndentStatus::Accepted)
+                    .filter_map(|r| r.fit.as_ref().and_then(|q| f(&q.uncertainty)))
+                    .collect();
+                u.sort_unstable_by(f64::total_cmp);
+                u.get(u.len() / 2).copied().unwrap_or(f64::NAN)
+            };
+            t.push_str(&format!(
+                "M = {:.2} ± {:.3} GPa, H = {:.3} ± {:.3} GPa (grid mean ± std; median fit \
+                 uncertainty u(M) {:.2e} Pa, u(H) {:.2e} Pa)\n",
+                m.mean / 1e9,
+                m.std / 1e9,
+                h.mean / 1e9,
+                h.std / 1e9,
+                median_u(|u| u.indentation_modulus),
+                median_u(|u| u.hardness)
+            ));
+        }
+        for r in self.rows.iter().filter(|r| r.reason.is_some()) {
+            let reason = r.reason.as_deref().unwrap_or("");
+            t.push_str(&format!("  {}: {:?} ({reason})\n", r.name, r.status));
+        }
+        t
+    }
+
+    /// Phases by least BIC over k = 1..=`k_max`, limited to the k that have more accepted
+    /// indents than free parameters ([`crate::gaussian_mixture::free_parameters`]); `None`
+    /// when not even one phase can be fitted.
+    pub fn phases_by_bic(&self, k_max: usize) -> Result<Option<GaussianMixtureFit>> {
+        let n = self.accepted_values().len();
+        let Some(max) = (1..=k_max).rev().find(|&k| n > free_parameters(k)) else {
+            return Ok(None);
+        };
+        self.deconvolve_phases(&GaussianMixtureParams {
+            components: ComponentCount::ByBic { max },
+            ..Default::default()
+        })
+        .map(Some)
     }
 
     /// The table as CSV (SI units): name, P_max, h_max, S, h_c, A_c, M, H, E; the fit quality

@@ -99,6 +99,24 @@ impl Default for OliverPharrParams {
 }
 
 impl OliverPharrParams {
+    /// Sets the fit window from a list `[lo, hi]` (as a command line gives it, e.g.
+    /// `--fit-window 0.4,0.98`) and checks every field.
+    pub fn with_fit_window(self, window: &[f64]) -> Result<Self> {
+        let &[lo, hi] = window else {
+            return Err(Error::InvalidParameter {
+                name: "fit window (number of values)",
+                value: window.len() as f64,
+                expected: "two fractions of P_max, lo,hi",
+            });
+        };
+        let p = Self {
+            fit_window: (lo, hi),
+            ..self
+        };
+        p.validate()?;
+        Ok(p)
+    }
+
     /// Checks every field against its admissible range.
     pub fn validate(&self) -> Result<()> {
         let (lo, hi) = self.fit_window;

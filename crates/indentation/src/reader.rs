@@ -7,8 +7,9 @@
 //! a `_unit` suffix or a separate unit row, converted to SI; preamble lines (sample, method,
 //! `Number of Points = …`) skipped (a header is a row naming a depth or load column that is
 //! followed by data, a unit row or nothing); `\n`, `\r\n` and CR-only line ends; UTF-8, UTF-16 (with
-//! BOM) or Latin-1 text. Segments come from a label column when there is one, otherwise they
-//! are detected from the data ([`crate::segmentation`]). Every failure is a typed [`Error`].
+//! BOM) or Latin-1 text. Segments come from a label column when there is one (runs of equal
+//! labels, a label on every row or on the first row of each segment), otherwise they are
+//! detected from the data ([`crate::segmentation`]). Every failure is a typed [`Error`].
 
 use crate::curve::{IndentationCurve, Segment, SegmentKind, SegmentSource};
 use crate::error::{Error, Result};
