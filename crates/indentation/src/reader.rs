@@ -5,8 +5,9 @@
 //! when the separator is not a comma; the header row found by its column names (`Pd`/depth/
 //! displacement, `Fn`/load/force, optional time and segment label); units in `[…]`, `(…)`,
 //! a `_unit` suffix or a separate unit row, converted to SI; preamble lines (sample, method,
-//! `Number of Points = …`) skipped (a header is a row naming a depth or load column that is
-//! followed by data, a unit row or nothing); `\n`, `\r\n` and CR-only line ends; UTF-8, UTF-16 (with
+//! `Number of Points = …`) skipped (a header is a row naming a depth and a load column, or
+//! failing that either, that is followed by data, a unit row or nothing); rows whose depth and load cells are both blank
+//! (a KLA `END` marker) skipped; `\n`, `\r\n` and CR-only line ends; UTF-8, UTF-16 (with
 //! BOM) or Latin-1 text. Segments come from a label column when there is one (runs of equal
 //! labels, a label on every row or on the first row of each segment), otherwise they are
 //! detected from the data ([`crate::segmentation`]). Every failure is a typed [`Error`].
@@ -386,6 +387,11 @@ pub fn read_curve_str(text: &str, params: &ReaderParams) -> Result<IndentationCu
                 expected: needed,
                 found: cells.len(),
             });
+        }
+        let blank = |c: &Column| cells[c.index].trim().trim_matches('"').trim().is_empty();
+        if blank(&depth_col) && blank(&load_col) {
+            // A row without data, such as KLA's `END` marker after the last segment.
+            continue;
         }
         let num = |c: &Column| -> Result<f64> {
             Ok(parse_number(cells[c.index], decimal_comma, line_no, c.index + 1)? * c.to_si)

@@ -102,7 +102,8 @@ fn time(c: &IndentationCurve, i: usize) -> f64 {
 }
 
 /// KLA/Agilent XP, exported as CSV: a quoted preamble, `Segment` first, the KLA channel
-/// names with units in parentheses, one (quoted) label on every row.
+/// names with units in parentheses, one (quoted) label on every row, an `END` row without
+/// data after the last segment.
 #[test]
 fn kla_agilent_xp_csv_with_segment_label_on_every_row() {
     let fused_silica = Prescribed {
@@ -129,6 +130,7 @@ fn kla_agilent_xp_csv_with_segment_label_on_every_row() {
             time(&c, i)
         ));
     }
+    s.push_str("\"END\",,,,\n");
     let r = fused_silica.check("XP csv", s.as_bytes(), SegmentSource::FileLabels);
     assert_eq!(r.cycles, 1);
 }
