@@ -4,19 +4,27 @@
 //! with report.md, summary.json, CSV curves, SVG figures and VTK files.
 //!
 //! Usage: `cargo run --release --example paper -- [--quick] [--scale standard|paper]
-//! [--out DIR] [--seed N] [--threads N] [--indentation DIR]`.
+//! [--out DIR] [--seed N] [--threads N] [--indentation DIR] [--family inversion|paper]`.
 
 use std::path::PathBuf;
 use std::time::Instant;
 
 use clap::{Parser, ValueEnum};
-use mesodem_calibration::indentation_stage::IndentationSource;
+use mesodem_calibration::indentation_stage::{FamilySource, IndentationSource};
 use mesodem_calibration::outputs::write_outputs;
 use mesodem_calibration::pipeline::{PipelineConfig, run_mixtures};
 use mesodem_calibration::progress::Bars;
 use mesodem_calibration::report::RunMeta;
 use mesodem_calibration::specimens::SpecimenScale;
 use mesodem_calibration::{CalibrationError, MixturePreset};
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+enum Family {
+    /// The admissible family of the indentation inversion.
+    Inversion,
+    /// The paper's published (c, φ) ranges (c 100–200 MPa; φ 10–20° / 23–27°).
+    Paper,
+}
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
 enum Scale {
@@ -47,6 +55,9 @@ struct Args {
     /// A folder of indentation curve files used for both mixtures instead of the synthetic grid.
     #[arg(long)]
     indentation: Option<PathBuf>,
+    /// Which (c, φ) family the flexure and compression stages walk.
+    #[arg(long, value_enum, default_value = "inversion")]
+    family: Family,
     /// Mixture preset files (JSON or TOML) instead of the paper's two mixtures.
     #[arg(long = "mixture")]
     mixtures: Vec<PathBuf>,
@@ -77,6 +88,10 @@ fn run() -> Result<(), Error> {
     };
     let mut config = PipelineConfig::paper(scale, args.seed);
     config.indentation = args.indentation.clone().map(IndentationSource::Folder);
+    config.family = match args.family {
+        Family::Inversion => FamilySource::Inversion,
+        Family::Paper => FamilySource::Paper,
+    };
     let presets = if args.mixtures.is_empty() {
         MixturePreset::paper_mixtures()
     } else {

@@ -166,6 +166,15 @@ pub struct RunRecord {
     pub peak_strain: f64,
     /// Secant modulus over the protocol's window (Pa, 2-D), if crossed.
     pub modulus: Option<f64>,
+    /// Compression only: the modulus of the central measurement region over the same window
+    /// (its average stress over its displacement-gradient strain; Pa, 2-D). The paper's
+    /// moduli come from strain gauges on the cylinders' middle (§2.2.1), so this is the
+    /// reading to compare with them; the platen reading adds the seating of the end faces.
+    #[serde(default)]
+    pub region_modulus: Option<f64>,
+    /// Compression only: the Poisson ratio from the side gauges over the same window.
+    #[serde(default)]
+    pub poisson_ratio: Option<f64>,
     /// Why the run ended.
     pub stop: StopReason,
     /// Particles in the specimen.
@@ -226,6 +235,8 @@ fn outcome(
             peak_stress: peak.stress,
             peak_strain: peak.strain,
             modulus: m.modulus,
+            region_modulus: None,
+            poisson_ratio: None,
             stop: m.stop,
             particles,
             steps: m.steps,
@@ -284,6 +295,11 @@ pub fn run_protocol(
                 0,
                 t.elapsed().as_secs_f64(),
             )
+            .map(|mut o| {
+                o.record.region_modulus = r.region_modulus;
+                o.record.poisson_ratio = r.poisson_ratio;
+                o
+            })
         }
         Protocol::Tension => {
             let r = run_tension(specimen, law, &settings.tension)?;

@@ -95,6 +95,45 @@ impl CohesionFriction {
     }
 }
 
+/// Which (c, φ) family the strength stages walk.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum FamilySource {
+    /// The admissible family of this run's indentation inversion.
+    #[default]
+    Inversion,
+    /// The paper's published ranges (Yang et al. 2026 §4.3.1: c 100–200 MPa; φ 10–20° for
+    /// M20L30, 23–27° for F17.5M7.5L5), as the line [`paper_family`].
+    Paper,
+}
+
+/// The paper's (c, φ) family as `members` points on the line from (c_min, φ_max) to
+/// (c_max, φ_min): φ falls as c rises, as along an inversion's admissible family, and the
+/// paper's chosen pairs lie on it within 0.7° (180 MPa → 12.0° against 11.35°; 170 MPa →
+/// 24.2° against 24.39°). Not from an inversion: α, c_s and the objective are set to the
+/// Mohr–Coulomb values' stand-ins 0, c and 0.
+#[must_use]
+pub fn paper_family(
+    paper: &crate::mixture_preset::PaperCalibration,
+    members: usize,
+) -> Vec<CohesionFriction> {
+    let [c0, c1] = paper.cohesion_range;
+    let [f0, f1] = paper.friction_angle_range;
+    let n = members.max(2);
+    (0..n)
+        .map(|k| {
+            let t = k as f64 / (n - 1) as f64;
+            let cohesion = c0 + t * (c1 - c0);
+            CohesionFriction {
+                cohesion,
+                friction_angle: f1 + t * (f0 - f1),
+                alpha: 0.0,
+                dp_cohesion: cohesion,
+                objective: 0.0,
+            }
+        })
+        .collect()
+}
+
 /// Settings of stage (a).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct IndentationStageParams {

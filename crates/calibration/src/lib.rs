@@ -9,6 +9,7 @@ pub mod dem_runs;
 pub mod elastic_probe;
 pub mod error;
 pub mod flexure_stage;
+pub mod forward_check;
 pub mod indentation_stage;
 pub mod mixture_preset;
 pub mod outputs;

@@ -8,7 +8,9 @@
 
 use std::path::Path;
 
-use mesodem_packing::{Mixture, Paste, PhaseSpec, paper_mixture};
+use mesodem_packing::{
+    DEFAULT_INSTALLATION_GAP, InstallationGap, Mixture, Paste, PhaseSpec, paper_mixture,
+};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{CalibrationError, Result, in_open, positive};
@@ -149,10 +151,15 @@ pub struct DemInputs {
     pub friction: f64,
     /// Local damping coefficient during loading (0.1).
     pub damping: f64,
+    /// Installation gap g_i of the flat joints (PFC `fjm_igap`; not stated by the paper;
+    /// default 0.2 of the paste's number-median diameter, [`DEFAULT_INSTALLATION_GAP`]).
+    #[serde(default)]
+    pub installation_gap: InstallationGap,
 }
 
 impl DemInputs {
     fn validate(&self) -> Result<()> {
+        self.installation_gap.validate()?;
         positive("dem.paste_density", self.paste_density)?;
         positive("dem.paste_modulus", self.paste_modulus)?;
         positive("dem.aggregate_density", self.aggregate_density)?;
@@ -275,6 +282,7 @@ impl MixturePreset {
                 compressive_strength: 140e6,
                 elastic_modulus: 43.10e9,
                 failure_strain: [0.0030, 0.0045],
+                poisson_ratio: 0.22,
             },
             paper: Some(PaperCalibration {
                 tensile_strength: 15e6,
@@ -318,6 +326,7 @@ impl MixturePreset {
                 compressive_strength: 155e6,
                 elastic_modulus: 47.53e9,
                 failure_strain: [0.0030, 0.0045],
+                poisson_ratio: 0.22,
             },
             paper: Some(PaperCalibration {
                 tensile_strength: 16.5e6,
@@ -349,6 +358,7 @@ impl MixturePreset {
             aggregate_fraction: 0.35,
             friction: 0.0,
             damping: 0.1,
+            installation_gap: DEFAULT_INSTALLATION_GAP,
         }
     }
 

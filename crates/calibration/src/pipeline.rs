@@ -5,16 +5,21 @@
 
 use std::time::Instant;
 
+use mesodem_contact::PhaseTable;
 use serde::{Deserialize, Serialize};
 
 use crate::compression_stage::{CompressionMatch, CompressionStageParams, match_cohesion};
+use crate::deformability_stage::{
+    DeformabilityCalibration, DeformabilityParams, apply_deformability, calibrate_deformability,
+};
 use crate::dem_runs::{ProtocolSettings, RunContext, RunOutcome, RunRecord};
 use crate::error::Result;
 use crate::flexure_stage::{
     FlexureMatch, FlexureStageParams, flexure_grid, match_tensile_strength,
 };
 use crate::indentation_stage::{
-    IndentationSource, IndentationStage, IndentationStageParams, indentation_stage,
+    CohesionFriction, FamilySource, IndentationSource, IndentationStage, IndentationStageParams,
+    indentation_stage, paper_family, spanning_pairs,
 };
 use crate::mixture_preset::MixturePreset;
 use crate::progress::Progress;
@@ -39,6 +44,18 @@ pub struct PipelineConfig {
     pub compression: CompressionStageParams,
     /// Rig settings; `None`: [`ProtocolSettings::paper`] at `scale` with the preset's damping.
     pub protocols: Option<ProtocolSettings>,
+    /// Which (c, φ) family stages (b) and (c) walk: the inversion's, or the paper's published
+    /// ranges (judges the DEM stages apart from the hardness scaling).
+    #[serde(default)]
+    pub family: FamilySource,
+    /// The deformability stage (E*, κ* matched to the concrete's E and ν on the prism before
+    /// any strength); `None` keeps the affine estimate of the contact moduli.
+    #[serde(default = "default_deformability")]
+    pub deformability: Option<DeformabilityParams>,
+}
+
+fn default_deformability() -> Option<DeformabilityParams> {
+    Some(DeformabilityParams::default())
 }
 
 impl PipelineConfig {
@@ -54,6 +71,8 @@ impl PipelineConfig {
             flexure: FlexureStageParams::default(),
             compression: CompressionStageParams::default(),
             protocols: None,
+            family: FamilySource::Inversion,
+            deformability: default_deformability(),
         }
     }
 }
@@ -88,6 +107,22 @@ pub struct MixtureSummary {
     pub specimen_seeds: [(u64, u32); 2],
     /// Genesis wall time of the beam and the prism (s).
     pub genesis_seconds: [f64; 2],
+    /// Installation gap g_i of the beam's and the prism's joints (m).
+    #[serde(default)]
+    pub installation_gap: [f64; 2],
+    /// Flat joints per particle of the beam and the prism (2·joints/particles).
+    #[serde(default)]
+    pub joints_per_particle: [f64; 2],
+    /// The deformability stage, when run.
+    #[serde(default)]
+    pub deformability: Option<DeformabilityCalibration>,
+    /// Which (c, φ) family stages (b) and (c) walked.
+    #[serde(default)]
+    pub family: FamilySource,
+    /// The inversion's family range, `[[c_min, c_max], [φ_min, φ_max]]` (Pa, rad), kept beside
+    /// the paper's when the paper's family was walked.
+    #[serde(default)]
+    pub inversion_family_range: Option<[[f64; 2]; 2]>,
     /// Stage (a).
     pub indentation: IndentationStage,
     /// Grid runs (pair-major, σ_t-minor).
@@ -195,14 +230,44 @@ pub fn run_mixture(
         .indentation
         .clone()
         .unwrap_or(IndentationSource::Synthetic { seed: config.seed });
-    let ind = indentation_stage(&source, &preset.indentation, &config.indentation_params)?;
+    let mut ind = indentation_stage(&source, &preset.indentation, &config.indentation_params)?;
+    let inversion_family_range = family_range(&ind.family);
+    if config.family == FamilySource::Paper {
+        let paper = preset.paper.ok_or(crate::CalibrationError::MissingInput {
+            stage: "indentation",
+            what: "the paper's (c, phi) ranges (`--family paper` needs one of the paper's mixtures)",
+        })?;
+        ind.family = paper_family(&paper, PAPER_FAMILY_MEMBERS);
+        ind.selected = spanning_pairs(&ind.family, config.indentation_params.pairs);
+    }
     lap("indentation", &mut t);
 
     progress.begin(&format!("{name} genesis"), 2);
-    let specimens = mixture_specimens(preset, config.scale, config.seed)?;
+    let mut specimens = mixture_specimens(preset, config.scale, config.seed)?;
     progress.advance(&format!("{name} genesis"), "beam and prism");
     progress.end(&format!("{name} genesis"));
     lap("genesis", &mut t);
+
+    let deformability = match &config.deformability {
+        Some(params) => {
+            let moduli = PhaseTable {
+                paste: preset.dem.paste_modulus,
+                aggregate: preset.dem.aggregate_modulus,
+            };
+            let d = calibrate_deformability(
+                &specimens.prism.specimen,
+                moduli,
+                preset.targets.elastic_modulus,
+                preset.targets.poisson_ratio,
+                params,
+            )?;
+            apply_deformability(&mut specimens.prism.specimen, d.materials)?;
+            apply_deformability(&mut specimens.beam.specimen, d.materials)?;
+            Some(d)
+        }
+        None => None,
+    };
+    lap("deformability", &mut t);
 
     let settings = config.protocols.clone().unwrap_or_else(|| {
         ProtocolSettings::paper(config.scale, preset.dem.damping, preset.dem.friction)
@@ -267,6 +332,17 @@ pub fn run_mixture(
             specimens.beam.genesis_seconds,
             specimens.prism.genesis_seconds,
         ],
+        installation_gap: [
+            specimens.beam.specimen.provenance.report.installation_gap,
+            specimens.prism.specimen.provenance.report.installation_gap,
+        ],
+        joints_per_particle: [
+            joints_per_particle(&specimens.beam.specimen),
+            joints_per_particle(&specimens.prism.specimen),
+        ],
+        deformability,
+        family: config.family,
+        inversion_family_range,
         indentation: ind,
         flexure_grid: grid,
         flexure_root: flex.root.clone(),
@@ -288,6 +364,26 @@ pub fn run_mixture(
         compression: comp.best,
         tension,
     })
+}
+
+/// Members of the paper's (c, φ) family line ([`paper_family`]).
+pub const PAPER_FAMILY_MEMBERS: usize = 11;
+
+/// `[[c_min, c_max], [φ_min, φ_max]]` of a family (Pa, rad), `None` when empty.
+fn family_range(family: &[CohesionFriction]) -> Option<[[f64; 2]; 2]> {
+    let c = family.iter().map(|p| p.cohesion);
+    let f = family.iter().map(|p| p.friction_angle);
+    let lo_hi = |it: &mut dyn Iterator<Item = f64>| {
+        it.fold([f64::INFINITY, f64::NEG_INFINITY], |[lo, hi], x| {
+            [lo.min(x), hi.max(x)]
+        })
+    };
+    (!family.is_empty()).then(|| [lo_hi(&mut c.into_iter()), lo_hi(&mut f.into_iter())])
+}
+
+/// Flat joints per particle of a (skeleton) specimen.
+fn joints_per_particle(s: &mesodem_packing::GeneratedSpecimen) -> f64 {
+    mesodem_packing::joints_per_particle(&s.particles, &s.contacts)
 }
 
 /// Runs [`run_mixture`] for every preset, mixtures in parallel (rayon), results in input order.

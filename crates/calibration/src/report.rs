@@ -108,6 +108,40 @@ fn mixture_section(s: &mut String, m: &MixtureSummary) {
         m.genesis_seconds[0],
         m.genesis_seconds[1]
     );
+    let _ = writeln!(
+        s,
+        "Bonded network: {:.3} / {:.3} flat joints per particle (beam / prism), installed faces touching on every pair within the installation gap g_i = {:.2} µm / {:.2} µm ({} × {:?}).\n",
+        m.joints_per_particle[0],
+        m.joints_per_particle[1],
+        1e6 * m.installation_gap[0],
+        1e6 * m.installation_gap[1],
+        p.dem.installation_gap.ratio,
+        p.dem.installation_gap.reference
+    );
+    match &m.deformability {
+        Some(d) => {
+            let _ = writeln!(
+                s,
+                "Deformability (static probe of the prism's bonded network, {} solves, {:.2} s): E* = {:.4} × Table 4 moduli (paste {:.2} GPa, aggregate {:.2} GPa), κ* = {:.3}; the prism then has E = {:.2} GPa and ν = {:.3} against {:.2} GPa and {:.2}{}.\n",
+                d.probes.len() + 1,
+                d.seconds,
+                d.modulus_factor,
+                d.materials.paste.modulus / 1e9,
+                d.materials.aggregate.modulus / 1e9,
+                d.stiffness_ratio,
+                d.response.modulus / 1e9,
+                d.response.poisson,
+                d.target[0] / 1e9,
+                d.target[1],
+                if d.poisson_reached {
+                    ""
+                } else {
+                    " (**ν not reached**: κ* at the lower end of its range)"
+                }
+            );
+        }
+        None => s.push_str("Deformability: not calibrated (affine estimate of E*, κ*).\n\n"),
+    }
     s.push_str("### Calibrated parameters\n\n| parameter | this run | paper | difference |\n|---|---|---|---|\n");
     let c = &m.calibrated;
     let (ps, pc, pf) = p.paper.map_or((f64::NAN, f64::NAN, f64::NAN), |q| {
@@ -152,13 +186,27 @@ fn mixture_section(s: &mut String, m: &MixtureSummary) {
         mpa(t.compressive_strength),
         rel(cr.peak_stress, t.compressive_strength)
     );
-    let e = cr.modulus.unwrap_or(f64::NAN);
+    let e = cr.region_modulus.unwrap_or(f64::NAN);
     let _ = writeln!(
         s,
-        "| elastic modulus (GPa, 2-D secant 10–40 %) | {:.2} | {:.2} | {} | – | – |",
+        "| elastic modulus (GPa, 2-D, central region, secant 10–40 %) | {:.2} | {:.2} | {} | – | – |",
         e / 1e9,
         t.elastic_modulus / 1e9,
         rel(e, t.elastic_modulus)
+    );
+    let ep = cr.modulus.unwrap_or(f64::NAN);
+    let _ = writeln!(
+        s,
+        "| elastic modulus (GPa, 2-D, platens, secant 10–40 %) | {:.2} | {:.2} | {} | – | – |",
+        ep / 1e9,
+        t.elastic_modulus / 1e9,
+        rel(ep, t.elastic_modulus)
+    );
+    let _ = writeln!(
+        s,
+        "| Poisson ratio (side gauges) | {:.3} | {:.2} | – | – | – |",
+        cr.poisson_ratio.unwrap_or(f64::NAN),
+        t.poisson_ratio
     );
     let _ = writeln!(
         s,
@@ -194,6 +242,20 @@ fn mixture_section(s: &mut String, m: &MixtureSummary) {
     }
 
     s.push_str("### (a) Indentation → (c, φ) family\n\n");
+    if m.family == crate::indentation_stage::FamilySource::Paper {
+        s.push_str("**Family walked: the paper's published ranges** (`--family paper`), the line from (c_min, φ_max) to (c_max, φ_min); the inversion below is reported but not used.");
+        if let Some([c, f]) = m.inversion_family_range {
+            let _ = write!(
+                s,
+                " The inversion's own family: c {}–{} MPa, φ {:.2}–{:.2}°.",
+                mpa(c[0]),
+                mpa(c[1]),
+                f[0].to_degrees(),
+                f[1].to_degrees()
+            );
+        }
+        s.push_str("\n\n");
+    }
     let _ = writeln!(
         s,
         "Source: **{}**. {} indents inverted ({} discarded).\n",
@@ -270,6 +332,16 @@ fn mixture_section(s: &mut String, m: &MixtureSummary) {
         mpa(r.parameter),
         mpa(r.response)
     );
+    if let Some([b, a]) = r.jump_across_target() {
+        let _ = writeln!(
+            s,
+            "**The flexural response jumps across the target**: σt {} MPa gives {} MPa and σt {} MPa gives {} MPa, so no σt meets the tolerance on this beam (its peak is discontinuous in σt); the nearer run is kept.\n",
+            mpa(b.parameter),
+            mpa(b.response),
+            mpa(a.parameter),
+            mpa(a.response)
+        );
+    }
     runs_table(s, &m.flexure_runs);
     s.push_str("\n### (c) Compression → c\n\n");
     match &m.compression_root {

@@ -104,6 +104,31 @@ impl RootResult {
     pub fn within_tolerance(&self) -> bool {
         (self.response - self.target).abs() <= self.params.response_tolerance
     }
+
+    /// Two evaluations on either side of the target whose parameters lie within twice the
+    /// parameter tolerance of each other, when the root finder stopped without meeting the
+    /// response tolerance: the response jumps across the target there, so no parameter can
+    /// meet it (the flexural peak of a beam a few grains deep, whose first-break sequence
+    /// changes with σ_t, does this). `None` when the finder met its tolerance or found no jump.
+    #[must_use]
+    pub fn jump_across_target(&self) -> Option<[Evaluation; 2]> {
+        if self.within_tolerance() {
+            return None;
+        }
+        let below = self.evaluations.iter().filter(|e| e.response < self.target);
+        let mut best: Option<[Evaluation; 2]> = None;
+        for b in below {
+            for a in self.evaluations.iter().filter(|e| e.response > self.target) {
+                let gap = (a.parameter - b.parameter).abs();
+                if gap <= 2.0 * self.params.parameter_tolerance
+                    && best.is_none_or(|p| gap < (p[1].parameter - p[0].parameter).abs())
+                {
+                    best = Some([*b, *a]);
+                }
+            }
+        }
+        best
+    }
 }
 
 struct Residual<'a, R: Response + ?Sized> {
@@ -306,6 +331,25 @@ mod tests {
             "{} evaluations",
             r.evaluations.len()
         );
+    }
+
+    /// A response with a step across the target (the flexural peak of a tiny beam): no
+    /// parameter meets the tolerance, and the finder pins the step to within its parameter
+    /// tolerance on either side.
+    #[test]
+    fn a_jump_across_the_target_is_located_and_reported() {
+        let step = 10.5e6;
+        let mut f = |x: f64| -> Result<f64> { Ok(if x < step { 0.7 * x } else { 0.7 * x + 1e6 }) };
+        let target = 0.7 * step + 0.5e6;
+        let r = find_root(&mut f, target, 5e6, 20e6, &params()).unwrap();
+        assert!(!r.within_tolerance());
+        let [below, above] = r.jump_across_target().expect("the step is found");
+        assert!(below.parameter < step && above.parameter >= step);
+        assert!(above.parameter - below.parameter <= 2.0 * r.params.parameter_tolerance);
+        // a smooth response met its tolerance: no jump to report
+        let mut g = |x: f64| -> Result<f64> { Ok(0.7 * x) };
+        let r = find_root(&mut g, 8e6, 5e6, 20e6, &params()).unwrap();
+        assert!(r.within_tolerance() && r.jump_across_target().is_none());
     }
 
     #[test]

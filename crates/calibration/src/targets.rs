@@ -19,6 +19,16 @@ pub struct Targets {
     /// Interval of the compressive failure strain, `[low, high]` as fractions
     /// (paper 0.30–0.45 %: `[0.0030, 0.0045]`).
     pub failure_strain: [f64; 2],
+    /// Poisson ratio of the concrete (paper §4.3.1, from the compression tests: 0.22), the
+    /// deformability stage's second target.
+    #[serde(default = "concrete_poisson")]
+    pub poisson_ratio: f64,
+}
+
+/// The paper's Poisson ratio of both concretes (§4.3.1).
+#[must_use]
+pub fn concrete_poisson() -> f64 {
+    0.22
 }
 
 impl Targets {
@@ -30,6 +40,16 @@ impl Targets {
         positive("targets.flexural_strength", self.flexural_strength)?;
         positive("targets.compressive_strength", self.compressive_strength)?;
         positive("targets.elastic_modulus", self.elastic_modulus)?;
+        if !(self.poisson_ratio.is_finite()
+            && self.poisson_ratio > -1.0
+            && self.poisson_ratio < 0.5)
+        {
+            return Err(CalibrationError::InvalidValue {
+                field: "targets.poisson_ratio",
+                value: self.poisson_ratio,
+                expected: "in (-1, 0.5)",
+            });
+        }
         let [lo, hi] = self.failure_strain;
         for (field, v) in [
             ("targets.failure_strain[0]", lo),
@@ -96,6 +116,7 @@ mod tests {
             compressive_strength: 140e6,
             elastic_modulus: 43.1e9,
             failure_strain: [0.003, 0.0045],
+            poisson_ratio: 0.22,
         }
     }
 

@@ -17,8 +17,10 @@ fn tiny_config() -> PipelineConfig {
     let mut config = PipelineConfig::paper(SpecimenScale::Quick, 11);
     config.indentation_params.pairs = 3;
     config.indentation_params.inversion.alpha_step = 0.05;
-    // two grid values far apart, so that Brent iterates inside the grid's bracket
-    config.flexure.grid_tensile_strengths = vec![5e6, 30e6];
+    // two grid values far apart, so that Brent iterates inside the grid's bracket (the beam's
+    // flexural strength is about 1.9 σt with the 0.2 d50 installation gap, so the 8 MPa
+    // target needs σt near 4 MPa)
+    config.flexure.grid_tensile_strengths = vec![2e6, 30e6];
     config.compression.max_iterations = 3;
     config
 }
@@ -62,17 +64,33 @@ fn quick_pipeline_runs_end_to_end_and_writes_its_outputs() {
         assert!(pair[0].strengths.tensile_strength < pair[1].strengths.tensile_strength);
         assert!(pair[0].peak_stress < pair[1].peak_stress);
     }
-    // the calibrated sigma_t reproduces the target within the root finder's tolerance
-    assert!(s.flexure_root.within_tolerance());
-    assert!(
-        (s.flexural_strength - preset.targets.flexural_strength).abs()
-            <= s.flexure_root.params.response_tolerance
-    );
+    // the calibrated sigma_t reproduces the target within the root finder's tolerance, or the
+    // finder pinned a jump of the response across the target to within its parameter
+    // tolerance (the 224-grain beam's peak is discontinuous in sigma_t: on seed 11 it goes
+    // 7.92 -> 8.18 MPa between sigma_t 4.348 and 4.365 MPa) and reports the nearer side
+    let root = &s.flexure_root;
+    if let Some([below, above]) = root.jump_across_target() {
+        eprintln!("flexure response jumps across the target: {below:?} / {above:?}");
+        assert!(below.response < root.target && above.response > root.target);
+        let nearer = if root.target - below.response < above.response - root.target {
+            below
+        } else {
+            above
+        };
+        assert_eq!(s.flexural_strength.to_bits(), root.response.to_bits());
+        assert!((root.response - root.target).abs() <= (nearer.response - root.target).abs());
+    } else {
+        assert!(root.within_tolerance(), "{:?}", root.evaluations);
+        assert!(
+            (s.flexural_strength - preset.targets.flexural_strength).abs()
+                <= root.params.response_tolerance
+        );
+    }
     assert!(
         s.flexure_root.evaluations.len() >= 3,
         "Brent iterated inside the grid bracket"
     );
-    assert!(s.calibrated.tensile_strength > 5e6 && s.calibrated.tensile_strength < 30e6);
+    assert!(s.calibrated.tensile_strength > 2e6 && s.calibrated.tensile_strength < 30e6);
     // stages (c), (d): sane peaks, every run timed
     assert!(s.compression.peak_stress > s.tension.peak_stress && s.tension.peak_stress > 0.0);
     assert!(

@@ -1,0 +1,88 @@
+//! Forward check against the paper's PFC2D model (docs/validation.md, "Forward check"): the
+//! paper's calibrated strengths on mesodem's specimens, after the deformability stage, for
+//! several genesis seeds; prints a Markdown table per mixture and writes the rows as JSON.
+//!
+//! Usage: `cargo run --release --example forward_check -- [--scale quick|standard|paper]
+//! [--seeds 5,7,11] [--mixture M20L30|F17.5M7.5L5|both] [--no-deformability] [--out FILE]`.
+
+use std::path::PathBuf;
+
+use clap::{Parser, ValueEnum};
+use mesodem_calibration::deformability_stage::DeformabilityParams;
+use mesodem_calibration::forward_check::{forward_run, forward_table};
+use mesodem_calibration::specimens::SpecimenScale;
+use mesodem_calibration::{CalibrationError, MixturePreset};
+use rayon::prelude::*;
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+enum Scale {
+    Quick,
+    Standard,
+    Paper,
+}
+
+/// The paper's strengths on mesodem's specimens, several seeds.
+#[derive(Debug, Parser)]
+#[command(version)]
+struct Args {
+    /// Specimen scale.
+    #[arg(long, value_enum, default_value = "standard")]
+    scale: Scale,
+    /// Genesis seeds (comma-separated), run in parallel.
+    #[arg(long, value_delimiter = ',', default_value = "5,7,11")]
+    seeds: Vec<u64>,
+    /// M20L30, F17.5M7.5L5 or both.
+    #[arg(long, default_value = "both")]
+    mixture: String,
+    /// Keep the affine estimate of the contact moduli (no deformability stage).
+    #[arg(long)]
+    no_deformability: bool,
+    /// JSON file for the rows.
+    #[arg(long, default_value = "forward-check.json")]
+    out: PathBuf,
+}
+
+fn run() -> Result<(), CalibrationError> {
+    let a = Args::parse();
+    let scale = match a.scale {
+        Scale::Quick => SpecimenScale::Quick,
+        Scale::Standard => SpecimenScale::Standard,
+        Scale::Paper => SpecimenScale::Paper,
+    };
+    let presets: Vec<MixturePreset> = MixturePreset::paper_mixtures()
+        .into_iter()
+        .filter(|p| a.mixture == "both" || p.name == a.mixture)
+        .collect();
+    let deform = (!a.no_deformability).then(DeformabilityParams::default);
+    let jobs: Vec<(&MixturePreset, u64)> = presets
+        .iter()
+        .flat_map(|p| a.seeds.iter().map(move |&s| (p, s)))
+        .collect();
+    let rows = jobs
+        .par_iter()
+        .map(|(p, s)| forward_run(p, scale, *s, deform.as_ref()))
+        .collect::<Result<Vec<_>, _>>()?;
+    for p in &presets {
+        let mine: Vec<_> = rows
+            .iter()
+            .filter(|r| r.mixture == p.name)
+            .cloned()
+            .collect();
+        println!("{}", forward_table(p, &mine));
+    }
+    let json = serde_json::to_string_pretty(&rows).map_err(|e| CalibrationError::Output {
+        path: a.out.display().to_string(),
+        message: e.to_string(),
+    })?;
+    mesodem_packing::write_atomic(&a.out, json.as_bytes()).map_err(|e| CalibrationError::Output {
+        path: a.out.display().to_string(),
+        message: e.to_string(),
+    })
+}
+
+fn main() {
+    if let Err(e) = run() {
+        eprintln!("error: {e}");
+        std::process::exit(1);
+    }
+}
