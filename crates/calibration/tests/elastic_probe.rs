@@ -112,3 +112,75 @@ fn the_probe_is_linear_in_the_moduli_and_poisson_depends_on_the_stiffness_ratio_
     );
     assert!(stiff_shear.modulus > soft_shear.modulus);
 }
+
+/// The deformability stage hits a prescribed E and ν on a small prism: exactly in the probe
+/// (E by the linear scaling, ν to the root finder's tolerance), and in the DEM test that the
+/// probe stands for once the moduli are applied to the specimen.
+#[test]
+fn the_deformability_stage_gives_the_prism_a_prescribed_modulus_and_poisson_ratio() {
+    use mesodem_calibration::deformability_stage::{
+        DeformabilityParams, apply_deformability, calibrate_deformability,
+    };
+    let preset = MixturePreset::m20l30();
+    let mut sp = mixture_specimens(&preset, SpecimenScale::Quick, 5).unwrap();
+    let moduli = PhaseTable {
+        paste: 35e9,
+        aggregate: 70e9,
+    };
+    let (e_target, nu_target) = (30e9, 0.18);
+    let params = DeformabilityParams::default();
+    let d =
+        calibrate_deformability(&sp.prism.specimen, moduli, e_target, nu_target, &params).unwrap();
+    eprintln!(
+        "a = {:.4}, κ* = {:.4} after {} probes ({:.3} s): E {:.3} GPa, ν {:.4}",
+        d.modulus_factor,
+        d.stiffness_ratio,
+        d.probes.len(),
+        d.seconds,
+        d.response.modulus / 1e9,
+        d.response.poisson
+    );
+    assert!(d.poisson_reached);
+    assert!((d.response.modulus - e_target).abs() <= 1e-9 * e_target);
+    assert!((d.response.poisson - nu_target).abs() <= params.poisson_tolerance);
+    assert!(
+        (d.materials.aggregate.modulus / d.materials.paste.modulus - 2.0).abs() < 1e-12,
+        "one common factor on the Table 4 moduli"
+    );
+
+    apply_deformability(&mut sp.prism.specimen, d.materials).unwrap();
+    let prism = &sp.prism.specimen;
+    // applying the moduli to the specimen and probing it again gives the same response
+    let again = uniaxial_response(
+        prism,
+        &prism.provenance.law.joint.params().materials,
+        &params.probe,
+    )
+    .unwrap();
+    assert!((again.modulus - d.response.modulus).abs() <= 1e-12 * e_target);
+    let s = Strengths {
+        tensile_strength: 1e10,
+        cohesion: 1e10,
+        friction_angle: 0.0,
+    };
+    let mut settings = ProtocolSettings::paper(SpecimenScale::Quick, 0.1, 0.0);
+    settings.compression.max_strain = Some(2e-3);
+    settings.compression.modulus_window = [0.5, 0.9];
+    let base = &prism.provenance.law;
+    let r = run_compression(
+        prism,
+        material(base, &s, 0.0).unwrap(),
+        wall_law(base, 0.0).unwrap(),
+        &settings.compression,
+    )
+    .unwrap();
+    let (e, nu) = (r.region_modulus.unwrap(), r.region_poisson_ratio.unwrap());
+    eprintln!(
+        "DEM region after calibration: E {:.2} GPa, ν {:.3}",
+        e / 1e9,
+        nu
+    );
+    // the same region-sampling allowance as the probe-against-DEM check above
+    assert!((e - e_target).abs() / e_target < 0.07, "DEM region E {e}");
+    assert!((nu - nu_target).abs() < 0.03, "DEM region ν {nu}");
+}
