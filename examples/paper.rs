@@ -4,7 +4,7 @@
 //! with report.md, summary.json, CSV curves, SVG figures and VTK files.
 //!
 //! Usage: `cargo run --release --example paper -- [--quick] [--scale standard|paper]
-//! [--out DIR] [--seed N] [--threads N] [--indentation DIR] [--family inversion|paper]`.
+//! [--out DIR] [--seed N] [--threads N] [--indentation DIR] [--family inversion|paper] [--paper-grid]`.
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -55,6 +55,10 @@ struct Args {
     /// A folder of indentation curve files used for both mixtures instead of the synthetic grid.
     #[arg(long)]
     indentation: Option<PathBuf>,
+    /// Run the paper's 20-run flexure grid (5 pairs × σt 5, 10, 15, 20 MPa) before the root
+    /// finder (default: the root finder alone).
+    #[arg(long)]
+    paper_grid: bool,
     /// Which (c, φ) family the flexure and compression stages walk.
     #[arg(long, value_enum, default_value = "inversion")]
     family: Family,
@@ -88,6 +92,10 @@ fn run() -> Result<(), Error> {
     };
     let mut config = PipelineConfig::paper(scale, args.seed);
     config.indentation = args.indentation.clone().map(IndentationSource::Folder);
+    if args.paper_grid {
+        config.flexure.grid_tensile_strengths =
+            mesodem_calibration::flexure_stage::PAPER_GRID.to_vec();
+    }
     config.family = match args.family {
         Family::Inversion => FamilySource::Inversion,
         Family::Paper => FamilySource::Paper,

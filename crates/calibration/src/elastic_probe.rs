@@ -31,7 +31,7 @@ use mesodem_contact::{
     ContactKinematics, DiskState, ElasticProps, MaterialContact, PhaseTable, stiffness_per_area,
 };
 use mesodem_core::{Particles, Vec2};
-use mesodem_packing::GeneratedSpecimen;
+use mesodem_packing::Specimen;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{CalibrationError, Result};
@@ -115,8 +115,8 @@ fn disk(p: &Particles, k: usize) -> DiskState {
 /// Solves the small-strain uniaxial compression of `specimen`'s joints with contact moduli
 /// `materials` (k_n, k_s of every joint from [`stiffness_per_area`], the interface radii as
 /// installed). Linear in the moduli: scaling every E* by a scales E by a and leaves ν alone.
-pub fn uniaxial_response(
-    specimen: &GeneratedSpecimen,
+pub fn uniaxial_response<P>(
+    specimen: &Specimen<MaterialContact, P>,
     materials: &PhaseTable<ElasticProps>,
     params: &ElasticProbeParams,
 ) -> Result<ElasticResponse> {

@@ -24,12 +24,20 @@ use crate::progress::Progress;
 use crate::root_finding::{Response, RootFinderParams, RootResult, find_root};
 use crate::specimens::Strengths;
 
+/// The paper's σ_t grid (Pa; §4.3.2): 5, 10, 15, 20 MPa at each (c, φ) pair.
+pub const PAPER_GRID: [f64; 4] = [5e6, 10e6, 15e6, 20e6];
+
 /// Settings of stage (b).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct FlexureStageParams {
-    /// σ_t values of the grid (Pa; paper 5, 10, 15, 20 MPa). Empty: no grid.
+    /// σ_t values of the grid (Pa; the paper's 5, 10, 15, 20 MPa are [`PAPER_GRID`]). Empty
+    /// (the default): no grid, the root finder alone (its two bracket runs and a few Brent
+    /// steps, against the grid's 20 runs; the grid adds no information the root needs, since
+    /// the flexural peak rises monotonically with σ_t and does not depend on c, §4.3.2).
     pub grid_tensile_strengths: Vec<f64>,
-    /// Initial bracket of the root finder when no grid bracket exists (Pa).
+    /// Initial bracket of the root finder when no grid bracket exists (Pa; default 3–12 MPa:
+    /// with the 0.2 d50 installation gap the flexural strength is about 1.9 σ_t, so the
+    /// paper's 8–10 MPa lie inside).
     pub bracket: [f64; 2],
     /// Most doublings (or halvings) of the bracket when it does not contain the target.
     pub bracket_expansions: u32,
@@ -44,8 +52,8 @@ pub struct FlexureStageParams {
 impl Default for FlexureStageParams {
     fn default() -> Self {
         Self {
-            grid_tensile_strengths: vec![5e6, 10e6, 15e6, 20e6],
-            bracket: [5e6, 20e6],
+            grid_tensile_strengths: Vec::new(),
+            bracket: [3e6, 12e6],
             bracket_expansions: 3,
             relative_tolerance: 0.01,
             parameter_tolerance: 0.02e6,

@@ -59,8 +59,9 @@ fn default_deformability() -> Option<DeformabilityParams> {
 }
 
 impl PipelineConfig {
-    /// The paper's pipeline at `scale`: 5 pairs × σ_t ∈ {5, 10, 15, 20} MPa, Brent on σ_t and
-    /// on c, synthetic indentation.
+    /// The paper's pipeline at `scale`: Brent on σ_t (the paper's 20-run grid is an option,
+    /// [`crate::flexure_stage::PAPER_GRID`]) and on c, synthetic indentation, the
+    /// deformability stage.
     #[must_use]
     pub fn paper(scale: SpecimenScale, seed: u64) -> Self {
         Self {

@@ -184,3 +184,59 @@ fn the_deformability_stage_gives_the_prism_a_prescribed_modulus_and_poisson_rati
     assert!((e - e_target).abs() / e_target < 0.07, "DEM region E {e}");
     assert!((nu - nu_target).abs() < 0.03, "DEM region ν {nu}");
 }
+
+/// Against a closed form: the bonded hexagonal lattice deforms affinely, E_2D =
+/// 2√3K_n(K_n + K_s)/((3K_n + K_s)t), ν_2D = (K_n − K_s)/(3K_n + K_s) (flat-joint note §A.11).
+/// The probe's platen reading adds the two platen springs 2E*t of each of the c bottom and top
+/// disks in series with the lattice, a relative compliance 2E/(√3E*·rows) that is exact for
+/// the affine field, so E_platen = E/(1 + 2E/(√3E*·rows)).
+#[test]
+fn the_probe_reproduces_the_hexagonal_lattice_moduli() {
+    use mesodem_contact::{
+        FlatJoint, FlatJointParams, FlatJointedMaterial, LinearLaw, LinearParams, LinearStiffness,
+    };
+    use mesodem_core::Phase;
+    use mesodem_protocols::{HexLattice, hex_lattice_moduli};
+    let (e_star, kappa) = (30e9, 2.5);
+    let materials = PhaseTable::uniform(ElasticProps::new(e_star, kappa).unwrap());
+    let law = FlatJointedMaterial {
+        joint: FlatJoint::new(FlatJointParams::new(materials, 1e7, 1e7, 0.0, 0.0).unwrap())
+            .unwrap(),
+        linear: LinearLaw::new(
+            LinearParams::new(LinearStiffness::Deformability(materials), 0.0, 0.0).unwrap(),
+        )
+        .unwrap(),
+    };
+    let rows = 46;
+    let lattice = HexLattice {
+        columns: 20,
+        rows,
+        radius: 1e-4,
+        density: 2500.0,
+        thickness: 1.0,
+        symmetric: false,
+    };
+    let s = lattice.build(&law, |_| Phase::Paste, |_, _, _| {}).unwrap();
+    let r = uniaxial_response(&s, &materials, &ElasticProbeParams::default()).unwrap();
+    let kn = e_star * 1.0;
+    let (e, nu) = hex_lattice_moduli(kn, kn / kappa, 1.0);
+    let e_platen = e / (1.0 + 2.0 * e / (3f64.sqrt() * e_star * rows as f64));
+    eprintln!(
+        "lattice: probe E {:.3} GPa, ν {:.4}; closed form E {:.3} GPa (platen reading {:.3}), ν {:.4}; {} grains on the platens",
+        r.modulus / 1e9,
+        r.poisson,
+        e / 1e9,
+        e_platen / 1e9,
+        nu,
+        r.platen_grains[0] + r.platen_grains[1]
+    );
+    assert_eq!(r.platen_grains, [20, 20]);
+    // the platen separation is √3R(rows − 1) + 2R, not the Voronoi height √3R·rows: 0.3 %
+    assert!(
+        (r.modulus - e_platen).abs() / e_platen < 0.01,
+        "E {}",
+        r.modulus
+    );
+    // free vertical sides: the edge columns are not affine (the DEM side gauges read 0.1789)
+    assert!((r.poisson - nu).abs() < 0.005, "ν {}", r.poisson);
+}
