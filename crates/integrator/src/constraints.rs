@@ -194,6 +194,35 @@ impl Constraints {
         r
     }
 
+    /// Rebuilds `out` as these constraints with every id `i` renamed `map[i]` (a permutation
+    /// of the store, e.g. a scene's internal order), sorted by the new ids, reactions
+    /// included. `scratch` and `out` keep their allocations, so a caller that reuses them
+    /// does not allocate once they have grown. O(k log k) for k constraints.
+    pub fn remap_into(&self, map: &[u32], scratch: &mut Vec<(u32, u32)>, out: &mut Constraints) {
+        scratch.clear();
+        scratch.extend(
+            self.ids
+                .iter()
+                .enumerate()
+                .map(|(k, &i)| (map[i as usize], k as u32)),
+        );
+        scratch.sort_unstable();
+        out.clear();
+        for &(id, k) in scratch.iter() {
+            out.ids.push(id);
+            out.dofs.push(self.dofs[k as usize]);
+            out.reactions.push(self.reactions[k as usize]);
+        }
+    }
+
+    /// Copies the reactions of `other` = the [`Constraints::remap_into`] of these constraints
+    /// under `map` back onto these ids.
+    pub fn copy_reactions_from(&mut self, other: &Constraints, map: &[u32]) {
+        for (k, &i) in self.ids.iter().enumerate() {
+            self.reactions[k] = other.reaction(ParticleId(map[i as usize]));
+        }
+    }
+
     /// Constrained particle ids, sorted.
     #[must_use]
     pub fn ids(&self) -> &[u32] {

@@ -5,12 +5,19 @@
 //! A pair is *active* while it holds a state. Pairs come from the neighbour grid (all pairs
 //! within the Verlet skin); a rebuild merges the new candidates with the old store, keeping
 //! every pair that still holds a state even if it has left the skin (a stretched bonded joint).
+//!
+//! Pairs are stored twice: in the caller's particle ids (`pairs`, what the public API shows;
+//! body 1 has the smaller caller id, so a contact's orientation and state never depend on the
+//! scene's internal order) and in the scene's internal indices (`local`, what the force passes
+//! read). Storage order is increasing internal key (min, max) of `local` for disk–disk pairs,
+//! (wall, particle) for disk–wall pairs; with the identity order both coincide with `pairs`.
 
 use mesodem_contact::BreakEvents;
 use mesodem_core::{ContactId, ParticleId, Real, Vec2};
 use serde::{Deserialize, Serialize};
 
 use crate::SceneError;
+use crate::particle_order::ParticleOrder;
 
 /// What one contact contributed in the last force pass.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
@@ -28,7 +35,10 @@ pub struct ContactSlot {
 /// Pairs, states, slots and per-particle adjacency.
 #[derive(Debug, Clone)]
 pub struct ContactStore<S> {
+    /// Pairs in caller ids, storage order.
     pub(crate) pairs: Vec<(u32, u32)>,
+    /// The same pairs in internal indices (body 1, body 2 as in `pairs`).
+    pub(crate) local: Vec<(u32, u32)>,
     pub(crate) states: Vec<Option<S>>,
     pub(crate) slots: Vec<ContactSlot>,
     /// CSR row starts, one per particle plus one.
@@ -37,6 +47,7 @@ pub struct ContactStore<S> {
     /// order within a row.
     pub(crate) csr: Vec<u32>,
     merged_pairs: Vec<(u32, u32)>,
+    merged_local: Vec<(u32, u32)>,
     merged_states: Vec<Option<S>>,
 }
 
@@ -44,11 +55,13 @@ impl<S> Default for ContactStore<S> {
     fn default() -> Self {
         Self {
             pairs: Vec::new(),
+            local: Vec::new(),
             states: Vec::new(),
             slots: Vec::new(),
             csr_start: vec![0],
             csr: Vec::new(),
             merged_pairs: Vec::new(),
+            merged_local: Vec::new(),
             merged_states: Vec::new(),
         }
     }
@@ -108,13 +121,14 @@ impl<S> ContactStore<S> {
             })
     }
 
-    /// Replaces the store by `contacts` (pairs `(i, j)` with i < j < n, strictly increasing,
-    /// each with its state), as when a specimen is loaded. The pairs are then kept through
-    /// every rebuild while they hold a state.
+    /// Replaces the store by `contacts` (pairs `(i, j)` of caller ids with i < j < n, strictly
+    /// increasing, each with its state), as when a specimen is loaded. The pairs are then kept
+    /// through every rebuild while they hold a state.
     pub(crate) fn seed(
         &mut self,
         contacts: Vec<(u32, u32, S)>,
         n: usize,
+        order: &ParticleOrder,
     ) -> Result<(), crate::SceneError> {
         let mut last: Option<(u32, u32)> = None;
         for &(i, j, _) in &contacts {
@@ -136,72 +150,127 @@ impl<S> ContactStore<S> {
         }
         self.slots.clear();
         self.slots.resize(self.pairs.len(), ContactSlot::default());
+        self.reorder(order, true);
         self.rebuild_csr(n);
         Ok(())
     }
 
-    /// Active contacts as `(i, j, state)` in store order (for saving a specimen).
+    /// Active contacts as `(i, j, state)` (caller ids, i < j), sorted by (i, j) (for saving a
+    /// specimen; ready for [`crate::SceneBuilder::contacts`]).
     #[must_use]
     pub fn to_states(&self) -> Vec<(u32, u32, S)>
     where
         S: Clone,
     {
-        self.pairs
+        let mut v: Vec<(u32, u32, S)> = self
+            .pairs
             .iter()
             .zip(&self.states)
             .filter_map(|(&(i, j), s)| s.as_ref().map(|s| (i, j, s.clone())))
-            .collect()
+            .collect();
+        // storage order is the scene's internal order; stable and linear when already sorted
+        v.sort_by_key(|&(i, j, _)| (i, j));
+        v
     }
 
-    /// Replaces the pair list by the union of `candidates` (sorted, unique) and every old pair
-    /// that holds a state; states move with their pairs, new pairs start inactive. Then
-    /// rebuilds the CSR adjacency for `n` particles. O(pairs + n).
-    pub(crate) fn merge(&mut self, candidates: &[(u32, u32)], n: usize) {
-        self.merge_pairs(candidates, n);
+    /// Replaces the pair list by the union of `candidates` (internal indices, sorted, unique)
+    /// and every old pair that holds a state; states move with their pairs, new pairs start
+    /// inactive. Then rebuilds the CSR adjacency for `n` particles. O(pairs + n).
+    pub(crate) fn merge(&mut self, candidates: &[(u32, u32)], n: usize, order: &ParticleOrder) {
+        self.merge_pairs(candidates, n, order, true);
         self.rebuild_csr(n);
     }
 
     /// [`Self::merge`] without the CSR (disk–wall pairs `(wall, particle)`).
-    pub(crate) fn merge_without_adjacency(&mut self, candidates: &[(u32, u32)], n: usize) {
-        self.merge_pairs(candidates, n);
+    pub(crate) fn merge_without_adjacency(
+        &mut self,
+        candidates: &[(u32, u32)],
+        n: usize,
+        order: &ParticleOrder,
+    ) {
+        self.merge_pairs(candidates, n, order, false);
     }
 
-    fn merge_pairs(&mut self, candidates: &[(u32, u32)], n: usize) {
-        let mut old_pairs = std::mem::take(&mut self.pairs);
+    /// Storage key of a pair in internal indices.
+    #[inline]
+    fn key(local: (u32, u32), ordered: bool) -> (u32, u32) {
+        if ordered {
+            (local.0.min(local.1), local.0.max(local.1))
+        } else {
+            local
+        }
+    }
+
+    /// The caller pair and internal pair of candidate `c` (internal indices).
+    #[inline]
+    fn from_candidate(
+        c: (u32, u32),
+        order: &ParticleOrder,
+        ordered: bool,
+    ) -> ((u32, u32), (u32, u32)) {
+        if !ordered {
+            return ((c.0, order.caller(c.1 as usize)), c);
+        }
+        let (a, b) = (order.caller(c.0 as usize), order.caller(c.1 as usize));
+        if a < b {
+            ((a, b), c)
+        } else {
+            ((b, a), (c.1, c.0))
+        }
+    }
+
+    fn merge_pairs(
+        &mut self,
+        candidates: &[(u32, u32)],
+        n: usize,
+        order: &ParticleOrder,
+        ordered: bool,
+    ) {
+        let old_pairs = std::mem::take(&mut self.pairs);
+        let old_local = std::mem::take(&mut self.local);
         let mut old_states = std::mem::take(&mut self.states);
         let mut pairs = std::mem::take(&mut self.merged_pairs);
+        let mut local = std::mem::take(&mut self.merged_local);
         let mut states = std::mem::take(&mut self.merged_states);
         pairs.clear();
+        local.clear();
         states.clear();
         let mut old = old_pairs
             .iter()
             .copied()
+            .zip(old_local.iter().copied())
             .zip(old_states.drain(..))
             .peekable();
         let mut cand = candidates.iter().copied().peekable();
         loop {
-            match (old.peek(), cand.peek()) {
-                (Some((po, _)), Some(pc)) if po == pc => {
-                    let (p, s) = old.next().expect("peeked");
+            let next_old = old.peek().map(|&((_, l), _)| Self::key(l, ordered));
+            match (next_old, cand.peek()) {
+                (Some(ko), Some(&kc)) if ko == kc => {
+                    let ((p, l), s) = old.next().expect("peeked");
                     cand.next();
                     pairs.push(p);
+                    local.push(l);
                     states.push(s);
                 }
-                (Some((po, _)), Some(pc)) if po < pc => {
-                    let (p, s) = old.next().expect("peeked");
+                (Some(ko), Some(&kc)) if ko < kc => {
+                    let ((p, l), s) = old.next().expect("peeked");
                     if s.is_some() && (p.1 as usize) < n {
                         pairs.push(p);
+                        local.push(l);
                         states.push(s);
                     }
                 }
                 (_, Some(_)) => {
-                    pairs.push(cand.next().expect("peeked"));
+                    let (p, l) = Self::from_candidate(cand.next().expect("peeked"), order, ordered);
+                    pairs.push(p);
+                    local.push(l);
                     states.push(None);
                 }
                 (Some(_), None) => {
-                    let (p, s) = old.next().expect("peeked");
+                    let ((p, l), s) = old.next().expect("peeked");
                     if s.is_some() && (p.1 as usize) < n {
                         pairs.push(p);
+                        local.push(l);
                         states.push(s);
                     }
                 }
@@ -209,16 +278,45 @@ impl<S> ContactStore<S> {
             }
         }
         drop(old);
+        let (mut old_pairs, mut old_local) = (old_pairs, old_local);
         old_pairs.clear();
+        old_local.clear();
         self.merged_pairs = old_pairs;
+        self.merged_local = old_local;
         self.merged_states = old_states;
         self.pairs = pairs;
+        self.local = local;
         self.states = states;
         self.slots.clear();
         self.slots.resize(self.pairs.len(), ContactSlot::default());
     }
 
-    /// The pairs, states and slots in storage order, for a snapshot.
+    /// Recomputes the internal pairs after the scene changed its order and sorts the store
+    /// by the new internal key (states and slots move with their pairs). The CSR is not
+    /// rebuilt. O(pairs log pairs), allocates: called at a reorder, not per step.
+    pub(crate) fn reorder(&mut self, order: &ParticleOrder, ordered: bool) {
+        self.local.clear();
+        self.local.extend(self.pairs.iter().map(|&(a, b)| {
+            let b = order.internal(b as usize);
+            if ordered {
+                (order.internal(a as usize), b)
+            } else {
+                (a, b)
+            }
+        }));
+        if order.is_identity() {
+            return;
+        }
+        let mut idx: Vec<u32> = (0..self.pairs.len() as u32).collect();
+        idx.sort_unstable_by_key(|&k| Self::key(self.local[k as usize], ordered));
+        let mut states = std::mem::take(&mut self.states);
+        self.pairs = idx.iter().map(|&k| self.pairs[k as usize]).collect();
+        self.local = idx.iter().map(|&k| self.local[k as usize]).collect();
+        self.slots = idx.iter().map(|&k| self.slots[k as usize]).collect();
+        self.states = idx.iter().map(|&k| states[k as usize].take()).collect();
+    }
+
+    /// The pairs (caller ids), states and slots in storage order, for a snapshot.
     pub(crate) fn to_store_state(&self) -> StoreState<S>
     where
         S: Clone,
@@ -230,10 +328,10 @@ impl<S> ContactStore<S> {
         }
     }
 
-    /// Replaces the store by `state` after checking it: equal lengths, pairs strictly
-    /// increasing with `a < first_bound`, `b < n`, and `a < b` when `ordered` (disk–disk
-    /// pairs). With `adjacency` the CSR rows of `n` particles are rebuilt. On error the store
-    /// is unchanged.
+    /// Replaces the store by `state` after checking it: equal lengths, pairs with
+    /// `a < first_bound`, `b < n`, and `a < b` when `ordered` (disk–disk pairs), strictly
+    /// increasing in the storage key under `order`. With `adjacency` the CSR rows of `n`
+    /// particles are rebuilt. On error the store is unchanged.
     pub(crate) fn restore(
         &mut self,
         state: StoreState<S>,
@@ -241,6 +339,7 @@ impl<S> ContactStore<S> {
         first_bound: usize,
         ordered: bool,
         adjacency: bool,
+        order: &ParticleOrder,
     ) -> Result<(), SceneError> {
         let StoreState {
             pairs,
@@ -254,16 +353,31 @@ impl<S> ContactStore<S> {
                 scene: pairs.len() as f64,
             });
         }
+        let mut local = Vec::with_capacity(pairs.len());
         for (k, &(a, b)) in pairs.iter().enumerate() {
             let in_range = (a as usize) < first_bound && (b as usize) < n && (!ordered || a < b);
-            if !in_range || (k > 0 && pairs[k - 1] >= (a, b)) {
+            if !in_range {
                 return Err(SceneError::InvalidSnapshot {
                     what: "contact pair out of range, out of order or repeated",
                     index: k,
                 });
             }
+            let b = order.internal(b as usize);
+            let l = if ordered {
+                (order.internal(a as usize), b)
+            } else {
+                (a, b)
+            };
+            if k > 0 && Self::key(local[k - 1], ordered) >= Self::key(l, ordered) {
+                return Err(SceneError::InvalidSnapshot {
+                    what: "contact pair out of range, out of order or repeated",
+                    index: k,
+                });
+            }
+            local.push(l);
         }
         self.pairs = pairs;
+        self.local = local;
         self.states = states;
         self.slots = slots;
         if adjacency {
@@ -272,10 +386,11 @@ impl<S> ContactStore<S> {
         Ok(())
     }
 
-    fn rebuild_csr(&mut self, n: usize) {
+    /// Rebuilds the CSR rows of `n` particles (internal indices) from the internal pairs.
+    pub(crate) fn rebuild_csr(&mut self, n: usize) {
         self.csr_start.clear();
         self.csr_start.resize(n + 1, 0);
-        for &(i, j) in &self.pairs {
+        for &(i, j) in &self.local {
             self.csr_start[i as usize + 1] += 1;
             self.csr_start[j as usize + 1] += 1;
         }
@@ -283,9 +398,9 @@ impl<S> ContactStore<S> {
             self.csr_start[k + 1] += self.csr_start[k];
         }
         self.csr.clear();
-        self.csr.resize(2 * self.pairs.len(), 0);
+        self.csr.resize(2 * self.local.len(), 0);
         let mut fill: Vec<u32> = self.csr_start[..n].to_vec();
-        for (k, &(i, j)) in self.pairs.iter().enumerate() {
+        for (k, &(i, j)) in self.local.iter().enumerate() {
             let k = k as u32;
             self.csr[fill[i as usize] as usize] = k << 1;
             fill[i as usize] += 1;

@@ -138,11 +138,11 @@ pub(crate) fn contact_pass<L: ContactLaw>(
     store: &mut ContactStore<L::State>,
     sums: &mut Vec<ContactSums>,
 ) -> ContactSums {
-    let chunks = store.pairs.len().div_ceil(CONTACT_CHUNK);
+    let chunks = store.local.len().div_ceil(CONTACT_CHUNK);
     sums.clear();
     sums.resize(chunks, ContactSums::default());
     let ContactStore {
-        pairs,
+        local: pairs,
         states,
         slots,
         ..

@@ -7,7 +7,9 @@ pub mod force_pass;
 pub mod loading;
 pub mod neighbour_grid;
 pub mod observer;
+pub mod particle_order;
 pub mod scene;
+pub mod spatial_order;
 pub mod walls;
 
 pub use body_force::{BodyForce, Gravity};
@@ -20,6 +22,7 @@ pub use scene::{
     BalanceParams, BalanceReport, Crack, PartState, SCENE_STATE_FORMAT, Scene, SceneBuilder,
     SceneParams, SceneState, SceneStateOf, StepReport,
 };
+pub use spatial_order::morton_order;
 pub use walls::{NoWallLaw, Wall, WallSet, WallShape, Walls, disk_arc, disk_segment};
 
 /// Four-point flexure: beam between circular supports and punches (walls), gravity for seating.

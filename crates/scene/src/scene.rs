@@ -14,6 +14,7 @@ use serde::{Deserialize, Serialize};
 use crate::contact_store::{ContactSlot, ContactStore};
 use crate::error::in_closed;
 use crate::force_pass::{self, ContactSums, advance_contact, disk};
+use crate::particle_order::{DECAY, MIN_PARTICLES, ParticleOrder};
 use crate::walls::moment_about;
 use crate::{
     AppliedLoads, BodyForce, Loading, NeighbourGrid, Observer, SceneError, WallSet, Walls,
@@ -133,8 +134,25 @@ pub struct Crack {
 
 /// Particles + contact law `L` + contact store + neighbour grid, with optional walls `W`, body
 /// force `G` and loading `D`; `()` means absent and costs nothing.
+///
+/// The scene stores its particles in its own order, along a Morton curve, and reorders them
+/// when that order has decayed (see [`crate::particle_order`]). Every public API speaks in
+/// the caller's ids: [`Scene::particles`], the contact stores, constraints, loads, cracks,
+/// snapshots and errors.
 pub struct Scene<L: ContactLaw, W: Walls = (), G: BodyForce = (), D: Loading = ()> {
+    /// Particles in the internal order.
     particles: Particles,
+    /// Internal ↔ caller permutation.
+    order: ParticleOrder,
+    /// The particles in caller order, built on demand when the order is not the identity.
+    view: std::sync::OnceLock<Particles>,
+    /// The last view's buffers, reused by the next.
+    spare: std::sync::Mutex<Particles>,
+    /// `view` was handed out mutably and is newer than `particles`.
+    view_newer: bool,
+    /// `constraints` in internal ids (when the order is not the identity) and its scratch.
+    work_constraints: Constraints,
+    remap_scratch: Vec<(u32, u32)>,
     law: L,
     walls: W,
     gravity: G,
@@ -364,6 +382,12 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> SceneBuilder<L, W, G, D>
         let nw = walls.count();
         let mut scene = Scene {
             particles,
+            order: ParticleOrder::identity(n),
+            view: std::sync::OnceLock::new(),
+            spare: std::sync::Mutex::new(Particles::default()),
+            view_newer: false,
+            work_constraints: Constraints::new(),
+            remap_scratch: Vec::new(),
             law,
             walls,
             gravity,
@@ -395,7 +419,7 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> SceneBuilder<L, W, G, D>
         };
         scene.set_threads(params.threads)?;
         if let Some(c) = seeded {
-            scene.contacts.seed(c, n)?;
+            scene.contacts.seed(c, n, &scene.order)?;
         }
         scene.wall_prev_velocity = (0..nw).map(|w| scene.walls.velocity(w)).collect();
         match dt {
@@ -421,16 +445,65 @@ impl<L: ContactLaw, WL: ContactLaw, G: BodyForce, D: Loading> Scene<L, WallSet<W
 impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> Scene<L, W, G, D> {
     // ---------------------------------------------------------------- accessors
 
-    /// The particles.
+    /// The particles, indexed by the caller's ids. When the scene has reordered its
+    /// particles the first call after a step gathers them back into the caller's order (O(N)).
     pub fn particles(&self) -> &Particles {
-        &self.particles
+        if self.order.is_identity() {
+            return &self.particles;
+        }
+        self.view.get_or_init(|| {
+            let mut spare = self
+                .spare
+                .lock()
+                .unwrap_or_else(std::sync::PoisonError::into_inner);
+            let mut buf = std::mem::take(&mut *spare);
+            self.order.scatter(&self.particles, &mut buf);
+            buf
+        })
     }
 
-    /// Mutable particles. Forces the neighbour list to be rebuilt before the next step; adding
-    /// particles is allowed (constraints and loads keep their ids).
+    /// Mutable particles, indexed by the caller's ids. Forces the neighbour list to be rebuilt
+    /// before the next step; adding particles is allowed (constraints and loads keep their
+    /// ids; new particles go to the end of the internal order).
     pub fn particles_mut(&mut self) -> &mut Particles {
         self.dirty = true;
-        &mut self.particles
+        if self.order.is_identity() {
+            return &mut self.particles;
+        }
+        let _ = self.particles();
+        self.view_newer = true;
+        self.view.get_mut().expect("the view was built above")
+    }
+
+    /// Takes over changes made through [`Scene::particles_mut`]: particles added since the
+    /// last call join the order, and a newer caller view is copied into the internal store.
+    fn sync_particles(&mut self) {
+        if self.view_newer {
+            self.view_newer = false;
+            if let Some(view) = self.view.get() {
+                self.order.extend_to(view.len());
+                self.order.gather(view, &mut self.particles);
+            }
+        } else if self.particles.len() > self.order.len() {
+            // the identity order hands out the internal store itself
+            self.order.extend_to(self.particles.len());
+        }
+    }
+
+    /// Drops the caller view after the internal particles changed, keeping its buffers.
+    fn invalidate_view(&mut self) {
+        if let Some(v) = self.view.take() {
+            *self
+                .spare
+                .get_mut()
+                .unwrap_or_else(std::sync::PoisonError::into_inner) = v;
+        }
+    }
+
+    /// The caller id of each internal particle: the scene's current storage order (a
+    /// permutation of the ids, the identity until the scene reorders).
+    pub fn storage_order(&self) -> &[u32] {
+        self.order.order()
     }
 
     /// The contact law.
@@ -564,13 +637,15 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> Scene<L, W, G, D> {
 
     /// Per-particle stiffness sums over the current (and just-detected) contacts:
     /// k = Σ max(K_n, K_s), k_rot = Σ (K_rot + K_s·|branch|²).
+    /// The result is indexed by the caller's ids.
     pub fn stiffness_per_particle(&mut self) -> Vec<DofStiffness> {
+        self.sync_particles();
         self.refresh_neighbours(0.0);
         let n = self.particles.len();
         let mut k = vec![DofStiffness::default(); n];
         let range = self.params.contact_range;
         let p = &self.particles;
-        for (&(i, j), st) in self.contacts.pairs.iter().zip(&self.contacts.states) {
+        for (&(i, j), st) in self.contacts.local.iter().zip(&self.contacts.states) {
             let (i, j) = (i as usize, j as usize);
             let kin = ContactKinematics::disk_disk(&disk(p, i), &disk(p, j), p.thickness, self.dt);
             let s = match st {
@@ -587,7 +662,7 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> Scene<L, W, G, D> {
         if W::PRESENT {
             for (&(w, i), st) in self
                 .wall_contacts
-                .pairs
+                .local
                 .iter()
                 .zip(&self.wall_contacts.states)
             {
@@ -611,13 +686,18 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> Scene<L, W, G, D> {
                 k[i].rotational += s.rotational + s.shear * kin.branch1.length_squared();
             }
         }
-        k
+        if self.order.is_identity() {
+            return k;
+        }
+        (0..n)
+            .map(|id| k[self.order.internal(id) as usize])
+            .collect()
     }
 
     /// Stable time step Δt = s·min(√(m/k), √(I/k_rot)) over the current contacts.
     pub fn stable_time_step(&mut self, params: &TimeStepParams) -> Result<Real, SceneError> {
         let k = self.stiffness_per_particle();
-        Ok(stable_time_step(&self.particles, &k, params)?)
+        Ok(stable_time_step(self.particles(), &k, params)?)
     }
 
     // ---------------------------------------------------------------- contacts
@@ -631,13 +711,14 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> Scene<L, W, G, D> {
         mut f: impl FnMut(&L, &ContactKinematics, &mut Option<L::State>),
     ) -> Result<usize, SceneError> {
         let gap = in_closed("installation gap", gap, 0.0, f64::MAX)?;
+        self.sync_particles();
         self.dirty = true;
         self.refresh_neighbours(gap);
         let p = &self.particles;
         let mut count = 0;
         for (&(i, j), st) in self
             .contacts
-            .pairs
+            .local
             .iter()
             .zip(self.contacts.states.iter_mut())
         {
@@ -683,10 +764,22 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> Scene<L, W, G, D> {
             return;
         }
         let margin = (self.params.skin + self.params.contact_range).max(extra);
+        self.grid.pairs(
+            &self.particles.position,
+            &self.particles.radius,
+            margin,
+            &mut self.candidates,
+        );
+        if n >= MIN_PARTICLES && self.reorder_if_decayed() {
+            self.grid.pairs(
+                &self.particles.position,
+                &self.particles.radius,
+                margin,
+                &mut self.candidates,
+            );
+        }
         let p = &self.particles;
-        self.grid
-            .pairs(&p.position, &p.radius, margin, &mut self.candidates);
-        self.contacts.merge(&self.candidates, n);
+        self.contacts.merge(&self.candidates, n, &self.order);
         if W::PRESENT {
             self.candidates.clear();
             for w in 0..self.walls.count() {
@@ -699,7 +792,7 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> Scene<L, W, G, D> {
                 }
             }
             self.wall_contacts
-                .merge_without_adjacency(&self.candidates, n);
+                .merge_without_adjacency(&self.candidates, n, &self.order);
             self.wall_travel.fill(0.0);
         }
         self.reference.clear();
@@ -708,11 +801,47 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> Scene<L, W, G, D> {
         self.dirty = false;
     }
 
+    /// At a rebuild, with the fresh candidate pairs: when the locality of the current order
+    /// is worse than [`DECAY`] times the baseline, compares it with the Morton order of the
+    /// positions and moves the particles to that order if it is better by more than
+    /// [`DECAY`]. Returns `true` when it reordered (the candidates must be recomputed).
+    fn reorder_if_decayed(&mut self) -> bool {
+        let now = ParticleOrder::locality(&self.candidates);
+        if now <= DECAY * self.order.baseline {
+            return false;
+        }
+        let p = &self.particles;
+        let n = p.len();
+        let mean_d = 2.0 * p.radius.iter().sum::<Real>() / n as Real;
+        let moves = crate::spatial_order::morton_order(&p.position, mean_d);
+        let mut new_rank = vec![0u32; n];
+        for (k, &old) in moves.iter().enumerate() {
+            new_rank[old] = k as u32;
+        }
+        let morton = ParticleOrder::locality_under(&self.candidates, &new_rank);
+        if now <= DECAY * morton {
+            // the current order is about as good: it becomes the reference
+            self.order.baseline = now;
+            return false;
+        }
+        // internal k ← internal moves[k]; the caller view is unchanged
+        let mut caller = Particles::default();
+        self.order.scatter(&self.particles, &mut caller);
+        self.order.compose(&moves);
+        self.order.baseline = morton;
+        self.order.gather(&caller, &mut self.particles);
+        self.contacts.reorder(&self.order, true);
+        self.wall_contacts.reorder(&self.order, false);
+        true
+    }
+
     // ---------------------------------------------------------------- stepping
 
     /// One step: neighbours, contact forces (parallel), per-particle sums (parallel, fixed
     /// order), walls, loading, integration, walls advance, ledger, guard.
     pub fn step(&mut self) -> Result<(), SceneError> {
+        self.sync_particles();
+        self.invalidate_view();
         let n = self.particles.len();
         if let Some((id, _, _)) = self.constraints.iter().last()
             && id.index() >= n
@@ -755,13 +884,13 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> Scene<L, W, G, D> {
             self.applied_before.clear();
             let p = &mut self.particles;
             for l in &self.applied.loads {
-                let i = l.particle.index();
-                if i >= n {
+                if l.particle.index() >= n {
                     return Err(SceneError::UnknownParticle {
                         particle: l.particle,
                         count: n,
                     });
                 }
+                let i = self.order.internal(l.particle.index()) as usize;
                 p.force[i] += l.force;
                 p.torque[i] += l.torque;
                 self.applied_before.push((p.velocity[i], p.spin[i]));
@@ -779,7 +908,7 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> Scene<L, W, G, D> {
                 value,
             } => SceneError::Diverged {
                 step: self.step,
-                particle,
+                particle: ParticleId(self.order.caller(particle.index())),
                 quantity,
                 value,
             },
@@ -788,7 +917,7 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> Scene<L, W, G, D> {
         if D::PRESENT {
             let p = &self.particles;
             for (l, &(v0, w0)) in self.applied.loads.iter().zip(&self.applied_before) {
-                let i = l.particle.index();
+                let i = self.order.internal(l.particle.index()) as usize;
                 boundary += WorkSums::of(l.force.x, v0.x, p.velocity[i].x, dt);
                 boundary += WorkSums::of(l.force.y, v0.y, p.velocity[i].y, dt);
                 boundary += WorkSums::of(l.torque, w0, p.spin[i], dt);
@@ -850,19 +979,42 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> Scene<L, W, G, D> {
 
     /// Integration: the integrator's own chunked loop on one thread; with a pool the same
     /// chunks run in parallel and are folded in the same order, so the sums are bitwise equal.
+    /// Constraints are handed over in internal ids when the order is not the identity, and
+    /// their reactions copied back.
     fn integrate(&mut self, dt: Real, g: Option<Vec2>) -> Result<StepSums, IntegratorError> {
+        if self.order.is_identity() {
+            let mut c = std::mem::take(&mut self.constraints);
+            let r = self.integrate_with(&mut c, dt, g);
+            self.constraints = c;
+            return r;
+        }
+        let mut work = std::mem::take(&mut self.work_constraints);
+        self.constraints
+            .remap_into(self.order.ranks(), &mut self.remap_scratch, &mut work);
+        let r = self.integrate_with(&mut work, dt, g);
+        self.constraints
+            .copy_reactions_from(&work, self.order.ranks());
+        self.work_constraints = work;
+        r
+    }
+
+    fn integrate_with(
+        &mut self,
+        constraints: &mut Constraints,
+        dt: Real,
+        g: Option<Vec2>,
+    ) -> Result<StepSums, IntegratorError> {
         let Some(pool) = self.pool.as_ref() else {
             return self
                 .integrator
-                .step(&mut self.particles, dt, g, &mut self.constraints);
+                .step(&mut self.particles, dt, g, constraints);
         };
-        self.integrator
-            .check(&self.particles, dt, &self.constraints)?;
+        self.integrator.check(&self.particles, dt, constraints)?;
         let c = INTEGRATOR_CHUNK;
         self.integrator_sums.clear();
         self.integrator_sums
             .resize(self.particles.len().div_ceil(c), PartialSums::default());
-        let ids = self.constraints.ids();
+        let ids = constraints.ids();
         let integrator = &self.integrator;
         let Particles {
             position,
@@ -906,12 +1058,11 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> Scene<L, W, G, D> {
         for s in &self.integrator_sums {
             total.add(s);
         }
-        total.add(&self.integrator.step_constrained(
-            &mut self.particles,
-            &mut self.constraints,
-            dt,
-            g,
-        ));
+        total.add(
+            &self
+                .integrator
+                .step_constrained(&mut self.particles, constraints, dt, g),
+        );
         self.integrator.finish(&self.particles, dt, total)
     }
 
@@ -924,7 +1075,7 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> Scene<L, W, G, D> {
         let p = &mut self.particles;
         let store = &mut self.wall_contacts;
         for ((&(w, i), st), slot) in store
-            .pairs
+            .local
             .iter()
             .zip(store.states.iter_mut())
             .zip(store.slots.iter_mut())
@@ -973,13 +1124,14 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> Scene<L, W, G, D> {
 
     fn log_cracks(&mut self) {
         let p = &self.particles;
-        for (&(i, j), slot) in self.contacts.pairs.iter().zip(&self.contacts.slots) {
+        let c = &self.contacts;
+        for ((&(i, j), &(a, b)), slot) in c.pairs.iter().zip(&c.local).zip(&c.slots) {
             if slot.events.is_empty() {
                 continue;
             }
             let kin = ContactKinematics::disk_disk(
-                &disk(p, i as usize),
-                &disk(p, j as usize),
+                &disk(p, a as usize),
+                &disk(p, b as usize),
                 p.thickness,
                 self.dt,
             );
@@ -1006,7 +1158,7 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> Scene<L, W, G, D> {
                 best = (i, e);
             }
         }
-        ParticleId(best.0 as u32)
+        ParticleId(self.order.caller(best.0))
     }
 
     /// Runs `steps` steps, calling each observer after every step whose count is a multiple of

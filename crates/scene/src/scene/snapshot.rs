@@ -21,6 +21,7 @@ use serde::{Deserialize, Serialize};
 
 use super::{Crack, Scene, SceneParams, StepReport};
 use crate::contact_store::StoreState;
+use crate::particle_order::ParticleOrder;
 use crate::{BodyForce, Loading, SceneError, Walls};
 
 /// Version of the [`SceneState`] layout written by this crate.
@@ -107,6 +108,14 @@ pub struct SceneState<S, WS, WP, DP> {
     pub rebuilds: u64,
     /// `true` when the next step must rebuild the neighbour list.
     pub rebuild_pending: bool,
+    /// The scene's storage order: the caller id of each internal particle (empty: the
+    /// identity). Particles, constraints, contact pairs and reference positions above are in
+    /// caller ids; the contact stores are in the storage order this fixes.
+    #[serde(default)]
+    pub storage_order: Vec<u32>,
+    /// Locality baseline of the storage order (decides the next reorder).
+    #[serde(default)]
+    pub order_baseline: Real,
 }
 
 /// The [`SceneState`] of a `Scene<L, W, _, D>`.
@@ -138,9 +147,19 @@ where
     /// [`Scene::restore`].
     #[must_use]
     pub fn snapshot(&self) -> SceneStateOf<L, W, D> {
+        let particles = self.particles().clone();
+        let n = particles.len();
+        // particles added through `particles_mut` since the last step join at the end
+        let mut storage_order = self.order.order().to_vec();
+        storage_order.extend(storage_order.len() as u32..n as u32);
+        let reference = if self.order.is_identity() || self.reference.len() != self.order.len() {
+            self.reference.clone()
+        } else {
+            self.order.permute_positions(&self.reference, false)
+        };
         SceneState {
             format: SCENE_STATE_FORMAT,
-            particles: self.particles.clone(),
+            particles,
             constraints: self.constraints.clone(),
             params: self.params,
             dt: self.dt,
@@ -150,7 +169,7 @@ where
             wall_contacts: self.wall_contacts.to_store_state(),
             walls: self.walls.state(),
             loading: self.loading.state(),
-            reference: self.reference.clone(),
+            reference,
             wall_travel: self.wall_travel.clone(),
             wall_prev_velocity: self.wall_prev_velocity.clone(),
             ledger: self.ledger,
@@ -158,6 +177,8 @@ where
             cracks: self.cracks.clone(),
             rebuilds: self.rebuilds,
             rebuild_pending: self.dirty,
+            storage_order,
+            order_baseline: self.order.baseline,
         }
     }
 
@@ -188,15 +209,23 @@ where
             cracks,
             rebuilds,
             rebuild_pending,
+            storage_order,
+            order_baseline,
             ..
         } = state;
-        let n = self.particles.len();
+        let n = particles.len();
         let nw = self.walls.count();
+        let mut order = if storage_order.is_empty() {
+            ParticleOrder::identity(n)
+        } else {
+            ParticleOrder::from_order(storage_order)
+        };
+        order.baseline = order_baseline;
         // stores are checked against a scratch copy first, so a failure leaves self unchanged
         let mut disk = crate::ContactStore::new();
-        disk.restore(contacts, n, n, true, true)?;
+        disk.restore(contacts, n, n, true, true, &order)?;
         let mut wall = crate::ContactStore::new();
-        wall.restore(wall_contacts, n, nw, false, false)?;
+        wall.restore(wall_contacts, n, nw, false, false, &order)?;
         let old_walls = self.walls.state();
         self.walls.restore_state(walls)?;
         if let Err(e) = self.loading.restore_state(loading) {
@@ -204,14 +233,21 @@ where
             let _ = self.walls.restore_state(old_walls);
             return Err(e);
         }
-        self.particles = particles;
+        self.view_newer = false;
+        self.invalidate_view();
+        order.gather(&particles, &mut self.particles);
+        self.reference = if order.is_identity() || reference.is_empty() {
+            reference
+        } else {
+            order.permute_positions(&reference, true)
+        };
+        self.order = order;
         self.constraints = constraints;
         self.dt = dt;
         self.time = time;
         self.step = step;
         self.contacts = disk;
         self.wall_contacts = wall;
-        self.reference = reference;
         self.wall_travel = wall_travel;
         self.wall_prev_velocity = wall_prev_velocity;
         self.ledger = ledger;
@@ -237,7 +273,7 @@ where
             })
         };
         let invalid = |what, index| Err(SceneError::InvalidSnapshot { what, index });
-        let (p, q) = (&s.particles, &self.particles);
+        let (p, q) = (&s.particles, self.particles());
         let n = q.len();
         if p.len() != n {
             return mismatch("particle count", p.len() as f64, n as f64);
@@ -310,6 +346,14 @@ where
             return invalid("non-finite time", 0);
         }
         s.constraints.validate(n)?;
+        if !(s.storage_order.is_empty()
+            || (s.storage_order.len() == n && ParticleOrder::is_permutation(&s.storage_order)))
+        {
+            return invalid("storage order is not a permutation of the particles", 0);
+        }
+        if !(s.order_baseline.is_finite() && s.order_baseline >= 0.0) {
+            return invalid("storage order baseline must be finite and >= 0", 0);
+        }
         if !(s.reference.is_empty() || s.reference.len() == n) {
             return mismatch("reference positions", s.reference.len() as f64, n as f64);
         }
