@@ -170,8 +170,14 @@ fn touch_gap(disks: &[Disk]) -> f64 {
 
 /// A bonded flat-jointed scene of the packing at `threads` threads.
 fn scene(disks: &[Disk], threads: usize) -> Result<Scene<FlatJointedMaterial>, Error> {
-    let mut s = Scene::builder(particles(disks)?, material()?)
-        .threads(threads)
+    let mut b = Scene::builder(particles(disks)?, material()?).threads(threads);
+    if let Some(skin) = std::env::var("MESODEM_SKIN")
+        .ok()
+        .and_then(|v| v.parse().ok())
+    {
+        b = b.skin(skin);
+    }
+    let mut s = b
         .integrator(IntegratorParams::new().with_damping(0.1)?)
         .build()?;
     s.install_bonds_within(touch_gap(disks))?;

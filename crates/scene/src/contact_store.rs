@@ -32,6 +32,29 @@ pub struct ContactSlot {
     pub events: BreakEvents,
 }
 
+/// What the contact pass knows of a pair without reading its state.
+pub(crate) struct PairFlag;
+
+impl PairFlag {
+    /// No state, and a zero slot.
+    pub const CLEAN: u8 = 0;
+    /// Holds a state.
+    pub const ACTIVE: u8 = 1;
+    /// No state, but its slot still holds the force of the step in which it was deleted.
+    pub const DIRTY: u8 = 2;
+}
+
+impl ContactSlot {
+    /// Every bit zero, as [`ContactSlot::default`] (a −0.0 force is not zero here: the sums
+    /// would see its sign).
+    pub(crate) fn is_zero(&self) -> bool {
+        [self.force.x, self.force.y, self.torque1, self.torque2]
+            .iter()
+            .all(|v| v.to_bits() == 0)
+            && self.events.is_empty()
+    }
+}
+
 /// Pairs, states, slots and per-particle adjacency.
 #[derive(Debug, Clone)]
 pub struct ContactStore<S> {
@@ -41,6 +64,9 @@ pub struct ContactStore<S> {
     pub(crate) local: Vec<(u32, u32)>,
     pub(crate) states: Vec<Option<S>>,
     pub(crate) slots: Vec<ContactSlot>,
+    /// One [`PairFlag`] per pair, so that the contact pass reads a candidate pair's 1-byte
+    /// flag instead of its (large) state and rewrites its slot only when it holds a force.
+    pub(crate) flags: Vec<u8>,
     /// CSR row starts, one per particle plus one.
     pub(crate) csr_start: Vec<u32>,
     /// CSR entries `pair << 1 | side`, side 1 when the particle is body 2; increasing pair
@@ -58,6 +84,7 @@ impl<S> Default for ContactStore<S> {
             local: Vec::new(),
             states: Vec::new(),
             slots: Vec::new(),
+            flags: Vec::new(),
             csr_start: vec![0],
             csr: Vec::new(),
             merged_pairs: Vec::new(),
@@ -152,6 +179,7 @@ impl<S> ContactStore<S> {
         self.slots.resize(self.pairs.len(), ContactSlot::default());
         self.reorder(order, true);
         self.rebuild_csr(n);
+        self.refresh_flags();
         Ok(())
     }
 
@@ -289,6 +317,7 @@ impl<S> ContactStore<S> {
         self.states = states;
         self.slots.clear();
         self.slots.resize(self.pairs.len(), ContactSlot::default());
+        self.refresh_flags();
     }
 
     /// Recomputes the internal pairs after the scene changed its order and sorts the store
@@ -314,6 +343,23 @@ impl<S> ContactStore<S> {
         self.local = idx.iter().map(|&k| self.local[k as usize]).collect();
         self.slots = idx.iter().map(|&k| self.slots[k as usize]).collect();
         self.states = idx.iter().map(|&k| states[k as usize].take()).collect();
+        self.refresh_flags();
+    }
+
+    /// Recomputes every flag from the states and slots (after anything but the contact pass
+    /// changed them).
+    pub(crate) fn refresh_flags(&mut self) {
+        self.flags.clear();
+        self.flags
+            .extend(self.states.iter().zip(&self.slots).map(|(st, slot)| {
+                if st.is_some() {
+                    PairFlag::ACTIVE
+                } else if slot.is_zero() {
+                    PairFlag::CLEAN
+                } else {
+                    PairFlag::DIRTY
+                }
+            }));
     }
 
     /// The pairs (caller ids), states and slots in storage order, for a snapshot.
@@ -380,6 +426,7 @@ impl<S> ContactStore<S> {
         self.local = local;
         self.states = states;
         self.slots = slots;
+        self.refresh_flags();
         if adjacency {
             self.rebuild_csr(n);
         }

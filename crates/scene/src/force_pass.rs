@@ -15,7 +15,7 @@ use mesodem_contact::{ContactKinematics, ContactLaw, DiskState};
 use mesodem_core::{Particles, Real, Vec2};
 use rayon::prelude::*;
 
-use crate::contact_store::{ContactSlot, ContactStore};
+use crate::contact_store::{ContactSlot, ContactStore, PairFlag};
 
 /// Pairs per task in the contact pass.
 pub const CONTACT_CHUNK: usize = 512;
@@ -107,23 +107,41 @@ fn contact_chunk<L: ContactLaw>(
     pairs: &[(u32, u32)],
     states: &mut [Option<L::State>],
     slots: &mut [ContactSlot],
+    flags: &mut [u8],
     sums: &mut ContactSums,
 ) {
     let PassInput { law, p, dt, range } = *input;
     let mut s = ContactSums::default();
     let t = p.thickness;
-    for ((&(i, j), state), slot) in pairs.iter().zip(states.iter_mut()).zip(slots.iter_mut()) {
+    for (((&(i, j), state), slot), flag) in pairs
+        .iter()
+        .zip(states.iter_mut())
+        .zip(slots.iter_mut())
+        .zip(flags.iter_mut())
+    {
         let (i, j) = (i as usize, j as usize);
-        if state.is_none() {
-            // cheap rejection of candidate pairs that are not touching
+        if *flag != PairFlag::ACTIVE {
+            // cheap rejection of candidate pairs that are not touching, without reading the
+            // state; the slot is rewritten only when it still holds a force
             let reach = p.radius[i] + p.radius[j] + range;
             if (p.position[j] - p.position[i]).length_squared() > reach * reach {
-                *slot = ContactSlot::default();
+                if *flag == PairFlag::DIRTY {
+                    *slot = ContactSlot::default();
+                    *flag = PairFlag::CLEAN;
+                }
                 continue;
             }
         }
         let kin = ContactKinematics::disk_disk(&disk(p, i), &disk(p, j), t, dt);
+        let active = s.active;
         advance_contact(law, &kin, state, slot, range, &mut s);
+        *flag = if state.is_some() {
+            PairFlag::ACTIVE
+        } else if s.active != active {
+            PairFlag::DIRTY
+        } else {
+            PairFlag::CLEAN
+        };
     }
     *sums = s;
 }
@@ -145,6 +163,7 @@ pub(crate) fn contact_pass<L: ContactLaw>(
         local: pairs,
         states,
         slots,
+        flags,
         ..
     } = store;
     let input = PassInput { law, p, dt, range };
@@ -154,15 +173,17 @@ pub(crate) fn contact_pass<L: ContactLaw>(
                 .par_chunks(CONTACT_CHUNK)
                 .zip(states.par_chunks_mut(CONTACT_CHUNK))
                 .zip(slots.par_chunks_mut(CONTACT_CHUNK))
+                .zip(flags.par_chunks_mut(CONTACT_CHUNK))
                 .zip(sums.par_iter_mut())
-                .for_each(|(((pc, st), sl), s)| contact_chunk(&input, pc, st, sl, s));
+                .for_each(|((((pc, st), sl), fl), s)| contact_chunk(&input, pc, st, sl, fl, s));
         }),
         None => pairs
             .chunks(CONTACT_CHUNK)
             .zip(states.chunks_mut(CONTACT_CHUNK))
             .zip(slots.chunks_mut(CONTACT_CHUNK))
+            .zip(flags.chunks_mut(CONTACT_CHUNK))
             .zip(sums.iter_mut())
-            .for_each(|(((pc, st), sl), s)| contact_chunk(&input, pc, st, sl, s)),
+            .for_each(|((((pc, st), sl), fl), s)| contact_chunk(&input, pc, st, sl, fl, s)),
     }
     let mut total = ContactSums::default();
     for s in sums.iter() {

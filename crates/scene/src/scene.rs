@@ -733,6 +733,7 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> Scene<L, W, G, D> {
                 count += 1;
             }
         }
+        self.contacts.refresh_flags();
         Ok(count)
     }
 
