@@ -160,7 +160,7 @@ pub struct Scene<L: ContactLaw, W: Walls = (), G: BodyForce = (), D: Loading = (
     constraints: Constraints,
     integrator: Integrator,
     params: SceneParams,
-    pool: Option<rayon::ThreadPool>,
+    pool: Option<std::sync::Arc<rayon::ThreadPool>>,
     dt: Real,
     time: Real,
     step: u64,
@@ -611,7 +611,7 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> Scene<L, W, G, D> {
     pub fn set_threads(&mut self, threads: usize) -> Result<(), SceneError> {
         in_closed("threads", threads as f64, 1.0, 1024.0)?;
         self.pool = if threads > 1 {
-            Some(
+            Some(std::sync::Arc::new(
                 rayon::ThreadPoolBuilder::new()
                     .num_threads(threads)
                     .build()
@@ -619,7 +619,7 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> Scene<L, W, G, D> {
                         threads,
                         message: e.to_string(),
                     })?,
-            )
+            ))
         } else {
             None
         };
@@ -754,7 +754,7 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> Scene<L, W, G, D> {
         let mut rebuild = self.dirty || extra > 0.0 || self.reference.len() != n;
         if !rebuild {
             let d2 = force_pass::max_displacement2(
-                self.pool.as_ref(),
+                self.pool.as_deref(),
                 &self.particles.position,
                 &self.reference,
             );
@@ -841,6 +841,17 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> Scene<L, W, G, D> {
     /// One step: neighbours, contact forces (parallel), per-particle sums (parallel, fixed
     /// order), walls, loading, integration, walls advance, ledger, guard.
     pub fn step(&mut self) -> Result<(), SceneError> {
+        match self.pool.clone() {
+            // one hand-off to the pool per step: the parallel passes inside run on its
+            // workers directly instead of waking them four times (the chunks, hence the
+            // results, are the same)
+            Some(pool) => pool.install(|| self.step_in_order()),
+            None => self.step_in_order(),
+        }
+    }
+
+    /// The body of [`Scene::step`].
+    fn step_in_order(&mut self) -> Result<(), SceneError> {
         self.sync_particles();
         self.invalidate_view();
         let n = self.particles.len();
@@ -855,7 +866,7 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> Scene<L, W, G, D> {
         self.refresh_neighbours(0.0);
         let dt = self.dt;
         let range = self.params.contact_range;
-        let pool = self.pool.as_ref();
+        let pool = self.pool.as_deref();
         let mut sums = force_pass::contact_pass(
             pool,
             &self.law,
@@ -1005,7 +1016,7 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> Scene<L, W, G, D> {
         dt: Real,
         g: Option<Vec2>,
     ) -> Result<StepSums, IntegratorError> {
-        let Some(pool) = self.pool.as_ref() else {
+        let Some(pool) = self.pool.as_deref() else {
             return self
                 .integrator
                 .step(&mut self.particles, dt, g, constraints);
