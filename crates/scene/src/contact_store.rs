@@ -461,7 +461,9 @@ impl<S> ContactStore<S> {
 /// a candidate pair not in contact) and the slots of the last force pass.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct StoreState<S> {
-    /// Pairs `(i, j)` (disk–disk, i < j) or `(wall, particle)`, strictly increasing.
+    /// Pairs `(i, j)` (disk–disk, i < j) or `(wall, particle)` in caller ids, in storage
+    /// order: strictly increasing in the scene's internal indices (the snapshot's
+    /// `storage_order`), which for the identity order is increasing `(i, j)`.
     pub pairs: Vec<(u32, u32)>,
     /// One state per pair.
     pub states: Vec<Option<S>>,
