@@ -222,3 +222,53 @@ fn a_snapshot_of_a_reordered_scene_restores_bitwise() {
     assert_bitwise_equal(a.particles(), b.particles());
     assert_eq!(a.cracks(), b.cracks());
 }
+
+#[test]
+fn ids_stay_stable_when_a_decayed_order_is_renewed() {
+    // a row-by-row lattice is local enough: the scene keeps the caller's order
+    let (p, perm) = lattice(1e-9);
+    let mut s = Scene::builder(p.clone(), material())
+        .skin(0.05 * R)
+        .build()
+        .unwrap();
+    assert!(is_identity(s.storage_order()));
+    // the caller relabels the disks at random (as if motion had scrambled them): the next
+    // rebuild finds the order decayed and renews it
+    let mut expected = p.clone();
+    for (k, &i) in perm.iter().enumerate() {
+        expected.position[k] = p.position[i];
+    }
+    s.particles_mut().position.clone_from(&expected.position);
+    let before = s.rebuilds();
+    let k = s.stiffness_per_particle();
+    assert_eq!(s.rebuilds(), before + 1);
+    assert!(
+        !is_identity(s.storage_order()),
+        "the decayed order should be renewed"
+    );
+    // the caller's ids still name the disks it placed, bitwise
+    assert_bitwise_equal(s.particles(), &expected);
+    // the stiffness per particle is indexed by the caller's ids: the same as a scene given
+    // the relabelled disks from the start (up to the order of its sums)
+    let fresh = Scene::builder(expected.clone(), material())
+        .skin(0.05 * R)
+        .build()
+        .unwrap()
+        .stiffness_per_particle();
+    for (a, b) in k.iter().zip(&fresh) {
+        assert!((a.translational - b.translational).abs() <= 1e-12 * b.translational.abs());
+    }
+    // every contact joins two touching disks in the caller's numbering
+    s.step().unwrap();
+    let q = s.particles();
+    let mut touching = 0;
+    for (_, i, j, _, _) in s.contacts().iter() {
+        let d = q.position[j.index()] - q.position[i.index()];
+        assert!(d.length() <= 2.0 * R * (1.0 + 1e-9));
+        touching += 1;
+    }
+    assert!(touching > 1000, "{touching} contacts");
+    for (a, b) in q.position.iter().zip(&expected.position) {
+        assert!(a.distance(*b) < 1e-6 * R);
+    }
+}
