@@ -278,6 +278,25 @@ mod tests {
     use super::*;
 
     #[test]
+    fn remapping_renames_sorts_and_hands_reactions_back() {
+        let mut c = Constraints::new();
+        c.set(ParticleId(0), DofSet::FIXED, 4).unwrap();
+        c.set(ParticleId(3), DofSet::translating(Vec2::X), 4)
+            .unwrap();
+        // caller id i is internal map[i]
+        let map = [2u32, 0, 3, 1];
+        let (mut scratch, mut inner) = (Vec::new(), Constraints::new());
+        c.remap_into(&map, &mut scratch, &mut inner);
+        assert_eq!(inner.ids(), &[1, 2]);
+        assert_eq!(inner.get(ParticleId(2)), DofSet::FIXED);
+        assert_eq!(inner.get(ParticleId(1)), DofSet::translating(Vec2::X));
+        inner.parts_mut().2[0].torque = 7.0; // internal 1 = caller 3
+        c.copy_reactions_from(&inner, &map);
+        assert_eq!(c.reaction(ParticleId(3)).torque.to_bits(), 7f64.to_bits());
+        assert_eq!(c.reaction(ParticleId(0)), Reaction::default());
+    }
+
+    #[test]
     fn validate_rejects_what_set_cannot_build() {
         let mut c = Constraints::new();
         c.set(ParticleId(2), DofSet::FIXED, 5).unwrap();
