@@ -46,8 +46,9 @@ use crate::{
     TensionSample,
 };
 
-/// Version of the checkpoint layout written by this crate.
-pub const CHECKPOINT_FORMAT: u32 = 1;
+/// Version of the checkpoint layout written by this crate (2: the scene state gained the
+/// scene's storage order, which bincode cannot default when reading a version-1 payload).
+pub const CHECKPOINT_FORMAT: u32 = 2;
 /// First eight bytes of every checkpoint file.
 pub const CHECKPOINT_MAGIC: [u8; 8] = *b"MESODEMC";
 const HEADER: usize = 28;

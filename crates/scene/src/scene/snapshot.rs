@@ -109,7 +109,8 @@ pub struct SceneState<S, WS, WP, DP> {
     /// `true` when the next step must rebuild the neighbour list.
     pub rebuild_pending: bool,
     /// The scene's storage order: the caller id of each internal particle (empty: the
-    /// identity). Particles, constraints, contact pairs and reference positions above are in
+    /// identity; a self-describing format-1 state written before the scene kept its own order
+    /// reads as empty, which is what it was). Particles, constraints, contact pairs and reference positions above are in
     /// caller ids; the contact stores are in the storage order this fixes.
     #[serde(default)]
     pub storage_order: Vec<u32>,
