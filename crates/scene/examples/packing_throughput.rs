@@ -17,6 +17,9 @@
 //! `DIR/disks_unbonded.data` (atom style sphere, no bonds) and `DIR/params.lmp` (time step,
 //! stiffnesses, skin as LAMMPS variables).
 //!
+//! The environment variable `MESODEM_SKIN` (m) replaces the default Verlet skin (0.1 R̄), for
+//! experiments only: the LAMMPS files always get the skin the run used.
+//!
 //! Timed: `--steps` steps (default 2,000) after 10 warm-up steps. Printed: wall and CPU time,
 //! particle-steps/s, ns per contact-step, and the 2-thread speed-up.
 
