@@ -194,6 +194,35 @@ impl Constraints {
         r
     }
 
+    /// Rebuilds `out` as these constraints with every id `i` renamed `map[i]` (a permutation
+    /// of the store, e.g. a scene's internal order), sorted by the new ids, reactions
+    /// included. `scratch` and `out` keep their allocations, so a caller that reuses them
+    /// does not allocate once they have grown. O(k log k) for k constraints.
+    pub fn remap_into(&self, map: &[u32], scratch: &mut Vec<(u32, u32)>, out: &mut Constraints) {
+        scratch.clear();
+        scratch.extend(
+            self.ids
+                .iter()
+                .enumerate()
+                .map(|(k, &i)| (map[i as usize], k as u32)),
+        );
+        scratch.sort_unstable();
+        out.clear();
+        for &(id, k) in scratch.iter() {
+            out.ids.push(id);
+            out.dofs.push(self.dofs[k as usize]);
+            out.reactions.push(self.reactions[k as usize]);
+        }
+    }
+
+    /// Copies the reactions of `other` = the [`Constraints::remap_into`] of these constraints
+    /// under `map` back onto these ids.
+    pub fn copy_reactions_from(&mut self, other: &Constraints, map: &[u32]) {
+        for (k, &i) in self.ids.iter().enumerate() {
+            self.reactions[k] = other.reaction(ParticleId(map[i as usize]));
+        }
+    }
+
     /// Constrained particle ids, sorted.
     #[must_use]
     pub fn ids(&self) -> &[u32] {
@@ -247,6 +276,25 @@ impl Constraints {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn remapping_renames_sorts_and_hands_reactions_back() {
+        let mut c = Constraints::new();
+        c.set(ParticleId(0), DofSet::FIXED, 4).unwrap();
+        c.set(ParticleId(3), DofSet::translating(Vec2::X), 4)
+            .unwrap();
+        // caller id i is internal map[i]
+        let map = [2u32, 0, 3, 1];
+        let (mut scratch, mut inner) = (Vec::new(), Constraints::new());
+        c.remap_into(&map, &mut scratch, &mut inner);
+        assert_eq!(inner.ids(), &[1, 2]);
+        assert_eq!(inner.get(ParticleId(2)), DofSet::FIXED);
+        assert_eq!(inner.get(ParticleId(1)), DofSet::translating(Vec2::X));
+        inner.parts_mut().2[0].torque = 7.0; // internal 1 = caller 3
+        c.copy_reactions_from(&inner, &map);
+        assert_eq!(c.reaction(ParticleId(3)).torque.to_bits(), 7f64.to_bits());
+        assert_eq!(c.reaction(ParticleId(0)), Reaction::default());
+    }
 
     #[test]
     fn validate_rejects_what_set_cannot_build() {

@@ -48,7 +48,8 @@ use crate::{
     TensionSample,
 };
 
-/// Version of the checkpoint layout written by this crate.
+/// Version of the checkpoint layout written by this crate (2: a postcard payload, and the
+/// scene state gained the scene's storage order; version-1 bincode files are refused).
 pub const CHECKPOINT_FORMAT: u32 = 2;
 /// First eight bytes of every checkpoint file.
 pub const CHECKPOINT_MAGIC: [u8; 8] = *b"MESODEMC";

@@ -14,11 +14,13 @@ use serde::{Deserialize, Serialize};
 use crate::contact_store::{ContactSlot, ContactStore};
 use crate::error::in_closed;
 use crate::force_pass::{self, ContactSums, advance_contact, disk};
+use crate::particle_order::{MIN_PARTICLES, ParticleOrder};
 use crate::walls::moment_about;
 use crate::{
     AppliedLoads, BodyForce, Loading, NeighbourGrid, Observer, SceneError, WallSet, Walls,
 };
 
+mod caller_order;
 mod snapshot;
 
 pub use snapshot::{PartState, SCENE_STATE_FORMAT, SceneState, SceneStateOf};
@@ -133,8 +135,25 @@ pub struct Crack {
 
 /// Particles + contact law `L` + contact store + neighbour grid, with optional walls `W`, body
 /// force `G` and loading `D`; `()` means absent and costs nothing.
+///
+/// The scene stores its particles in its own order, along a Morton curve, and reorders them
+/// when that order has decayed (see [`crate::particle_order`]). Every public API speaks in
+/// the caller's ids: [`Scene::particles`], the contact stores, constraints, loads, cracks,
+/// snapshots and errors.
 pub struct Scene<L: ContactLaw, W: Walls = (), G: BodyForce = (), D: Loading = ()> {
+    /// Particles in the internal order.
     particles: Particles,
+    /// Internal ↔ caller permutation.
+    order: ParticleOrder,
+    /// The particles in caller order, built on demand when the order is not the identity.
+    view: std::sync::OnceLock<Particles>,
+    /// The last view's buffers, reused by the next.
+    spare: std::sync::Mutex<Particles>,
+    /// `view` was handed out mutably and is newer than `particles`.
+    view_newer: bool,
+    /// `constraints` in internal ids (when the order is not the identity) and its scratch.
+    work_constraints: Constraints,
+    remap_scratch: Vec<(u32, u32)>,
     law: L,
     walls: W,
     gravity: G,
@@ -142,7 +161,7 @@ pub struct Scene<L: ContactLaw, W: Walls = (), G: BodyForce = (), D: Loading = (
     constraints: Constraints,
     integrator: Integrator,
     params: SceneParams,
-    pool: Option<rayon::ThreadPool>,
+    pool: Option<std::sync::Arc<rayon::ThreadPool>>,
     dt: Real,
     time: Real,
     step: u64,
@@ -364,6 +383,12 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> SceneBuilder<L, W, G, D>
         let nw = walls.count();
         let mut scene = Scene {
             particles,
+            order: ParticleOrder::identity(n),
+            view: std::sync::OnceLock::new(),
+            spare: std::sync::Mutex::new(Particles::default()),
+            view_newer: false,
+            work_constraints: Constraints::new(),
+            remap_scratch: Vec::new(),
             law,
             walls,
             gravity,
@@ -395,7 +420,7 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> SceneBuilder<L, W, G, D>
         };
         scene.set_threads(params.threads)?;
         if let Some(c) = seeded {
-            scene.contacts.seed(c, n)?;
+            scene.contacts.seed(c, n, &scene.order)?;
         }
         scene.wall_prev_velocity = (0..nw).map(|w| scene.walls.velocity(w)).collect();
         match dt {
@@ -420,18 +445,6 @@ impl<L: ContactLaw, WL: ContactLaw, G: BodyForce, D: Loading> Scene<L, WallSet<W
 
 impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> Scene<L, W, G, D> {
     // ---------------------------------------------------------------- accessors
-
-    /// The particles.
-    pub fn particles(&self) -> &Particles {
-        &self.particles
-    }
-
-    /// Mutable particles. Forces the neighbour list to be rebuilt before the next step; adding
-    /// particles is allowed (constraints and loads keep their ids).
-    pub fn particles_mut(&mut self) -> &mut Particles {
-        self.dirty = true;
-        &mut self.particles
-    }
 
     /// The contact law.
     pub fn law(&self) -> &L {
@@ -538,7 +551,7 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> Scene<L, W, G, D> {
     pub fn set_threads(&mut self, threads: usize) -> Result<(), SceneError> {
         in_closed("threads", threads as f64, 1.0, 1024.0)?;
         self.pool = if threads > 1 {
-            Some(
+            Some(std::sync::Arc::new(
                 rayon::ThreadPoolBuilder::new()
                     .num_threads(threads)
                     .build()
@@ -546,7 +559,7 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> Scene<L, W, G, D> {
                         threads,
                         message: e.to_string(),
                     })?,
-            )
+            ))
         } else {
             None
         };
@@ -564,13 +577,15 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> Scene<L, W, G, D> {
 
     /// Per-particle stiffness sums over the current (and just-detected) contacts:
     /// k = Σ max(K_n, K_s), k_rot = Σ (K_rot + K_s·|branch|²).
+    /// The result is indexed by the caller's ids.
     pub fn stiffness_per_particle(&mut self) -> Vec<DofStiffness> {
+        self.sync_particles();
         self.refresh_neighbours(0.0);
         let n = self.particles.len();
         let mut k = vec![DofStiffness::default(); n];
         let range = self.params.contact_range;
         let p = &self.particles;
-        for (&(i, j), st) in self.contacts.pairs.iter().zip(&self.contacts.states) {
+        for (&(i, j), st) in self.contacts.local.iter().zip(&self.contacts.states) {
             let (i, j) = (i as usize, j as usize);
             let kin = ContactKinematics::disk_disk(&disk(p, i), &disk(p, j), p.thickness, self.dt);
             let s = match st {
@@ -587,7 +602,7 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> Scene<L, W, G, D> {
         if W::PRESENT {
             for (&(w, i), st) in self
                 .wall_contacts
-                .pairs
+                .local
                 .iter()
                 .zip(&self.wall_contacts.states)
             {
@@ -611,13 +626,18 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> Scene<L, W, G, D> {
                 k[i].rotational += s.rotational + s.shear * kin.branch1.length_squared();
             }
         }
-        k
+        if self.order.is_identity() {
+            return k;
+        }
+        (0..n)
+            .map(|id| k[self.order.internal(id) as usize])
+            .collect()
     }
 
     /// Stable time step Δt = s·min(√(m/k), √(I/k_rot)) over the current contacts.
     pub fn stable_time_step(&mut self, params: &TimeStepParams) -> Result<Real, SceneError> {
         let k = self.stiffness_per_particle();
-        Ok(stable_time_step(&self.particles, &k, params)?)
+        Ok(stable_time_step(self.particles(), &k, params)?)
     }
 
     // ---------------------------------------------------------------- contacts
@@ -631,13 +651,14 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> Scene<L, W, G, D> {
         mut f: impl FnMut(&L, &ContactKinematics, &mut Option<L::State>),
     ) -> Result<usize, SceneError> {
         let gap = in_closed("installation gap", gap, 0.0, f64::MAX)?;
+        self.sync_particles();
         self.dirty = true;
         self.refresh_neighbours(gap);
         let p = &self.particles;
         let mut count = 0;
         for (&(i, j), st) in self
             .contacts
-            .pairs
+            .local
             .iter()
             .zip(self.contacts.states.iter_mut())
         {
@@ -652,6 +673,7 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> Scene<L, W, G, D> {
                 count += 1;
             }
         }
+        self.contacts.refresh_flags();
         Ok(count)
     }
 
@@ -672,7 +694,7 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> Scene<L, W, G, D> {
         let mut rebuild = self.dirty || extra > 0.0 || self.reference.len() != n;
         if !rebuild {
             let d2 = force_pass::max_displacement2(
-                self.pool.as_ref(),
+                self.pool.as_deref(),
                 &self.particles.position,
                 &self.reference,
             );
@@ -683,10 +705,22 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> Scene<L, W, G, D> {
             return;
         }
         let margin = (self.params.skin + self.params.contact_range).max(extra);
+        self.grid.pairs(
+            &self.particles.position,
+            &self.particles.radius,
+            margin,
+            &mut self.candidates,
+        );
+        if n >= MIN_PARTICLES && self.reorder_if_decayed() {
+            self.grid.pairs(
+                &self.particles.position,
+                &self.particles.radius,
+                margin,
+                &mut self.candidates,
+            );
+        }
         let p = &self.particles;
-        self.grid
-            .pairs(&p.position, &p.radius, margin, &mut self.candidates);
-        self.contacts.merge(&self.candidates, n);
+        self.contacts.merge(&self.candidates, n, &self.order);
         if W::PRESENT {
             self.candidates.clear();
             for w in 0..self.walls.count() {
@@ -699,7 +733,7 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> Scene<L, W, G, D> {
                 }
             }
             self.wall_contacts
-                .merge_without_adjacency(&self.candidates, n);
+                .merge_without_adjacency(&self.candidates, n, &self.order);
             self.wall_travel.fill(0.0);
         }
         self.reference.clear();
@@ -713,6 +747,19 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> Scene<L, W, G, D> {
     /// One step: neighbours, contact forces (parallel), per-particle sums (parallel, fixed
     /// order), walls, loading, integration, walls advance, ledger, guard.
     pub fn step(&mut self) -> Result<(), SceneError> {
+        match self.pool.clone() {
+            // one hand-off to the pool per step: the parallel passes inside run on its
+            // workers directly instead of waking them four times (the chunks, hence the
+            // results, are the same)
+            Some(pool) => pool.install(|| self.step_in_order()),
+            None => self.step_in_order(),
+        }
+    }
+
+    /// The body of [`Scene::step`].
+    fn step_in_order(&mut self) -> Result<(), SceneError> {
+        self.sync_particles();
+        self.invalidate_view();
         let n = self.particles.len();
         if let Some((id, _, _)) = self.constraints.iter().last()
             && id.index() >= n
@@ -725,7 +772,7 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> Scene<L, W, G, D> {
         self.refresh_neighbours(0.0);
         let dt = self.dt;
         let range = self.params.contact_range;
-        let pool = self.pool.as_ref();
+        let pool = self.pool.as_deref();
         let mut sums = force_pass::contact_pass(
             pool,
             &self.law,
@@ -755,13 +802,13 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> Scene<L, W, G, D> {
             self.applied_before.clear();
             let p = &mut self.particles;
             for l in &self.applied.loads {
-                let i = l.particle.index();
-                if i >= n {
+                if l.particle.index() >= n {
                     return Err(SceneError::UnknownParticle {
                         particle: l.particle,
                         count: n,
                     });
                 }
+                let i = self.order.internal(l.particle.index()) as usize;
                 p.force[i] += l.force;
                 p.torque[i] += l.torque;
                 self.applied_before.push((p.velocity[i], p.spin[i]));
@@ -779,7 +826,7 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> Scene<L, W, G, D> {
                 value,
             } => SceneError::Diverged {
                 step: self.step,
-                particle,
+                particle: ParticleId(self.order.caller(particle.index())),
                 quantity,
                 value,
             },
@@ -788,7 +835,7 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> Scene<L, W, G, D> {
         if D::PRESENT {
             let p = &self.particles;
             for (l, &(v0, w0)) in self.applied.loads.iter().zip(&self.applied_before) {
-                let i = l.particle.index();
+                let i = self.order.internal(l.particle.index()) as usize;
                 boundary += WorkSums::of(l.force.x, v0.x, p.velocity[i].x, dt);
                 boundary += WorkSums::of(l.force.y, v0.y, p.velocity[i].y, dt);
                 boundary += WorkSums::of(l.torque, w0, p.spin[i], dt);
@@ -850,19 +897,42 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> Scene<L, W, G, D> {
 
     /// Integration: the integrator's own chunked loop on one thread; with a pool the same
     /// chunks run in parallel and are folded in the same order, so the sums are bitwise equal.
+    /// Constraints are handed over in internal ids when the order is not the identity, and
+    /// their reactions copied back.
     fn integrate(&mut self, dt: Real, g: Option<Vec2>) -> Result<StepSums, IntegratorError> {
-        let Some(pool) = self.pool.as_ref() else {
+        if self.order.is_identity() {
+            let mut c = std::mem::take(&mut self.constraints);
+            let r = self.integrate_with(&mut c, dt, g);
+            self.constraints = c;
+            return r;
+        }
+        let mut work = std::mem::take(&mut self.work_constraints);
+        self.constraints
+            .remap_into(self.order.ranks(), &mut self.remap_scratch, &mut work);
+        let r = self.integrate_with(&mut work, dt, g);
+        self.constraints
+            .copy_reactions_from(&work, self.order.ranks());
+        self.work_constraints = work;
+        r
+    }
+
+    fn integrate_with(
+        &mut self,
+        constraints: &mut Constraints,
+        dt: Real,
+        g: Option<Vec2>,
+    ) -> Result<StepSums, IntegratorError> {
+        let Some(pool) = self.pool.as_deref() else {
             return self
                 .integrator
-                .step(&mut self.particles, dt, g, &mut self.constraints);
+                .step(&mut self.particles, dt, g, constraints);
         };
-        self.integrator
-            .check(&self.particles, dt, &self.constraints)?;
+        self.integrator.check(&self.particles, dt, constraints)?;
         let c = INTEGRATOR_CHUNK;
         self.integrator_sums.clear();
         self.integrator_sums
             .resize(self.particles.len().div_ceil(c), PartialSums::default());
-        let ids = self.constraints.ids();
+        let ids = constraints.ids();
         let integrator = &self.integrator;
         let Particles {
             position,
@@ -906,12 +976,11 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> Scene<L, W, G, D> {
         for s in &self.integrator_sums {
             total.add(s);
         }
-        total.add(&self.integrator.step_constrained(
-            &mut self.particles,
-            &mut self.constraints,
-            dt,
-            g,
-        ));
+        total.add(
+            &self
+                .integrator
+                .step_constrained(&mut self.particles, constraints, dt, g),
+        );
         self.integrator.finish(&self.particles, dt, total)
     }
 
@@ -924,7 +993,7 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> Scene<L, W, G, D> {
         let p = &mut self.particles;
         let store = &mut self.wall_contacts;
         for ((&(w, i), st), slot) in store
-            .pairs
+            .local
             .iter()
             .zip(store.states.iter_mut())
             .zip(store.slots.iter_mut())
@@ -973,13 +1042,14 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> Scene<L, W, G, D> {
 
     fn log_cracks(&mut self) {
         let p = &self.particles;
-        for (&(i, j), slot) in self.contacts.pairs.iter().zip(&self.contacts.slots) {
+        let c = &self.contacts;
+        for ((&(i, j), &(a, b)), slot) in c.pairs.iter().zip(&c.local).zip(&c.slots) {
             if slot.events.is_empty() {
                 continue;
             }
             let kin = ContactKinematics::disk_disk(
-                &disk(p, i as usize),
-                &disk(p, j as usize),
+                &disk(p, a as usize),
+                &disk(p, b as usize),
                 p.thickness,
                 self.dt,
             );
@@ -1006,7 +1076,7 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> Scene<L, W, G, D> {
                 best = (i, e);
             }
         }
-        ParticleId(best.0 as u32)
+        ParticleId(self.order.caller(best.0))
     }
 
     /// Runs `steps` steps, calling each observer after every step whose count is a multiple of
