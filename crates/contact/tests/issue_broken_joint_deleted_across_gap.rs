@@ -26,7 +26,11 @@ fn a_sheared_off_joint_with_closed_faces_persists_and_carries_compression() {
     let law = joint();
     let mut rig = PairRig::new(R, R, GAP, (Phase::Paste, Phase::Paste));
     let mut st = law.install(&rig.kinematics());
-    assert_eq!(st.initial_gap, 0.0, "faces are installed touching (g0 = 0)");
+    assert_eq!(
+        st.initial_gap.to_bits(),
+        0f64.to_bits(),
+        "faces are installed touching (g0 = 0)"
+    );
     // press the faces 10 nm together, then slide body 2 along +y until every element breaks
     let mut kin = rig.step(Vec2::ZERO, 0.0, Vec2::new(-10e-9, 0.0), 0.0);
     law.respond(&kin, &mut st);
@@ -73,7 +77,11 @@ fn a_broken_joint_is_released_once_its_faces_open_or_slide_past_the_joint_length
     let mut opened = st;
     let k_open = rig_open.step(Vec2::ZERO, 0.0, Vec2::new(20e-9, 0.0), 0.0);
     let r = law.respond(&k_open, &mut opened);
-    assert_eq!(r.normal_force, 0.0, "open broken faces carry nothing");
+    assert_eq!(
+        r.normal_force.to_bits(),
+        0f64.to_bits(),
+        "open broken faces carry nothing"
+    );
     assert!(!law.persists_at(&k_open, &opened), "opened faces: deleted");
 
     // slid past 2R with the faces still pressed: deleted as well. Body 2 orbits body 1 at a

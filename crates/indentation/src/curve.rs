@@ -217,13 +217,13 @@ fn check_channels(depth: &[f64], load: &[f64], time: Option<&[f64]>) -> Result<(
     }
     let channels = [Some(depth), Some(load), time];
     for (column, ch) in channels.iter().enumerate() {
-        if let Some(ch) = ch {
-            if let Some(i) = ch.iter().position(|v| !v.is_finite()) {
-                return Err(Error::NonFinite {
-                    line: i + 1,
-                    column: column + 1,
-                });
-            }
+        if let Some(ch) = ch
+            && let Some(i) = ch.iter().position(|v| !v.is_finite())
+        {
+            return Err(Error::NonFinite {
+                line: i + 1,
+                column: column + 1,
+            });
         }
     }
     Ok(())

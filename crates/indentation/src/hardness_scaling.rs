@@ -156,16 +156,15 @@ impl HardnessCoefficients {
         if self.pi_2.iter().flatten().any(|v| !v.is_finite()) {
             return bad("pi_2 coefficients must be finite".into());
         }
-        if let Pi1::Polynomial { coefficients } = &self.pi_1 {
-            if coefficients.iter().any(|v| !v.is_finite())
+        if let Pi1::Polynomial { coefficients } = &self.pi_1
+            && (coefficients.iter().any(|v| !v.is_finite())
                 || coefficients
                     .first()
-                    .is_none_or(|a0| (a0 - 1.0).abs() > 1e-9)
-            {
-                return bad(
-                    "pi_1 polynomial needs finite coefficients and a_0 = 1 (Pi_1(1) = 1)".into(),
-                );
-            }
+                    .is_none_or(|a0| (a0 - 1.0).abs() > 1e-9))
+        {
+            return bad(
+                "pi_1 polynomial needs finite coefficients and a_0 = 1 (Pi_1(1) = 1)".into(),
+            );
         }
         Ok(())
     }

@@ -144,14 +144,14 @@ impl OliverPharrParams {
         if let Some(nu) = self.sample_poisson_ratio {
             in_open("sample_poisson_ratio", nu, -1.0, 0.5, "in (-1, 0.5)")?;
         }
-        if let ThermalDrift::Rate(r) = self.thermal_drift {
-            if !r.is_finite() {
-                return Err(Error::InvalidParameter {
-                    name: "drift rate",
-                    value: r,
-                    expected: "finite",
-                });
-            }
+        if let ThermalDrift::Rate(r) = self.thermal_drift
+            && !r.is_finite()
+        {
+            return Err(Error::InvalidParameter {
+                name: "drift rate",
+                value: r,
+                expected: "finite",
+            });
         }
         if !(self.frame_compliance.is_finite() && self.frame_compliance >= 0.0) {
             return Err(Error::InvalidParameter {

@@ -191,10 +191,10 @@ pub fn fit_power_law(h: &[f64], p: &[f64], h_ref: f64, p_ref: f64) -> Result<Pow
         }
         let xf = mx - mz / s;
         let b = s.powf(m);
-        if let Some(e) = sse(&x, &y, b, xf, m) {
-            if best.is_none_or(|(be, _)| e < be) {
-                best = Some((e, [b, xf, m]));
-            }
+        if let Some(e) = sse(&x, &y, b, xf, m)
+            && best.is_none_or(|(be, _)| e < be)
+        {
+            best = Some((e, [b, xf, m]));
         }
     }
     let Some((mut cost, mut th)) = best else {

@@ -183,13 +183,13 @@ fn choose(q: Quantity, cells: &[(String, Option<String>, String)]) -> Result<Opt
         .collect();
     cands.sort_unstable();
     for &(_, i) in &cands {
-        if let Some(u) = cells[i].1.as_deref().and_then(parse_unit) {
-            if u.dimension == q.dimension() {
-                return Ok(Some(Column {
-                    index: i,
-                    to_si: u.to_si,
-                }));
-            }
+        if let Some(u) = cells[i].1.as_deref().and_then(parse_unit)
+            && u.dimension == q.dimension()
+        {
+            return Ok(Some(Column {
+                index: i,
+                to_si: u.to_si,
+            }));
         }
     }
     let Some(&(_, i)) = cands.first() else {
@@ -443,14 +443,14 @@ fn segments_from_labels(labels: &[(usize, String)], n: usize) -> Option<Vec<Segm
             next += 1;
         }
         let end = labels.get(next).map_or(n, |l| l.0);
-        if let Some(kind) = kind_from_label(text) {
-            if end > *start {
-                segs.push(Segment {
-                    kind,
-                    start: *start,
-                    end,
-                });
-            }
+        if let Some(kind) = kind_from_label(text)
+            && end > *start
+        {
+            segs.push(Segment {
+                kind,
+                start: *start,
+                end,
+            });
         }
         w = next;
     }

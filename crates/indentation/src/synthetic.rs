@@ -166,10 +166,10 @@ pub fn synthetic_curve<A: AreaFunction + ?Sized>(
         let x = i as f64 / q.loading_points as f64;
         let load = q.p_max * x * x;
         let mut depth = h_load * x;
-        if let Some(pi) = q.pop_in {
-            if load <= pi.load_fraction * q.p_max {
-                depth -= pi.depth_jump;
-            }
+        if let Some(pi) = q.pop_in
+            && load <= pi.load_fraction * q.p_max
+        {
+            depth -= pi.depth_jump;
         }
         h.push(depth.max(0.0));
         p.push(load);

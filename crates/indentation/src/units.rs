@@ -66,12 +66,12 @@ pub fn parse_unit(symbol: &str) -> Option<Unit> {
 pub fn split_name_unit(cell: &str) -> (String, Option<String>) {
     let cell = cell.trim().trim_matches('"').trim();
     for (open, close) in [('[', ']'), ('(', ')')] {
-        if let (Some(a), Some(b)) = (cell.rfind(open), cell.rfind(close)) {
-            if a < b {
-                let name = cell[..a].trim().to_string();
-                let unit = cell[a + open.len_utf8()..b].trim().to_string();
-                return (name, Some(unit));
-            }
+        if let (Some(a), Some(b)) = (cell.rfind(open), cell.rfind(close))
+            && a < b
+        {
+            let name = cell[..a].trim().to_string();
+            let unit = cell[a + open.len_utf8()..b].trim().to_string();
+            return (name, Some(unit));
         }
     }
     if let Some(i) = cell.rfind('_') {

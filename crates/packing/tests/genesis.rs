@@ -281,11 +281,15 @@ fn joints_per_particle_rise_with_the_installation_gap_and_faces_start_touching()
         rn.joints_per_particle, rw.joints_per_particle
     );
     let d50 = paste_median_diameter(&p_wide.mixture).unwrap();
-    assert_eq!(rw.installation_gap, 0.25 * d50);
-    assert_eq!(rn.installation_gap, 0.0);
+    assert_eq!(rw.installation_gap.to_bits(), (0.25 * d50).to_bits());
+    assert_eq!(rn.installation_gap.to_bits(), 0f64.to_bits());
     assert_eq!(
-        p_narrow.installation_gap.length(&p_narrow.mixture).unwrap(),
-        0.0
+        p_narrow
+            .installation_gap
+            .length(&p_narrow.mixture)
+            .unwrap()
+            .to_bits(),
+        0f64.to_bits()
     );
     assert!(
         rw.joints > rn.joints,
@@ -299,7 +303,11 @@ fn joints_per_particle_rise_with_the_installation_gap_and_faces_start_touching()
     let mut across_gap = 0;
     for c in &wide.contacts {
         if let MaterialContact::Joint(st) = c.state {
-            assert_eq!(st.initial_gap, 0.0, "faces touching at installation");
+            assert_eq!(
+                st.initial_gap.to_bits(),
+                0f64.to_bits(),
+                "faces touching at installation"
+            );
             assert!(st.installed_gap <= rw.installation_gap);
             across_gap += usize::from(st.installed_gap > 0.0);
         }
