@@ -45,7 +45,13 @@ fn kinetic_ratios(curve: &[CurvePoint], peak: &Peak) -> (f64, usize, f64) {
 
 #[test]
 fn flexural_strength_rises_with_tensile_strength() {
-    let beam = genesis(Geometry::QUICK_FLEXURE, 5);
+    // The beam keeps the installation gap of 0.02 d50 that this test was written for. With
+    // the default 0.2 d50 the quick beam breaks its first joints early and carries more load
+    // after them, so its stress curve drops by more than 2 % within a sample or two of 20 %
+    // of the peak and the quasi-static branch below has no points to check (1–2 samples on
+    // 2026-12-17, at sample intervals of 100 and 10 steps). Open: a quasi-static criterion
+    // for beams that do not fail at their first break.
+    let beam = genesis_with_gap(Geometry::QUICK_FLEXURE, 5, 0.02);
     let mut strengths = Vec::new();
     for sigma_t in [5e6, 10e6, 15e6, 20e6] {
         let law = genesis_material(&beam, sigma_t, 150e6, 0.35);

@@ -143,6 +143,22 @@ pub fn genesis(
     generate(&GenesisParams::paper(geometry, mix, seed).unwrap()).unwrap()
 }
 
+/// As [`genesis`] with the installation gap `ratio` × the paste's number-median diameter.
+#[allow(dead_code)]
+pub fn genesis_with_gap(
+    geometry: mesodem_packing::Geometry,
+    seed: u64,
+    ratio: f64,
+) -> mesodem_packing::GeneratedSpecimen {
+    use mesodem_packing::{
+        GenesisParams, InstallationGap, Paste, generate, paper_mixture, presets,
+    };
+    let mix = paper_mixture(Paste::M20L30, 2.0 * presets::PASTE_MEDIAN).unwrap();
+    let mut p = GenesisParams::paper(geometry, mix, seed).unwrap();
+    p.installation_gap = InstallationGap::of_paste_median(ratio);
+    generate(&p).unwrap()
+}
+
 /// The genesis specimen's material with strengths σt, c (Pa) and friction angle φ (rad).
 pub fn genesis_material(
     s: &mesodem_packing::GeneratedSpecimen,
