@@ -17,15 +17,16 @@
 use std::time::Instant;
 
 use mesodem_contact::{
-    ContactKinematics, DiskState, ElasticProps, FlatJoint, FlatJointParams, FlatJointedMaterial,
-    LinearLaw, LinearParams, LinearStiffness, MaterialContact, PhaseTable, stiffness_per_area,
+    ContactKinematics, ElasticProps, FlatJoint, FlatJointParams, FlatJointedMaterial, LinearLaw,
+    LinearParams, LinearStiffness, MaterialContact, PhaseTable, stiffness_per_area,
 };
-use mesodem_core::{Particles, Vec2};
 use mesodem_packing::GeneratedSpecimen;
 use serde::{Deserialize, Serialize};
 
-use crate::elastic_probe::{ElasticProbeParams, ElasticResponse, uniaxial_response};
+use crate::elastic_probe::{ElasticProbeParams, ElasticResponse, disk, uniaxial_response};
 use crate::error::{CalibrationError, Result};
+use crate::mixture_preset::MixturePreset;
+use crate::specimens::MixtureSpecimens;
 
 /// Settings of the deformability stage.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -210,17 +211,6 @@ pub fn calibrate_deformability(
     })
 }
 
-fn disk(p: &Particles, k: usize) -> DiskState {
-    DiskState {
-        position: p.position[k],
-        velocity: Vec2::ZERO,
-        spin: 0.0,
-        radius: p.radius[k],
-        mass: p.mass[k],
-        phase: p.phase[k],
-    }
-}
-
 /// Gives `specimen` the contact moduli `materials`: every joint's (k_n, k_s) and every linear
 /// contact's springs recomputed by the deformability method, and the specimen's law (new
 /// joints, new contacts, the rig walls built from it) switched to them. Bond state, geometry
@@ -260,4 +250,27 @@ pub fn apply_deformability(
     specimen.provenance.law = FlatJointedMaterial { joint, linear };
     specimen.provenance.params.joint.materials = materials;
     Ok(())
+}
+
+/// The stage for a mixture: calibrates on the prism against the preset's E and ν with the
+/// phases' Table 4 moduli, and applies the result to the beam and the prism.
+pub fn calibrate_mixture_specimens(
+    preset: &MixturePreset,
+    specimens: &mut MixtureSpecimens,
+    params: &DeformabilityParams,
+) -> Result<DeformabilityCalibration> {
+    let moduli = PhaseTable {
+        paste: preset.dem.paste_modulus,
+        aggregate: preset.dem.aggregate_modulus,
+    };
+    let d = calibrate_deformability(
+        &specimens.prism.specimen,
+        moduli,
+        preset.targets.elastic_modulus,
+        preset.targets.poisson_ratio,
+        params,
+    )?;
+    apply_deformability(&mut specimens.prism.specimen, d.materials)?;
+    apply_deformability(&mut specimens.beam.specimen, d.materials)?;
+    Ok(d)
 }

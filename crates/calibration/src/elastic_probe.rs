@@ -101,7 +101,8 @@ impl Dofs {
     }
 }
 
-fn disk(p: &Particles, k: usize) -> DiskState {
+/// The kinematic state of grain `k` at rest (for building contact kinematics of a specimen).
+pub(crate) fn disk(p: &Particles, k: usize) -> DiskState {
     DiskState {
         position: p.position[k],
         velocity: Vec2::ZERO,

@@ -5,14 +5,11 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::deformability_stage::{
-    DeformabilityParams, apply_deformability, calibrate_deformability,
-};
+use crate::deformability_stage::{DeformabilityParams, calibrate_mixture_specimens};
 use crate::dem_runs::{Protocol, ProtocolSettings, run_protocol};
 use crate::error::{CalibrationError, Result};
 use crate::mixture_preset::MixturePreset;
 use crate::specimens::{SpecimenScale, Strengths, mixture_specimens};
-use mesodem_contact::PhaseTable;
 
 /// One seed's forward run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -62,19 +59,7 @@ pub fn forward_run(
     let mut sp = mixture_specimens(preset, scale, seed)?;
     let mut deform = [f64::NAN; 2];
     if let Some(params) = deformability {
-        let moduli = PhaseTable {
-            paste: preset.dem.paste_modulus,
-            aggregate: preset.dem.aggregate_modulus,
-        };
-        let d = calibrate_deformability(
-            &sp.prism.specimen,
-            moduli,
-            preset.targets.elastic_modulus,
-            preset.targets.poisson_ratio,
-            params,
-        )?;
-        apply_deformability(&mut sp.prism.specimen, d.materials)?;
-        apply_deformability(&mut sp.beam.specimen, d.materials)?;
+        let d = calibrate_mixture_specimens(preset, &mut sp, params)?;
         deform = [d.modulus_factor, d.stiffness_ratio];
     }
     let s = Strengths {

@@ -5,12 +5,11 @@
 
 use std::time::Instant;
 
-use mesodem_contact::PhaseTable;
 use serde::{Deserialize, Serialize};
 
 use crate::compression_stage::{CompressionMatch, CompressionStageParams, match_cohesion};
 use crate::deformability_stage::{
-    DeformabilityCalibration, DeformabilityParams, apply_deformability, calibrate_deformability,
+    DeformabilityCalibration, DeformabilityParams, calibrate_mixture_specimens,
 };
 use crate::dem_runs::{ProtocolSettings, RunContext, RunOutcome, RunRecord};
 use crate::error::Result;
@@ -250,22 +249,7 @@ pub fn run_mixture(
     lap("genesis", &mut t);
 
     let deformability = match &config.deformability {
-        Some(params) => {
-            let moduli = PhaseTable {
-                paste: preset.dem.paste_modulus,
-                aggregate: preset.dem.aggregate_modulus,
-            };
-            let d = calibrate_deformability(
-                &specimens.prism.specimen,
-                moduli,
-                preset.targets.elastic_modulus,
-                preset.targets.poisson_ratio,
-                params,
-            )?;
-            apply_deformability(&mut specimens.prism.specimen, d.materials)?;
-            apply_deformability(&mut specimens.beam.specimen, d.materials)?;
-            Some(d)
-        }
+        Some(params) => Some(calibrate_mixture_specimens(preset, &mut specimens, params)?),
         None => None,
     };
     lap("deformability", &mut t);
