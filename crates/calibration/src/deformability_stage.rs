@@ -17,13 +17,13 @@
 use std::time::Instant;
 
 use mesodem_contact::{
-    ContactKinematics, ElasticProps, FlatJoint, FlatJointParams, FlatJointedMaterial, LinearLaw,
-    LinearParams, LinearStiffness, MaterialContact, PhaseTable, stiffness_per_area,
+    ContactKinematics, DiskState, ElasticProps, FlatJoint, FlatJointParams, FlatJointedMaterial,
+    LinearLaw, LinearParams, LinearStiffness, MaterialContact, PhaseTable, stiffness_per_area,
 };
 use mesodem_packing::GeneratedSpecimen;
 use serde::{Deserialize, Serialize};
 
-use crate::elastic_probe::{ElasticProbeParams, ElasticResponse, disk, uniaxial_response};
+use crate::elastic_probe::{ElasticProbeParams, ElasticResponse, uniaxial_response};
 use crate::error::{CalibrationError, Result};
 use crate::mixture_preset::MixturePreset;
 use crate::specimens::MixtureSpecimens;
@@ -232,8 +232,12 @@ pub fn apply_deformability(
     let p = &specimen.particles;
     let t = p.thickness;
     for c in &mut specimen.contacts {
-        let kin =
-            ContactKinematics::disk_disk(&disk(p, c.i as usize), &disk(p, c.j as usize), t, 1.0);
+        let kin = ContactKinematics::disk_disk(
+            &DiskState::of_particle(p, c.i as usize),
+            &DiskState::of_particle(p, c.j as usize),
+            t,
+            1.0,
+        );
         match &mut c.state {
             MaterialContact::Joint(st) => {
                 let (kn, ks) = stiffness_per_area(&kin, &materials);

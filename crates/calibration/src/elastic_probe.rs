@@ -30,7 +30,7 @@ use faer::{Mat, Side};
 use mesodem_contact::{
     ContactKinematics, DiskState, ElasticProps, MaterialContact, PhaseTable, stiffness_per_area,
 };
-use mesodem_core::{Particles, Vec2};
+
 use mesodem_packing::Specimen;
 use serde::{Deserialize, Serialize};
 
@@ -101,18 +101,6 @@ impl Dofs {
     }
 }
 
-/// The kinematic state of grain `k` at rest (for building contact kinematics of a specimen).
-pub(crate) fn disk(p: &Particles, k: usize) -> DiskState {
-    DiskState {
-        position: p.position[k],
-        velocity: Vec2::ZERO,
-        spin: 0.0,
-        radius: p.radius[k],
-        mass: p.mass[k],
-        phase: p.phase[k],
-    }
-}
-
 /// Solves the small-strain uniaxial compression of `specimen`'s joints with contact moduli
 /// `materials` (k_n, k_s of every joint from [`stiffness_per_area`], the interface radii as
 /// installed). Linear in the moduli: scaling every E* by a scales E by a and leaves ν alone.
@@ -175,7 +163,12 @@ pub fn uniaxial_response<P>(
         };
         joints += 1;
         let (i, j) = (c.i as usize, c.j as usize);
-        let kin = ContactKinematics::disk_disk(&disk(p, i), &disk(p, j), t, 1.0);
+        let kin = ContactKinematics::disk_disk(
+            &DiskState::of_particle(p, i),
+            &DiskState::of_particle(p, j),
+            t,
+            1.0,
+        );
         let (kn, ks) = stiffness_per_area(&kin, materials);
         let area = 2.0 * st.radius * t;
         let stiff = [kn * area, ks * area, kn * 2.0 / 3.0 * st.radius.powi(3) * t];

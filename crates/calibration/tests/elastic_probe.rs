@@ -11,6 +11,29 @@ use mesodem_calibration::specimens::{
 use mesodem_contact::{ElasticProps, PhaseTable};
 use mesodem_protocols::run_compression;
 
+/// The DEM compression test, elastic only: strengths far above any stress reached, stopped at
+/// 0.2 % strain, platen secant over 50–90 % of the end stress.
+fn elastic_dem_compression(
+    prism: &mesodem_packing::GeneratedSpecimen,
+) -> mesodem_protocols::CompressionResult {
+    let s = Strengths {
+        tensile_strength: 1e10,
+        cohesion: 1e10,
+        friction_angle: 0.0,
+    };
+    let mut settings = ProtocolSettings::paper(SpecimenScale::Quick, 0.1, 0.0);
+    settings.compression.max_strain = Some(2e-3);
+    settings.compression.modulus_window = [0.5, 0.9];
+    let base = &prism.provenance.law;
+    run_compression(
+        prism,
+        material(base, &s, 0.0).unwrap(),
+        wall_law(base, 0.0).unwrap(),
+        &settings.compression,
+    )
+    .unwrap()
+}
+
 /// The DEM test solves the same linear network while every joint is intact, so the probe must
 /// give what the test measures in the bulk: the modulus and Poisson ratio of the central
 /// measurement region (average stress over displacement-gradient strain, as the paper's strain
@@ -28,17 +51,7 @@ fn static_probe_matches_the_dynamic_compression_test_at_small_strain() {
     let probe = uniaxial_response(prism, &materials, &ElasticProbeParams::default()).unwrap();
 
     // the DEM test, elastic only: strengths far above any stress reached, stopped at 0.2 %
-    let s = Strengths {
-        tensile_strength: 1e10,
-        cohesion: 1e10,
-        friction_angle: 0.0,
-    };
-    let mut settings = ProtocolSettings::paper(SpecimenScale::Quick, 0.1, 0.0);
-    settings.compression.max_strain = Some(2e-3);
-    settings.compression.modulus_window = [0.5, 0.9];
-    let law = material(base, &s, 0.0).unwrap();
-    let walls = wall_law(base, 0.0).unwrap();
-    let r = run_compression(prism, law, walls, &settings.compression).unwrap();
+    let r = elastic_dem_compression(prism);
     assert_eq!(
         r.measurements.breaks.tension + r.measurements.breaks.shear,
         0
@@ -158,22 +171,7 @@ fn the_deformability_stage_gives_the_prism_a_prescribed_modulus_and_poisson_rati
     )
     .unwrap();
     assert!((again.modulus - d.response.modulus).abs() <= 1e-12 * e_target);
-    let s = Strengths {
-        tensile_strength: 1e10,
-        cohesion: 1e10,
-        friction_angle: 0.0,
-    };
-    let mut settings = ProtocolSettings::paper(SpecimenScale::Quick, 0.1, 0.0);
-    settings.compression.max_strain = Some(2e-3);
-    settings.compression.modulus_window = [0.5, 0.9];
-    let base = &prism.provenance.law;
-    let r = run_compression(
-        prism,
-        material(base, &s, 0.0).unwrap(),
-        wall_law(base, 0.0).unwrap(),
-        &settings.compression,
-    )
-    .unwrap();
+    let r = elastic_dem_compression(prism);
     let (e, nu) = (r.region_modulus.unwrap(), r.region_poisson_ratio.unwrap());
     eprintln!(
         "DEM region after calibration: E {:.2} GPa, ν {:.3}",

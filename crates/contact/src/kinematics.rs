@@ -1,6 +1,6 @@
 //! Contact geometry and relative motion: the values a contact law receives.
 
-use mesodem_core::{Phase, Real, Vec2, cross, math::spin_velocity, perp};
+use mesodem_core::{Particles, Phase, Real, Vec2, cross, math::spin_velocity, perp};
 use serde::{Deserialize, Serialize};
 
 /// What body 2 of a contact is.
@@ -72,6 +72,23 @@ pub struct DiskState {
     pub mass: Real,
     /// Phase.
     pub phase: Phase,
+}
+
+impl DiskState {
+    /// The state of particle `k` of the store `p` (position, velocity, spin, radius, mass,
+    /// phase).
+    #[inline(always)]
+    #[must_use]
+    pub fn of_particle(p: &Particles, k: usize) -> Self {
+        Self {
+            position: p.position[k],
+            velocity: p.velocity[k],
+            spin: p.spin[k],
+            radius: p.radius[k],
+            mass: p.mass[k],
+            phase: p.phase[k],
+        }
+    }
 }
 
 /// Normal used when two centres coincide (or their distance is not a finite positive number):

@@ -38,14 +38,7 @@ fn specimen() -> GeneratedSpecimen {
             p.push_disk(x, r, 2400.0, phase).unwrap();
         }
     }
-    let disk = |k: usize| DiskState {
-        position: p.position[k],
-        velocity: Vec2::ZERO,
-        spin: 0.0,
-        radius: p.radius[k],
-        mass: p.mass[k],
-        phase: p.phase[k],
-    };
+    let disk = |k: usize| DiskState::of_particle(&p, k);
     let mut contacts = Vec::new();
     for i in 0..p.len() {
         for j in i + 1..p.len() {

@@ -88,14 +88,7 @@ impl HexLattice {
                 lattice_pos.push(x0);
             }
         }
-        let disk = |k: usize| DiskState {
-            position: p.position[k],
-            velocity: Vec2::ZERO,
-            spin: 0.0,
-            radius: p.radius[k],
-            mass: p.mass[k],
-            phase: p.phase[k],
-        };
+        let disk = |k: usize| DiskState::of_particle(&p, k);
         let mut contacts = Vec::new();
         let n = p.len();
         for i in 0..n {

@@ -46,14 +46,7 @@ impl ContactSums {
 
 #[inline(always)]
 pub(crate) fn disk(p: &Particles, i: usize) -> DiskState {
-    DiskState {
-        position: p.position[i],
-        velocity: p.velocity[i],
-        spin: p.spin[i],
-        radius: p.radius[i],
-        mass: p.mass[i],
-        phase: p.phase[i],
-    }
+    DiskState::of_particle(p, i)
 }
 
 /// Advances one contact: create when within `range`, respond, delete when its gap exceeds
