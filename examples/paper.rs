@@ -4,18 +4,19 @@
 //! with report.md, summary.json, CSV curves, SVG figures and VTK files.
 //!
 //! Usage: `cargo run --release --example paper -- [--quick] [--scale standard|paper]
-//! [--out DIR] [--seed N] [--threads N] [--indentation DIR] [--family inversion|paper]
-//! [--paper-grid] [--mixture FILE]… [--frames N] [--quiet]` (`--help` for all).
+//! [--out DIR] [--seed N] [--threads N] [--indentation DIR] [--family inversion|paper|both]
+//! [--paper-grid] [--flexural-reading one-punch|total-load] [--mixture FILE]… [--frames N] [--quiet]` (`--help` for all).
 
 use std::path::PathBuf;
 use std::time::Instant;
 
 use clap::{Parser, ValueEnum};
+use mesodem_calibration::flexural_reading::FlexuralReading;
 use mesodem_calibration::indentation_stage::{FamilySource, IndentationSource};
 use mesodem_calibration::outputs::{write_outputs, write_series};
 use mesodem_calibration::pipeline::{PipelineConfig, run_mixtures};
 use mesodem_calibration::progress::for_stdout;
-use mesodem_calibration::report::RunMeta;
+use mesodem_calibration::report::{RunMeta, family_comparison_markdown};
 use mesodem_calibration::specimens::SpecimenScale;
 use mesodem_calibration::{CalibrationError, MixturePreset};
 
@@ -25,6 +26,17 @@ enum Family {
     Inversion,
     /// The paper's published (c, φ) ranges (c 100–200 MPa; φ 10–20° / 23–27°).
     Paper,
+    /// Both calibrations, one after the other, in `OUT/inversion` and `OUT/paper-family`, and
+    /// the two side by side in `OUT/families.md`.
+    Both,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+enum Reading {
+    /// σ = (P/2)L/(bd²), one punch's force: the reading the paper's numbers imply.
+    OnePunch,
+    /// σ = PL/(bd²), the total punch load (ASTM C1609).
+    TotalLoad,
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -64,6 +76,9 @@ struct Args {
     /// Which (c, φ) family the flexure and compression stages walk.
     #[arg(long, value_enum, default_value = "inversion")]
     family: Family,
+    /// How the flexural target is read from the punch load.
+    #[arg(long, value_enum, default_value = "one-punch")]
+    flexural_reading: Reading,
     /// Mixture preset files (JSON or TOML) instead of the paper's two mixtures.
     #[arg(long = "mixture")]
     mixtures: Vec<PathBuf>,
@@ -105,9 +120,9 @@ fn run() -> Result<(), Error> {
         config.flexure.grid_tensile_strengths =
             mesodem_calibration::flexure_stage::PAPER_GRID.to_vec();
     }
-    config.family = match args.family {
-        Family::Inversion => FamilySource::Inversion,
-        Family::Paper => FamilySource::Paper,
+    config.flexural_reading = match args.flexural_reading {
+        Reading::OnePunch => FlexuralReading::OnePunch,
+        Reading::TotalLoad => FlexuralReading::TotalLoad,
     };
     let presets = if args.mixtures.is_empty() {
         MixturePreset::paper_mixtures()
@@ -123,32 +138,53 @@ fn run() -> Result<(), Error> {
         args.seed
     );
     let progress = for_stdout(args.quiet);
-    let results = run_mixtures(&presets, &config, progress.as_ref())?;
-    let meta = RunMeta {
-        command: std::env::args().collect::<Vec<_>>().join(" "),
-        threads,
-        wall_seconds: start.elapsed().as_secs_f64(),
-        version: env!("CARGO_PKG_VERSION").to_string(),
+    let families: Vec<(FamilySource, PathBuf)> = match args.family {
+        Family::Inversion => vec![(FamilySource::Inversion, args.out.clone())],
+        Family::Paper => vec![(FamilySource::Paper, args.out.clone())],
+        Family::Both => vec![
+            (FamilySource::Inversion, args.out.join("inversion")),
+            (FamilySource::Paper, args.out.join("paper-family")),
+        ],
     };
-    let mut files = write_outputs(&args.out, &results, &meta)?;
-    if args.frames > 0 {
-        files.extend(write_series(
-            &args.out,
-            &results,
-            args.frames,
-            progress.as_ref(),
-        )?);
+    let mut files = Vec::new();
+    let mut all = Vec::new();
+    for (family, out) in &families {
+        config.family = *family;
+        let results = run_mixtures(&presets, &config, progress.as_ref())?;
+        let meta = RunMeta {
+            command: std::env::args().collect::<Vec<_>>().join(" "),
+            threads,
+            wall_seconds: start.elapsed().as_secs_f64(),
+            version: env!("CARGO_PKG_VERSION").to_string(),
+        };
+        files.extend(write_outputs(out, &results, &meta)?);
+        if args.frames > 0 {
+            files.extend(write_series(out, &results, args.frames, progress.as_ref())?);
+        }
+        all.push(results);
     }
-    for r in &results {
+    if let [inversion, paper] = all.as_slice() {
+        let path = args.out.join("families.md");
+        let inv: Vec<_> = inversion.iter().map(|r| r.summary.clone()).collect();
+        let pap: Vec<_> = paper.iter().map(|r| r.summary.clone()).collect();
+        mesodem_packing::write_atomic(&path, family_comparison_markdown(&inv, &pap).as_bytes())
+            .map_err(|e| CalibrationError::Output {
+                path: path.display().to_string(),
+                message: e.to_string(),
+            })?;
+        files.push(path);
+    }
+    for r in all.iter().flatten() {
         let s = &r.summary;
         let t = &s.preset.targets;
         println!(
-            "{:<12} σt {:6.2} MPa  c {:6.1} MPa  φ {:5.2}°  | flexure {:6.2} (target {:.1})  compression {:6.1} (target {:.0})  tension {:5.2} MPa at {:.4} %",
+            "{:<12} {:<9} σt {:6.2} MPa  c {:6.1} MPa  φ {:5.2}°  | flexure {:6.2} (target {:.1})  compression {:6.1} (target {:.0})  tension {:5.2} MPa at {:.4} %",
             s.preset.name,
+            format!("{:?}", s.family),
             s.calibrated.tensile_strength / 1e6,
             s.calibrated.cohesion / 1e6,
             s.calibrated.friction_angle.to_degrees(),
-            s.flexural_strength / 1e6,
+            s.flexural_reading.read(s.flexural_strength) / 1e6,
             t.flexural_strength / 1e6,
             s.compression.peak_stress / 1e6,
             t.compressive_strength / 1e6,

@@ -35,9 +35,10 @@ pub struct FlexureStageParams {
     /// steps, against the grid's 20 runs; the grid adds no information the root needs, since
     /// the flexural peak rises monotonically with σ_t and does not depend on c, §4.3.2).
     pub grid_tensile_strengths: Vec<f64>,
-    /// Initial bracket of the root finder when no grid bracket exists (Pa; default 3–12 MPa:
-    /// with the 0.2 d50 installation gap the flexural strength is about 1.9 σ_t, so the
-    /// paper's 8–10 MPa lie inside).
+    /// Initial bracket of the root finder on σ_t when no grid bracket exists (Pa; default
+    /// 5–20 MPa, the paper's grid range: with the 0.2 d50 installation gap the ASTM flexural
+    /// strength is 1.9–2.5 σ_t, so both the paper's reading (ASTM 16–20 MPa, σ_t near
+    /// 7–17 MPa) and the total-load reading (8–10 MPa) lie inside).
     pub bracket: [f64; 2],
     /// Most doublings (or halvings) of the bracket when it does not contain the target.
     pub bracket_expansions: u32,
@@ -53,7 +54,7 @@ impl Default for FlexureStageParams {
     fn default() -> Self {
         Self {
             grid_tensile_strengths: Vec::new(),
-            bracket: [3e6, 12e6],
+            bracket: [5e6, 20e6],
             bracket_expansions: 3,
             relative_tolerance: 0.01,
             parameter_tolerance: 0.02e6,

@@ -8,6 +8,7 @@ use serde::{Deserialize, Serialize};
 use crate::deformability_stage::{DeformabilityParams, calibrate_mixture_specimens};
 use crate::dem_runs::{Protocol, ProtocolSettings, run_protocol};
 use crate::error::{CalibrationError, Result};
+use crate::flexural_reading::FlexuralReading;
 use crate::mixture_preset::MixturePreset;
 use crate::specimens::{SpecimenScale, Strengths, mixture_specimens};
 
@@ -26,7 +27,8 @@ pub struct ForwardRow {
     pub joints_per_particle: [f64; 2],
     /// Deformability: modulus factor a and κ* (NaN pair when not run).
     pub deformability: [f64; 2],
-    /// Flexural strength (Pa).
+    /// Flexural strength (Pa), ASTM reading (total punch load); the paper's reading is half
+    /// ([`FlexuralReading::OnePunch`]).
     pub flexure: f64,
     /// Compressive strength (Pa).
     pub compression: f64,
@@ -118,13 +120,13 @@ pub fn forward_table(preset: &MixturePreset, rows: &[ForwardRow]) -> String {
     let p = preset.paper;
     let _ = writeln!(
         s,
-        "| {} | seed | particles (beam / prism) | joints per particle | a, κ* | flexure (MPa) | UCS (MPa) | ε at peak (%) | E region (GPa) | E platens (GPa) | ν | tension (MPa) | wall (s) |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "| {} | seed | particles (beam / prism) | joints per particle | a, κ* | flexure, ASTM (MPa) | flexure, one punch (MPa) | UCS (MPa) | ε at peak (%) | E region (GPa) | E platens (GPa) | ν | tension (MPa) | wall (s) |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
         preset.name
     );
     for r in rows {
         let _ = writeln!(
             s,
-            "| | {} | {} / {} | {:.2} / {:.2} | {:.3}, {:.2} | {:.2} | {:.1} | {:.3} | {:.1} | {:.1} | {:.3} | {:.2} | {:.0} |",
+            "| | {} | {} / {} | {:.2} / {:.2} | {:.3}, {:.2} | {:.2} | {:.2} | {:.1} | {:.3} | {:.1} | {:.1} | {:.3} | {:.2} | {:.0} |",
             r.seed,
             r.particles[0],
             r.particles[1],
@@ -133,6 +135,7 @@ pub fn forward_table(preset: &MixturePreset, rows: &[ForwardRow]) -> String {
             r.deformability[0],
             r.deformability[1],
             r.flexure / 1e6,
+            FlexuralReading::OnePunch.read(r.flexure) / 1e6,
             r.compression / 1e6,
             100.0 * r.compression_strain,
             r.modulus / 1e9,
@@ -144,6 +147,7 @@ pub fn forward_table(preset: &MixturePreset, rows: &[ForwardRow]) -> String {
     }
     let col = |f: &dyn Fn(&ForwardRow) -> f64| mean_sd(&rows.iter().map(f).collect::<Vec<_>>());
     let (f, fs) = col(&|r| r.flexure / 1e6);
+    let (f1, f1s) = col(&|r| FlexuralReading::OnePunch.read(r.flexure) / 1e6);
     let (c, cs) = col(&|r| r.compression / 1e6);
     let (e, es) = col(&|r| 100.0 * r.compression_strain);
     let (m, ms) = col(&|r| r.modulus / 1e9);
@@ -152,11 +156,11 @@ pub fn forward_table(preset: &MixturePreset, rows: &[ForwardRow]) -> String {
     let (tn, tns) = col(&|r| r.tension / 1e6);
     let _ = writeln!(
         s,
-        "| | **mean ± sd** | | | | **{f:.2} ± {fs:.2}** | **{c:.1} ± {cs:.1}** | {e:.3} ± {es:.3} | **{m:.1} ± {ms:.1}** | {mp:.1} ± {mps:.1} | {nu:.3} ± {nus:.3} | **{tn:.2} ± {tns:.2}** | |"
+        "| | **mean ± sd** | | | | {f:.2} ± {fs:.2} | **{f1:.2} ± {f1s:.2}** | **{c:.1} ± {cs:.1}** | {e:.3} ± {es:.3} | **{m:.1} ± {ms:.1}** | {mp:.1} ± {mps:.1} | {nu:.3} ± {nus:.3} | **{tn:.2} ± {tns:.2}** | |"
     );
     let _ = writeln!(
         s,
-        "| | **paper** | | | | {:.1} | {:.0} | {:.2}–{:.2} | {:.2} | | {:.2} | {:.2} (PFC2D) | |",
+        "| | **paper** | | | | | {:.1} | {:.0} | {:.2}–{:.2} | {:.2} | | {:.2} | {:.2} (PFC2D) | |",
         t.flexural_strength / 1e6,
         t.compressive_strength / 1e6,
         100.0 * t.failure_strain[0],

@@ -8,6 +8,7 @@ pub mod deformability_stage;
 pub mod dem_runs;
 pub mod elastic_probe;
 pub mod error;
+pub mod flexural_reading;
 pub mod flexure_stage;
 pub mod forward_check;
 pub mod indentation_stage;

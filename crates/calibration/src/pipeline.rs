@@ -13,6 +13,7 @@ use crate::deformability_stage::{
 };
 use crate::dem_runs::{ProtocolSettings, RunContext, RunOutcome, RunRecord};
 use crate::error::Result;
+use crate::flexural_reading::FlexuralReading;
 use crate::flexure_stage::{
     FlexureMatch, FlexureStageParams, flexure_grid, match_tensile_strength,
 };
@@ -51,6 +52,11 @@ pub struct PipelineConfig {
     /// any strength); `None` keeps the affine estimate of the contact moduli.
     #[serde(default = "default_deformability")]
     pub deformability: Option<DeformabilityParams>,
+    /// How the flexural strength target is read from the rig's punch load (the paper's reading,
+    /// one punch's force, by default; see [`FlexuralReading`]). Stage (b) matches the ASTM
+    /// strength [`FlexuralReading::astm_target`] of the target.
+    #[serde(default)]
+    pub flexural_reading: FlexuralReading,
 }
 
 fn default_deformability() -> Option<DeformabilityParams> {
@@ -73,6 +79,7 @@ impl PipelineConfig {
             protocols: None,
             family: FamilySource::Inversion,
             deformability: default_deformability(),
+            flexural_reading: FlexuralReading::OnePunch,
         }
     }
 }
@@ -139,8 +146,15 @@ pub struct MixtureSummary {
     pub compression_bracketed: bool,
     /// The calibrated strengths.
     pub calibrated: Strengths,
-    /// Flexural strength at the calibrated σ_t (Pa).
+    /// Flexural strength at the calibrated σ_t (Pa), ASTM reading (total punch load).
     pub flexural_strength: f64,
+    /// The reading the flexural target was matched under.
+    #[serde(default)]
+    pub flexural_reading: FlexuralReading,
+    /// Flexural strength at the calibrated σ_t under `flexural_reading` (Pa): the number
+    /// compared with the target.
+    #[serde(default)]
+    pub flexural_strength_read: f64,
     /// Compressive strength, strain at peak and secant modulus at the calibrated strengths.
     pub compression: RunRecord,
     /// The tension prediction.
@@ -265,7 +279,9 @@ pub fn run_mixture(
     let (grid, flex) = flexure_stage(
         &specimens,
         &ind.selected,
-        targets.flexural_strength,
+        config
+            .flexural_reading
+            .astm_target(targets.flexural_strength),
         &config.flexure,
         &ctx,
         name,
@@ -337,6 +353,8 @@ pub fn run_mixture(
         compression_bracketed: comp.bracketed,
         calibrated,
         flexural_strength: flex.best.record.peak_stress,
+        flexural_reading: config.flexural_reading,
+        flexural_strength_read: config.flexural_reading.read(flex.best.record.peak_stress),
         compression: comp.best.record.clone(),
         tension: tension.record.clone(),
         stage_times: times,

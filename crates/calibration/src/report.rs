@@ -7,6 +7,7 @@ use std::fmt::Write as _;
 use serde::{Deserialize, Serialize};
 
 use crate::dem_runs::{Protocol, RunRecord};
+use crate::flexural_reading::FlexuralReading;
 use crate::pipeline::MixtureSummary;
 use crate::targets::relative_error;
 
@@ -169,15 +170,25 @@ fn mixture_section(s: &mut String, m: &MixtureSummary) {
         rel(c.friction_angle, pf)
     );
     s.push_str("### Strengths: simulated, measured, and the paper's simulations\n\n| quantity | this run | experiment | error vs experiment | paper (PFC2D) | difference vs paper |\n|---|---|---|---|---|---|\n");
+    let read = m.flexural_reading.read(m.flexural_strength);
     let _ = writeln!(
         s,
-        "| flexural strength (MPa) | {} | {} | {} | ≈ {} (matched) | {} |",
-        mpa(m.flexural_strength),
+        "| flexural strength (MPa; {}) | {} | {} | {} | ≈ {} (matched) | {} |",
+        m.flexural_reading.label(),
+        mpa(read),
         mpa(t.flexural_strength),
-        rel(m.flexural_strength, t.flexural_strength),
+        rel(read, t.flexural_strength),
         mpa(t.flexural_strength),
-        rel(m.flexural_strength, t.flexural_strength)
+        rel(read, t.flexural_strength)
     );
+    if m.flexural_reading != FlexuralReading::TotalLoad {
+        let _ = writeln!(
+            s,
+            "| flexural strength (MPa; {}) | {} | – | – | – | – |",
+            FlexuralReading::TotalLoad.label(),
+            mpa(m.flexural_strength)
+        );
+    }
     let cr = &m.compression;
     let _ = writeln!(
         s,
@@ -237,6 +248,9 @@ fn mixture_section(s: &mut String, m: &MixtureSummary) {
     s.push_str(
         "Strain errors against the experiment use the middle of the failure-strain interval.\n\n",
     );
+    if m.flexural_reading == FlexuralReading::OnePunch {
+        s.push_str("The flexural target is read with one punch's force, σ = (P/2)L/(bd²): the paper's own numbers (a flexural strength below its direct tension at the same σt, and mesodem's ASTM strength at the paper's σt being twice the paper's flexure while its tension matches) imply that reading (`flexural_reading` module; `--flexural-reading total-load` for the ASTM one).\n\n");
+    }
     if !m.compression_bracketed {
         s.push_str("**The admissible (c, φ) family does not reach the compressive target in this model**: the compression stage kept the family end closest to it (table of compression runs below).\n\n");
     }
@@ -388,9 +402,90 @@ pub fn report_markdown(summary: &Summary) -> String {
     s.push_str("- The hardness-scaling coefficients of the inversion are a reconstruction (UNCONFIRMED); the (c, φ) family inherits that.\n");
     s.push_str("- The specimens are 2-D and, below the `Paper` scale, smaller than the paper's (same aspect ratios); strengths are plane-stress values (force / (length · thickness)).\n");
     s.push_str("- Flexure supports and punches carry Coulomb friction (see `protocols.support_friction` in summary.json): frictionless circles let a random beam drift and its seating never balance.\n");
-    s.push_str("- Every run table gives, next to the wall time, the expected error of the run's numerical settings from the work–precision study (`docs/performance.md`); compression bands are limited by the trajectory sensitivity of quick prisms (peaks move by 6–40 % with any knob) and the quick beam's resolution is not converged.\n\n");
+    s.push_str("- Every run table gives, next to the wall time, the expected error of the run's numerical settings from the work–precision study (`docs/performance.md`); compression bands are limited by the trajectory sensitivity of quick prisms (peaks move by 6–40 % with any knob) and the quick beam's resolution is not converged.\n");
+    if summary
+        .mixtures
+        .iter()
+        .any(|x| x.scale != crate::specimens::SpecimenScale::Paper)
+    {
+        s.push_str("- Below the `Paper` scale the compressive and flexural strengths are not converged in specimen size: at the paper's strengths, Quick → Standard lowers the UCS by 11–22 % and the flexural strength by 20–22 % (`docs/validation.md`, convergence in specimen scale). The calibrated c and σt carry that bias.\n");
+    }
+    s.push('\n');
     for x in &summary.mixtures {
         mixture_section(&mut s, x);
     }
+    s
+}
+
+/// Both calibrations side by side (`paper --family both`): for each mixture, the run on the
+/// inversion's (c, φ) family and the run on the paper's published ranges, beside the paper's
+/// calibrated values and the targets. `inversion` and `paper` hold the same mixtures in the
+/// same order.
+#[must_use]
+pub fn family_comparison_markdown(
+    inversion: &[MixtureSummary],
+    paper: &[MixtureSummary],
+) -> String {
+    let mut s =
+        String::from("# Both calibrations: the inversion's family and the paper's ranges\n\n");
+    s.push_str("| mixture | family | family range c (MPa), φ (°) | σt (MPa) | c (MPa) | φ (°) | flexure (MPa) | UCS (MPa) | ε at UCS (%) | E region (GPa) | tension (MPa) |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
+    for (a, b) in inversion.iter().zip(paper) {
+        for (label, m) in [("inversion", a), ("paper's ranges", b)] {
+            let range = match (m.family, m.inversion_family_range) {
+                (crate::indentation_stage::FamilySource::Paper, _) => m.preset.paper.map_or_else(
+                    || "–".into(),
+                    |q| {
+                        format!(
+                            "{}–{}, {:.1}–{:.1}",
+                            mpa(q.cohesion_range[0]),
+                            mpa(q.cohesion_range[1]),
+                            q.friction_angle_range[0].to_degrees(),
+                            q.friction_angle_range[1].to_degrees()
+                        )
+                    },
+                ),
+                (_, Some([c, f])) => format!(
+                    "{}–{}, {:.1}–{:.1}",
+                    mpa(c[0]),
+                    mpa(c[1]),
+                    f[0].to_degrees(),
+                    f[1].to_degrees()
+                ),
+                (_, None) => "–".into(),
+            };
+            let c = &m.calibrated;
+            let _ = writeln!(
+                s,
+                "| {} | {label} | {range} | {} | {} | {:.2} | {} | {} | {:.3} | {:.2} | {} |",
+                m.preset.name,
+                mpa(c.tensile_strength),
+                mpa(c.cohesion),
+                c.friction_angle.to_degrees(),
+                mpa(m.flexural_reading.read(m.flexural_strength)),
+                mpa(m.compression.peak_stress),
+                100.0 * m.compression.peak_strain,
+                m.compression.region_modulus.unwrap_or(f64::NAN) / 1e9,
+                mpa(m.tension.peak_stress)
+            );
+        }
+        let t = &a.preset.targets;
+        if let Some(q) = a.preset.paper {
+            let _ = writeln!(
+                s,
+                "| {} | *the paper (PFC2D)* | | *{}* | *{}* | *{:.2}* | *{}* | *{}* | *{:.2}–{:.2}* | *{:.2}* | *{}* |",
+                a.preset.name,
+                mpa(q.tensile_strength),
+                mpa(q.cohesion),
+                q.friction_angle.to_degrees(),
+                mpa(t.flexural_strength),
+                mpa(t.compressive_strength),
+                100.0 * t.failure_strain[0],
+                100.0 * t.failure_strain[1],
+                t.elastic_modulus / 1e9,
+                mpa(q.tensile_prediction)
+            );
+        }
+    }
+    s.push_str("\nEach calibration's full report is in its sub-folder (`inversion/report.md`, `paper-family/report.md`).\n");
     s
 }

@@ -18,8 +18,8 @@ fn tiny_config() -> PipelineConfig {
     config.indentation_params.pairs = 3;
     config.indentation_params.inversion.alpha_step = 0.05;
     // two grid values far apart, so that Brent iterates inside the grid's bracket (the beam's
-    // flexural strength is about 1.9 σt with the 0.2 d50 installation gap, so the 8 MPa
-    // target needs σt near 4 MPa)
+    // ASTM flexural strength is about 1.9–2.5 σt with the 0.2 d50 installation gap, and the
+    // paper's one-punch reading of the 8 MPa target is an ASTM 16 MPa, so σt near 7 MPa)
     config.flexure.grid_tensile_strengths = vec![2e6, 30e6];
     config.compression.max_iterations = 3;
     config
@@ -36,7 +36,7 @@ fn quick_pipeline_runs_end_to_end_and_writes_its_outputs() {
         "tiny pipeline {:.1} s: sigma_t {:.3} MPa -> {:.3} MPa (target {}), {:?} after {} evaluations; c {:.1} MPa -> compression {:.1} MPa; tension {:.2} MPa",
         t.elapsed().as_secs_f64(),
         s.calibrated.tensile_strength / 1e6,
-        s.flexural_strength / 1e6,
+        s.flexural_strength_read / 1e6,
         preset.targets.flexural_strength / 1e6,
         s.flexure_root.stop,
         s.flexure_root.evaluations.len(),
@@ -69,6 +69,13 @@ fn quick_pipeline_runs_end_to_end_and_writes_its_outputs() {
     // tolerance (the 224-grain beam's peak is discontinuous in sigma_t: on seed 11 it goes
     // 7.92 -> 8.18 MPa between sigma_t 4.348 and 4.365 MPa) and reports the nearer side
     let root = &s.flexure_root;
+    // the root finder's target is the ASTM strength that reads as the target
+    assert_eq!(
+        root.target.to_bits(),
+        s.flexural_reading
+            .astm_target(preset.targets.flexural_strength)
+            .to_bits()
+    );
     if let Some([below, above]) = root.jump_across_target() {
         eprintln!("flexure response jumps across the target: {below:?} / {above:?}");
         assert!(below.response < root.target && above.response > root.target);
@@ -81,8 +88,17 @@ fn quick_pipeline_runs_end_to_end_and_writes_its_outputs() {
         assert!((root.response - root.target).abs() <= (nearer.response - root.target).abs());
     } else {
         assert!(root.within_tolerance(), "{:?}", root.evaluations);
+        // the root works on the ASTM strength: one punch's reading of it meets the target
+        assert_eq!(
+            s.flexural_reading,
+            flexural_reading::FlexuralReading::OnePunch
+        );
+        assert_eq!(
+            s.flexural_strength_read.to_bits(),
+            (0.5 * s.flexural_strength).to_bits()
+        );
         assert!(
-            (s.flexural_strength - preset.targets.flexural_strength).abs()
+            (s.flexural_strength - 2.0 * preset.targets.flexural_strength).abs()
                 <= root.params.response_tolerance
         );
     }
