@@ -10,7 +10,7 @@ pub mod math;
 pub mod particles;
 pub mod phase;
 
-pub use atomic_write::write_atomic;
+pub use atomic_write::{sync_folder, write_atomic, write_atomic_with};
 pub use error::CoreError;
 pub use ids::{ContactId, ParticleId, WallId};
 pub use math::{Real, Vec2, cross, perp};
