@@ -360,6 +360,45 @@ pub struct GenesisRecord {
     pub law: FlatJointedMaterial,
 }
 
+/// Checked on every load: the parameters ([`GenesisParams::validate`]); the law, rebuilt
+/// from its parameters through the validating constructors and required to equal the stored
+/// one (a deserialised law bypasses [`FlatJoint::new`], so a file could carry a negative
+/// strength or a friction tangent that does not match its angle); and the report's measured
+/// values finite and non-negative.
+impl crate::specimen::Provenance for GenesisRecord {
+    fn validate(&self) -> Result<(), PackingError> {
+        let bad = |m: String| PackingError::InvalidSpecimen(format!("provenance: {m}"));
+        self.params.validate()?;
+        let joint =
+            FlatJoint::new(*self.law.joint.params()).map_err(|e| bad(format!("law.joint: {e}")))?;
+        if joint != self.law.joint {
+            return Err(bad(
+                "law.joint: its derived friction tangent does not match its friction angle".into(),
+            ));
+        }
+        let linear = LinearLaw::new(*self.law.linear.params())
+            .map_err(|e| bad(format!("law.linear: {e}")))?;
+        if linear != self.law.linear {
+            return Err(bad("law.linear does not rebuild to itself".into()));
+        }
+        let r = &self.report;
+        for (name, v) in [
+            ("report.solid_fraction", r.solid_fraction),
+            ("report.area_fraction", r.area_fraction),
+            ("report.coordination", r.coordination),
+            ("report.installation_gap", r.installation_gap),
+            ("report.joints_per_particle", r.joints_per_particle),
+            ("report.cap", r.cap),
+            ("report.seconds", r.seconds),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(bad(format!("{name} = {v} must be finite and >= 0")));
+            }
+        }
+        Ok(())
+    }
+}
+
 /// A genesis specimen.
 pub type GeneratedSpecimen = Specimen<MaterialContact, GenesisRecord>;
 

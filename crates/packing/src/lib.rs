@@ -22,6 +22,6 @@ pub use genesis::{
 pub use mixture::{Mixture, PhaseSpec};
 pub use presets::{Geometry, Paste, SpecimenPreset, paper_mixture};
 pub use specimen::{
-    SPECIMEN_BINARY_FORMAT, SPECIMEN_FORMAT, SPECIMEN_MAGIC, Specimen, SpecimenContact,
+    Provenance, SPECIMEN_BINARY_FORMAT, SPECIMEN_FORMAT, SPECIMEN_MAGIC, Specimen, SpecimenContact,
     largest_joint_cluster, write_atomic,
 };

@@ -26,6 +26,20 @@ pub const SPECIMEN_BINARY_FORMAT: u32 = 2;
 /// by this crate.
 pub const SPECIMEN_FORMAT: u32 = 1;
 
+/// A specimen's provenance record, checked whenever a specimen is loaded (a record read from
+/// a file is as untrusted as the particles it describes).
+pub trait Provenance {
+    /// Checks the record; the error names the field and what it must be.
+    fn validate(&self) -> Result<(), PackingError>;
+}
+
+/// No record: nothing to check.
+impl Provenance for () {
+    fn validate(&self) -> Result<(), PackingError> {
+        Ok(())
+    }
+}
+
 /// One contact of a specimen: the particle indices (i < j) and the law state.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SpecimenContact<S> {
@@ -123,7 +137,7 @@ impl<S, P> Specimen<S, P> {
     }
 }
 
-impl<S: Serialize + DeserializeOwned, P: Serialize + DeserializeOwned> Specimen<S, P> {
+impl<S: Serialize + DeserializeOwned, P: Serialize + DeserializeOwned + Provenance> Specimen<S, P> {
     /// Writes the specimen as pretty JSON to `path` (via a temporary file and a rename, so an
     /// interrupted write never leaves a truncated file).
     pub fn save_json(&self, path: &Path) -> Result<(), PackingError> {
@@ -132,7 +146,8 @@ impl<S: Serialize + DeserializeOwned, P: Serialize + DeserializeOwned> Specimen<
         write_atomic(path, &text)
     }
 
-    /// Reads and validates a JSON specimen.
+    /// Reads and validates a JSON specimen (layout, particles, contacts and the provenance
+    /// record, [`Provenance::validate`]).
     pub fn load_json(path: &Path) -> Result<Self, PackingError> {
         Self::decode_json(&read(path)?, &path.display().to_string())
     }
@@ -146,8 +161,21 @@ impl<S: Serialize + DeserializeOwned, P: Serialize + DeserializeOwned> Specimen<
     fn decode_json(bytes: &[u8], origin: &str) -> Result<Self, PackingError> {
         let s: Self = serde_json::from_slice(bytes)
             .map_err(|e| PackingError::InvalidSpecimen(format!("{origin}: {e}")))?;
-        s.validate()?;
+        s.validate_loaded(origin)?;
         Ok(s)
+    }
+
+    /// [`Specimen::validate`] and the record's [`Provenance::validate`], the message prefixed
+    /// with where the specimen came from.
+    fn validate_loaded(&self, origin: &str) -> Result<(), PackingError> {
+        self.validate()
+            .and_then(|()| self.provenance.validate())
+            .map_err(|e| match e {
+                PackingError::InvalidSpecimen(m) => {
+                    PackingError::InvalidSpecimen(format!("{origin}: {m}"))
+                }
+                other => other,
+            })
     }
 
     /// The specimen as binary file bytes: [`SPECIMEN_MAGIC`] (8 bytes),
@@ -202,7 +230,7 @@ impl<S: Serialize + DeserializeOwned, P: Serialize + DeserializeOwned> Specimen<
         }
         let (s, _rest): (Self, &[u8]) = postcard::take_from_bytes(&bytes[12..])
             .map_err(|e| PackingError::InvalidSpecimen(format!("{origin}: {e}")))?;
-        s.validate()?;
+        s.validate_loaded(origin)?;
         Ok(s)
     }
 }
@@ -214,9 +242,9 @@ fn read(path: &Path) -> Result<Vec<u8>, PackingError> {
     })
 }
 
-/// Writes `bytes` to a temporary file next to `path`, syncs it and renames it over `path`
-/// ([`mesodem_core::write_atomic`], with the error as a [`PackingError::Io`]); on failure the
-/// old file is untouched and no temporary file is left.
+/// Writes `bytes` to a temporary file next to `path`, syncs it, renames it over `path` and
+/// syncs the folder: [`mesodem_core::write_atomic`] (the one implementation), with the error as
+/// a [`PackingError::Io`]; on failure the old file is untouched and no temporary file is left.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), PackingError> {
     mesodem_core::write_atomic(path, bytes).map_err(|source| PackingError::Io {
         path: path.display().to_string(),
