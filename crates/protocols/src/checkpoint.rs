@@ -28,9 +28,11 @@
 //! configuration) and consistent with the scene; every failure is a typed
 //! [`CheckpointError`], never a panic.
 //!
-//! The fingerprint covers the protocol, the specimen (particles, contacts, outline) and the
-//! configuration except `run.checkpoint` and `run.threads` (results do not depend on the
-//! thread count). The contact laws are not part of it: resume with the same laws.
+//! The fingerprint covers the protocol, the specimen (particles, contacts, outline), the
+//! contact laws (the specimen's law and the rig's wall law, their parameters as serialised)
+//! and the configuration except `run.checkpoint` and `run.threads` (results do not depend on
+//! the thread count). A checkpoint written under other strengths, stiffnesses or friction is
+//! refused as [`CheckpointError::OtherRun`].
 
 use std::path::{Path, PathBuf};
 
@@ -562,6 +564,26 @@ impl Checkpointer {
         }
         Ok(p)
     }
+}
+
+/// The contact laws as they enter a checkpoint fingerprint: `law` and `wall_law` in postcard
+/// (empty without a checkpoint, where no fingerprint is made).
+pub(crate) fn law_identity<A: Serialize, B: Serialize>(
+    checkpoint: Option<&CheckpointConfig>,
+    law: &A,
+    wall_law: &B,
+) -> Result<Vec<u8>, ProtocolError> {
+    let Some(config) = checkpoint else {
+        return Ok(Vec::new());
+    };
+    postcard::to_stdvec(&(law, wall_law)).map_err(|e| {
+        self_error(
+            config,
+            CheckpointError::Decode {
+                message: e.to_string(),
+            },
+        )
+    })
 }
 
 /// The part of a specimen a checkpoint fingerprint covers: particles, contacts, outline.

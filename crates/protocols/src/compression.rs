@@ -15,7 +15,7 @@ use mesodem_scene::{CompressionScene, Scene, WallSet};
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
-use crate::checkpoint::{Checkpointer, Progress, specimen_identity};
+use crate::checkpoint::{Checkpointer, Progress, law_identity, specimen_identity};
 use crate::error::{fraction, in_range, positive};
 use crate::loading_loop::{Observers, Ramp, Sample, Saver, StopRule, drive};
 use crate::measurements::{secant, secant_window};
@@ -161,9 +161,9 @@ pub fn run_compression<L, WL, P>(
     config: &CompressionConfig,
 ) -> Result<CompressionResult, ProtocolError>
 where
-    L: ContactLaw,
+    L: ContactLaw + Serialize,
     L::State: Serialize + DeserializeOwned,
-    WL: ContactLaw,
+    WL: ContactLaw + Serialize,
     WL::State: Serialize + DeserializeOwned,
 {
     run_compression_observed(specimen, law, wall_law, config, &mut [])
@@ -180,12 +180,13 @@ pub fn run_compression_observed<L, WL, P>(
     observers: &mut Observers<'_, CompressionScene<L, WL>>,
 ) -> Result<CompressionResult, ProtocolError>
 where
-    L: ContactLaw,
+    L: ContactLaw + Serialize,
     L::State: Serialize + DeserializeOwned,
-    WL: ContactLaw,
+    WL: ContactLaw + Serialize,
     WL::State: Serialize + DeserializeOwned,
 {
     config.validate()?;
+    let laws = law_identity(config.run.checkpoint.as_ref(), &law, &wall_law)?;
     let identity = CompressionConfig {
         run: config.run.identity(),
         ..config.clone()
@@ -193,7 +194,7 @@ where
     let ck = Checkpointer::new(
         config.run.checkpoint.as_ref(),
         "compression",
-        &(identity, specimen_identity(specimen)),
+        &(identity, specimen_identity(specimen), laws),
     )?;
     let prep = prepare(specimen)?;
     let run = &config.run;

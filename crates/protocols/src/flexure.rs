@@ -18,7 +18,7 @@ use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
 use crate::beam_theory::{flexural_strain, flexural_stress};
-use crate::checkpoint::{Checkpointer, Progress, specimen_identity};
+use crate::checkpoint::{Checkpointer, Progress, law_identity, specimen_identity};
 use crate::compression::validate_window;
 use crate::error::{fraction, in_range, positive};
 use crate::loading_loop::{Observers, Ramp, Sample, Saver, StopRule, drive};
@@ -236,9 +236,9 @@ pub fn run_flexure<L, WL, P>(
     config: &FlexureConfig,
 ) -> Result<FlexureResult, ProtocolError>
 where
-    L: ContactLaw + Clone,
+    L: ContactLaw + Clone + Serialize,
     L::State: Serialize + DeserializeOwned,
-    WL: ContactLaw + Clone,
+    WL: ContactLaw + Clone + Serialize,
     WL::State: Serialize + DeserializeOwned,
 {
     run_flexure_observed(specimen, law, wall_law, config, &mut [])
@@ -255,12 +255,13 @@ pub fn run_flexure_observed<L, WL, P>(
     observers: &mut Observers<'_, FlexureScene<L, WL>>,
 ) -> Result<FlexureResult, ProtocolError>
 where
-    L: ContactLaw + Clone,
+    L: ContactLaw + Clone + Serialize,
     L::State: Serialize + DeserializeOwned,
-    WL: ContactLaw + Clone,
+    WL: ContactLaw + Clone + Serialize,
     WL::State: Serialize + DeserializeOwned,
 {
     config.validate()?;
+    let laws = law_identity(config.run.checkpoint.as_ref(), &law, &wall_law)?;
     let prep = prepare(specimen)?;
     let run = &config.run;
     let width = prep.max.x - prep.min.x;
@@ -329,7 +330,7 @@ where
     let ck = Checkpointer::new(
         run.checkpoint.as_ref(),
         "flexure",
-        &(identity, specimen_identity(specimen)),
+        &(identity, specimen_identity(specimen), laws),
     )?;
     let loaded = match &ck {
         Some(ck) => ck

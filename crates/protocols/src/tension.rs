@@ -15,7 +15,7 @@ use mesodem_scene::{Grips, Scene, TensionScene};
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
-use crate::checkpoint::{Checkpointer, Progress, specimen_identity};
+use crate::checkpoint::{Checkpointer, Progress, law_identity, specimen_identity};
 use crate::compression::validate_window;
 use crate::error::{fraction, in_range};
 use crate::loading_loop::{Observers, Ramp, Sample, Saver, StopRule, drive};
@@ -152,7 +152,7 @@ pub fn run_tension<L, P>(
     config: &TensionConfig,
 ) -> Result<TensionResult, ProtocolError>
 where
-    L: ContactLaw,
+    L: ContactLaw + Serialize,
     L::State: Serialize + DeserializeOwned,
 {
     run_tension_observed(specimen, law, config, &mut [])
@@ -168,10 +168,11 @@ pub fn run_tension_observed<L, P>(
     observers: &mut Observers<'_, TensionScene<L>>,
 ) -> Result<TensionResult, ProtocolError>
 where
-    L: ContactLaw,
+    L: ContactLaw + Serialize,
     L::State: Serialize + DeserializeOwned,
 {
     config.validate()?;
+    let laws = law_identity(config.run.checkpoint.as_ref(), &law, &())?;
     let identity = TensionConfig {
         run: config.run.identity(),
         ..config.clone()
@@ -179,7 +180,7 @@ where
     let ck = Checkpointer::new(
         config.run.checkpoint.as_ref(),
         "tension",
-        &(identity, specimen_identity(specimen)),
+        &(identity, specimen_identity(specimen), laws),
     )?;
     let prep = prepare(specimen)?;
     let run = &config.run;

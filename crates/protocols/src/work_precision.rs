@@ -240,9 +240,9 @@ impl LabTest {
 
     fn run<L, WL, P>(&self, case: &Case<L, WL, P>) -> Result<(Measurements, u64), ProtocolError>
     where
-        L: ContactLaw + Clone,
+        L: ContactLaw + Clone + Serialize,
         L::State: Serialize + DeserializeOwned,
-        WL: ContactLaw + Clone,
+        WL: ContactLaw + Clone + Serialize,
         WL::State: Serialize + DeserializeOwned,
     {
         let (sp, law, wl) = (&case.specimen, case.law.clone(), case.wall_law.clone());
@@ -533,9 +533,9 @@ pub fn run_sweep<L, WL, P, F>(
     observe: impl FnMut(&SweepRow),
 ) -> Result<SweepReport, ProtocolError>
 where
-    L: ContactLaw + Clone,
+    L: ContactLaw + Clone + Serialize,
     L::State: Serialize + DeserializeOwned,
-    WL: ContactLaw + Clone,
+    WL: ContactLaw + Clone + Serialize,
     WL::State: Serialize + DeserializeOwned,
     F: FnMut(&Setting) -> Result<Case<L, WL, P>, ProtocolError>,
 {
@@ -572,9 +572,9 @@ pub fn extend_sweep<L, WL, P, F>(
     observe: impl FnMut(&SweepRow),
 ) -> Result<(), ProtocolError>
 where
-    L: ContactLaw + Clone,
+    L: ContactLaw + Clone + Serialize,
     L::State: Serialize + DeserializeOwned,
-    WL: ContactLaw + Clone,
+    WL: ContactLaw + Clone + Serialize,
     WL::State: Serialize + DeserializeOwned,
     F: FnMut(&Setting) -> Result<Case<L, WL, P>, ProtocolError>,
 {
@@ -596,9 +596,9 @@ fn run_plan<L, WL, P, F>(
     mut observe: impl FnMut(&SweepRow),
 ) -> Result<(), ProtocolError>
 where
-    L: ContactLaw + Clone,
+    L: ContactLaw + Clone + Serialize,
     L::State: Serialize + DeserializeOwned,
-    WL: ContactLaw + Clone,
+    WL: ContactLaw + Clone + Serialize,
     WL::State: Serialize + DeserializeOwned,
     F: FnMut(&Setting) -> Result<Case<L, WL, P>, ProtocolError>,
 {
