@@ -5,7 +5,11 @@
 //!
 //! Usage: `cargo run --release --example paper -- [--quick] [--scale standard|paper]
 //! [--out DIR] [--seed N] [--threads N] [--indentation DIR] [--family inversion|paper]
-//! [--paper-grid] [--mixture FILE]… [--frames N] [--quiet]` (`--help` for all).
+//! [--paper-grid] [--mixture FILE]… [--frames N] [--quiet] [--resume DIR]` (`--help` for all).
+//!
+//! Inputs, the output folder and the thread count are checked before any DEM work; every
+//! finished stage and run goes into `DIR/resume/` as it completes, and `--resume DIR` (with
+//! the same other flags) continues a run that was cut off (`docs/robustness.md`).
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -13,9 +17,11 @@ use std::time::Instant;
 use clap::{Parser, ValueEnum};
 use mesodem_calibration::indentation_stage::{FamilySource, IndentationSource};
 use mesodem_calibration::outputs::{write_outputs, write_series};
-use mesodem_calibration::pipeline::{PipelineConfig, run_mixtures};
+use mesodem_calibration::pipeline::{PipelineConfig, run_mixtures_in};
+use mesodem_calibration::preflight;
 use mesodem_calibration::progress::for_stdout;
 use mesodem_calibration::report::RunMeta;
+use mesodem_calibration::resume::ResumeMode;
 use mesodem_calibration::specimens::SpecimenScale;
 use mesodem_calibration::{CalibrationError, MixturePreset};
 
@@ -74,6 +80,10 @@ struct Args {
     /// No progress output (bars on a terminal, one line per stage and run otherwise).
     #[arg(long)]
     quiet: bool,
+    /// Continue the run whose output folder is DIR (instead of --out) from its finished
+    /// stages and runs; refused if any input changed.
+    #[arg(long, value_name = "DIR", conflicts_with = "out")]
+    resume: Option<PathBuf>,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -87,9 +97,7 @@ enum Error {
 fn run() -> Result<(), Error> {
     let args = Args::parse();
     let start = Instant::now();
-    let threads = args
-        .threads
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, usize::from));
+    let threads = preflight::thread_count(args.threads)?;
     rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build_global()
@@ -117,23 +125,33 @@ fn run() -> Result<(), Error> {
             .map(|p| MixturePreset::from_file(p))
             .collect::<Result<Vec<_>, _>>()?
     };
+    let (out, mode) = match &args.resume {
+        Some(dir) => (dir.clone(), ResumeMode::Continue),
+        None => (args.out.clone(), ResumeMode::Fresh),
+    };
+    preflight::preflight(&presets, &config, &out)?;
     println!(
-        "mesodem paper pipeline: {} mixture(s), {scale:?} specimens, seed {}, {threads} thread(s)",
+        "mesodem paper pipeline: {} mixture(s), {scale:?} specimens, seed {}, {threads} thread(s){}",
         presets.len(),
-        args.seed
+        args.seed,
+        if args.resume.is_some() {
+            ", resumed"
+        } else {
+            ""
+        }
     );
     let progress = for_stdout(args.quiet);
-    let results = run_mixtures(&presets, &config, progress.as_ref())?;
+    let results = run_mixtures_in(&presets, &config, progress.as_ref(), &out, mode)?;
     let meta = RunMeta {
         command: std::env::args().collect::<Vec<_>>().join(" "),
         threads,
         wall_seconds: start.elapsed().as_secs_f64(),
         version: env!("CARGO_PKG_VERSION").to_string(),
     };
-    let mut files = write_outputs(&args.out, &results, &meta)?;
+    let mut files = write_outputs(&out, &results, &meta)?;
     if args.frames > 0 {
         files.extend(write_series(
-            &args.out,
+            &out,
             &results,
             args.frames,
             progress.as_ref(),
@@ -159,7 +177,7 @@ fn run() -> Result<(), Error> {
     println!(
         "{} files in {} ({:.1} s)",
         files.len(),
-        args.out.display(),
+        out.display(),
         start.elapsed().as_secs_f64()
     );
     Ok(())

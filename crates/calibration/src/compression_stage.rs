@@ -11,7 +11,7 @@
 use mesodem_packing::GeneratedSpecimen;
 use serde::{Deserialize, Serialize};
 
-use crate::dem_runs::{Protocol, RunContext, RunOutcome, RunRecord, run_protocol};
+use crate::dem_runs::{Protocol, RunContext, RunOutcome, RunRecord};
 use crate::error::{CalibrationError, Result, positive};
 use crate::indentation_stage::CohesionFriction;
 use crate::root_finding::{Response, RootFinderParams, RootResult, find_root};
@@ -89,7 +89,7 @@ impl Response for CompressionResponse<'_> {
             cohesion: p.cohesion,
             friction_angle: p.friction_angle,
         };
-        let o = run_protocol(Protocol::Compression, self.prism, &st, self.ctx.settings)?;
+        let o = self.ctx.run(Protocol::Compression, self.prism, &st)?;
         self.ctx.progress.advance(
             self.stage,
             &format!(

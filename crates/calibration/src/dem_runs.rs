@@ -145,13 +145,45 @@ impl ProtocolSettings {
     }
 }
 
-/// What every stage's runs share: the rig settings and where progress goes.
+/// What every stage's runs share: the rig settings, where progress goes, and the ledger that
+/// keeps finished runs (a resumable pipeline, [`crate::resume`]).
 #[derive(Clone, Copy)]
 pub struct RunContext<'a> {
     /// Rig settings.
     pub settings: &'a ProtocolSettings,
     /// Progress receiver.
     pub progress: &'a dyn crate::progress::Progress,
+    /// Where finished runs are kept and looked up; `None`: every run is made afresh.
+    pub ledger: Option<&'a crate::resume::MixtureLedger>,
+}
+
+impl<'a> RunContext<'a> {
+    /// A context without a ledger.
+    #[must_use]
+    pub fn new(
+        settings: &'a ProtocolSettings,
+        progress: &'a dyn crate::progress::Progress,
+    ) -> Self {
+        Self {
+            settings,
+            progress,
+            ledger: None,
+        }
+    }
+
+    /// Runs `protocol` on `specimen` at `s` ([`run_protocol`]), or takes it from the ledger
+    /// ([`crate::resume::MixtureLedger::run`]: the same outcome, bit for bit).
+    pub fn run(
+        &self,
+        protocol: Protocol,
+        specimen: &GeneratedSpecimen,
+        s: &Strengths,
+    ) -> Result<RunOutcome> {
+        match self.ledger {
+            Some(l) => l.run(protocol, specimen, s, self.settings),
+            None => run_protocol(protocol, specimen, s, self.settings),
+        }
+    }
 }
 
 /// The compact record of one run.

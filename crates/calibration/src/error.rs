@@ -132,6 +132,16 @@ pub enum CalibrationError {
         /// The reason.
         message: String,
     },
+    /// A resume folder cannot be used (nothing to resume, another format, changed inputs, a
+    /// damaged entry).
+    #[error(transparent)]
+    Resume(#[from] crate::resume::ResumeError),
+    /// The thread count is not admissible.
+    #[error("--threads {value}: at least 1 worker thread is needed")]
+    Threads {
+        /// The count given.
+        value: usize,
+    },
     /// An input file could not be read or parsed.
     #[error("cannot read {path}: {message}")]
     Input {

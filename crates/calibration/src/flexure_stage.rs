@@ -15,9 +15,7 @@ use mesodem_packing::GeneratedSpecimen;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::dem_runs::{
-    Protocol, ProtocolSettings, RunContext, RunOutcome, RunRecord, run_protocol,
-};
+use crate::dem_runs::{Protocol, RunContext, RunOutcome, RunRecord};
 use crate::error::{Result, positive};
 use crate::indentation_stage::CohesionFriction;
 use crate::progress::Progress;
@@ -96,7 +94,7 @@ pub fn flexure_grid(
     ctx: &RunContext<'_>,
     stage: &str,
 ) -> Result<Vec<RunRecord>> {
-    let (settings, progress) = (ctx.settings, ctx.progress);
+    let progress = ctx.progress;
     let jobs: Vec<Strengths> = pairs
         .iter()
         .flat_map(|p| {
@@ -111,7 +109,7 @@ pub fn flexure_grid(
     let out: Result<Vec<RunRecord>> = jobs
         .par_iter()
         .map(|s| {
-            let r = run_protocol(Protocol::Flexure, beam, s, settings).map(|o| o.record);
+            let r = ctx.run(Protocol::Flexure, beam, s).map(|o| o.record);
             if let Ok(rec) = &r {
                 progress.advance(stage, &describe(rec));
             }
@@ -150,7 +148,7 @@ pub struct FlexureMatch {
 struct FlexureResponse<'a> {
     beam: &'a GeneratedSpecimen,
     pair: CohesionFriction,
-    settings: &'a ProtocolSettings,
+    ctx: &'a RunContext<'a>,
     known: Vec<(f64, f64)>,
     runs: Vec<RunOutcome>,
     progress: &'a dyn Progress,
@@ -176,7 +174,7 @@ impl Response for FlexureResponse<'_> {
             cohesion: self.pair.cohesion,
             friction_angle: self.pair.friction_angle,
         };
-        let o = run_protocol(Protocol::Flexure, self.beam, &s, self.settings)?;
+        let o = self.ctx.run(Protocol::Flexure, self.beam, &s)?;
         self.progress.advance(self.stage, &describe(&o.record));
         let y = o.record.peak_stress;
         self.runs.push(o);
@@ -195,7 +193,7 @@ pub fn match_tensile_strength(
     ctx: &RunContext<'_>,
     stage: &str,
 ) -> Result<FlexureMatch> {
-    let (settings, progress) = (ctx.settings, ctx.progress);
+    let progress = ctx.progress;
     params.validate()?;
     positive("flexure target", target)?;
     let mut known: Vec<(f64, f64)> = grid
@@ -208,7 +206,7 @@ pub fn match_tensile_strength(
     let mut resp = FlexureResponse {
         beam,
         pair,
-        settings,
+        ctx,
         known: known.clone(),
         runs: Vec::new(),
         progress,
@@ -254,7 +252,7 @@ pub fn match_tensile_strength(
                 cohesion: pair.cohesion,
                 friction_angle: pair.friction_angle,
             };
-            let o = run_protocol(Protocol::Flexure, beam, &s, settings)?;
+            let o = ctx.run(Protocol::Flexure, beam, &s)?;
             runs.push(o.clone());
             o
         }

@@ -22,8 +22,11 @@ use crate::indentation_stage::{
 };
 use crate::mixture_preset::MixturePreset;
 use crate::progress::Progress;
+use crate::resume::{MixtureLedger, ResumeFolder, ResumeMode};
 use crate::root_finding::RootResult;
-use crate::specimens::{MixtureSpecimens, SpecimenScale, Strengths, mixture_specimens};
+use crate::specimens::{
+    MixtureSpecimens, SpecimenScale, Strengths, beam_specimen, mixture_specimens, prism_specimen,
+};
 use crate::tension_stage::predict_tension;
 
 /// Settings of a pipeline run.
@@ -213,6 +216,18 @@ pub fn run_mixture(
     config: &PipelineConfig,
     progress: &dyn Progress,
 ) -> Result<MixtureCalibration> {
+    run_mixture_with(preset, config, progress, None)
+}
+
+/// [`run_mixture`] with every finished stage and run kept in `ledger` and taken from it when
+/// already there ([`crate::resume`]): the result is bitwise that of [`run_mixture`], wall
+/// times of the stages aside.
+pub fn run_mixture_with(
+    preset: &MixturePreset,
+    config: &PipelineConfig,
+    progress: &dyn Progress,
+    ledger: Option<&MixtureLedger>,
+) -> Result<MixtureCalibration> {
     preset.validate()?;
     config.flexure.validate()?;
     let t0 = Instant::now();
@@ -230,7 +245,11 @@ pub fn run_mixture(
         .indentation
         .clone()
         .unwrap_or(IndentationSource::Synthetic { seed: config.seed });
-    let mut ind = indentation_stage(&source, &preset.indentation, &config.indentation_params)?;
+    let stage_a = || indentation_stage(&source, &preset.indentation, &config.indentation_params);
+    let mut ind = match ledger {
+        Some(l) => l.cached("indentation", stage_a)?,
+        None => stage_a()?,
+    };
     let inversion_family_range = family_range(&ind.family);
     if config.family == FamilySource::Paper {
         let paper = preset.paper.ok_or(crate::CalibrationError::MissingInput {
@@ -243,14 +262,38 @@ pub fn run_mixture(
     lap("indentation", &mut t);
 
     progress.begin(&format!("{name} genesis"), 2);
-    let mut specimens = mixture_specimens(preset, config.scale, config.seed)?;
+    let mut specimens = match ledger {
+        Some(l) => {
+            let (scale, seed) = (config.scale, config.seed);
+            MixtureSpecimens {
+                beam: l.specimen("beam", || beam_specimen(preset, scale, seed))?,
+                prism: l.specimen("prism", || prism_specimen(preset, scale, seed))?,
+                scale,
+            }
+        }
+        None => mixture_specimens(preset, config.scale, config.seed)?,
+    };
     progress.advance(&format!("{name} genesis"), "beam and prism");
     progress.end(&format!("{name} genesis"));
     lap("genesis", &mut t);
 
-    let deformability = match &config.deformability {
-        Some(params) => Some(calibrate_mixture_specimens(preset, &mut specimens, params)?),
-        None => None,
+    let deformability = match (&config.deformability, ledger) {
+        (Some(params), Some(l)) => {
+            let scale = specimens.scale;
+            let MixtureSpecimens { beam, prism, .. } = &mut specimens;
+            Some(l.deformed(beam, prism, |beam, prism| {
+                let mut both = MixtureSpecimens {
+                    beam: beam.clone(),
+                    prism: prism.clone(),
+                    scale,
+                };
+                let d = calibrate_mixture_specimens(preset, &mut both, params)?;
+                (*beam, *prism) = (both.beam, both.prism);
+                Ok(d)
+            })?)
+        }
+        (Some(params), None) => Some(calibrate_mixture_specimens(preset, &mut specimens, params)?),
+        (None, _) => None,
     };
     lap("deformability", &mut t);
 
@@ -258,8 +301,8 @@ pub fn run_mixture(
         ProtocolSettings::paper(config.scale, preset.dem.damping, preset.dem.friction)
     });
     let ctx = RunContext {
-        settings: &settings,
-        progress,
+        ledger,
+        ..RunContext::new(&settings, progress)
     };
     let targets = &preset.targets;
     let (grid, flex) = flexure_stage(
@@ -382,5 +425,31 @@ pub fn run_mixtures(
     presets
         .par_iter()
         .map(|p| run_mixture(p, config, progress))
+        .collect()
+}
+
+/// [`run_mixtures`] resumable: every finished stage and run is kept in the ledger of the
+/// output folder `out` (`<out>/resume/`, [`crate::resume`]) as it completes. With
+/// [`ResumeMode::Continue`] a pipeline that was cut off continues from what the ledger holds
+/// (refused with [`crate::resume::ResumeError`] if the inputs changed); the result is bitwise
+/// that of an uninterrupted run, the stages' wall times aside.
+pub fn run_mixtures_in(
+    presets: &[MixturePreset],
+    config: &PipelineConfig,
+    progress: &dyn Progress,
+    out: &std::path::Path,
+    mode: ResumeMode,
+) -> Result<Vec<MixtureCalibration>> {
+    use rayon::prelude::*;
+    let folder = ResumeFolder::open(out, presets, config, mode)?;
+    let ledgers = presets
+        .iter()
+        .enumerate()
+        .map(|(k, p)| folder.mixture(k, p))
+        .collect::<Result<Vec<_>>>()?;
+    presets
+        .par_iter()
+        .zip(&ledgers)
+        .map(|(p, l)| run_mixture_with(p, config, progress, Some(l)))
         .collect()
 }

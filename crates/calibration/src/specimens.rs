@@ -139,12 +139,34 @@ pub fn mixture_specimens(
     scale: SpecimenScale,
     seed: u64,
 ) -> Result<MixtureSpecimens> {
-    let median = scale.paste_median();
     Ok(MixtureSpecimens {
-        beam: make(preset, scale.beam(), median, seed)?,
-        prism: make(preset, scale.prism(), median, seed.wrapping_add(1))?,
+        beam: beam_specimen(preset, scale, seed)?,
+        prism: prism_specimen(preset, scale, seed)?,
         scale,
     })
+}
+
+/// The beam of [`mixture_specimens`] alone.
+pub fn beam_specimen(
+    preset: &MixturePreset,
+    scale: SpecimenScale,
+    seed: u64,
+) -> Result<TestSpecimen> {
+    make(preset, scale.beam(), scale.paste_median(), seed)
+}
+
+/// The prism of [`mixture_specimens`] alone.
+pub fn prism_specimen(
+    preset: &MixturePreset,
+    scale: SpecimenScale,
+    seed: u64,
+) -> Result<TestSpecimen> {
+    make(
+        preset,
+        scale.prism(),
+        scale.paste_median(),
+        seed.wrapping_add(1),
+    )
 }
 
 /// The bond strengths of a run (paper Table 4's calibrated entries).

@@ -3,7 +3,7 @@
 
 use mesodem_packing::GeneratedSpecimen;
 
-use crate::dem_runs::{Protocol, RunContext, RunOutcome, run_protocol};
+use crate::dem_runs::{Protocol, RunContext, RunOutcome};
 use crate::error::Result;
 use crate::specimens::Strengths;
 
@@ -15,7 +15,7 @@ pub fn predict_tension(
     stage: &str,
 ) -> Result<RunOutcome> {
     ctx.progress.begin(stage, 1);
-    let o = run_protocol(Protocol::Tension, prism, strengths, ctx.settings);
+    let o = ctx.run(Protocol::Tension, prism, strengths);
     if let Ok(o) = &o {
         ctx.progress.advance(
             stage,

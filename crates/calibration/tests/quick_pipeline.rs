@@ -216,10 +216,7 @@ fn grid_results_do_not_depend_on_the_thread_count() {
     let preset = MixturePreset::m20l30();
     let sp = mixture_specimens(&preset, SpecimenScale::Quick, 5).unwrap();
     let settings = ProtocolSettings::paper(SpecimenScale::Quick, 0.1, 0.0);
-    let ctx = RunContext {
-        settings: &settings,
-        progress: &NoProgress,
-    };
+    let ctx = RunContext::new(&settings, &NoProgress);
     let pairs: Vec<CohesionFriction> = [(100e6, 0.1), (150e6, 0.2)]
         .iter()
         .map(|&(c, phi)| CohesionFriction {
