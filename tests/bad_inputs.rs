@@ -1,6 +1,7 @@
 //! The bad-input catalogue: each entry is an invalid input to the public API or a file format
 //! and the exact error variant it must produce. Nothing here may panic.
 
+use std::io::Write as _;
 use std::path::PathBuf;
 
 use mesodem::contact::{
@@ -360,4 +361,200 @@ fn protocol_configuration_files() {
         FlexureConfig::from_toml_file(&temp("no_such_config.toml")),
         Err(ProtocolError::Io { .. })
     ));
+}
+
+/// Runs `f`, which must fail, and checks that it failed in under a second (these checks run
+/// before any DEM work, so a user learns of the mistake at once).
+fn fast<T: std::fmt::Debug, E>(what: &str, f: impl FnOnce() -> Result<T, E>) -> E {
+    let t = std::time::Instant::now();
+    let r = f();
+    let s = t.elapsed().as_secs_f64();
+    assert!(s < 1.0, "{what}: {s} s");
+    match r {
+        Ok(v) => panic!("{what}: accepted ({v:?})"),
+        Err(e) => e,
+    }
+}
+
+#[test]
+fn pipeline_inputs_before_any_dem_run() {
+    use mesodem_calibration::indentation_stage::IndentationSource;
+    use mesodem_calibration::pipeline::PipelineConfig;
+    use mesodem_calibration::preflight::{
+        check_indentation_folder, check_output_folder, preflight, thread_count,
+    };
+    use mesodem_calibration::{CalibrationError, MixturePreset, SpecimenScale};
+    let presets = [MixturePreset::m20l30()];
+    let config = PipelineConfig::paper(SpecimenScale::Quick, 1);
+    // 46: an output path that is a file
+    let file = temp("a_file");
+    std::fs::write(&file, b"x").unwrap();
+    let e = fast("output is a file", || preflight(&presets, &config, &file));
+    assert!(
+        matches!(&e, CalibrationError::Output { message, .. } if message.contains("is a file")),
+        "{e}"
+    );
+    // 47: an output folder that cannot be created (its parent is a file)
+    let e = fast("uncreatable output", || {
+        check_output_folder(&file.join("sub"))
+    });
+    assert!(
+        matches!(&e, CalibrationError::Output { message, .. } if message.contains("cannot create")),
+        "{e}"
+    );
+    // 48: --threads 0
+    assert!(matches!(
+        thread_count(Some(0)),
+        Err(CalibrationError::Threads { value: 0 })
+    ));
+    assert_eq!(thread_count(Some(3)).unwrap(), 3);
+    // 49: an indentation folder with an unreadable curve: file, line and column named
+    let dir = temp("curves");
+    std::fs::create_dir_all(&dir).unwrap();
+    let good = "Pd [nm],Fn [mN]\n".to_string()
+        + &(1..=40)
+            .map(|k| format!("{},{}\n", 10 * k, 0.01 * f64::from(k)))
+            .collect::<String>();
+    std::fs::write(dir.join("a.csv"), &good).unwrap();
+    std::fs::write(dir.join("b.csv"), good.replacen("30,0.03", "30,0.0x3", 1)).unwrap();
+    let e = fast("unreadable curve", || check_indentation_folder(&dir));
+    let text = e.to_string();
+    assert!(
+        text.contains("b.csv") && text.contains("line 4, column 2"),
+        "{text}"
+    );
+    let mut with_folder = config.clone();
+    with_folder.indentation = Some(IndentationSource::Folder(dir.clone()));
+    let out = temp("out_ok");
+    let e = fast("unreadable curve, whole preflight", || {
+        preflight(&presets, &with_folder, &out)
+    });
+    assert!(e.to_string().contains("b.csv"), "{e}");
+    // 50: a mixture TOML with a misspelt key names the line and column
+    let toml = temp("mixture.toml");
+    std::fs::write(&toml, "name = \"x\"\nnot_a_field = 1\n").unwrap();
+    let e = fast("mixture TOML", || MixturePreset::from_file(&toml));
+    assert!(e.to_string().contains("line"), "{e}");
+    // 51: an unusable flexure setting is refused before genesis
+    let mut bad = config.clone();
+    bad.flexure.bracket = [5e6, 1e6];
+    let e = fast("flexure bracket", || preflight(&presets, &bad, &out));
+    assert!(matches!(e, CalibrationError::InvalidValue { .. }), "{e}");
+}
+
+#[test]
+fn resume_folders() {
+    use mesodem_calibration::pipeline::PipelineConfig;
+    use mesodem_calibration::resume::{
+        MANIFEST, RESUME_DIR, RESUME_FORMAT, ResumeError, ResumeFolder, ResumeMode,
+    };
+    use mesodem_calibration::{CalibrationError, MixturePreset, SpecimenScale};
+    let presets = [MixturePreset::m20l30()];
+    let config = PipelineConfig::paper(SpecimenScale::Quick, 1);
+    let dir = temp("resume");
+    let _ = std::fs::remove_dir_all(&dir);
+    // 52: nothing to resume
+    let e = fast("no ledger", || {
+        ResumeFolder::open(&dir, &presets, &config, ResumeMode::Continue)
+    });
+    assert!(
+        matches!(e, CalibrationError::Resume(ResumeError::NoLedger { .. })),
+        "{e}"
+    );
+    ResumeFolder::open(&dir, &presets, &config, ResumeMode::Fresh).unwrap();
+    ResumeFolder::open(&dir, &presets, &config, ResumeMode::Continue).unwrap();
+    // 53: changed inputs, each named: seed, scale, a contact-law input, a pipeline setting
+    let mut seed = config.clone();
+    seed.seed = 2;
+    let mut scale = config.clone();
+    scale.scale = SpecimenScale::Standard;
+    let mut law = presets.clone();
+    law[0].dem.paste_modulus *= 2.0;
+    let mut setting = config.clone();
+    setting.compression.max_iterations += 1;
+    for (what, p, c) in [
+        ("seeds", &presets, &seed),
+        ("scale", &presets, &scale),
+        ("contact laws", &law, &config),
+        ("pipeline settings", &presets, &setting),
+    ] {
+        let e = fast(what, || {
+            ResumeFolder::open(&dir, p.as_slice(), c, ResumeMode::Continue)
+        });
+        match &e {
+            CalibrationError::Resume(ResumeError::Changed { what: w, .. }) => {
+                assert_eq!(w, what, "{e}");
+            }
+            other => panic!("{what}: {other}"),
+        }
+    }
+    // 54: a resume folder of another format version
+    let manifest = dir.join(RESUME_DIR).join(MANIFEST);
+    let text = std::fs::read_to_string(&manifest).unwrap();
+    let other = text.replacen(&format!("\"format\": {RESUME_FORMAT}"), "\"format\": 99", 1);
+    assert_ne!(text, other);
+    std::fs::write(&manifest, other).unwrap();
+    let e = fast("other version", || {
+        ResumeFolder::open(&dir, &presets, &config, ResumeMode::Continue)
+    });
+    assert!(
+        matches!(
+            e,
+            CalibrationError::Resume(ResumeError::Format { found: 99, .. })
+        ),
+        "{e}"
+    );
+    // 55: a manifest that is not JSON names line and column
+    std::fs::write(&manifest, "{\n  \"format\": 1,\n  oops\n}").unwrap();
+    let e = fast("bad manifest", || {
+        ResumeFolder::open(&dir, &presets, &config, ResumeMode::Continue)
+    });
+    assert!(e.to_string().contains("line 3"), "{e}");
+}
+
+/// A full disk: a tiny tmpfs when this process may mount one (root on Linux), otherwise a
+/// write error (ENOSPC) injected through the writer of `write_atomic_with`. Either way the
+/// error is typed, the old file stays and no temporary is left.
+#[test]
+fn full_disk() {
+    use mesodem_calibration::pipeline::PipelineConfig;
+    use mesodem_calibration::preflight::preflight;
+    use mesodem_calibration::{CalibrationError, MixturePreset, SpecimenScale};
+    // 56: injected
+    let f = temp("full_disk_injected.txt");
+    std::fs::write(&f, b"old").unwrap();
+    let e = mesodem::core::atomic_write::write_atomic_with(&f, |w| {
+        w.write_all(b"some")?;
+        Err(std::io::Error::from_raw_os_error(28))
+    })
+    .unwrap_err();
+    assert_eq!(e.raw_os_error(), Some(28));
+    assert_eq!(std::fs::read(&f).unwrap(), b"old");
+    // 57: a real full file system
+    let mnt = temp("tmpfs");
+    std::fs::create_dir_all(&mnt).unwrap();
+    let mounted = std::process::Command::new("mount")
+        .args(["-t", "tmpfs", "-o", "size=64k", "tmpfs"])
+        .arg(&mnt)
+        .stderr(std::process::Stdio::null())
+        .status()
+        .is_ok_and(|s| s.success());
+    if !mounted {
+        eprintln!("full_disk: no tmpfs (not root?); the injected write error above stands in");
+        return;
+    }
+    let filler = vec![7u8; 4096];
+    let mut fill = std::fs::File::create(mnt.join("filler")).unwrap();
+    while fill.write_all(&filler).is_ok() {}
+    drop(fill);
+    let presets = [MixturePreset::m20l30()];
+    let config = PipelineConfig::paper(SpecimenScale::Quick, 1);
+    let out = mnt.join("out");
+    let e = fast("full disk", || preflight(&presets, &config, &out));
+    let umount = std::process::Command::new("umount").arg(&mnt).status();
+    assert!(
+        matches!(&e, CalibrationError::Output { message, .. } if message.contains("not writable") || message.contains("cannot create")),
+        "{e}"
+    );
+    assert!(umount.is_ok_and(|s| s.success()));
 }
