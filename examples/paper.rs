@@ -131,14 +131,9 @@ fn run() -> Result<(), Error> {
     };
     preflight::preflight(&presets, &config, &out)?;
     println!(
-        "mesodem paper pipeline: {} mixture(s), {scale:?} specimens, seed {}, {threads} thread(s){}",
+        "mesodem paper pipeline: {} mixture(s), {scale:?} specimens, seed {}, {threads} thread(s)",
         presets.len(),
-        args.seed,
-        if args.resume.is_some() {
-            ", resumed"
-        } else {
-            ""
-        }
+        args.seed
     );
     let progress = for_stdout(args.quiet);
     let results = run_mixtures_in(&presets, &config, progress.as_ref(), &out, mode)?;

@@ -222,3 +222,63 @@ fn a_pipeline_killed_four_times_ends_with_the_uninterrupted_summary() {
     );
     std::fs::remove_dir_all(&base).unwrap();
 }
+
+/// One run through the ledger: its entry is written, no checkpoint is left, and asking again
+/// gives the same outcome bit for bit from the entry (the protocol is not run again: the
+/// record's wall time is the first run's). A damaged entry is a typed error.
+#[test]
+fn a_finished_run_leaves_its_entry_and_no_checkpoint() {
+    use mesodem_calibration::dem_runs::{Protocol, ProtocolSettings};
+    use mesodem_calibration::resume::{MixtureLedger, ResumeFolder};
+    use mesodem_calibration::specimens::{Strengths, prism_specimen};
+    use mesodem_calibration::{CalibrationError, resume::ResumeError};
+    let dir = std::env::temp_dir().join(format!("mesodem-ledger-run-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let preset = MixturePreset::m20l30();
+    let c = config();
+    let folder =
+        ResumeFolder::open(&dir, std::slice::from_ref(&preset), &c, ResumeMode::Fresh).unwrap();
+    let ledger = folder.mixture(0, &preset).unwrap();
+    let prism = prism_specimen(&preset, SpecimenScale::Quick, 3).unwrap();
+    let settings = ProtocolSettings::paper(SpecimenScale::Quick, 0.1, 0.0);
+    let s = Strengths {
+        tensile_strength: 8e6,
+        cohesion: 150e6,
+        friction_angle: 0.3,
+    };
+    let first = ledger
+        .run(Protocol::Tension, &prism.specimen, &s, &settings)
+        .unwrap();
+    assert!(
+        checkpoint_files(&dir).is_empty(),
+        "{:?}",
+        checkpoint_files(&dir)
+    );
+    let entry = ledger.path().join("runs").join(format!(
+        "{}.entry",
+        MixtureLedger::run_stem(Protocol::Tension, &s)
+    ));
+    assert!(entry.is_file());
+    let again = ledger
+        .run(Protocol::Tension, &prism.specimen, &s, &settings)
+        .unwrap();
+    let bits = |o: &mesodem_calibration::dem_runs::RunOutcome| {
+        serde_json::to_string(&o.record).unwrap()
+            + &serde_json::to_string(&o.particles_final).unwrap()
+            + &serde_json::to_string(&o.cracks).unwrap()
+    };
+    assert_eq!(bits(&first), bits(&again));
+    // a flipped byte in the entry
+    let mut bytes = std::fs::read(&entry).unwrap();
+    let k = bytes.len() / 2;
+    bytes[k] ^= 0x40;
+    std::fs::write(&entry, &bytes).unwrap();
+    let e = ledger
+        .run(Protocol::Tension, &prism.specimen, &s, &settings)
+        .unwrap_err();
+    assert!(
+        matches!(e, CalibrationError::Resume(ResumeError::Corrupt { .. })),
+        "{e}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
