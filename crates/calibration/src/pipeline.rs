@@ -241,11 +241,7 @@ pub fn run_mixture_with(
     };
     let mut t = Instant::now();
     let name = preset.name.as_str();
-    let source = config
-        .indentation
-        .clone()
-        .unwrap_or(IndentationSource::Synthetic { seed: config.seed });
-    let stage_a = || indentation_stage(&source, &preset.indentation, &config.indentation_params);
+    let stage_a = || stage_a(preset, config);
     let mut ind = match ledger {
         Some(l) => l.cached("indentation", stage_a)?,
         None => stage_a()?,
@@ -394,6 +390,16 @@ pub fn run_mixture_with(
     })
 }
 
+/// Stage (a) of `preset` under `config` (the synthetic grid of `config.seed` unless
+/// `config.indentation` names a source).
+fn stage_a(preset: &MixturePreset, config: &PipelineConfig) -> Result<IndentationStage> {
+    let source = config
+        .indentation
+        .clone()
+        .unwrap_or(IndentationSource::Synthetic { seed: config.seed });
+    indentation_stage(&source, &preset.indentation, &config.indentation_params)
+}
+
 /// Members of the paper's (c, φ) family line ([`paper_family`]).
 pub const PAPER_FAMILY_MEMBERS: usize = 11;
 
@@ -447,6 +453,11 @@ pub fn run_mixtures_in(
         .enumerate()
         .map(|(k, p)| folder.mixture(k, p))
         .collect::<Result<Vec<_>>>()?;
+    // stage (a) of every mixture first (the cheap stage): its failures come before any
+    // genesis, not after another mixture's flexure runs
+    for (p, l) in presets.iter().zip(&ledgers) {
+        l.cached("indentation", || stage_a(p, config))?;
+    }
     presets
         .par_iter()
         .zip(&ledgers)

@@ -1,10 +1,10 @@
 //! Checks made before the first DEM run, so that a pipeline that cannot finish fails in
 //! under a second instead of after its genesis and flexure runs (minutes to hours): the
 //! output folder (created, writable, not a file), the thread count, every mixture and the
-//! pipeline settings, and stage (a)'s input, every indentation curve of a folder read and
-//! parsed (a reader error names the file, line and column) and each mixture's stage (a) run
-//! (it is the cheap stage, and its failures — too few indents, an empty family — would
-//! otherwise come after another mixture's genesis).
+//! pipeline settings, and stage (a)'s input: every indentation curve of a folder read and
+//! parsed (a reader error names the file, line and column). Stage (a) itself (too few
+//! indents, an empty family) runs for every mixture before any genesis in
+//! [`crate::pipeline::run_mixtures_in`].
 
 use std::path::Path;
 
@@ -14,7 +14,7 @@ use mesodem_protocols::ProtocolConfig;
 
 use crate::dem_runs::ProtocolSettings;
 use crate::error::{CalibrationError, Result};
-use crate::indentation_stage::{IndentationSource, indentation_stage};
+use crate::indentation_stage::IndentationSource;
 use crate::mixture_preset::MixturePreset;
 use crate::pipeline::PipelineConfig;
 
@@ -95,11 +95,6 @@ pub fn preflight(presets: &[MixturePreset], config: &PipelineConfig, out: &Path)
             ProtocolSettings::paper(config.scale, preset.dem.damping, preset.dem.friction)
         });
         check_settings(&settings)?;
-        let source = config
-            .indentation
-            .clone()
-            .unwrap_or(IndentationSource::Synthetic { seed: config.seed });
-        indentation_stage(&source, &preset.indentation, &config.indentation_params)?;
     }
     Ok(())
 }

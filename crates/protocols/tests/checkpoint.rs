@@ -1,14 +1,14 @@
 //! Checkpoint and restart: a run resumed from its last checkpoint (compression, tension;
 //! flexure from seating and from loading) gives bitwise the result of the uninterrupted run;
-//! writing checkpoints does not change the result; a corrupt, truncated, foreign or
-//! inconsistent checkpoint is a typed error.
+//! writing checkpoints does not change the result; a corrupt, truncated, foreign (other
+//! configuration, protocol or contact laws) or inconsistent checkpoint is a typed error.
 
 mod common;
 
 use std::path::{Path, PathBuf};
 
 use common::*;
-use mesodem_contact::{FlatJointedMaterial, LinearLaw};
+use mesodem_contact::{FlatJointedMaterial, LinearLaw, LinearParams, LinearStiffness};
 use mesodem_protocols::*;
 use serde::Serialize;
 
@@ -309,6 +309,35 @@ fn corrupt_truncated_foreign_or_inconsistent_checkpoints_are_typed_errors() {
             ..
         }
     ));
+    // other contact laws (the fingerprint covers them): a weaker bond, a rougher platen
+    let weaker = material(table(E_STAR, KAPPA), 0.5e9, 5e9, 0.3);
+    let rough = LinearLaw::new(
+        LinearParams::new(
+            LinearStiffness::Deformability(table(E_STAR, KAPPA)),
+            0.5,
+            0.0,
+        )
+        .unwrap(),
+    )
+    .unwrap();
+    for (what, r) in [
+        (
+            "bond law",
+            run_compression(&sp, weaker, weaker.linear, &cfg),
+        ),
+        ("wall law", run_compression(&sp, law, rough, &cfg)),
+    ] {
+        assert!(
+            matches!(
+                checkpoint_error(r),
+                CheckpointError::OtherRun {
+                    what: "fingerprint",
+                    ..
+                }
+            ),
+            "{what}"
+        );
+    }
     let tension = TensionConfig {
         run: cfg.run.clone(),
         ..TensionConfig::default()
