@@ -162,3 +162,37 @@ proptest! {
         }
     }
 }
+
+/// A genesis record read from a file is validated like the particles: a law that its own
+/// constructor would refuse (negative strength), a friction tangent that disagrees with its
+/// angle, or a negative measured value is `InvalidSpecimen`, naming the field, on both readers.
+#[test]
+fn a_genesis_record_with_a_bad_law_or_report_is_refused() {
+    let good: serde_json::Value = serde_json::from_slice(&JSON).unwrap();
+    let edits: [(&str, fn(&mut serde_json::Value)); 3] = [
+        ("law.joint", |v| {
+            v["provenance"]["law"]["joint"]["params"]["tensile_strength"] = (-1.0).into();
+        }),
+        ("friction tangent", |v| {
+            v["provenance"]["law"]["joint"]["tan_friction_angle"] = 9.0.into();
+        }),
+        ("report.solid_fraction", |v| {
+            v["provenance"]["report"]["solid_fraction"] = (-0.5).into();
+        }),
+    ];
+    for (what, edit) in edits {
+        let mut v = good.clone();
+        edit(&mut v);
+        let json = serde_json::to_vec(&v).unwrap();
+        let spec: GeneratedSpecimen = serde_json::from_slice(&json).unwrap();
+        for r in [
+            GeneratedSpecimen::from_json_bytes(&json),
+            GeneratedSpecimen::from_binary_bytes(&spec.to_binary_bytes().unwrap()),
+        ] {
+            match r {
+                Err(PackingError::InvalidSpecimen(m)) => assert!(m.contains(what), "{what}: {m}"),
+                other => panic!("{what}: {other:?}"),
+            }
+        }
+    }
+}
