@@ -169,7 +169,8 @@ proptest! {
 #[test]
 fn a_genesis_record_with_a_bad_law_or_report_is_refused() {
     let good: serde_json::Value = serde_json::from_slice(&JSON).unwrap();
-    let edits: [(&str, fn(&mut serde_json::Value)); 3] = [
+    type Edit = fn(&mut serde_json::Value);
+    let edits: [(&str, Edit); 3] = [
         ("law.joint", |v| {
             v["provenance"]["law"]["joint"]["params"]["tensile_strength"] = (-1.0).into();
         }),
