@@ -5,7 +5,12 @@
 //!
 //! Usage: `cargo run --release --example paper -- [--quick] [--scale standard|paper]
 //! [--out DIR] [--seed N] [--threads N] [--indentation DIR] [--family inversion|paper|both]
-//! [--paper-grid] [--flexural-reading one-punch|total-load] [--mixture FILE]… [--frames N] [--quiet]` (`--help` for all).
+//! [--paper-grid] [--flexural-reading one-punch|total-load] [--mixture FILE]… [--frames N]
+//! [--quiet] [--resume DIR]` (`--help` for all).
+//!
+//! Inputs, the output folder and the thread count are checked before any DEM work; every
+//! finished stage and run goes into `DIR/resume/` as it completes, and `--resume DIR` (with
+//! the same other flags) continues a run that was cut off (`docs/robustness.md`).
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -14,9 +19,11 @@ use clap::{Parser, ValueEnum};
 use mesodem_calibration::flexural_reading::FlexuralReading;
 use mesodem_calibration::indentation_stage::{FamilySource, IndentationSource};
 use mesodem_calibration::outputs::{write_outputs, write_series};
-use mesodem_calibration::pipeline::{PipelineConfig, run_mixtures};
+use mesodem_calibration::pipeline::{PipelineConfig, run_mixtures_in};
+use mesodem_calibration::preflight;
 use mesodem_calibration::progress::for_stdout;
 use mesodem_calibration::report::{RunMeta, family_comparison_markdown};
+use mesodem_calibration::resume::ResumeMode;
 use mesodem_calibration::specimens::SpecimenScale;
 use mesodem_calibration::{CalibrationError, MixturePreset};
 
@@ -89,6 +96,10 @@ struct Args {
     /// No progress output (bars on a terminal, one line per stage and run otherwise).
     #[arg(long)]
     quiet: bool,
+    /// Continue the run whose output folder is DIR (instead of --out) from its finished
+    /// stages and runs; refused if any input changed.
+    #[arg(long, value_name = "DIR", conflicts_with = "out")]
+    resume: Option<PathBuf>,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -102,9 +113,7 @@ enum Error {
 fn run() -> Result<(), Error> {
     let args = Args::parse();
     let start = Instant::now();
-    let threads = args
-        .threads
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, usize::from));
+    let threads = preflight::thread_count(args.threads)?;
     rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build_global()
@@ -132,39 +141,47 @@ fn run() -> Result<(), Error> {
             .map(|p| MixturePreset::from_file(p))
             .collect::<Result<Vec<_>, _>>()?
     };
+    let (out, mode) = match &args.resume {
+        Some(dir) => (dir.clone(), ResumeMode::Continue),
+        None => (args.out.clone(), ResumeMode::Fresh),
+    };
+    let families: Vec<(FamilySource, PathBuf)> = match args.family {
+        Family::Inversion => vec![(FamilySource::Inversion, out.clone())],
+        Family::Paper => vec![(FamilySource::Paper, out.clone())],
+        Family::Both => vec![
+            (FamilySource::Inversion, out.join("inversion")),
+            (FamilySource::Paper, out.join("paper-family")),
+        ],
+    };
+    for (family, dir) in &families {
+        config.family = *family;
+        preflight::preflight(&presets, &config, dir)?;
+    }
     println!(
         "mesodem paper pipeline: {} mixture(s), {scale:?} specimens, seed {}, {threads} thread(s)",
         presets.len(),
         args.seed
     );
     let progress = for_stdout(args.quiet);
-    let families: Vec<(FamilySource, PathBuf)> = match args.family {
-        Family::Inversion => vec![(FamilySource::Inversion, args.out.clone())],
-        Family::Paper => vec![(FamilySource::Paper, args.out.clone())],
-        Family::Both => vec![
-            (FamilySource::Inversion, args.out.join("inversion")),
-            (FamilySource::Paper, args.out.join("paper-family")),
-        ],
-    };
     let mut files = Vec::new();
     let mut all = Vec::new();
-    for (family, out) in &families {
+    for (family, dir) in &families {
         config.family = *family;
-        let results = run_mixtures(&presets, &config, progress.as_ref())?;
+        let results = run_mixtures_in(&presets, &config, progress.as_ref(), dir, mode)?;
         let meta = RunMeta {
             command: std::env::args().collect::<Vec<_>>().join(" "),
             threads,
             wall_seconds: start.elapsed().as_secs_f64(),
             version: env!("CARGO_PKG_VERSION").to_string(),
         };
-        files.extend(write_outputs(out, &results, &meta)?);
+        files.extend(write_outputs(dir, &results, &meta)?);
         if args.frames > 0 {
-            files.extend(write_series(out, &results, args.frames, progress.as_ref())?);
+            files.extend(write_series(dir, &results, args.frames, progress.as_ref())?);
         }
         all.push(results);
     }
     if let [inversion, paper] = all.as_slice() {
-        let path = args.out.join("families.md");
+        let path = out.join("families.md");
         let inv: Vec<_> = inversion.iter().map(|r| r.summary.clone()).collect();
         let pap: Vec<_> = paper.iter().map(|r| r.summary.clone()).collect();
         mesodem_packing::write_atomic(&path, family_comparison_markdown(&inv, &pap).as_bytes())
@@ -195,7 +212,7 @@ fn run() -> Result<(), Error> {
     println!(
         "{} files in {} ({:.1} s)",
         files.len(),
-        args.out.display(),
+        out.display(),
         start.elapsed().as_secs_f64()
     );
     Ok(())
