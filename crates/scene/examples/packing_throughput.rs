@@ -5,6 +5,7 @@
 //! ```text
 //! cargo run --release -p mesodem-scene --example packing_throughput -- \
 //!     [--packing FILE] [--steps N] [--particles N] [--seed S] [--write DIR] [--sorted]
+//!     [--threads T]
 //! ```
 //!
 //! `FILE` holds one disk per line, `x y r` in SI units (`#` starts a comment). Without it a
@@ -20,7 +21,8 @@
 //! The environment variable `MESODEM_SKIN` (m) replaces the default Verlet skin (0.1 R̄), for
 //! experiments only: the LAMMPS files always get the skin the run used.
 //!
-//! Timed: `--steps` steps (default 2,000) after 10 warm-up steps. Printed: wall and CPU time,
+//! Timed: `--steps` steps (default 2,000) after 10 warm-up steps, at 1 and 2 threads, or only
+//! at `T` threads with `--threads T` (for A/B timings and profiles). Printed: wall and CPU time,
 //! particle-steps/s, ns per contact-step, and the 2-thread speed-up.
 
 use std::fmt::Write as _;
@@ -55,6 +57,7 @@ struct Args {
     seed: u64,
     write: Option<String>,
     sorted: bool,
+    threads: Option<usize>,
 }
 
 fn parse_args() -> Result<Args, Error> {
@@ -65,6 +68,7 @@ fn parse_args() -> Result<Args, Error> {
         seed: 1,
         write: None,
         sorted: false,
+        threads: None,
     };
     let mut it = std::env::args().skip(1);
     while let Some(flag) = it.next() {
@@ -76,6 +80,7 @@ fn parse_args() -> Result<Args, Error> {
             "--seed" => a.seed = value()?.parse()?,
             "--write" => a.write = Some(value()?),
             "--sorted" => a.sorted = true,
+            "--threads" => a.threads = Some(value()?.parse()?),
             other => return Err(format!("unknown argument {other}").into()),
         }
     }
@@ -295,6 +300,20 @@ fn write_lammps(dir: &str, disks: &[Disk], s: &Scene<FlatJointedMaterial>) -> Re
     Ok(())
 }
 
+/// A hash of every bit of the particles' positions, velocities, rotations and spins and of the
+/// step report, so that two builds (or thread counts) can be checked for bitwise equal results.
+fn state_hash(s: &Scene<FlatJointedMaterial>) -> u64 {
+    let p = s.particles();
+    let r = s.report();
+    let vectors = p.position.iter().chain(&p.velocity).flat_map(|v| [v.x, v.y]);
+    let scalars = p.rotation.iter().chain(&p.spin).copied();
+    let report = [r.ratio, r.mean_unbalanced, r.mean_contact_force, r.kinetic_energy];
+    // FNV-1a over the 64-bit words
+    vectors.chain(scalars).chain(report).fold(0xcbf2_9ce4_8422_2325, |h, v| {
+        (h ^ v.to_bits()).wrapping_mul(0x0100_0000_01b3)
+    })
+}
+
 fn run() -> Result<(), Error> {
     let args = parse_args()?;
     let disks = match &args.packing {
@@ -307,11 +326,12 @@ fn run() -> Result<(), Error> {
         write_lammps(dir, &disks, &scene(&disks, 1)?)?;
     }
     println!(
-        "| threads | particles | joints | steps | dt s | wall s | cpu s | particle-steps/s | ns/contact-step |"
+        "| threads | particles | joints | steps | dt s | wall s | cpu s | particle-steps/s | ns/contact-step | state hash |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|");
     let mut base = 0.0;
-    for threads in [1usize, 2] {
+    let counts = args.threads.map_or(vec![1usize, 2], |t| vec![t]);
+    for &threads in &counts {
         let mut s = scene(&disks, threads)?;
         let joints = s.contacts().active_count();
         s.run(10, &mut [])?;
@@ -320,14 +340,15 @@ fn run() -> Result<(), Error> {
         let (wall, cpu) = (t0.elapsed().as_secs_f64(), cpu_seconds() - c0);
         let contacts = s.report().contacts as f64;
         println!(
-            "| {threads} | {n} | {joints} | {steps} | {:.3e} | {wall:.3} | {cpu:.2} | {:.3e} | {:.1} |",
+            "| {threads} | {n} | {joints} | {steps} | {:.3e} | {wall:.3} | {cpu:.2} | {:.3e} | {:.1} | {:016x} |",
             s.dt(),
             n as f64 * steps as f64 / wall,
             wall * 1e9 / (contacts * steps as f64),
+            state_hash(&s),
         );
         if threads == 1 {
             base = wall;
-        } else {
+        } else if base > 0.0 {
             println!("\nspeed-up on 2 threads: {:.2}x", base / wall);
         }
     }
