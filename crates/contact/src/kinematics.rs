@@ -97,6 +97,7 @@ pub const FALLBACK_NORMAL: Vec2 = Vec2::X;
 
 impl ContactKinematics {
     /// Disk–disk contact geometry (parry-style name: one function per shape pair).
+    #[inline]
     #[must_use]
     pub fn disk_disk(a: &DiskState, b: &DiskState, thickness: Real, dt: Real) -> Self {
         let d = b.position - a.position;

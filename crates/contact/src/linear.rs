@@ -130,6 +130,7 @@ impl ContactLaw for LinearLaw {
     /// Normal (tension positive): F_n = K_n·min(g_c, 0) + 2β√(m_c K_n)·v_n, capped at 0 (no
     /// tension), and zero while the surfaces are apart. Shear, incremental:
     /// F_s* = F_s − K_s·Δδ_s, limited to μ·max(−F_n^el, 0) (Coulomb slip).
+    #[inline]
     fn respond(&self, kin: &ContactKinematics, st: &mut LinearState) -> ContactResponse {
         let (kn, ks) = (st.normal_stiffness, st.shear_stiffness);
         let vn = kin.rel_velocity.dot(kin.normal);
@@ -174,6 +175,7 @@ impl ContactLaw for LinearLaw {
         }
     }
 
+    #[inline]
     fn persists(&self, _state: &LinearState) -> bool {
         false
     }

@@ -50,6 +50,7 @@ impl ContactLaw for FlatJointedMaterial {
         }
     }
 
+    #[inline]
     fn persists(&self, state: &MaterialContact) -> bool {
         match state {
             MaterialContact::Linear(s) => self.linear.persists(s),
@@ -57,6 +58,7 @@ impl ContactLaw for FlatJointedMaterial {
         }
     }
 
+    #[inline]
     fn persists_at(&self, kin: &ContactKinematics, state: &MaterialContact) -> bool {
         match state {
             MaterialContact::Linear(s) => self.linear.persists_at(kin, s),

@@ -400,9 +400,12 @@ impl Integrator {
             let tq = p.torque[i];
             let v0 = p.velocity[i];
             let w0 = p.spin[i];
+            // two divisions instead of four: half = ½Δt exactly, so ½Δt/m = ½·(Δt/m) bit for
+            // bit (halving is exact above the subnormal range, which Δt/m never reaches)
+            let (dt_m, dt_i) = (dt / m, dt / inertia);
             let (fd, td) = if DAMP {
-                let vs = v0 + (half / m) * f;
-                let ws = w0 + (half / inertia) * tq;
+                let vs = v0 + (0.5 * dt_m) * f;
+                let ws = w0 + (0.5 * dt_i) * tq;
                 (
                     crate::local_damping::damp_vector(f, vs, alpha),
                     crate::local_damping::damp_component(tq, ws, alpha),
@@ -410,8 +413,8 @@ impl Integrator {
             } else {
                 (f, tq)
             };
-            let v1 = v0 + (dt / m) * fd;
-            let w1 = w0 + (dt / inertia) * td;
+            let v1 = v0 + dt_m * fd;
+            let w1 = w0 + dt_i * td;
             p.velocity[i] = v1;
             p.spin[i] = w1;
             let x1 = p.position[i] + dt * v1;

@@ -305,13 +305,25 @@ fn write_lammps(dir: &str, disks: &[Disk], s: &Scene<FlatJointedMaterial>) -> Re
 fn state_hash(s: &Scene<FlatJointedMaterial>) -> u64 {
     let p = s.particles();
     let r = s.report();
-    let vectors = p.position.iter().chain(&p.velocity).flat_map(|v| [v.x, v.y]);
+    let vectors = p
+        .position
+        .iter()
+        .chain(&p.velocity)
+        .flat_map(|v| [v.x, v.y]);
     let scalars = p.rotation.iter().chain(&p.spin).copied();
-    let report = [r.ratio, r.mean_unbalanced, r.mean_contact_force, r.kinetic_energy];
+    let report = [
+        r.ratio,
+        r.mean_unbalanced,
+        r.mean_contact_force,
+        r.kinetic_energy,
+    ];
     // FNV-1a over the 64-bit words
-    vectors.chain(scalars).chain(report).fold(0xcbf2_9ce4_8422_2325, |h, v| {
-        (h ^ v.to_bits()).wrapping_mul(0x0100_0000_01b3)
-    })
+    vectors
+        .chain(scalars)
+        .chain(report)
+        .fold(0xcbf2_9ce4_8422_2325, |h, v| {
+            (h ^ v.to_bits()).wrapping_mul(0x0100_0000_01b3)
+        })
 }
 
 fn run() -> Result<(), Error> {

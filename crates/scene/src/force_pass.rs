@@ -50,11 +50,17 @@ pub(crate) fn disk(p: &Particles, i: usize) -> DiskState {
 }
 
 /// Advances one contact: create when within `range`, respond, delete when its gap exceeds
-/// `range` and it no longer persists (`ContactLaw::persists_at` on this update's kinematics). Returns the response's energy and force terms.
+/// `range` and it no longer persists (`ContactLaw::persists_at` on this update's kinematics).
+/// Returns the response's energy and force terms.
+///
+/// `again` recomputes `kin` (bitwise the same: the particles do not change during the pass)
+/// for the rare creation of a state, which happens out of line: handing `kin` itself to an
+/// out-of-line call would make the compiler store the whole struct on every update.
 #[inline(always)]
 pub(crate) fn advance_contact<L: ContactLaw>(
     law: &L,
     kin: &ContactKinematics,
+    again: impl Fn() -> ContactKinematics,
     state: &mut Option<L::State>,
     slot: &mut ContactSlot,
     range: Real,
@@ -62,7 +68,7 @@ pub(crate) fn advance_contact<L: ContactLaw>(
 ) {
     let st = match state {
         Some(s) => s,
-        None if kin.gap <= range => state.insert(law.new_state(kin)),
+        None if kin.gap <= range => state.insert(new_state(law, again)),
         None => {
             *slot = ContactSlot::default();
             return;
@@ -81,10 +87,20 @@ pub(crate) fn advance_contact<L: ContactLaw>(
     sums.breakage += r.dissipated_breakage;
     sums.force += r.force.length();
     sums.active += 1;
-    sums.breaks += u64::from(r.events.count());
+    // x86-64 baseline has no popcnt instruction: count only when something broke
+    if !r.events.is_empty() {
+        sums.breaks += u64::from(r.events.count());
+    }
     if kin.gap > range && !law.persists_at(kin, st) {
         *state = None;
     }
+}
+
+/// The state of a contact met for the first time, out of the hot loop.
+#[cold]
+#[inline(never)]
+fn new_state<L: ContactLaw>(law: &L, kin: impl Fn() -> ContactKinematics) -> L::State {
+    law.new_state(&kin())
 }
 
 /// What every task of the contact pass reads.
@@ -126,8 +142,9 @@ fn contact_chunk<L: ContactLaw>(
             }
         }
         let kin = ContactKinematics::disk_disk(&disk(p, i), &disk(p, j), t, dt);
+        let again = || ContactKinematics::disk_disk(&disk(p, i), &disk(p, j), t, dt);
         let active = s.active;
-        advance_contact(law, &kin, state, slot, range, &mut s);
+        advance_contact(law, &kin, again, state, slot, range, &mut s);
         *flag = if state.is_some() {
             PairFlag::ACTIVE
         } else if s.active != active {
@@ -193,13 +210,17 @@ fn sum_chunk<S>(store: &ContactStore<S>, base: usize, force: &mut [Vec2], torque
         let mut ti = 0.0;
         for &e in &store.csr[a..b] {
             let slot = &store.slots[(e >> 1) as usize];
-            if e & 1 == 1 {
-                fi += slot.force;
-                ti += slot.torque2;
-            } else {
-                fi -= slot.force;
-                ti += slot.torque1;
-            }
+            // without a branch (the side alternates unpredictably): body 2 gets +F and τ₂,
+            // body 1 gets −F, by flipping the sign bits, and τ₁; x + (−y) is x − y exactly
+            // (IEEE 754), so the sums are bitwise those of `fi -= F`
+            let side = e & 1;
+            let flip = u64::from(side ^ 1) << 63;
+            let f = Vec2::new(
+                Real::from_bits(slot.force.x.to_bits() ^ flip),
+                Real::from_bits(slot.force.y.to_bits() ^ flip),
+            );
+            fi += f;
+            ti += [slot.torque1, slot.torque2][side as usize];
         }
         *f = fi;
         *t = ti;

@@ -1016,7 +1016,7 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> Scene<L, W, G, D> {
                 dt,
             );
             let active = sums.active;
-            advance_contact(law, &kin, st, slot, range, sums);
+            advance_contact(law, &kin, || kin, st, slot, range, sums);
             if sums.active == active {
                 continue;
             }

@@ -225,18 +225,20 @@ impl FlatJoint {
     }
 
     /// Steps 2–5 of [`ContactLaw::respond`] element by element (any bonded/unbonded mix,
-    /// breakage); `out.force` is left for the caller.
+    /// breakage) for disks of thickness `t`; `out.force` is left for the caller. It takes the
+    /// thickness rather than the kinematics so that the caller's `ContactKinematics` can stay
+    /// in registers (a reference passed to an out-of-line function makes the compiler build
+    /// the whole struct in memory on every update).
     #[inline(never)]
     fn respond_elements(
         &self,
-        kin: &ContactKinematics,
+        t: Real,
         st: &mut FlatJointState,
         gs: Real,
         shear_total: Real,
         d_shear: Real,
     ) -> ContactResponse {
         let p = &self.params;
-        let t = kin.thickness;
         let theta = st.bend();
         let h = st.element_length();
         let area = h * t;
@@ -370,7 +372,7 @@ impl ContactLaw for FlatJoint {
         st.shear_displacement = shear_total;
         let mut out = match self.intact(kin, st, gs, shear_total) {
             Some(out) => out,
-            None => self.respond_elements(kin, st, gs, shear_total, d_shear),
+            None => self.respond_elements(kin.thickness, st, gs, shear_total, d_shear),
         };
         out.force = -out.normal_force * kin.normal + out.shear_force * kin.tangent();
         out
@@ -388,6 +390,7 @@ impl ContactLaw for FlatJoint {
     }
 
     /// A joint with a bonded element always persists (its faces are glued).
+    #[inline]
     fn persists(&self, st: &FlatJointState) -> bool {
         st.bonded != 0
     }
@@ -399,6 +402,7 @@ impl ContactLaw for FlatJoint {
     /// reference note pfc-fjm-practice). Without this, a joint installed across a centre gap
     /// g_c > 0 would be deleted the moment its last element broke, even with its faces in
     /// compression, and lose the face moment that makes the flat joint interlock.
+    #[inline]
     fn persists_at(&self, kin: &ContactKinematics, st: &FlatJointState) -> bool {
         st.bonded != 0 || faces_engaged(kin, st)
     }
@@ -541,7 +545,7 @@ mod tests {
                     let total = shear_displacement(&kin, &slow);
                     let d_shear = total - slow.shear_displacement;
                     slow.shear_displacement = total;
-                    let e = joint.respond_elements(&kin, &mut slow, gs, total, d_shear);
+                    let e = joint.respond_elements(kin.thickness, &mut slow, gs, total, d_shear);
                     if was_intact && r.events.is_empty() {
                         fast_taken += 1;
                     }
