@@ -87,7 +87,7 @@ fn rotate_pair(
 fn case3_pure_rotation_moment_is_independent_of_element_count() {
     let expected = -KN * I * 0.4; // −7.733e4 N·m
     assert!((expected + 7.7333e4).abs() < 1.0);
-    for n in [1, 2, 3, 4, 5, 8, 16] {
+    for n in [1, 2, 3, 4, 5, 6, 7, MAX_ELEMENTS] {
         let joint = FlatJoint::new(params(n, 1e20)).unwrap();
         let mut rig = PairRig::new(R, R, 0.0, (Phase::Paste, Phase::Paste));
         let mut st = joint.install(&rig.kinematics());

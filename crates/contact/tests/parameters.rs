@@ -177,7 +177,7 @@ fn messages_give_value_and_range() {
     );
     assert_eq!(
         err.to_string(),
-        "elements = 40 is outside the admissible range [1, 16]"
+        "elements = 40 is outside the admissible range [1, 8]"
     );
     let err = FlatJoint::new(FlatJointParams {
         cohesion: f64::NAN,

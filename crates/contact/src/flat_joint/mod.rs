@@ -78,7 +78,7 @@ impl FlatJoint {
             rotation1: 0.0,
             rotation2: 0.0,
             shear_displacement: 0.0,
-            // n ≤ MAX_ELEMENTS = 16 was validated
+            // n ≤ MAX_ELEMENTS = 8 was validated
             elements: n as u8,
             bonded: if bonding == Bonding::Bonded { all } else { 0 },
             broken_tension: 0,
@@ -514,13 +514,13 @@ mod tests {
 
     /// The intact-joint closed form gives the element loop's resultants, and it hands over to
     /// the element loop whenever an element breaks: a sweep of openings, slides and bends
-    /// across the strength envelope for N_r = 1 … 16 gives the same events, bond masks and
+    /// across the strength envelope for N_r = 1 … MAX_ELEMENTS gives the same events, bond masks and
     /// resultants (to round-off) either way.
     #[test]
     fn closed_form_matches_element_loop_across_the_envelope() {
         let props = PhaseTable::uniform(ElasticProps::new(30e9, 2.5).unwrap());
         let mut fast_taken = 0;
-        for n in [1usize, 2, 3, 4, 7, 8, 16] {
+        for n in [1usize, 2, 3, 4, 5, 7, MAX_ELEMENTS] {
             for k in 0..400 {
                 let f = f64::from(k) / 400.0;
                 let params = FlatJointParams::new(props, 5e6 + 2e7 * f, 3e7 * (1.0 - f), 0.6, 0.4)

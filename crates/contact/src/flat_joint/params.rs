@@ -6,8 +6,15 @@ use serde::{Deserialize, Serialize};
 use crate::deformability::{ElasticProps, PhaseTable};
 use crate::error::{ContactError, check, non_negative, positive};
 
-/// Largest supported number of elements per interface.
-pub const MAX_ELEMENTS: usize = 16;
+/// Largest supported number of elements per interface: the inline capacity of
+/// [`FlatJointState::shear`](crate::FlatJointState::shear).
+///
+/// Eight covers every N_r the project uses (PFC2D's default 2, the work–precision study's
+/// reference 8); a larger N_r is refused with [`ContactError::ElementCount`] when the
+/// parameters are built. The capacity sets the size of every joint's state, which the contact
+/// pass streams through memory once per step: 16 elements made the state 240 bytes and the
+/// 25,000-disk benchmark about 15 % slower than 8 do (docs/performance.md).
+pub const MAX_ELEMENTS: usize = 8;
 
 /// How the interface faces are created at installation (flat-joint note §A.9, UNCONFIRMED which
 /// one PFC 6 uses; the default follows Itasca's own flat-jointed material example).

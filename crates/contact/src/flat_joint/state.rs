@@ -13,8 +13,15 @@ use crate::{BreakMode, ContactError};
 ///
 /// Deserializing checks the state ([`FlatJointState::validate`]): a state read from a specimen
 /// or checkpoint file that the law could not use is a decoding error, not a panic later.
+///
+/// Memory layout (`repr(C)`, declaration order, which is also the stored order): every field
+/// an update reads or writes comes first and the element shear forces last, so that a joint
+/// with N_r elements touches its first 104 + 8·N_r bytes only (two cache lines for N_r = 2)
+/// and the rest of the array stays out of the cache. (The default layout put the bit masks
+/// behind the array, one more cache line per joint and update.)
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(try_from = "StoredFlatJointState")]
+#[serde(try_from = "StoredFlatJointState", into = "StoredFlatJointState")]
+#[repr(C)]
 pub struct FlatJointState {
     /// Normal stiffness per unit area k_n (Pa/m).
     pub kn: Real,
@@ -48,8 +55,13 @@ pub struct FlatJointState {
     pub shear: [Real; MAX_ELEMENTS],
 }
 
+/// Element shear forces in the stored form: the file format of the 16-element capacity that
+/// [`MAX_ELEMENTS`] had before, kept so that specimen and snapshot files stay readable both
+/// ways (entries past [`MAX_ELEMENTS`] are written as zeros and must be zero when read).
+const STORED_ELEMENTS: usize = 16;
+
 /// The fields of a [`FlatJointState`] as stored, before [`FlatJointState::validate`].
-#[derive(Deserialize)]
+#[derive(Serialize, Deserialize)]
 struct StoredFlatJointState {
     /// Normal stiffness per unit area k_n (Pa/m).
     kn: Real,
@@ -80,12 +92,46 @@ struct StoredFlatJointState {
     /// Unbonded elements whose shear force sat on the Coulomb limit at the last update.
     slipping: u32,
     /// Element shear forces on body 2 along t̂ (N); entries past `elements` stay zero.
-    shear: [Real; MAX_ELEMENTS],
+    shear: [Real; STORED_ELEMENTS],
+}
+
+impl From<FlatJointState> for StoredFlatJointState {
+    fn from(s: FlatJointState) -> Self {
+        let mut shear = [0.0; STORED_ELEMENTS];
+        shear[..MAX_ELEMENTS].copy_from_slice(&s.shear);
+        Self {
+            kn: s.kn,
+            ks: s.ks,
+            radius: s.radius,
+            installed_gap: s.installed_gap,
+            initial_gap: s.initial_gap,
+            installed_normal: s.installed_normal,
+            rotation1: s.rotation1,
+            rotation2: s.rotation2,
+            shear_displacement: s.shear_displacement,
+            elements: s.elements,
+            bonded: s.bonded,
+            broken_tension: s.broken_tension,
+            broken_shear: s.broken_shear,
+            slipping: s.slipping,
+            shear,
+        }
+    }
 }
 
 impl TryFrom<StoredFlatJointState> for FlatJointState {
     type Error = ContactError;
     fn try_from(f: StoredFlatJointState) -> Result<Self, ContactError> {
+        let (kept, beyond) = f.shear.split_at(MAX_ELEMENTS);
+        if let Some(&v) = beyond.iter().find(|v| v.to_bits() != 0) {
+            return Err(ContactError::OutOfRange {
+                name: "shear (an element past MAX_ELEMENTS)",
+                value: v,
+                range: "0 (entries past MAX_ELEMENTS are unused)",
+            });
+        }
+        let mut shear = [0.0; MAX_ELEMENTS];
+        shear.copy_from_slice(kept);
         let s = Self {
             kn: f.kn,
             ks: f.ks,
@@ -101,7 +147,7 @@ impl TryFrom<StoredFlatJointState> for FlatJointState {
             broken_tension: f.broken_tension,
             broken_shear: f.broken_shear,
             slipping: f.slipping,
-            shear: f.shear,
+            shear,
         };
         s.validate()?;
         Ok(s)
