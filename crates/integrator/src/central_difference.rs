@@ -401,7 +401,8 @@ impl Integrator {
             let v0 = p.velocity[i];
             let w0 = p.spin[i];
             // two divisions instead of four: half = ½Δt exactly, so ½Δt/m = ½·(Δt/m) bit for
-            // bit (halving is exact above the subnormal range, which Δt/m never reaches)
+            // bit (halving a double is exact unless it lands below 2⁻¹⁰²², which Δt/m, of
+            // order 1e-5 s/kg for a millimetre disk, is far from)
             let (dt_m, dt_i) = (dt / m, dt / inertia);
             let (fd, td) = if DAMP {
                 let vs = v0 + (0.5 * dt_m) * f;

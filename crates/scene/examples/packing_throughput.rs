@@ -5,7 +5,7 @@
 //! ```text
 //! cargo run --release -p mesodem-scene --example packing_throughput -- \
 //!     [--packing FILE] [--steps N] [--particles N] [--seed S] [--write DIR] [--sorted]
-//!     [--threads T]
+//!     [--threads T] [--agitation F]
 //! ```
 //!
 //! `FILE` holds one disk per line, `x y r` in SI units (`#` starts a comment). Without it a
@@ -17,6 +17,11 @@
 //! LAMMPS data file, atom style bpm/sphere, with the bonds and the initial velocities),
 //! `DIR/disks_unbonded.data` (atom style sphere, no bonds) and `DIR/params.lmp` (time step,
 //! stiffnesses, skin as LAMMPS variables).
+//!
+//! `--agitation F` multiplies the initial velocities (default 1): with F ≈ 1000 joints break
+//! within tens of steps and new contacts form, which exercises the element loop, the linear
+//! law and contact creation (for bitwise before/after checks of those paths; the LAMMPS files
+//! always get F = 1).
 //!
 //! The environment variable `MESODEM_SKIN` (m) replaces the default Verlet skin (0.1 R̄), for
 //! experiments only: the LAMMPS files always get the skin the run used.
@@ -58,6 +63,7 @@ struct Args {
     write: Option<String>,
     sorted: bool,
     threads: Option<usize>,
+    agitation: f64,
 }
 
 fn parse_args() -> Result<Args, Error> {
@@ -69,6 +75,7 @@ fn parse_args() -> Result<Args, Error> {
         write: None,
         sorted: false,
         threads: None,
+        agitation: 1.0,
     };
     let mut it = std::env::args().skip(1);
     while let Some(flag) = it.next() {
@@ -81,6 +88,7 @@ fn parse_args() -> Result<Args, Error> {
             "--write" => a.write = Some(value()?),
             "--sorted" => a.sorted = true,
             "--threads" => a.threads = Some(value()?.parse()?),
+            "--agitation" => a.agitation = value()?.parse()?,
             other => return Err(format!("unknown argument {other}").into()),
         }
     }
@@ -157,7 +165,7 @@ fn agitation(k: usize) -> Vec2 {
 }
 
 /// Particles of the packing (one in five aggregate, by index), at their agitation velocities.
-fn particles(disks: &[Disk]) -> Result<Particles, Error> {
+fn particles(disks: &[Disk], factor: f64) -> Result<Particles, Error> {
     let mut p = Particles::new(1.0);
     for (k, &(x, y, r)) in disks.iter().enumerate() {
         let phase = if k % 5 == 0 {
@@ -166,7 +174,7 @@ fn particles(disks: &[Disk]) -> Result<Particles, Error> {
             Phase::Paste
         };
         let id = p.push_disk(Vec2::new(x, y), r, RHO, phase)?;
-        p.velocity[id.index()] = agitation(k);
+        p.velocity[id.index()] = factor * agitation(k);
     }
     Ok(p)
 }
@@ -176,9 +184,10 @@ fn touch_gap(disks: &[Disk]) -> f64 {
     0.01 * disks.iter().map(|d| d.2).sum::<f64>() / disks.len().max(1) as f64
 }
 
-/// A bonded flat-jointed scene of the packing at `threads` threads.
-fn scene(disks: &[Disk], threads: usize) -> Result<Scene<FlatJointedMaterial>, Error> {
-    let mut b = Scene::builder(particles(disks)?, material()?).threads(threads);
+/// A bonded flat-jointed scene of the packing at `threads` threads, the initial velocities
+/// scaled by `factor`.
+fn scene(disks: &[Disk], threads: usize, factor: f64) -> Result<Scene<FlatJointedMaterial>, Error> {
+    let mut b = Scene::builder(particles(disks, factor)?, material()?).threads(threads);
     if let Some(skin) = std::env::var("MESODEM_SKIN")
         .ok()
         .and_then(|v| v.parse().ok())
@@ -335,16 +344,16 @@ fn run() -> Result<(), Error> {
     let n = disks.len();
     let steps = args.steps;
     if let Some(dir) = &args.write {
-        write_lammps(dir, &disks, &scene(&disks, 1)?)?;
+        write_lammps(dir, &disks, &scene(&disks, 1, 1.0)?)?;
     }
     println!(
-        "| threads | particles | joints | steps | dt s | wall s | cpu s | particle-steps/s | ns/contact-step | state hash |"
+        "| threads | particles | joints | steps | dt s | wall s | cpu s | particle-steps/s | ns/contact-step | state hash | contacts at end | cracks |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
     let mut base = 0.0;
     let counts = args.threads.map_or(vec![1usize, 2], |t| vec![t]);
     for &threads in &counts {
-        let mut s = scene(&disks, threads)?;
+        let mut s = scene(&disks, threads, args.agitation)?;
         let joints = s.contacts().active_count();
         s.run(10, &mut [])?;
         let (t0, c0) = (Instant::now(), cpu_seconds());
@@ -352,11 +361,13 @@ fn run() -> Result<(), Error> {
         let (wall, cpu) = (t0.elapsed().as_secs_f64(), cpu_seconds() - c0);
         let contacts = s.report().contacts as f64;
         println!(
-            "| {threads} | {n} | {joints} | {steps} | {:.3e} | {wall:.3} | {cpu:.2} | {:.3e} | {:.1} | {:016x} |",
+            "| {threads} | {n} | {joints} | {steps} | {:.3e} | {wall:.3} | {cpu:.2} | {:.3e} | {:.1} | {:016x} | {} | {} |",
             s.dt(),
             n as f64 * steps as f64 / wall,
             wall * 1e9 / (contacts * steps as f64),
             state_hash(&s),
+            s.report().contacts,
+            s.cracks().len(),
         );
         if threads == 1 {
             base = wall;

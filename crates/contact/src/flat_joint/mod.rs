@@ -514,8 +514,8 @@ mod tests {
 
     /// The intact-joint closed form gives the element loop's resultants, and it hands over to
     /// the element loop whenever an element breaks: a sweep of openings, slides and bends
-    /// across the strength envelope for N_r = 1 … MAX_ELEMENTS gives the same events, bond masks and
-    /// resultants (to round-off) either way.
+    /// across the strength envelope for N_r = 1 … [`MAX_ELEMENTS`] gives the same events, bond
+    /// masks and resultants (to round-off) either way.
     #[test]
     fn closed_form_matches_element_loop_across_the_envelope() {
         let props = PhaseTable::uniform(ElasticProps::new(30e9, 2.5).unwrap());

@@ -14,11 +14,12 @@ use crate::{BreakMode, ContactError};
 /// Deserializing checks the state ([`FlatJointState::validate`]): a state read from a specimen
 /// or checkpoint file that the law could not use is a decoding error, not a panic later.
 ///
-/// Memory layout (`repr(C)`, declaration order, which is also the stored order): every field
-/// an update reads or writes comes first and the element shear forces last, so that a joint
-/// with N_r elements touches its first 104 + 8·N_r bytes only (two cache lines for N_r = 2)
-/// and the rest of the array stays out of the cache. (The default layout put the bit masks
-/// behind the array, one more cache line per joint and update.)
+/// Memory layout (`repr(C)`, declaration order, which is also the stored order): the fields an
+/// update reads or writes first, the element shear forces last, so that an update of a joint
+/// with N_r elements touches only its first 104 + 8·N_r bytes (the default layout put the bit
+/// masks behind the array). On the 25,000-disk benchmark this order alone made no measurable
+/// difference, the hardware prefetcher fetching whole states anyway; what counts there is the
+/// size of the state, set by [`MAX_ELEMENTS`] (docs/performance.md).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(try_from = "StoredFlatJointState", into = "StoredFlatJointState")]
 #[repr(C)]
