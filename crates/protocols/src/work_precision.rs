@@ -125,7 +125,7 @@ pub struct Setting {
     pub velocity_factor: f64,
     /// Local damping α of the loading stage, in [0, 1).
     pub damping: f64,
-    /// Flat-joint elements N_r, in 1..=16.
+    /// Flat-joint elements N_r, in 1..=[`MAX_ELEMENTS`] (8).
     pub elements: usize,
     /// Particle size factor, as the specimen factory reads it (the study's example: the paste
     /// median over `mesodem_packing::presets::PASTE_MEDIAN`).
@@ -183,7 +183,7 @@ impl Setting {
             return bad("setting.particle_scale", self.particle_scale, "(0, ∞)");
         }
         if self.elements == 0 || self.elements > MAX_ELEMENTS {
-            return bad("setting.elements", self.elements as f64, "[1, 16]");
+            return bad("setting.elements", self.elements as f64, "[1, 8]");
         }
         Ok(())
     }

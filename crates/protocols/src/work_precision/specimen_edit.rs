@@ -42,7 +42,7 @@ pub fn with_flat_joint_elements<P: Clone>(
         let total: f64 = st.shear[..n].iter().sum();
         st.shear = [0.0; MAX_ELEMENTS];
         st.shear[..elements].fill(total / elements as f64);
-        // elements ≤ MAX_ELEMENTS = 16 was validated by `with_elements`
+        // elements ≤ MAX_ELEMENTS = 8 was validated by `with_elements`
         st.elements = elements as u8;
         st.bonded = all;
         st.broken_tension = 0;
