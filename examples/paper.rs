@@ -5,16 +5,21 @@
 //!
 //! Usage: `cargo run --release --example paper -- [--quick] [--scale standard|paper]
 //! [--out DIR] [--seed N] [--threads N] [--indentation DIR] [--family inversion|paper|both]
-//! [--paper-grid] [--flexural-reading one-punch|total-load] [--mixture FILE]… [--frames N] [--quiet]` (`--help` for all).
+//! [--paper-grid] [--flexural-reading one-punch|total-load] [--mixture FILE]… [--frames N] [--seeds K]
+//! [--quiet]` (`--help` for all). Built with `--features mpi`, `mpirun -np N
+//! target/release/examples/paper …` spreads the (mixture, seed) pipelines over N ranks; rank 0
+//! writes the outputs (docs/guide.md).
 
 use std::path::PathBuf;
 use std::time::Instant;
 
 use clap::{Parser, ValueEnum};
+use mesodem_calibration::distribution::world;
+use mesodem_calibration::ensemble::run_ensemble;
 use mesodem_calibration::flexural_reading::FlexuralReading;
 use mesodem_calibration::indentation_stage::{FamilySource, IndentationSource};
-use mesodem_calibration::outputs::{write_outputs, write_series};
-use mesodem_calibration::pipeline::{PipelineConfig, run_mixtures};
+use mesodem_calibration::outputs::{write_ensemble_outputs, write_series};
+use mesodem_calibration::pipeline::PipelineConfig;
 use mesodem_calibration::progress::for_stdout;
 use mesodem_calibration::report::{RunMeta, family_comparison_markdown};
 use mesodem_calibration::specimens::SpecimenScale;
@@ -86,6 +91,10 @@ struct Args {
     /// tension runs (replayed with a recorder); 0: no series.
     #[arg(long, default_value_t = 30)]
     frames: u64,
+    /// Genesis seeds of the ensemble (seed, seed + 2, …): mean ± sd of every calibrated
+    /// quantity and prediction in report.md and summary.json; 1: the single-seed run.
+    #[arg(long, default_value_t = 1)]
+    seeds: usize,
     /// No progress output (bars on a terminal, one line per stage and run otherwise).
     #[arg(long)]
     quiet: bool,
@@ -102,6 +111,8 @@ enum Error {
 fn run() -> Result<(), Error> {
     let args = Args::parse();
     let start = Instant::now();
+    let world = world()?;
+    let (rank, ranks) = (world.rank(), world.ranks());
     let threads = args
         .threads
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, usize::from));
@@ -132,12 +143,15 @@ fn run() -> Result<(), Error> {
             .map(|p| MixturePreset::from_file(p))
             .collect::<Result<Vec<_>, _>>()?
     };
-    println!(
-        "mesodem paper pipeline: {} mixture(s), {scale:?} specimens, seed {}, {threads} thread(s)",
-        presets.len(),
-        args.seed
-    );
-    let progress = for_stdout(args.quiet);
+    if rank == 0 {
+        println!(
+            "mesodem paper pipeline: {} mixture(s) × {} seed(s), {scale:?} specimens, seed {}, {threads} thread(s) × {ranks} rank(s)",
+            presets.len(),
+            args.seeds,
+            args.seed
+        );
+    }
+    let progress = for_stdout(args.quiet || rank != 0);
     let families: Vec<(FamilySource, PathBuf)> = match args.family {
         Family::Inversion => vec![(FamilySource::Inversion, args.out.clone())],
         Family::Paper => vec![(FamilySource::Paper, args.out.clone())],
@@ -150,18 +164,36 @@ fn run() -> Result<(), Error> {
     let mut all = Vec::new();
     for (family, out) in &families {
         config.family = *family;
-        let results = run_mixtures(&presets, &config, progress.as_ref())?;
+        let ensemble = run_ensemble(
+            &presets,
+            &config,
+            args.seeds,
+            world.as_ref(),
+            progress.as_ref(),
+        )?;
+        let Some(ensemble) = ensemble else {
+            continue; // not rank 0: rank 0 writes the outputs
+        };
+        let results = ensemble.calibrations;
         let meta = RunMeta {
             command: std::env::args().collect::<Vec<_>>().join(" "),
             threads,
+            ranks,
             wall_seconds: start.elapsed().as_secs_f64(),
             version: env!("CARGO_PKG_VERSION").to_string(),
         };
-        files.extend(write_outputs(out, &results, &meta)?);
+        let e = ensemble.summary.as_ref();
+        files.extend(write_ensemble_outputs(out, &results, e, &meta)?);
+        for m in e.iter().flat_map(|e| &e.mixtures) {
+            println!("{}", m.headline());
+        }
         if args.frames > 0 {
             files.extend(write_series(out, &results, args.frames, progress.as_ref())?);
         }
         all.push(results);
+    }
+    if rank != 0 {
+        return Ok(());
     }
     if let [inversion, paper] = all.as_slice() {
         let path = args.out.join("families.md");

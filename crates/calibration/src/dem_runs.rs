@@ -200,7 +200,7 @@ pub struct RunRecord {
 }
 
 /// A run with what the VTK and network outputs need.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RunOutcome {
     /// The record.
     pub record: RunRecord,

@@ -132,6 +132,24 @@ pub enum CalibrationError {
         /// The reason.
         message: String,
     },
+    /// One run of a set spread over ranks failed (`distribution`); the others finished.
+    #[error("run `{run}` failed on rank {rank}: {message}")]
+    RunFailed {
+        /// The run (mixture and genesis seed).
+        run: String,
+        /// The rank that ran it.
+        rank: usize,
+        /// Its error.
+        message: String,
+    },
+    /// Ranks could not exchange their results (an undecodable or inconsistent message).
+    #[error("rank {rank}: {message}")]
+    Distribution {
+        /// The rank concerned.
+        rank: usize,
+        /// What went wrong.
+        message: String,
+    },
     /// An input file could not be read or parsed.
     #[error("cannot read {path}: {message}")]
     Input {

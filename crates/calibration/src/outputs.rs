@@ -10,6 +10,7 @@ use std::path::{Path, PathBuf};
 use mesodem_indentation::plots::plot_c_alpha;
 
 use crate::dem_runs::{RunOutcome, RunRecord, run_protocol_recorded};
+use crate::ensemble::EnsembleSummary;
 use crate::error::{CalibrationError, Result};
 use crate::pipeline::MixtureCalibration;
 use crate::plots::{Reference, Series, chart, percent_mpa};
@@ -98,6 +99,17 @@ pub fn write_outputs(
     results: &[MixtureCalibration],
     meta: &RunMeta,
 ) -> Result<Vec<PathBuf>> {
+    write_ensemble_outputs(dir, results, None, meta)
+}
+
+/// [`write_outputs`] with a seed ensemble's statistics in `summary.json` and `report.md`
+/// (`results`: the ensemble's base-seed calibrations).
+pub fn write_ensemble_outputs(
+    dir: &Path,
+    results: &[MixtureCalibration],
+    ensemble: Option<&EnsembleSummary>,
+    meta: &RunMeta,
+) -> Result<Vec<PathBuf>> {
     let mut w = Vec::new();
     let (curves, vtk) = (dir.join("curves"), dir.join("vtk"));
     for d in [dir, curves.as_path(), vtk.as_path()] {
@@ -106,6 +118,7 @@ pub fn write_outputs(
     let summary = Summary {
         meta: meta.clone(),
         mixtures: results.iter().map(|r| r.summary.clone()).collect(),
+        ensemble: ensemble.cloned(),
     };
     let json = serde_json::to_string_pretty(&summary).map_err(|e| io(dir)(e.to_string()))?;
     write(&dir.join("summary.json"), &json, &mut w)?;

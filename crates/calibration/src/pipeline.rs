@@ -166,7 +166,7 @@ pub struct MixtureSummary {
 }
 
 /// A mixture's pipeline result: the summary and the final runs' networks and cracks.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct MixtureCalibration {
     /// The serde summary.
     pub summary: MixtureSummary,

@@ -7,6 +7,7 @@ use std::fmt::Write as _;
 use serde::{Deserialize, Serialize};
 
 use crate::dem_runs::{Protocol, RunRecord};
+use crate::ensemble::{EnsembleSummary, ensemble_markdown};
 use crate::flexural_reading::FlexuralReading;
 use crate::pipeline::MixtureSummary;
 use crate::targets::relative_error;
@@ -16,12 +17,19 @@ use crate::targets::relative_error;
 pub struct RunMeta {
     /// The command line.
     pub command: String,
-    /// Worker threads of the rayon pool.
+    /// Worker threads of the rayon pool (of each rank).
     pub threads: usize,
+    /// Processes (MPI ranks) the runs were spread over.
+    #[serde(default = "one_rank")]
+    pub ranks: usize,
     /// Total wall time (s).
     pub wall_seconds: f64,
     /// Crate version.
     pub version: String,
+}
+
+fn one_rank() -> usize {
+    1
 }
 
 /// The JSON summary: run metadata and each mixture's summary.
@@ -31,6 +39,9 @@ pub struct Summary {
     pub meta: RunMeta,
     /// One per mixture.
     pub mixtures: Vec<MixtureSummary>,
+    /// The seed ensemble (`--seeds K`, K > 1): every member and the statistics.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ensemble: Option<EnsembleSummary>,
 }
 
 fn rel(ours: f64, reference: f64) -> String {
@@ -388,10 +399,15 @@ pub fn report_markdown(summary: &Summary) -> String {
     let m = &summary.meta;
     let _ = writeln!(
         s,
-        "Yang et al., Appl. Sci. 2026, 16, 1230, reproduced with mesodem {}: `{}`, {} worker thread(s), **total wall time {:.1} s ({:.1} min)**.\n",
+        "Yang et al., Appl. Sci. 2026, 16, 1230, reproduced with mesodem {}: `{}`, {} worker thread(s){}, **total wall time {:.1} s ({:.1} min)**.\n",
         m.version,
         m.command,
         m.threads,
+        if m.ranks > 1 {
+            format!(" on each of {} MPI ranks", m.ranks)
+        } else {
+            String::new()
+        },
         m.wall_seconds,
         m.wall_seconds / 60.0
     );
@@ -411,6 +427,9 @@ pub fn report_markdown(summary: &Summary) -> String {
         s.push_str("- Below the `Paper` scale the compressive and flexural strengths are not converged in specimen size: at the paper's strengths, Quick → Standard lowers the UCS by 11–22 % and the flexural strength by 20–22 % (`docs/validation.md`, convergence in specimen scale). The calibrated c and σt carry that bias.\n");
     }
     s.push('\n');
+    if let Some(e) = &summary.ensemble {
+        s.push_str(&ensemble_markdown(e));
+    }
     for x in &summary.mixtures {
         mixture_section(&mut s, x);
     }

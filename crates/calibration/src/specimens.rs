@@ -70,7 +70,7 @@ impl SpecimenScale {
 }
 
 /// A specimen with how it was reduced to its skeleton.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TestSpecimen {
     /// The specimen (skeleton).
     pub specimen: GeneratedSpecimen,
@@ -93,7 +93,7 @@ pub const GENESIS_ATTEMPTS: u32 = 3;
 pub const RESEED_STRIDE: u64 = 1_000_003;
 
 /// The beam and the prism of one mixture.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct MixtureSpecimens {
     /// Flexure beam.
     pub beam: TestSpecimen,

@@ -143,6 +143,7 @@ fn quick_pipeline_runs_end_to_end_and_writes_its_outputs() {
     let meta = RunMeta {
         command: "test".into(),
         threads: 1,
+        ranks: 1,
         wall_seconds: 1.0,
         version: "test".into(),
     };
