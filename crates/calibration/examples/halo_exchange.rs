@@ -36,9 +36,9 @@ impl Slab {
 
     /// Copies the particles `ids` into `buf`, particle-major.
     fn pack(&self, ids: &[usize], buf: &mut [f64]) {
-        for (k, &i) in ids.iter().enumerate() {
-            for w in 0..WORDS {
-                buf[k * WORDS + w] = self.columns[w][i];
+        for (&i, out) in ids.iter().zip(buf.chunks_exact_mut(WORDS)) {
+            for (o, column) in out.iter_mut().zip(&self.columns) {
+                *o = column[i];
             }
         }
     }
@@ -47,8 +47,8 @@ impl Slab {
 /// Ghost copies received from a neighbour, structure of arrays.
 fn unpack(buf: &[f64], ghosts: &mut [Vec<f64>; WORDS]) {
     for (k, p) in buf.chunks_exact(WORDS).enumerate() {
-        for w in 0..WORDS {
-            ghosts[w][k] = p[w];
+        for (column, &v) in ghosts.iter_mut().zip(p) {
+            column[k] = v;
         }
     }
 }
