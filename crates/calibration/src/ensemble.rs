@@ -132,7 +132,7 @@ fn none(_: &MixturePreset) -> Option<f64> {
 }
 
 /// Every calibrated quantity and prediction the report's tables give, in their order.
-const QUANTITIES: [Quantity; 13] = [
+const QUANTITIES: [Quantity; 14] = [
     q(
         "tensile_strength",
         "Pa",
@@ -176,9 +176,17 @@ const QUANTITIES: [Quantity; 13] = [
     q(
         "flexural_strength",
         "Pa",
-        "flexural strength (MPa)",
-        |s| Some(s.flexural_strength),
+        "flexural strength (MPa, as matched: `flexural_reading`)",
+        |s| Some(s.flexural_strength_read),
         |p| Some(p.targets.flexural_strength),
+        none,
+    ),
+    q(
+        "flexural_strength_astm",
+        "Pa",
+        "flexural strength (MPa, ASTM total load)",
+        |s| Some(s.flexural_strength),
+        none,
         none,
     ),
     q(

@@ -55,9 +55,9 @@ fn a_two_seed_ensemble_gives_its_members_statistics_and_crosses_the_wire_exactly
     // ... and the same indentation data
     assert_eq!(a.indentation, b.indentation);
     eprintln!(
-        "flexural strength {:.3} / {:.3} MPa, compression {:.1} / {:.1} MPa",
-        a.flexural_strength / 1e6,
-        b.flexural_strength / 1e6,
+        "flexural strength (as matched) {:.3} / {:.3} MPa, compression {:.1} / {:.1} MPa",
+        a.flexural_strength_read / 1e6,
+        b.flexural_strength_read / 1e6,
         a.compression.peak_stress / 1e6,
         b.compression.peak_stress / 1e6
     );
@@ -66,6 +66,11 @@ fn a_two_seed_ensemble_gives_its_members_statistics_and_crosses_the_wire_exactly
     for (q, x, y) in [
         (
             "flexural_strength",
+            a.flexural_strength_read,
+            b.flexural_strength_read,
+        ),
+        (
+            "flexural_strength_astm",
             a.flexural_strength,
             b.flexural_strength,
         ),
@@ -128,6 +133,6 @@ fn a_two_seed_ensemble_gives_its_members_statistics_and_crosses_the_wire_exactly
     let read: Summary = serde_json::from_str(&json).unwrap();
     assert_eq!(read.ensemble.as_ref(), e.summary.as_ref());
     let report = std::fs::read_to_string(dir.join("report.md")).unwrap();
-    assert!(report.contains("## Seed ensemble") && report.contains("flexural strength (MPa)"));
+    assert!(report.contains("## Seed ensemble") && report.contains("ASTM total load"));
     let _ = std::fs::remove_dir_all(&dir);
 }
