@@ -15,7 +15,7 @@
 //! The wire format is JSON with exact float round trips (`serde_json` `float_roundtrip`): the
 //! summaries are JSON already, and it is self-describing, so the internally tagged enums of
 //! the presets travel as well. [`Executor`] is the one thing a transport provides;
-//! [`SingleProcess`] is the default, [`MpiWorld`] (feature `mpi`) the MPI one.
+//! [`SingleProcess`] is the default, `MpiWorld` (feature `mpi`) the MPI one.
 
 use rayon::prelude::*;
 use serde::Serialize;
@@ -134,7 +134,7 @@ where
     if exec.ranks() <= 1 {
         return (0..labels.len())
             .into_par_iter()
-            .map(|j| run(j))
+            .map(&run)
             .collect::<Result<Vec<T>>>()
             .map(Some);
     }

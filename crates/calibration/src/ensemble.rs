@@ -499,10 +499,10 @@ mod tests {
         let st = Statistic::of("x", "Pa", v).unwrap();
         assert_eq!((st.n, st.mean.to_bits()), (4, 2.5f64.to_bits()));
         assert!((st.sd.unwrap() - (5.0f64 / 3.0).sqrt()).abs() <= 4.0 * f64::EPSILON);
-        assert_eq!(st.range, [1.0, 4.0]);
+        assert_eq!(st.range.map(f64::to_bits), [1.0f64, 4.0].map(f64::to_bits));
         // members without a value are left out; one value has no sd
         let st = Statistic::of("x", "Pa", vec![None, Some(7.0), None]).unwrap();
-        assert_eq!((st.n, st.sd), (1, None));
+        assert!(st.n == 1 && st.sd.is_none());
         assert!(Statistic::of("x", "Pa", vec![None]).is_none());
         // a shift leaves s unchanged (two-pass form, no cancellation at this offset)
         let shifted = [1.0, 2.0, 3.0, 4.0].map(|x| Some(x + 1e6)).to_vec();

@@ -98,8 +98,13 @@ fn a_two_seed_ensemble_gives_its_members_statistics_and_crosses_the_wire_exactly
             (s.sd.unwrap() - sd).abs() <= 4.0 * f64::EPSILON * sd.max(1.0),
             "{q}"
         );
-        assert_eq!(s.range, [x.min(y), x.max(y)], "{q}");
-        assert_eq!(s.values, vec![Some(x), Some(y)], "{q}");
+        let bits = |v: &[Option<f64>]| v.iter().map(|x| x.map(f64::to_bits)).collect::<Vec<_>>();
+        assert_eq!(
+            s.range.map(f64::to_bits),
+            [x.min(y), x.max(y)].map(f64::to_bits),
+            "{q}"
+        );
+        assert_eq!(bits(&s.values), bits(&[Some(x), Some(y)]), "{q}");
     }
     // the deformability stage was off: its quantities have no statistic
     assert!(m.statistic("modulus_factor").is_none());
