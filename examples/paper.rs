@@ -6,19 +6,24 @@
 //! Usage: `cargo run --release --example paper -- [--quick] [--scale standard|paper]
 //! [--out DIR] [--seed N] [--threads N] [--indentation DIR] [--family inversion|paper|both]
 //! [--paper-grid] [--flexural-reading one-punch|total-load] [--mixture FILE]… [--frames N]
-//! [--quiet] [--resume DIR]` (`--help` for all).
+//! [--seeds K] [--quiet] [--resume DIR]` (`--help` for all).
 //!
 //! Inputs, the output folder and the thread count are checked before any DEM work; every
 //! finished stage and run goes into `DIR/resume/` as it completes, and `--resume DIR` (with
-//! the same other flags) continues a run that was cut off (`docs/robustness.md`).
+//! the same other flags) continues a run that was cut off (`docs/robustness.md`; one seed, one
+//! process). Built with `--features mpi`, `mpirun -np N target/release/examples/paper …`
+//! spreads the (mixture, seed) pipelines over N ranks; rank 0 writes the outputs
+//! (docs/guide.md).
 
 use std::path::PathBuf;
 use std::time::Instant;
 
 use clap::{Parser, ValueEnum};
+use mesodem_calibration::distribution::world;
+use mesodem_calibration::ensemble::run_ensemble;
 use mesodem_calibration::flexural_reading::FlexuralReading;
 use mesodem_calibration::indentation_stage::{FamilySource, IndentationSource};
-use mesodem_calibration::outputs::{write_outputs, write_series};
+use mesodem_calibration::outputs::{write_ensemble_outputs, write_series};
 use mesodem_calibration::pipeline::{PipelineConfig, run_mixtures_in};
 use mesodem_calibration::preflight;
 use mesodem_calibration::progress::for_stdout;
@@ -93,6 +98,10 @@ struct Args {
     /// tension runs (replayed with a recorder); 0: no series.
     #[arg(long, default_value_t = 30)]
     frames: u64,
+    /// Genesis seeds of the ensemble (seed, seed + 2, …): mean ± sd of every calibrated
+    /// quantity and prediction in report.md and summary.json; 1: the single-seed run.
+    #[arg(long, default_value_t = 1)]
+    seeds: usize,
     /// No progress output (bars on a terminal, one line per stage and run otherwise).
     #[arg(long)]
     quiet: bool,
@@ -114,6 +123,8 @@ fn run() -> Result<(), Error> {
     let args = Args::parse();
     let start = Instant::now();
     let threads = preflight::thread_count(args.threads)?;
+    let world = world()?;
+    let (rank, ranks) = (world.rank(), world.ranks());
     rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build_global()
@@ -153,32 +164,67 @@ fn run() -> Result<(), Error> {
             (FamilySource::Paper, out.join("paper-family")),
         ],
     };
-    for (family, dir) in &families {
-        config.family = *family;
-        preflight::preflight(&presets, &config, dir)?;
+    // one seed in one process keeps the resume ledger; ensembles and ranks run without it
+    let ledgered = args.seeds == 1 && ranks == 1;
+    if args.resume.is_some() && !ledgered {
+        return Err(Error::Calibration(CalibrationError::InvalidValue {
+            field: "--resume",
+            value: args.seeds as f64,
+            expected: "one genesis seed (--seeds 1) in one process: ensembles are not resumable yet",
+        }));
     }
-    println!(
-        "mesodem paper pipeline: {} mixture(s), {scale:?} specimens, seed {}, {threads} thread(s)",
-        presets.len(),
-        args.seed
-    );
-    let progress = for_stdout(args.quiet);
+    if rank == 0 {
+        for (family, dir) in &families {
+            config.family = *family;
+            preflight::preflight(&presets, &config, dir)?;
+        }
+        println!(
+            "mesodem paper pipeline: {} mixture(s) × {} seed(s), {scale:?} specimens, seed {}, {threads} thread(s) × {ranks} rank(s)",
+            presets.len(),
+            args.seeds,
+            args.seed
+        );
+    }
+    let progress = for_stdout(args.quiet || rank != 0);
     let mut files = Vec::new();
     let mut all = Vec::new();
     for (family, dir) in &families {
         config.family = *family;
-        let results = run_mixtures_in(&presets, &config, progress.as_ref(), dir, mode)?;
+        let (results, summary) = if ledgered {
+            let r = run_mixtures_in(&presets, &config, progress.as_ref(), dir, mode)?;
+            (r, None)
+        } else {
+            let ensemble = run_ensemble(
+                &presets,
+                &config,
+                args.seeds,
+                world.as_ref(),
+                progress.as_ref(),
+            )?;
+            let Some(ensemble) = ensemble else {
+                continue; // not rank 0: rank 0 writes the outputs
+            };
+            (ensemble.calibrations, ensemble.summary)
+        };
         let meta = RunMeta {
             command: std::env::args().collect::<Vec<_>>().join(" "),
             threads,
+            ranks,
             wall_seconds: start.elapsed().as_secs_f64(),
             version: env!("CARGO_PKG_VERSION").to_string(),
         };
-        files.extend(write_outputs(dir, &results, &meta)?);
+        let e = summary.as_ref();
+        files.extend(write_ensemble_outputs(dir, &results, e, &meta)?);
+        for m in e.iter().flat_map(|e| &e.mixtures) {
+            println!("{}", m.headline());
+        }
         if args.frames > 0 {
             files.extend(write_series(dir, &results, args.frames, progress.as_ref())?);
         }
         all.push(results);
+    }
+    if rank != 0 {
+        return Ok(());
     }
     if let [inversion, paper] = all.as_slice() {
         let path = out.join("families.md");
