@@ -40,6 +40,7 @@ fn meta() -> RunMeta {
     RunMeta {
         command: "kill_and_resume".into(),
         threads: 1,
+        ranks: 1,
         wall_seconds: 0.0,
         version: env!("CARGO_PKG_VERSION").into(),
     }
