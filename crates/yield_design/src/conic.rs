@@ -1,0 +1,164 @@
+//! A small assembler for conic programs in Clarabel's standard form
+//! minimise qᵀx subject to b − Ax ∈ K, K = {0}ᵐ⁰ × ℝ₊ᵐ¹ × SOC × … (Goulart & Chen 2024).
+//!
+//! Rows are added in three groups (equalities, non-negative rows, cones) and stacked in that
+//! order when the program is solved, so callers may add them in any order.
+
+use crate::error::{Error, Result};
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{
+    DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
+};
+
+/// One sparse row: (column, coefficient) pairs and its right-hand side b.
+type Row = (Vec<(usize, f64)>, f64);
+
+/// A conic program under assembly.
+#[derive(Debug, Default)]
+pub struct ConicProgram {
+    n: usize,
+    cost: Vec<(usize, f64)>,
+    zero: Vec<Row>,
+    nonneg: Vec<Row>,
+    socs: Vec<Vec<Row>>,
+}
+
+/// The optimum of a conic program.
+#[derive(Debug, Clone)]
+pub struct ConicSolution {
+    /// Primal point x.
+    pub x: Vec<f64>,
+    /// Primal objective qᵀx.
+    pub objective: f64,
+    /// Dual objective.
+    pub dual_objective: f64,
+    /// Interior-point iterations.
+    pub iterations: u32,
+    /// Solver wall time, s.
+    pub solve_time: f64,
+    /// False when the solver stopped at reduced accuracy (see [`ConicProgram::solve`]).
+    pub full_accuracy: bool,
+}
+
+impl ConicProgram {
+    /// A program with n variables.
+    pub fn new(n: usize) -> Self {
+        Self {
+            n,
+            ..Self::default()
+        }
+    }
+    /// Number of variables.
+    pub fn variables(&self) -> usize {
+        self.n
+    }
+    /// Adds c to the cost coefficient of variable j.
+    pub fn cost(&mut self, j: usize, c: f64) {
+        self.cost.push((j, c));
+    }
+    /// Σ a_j x_j = b.
+    pub fn equal(&mut self, a: Vec<(usize, f64)>, b: f64) {
+        self.zero.push((a, b));
+    }
+    /// Σ a_j x_j ≤ b.
+    pub fn at_most(&mut self, a: Vec<(usize, f64)>, b: f64) {
+        self.nonneg.push((a, b));
+    }
+    /// u ∈ SOC with u_i = Σ_j g_ij x_j + h_i (u_0 the axis).
+    pub fn cone(&mut self, rows: Vec<(Vec<(usize, f64)>, f64)>) {
+        // b − Ax = u ⇒ A = −g, b = h
+        self.socs.push(
+            rows.into_iter()
+                .map(|(g, h)| (g.into_iter().map(|(j, v)| (j, -v)).collect(), h))
+                .collect(),
+        );
+    }
+    /// Number of constraint rows.
+    pub fn rows(&self) -> usize {
+        self.zero.len() + self.nonneg.len() + self.socs.iter().map(Vec::len).sum::<usize>()
+    }
+
+    /// Solves the program with Clarabel (QDLDL factorisation, single-threaded, deterministic).
+    pub fn solve(&self, bound: &'static str) -> Result<ConicSolution> {
+        let m = self.rows();
+        let (mut ii, mut jj, mut vv) = (Vec::new(), Vec::new(), Vec::new());
+        let mut b = Vec::with_capacity(m);
+        let mut row = 0;
+        let all = self
+            .zero
+            .iter()
+            .chain(self.nonneg.iter())
+            .chain(self.socs.iter().flatten());
+        for (a, rhs) in all {
+            for &(j, v) in a {
+                if v != 0.0 {
+                    ii.push(row);
+                    jj.push(j);
+                    vv.push(v);
+                }
+            }
+            b.push(*rhs);
+            row += 1;
+        }
+        let a = CscMatrix::new_from_triplets(m, self.n, ii, jj, vv);
+        let p = CscMatrix::zeros((self.n, self.n));
+        let mut q = vec![0.0; self.n];
+        for &(j, c) in &self.cost {
+            q[j] += c;
+        }
+        let mut cones = vec![
+            SupportedConeT::ZeroConeT(self.zero.len()),
+            SupportedConeT::NonnegativeConeT(self.nonneg.len()),
+        ];
+        cones.extend(
+            self.socs
+                .iter()
+                .map(|s| SupportedConeT::SecondOrderConeT(s.len())),
+        );
+        let settings = DefaultSettingsBuilder::default()
+            .verbose(std::env::var_os("YIELD_VERBOSE").is_some())
+            .max_iter(400)
+            .tol_gap_abs(1e-8)
+            .tol_gap_rel(1e-8)
+            .tol_feas(1e-8)
+            .build()
+            .map_err(|e| Error::SolverSetup {
+                message: e.to_string(),
+            })?;
+        let mut solver = DefaultSolver::new(&p, &q, &a, &b, &cones, settings).map_err(|e| {
+            Error::SolverSetup {
+                message: format!("{e:?}"),
+            }
+        })?;
+        solver.solve();
+        let s = &solver.solution;
+        // An interior-point run that stalls near the end (step 0) is kept at reduced accuracy
+        // when its last iterate is primal feasible to 1e-7 and its relative duality gap is
+        // below 1e-3. The callers then use the conservative side: the primal value of a
+        // maximisation over a feasible set for a lower bound, the dual value for an upper one.
+        let gap = (s.obj_val - s.obj_val_dual).abs() / s.obj_val.abs().max(1.0);
+        let stalled = matches!(
+            s.status,
+            SolverStatus::NumericalError | SolverStatus::InsufficientProgress
+        ) && gap < 1e-3
+            && s.r_prim < 1e-7;
+        let full = matches!(s.status, SolverStatus::Solved);
+        match s.status {
+            _ if full || stalled || matches!(s.status, SolverStatus::AlmostSolved) => {
+                Ok(ConicSolution {
+                    full_accuracy: full,
+                    x: s.x.clone(),
+                    objective: s.obj_val,
+                    dual_objective: s.obj_val_dual,
+                    iterations: s.iterations,
+                    solve_time: s.solve_time,
+                })
+            }
+            other => Err(Error::SolverFailed {
+                status: format!("{other:?}"),
+                iterations: s.iterations,
+                bound,
+            }),
+        }
+    }
+}

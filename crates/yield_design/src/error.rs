@@ -1,0 +1,56 @@
+//! Typed errors of the yield-design solver.
+
+use thiserror::Error;
+
+/// Result alias of this crate.
+pub type Result<T> = std::result::Result<T, Error>;
+
+/// What can go wrong when a limit-analysis problem is set up or solved.
+#[derive(Debug, Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// A strength parameter outside its admissible range.
+    #[error("strength parameter {name} = {value} must be {limit}")]
+    InvalidStrength {
+        /// Parameter name.
+        name: &'static str,
+        /// Value given.
+        value: f64,
+        /// The admissible range, in words.
+        limit: &'static str,
+    },
+    /// A mesh parameter outside its admissible range.
+    #[error("mesh parameter {name} = {value} must be {limit}")]
+    InvalidMesh {
+        /// Parameter name.
+        name: &'static str,
+        /// Value given.
+        value: f64,
+        /// The admissible range, in words.
+        limit: &'static str,
+    },
+    /// The indenter half-angle is not in (0°, 90°).
+    #[error("cone half-angle {degrees}° must be in (0°, 90°)")]
+    InvalidConeAngle {
+        /// Half-angle, degrees.
+        degrees: f64,
+    },
+    /// The conic solver did not reach an optimal point.
+    #[error(
+        "conic solver stopped with status {status} after {iterations} iterations ({bound} bound)"
+    )]
+    SolverFailed {
+        /// Clarabel's status, as text.
+        status: String,
+        /// Interior-point iterations.
+        iterations: u32,
+        /// "lower" or "upper".
+        bound: &'static str,
+    },
+    /// The conic solver rejected the problem data.
+    #[error("conic solver rejected the problem: {message}")]
+    SolverSetup {
+        /// Clarabel's message.
+        message: String,
+    },
+}

@@ -1,0 +1,16 @@
+#![doc = include_str!("../README.md")]
+
+pub mod conic;
+pub mod criterion;
+pub mod error;
+pub mod lower_bound;
+pub mod mesh;
+pub mod porous;
+pub mod problem;
+pub mod upper_bound;
+
+pub use criterion::{DruckerPrager, StrengthCriterion, Tresca};
+pub use error::{Error, Result};
+pub use mesh::{Indenter, MeshParams};
+pub use porous::{Morphology, PorousDruckerPrager};
+pub use problem::{BoundResult, Bracket, Geometry, IndentationProblem};

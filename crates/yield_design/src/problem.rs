@@ -1,0 +1,76 @@
+//! The indentation limit-analysis problem and its result.
+
+use crate::criterion::StrengthCriterion;
+use crate::mesh::{Indenter, MeshParams};
+
+/// Plane strain (per unit thickness, half-model) or axisymmetry (about r = 0).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Geometry {
+    /// Plane strain in the (r, z) = (x, y) plane, symmetric about x = 0.
+    PlaneStrain,
+    /// Axisymmetric about the z axis.
+    Axisymmetric,
+}
+
+/// A frictionless rigid indenter at contact radius a = 1 on a half-space of the given strength.
+pub struct IndentationProblem<'a> {
+    /// Plane strain or axisymmetric.
+    pub geometry: Geometry,
+    /// Indenter shape.
+    pub indenter: Indenter,
+    /// Strength of the half-space.
+    pub criterion: &'a dyn StrengthCriterion,
+    /// Mesh.
+    pub mesh: MeshParams,
+}
+
+/// The limit load of one bound, as a mean contact pressure.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BoundResult {
+    /// Limit load over the projected contact area (2a per unit thickness, or πa²), Pa: the
+    /// yield-design hardness.
+    pub hardness: f64,
+    /// Triangles in the mesh.
+    pub triangles: usize,
+    /// Variables of the conic program.
+    pub variables: usize,
+    /// Constraint rows of the conic program.
+    pub rows: usize,
+    /// Interior-point iterations.
+    pub iterations: u32,
+    /// Wall time of the whole bound (assembly and solve), s.
+    pub seconds: f64,
+    /// Relative duality gap of the conic solution (≤ 1e-8 when fully solved).
+    pub duality_gap: f64,
+}
+
+/// Lower and upper bounds of one problem.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Bracket {
+    /// Static (lower) bound.
+    pub lower: BoundResult,
+    /// Kinematic (upper) bound.
+    pub upper: BoundResult,
+}
+
+impl Bracket {
+    /// Relative gap (upper − lower)/mean of the two.
+    pub fn gap(&self) -> f64 {
+        let (l, u) = (self.lower.hardness, self.upper.hardness);
+        2.0 * (u - l) / (u + l)
+    }
+    /// Mean of the two bounds.
+    pub fn mid(&self) -> f64 {
+        0.5 * (self.lower.hardness + self.upper.hardness)
+    }
+}
+
+impl IndentationProblem<'_> {
+    /// Both bounds.
+    pub fn bracket(&self) -> crate::Result<Bracket> {
+        Ok(Bracket {
+            lower: crate::lower_bound::solve(self)?,
+            upper: crate::upper_bound::solve(self)?,
+        })
+    }
+}
