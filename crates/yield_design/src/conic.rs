@@ -118,6 +118,10 @@ impl ConicProgram {
         let settings = DefaultSettingsBuilder::default()
             .verbose(std::env::var_os("YIELD_VERBOSE").is_some())
             .max_iter(400)
+            // 1e-7 instead of Clarabel's 1e-8: with 1e-8 the axisymmetric Tresca static
+            // bound stalls (NumericalError) at a 6e-3 duality gap on 3840 triangles; with
+            // 1e-6 the regularisation shifts the kinematic optimum by 1e-3
+            .static_regularization_constant(1e-7)
             .tol_gap_abs(1e-8)
             .tol_gap_rel(1e-8)
             .tol_feas(1e-8)
@@ -162,3 +166,4 @@ impl ConicProgram {
         }
     }
 }
+

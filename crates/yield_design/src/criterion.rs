@@ -176,7 +176,7 @@ mod tests {
     /// √J2 rows reproduce J2 from its definition; DP apex at σ_m = c/α.
     #[test]
     fn drucker_prager_matches_its_definition() {
-        let s = [0.3, -1.1, 0.7, 0.4];
+        let s: [f64; 4] = [0.3, -1.1, 0.7, 0.4];
         let j2 = ((s[0] - s[1]).powi(2) + (s[1] - s[2]).powi(2) + (s[2] - s[0]).powi(2)) / 6.0
             + s[3] * s[3];
         let n: f64 = sqrt_j2_rows(1.0)
