@@ -115,40 +115,66 @@ impl ConicProgram {
                 .iter()
                 .map(|s| SupportedConeT::SecondOrderConeT(s.len())),
         );
+        // Static regularisation 1e-7 first (see below), then Clarabel's 1e-8 and 1e-6 if the
+        // run fails: the bound is whatever a successful run certifies.
+        let mut last = None;
+        for reg in [1e-7, 1e-8, 1e-6] {
+            match self.solve_with(&p, &q, &a, &b, &cones, reg, bound) {
+                Ok(s) => return Ok(s),
+                Err(e) => last = Some(e),
+            }
+        }
+        Err(last.expect("three attempts"))
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn solve_with(
+        &self,
+        p: &CscMatrix<f64>,
+        q: &[f64],
+        a: &CscMatrix<f64>,
+        b: &[f64],
+        cones: &[SupportedConeT<f64>],
+        reg: f64,
+        bound: &'static str,
+    ) -> Result<ConicSolution> {
         let settings = DefaultSettingsBuilder::default()
             .verbose(std::env::var_os("YIELD_VERBOSE").is_some())
             .max_iter(400)
             // 1e-7 instead of Clarabel's 1e-8: with 1e-8 the axisymmetric Tresca static
             // bound stalls (NumericalError) at a 6e-3 duality gap on 3840 triangles; with
             // 1e-6 the regularisation shifts the kinematic optimum by 1e-3
-            .static_regularization_constant(1e-7)
-            .tol_gap_abs(1e-8)
-            .tol_gap_rel(1e-8)
+            .static_regularization_constant(reg)
+            .tol_gap_abs(1e-6)
+            .tol_gap_rel(1e-6)
             .tol_feas(1e-8)
             .build()
             .map_err(|e| Error::SolverSetup {
                 message: e.to_string(),
             })?;
-        let mut solver = DefaultSolver::new(&p, &q, &a, &b, &cones, settings).map_err(|e| {
+        let mut solver = DefaultSolver::new(p, q, a, b, cones, settings).map_err(|e| {
             Error::SolverSetup {
                 message: format!("{e:?}"),
             }
         })?;
         solver.solve();
         let s = &solver.solution;
-        // An interior-point run that stalls near the end (step 0) is kept at reduced accuracy
-        // when its last iterate is primal feasible to 1e-7 and its relative duality gap is
-        // below 1e-3. The callers then use the conservative side: the primal value of a
-        // maximisation over a feasible set for a lower bound, the dual value for an upper one.
+        // An interior-point run that stalls near the end is kept at reduced accuracy when its
+        // relative duality gap is below 1e-3 and the side the caller reports is feasible to
+        // 1e-6: the primal value (a feasible point of a maximisation) for a lower bound, the
+        // dual value (the kinematic functional at a dual-feasible point) for an upper one.
         let gap = (s.obj_val - s.obj_val_dual).abs() / s.obj_val.abs().max(1.0);
+        let residual = if bound == "lower" { s.r_prim } else { s.r_dual };
         let stalled = matches!(
             s.status,
-            SolverStatus::NumericalError | SolverStatus::InsufficientProgress
+            SolverStatus::NumericalError
+                | SolverStatus::InsufficientProgress
+                | SolverStatus::AlmostSolved
         ) && gap < 1e-3
-            && s.r_prim < 1e-7;
+            && residual < 1e-6;
         let full = matches!(s.status, SolverStatus::Solved);
         match s.status {
-            _ if full || stalled || matches!(s.status, SolverStatus::AlmostSolved) => {
+            _ if full || stalled => {
                 Ok(ConicSolution {
                     full_accuracy: full,
                     x: s.x.clone(),
