@@ -112,7 +112,7 @@ fn run(args: Args) -> Result<(), Error> {
         }
     }
     let values = report.accepted_values();
-    let scaling = HardnessCoefficients::reconstruction(PorousScheme::SelfConsistent);
+    let scaling = HardnessCoefficients::limit_analysis(PorousScheme::SelfConsistent);
     let inversion = if values.len() >= 4 {
         let inv = invert(&values, &scaling, &InversionParams::default())?;
         plot_c_alpha(&inv, &out.join("c_alpha.svg"))?;

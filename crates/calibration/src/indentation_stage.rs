@@ -8,7 +8,8 @@
 //! the ~5 % discarded). Every output of a synthetic source says so ([`IndentationSource::label`]).
 //!
 //! The inversion is `mesodem_indentation::inversion::invert` with the hardness-scaling
-//! coefficient table it ships (a reconstruction, UNCONFIRMED — copied into every output). Its
+//! coefficient table it ships (computed by mesodem limit analysis; provenance copied into
+//! every output). Its
 //! admissible family of Drucker–Prager (α, c_s) is converted to Mohr–Coulomb (φ, c) in the
 //! inversion's [`FrictionConvention`]; the flat joint's bonded envelope τ_c = c + σ tan φ takes
 //! those. The pairs for the flexure sweep are chosen to span the family's cohesion range
@@ -139,7 +140,7 @@ pub fn paper_family(
 pub struct IndentationStageParams {
     /// Inversion settings (friction convention, Π_M scheme, admissible tolerance…).
     pub inversion: InversionParams,
-    /// Hardness-scaling coefficients (default: the shipped reconstruction, UNCONFIRMED).
+    /// Hardness-scaling coefficients (default: the shipped limit-analysis table).
     pub coefficients: HardnessCoefficients,
     /// How many (c, φ) pairs to pick for the flexure sweep (paper: 5).
     pub pairs: usize,
@@ -149,7 +150,7 @@ impl Default for IndentationStageParams {
     fn default() -> Self {
         Self {
             inversion: InversionParams::default(),
-            coefficients: HardnessCoefficients::reconstruction(PorousScheme::SelfConsistent),
+            coefficients: HardnessCoefficients::limit_analysis(PorousScheme::SelfConsistent),
             pairs: 5,
         }
     }

@@ -385,7 +385,16 @@ pub fn report_markdown(summary: &Summary) -> String {
     if summary.mixtures.iter().any(|x| x.indentation.synthetic) {
         s.push_str("- The indentation data are **SYNTHETIC** (drawn from the paper's Table 3 means and standard deviations; the paper's raw curves are not public).\n");
     }
-    s.push_str("- The hardness-scaling coefficients of the inversion are a reconstruction (UNCONFIRMED); the (c, φ) family inherits that.\n");
+    if summary.mixtures.iter().any(|x| {
+        x.indentation
+            .inversion
+            .coefficients_source
+            .contains("UNCONFIRMED")
+    }) {
+        s.push_str("- The hardness-scaling coefficients of the inversion are a reconstruction (UNCONFIRMED); the (c, φ) family inherits that.\n");
+    } else {
+        s.push_str("- The hardness-scaling coefficients of the inversion are computed by mesodem limit analysis (bounds and fit error in their source line and in docs/indentation.md §8); the (c, φ) family inherits their accuracy.\n");
+    }
     s.push_str("- The specimens are 2-D and, below the `Paper` scale, smaller than the paper's (same aspect ratios); strengths are plane-stress values (force / (length · thickness)).\n");
     s.push_str("- Flexure supports and punches carry Coulomb friction (see `protocols.support_friction` in summary.json): frictionless circles let a random beam drift and its seating never balance.\n");
     s.push_str("- Every run table gives, next to the wall time, the expected error of the run's numerical settings from the work–precision study (`docs/performance.md`); compression bands are limited by the trajectory sensitivity of quick prisms (peaks move by 6–40 % with any knob) and the quick beam's resolution is not converged.\n\n");

@@ -4,14 +4,22 @@
 //! - Solid hardness (paper Eq. 13): h_s/c_s = A(1 + Bα + Cα³ + Dα¹⁰).
 //! - Π_H(α, η) = Π_1(η) + α(1 − η)Π_2(α, η) (paper Eq. 14).
 //!
-//! **The published coefficients could not be confirmed** (reference note §3.2–3.3, §7). The
-//! default table [`HardnessCoefficients::reconstruction`] is the reference note's
-//! reconstruction, labelled UNCONFIRMED in its `source` and in every inversion output:
-//! A, B, C, D = 4.76438, 2.50604, 2.57705, 1.64544 (low-confidence recollection);
-//! Π_1 = the linear-comparison pure-shear strength ratio (DERIVED, not the published fit):
-//! SCS √(3η(2η − 1)/(2 + η)), MT η/√(1 + 2(1 − η)/3); Π_2 = S(η) = √(2η − 1) (SCS) or η (MT),
-//! a placeholder with no source, chosen only to be ≥ 0 and to vanish at η_0. Replace the table
-//! from a TOML or JSON file ([`HardnessCoefficients::from_file`]) when the real values are known.
+//! The default table, [`HardnessCoefficients::limit_analysis`], is computed by this project:
+//! yield design of the Berkovich-equivalent cone (70.32°, frictionless) on a porous
+//! Drucker–Prager half-space, lower and upper bounds by second-order cone programming
+//! (`mesodem-yield-design`, example `hardness_table`), fitted in the form above on
+//! α ∈ [0, 0.6], η ∈ [0.55, 1]. The data files are `data/hardness_limit_analysis_scs.toml`
+//! (and `_mt` for Mori–Tanaka) with the computed brackets beside them in `*_points.csv`;
+//! the provenance string (version, mesh, bounds gap, fit error) is copied into every output.
+//! See `docs/indentation.md` §8.
+//!
+//! The published coefficients (Bobko et al. 2011) could not be read. The reference note's
+//! reconstruction stays loadable for comparison as [`HardnessCoefficients::reconstruction`]
+//! (labelled UNCONFIRMED): A, B, C, D = 4.76438, 2.50604, 2.57705, 1.64544 (low-confidence
+//! recollection); Π_1 = the linear-comparison pure-shear strength ratio, SCS
+//! √(3η(2η − 1)/(2 + η)), MT η/√(1 + 2(1 − η)/3); Π_2 = S(η) = √(2η − 1) (SCS) or η (MT), a
+//! placeholder. Any other table can be read from TOML or JSON
+//! ([`HardnessCoefficients::from_file`]).
 
 use crate::elastic_scaling::PorousScheme;
 use crate::error::{Error, Result};
@@ -83,7 +91,20 @@ pub struct HardnessCoefficients {
 }
 
 impl HardnessCoefficients {
-    /// The reference note's reconstruction (UNCONFIRMED) for a Berkovich tip (module doc).
+    /// The table computed by mesodem limit analysis for the Berkovich-equivalent cone (module
+    /// doc): the default of every pipeline stage. Parsed from the data file compiled in.
+    pub fn limit_analysis(scheme: PorousScheme) -> Self {
+        let text = match scheme {
+            PorousScheme::SelfConsistent => {
+                include_str!("../data/hardness_limit_analysis_scs.toml")
+            }
+            PorousScheme::MoriTanaka => include_str!("../data/hardness_limit_analysis_mt.toml"),
+        };
+        Self::from_toml_str(text).expect("the shipped limit-analysis table parses (tested)")
+    }
+
+    /// The reference note's reconstruction (UNCONFIRMED) for a Berkovich tip (module doc); kept
+    /// for comparison, off the default path.
     pub fn reconstruction(scheme: PorousScheme) -> Self {
         Self {
             scheme,
@@ -270,5 +291,81 @@ mod tests {
             HardnessCoefficients::from_toml_str("nonsense ="),
             Err(Error::CoefficientTable { .. })
         ));
+    }
+}
+
+#[cfg(test)]
+mod limit_analysis_tests {
+    use super::*;
+
+    /// Fit error stated in the Mori–Tanaka table's provenance (0.96 %).
+    const MT_STATED_FIT_ERROR: f64 = 0.0096;
+
+    /// The computed brackets shipped beside the table: (α, η, lower, upper) of H/c_s.
+    fn points(scheme: PorousScheme) -> Vec<[f64; 4]> {
+        let text = match scheme {
+            PorousScheme::SelfConsistent => {
+                include_str!("../data/hardness_limit_analysis_scs_points.csv")
+            }
+            PorousScheme::MoriTanaka => {
+                include_str!("../data/hardness_limit_analysis_mt_points.csv")
+            }
+        };
+        text.lines()
+            .skip(1)
+            .map(|l| {
+                let v: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
+                [v[0], v[1], v[2], v[3]]
+            })
+            .collect()
+    }
+
+    /// The default table is the computed one, says so, satisfies the definitional constraints
+    /// (Π_H(α, 1) = 1, Π_H(α, η_0) = 0, monotone in η and α on the fitted range) and fits the
+    /// computed bracket midpoints to the error its provenance states (SCS 2.1 %, MT 0.96 %).
+    #[test]
+    fn shipped_limit_analysis_table_fits_its_points() {
+        for (scheme, stated) in [
+            (PorousScheme::SelfConsistent, 0.021),
+            (PorousScheme::MoriTanaka, MT_STATED_FIT_ERROR),
+        ] {
+            let c = HardnessCoefficients::limit_analysis(scheme);
+            assert!(c.source.starts_with("computed by mesodem limit analysis"));
+            assert!(!c.source.contains("UNCONFIRMED"));
+            assert!((c.alpha_max - 0.6).abs() < 1e-15);
+            let mut worst: f64 = 0.0;
+            for [a, e, lo, hi] in points(scheme) {
+                let fit = c.h_s_over_c_s(a) * c.pi_h(a, e);
+                worst = worst.max((fit / (0.5 * (lo + hi)) - 1.0).abs());
+                assert!(lo <= hi);
+            }
+            assert!(worst <= stated + 5e-4, "{scheme:?}: {worst}");
+            for k in 0..=12 {
+                let a = 0.05 * f64::from(k);
+                assert!((c.pi_h(a, 1.0) - 1.0).abs() < 1e-12);
+                let mut last = 0.0;
+                for j in 0..=100 {
+                    let eta = 0.5 + 0.005 * f64::from(j);
+                    let p = c.pi_h(a, eta);
+                    assert!(
+                        p >= last - 1e-12,
+                        "{scheme:?} alpha {a} eta {eta}: {p} < {last}"
+                    );
+                    last = p;
+                }
+                if k > 0 {
+                    let b = a - 0.05;
+                    assert!(c.h_s_over_c_s(a) > c.h_s_over_c_s(b));
+                    for eta in [0.6, 0.75, 0.9] {
+                        assert!(
+                            c.h_s_over_c_s(a) * c.pi_h(a, eta) > c.h_s_over_c_s(b) * c.pi_h(b, eta),
+                            "H must grow with alpha ({scheme:?}, eta {eta}, alpha {a})"
+                        );
+                    }
+                }
+            }
+        }
+        let scs = HardnessCoefficients::limit_analysis(PorousScheme::SelfConsistent);
+        assert!(scs.pi_h(0.3, 0.5).abs() < 1e-15);
     }
 }

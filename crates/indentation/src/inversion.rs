@@ -142,7 +142,7 @@ pub enum AlphaIdentifiability {
 /// Result of [`invert`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct InversionResult {
-    /// Provenance of the hardness-scaling coefficients (UNCONFIRMED reconstruction by default).
+    /// Provenance of the hardness-scaling coefficients (the limit-analysis table by default).
     pub coefficients_source: String,
     /// α ↔ φ convention used for the angles.
     pub friction_convention: FrictionConvention,

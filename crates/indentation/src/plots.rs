@@ -100,7 +100,11 @@ pub fn plot_c_alpha(inv: &InversionResult, path: &Path) -> Result<()> {
         );
         let mut chart = ChartBuilder::on(&root)
             .caption(
-                "c-alpha family (coefficients: reconstruction, UNCONFIRMED)",
+                if inv.coefficients_source.contains("UNCONFIRMED") {
+                    "c-alpha family (coefficients: reconstruction, UNCONFIRMED)"
+                } else {
+                    "c-alpha family (coefficients: mesodem limit analysis)"
+                },
                 ("sans-serif", 16),
             )
             .margin(10)
