@@ -6,8 +6,8 @@
 //! Usage: `cargo run --release --example indentation_folder -- [FOLDER] [OUTPUT_DIR]
 //! [--area-function C0,C1,…] [--poisson NU] [--fit-window LO,HI]` (`--help` lists them).
 //! Without a folder, a seeded synthetic 10 × 10 grid is written to a temporary directory.
-//! The hardness-scaling coefficients are the reference note's reconstruction (UNCONFIRMED);
-//! every output says so.
+//! The hardness-scaling coefficients are the table computed by mesodem limit analysis
+//! (`docs/indentation.md` §8); every output names them in `coefficients_source`.
 
 use clap::Parser;
 use mesodem_indentation::elastic_scaling::PorousScheme;

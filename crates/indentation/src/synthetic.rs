@@ -245,13 +245,14 @@ pub fn curve_to_text(curve: &IndentationCurve) -> String {
 
 /// Fills `dir` with a seeded 10 × 10 grid of synthetic curves drawn from the microporomechanics
 /// model: η_n ~ U(0.70, 0.80), m_s = 64 GPa (mean M ≈ 32 GPa as in paper Table 3), c_s = 150 MPa,
-/// α = 0.3 with the reconstructed SCS hardness scaling, ν_s = 0.2; five indents carry a pop-in.
+/// α = 0.3 with the default (limit-analysis) SCS hardness scaling, ν_s = 0.2; five indents carry
+/// a pop-in.
 /// Returns the number of files written.
 pub fn write_synthetic_grid(dir: &std::path::Path, seed: u64) -> Result<usize> {
     use crate::elastic_scaling::{PorousScheme, pi_m};
     use crate::hardness_scaling::{HardnessCoefficients, HardnessScaling};
     use rand::Rng;
-    let sc = HardnessCoefficients::reconstruction(PorousScheme::SelfConsistent);
+    let sc = HardnessCoefficients::limit_analysis(PorousScheme::SelfConsistent);
     let (m_s, alpha) = (64e9, 0.3);
     let h_s = 150e6 * sc.h_s_over_c_s(alpha);
     let ind = crate::oliver_pharr::IndenterElasticity::DIAMOND;

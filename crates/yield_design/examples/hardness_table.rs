@@ -87,7 +87,11 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
         Some("mt") => Morphology::MoriTanaka,
         Some(o) => return Err(format!("unknown scheme {o} (scs|mt)").into()),
     };
-    let tag = if morph == Morphology::SelfConsistent { "scs" } else { "mt" };
+    let tag = if morph == Morphology::SelfConsistent {
+        "scs"
+    } else {
+        "mt"
+    };
     let out = std::path::PathBuf::from(args.get(1).map_or("target/hardness_table", |s| s.as_str()));
     std::fs::create_dir_all(&out)?;
     let s_of = |eta: f64| match morph {
@@ -145,8 +149,15 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
         .fold(0.0, f64::max);
 
     // h_s/c_s = A(1 + Bα + Cα³ + Dα¹⁰): linear in (A, AB, AC, AD)
-    let dense: Vec<&(f64, f64, f64, f64)> = rows.iter().filter(|r| r.1 == 1.0).collect();
-    let hs = |a: f64| dense.iter().find(|r| r.0 == a).map(|r| mid(r)).unwrap_or(f64::NAN);
+    let dense: Vec<&(f64, f64, f64, f64)> =
+        rows.iter().filter(|r| (r.1 - 1.0).abs() < 1e-12).collect();
+    let hs = |a: f64| {
+        dense
+            .iter()
+            .find(|r| (r.0 - a).abs() < 1e-12)
+            .map(|r| mid(r))
+            .unwrap_or(f64::NAN)
+    };
     let ys: Vec<f64> = dense.iter().map(|r| mid(r)).collect();
     let cols: Vec<Vec<f64>> = [0, 1, 3, 10]
         .iter()
@@ -157,7 +168,10 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     let hs_fit = |x: f64| a * (1.0 + b * x + cc * x.powi(3) + d * x.powi(10));
 
     // Π_1(η) = S(η)(1 + Σ_{k=1}^{N1} a_k φ^k), φ = 1 − η, from α = 0
-    let zero: Vec<&(f64, f64, f64, f64)> = rows.iter().filter(|r| r.0 == 0.0 && r.1 < 1.0).collect();
+    let zero: Vec<&(f64, f64, f64, f64)> = rows
+        .iter()
+        .filter(|r| r.0.abs() < 1e-12 && r.1 < 1.0)
+        .collect();
     let y1: Vec<f64> = zero
         .iter()
         .map(|r| mid(r) / hs(0.0) / s_of(r.1) - 1.0)
@@ -179,7 +193,12 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
         for j in 0..nj {
             cols2.push(
                 fr.iter()
-                    .map(|r| r.0 * (1.0 - r.1) * s_of(r.1) * r.0.powi(i as i32) * (1.0 - r.1).powi(j as i32))
+                    .map(|r| {
+                        r.0 * (1.0 - r.1)
+                            * s_of(r.1)
+                            * r.0.powi(i as i32)
+                            * (1.0 - r.1).powi(j as i32)
+                    })
                     .collect::<Vec<f64>>(),
             );
         }
@@ -232,7 +251,10 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
         100.0 * rms,
         rows.len()
     );
-    println!("largest bounds gap {:.2} %; whole table {seconds:.0} s", 100.0 * max_gap);
+    println!(
+        "largest bounds gap {:.2} %; whole table {seconds:.0} s",
+        100.0 * max_gap
+    );
 
     let p2rows: Vec<String> = (0..ni)
         .map(|i| {
@@ -255,15 +277,29 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
          [h_s]\na = {a:.6}\nb = {b:.6}\nc = {cc:.6}\nd = {d:.6}\n\n\
          [pi_1]\nform = \"polynomial\"\ncoefficients = [1.0, {a1}]\n",
         ver = env!("CARGO_PKG_VERSION"),
-        scheme = if tag == "scs" { "SelfConsistent" } else { "MoriTanaka" },
+        scheme = if tag == "scs" {
+            "SelfConsistent"
+        } else {
+            "MoriTanaka"
+        },
         gap = 100.0 * max_gap,
         err = 100.0 * max_err,
         rms = 100.0 * rms,
         p2 = p2rows.join(", "),
-        a1 = a1.iter().map(|v| format!("{v:.6e}")).collect::<Vec<_>>().join(", "),
+        a1 = a1
+            .iter()
+            .map(|v| format!("{v:.6e}"))
+            .collect::<Vec<_>>()
+            .join(", "),
     );
-    std::fs::write(out.join(format!("hardness_limit_analysis_{tag}.toml")), toml)?;
-    std::fs::write(out.join(format!("hardness_limit_analysis_{tag}_points.csv")), csv)?;
+    std::fs::write(
+        out.join(format!("hardness_limit_analysis_{tag}.toml")),
+        toml,
+    )?;
+    std::fs::write(
+        out.join(format!("hardness_limit_analysis_{tag}_points.csv")),
+        csv,
+    )?;
     Ok(())
 }
 

@@ -83,13 +83,12 @@ impl ConicProgram {
         let m = self.rows();
         let (mut ii, mut jj, mut vv) = (Vec::new(), Vec::new(), Vec::new());
         let mut b = Vec::with_capacity(m);
-        let mut row = 0;
         let all = self
             .zero
             .iter()
             .chain(self.nonneg.iter())
             .chain(self.socs.iter().flatten());
-        for (a, rhs) in all {
+        for (row, (a, rhs)) in all.enumerate() {
             for &(j, v) in a {
                 if v != 0.0 {
                     ii.push(row);
@@ -98,7 +97,6 @@ impl ConicProgram {
                 }
             }
             b.push(*rhs);
-            row += 1;
         }
         let a = CscMatrix::new_from_triplets(m, self.n, ii, jj, vv);
         let p = CscMatrix::zeros((self.n, self.n));
@@ -152,11 +150,10 @@ impl ConicProgram {
             .map_err(|e| Error::SolverSetup {
                 message: e.to_string(),
             })?;
-        let mut solver = DefaultSolver::new(p, q, a, b, cones, settings).map_err(|e| {
-            Error::SolverSetup {
+        let mut solver =
+            DefaultSolver::new(p, q, a, b, cones, settings).map_err(|e| Error::SolverSetup {
                 message: format!("{e:?}"),
-            }
-        })?;
+            })?;
         solver.solve();
         let s = &solver.solution;
         // An interior-point run that stalls near the end is kept at reduced accuracy when its
@@ -174,16 +171,14 @@ impl ConicProgram {
             && residual < 1e-6;
         let full = matches!(s.status, SolverStatus::Solved);
         match s.status {
-            _ if full || stalled => {
-                Ok(ConicSolution {
-                    full_accuracy: full,
-                    x: s.x.clone(),
-                    objective: s.obj_val,
-                    dual_objective: s.obj_val_dual,
-                    iterations: s.iterations,
-                    solve_time: s.solve_time,
-                })
-            }
+            _ if full || stalled => Ok(ConicSolution {
+                full_accuracy: full,
+                x: s.x.clone(),
+                objective: s.obj_val,
+                dual_objective: s.obj_val_dual,
+                iterations: s.iterations,
+                solve_time: s.solve_time,
+            }),
             other => Err(Error::SolverFailed {
                 status: format!("{other:?}"),
                 iterations: s.iterations,
@@ -192,4 +187,3 @@ impl ConicProgram {
         }
     }
 }
-

@@ -159,7 +159,7 @@ mod tests {
         let mut x = 0.123_f64;
         for _ in 0..2000 {
             let mut next = || {
-                x = (x * 997.0 + 0.318).fract();
+                x = (x * 997.0 + 0.2718).fract();
                 4.0 * x - 2.0
             };
             let s = [next(), next(), next(), next()];

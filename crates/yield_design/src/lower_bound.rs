@@ -77,8 +77,8 @@ pub fn solve(p: &IndentationProblem<'_>) -> Result<BoundResult> {
             // variables T = rσ: r(∂σ_rr/∂r + ∂σ_rz/∂z) + σ_rr − σ_θθ = 0 is
             // ∂T_rr/∂r + ∂T_rz/∂z = σ_θθ (constant per triangle, T_θθ = rσ_θθ at the vertices);
             // r(∂σ_rz/∂r + ∂σ_zz/∂z) + σ_rz = 0 is ∂T_rz/∂r + ∂T_zz/∂z = 0
-            for m in 0..3 {
-                let mut row = div(0, 3, -x[m][0]);
+            for (m, xm) in x.iter().enumerate() {
+                let mut row = div(0, 3, -xm[0]);
                 row.push((col(e, m, 2), 1.0));
                 prog.equal(row, 0.0);
             }

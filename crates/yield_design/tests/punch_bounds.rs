@@ -23,14 +23,30 @@ fn bracket(g: Geometry, i: Indenter, c: &dyn StrengthCriterion, m: MeshParams) -
 #[test]
 fn prandtl_strip_punch_is_bracketed() {
     let t = Tresca::new(1.0).unwrap();
-    let b = bracket(Geometry::PlaneStrain, Indenter::FlatPunch, &t, MeshParams::coarse());
+    let b = bracket(
+        Geometry::PlaneStrain,
+        Indenter::FlatPunch,
+        &t,
+        MeshParams::coarse(),
+    );
     let exact = 2.0 + std::f64::consts::PI;
-    assert!(b.lower.hardness <= exact && exact <= b.upper.hardness, "{b:?}");
+    assert!(
+        b.lower.hardness <= exact && exact <= b.upper.hardness,
+        "{b:?}"
+    );
     assert!(b.gap() < 0.05, "gap {}", b.gap());
     // von Mises (Drucker–Prager, α = 0) is the same solid in plane strain: same static bound
     let vm = DruckerPrager::new(1.0, 0.0).unwrap();
-    let b2 = bracket(Geometry::PlaneStrain, Indenter::FlatPunch, &vm, MeshParams::coarse());
-    assert!((b2.lower.hardness / b.lower.hardness - 1.0).abs() < 1e-5, "{b2:?}");
+    let b2 = bracket(
+        Geometry::PlaneStrain,
+        Indenter::FlatPunch,
+        &vm,
+        MeshParams::coarse(),
+    );
+    assert!(
+        (b2.lower.hardness / b.lower.hardness - 1.0).abs() < 1e-5,
+        "{b2:?}"
+    );
 }
 
 /// Shield (1955): p ≈ 5.69c under a smooth circular punch on a Tresca half-space. Coarse mesh
@@ -39,8 +55,16 @@ fn prandtl_strip_punch_is_bracketed() {
 #[test]
 fn shield_circular_punch_is_bracketed() {
     let t = Tresca::new(1.0).unwrap();
-    let b = bracket(Geometry::Axisymmetric, Indenter::FlatPunch, &t, MeshParams::coarse());
-    assert!(b.lower.hardness <= 5.69 && 5.69 <= b.upper.hardness, "{b:?}");
+    let b = bracket(
+        Geometry::Axisymmetric,
+        Indenter::FlatPunch,
+        &t,
+        MeshParams::coarse(),
+    );
+    assert!(
+        b.lower.hardness <= 5.69 && 5.69 <= b.upper.hardness,
+        "{b:?}"
+    );
     assert!(b.gap() < 0.10, "gap {}", b.gap());
 }
 
@@ -64,5 +88,8 @@ fn dense_limit_and_bound_order_under_the_cone() {
     let porous = PorousDruckerPrager::new(1.0, 0.3, 0.7, Morphology::SelfConsistent).unwrap();
     let b3 = bracket(Geometry::Axisymmetric, cone, &porous, m);
     assert!(b3.lower.hardness <= b3.upper.hardness, "{b3:?}");
-    assert!(b3.upper.hardness < b1.lower.hardness, "pores must weaken: {b3:?} {b1:?}");
+    assert!(
+        b3.upper.hardness < b1.lower.hardness,
+        "pores must weaken: {b3:?} {b1:?}"
+    );
 }
