@@ -5,7 +5,8 @@
 //!
 //! Usage: `cargo run --release --example paper -- [--quick] [--scale standard|paper]
 //! [--out DIR] [--seed N] [--threads N] [--indentation DIR] [--family inversion|paper|both]
-//! [--paper-grid] [--flexural-reading one-punch|total-load] [--mixture FILE]… [--frames N]
+//! [--paper-grid] [--hardness reconstruction|limit-analysis]
+//! [--flexural-reading one-punch|total-load] [--mixture FILE]… [--frames N]
 //! [--seeds K] [--quiet] [--resume DIR]` (`--help` for all).
 //!
 //! Inputs, the output folder and the thread count are checked before any DEM work; every
@@ -41,6 +42,14 @@ enum Family {
     /// Both calibrations, one after the other, in `OUT/inversion` and `OUT/paper-family`, and
     /// the two side by side in `OUT/families.md`.
     Both,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+enum Hardness {
+    /// The reference note's reconstruction (UNCONFIRMED).
+    Reconstruction,
+    /// The table computed by mesodem limit analysis (docs/indentation.md §8).
+    LimitAnalysis,
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -88,6 +97,9 @@ struct Args {
     /// Which (c, φ) family the flexure and compression stages walk.
     #[arg(long, value_enum, default_value = "inversion")]
     family: Family,
+    /// Hardness-scaling coefficients of the indentation inversion.
+    #[arg(long, value_enum, default_value = "reconstruction")]
+    hardness: Hardness,
     /// How the flexural target is read from the punch load.
     #[arg(long, value_enum, default_value = "one-punch")]
     flexural_reading: Reading,
@@ -139,6 +151,12 @@ fn run() -> Result<(), Error> {
     if args.paper_grid {
         config.flexure.grid_tensile_strengths =
             mesodem_calibration::flexure_stage::PAPER_GRID.to_vec();
+    }
+    if let Hardness::LimitAnalysis = args.hardness {
+        config.indentation_params.coefficients =
+            mesodem_indentation::hardness_scaling::HardnessCoefficients::limit_analysis(
+                mesodem_indentation::elastic_scaling::PorousScheme::SelfConsistent,
+            );
     }
     config.flexural_reading = match args.flexural_reading {
         Reading::OnePunch => FlexuralReading::OnePunch,

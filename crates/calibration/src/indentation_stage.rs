@@ -8,7 +8,11 @@
 //! the ~5 % discarded). Every output of a synthetic source says so ([`IndentationSource::label`]).
 //!
 //! The inversion is `mesodem_indentation::inversion::invert` with the hardness-scaling
-//! coefficient table it ships (a reconstruction, UNCONFIRMED — copied into every output). Its
+//! coefficient table it ships (by default the reference note's reconstruction, UNCONFIRMED;
+//! the table computed by mesodem limit analysis, `HardnessCoefficients::limit_analysis`, is
+//! the option `paper --hardness limit-analysis` until its friction range covers the
+//! inversion's optimum, see `docs/indentation.md` §8; provenance copied into every output).
+//! Its
 //! admissible family of Drucker–Prager (α, c_s) is converted to Mohr–Coulomb (φ, c) in the
 //! inversion's [`FrictionConvention`]; the flat joint's bonded envelope τ_c = c + σ tan φ takes
 //! those. The pairs for the flexure sweep are chosen to span the family's cohesion range
@@ -139,7 +143,9 @@ pub fn paper_family(
 pub struct IndentationStageParams {
     /// Inversion settings (friction convention, Π_M scheme, admissible tolerance…).
     pub inversion: InversionParams,
-    /// Hardness-scaling coefficients (default: the shipped reconstruction, UNCONFIRMED).
+    /// Hardness-scaling coefficients (default: the shipped reconstruction, UNCONFIRMED; the
+    /// computed limit-analysis table puts the paper's grids on its α = 0.6 edge, with c
+    /// 14–25 MPa, so it is not yet the default: `docs/indentation.md` §8).
     pub coefficients: HardnessCoefficients,
     /// How many (c, φ) pairs to pick for the flexure sweep (paper: 5).
     pub pairs: usize,
