@@ -445,6 +445,17 @@ pub fn report_markdown(summary: &Summary) -> String {
     s
 }
 
+/// "c_min–c_max, φ_min–φ_max" in MPa and degrees.
+fn range_text(c: [f64; 2], f: [f64; 2]) -> String {
+    format!(
+        "{}–{}, {:.1}–{:.1}",
+        mpa(c[0]),
+        mpa(c[1]),
+        f[0].to_degrees(),
+        f[1].to_degrees()
+    )
+}
+
 /// Both calibrations side by side (`paper --family both`): for each mixture, the run on the
 /// inversion's (c, φ) family and the run on the paper's published ranges, beside the paper's
 /// calibrated values and the targets. `inversion` and `paper` hold the same mixtures in the
@@ -462,23 +473,9 @@ pub fn family_comparison_markdown(
             let range = match (m.family, m.inversion_family_range) {
                 (crate::indentation_stage::FamilySource::Paper, _) => m.preset.paper.map_or_else(
                     || "–".into(),
-                    |q| {
-                        format!(
-                            "{}–{}, {:.1}–{:.1}",
-                            mpa(q.cohesion_range[0]),
-                            mpa(q.cohesion_range[1]),
-                            q.friction_angle_range[0].to_degrees(),
-                            q.friction_angle_range[1].to_degrees()
-                        )
-                    },
+                    |q| range_text(q.cohesion_range, q.friction_angle_range),
                 ),
-                (_, Some([c, f])) => format!(
-                    "{}–{}, {:.1}–{:.1}",
-                    mpa(c[0]),
-                    mpa(c[1]),
-                    f[0].to_degrees(),
-                    f[1].to_degrees()
-                ),
+                (_, Some([c, f])) => range_text(c, f),
                 (_, None) => "–".into(),
             };
             let c = &m.calibrated;
