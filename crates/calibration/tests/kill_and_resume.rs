@@ -134,6 +134,17 @@ fn has(files: &[String], pred: impl Fn(&str) -> bool) -> bool {
     files.iter().any(|f| pred(f))
 }
 
+/// A `protocol` run is in progress: its checkpoint is there and its entry is not. (A finished
+/// run writes its entry before it removes its checkpoint, so "a checkpoint exists" alone is
+/// also true for a moment after a run has ended.)
+fn in_progress(files: &[String], protocol: &str) -> bool {
+    files.iter().any(|f| {
+        f.contains(&format!("{protocol}-"))
+            && f.ends_with(".ckpt")
+            && !files.contains(&f.replace(".ckpt", ".entry"))
+    })
+}
+
 /// The summary without what depends on the clock.
 fn without_wall_times(v: &mut Value) {
     match v {
@@ -182,22 +193,31 @@ fn a_pipeline_killed_four_times_ends_with_the_uninterrupted_summary() {
         "{at:?}"
     );
     // 3. inside a flexure run, after the root finder's first evaluation
-    let at = kill_when(&killed, true, "inside a flexure run", |f| {
-        has(f, |n| n.contains("flexure-") && n.ends_with(".entry"))
-            && has(f, |n| n.contains("flexure-") && n.ends_with(".ckpt"))
-    });
-    assert!(
-        has(&at, |n| n.contains("flexure-") && n.ends_with(".ckpt")),
-        "{at:?}"
-    );
+    // (a run that ends in the few microseconds between the look and the kill makes it a kill
+    // between runs, also resumable: then the next run is tried, up to three times)
+    let mut inside = false;
+    for _ in 0..3 {
+        let at = kill_when(&killed, true, "inside a flexure run", |f| {
+            has(f, |n| n.contains("flexure-") && n.ends_with(".entry")) && in_progress(f, "flexure")
+        });
+        inside = in_progress(&at, "flexure");
+        if inside {
+            break;
+        }
+    }
+    assert!(inside, "no kill landed inside a flexure run");
     // 4. inside compression
-    let at = kill_when(&killed, true, "inside compression", |f| {
-        has(f, |n| n.contains("compression-") && n.ends_with(".ckpt"))
-    });
-    assert!(
-        has(&at, |n| n.contains("compression-") && n.ends_with(".ckpt")),
-        "{at:?}"
-    );
+    let mut inside = false;
+    for _ in 0..3 {
+        let at = kill_when(&killed, true, "inside compression", |f| {
+            in_progress(f, "compression")
+        });
+        inside = in_progress(&at, "compression");
+        if inside {
+            break;
+        }
+    }
+    assert!(inside, "no kill landed inside a compression run");
     // the last resume finishes
     let status = spawn(&killed, true).wait().unwrap();
     assert!(status.success(), "the final resume failed: {status}");
