@@ -78,9 +78,8 @@ impl Statistic {
         if n == 0 {
             return None;
         }
-        let mean = x.iter().sum::<f64>() / n as f64;
-        let sd = (n > 1)
-            .then(|| (x.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1) as f64).sqrt());
+        let (mean, sd) = crate::forward_check::mean_sd(&x);
+        let sd = (n > 1).then_some(sd);
         let range = x
             .iter()
             .fold([f64::INFINITY, f64::NEG_INFINITY], |[lo, hi], &v| {

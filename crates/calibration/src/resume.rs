@@ -53,7 +53,7 @@ use std::path::{Path, PathBuf};
 
 use mesodem_core::{Particles, Vec2};
 use mesodem_packing::GeneratedSpecimen;
-use mesodem_protocols::checkpoint::fnv1a64;
+use mesodem_protocols::checkpoint::{fnv1a64, frame};
 use mesodem_protocols::{CheckpointConfig, ForceSegment};
 use mesodem_scene::Crack;
 use serde::de::DeserializeOwned;
@@ -79,7 +79,7 @@ pub const MANIFEST: &str = "manifest.json";
 /// Steps between two checkpoints of a run in progress (each stage of a run: flexure seating
 /// cycles, loading steps). A quick run takes 10⁴–10⁵ steps, a standard one about 10⁵.
 pub const CHECKPOINT_EVERY: u64 = 2_000;
-const HEADER: usize = 28;
+const HEADER: usize = mesodem_protocols::checkpoint::FRAME_HEADER;
 
 /// Why a resume folder cannot be used.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -261,12 +261,7 @@ fn create_dir(dir: &Path) -> Result<()> {
 /// Writes `value` as an entry file (header and postcard payload, module doc).
 fn write_entry<T: Serialize>(path: &Path, value: &T) -> Result<()> {
     let payload = postcard::to_stdvec(value).map_err(|e| corrupt(path, e.to_string()))?;
-    let mut bytes = Vec::with_capacity(HEADER + payload.len());
-    bytes.extend_from_slice(&ENTRY_MAGIC);
-    bytes.extend_from_slice(&RESUME_FORMAT.to_le_bytes());
-    bytes.extend_from_slice(&(payload.len() as u64).to_le_bytes());
-    bytes.extend_from_slice(&fnv1a64(&payload).to_le_bytes());
-    bytes.extend_from_slice(&payload);
+    let bytes = frame(ENTRY_MAGIC, RESUME_FORMAT, &payload);
     mesodem_core::write_atomic(path, &bytes).map_err(|e| output(path, &e))
 }
 

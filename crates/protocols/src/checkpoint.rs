@@ -55,7 +55,9 @@ use crate::{
 pub const CHECKPOINT_FORMAT: u32 = 2;
 /// First eight bytes of every checkpoint file.
 pub const CHECKPOINT_MAGIC: [u8; 8] = *b"MESODEMC";
-const HEADER: usize = 28;
+/// Bytes of a [`frame`]'s header (signature, format, length, checksum).
+pub const FRAME_HEADER: usize = 28;
+const HEADER: usize = FRAME_HEADER;
 
 /// Where and how often a run writes checkpoints (the `[run.checkpoint]` table of a config).
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
@@ -289,17 +291,25 @@ pub fn fnv1a64(bytes: &[u8]) -> u64 {
     h
 }
 
+/// A framed file: 8-byte signature `magic`, format number (u32 LE), payload length (u64 LE),
+/// its [`fnv1a64`] checksum (u64 LE), then the payload. The layout of checkpoints and of the
+/// calibration's resume ledger entries.
+#[must_use]
+pub fn frame(magic: [u8; 8], format: u32, payload: &[u8]) -> Vec<u8> {
+    let mut out = Vec::with_capacity(FRAME_HEADER + payload.len());
+    out.extend_from_slice(&magic);
+    out.extend_from_slice(&format.to_le_bytes());
+    out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
+    out.extend_from_slice(&fnv1a64(payload).to_le_bytes());
+    out.extend_from_slice(payload);
+    out
+}
+
 fn encode<T: Serialize>(body: &T) -> Result<Vec<u8>, CheckpointError> {
     let payload = postcard::to_stdvec(body).map_err(|e| CheckpointError::Decode {
         message: e.to_string(),
     })?;
-    let mut out = Vec::with_capacity(HEADER + payload.len());
-    out.extend_from_slice(&CHECKPOINT_MAGIC);
-    out.extend_from_slice(&CHECKPOINT_FORMAT.to_le_bytes());
-    out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
-    out.extend_from_slice(&fnv1a64(&payload).to_le_bytes());
-    out.extend_from_slice(&payload);
-    Ok(out)
+    Ok(frame(CHECKPOINT_MAGIC, CHECKPOINT_FORMAT, &payload))
 }
 
 fn word<const N: usize>(bytes: &[u8], at: usize) -> [u8; N] {
