@@ -198,13 +198,5 @@ pub fn solve(p: &IndentationProblem<'_>) -> Result<BoundResult> {
         }
     }
     let sol = prog.solve("lower")?;
-    Ok(BoundResult {
-        hardness: sol.x[load],
-        triangles: ne,
-        variables: prog.variables(),
-        rows: prog.rows(),
-        iterations: sol.iterations,
-        seconds: t0.elapsed().as_secs_f64(),
-        duality_gap: (sol.objective - sol.dual_objective).abs() / sol.objective.abs().max(1.0),
-    })
+    Ok(BoundResult::from_solution(sol.x[load], &sol, ne, &prog, t0))
 }

@@ -44,6 +44,29 @@ pub struct BoundResult {
     pub duality_gap: f64,
 }
 
+impl BoundResult {
+    /// The result of a bound whose hardness is `hardness` (read from `sol` by the caller),
+    /// on a mesh of `triangles`, solved as `prog`, started at `t0`.
+    #[must_use]
+    pub(crate) fn from_solution(
+        hardness: f64,
+        sol: &crate::conic::ConicSolution,
+        triangles: usize,
+        prog: &crate::conic::ConicProgram,
+        t0: std::time::Instant,
+    ) -> Self {
+        Self {
+            hardness,
+            triangles,
+            variables: prog.variables(),
+            rows: prog.rows(),
+            iterations: sol.iterations,
+            seconds: t0.elapsed().as_secs_f64(),
+            duality_gap: (sol.objective - sol.dual_objective).abs() / sol.objective.abs().max(1.0),
+        }
+    }
+}
+
 /// Lower and upper bounds of one problem.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Bracket {

@@ -172,15 +172,13 @@ pub fn solve(p: &IndentationProblem<'_>) -> Result<BoundResult> {
         }
     }
     let sol = prog.solve("upper")?;
-    Ok(BoundResult {
-        // the dual objective is the kinematic (primal) value: an upper bound even when the
-        // solver stopped short of the optimum
-        hardness: -sol.dual_objective,
-        triangles: ne,
-        variables: prog.variables(),
-        rows: prog.rows(),
-        iterations: sol.iterations,
-        seconds: t0.elapsed().as_secs_f64(),
-        duality_gap: (sol.objective - sol.dual_objective).abs() / sol.objective.abs().max(1.0),
-    })
+    // the dual objective is the kinematic (primal) value: an upper bound even when the
+    // solver stopped short of the optimum
+    Ok(BoundResult::from_solution(
+        -sol.dual_objective,
+        &sol,
+        ne,
+        &prog,
+        t0,
+    ))
 }
