@@ -123,12 +123,8 @@ fn run() -> Result<(), CalibrationError> {
         path: a.out.display().to_string(),
         message: e.to_string(),
     })?;
-    mesodem_packing::write_atomic_named(&a.out, json.as_bytes()).map_err(|e| {
-        CalibrationError::Output {
-            path: a.out.display().to_string(),
-            message: e.to_string(),
-        }
-    })
+    mesodem_core::write_atomic(&a.out, json.as_bytes())
+        .map_err(|e| CalibrationError::output(&a.out, e))
 }
 
 fn main() {

@@ -282,14 +282,8 @@ fn run() -> Result<(), Error> {
         let path = out.join("families.md");
         let inv: Vec<_> = inversion.iter().map(|r| r.summary.clone()).collect();
         let pap: Vec<_> = paper.iter().map(|r| r.summary.clone()).collect();
-        mesodem_packing::write_atomic_named(
-            &path,
-            family_comparison_markdown(&inv, &pap).as_bytes(),
-        )
-        .map_err(|e| CalibrationError::Output {
-            path: path.display().to_string(),
-            message: e.to_string(),
-        })?;
+        mesodem_core::write_atomic(&path, family_comparison_markdown(&inv, &pap).as_bytes())
+            .map_err(|e| CalibrationError::output(&path, e))?;
         files.push(path);
     }
     for r in all.iter().flatten() {

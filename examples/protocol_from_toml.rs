@@ -15,12 +15,8 @@ use mesodem_calibration::run_spec::RunSpec;
 use mesodem_calibration::vtk::{crack_damage, cracks_vtk, network_vtk, particles_vtk_with};
 
 fn write(path: PathBuf, text: &str) -> Result<(), CalibrationError> {
-    mesodem_packing::write_atomic_named(&path, text.as_bytes()).map_err(|e| {
-        CalibrationError::Output {
-            path: path.display().to_string(),
-            message: e.to_string(),
-        }
-    })
+    mesodem_core::write_atomic(&path, text.as_bytes())
+        .map_err(|e| CalibrationError::output(&path, e))
 }
 
 /// Run one protocol described by a TOML run file; write its curve, record and VTK files.

@@ -164,8 +164,8 @@ fn run() -> Result<(), Error> {
     let bands = ErrorBands::from_reports(&reports, &source);
     let recs: Vec<Recommendation> = recs.into_iter().flatten().collect();
     let write = |path: &std::path::Path, text: String| {
-        mesodem_packing::write_atomic_named(path, text.as_bytes())
-            .map_err(|e| Error::Other(e.to_string()))
+        mesodem_core::write_atomic(path, text.as_bytes())
+            .map_err(|e| Error::Other(format!("{}: {e}", path.display())))
     };
     write(
         &args.out.join("error_bands.json"),

@@ -1,6 +1,8 @@
 #![doc = include_str!("../README.md")]
 //!
-//! The facade re-exports each crate behind a feature of the same name.
+//! The facade re-exports each crate behind a feature of the same name (all on by default but
+//! `mpi`; `default-features = false` and a list such as `features = ["contact"]` keep only
+//! what a program uses).
 
 pub use mesodem_core as core;
 
@@ -27,3 +29,6 @@ pub use mesodem_study as study;
 
 #[cfg(feature = "calibration")]
 pub use mesodem_calibration as calibration;
+
+#[cfg(feature = "yield-design")]
+pub use mesodem_yield_design as yield_design;

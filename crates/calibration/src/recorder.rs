@@ -228,11 +228,16 @@ impl FrameRecorder {
         }
         let name = frame_file(&self.stem, self.frames.len());
         let path = self.dir.join(&name);
-        mesodem_packing::write_atomic_named(&path, frame_vtu(&frame).as_bytes())?;
+        write_named(&path, frame_vtu(&frame).as_bytes())?;
         self.frames.push((t, name));
         self.written.push(path);
         Ok(())
     }
+}
+
+/// [`mesodem_core::write_atomic`] with an error that names the file.
+fn write_named(path: &Path, bytes: &[u8]) -> Result<(), crate::CalibrationError> {
+    mesodem_core::write_atomic(path, bytes).map_err(|e| crate::CalibrationError::output(path, e))
 }
 
 /// The file of frame `k` of series `stem`, relative to the series' folder.
@@ -257,7 +262,7 @@ impl<S: SceneParts> Observer<S> for FrameRecorder {
             return Ok(());
         }
         let path = self.collection_path();
-        mesodem_packing::write_atomic_named(&path, collection_pvd(&self.frames).as_bytes())?;
+        write_named(&path, collection_pvd(&self.frames).as_bytes())?;
         self.written.push(path);
         Ok(())
     }

@@ -1,5 +1,5 @@
 //! VTK files for the edge cases a reader trips on, written where `.ci/run` checks them with
-//! VTK's own readers (`tests/python/check_vtk.py`): empty crack and contact sets, titles with
+//! VTK's own readers (`.ci/check_vtk.py`): empty crack and contact sets, titles with
 //! newlines, and a recorded `.pvd` series of a small scene in which nothing breaks.
 //!
 //! The files go to `$MESODEM_VTK_OUT` when set (CI), else to a folder under the system's

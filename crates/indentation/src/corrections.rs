@@ -8,8 +8,9 @@
 //!   of the hold is left out of the regression: it holds the end of the unloading transient
 //!   (and any samples the segmentation's load tolerance attached to the hold).
 
-use crate::curve::{IndentationCurve, SegmentKind};
+use crate::curve::IndentationCurve;
 use crate::error::{IndentationError, Result};
+use crate::segment::SegmentKind;
 use mesodem_core::{Interval, InvalidValue};
 
 /// Least-squares slope dh/dt over the curve's (last) thermal-drift hold segment (m/s).

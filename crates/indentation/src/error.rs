@@ -1,6 +1,6 @@
 //! The crate's error type: every failure on user input is one of these variants.
 
-use crate::curve::{Segment, SegmentSource};
+use crate::segment::{Segment, SegmentSource};
 use mesodem_core::InvalidValue;
 
 /// Everything that can go wrong in `mesodem-indentation`.

@@ -2,7 +2,7 @@
 //! control), grid statistics, and the CSV/JSON outputs.
 
 use crate::area_function::AreaFunction;
-use crate::curve::{IndentationCurve, SegmentSource};
+use crate::curve::IndentationCurve;
 use crate::error::{IndentationError, Result};
 use crate::gaussian_mixture::{
     ComponentCount, GaussianMixtureFit, GaussianMixtureParams, fit_gaussian_mixture,
@@ -13,6 +13,7 @@ use crate::inversion::{IndentValue, InversionResult};
 use crate::oliver_pharr::{OliverPharrParams, OliverPharrResult, Uncertainty, oliver_pharr};
 use crate::quality::{QualityParams, check_curve};
 use crate::reader::{ReaderParams, read_curve_bytes};
+use crate::segment::SegmentSource;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 

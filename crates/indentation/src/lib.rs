@@ -21,12 +21,13 @@ pub mod plots;
 pub mod power_law_fit;
 pub mod quality;
 pub mod reader;
+pub mod segment;
 pub mod segmentation;
 pub mod synthetic;
 pub mod units;
 
 pub use area_function::{AreaFunction, CalibratedSeries, IdealBerkovich};
-pub use curve::{IndentationCurve, PEAK_TOLERANCE, Segment, SegmentKind, SegmentSource};
+pub use curve::{IndentationCurve, PEAK_TOLERANCE};
 pub use error::{IndentationError, Result};
 pub use gaussian_mixture::{
     ComponentCount, GaussianMixtureFit, GaussianMixtureParams, MixturePhase, fit_gaussian_mixture,
@@ -36,3 +37,4 @@ pub use oliver_pharr::{
     Uncertainty, oliver_pharr,
 };
 pub use reader::{ReaderParams, read_curve_bytes, read_curve_file, read_curve_str};
+pub use segment::{Segment, SegmentKind, SegmentSource};

@@ -12,9 +12,10 @@
 
 use crate::area_function::AreaFunction;
 use crate::corrections::{drift_rate_from_hold, remove_drift, remove_frame_compliance};
-use crate::curve::{IndentationCurve, SegmentSource};
+use crate::curve::IndentationCurve;
 use crate::error::{IndentationError, Result};
 use crate::power_law_fit::{PowerLawFit, fit_power_law};
+use crate::segment::SegmentSource;
 use mesodem_core::checks::{at_least, finite, in_open, non_negative, positive};
 use mesodem_core::{Interval, InvalidValue};
 use serde::{Deserialize, Serialize};

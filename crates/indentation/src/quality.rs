@@ -10,8 +10,9 @@
 //! A jump is |r_i| > max(k·σ, f·scale, ρ·|m_i|), scale = h_max (depth) or P_max (load): it must
 //! stand out of the noise, be a visible fraction of the test, and be several local steps wide.
 
-use crate::curve::{IndentationCurve, SegmentKind};
+use crate::curve::IndentationCurve;
 use crate::error::Result;
+use crate::segment::SegmentKind;
 use mesodem_core::checks::{at_least, in_open, positive};
 use serde::{Deserialize, Serialize};
 

@@ -12,8 +12,9 @@
 //! labels, a label on every row or on the first row of each segment), otherwise they are
 //! detected from the data ([`crate::segmentation`]). Every failure is a typed [`IndentationError`].
 
-use crate::curve::{IndentationCurve, Segment, SegmentKind, SegmentSource};
+use crate::curve::IndentationCurve;
 use crate::error::{IndentationError, Result};
+use crate::segment::{Segment, SegmentKind, SegmentSource};
 use crate::segmentation::{SegmentationParams, detect_segments, kind_from_label};
 use crate::units::{Dimension, parse_unit, split_name_unit};
 use std::path::Path;

@@ -9,8 +9,8 @@
 //! provided that final load is at least `min_drift_load_fraction·P_max` (a curve unloaded to
 //! zero has no drift hold).
 
-use crate::curve::{Segment, SegmentKind};
 use crate::error::{IndentationError, Result};
+use crate::segment::{Segment, SegmentKind};
 use mesodem_core::checks::in_open;
 use serde::{Deserialize, Serialize};
 

@@ -9,8 +9,9 @@
 //! noise.
 
 use crate::area_function::AreaFunction;
-use crate::curve::{IndentationCurve, SegmentKind};
+use crate::curve::IndentationCurve;
 use crate::error::{IndentationError, Result};
+use crate::segment::SegmentKind;
 use mesodem_core::checks::{at_least, positive};
 use mesodem_core::{Interval, InvalidValue};
 use rand::SeedableRng;

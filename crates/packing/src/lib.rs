@@ -25,5 +25,5 @@ pub use mixture::{Mixture, PhaseSpec};
 pub use presets::{Geometry, Paste, SpecimenPreset, paper_mixture};
 pub use specimen::{
     Provenance, SPECIMEN_BINARY_FORMAT, SPECIMEN_FORMAT, SPECIMEN_MAGIC, Specimen, SpecimenContact,
-    largest_joint_cluster, write_atomic_named,
+    largest_joint_cluster,
 };

@@ -258,11 +258,9 @@ fn read(path: &Path) -> Result<Vec<u8>, PackingError> {
     })
 }
 
-/// [`mesodem_core::write_atomic`] (the one implementation: temporary file next to `path`,
-/// synced, renamed over it, folder synced) with an error that names the file: a
-/// [`PackingError::Io`] with `path`; on failure the old file is untouched and no temporary file
-/// is left.
-pub fn write_atomic_named(path: &Path, bytes: &[u8]) -> Result<(), PackingError> {
+/// [`mesodem_core::write_atomic`] (temporary file next to `path`, synced, renamed over it,
+/// folder synced) with an error that names the file: a [`PackingError::Io`] with `path`.
+fn write_atomic_named(path: &Path, bytes: &[u8]) -> Result<(), PackingError> {
     mesodem_core::write_atomic(path, bytes).map_err(|source| PackingError::Io {
         path: path.display().to_string(),
         source,

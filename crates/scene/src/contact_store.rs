@@ -24,8 +24,11 @@ use mesodem_core::{ContactId, ParticleId, Real, Vec2};
 use serde::{Deserialize, Serialize};
 
 use crate::SceneError;
-use crate::force_pass::CONTACT_CHUNK;
 use crate::particle_order::ParticleOrder;
+
+/// Pairs per chunk: the unit of the store's dense state blocks and a task of the contact pass
+/// ([`crate::force_pass`]).
+pub const CONTACT_CHUNK: usize = 512;
 
 /// What one contact contributed in the last force pass.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]

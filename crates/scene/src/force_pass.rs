@@ -14,10 +14,8 @@ use mesodem_contact::{ContactKinematics, ContactLaw, DiskState};
 use mesodem_core::{Particles, Real, Vec2};
 use rayon::prelude::*;
 
+pub use crate::contact_store::CONTACT_CHUNK;
 use crate::contact_store::{ContactSlot, ContactStore, PairFlag, reindex};
-
-/// Pairs per task in the contact pass.
-pub const CONTACT_CHUNK: usize = 512;
 /// Particles per task in the sum pass.
 pub const PARTICLE_CHUNK: usize = 1024;
 

@@ -3,8 +3,8 @@
 //! with GEOMETRY `plane|axi`, INDENTER `flat|cone`, CRITERION `tresca|dp:ALPHA|scs:ALPHA:ETA|mt:ALPHA:ETA`.
 
 use mesodem_yield_design::{
-    DruckerPrager, Geometry, IndentationProblem, Indenter, MeshParams, Morphology,
-    PorousDruckerPrager, StrengthCriterion, Tresca,
+    DruckerPrager, IndentationProblem, Indenter, MeshParams, Morphology, PorousDruckerPrager,
+    StrengthCriterion, Symmetry, Tresca,
 };
 
 fn run() -> Result<(), Box<dyn std::error::Error>> {
@@ -12,10 +12,10 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     if a.len() != 9 {
         return Err("expected 9 arguments (see the file's doc line)".into());
     }
-    let geometry = if a[0] == "axi" {
-        Geometry::Axisymmetric
+    let symmetry = if a[0] == "axi" {
+        Symmetry::Axisymmetric
     } else {
-        Geometry::PlaneStrain
+        Symmetry::PlaneStrain
     };
     let indenter = if a[1] == "cone" {
         Indenter::berkovich_equivalent()
@@ -50,7 +50,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
         grading: a[8].parse()?,
     };
     let p = IndentationProblem {
-        geometry,
+        symmetry,
         indenter,
         criterion: criterion.as_ref(),
         mesh,

@@ -13,7 +13,7 @@
 //! appended before the fit.
 
 use mesodem_yield_design::{
-    Geometry, IndentationProblem, Indenter, MeshParams, Morphology, PorousDruckerPrager,
+    IndentationProblem, Indenter, MeshParams, Morphology, PorousDruckerPrager, Symmetry,
 };
 use std::fmt::Write as _;
 
@@ -65,7 +65,7 @@ fn solve_point(
 ) -> Result<(f64, f64, f64, f64), Box<dyn std::error::Error>> {
     let cr = PorousDruckerPrager::new(1.0, alpha, eta, morph)?;
     let b = IndentationProblem {
-        geometry: Geometry::Axisymmetric,
+        symmetry: Symmetry::Axisymmetric,
         indenter: Indenter::berkovich_equivalent(),
         criterion: &cr,
         mesh,

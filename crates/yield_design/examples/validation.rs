@@ -3,8 +3,8 @@
 //! (with FILTER, only the cases whose name contains it).
 
 use mesodem_yield_design::{
-    DruckerPrager, Geometry, IndentationProblem, Indenter, MeshParams, Morphology,
-    PorousDruckerPrager, StrengthCriterion, Tresca,
+    DruckerPrager, IndentationProblem, Indenter, MeshParams, Morphology, PorousDruckerPrager,
+    StrengthCriterion, Symmetry, Tresca,
 };
 
 fn mesh(n: [usize; 3], extent: f64, depth: f64, grading: f64) -> MeshParams {
@@ -49,14 +49,14 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     let ps_friction = mesh([24, 32, 32], 8.0, 6.0, 20.0);
     let cone = Indenter::berkovich_equivalent();
     let flat = Indenter::FlatPunch;
-    let (ps, axi) = (Geometry::PlaneStrain, Geometry::Axisymmetric);
+    let (ps, axi) = (Symmetry::PlaneStrain, Symmetry::Axisymmetric);
     let fine_ps = mesh([24, 32, 32], 4.0, 3.0, 40.0);
     let fine_axi = mesh([16, 24, 24], 4.0, 3.0, 30.0);
     let cone_fine = mesh([16, 24, 24], 8.0, 6.0, 30.0);
     let cone_mesh = mesh([12, 16, 16], 8.0, 6.0, 20.0); // the table's mesh
     let cases: Vec<(
         &str,
-        Geometry,
+        Symmetry,
         Indenter,
         &dyn StrengthCriterion,
         MeshParams,
@@ -172,7 +172,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     let filter = std::env::args().nth(1).unwrap_or_default();
     for (name, g, i, c, m, reference) in cases.into_iter().filter(|c| c.0.contains(&filter)) {
         let b = IndentationProblem {
-            geometry: g,
+            symmetry: g,
             indenter: i,
             criterion: c,
             mesh: m,

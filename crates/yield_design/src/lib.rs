@@ -1,5 +1,6 @@
 #![doc = include_str!("../README.md")]
 
+pub mod bracket;
 pub mod conic;
 pub mod criterion;
 pub mod error;
@@ -9,8 +10,9 @@ pub mod porous;
 pub mod problem;
 pub mod upper_bound;
 
+pub use bracket::Bracket;
 pub use criterion::{DruckerPrager, StrengthCriterion, Tresca};
 pub use error::{Result, YieldDesignError};
 pub use mesh::{Indenter, MeshParams};
 pub use porous::{Morphology, PorousDruckerPrager};
-pub use problem::{BoundResult, Bracket, Geometry, IndentationProblem};
+pub use problem::{BoundResult, IndentationProblem, Symmetry};

@@ -25,7 +25,7 @@
 use crate::conic::ConicProgram;
 use crate::error::Result;
 use crate::mesh::{Boundary, Mesh, signed_area};
-use crate::problem::{BoundResult, Geometry, IndentationProblem};
+use crate::problem::{BoundResult, IndentationProblem, Symmetry};
 use std::collections::HashMap;
 use std::f64::consts::PI;
 
@@ -54,7 +54,7 @@ pub fn solve(p: &IndentationProblem<'_>) -> Result<BoundResult> {
     let load = 12 * ne;
     let mut prog = ConicProgram::new(load + 1);
     prog.cost(load, -1.0);
-    let axi = p.geometry == Geometry::Axisymmetric;
+    let axi = p.symmetry == Symmetry::Axisymmetric;
 
     // equilibrium inside each triangle
     for (e, &tri) in mesh.triangles.iter().enumerate() {

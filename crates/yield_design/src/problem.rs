@@ -5,7 +5,7 @@ use crate::mesh::{Indenter, MeshParams};
 
 /// Plane strain (per unit thickness, half-model) or axisymmetry (about r = 0).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Geometry {
+pub enum Symmetry {
     /// Plane strain in the (r, z) = (x, y) plane, symmetric about x = 0.
     PlaneStrain,
     /// Axisymmetric about the z axis.
@@ -16,7 +16,7 @@ pub enum Geometry {
 /// (the yield-design hardness of Ganneau, Constantinides & Ulm 2006).
 pub struct IndentationProblem<'a> {
     /// Plane strain or axisymmetric.
-    pub geometry: Geometry,
+    pub symmetry: Symmetry,
     /// Indenter shape.
     pub indenter: Indenter,
     /// Strength of the half-space.
@@ -65,37 +65,5 @@ impl BoundResult {
             seconds: t0.elapsed().as_secs_f64(),
             duality_gap: (sol.objective - sol.dual_objective).abs() / sol.objective.abs().max(1.0),
         }
-    }
-}
-
-/// Lower and upper bounds of one problem (static: Makrodimopoulos & Martin 2006; kinematic:
-/// Makrodimopoulos & Martin 2007).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Bracket {
-    /// Static (lower) bound.
-    pub lower: BoundResult,
-    /// Kinematic (upper) bound.
-    pub upper: BoundResult,
-}
-
-impl Bracket {
-    /// Relative gap (upper − lower)/mean of the two.
-    pub fn gap(&self) -> f64 {
-        let (l, u) = (self.lower.hardness, self.upper.hardness);
-        2.0 * (u - l) / (u + l)
-    }
-    /// Mean of the two bounds.
-    pub fn mid(&self) -> f64 {
-        0.5 * (self.lower.hardness + self.upper.hardness)
-    }
-}
-
-impl IndentationProblem<'_> {
-    /// Both bounds.
-    pub fn bracket(&self) -> crate::Result<Bracket> {
-        Ok(Bracket {
-            lower: crate::lower_bound::solve(self)?,
-            upper: crate::upper_bound::solve(self)?,
-        })
     }
 }

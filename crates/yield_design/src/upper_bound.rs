@@ -20,7 +20,7 @@
 use crate::conic::ConicProgram;
 use crate::error::Result;
 use crate::mesh::{Boundary, Mesh, signed_area};
-use crate::problem::{BoundResult, Geometry, IndentationProblem};
+use crate::problem::{BoundResult, IndentationProblem, Symmetry};
 use std::collections::HashMap;
 use std::f64::consts::PI;
 
@@ -47,7 +47,7 @@ fn p2(l: [f64; 3], gl: [[f64; 2]; 3]) -> ([f64; 6], [[f64; 2]; 6]) {
 pub fn solve(p: &IndentationProblem<'_>) -> Result<BoundResult> {
     let t0 = std::time::Instant::now();
     let mesh = Mesh::indentation(p.indenter, p.mesh)?;
-    let axi = p.geometry == Geometry::Axisymmetric;
+    let axi = p.symmetry == Symmetry::Axisymmetric;
     let ne = mesh.triangles.len();
 
     // six-node connectivity: vertices, then one node per edge

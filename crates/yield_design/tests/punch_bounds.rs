@@ -2,13 +2,13 @@
 //! each in the test profile). The fine-mesh brackets are in docs/indentation.md §8.3.
 
 use mesodem_yield_design::{
-    Bracket, DruckerPrager, Geometry, IndentationProblem, Indenter, MeshParams, Morphology,
-    PorousDruckerPrager, StrengthCriterion, Tresca,
+    Bracket, DruckerPrager, IndentationProblem, Indenter, MeshParams, Morphology,
+    PorousDruckerPrager, StrengthCriterion, Symmetry, Tresca,
 };
 
-fn bracket(g: Geometry, i: Indenter, c: &dyn StrengthCriterion, m: MeshParams) -> Bracket {
+fn bracket(g: Symmetry, i: Indenter, c: &dyn StrengthCriterion, m: MeshParams) -> Bracket {
     IndentationProblem {
-        geometry: g,
+        symmetry: g,
         indenter: i,
         criterion: c,
         mesh: m,
@@ -18,7 +18,7 @@ fn bracket(g: Geometry, i: Indenter, c: &dyn StrengthCriterion, m: MeshParams) -
 }
 
 /// The coarse-mesh bracket of a smooth flat punch on a half-space of `c`.
-fn flat_punch(g: Geometry, c: &dyn StrengthCriterion) -> Bracket {
+fn flat_punch(g: Symmetry, c: &dyn StrengthCriterion) -> Bracket {
     bracket(g, Indenter::FlatPunch, c, MeshParams::coarse())
 }
 
@@ -37,12 +37,12 @@ fn assert_brackets(b: &Bracket, exact: f64, gap: f64) {
 #[test]
 fn prandtl_strip_punch_is_bracketed() {
     let t = Tresca::new(1.0).unwrap();
-    let b = flat_punch(Geometry::PlaneStrain, &t);
+    let b = flat_punch(Symmetry::PlaneStrain, &t);
     let exact = 2.0 + std::f64::consts::PI;
     assert_brackets(&b, exact, 0.05);
     // von Mises (Drucker–Prager, α = 0) is the same solid in plane strain: same static bound
     let vm = DruckerPrager::new(1.0, 0.0).unwrap();
-    let b2 = flat_punch(Geometry::PlaneStrain, &vm);
+    let b2 = flat_punch(Symmetry::PlaneStrain, &vm);
     assert!(
         (b2.lower.hardness / b.lower.hardness - 1.0).abs() < 1e-5,
         "{b2:?}"
@@ -68,7 +68,7 @@ fn prandtl_strip_punch_with_friction_is_bracketed() {
     let exact = (nq - 1.0) / phi.tan() / cs_over_c;
     assert!((exact - 16.0916).abs() < 1e-3, "{exact}");
     let dp = DruckerPrager::new(1.0, alpha).unwrap();
-    let b = flat_punch(Geometry::PlaneStrain, &dp);
+    let b = flat_punch(Symmetry::PlaneStrain, &dp);
     assert_brackets(&b, exact, 0.10);
 }
 
@@ -78,7 +78,7 @@ fn prandtl_strip_punch_with_friction_is_bracketed() {
 #[test]
 fn shield_circular_punch_is_bracketed() {
     let t = Tresca::new(1.0).unwrap();
-    let b = flat_punch(Geometry::Axisymmetric, &t);
+    let b = flat_punch(Symmetry::Axisymmetric, &t);
     assert_brackets(&b, 5.69, 0.10);
 }
 
@@ -91,8 +91,8 @@ fn dense_limit_and_bound_order_under_the_cone() {
     let m = MeshParams::coarse();
     let dp = DruckerPrager::new(1.0, 0.3).unwrap();
     let dense = PorousDruckerPrager::new(1.0, 0.3, 1.0, Morphology::SelfConsistent).unwrap();
-    let b1 = bracket(Geometry::Axisymmetric, cone, &dp, m);
-    let b2 = bracket(Geometry::Axisymmetric, cone, &dense, m);
+    let b1 = bracket(Symmetry::Axisymmetric, cone, &dp, m);
+    let b2 = bracket(Symmetry::Axisymmetric, cone, &dense, m);
     for (x, y) in [
         (b1.lower.hardness, b2.lower.hardness),
         (b1.upper.hardness, b2.upper.hardness),
@@ -100,7 +100,7 @@ fn dense_limit_and_bound_order_under_the_cone() {
         assert!((x / y - 1.0).abs() < 1e-6, "{b1:?} {b2:?}");
     }
     let porous = PorousDruckerPrager::new(1.0, 0.3, 0.7, Morphology::SelfConsistent).unwrap();
-    let b3 = bracket(Geometry::Axisymmetric, cone, &porous, m);
+    let b3 = bracket(Symmetry::Axisymmetric, cone, &porous, m);
     assert!(b3.lower.hardness <= b3.upper.hardness, "{b3:?}");
     assert!(
         b3.upper.hardness < b1.lower.hardness,
@@ -138,7 +138,7 @@ fn hardness_is_unbounded_beyond_the_biaxial_compression_limit() {
     );
     let dp = DruckerPrager::new(1.0, 0.9).unwrap();
     let unbounded = IndentationProblem {
-        geometry: Geometry::Axisymmetric,
+        symmetry: Symmetry::Axisymmetric,
         indenter: cone,
         criterion: &dp,
         mesh: m,
@@ -152,7 +152,7 @@ fn hardness_is_unbounded_beyond_the_biaxial_compression_limit() {
         other => panic!("alpha 0.9 must have no finite static bound: {other:?}"),
     }
     let finite = bracket(
-        Geometry::Axisymmetric,
+        Symmetry::Axisymmetric,
         cone,
         &DruckerPrager::new(1.0, 0.8).unwrap(),
         m,

@@ -17,7 +17,7 @@ pub fn test_meta() -> RunMeta {
 }
 
 /// The JSON text of `value` without the fields that a run's timing changes (as
-/// `tests/mpi/compare.py` strips them): equal text is equal bits.
+/// `.ci/compare_summaries.py` strips them): equal text is equal bits.
 pub fn without_timings<T: serde::Serialize>(value: &T) -> String {
     fn strip(v: &mut serde_json::Value) {
         match v {

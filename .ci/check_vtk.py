@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """Opens every VTK file under the given folders with VTK's own readers (the `vtk` package).
 
-    python3 tests/python/check_vtk.py DIR [DIR ...]     # every .vtk, .vtu and .pvd below DIR
-    python3 tests/python/check_vtk.py --self-test       # the checker catches broken files
+    python3 .ci/check_vtk.py DIR [DIR ...]     # every .vtk, .vtu and .pvd below DIR
+    python3 .ci/check_vtk.py --self-test       # the checker catches broken files
 
 A file fails when the reader reports an error or a warning, when the point or cell counts
 differ from what the file announces, or (for `.vtu`) when an expected array is missing; a

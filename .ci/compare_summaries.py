@@ -7,8 +7,8 @@ Numbers are compared as the exact decimal text that serde_json wrote (shortest r
 form, so equal text is equal bits). Exit status 0 when they match, 1 with the first
 differences listed otherwise.
 
-Usage: compare.py A/summary.json B/summary.json
-       compare.py --self-test
+Usage: compare_summaries.py A/summary.json B/summary.json
+       compare_summaries.py --self-test
 """
 import json
 import sys
@@ -67,7 +67,7 @@ def self_test():
     e = {"mixtures": [{"meta": "1"}]}
     f = {"mixtures": [{"meta": "2"}]}
     assert differences(strip(e), strip(f))
-    print("compare.py self-test passed")
+    print("compare_summaries.py self-test passed")
 
 
 def main(argv):
