@@ -46,7 +46,7 @@ enum Family {
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
 enum Hardness {
-    /// The reference note's reconstruction (UNCONFIRMED).
+    /// The reconstructed coefficients of Cariou et al. / Bobko (UNCONFIRMED; docs/indentation.md §4).
     Reconstruction,
     /// The table computed by mesodem limit analysis (docs/indentation.md §8).
     LimitAnalysis,
@@ -62,7 +62,7 @@ enum Reading {
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
 enum Scale {
-    /// Half the paper's lengths, paste doubled (fits 30 min on 2 cores).
+    /// Half the paper's lengths, paste doubled (about 5 min on 2 cores).
     Standard,
     /// The paper's specimens (hours): calibrated at Standard scale first, each stage then
     /// started from the Standard solution (multi-fidelity; --single-fidelity turns it off).
@@ -81,7 +81,7 @@ enum Coarse {
 #[derive(Debug, Parser)]
 #[command(version)]
 struct Args {
-    /// Quick mode: the small test specimens, same pipeline (a few minutes).
+    /// Quick mode: the small test specimens, same pipeline (about 20 s on 2 cores).
     #[arg(long)]
     quick: bool,
     /// Specimen scale when not --quick.

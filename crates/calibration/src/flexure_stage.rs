@@ -150,11 +150,12 @@ pub fn grid_run(
     ctx.run(Protocol::Flexure, beam, s).map(|o| o.record)
 }
 
-/// One progress line of a grid run.
+/// One progress line of a flexure run, its peak read with the total punch load
+/// (σ = PL/(bd²), the rig's own reading; [`crate::flexural_reading`]).
 #[must_use]
 pub fn describe(r: &RunRecord) -> String {
     format!(
-        "σt {:.2} MPa, c {:.0} MPa → {:.2} MPa",
+        "σt {:.2} MPa, c {:.0} MPa → {:.2} MPa (total punch load)",
         r.strengths.tensile_strength / 1e6,
         r.strengths.cohesion / 1e6,
         r.peak_stress / 1e6

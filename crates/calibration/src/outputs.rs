@@ -196,13 +196,23 @@ pub fn write_ensemble_outputs(
         )?;
 
         let pair_c = r.flexure.record.strengths.cohesion;
+        // the flexure figure plots the reading the target uses, target line on the same reading
+        let reading = m.flexural_reading;
+        let read_flexure = |curve: &[[f64; 2]]| -> Vec<(f64, f64)> {
+            let f = reading.load_fraction();
+            percent_mpa(curve, 1.0)
+                .into_iter()
+                .map(|(e, y)| (e, f * y))
+                .collect()
+        };
+        let flexure_axis = format!("flexural stress (MPa), {}", reading.label());
         let mut s10: Vec<Series> = m
             .flexure_grid
             .iter()
             .filter(|g| g.strengths.cohesion.to_bits() == pair_c.to_bits())
             .map(|g| Series {
                 label: format!("σt {:.1} MPa (grid)", g.strengths.tensile_strength / 1e6),
-                points: percent_mpa(&g.curve, 1.0),
+                points: read_flexure(&g.curve),
                 markers: false,
             })
             .collect();
@@ -211,7 +221,7 @@ pub fn write_ensemble_outputs(
                 "σt {:.2} MPa (calibrated)",
                 m.calibrated.tensile_strength / 1e6
             ),
-            points: percent_mpa(&r.flexure.record.curve, 1.0),
+            points: read_flexure(&r.flexure.record.curve),
             markers: false,
         });
 
@@ -230,7 +240,7 @@ pub fn write_ensemble_outputs(
             (
                 format!("fig10b_flexure_{slug}.svg"),
                 format!("{name}: flexural stress-strain (cf. paper Fig. 10b)"),
-                ["equivalent flexural strain (%)", "flexural stress (MPa)"],
+                ["equivalent flexural strain (%)", flexure_axis.as_str()],
                 s10,
                 "experiment ≈",
                 t.flexural_strength,

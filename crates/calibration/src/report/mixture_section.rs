@@ -83,7 +83,12 @@ fn compression_reasons(runs: &[RunRecord]) -> Vec<String> {
 /// The run table; `reasons`, when given, one per run, fills a "why" column.
 pub(super) fn runs_table(s: &mut String, runs: &[RunRecord], reasons: Option<&[String]>) {
     s.push_str(if reasons.is_some() { "| why | " } else { "| " });
-    s.push_str("σt (MPa) | c (MPa) | φ (°) | peak (MPa) | strain at peak (%) | particles | steps | wall (s) | expected error (study) | particle-steps/s |\n");
+    s.push_str(if runs.iter().any(|r| r.protocol == Protocol::Flexure) {
+        "σt (MPa) | c (MPa) | φ (°) | peak (MPa; flexure read with the total punch load) | strain at peak (%) |"
+    } else {
+        "σt (MPa) | c (MPa) | φ (°) | peak (MPa) | strain at peak (%) |"
+    });
+    s.push_str(" particles | steps | wall (s) | expected error (study) | particle-steps/s |\n");
     s.push_str(if reasons.is_some() { "|---|" } else { "|" });
     s.push_str("---|---|---|---|---|---|---|---|---|---|\n");
     for (i, r) in runs.iter().enumerate() {
@@ -361,8 +366,10 @@ pub(super) fn mixture_section(s: &mut String, m: &MixtureSummary) {
     let r = &m.flexure_root;
     let _ = writeln!(
         s,
-        "\nBrent root finder on flexural strength(σt) = {} MPa (tolerance {} MPa): stopped by {:?} after {} evaluations; σt = {} MPa gives {} MPa. Runs made by the root finder (grid runs reused are not repeated):\n",
+        "\nBrent root finder on flexural strength(σt) = {} MPa, read with the total punch load (the target {} MPa read with {}; tolerance {} MPa): stopped by {:?} after {} evaluations; σt = {} MPa gives {} MPa. Runs made by the root finder (grid runs reused are not repeated):\n",
         mpa(r.target),
+        mpa(t.flexural_strength),
+        m.flexural_reading.label(),
         mpa(r.params.response_tolerance),
         r.stop,
         r.evaluations.len(),
