@@ -6,7 +6,7 @@
 //! Usage: `cargo run --release --example indentation_folder -- [FOLDER] [OUTPUT_DIR]
 //! [--area-function C0,C1,…] [--poisson NU] [--fit-window LO,HI]` (`--help` lists them).
 //! Without a folder, a seeded synthetic 10 × 10 grid is written to a temporary directory.
-//! The hardness-scaling coefficients are the reference note's reconstruction (UNCONFIRMED);
+//! The hardness-scaling coefficients are mesodem's reconstruction (UNCONFIRMED);
 //! every output names them in `coefficients_source` (the computed limit-analysis table,
 //! `HardnessCoefficients::limit_analysis`, is not yet the default: `docs/indentation.md` §8).
 

@@ -46,7 +46,7 @@ enum Family {
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
 enum Hardness {
-    /// The reference note's reconstruction (UNCONFIRMED).
+    /// mesodem's reconstruction of the published fits (UNCONFIRMED).
     Reconstruction,
     /// The table computed by mesodem limit analysis (docs/indentation.md §8).
     LimitAnalysis,

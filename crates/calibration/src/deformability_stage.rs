@@ -10,9 +10,10 @@
 //!
 //! κ* is the root of ν(κ*) = ν_target (bracketed false position, Illinois variant of Dowell &
 //! Jarratt 1971, on [κ_min, κ_max]; ν rises with κ*, as the affine estimate ν = (κ − 1)/(3κ + 1)
-//! does, flat-joint note §A.11), and then a = E_target / E(1, κ*) exactly. Each evaluation is one
-//! sparse solve: a few milliseconds on a quick prism, about a second on the paper's. Where even κ*
-//! = κ_min leaves ν above the target, the stage keeps κ_min, says so, and still matches E.
+//! does, `docs/theory.md §"Affine elastic estimate"`), and then a = E_target / E(1, κ*) exactly.
+//! Each evaluation is one sparse solve: a few milliseconds on a quick prism, about a second on the
+//! paper's. Where even κ* = κ_min leaves ν above the target, the stage keeps κ_min, says so, and
+//! still matches E.
 
 use std::time::Instant;
 

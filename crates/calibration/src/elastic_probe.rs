@@ -3,8 +3,8 @@
 //!
 //! At small strain every flat joint of a fresh specimen is intact, so the network is linear
 //! elastic and the quasi-static DEM test is the solution of K u = f. Each joint contributes
-//! the energy (flat-joint note §A.8; Potyondy 2012, the bonded interface's translational and
-//! rotational stiffnesses)
+//! the energy (`docs/theory.md §"Deformability calibration"`; Potyondy 2012, the bonded
+//! interface's translational and rotational stiffnesses)
 //!
 //! U = ½ K_n δ_n² + ½ K_s δ_s² + ½ K_r θ_b², K_n = k_n·2Rt, K_s = k_s·2Rt, K_r = k_n·⅔R³t,
 //!

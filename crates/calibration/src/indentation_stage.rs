@@ -8,11 +8,11 @@
 //! the ~5 % discarded). Every output of a synthetic source says so ([`IndentationSource::label`]).
 //!
 //! The inversion is `mesodem_indentation::inversion::invert` with the hardness-scaling
-//! coefficient table it ships (by default the reference note's reconstruction, UNCONFIRMED;
+//! coefficient table it ships (by default mesodem's reconstruction, UNCONFIRMED;
 //! the table computed by mesodem limit analysis, `HardnessCoefficients::limit_analysis`, is
 //! the option `paper --hardness limit-analysis` until its friction range covers the
-//! inversion's optimum, see `docs/indentation.md` §8; provenance copied into every output).
-//! Its
+//! inversion's optimum, see `docs/indentation.md §"Hardness by limit analysis"`; provenance
+//! copied into every output). Its
 //! admissible family of Drucker–Prager (α, c_s) is converted to Mohr–Coulomb (φ, c) in the
 //! inversion's [`FrictionConvention`]; the flat joint's bonded envelope τ_c = c + σ tan φ takes
 //! those. The pairs for the flexure sweep are chosen to span the family's cohesion range

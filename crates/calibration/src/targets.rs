@@ -1,4 +1,4 @@
-//! Experimental targets of a calibration (Yang et al. 2026, §3.1; paper-data "Experiments").
+//! Experimental targets of a calibration (Yang et al. 2026, §3.1; the concretes' ν, §4.3.1).
 //!
 //! All values SI: strengths and moduli in Pa, strains as fractions (0.003 = 0.30 %).
 

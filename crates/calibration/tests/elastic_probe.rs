@@ -184,7 +184,8 @@ fn the_deformability_stage_gives_the_prism_a_prescribed_modulus_and_poisson_rati
 }
 
 /// Against a closed form: the bonded hexagonal lattice deforms affinely, E_2D =
-/// 2√3K_n(K_n + K_s)/((3K_n + K_s)t), ν_2D = (K_n − K_s)/(3K_n + K_s) (flat-joint note §A.11).
+/// 2√3K_n(K_n + K_s)/((3K_n + K_s)t), ν_2D = (K_n − K_s)/(3K_n + K_s)
+/// (`docs/theory.md §"Affine elastic estimate"`).
 /// The probe's platen reading adds the two platen springs 2E*t of each of the c bottom and top
 /// disks in series with the lattice, a relative compliance 2E/(√3E*·rows) that is exact for
 /// the affine field, so E_platen = E/(1 + 2E/(√3E*·rows)).

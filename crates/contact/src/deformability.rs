@@ -79,7 +79,8 @@ impl PhaseTable<ElasticProps> {
 /// k_n = 1/(R₁/E*₁ + R₂/E*₂), k_s = 1/(R₁κ*₁/E*₁ + R₂κ*₂/E*₂). For equal phases this is
 /// PFC's k_n = E*/(R₁ + R₂), k_s = k_n/κ*; against a wall the length is R₁ alone
 /// (Potyondy & Cundall 2004; Itasca PFC `deformability emod kratio`; the length rule INFERRED
-/// in the flat-joint note §A.10; the series form CHOSEN after Yang et al. 2026, §4.2).
+/// from Itasca's two-grain test, `docs/theory.md §"Deformability method"`; the series form
+/// CHOSEN after Yang et al. 2026, §4.2).
 #[inline]
 #[must_use]
 pub fn stiffness_per_area(
@@ -117,7 +118,7 @@ pub struct DeformabilityEstimate {
 
 /// **An estimate, not a calibration.** Affine (Voigt, uniform-strain) inversion of an isotropic
 /// 2-D disk packing with coordination number `coordination`, porosity `porosity` and radius
-/// multiplier λ (Voigt 1889 uniform strain; flat-joint note §A.11, DERIVED there):
+/// multiplier λ (Voigt 1889 uniform strain; DERIVED, `docs/theory.md §"Affine elastic estimate"`):
 ///
 /// E_2D = ρ K_n (K_n + K_s)/(3K_n + K_s), ν_2D = (κ − 1)/(3κ + 1), ρ = 2C(1 − n)/π,
 /// K_n = λE*, so κ = (1 + ν)/(1 − 3ν) and E* = E(3κ + 1)/(λρ(κ + 1)).
@@ -169,7 +170,7 @@ mod tests {
         let props = PhaseTable::uniform(ElasticProps::new(29e9, 2.3).unwrap());
         let (kn, ks) =
             stiffness_per_area(&kin(6.25e-3, 6.25e-3, Phase::Paste, Phase::Paste), &props);
-        // Itasca two-grain test: k_n = 2.32e12 Pa/m, k_s = 1.0087e12 Pa/m (flat-joint note §A.10)
+        // Itasca two-grain test: k_n = 2.32e12 Pa/m, k_s = 1.0087e12 Pa/m (fistPkg Test-TwoGrains)
         approx::assert_relative_eq!(kn, 2.32e12, max_relative = 1e-12);
         approx::assert_relative_eq!(ks, 2.32e12 / 2.3, max_relative = 1e-12);
     }
@@ -203,7 +204,7 @@ mod tests {
         let nu = (kn - ks) / (3.0 * kn + ks);
         approx::assert_relative_eq!(e, 35e9, max_relative = 1e-12);
         approx::assert_relative_eq!(nu, 0.2, max_relative = 1e-12);
-        // note §A.11: ν = 0.2 needs κ ≈ 3.0
+        // docs/theory.md §"Affine elastic estimate": ν = 0.2 needs κ ≈ 3.0
         approx::assert_relative_eq!(est.stiffness_ratio, 3.0, max_relative = 1e-12);
         assert!(matches!(
             estimate_deformability(35e9, 1.0 / 3.0, 4.0, 0.16, 1.0),

@@ -1,5 +1,6 @@
 //! Contact geometry and relative motion: the values a contact law receives (Cundall & Strack
-//! 1979; Itasca PFC "Contact Resolution" and "Force-Displacement Law", flat-joint note §A.1).
+//! 1979; Itasca PFC "Contact Resolution" and "Force-Displacement Law";
+//! `docs/theory.md §"Contact geometry"`).
 
 use mesodem_core::{Particles, Phase, Real, Vec2, cross, math::spin_velocity, perp};
 use serde::{Deserialize, Serialize};
@@ -189,7 +190,7 @@ impl ContactKinematics {
     }
 
     /// Contact mass m_c = m₁m₂/(m₁ + m₂) for two disks, m₁ against a wall (kg; Itasca PFC
-    /// "Contact Resolution", flat-joint note §A.1).
+    /// "Contact Resolution").
     #[inline]
     #[must_use]
     pub fn contact_mass(&self) -> Real {
@@ -211,7 +212,7 @@ impl ContactKinematics {
 
     /// Torque (about each centre, N·m) that a contact force `f` on body 2 at x_c and a couple
     /// `m` on body 2 exert on body 1 and body 2: `(τ₁, τ₂)` (Itasca PFC "Force-Displacement
-    /// Law"; flat-joint note §A.8).
+    /// Law"; `docs/theory.md §"Contact geometry"`).
     #[inline]
     #[must_use]
     pub fn torques(&self, f: Vec2, m: Real) -> (Real, Real) {

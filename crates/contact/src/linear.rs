@@ -1,6 +1,6 @@
 //! Linear contact law with Coulomb slip and an optional normal dashpot (Cundall & Strack 1979;
-//! PFC linear model, flat-joint note §B.1). Used for packing, for grain–wall contacts and for
-//! contacts that form after the joints were installed.
+//! PFC linear model; `docs/theory.md §"Linear law"`). Used for packing, for grain–wall contacts and
+//! for contacts that form after the joints were installed.
 
 use mesodem_core::Real;
 use mesodem_core::checks::{in_closed, non_negative, positive};
@@ -144,7 +144,7 @@ impl ContactLaw for LinearLaw {
     /// Normal (tension positive): F_n = K_n·min(g_c, 0) + 2β√(m_c K_n)·v_n, capped at 0 (no
     /// tension), and zero while the surfaces are apart. Shear, incremental:
     /// F_s* = F_s − K_s·Δδ_s, limited to μ·max(−F_n^el, 0) (Coulomb slip). Cundall & Strack
-    /// 1979; Itasca PFC linear model, dashpot mode "no tension" (flat-joint note §B.1).
+    /// 1979; Itasca PFC linear model, dashpot mode "no tension" (`docs/theory.md §"Linear law"`).
     #[inline]
     fn respond(&self, kin: &ContactKinematics, st: &mut LinearState) -> ContactResponse {
         let (kn, ks) = (st.normal_stiffness, st.shear_stiffness);

@@ -1,5 +1,5 @@
 //! The flat-jointed material: flat joints where the genesis installed them, the linear law on
-//! every other contact (Potyondy 2012; flat-joint note §A.9).
+//! every other contact (Potyondy 2012; `docs/theory.md §"Flat joint: installation"`).
 
 use serde::{Deserialize, Serialize};
 

@@ -1,6 +1,6 @@
 #![allow(clippy::float_cmp)] // exact zeros and exact arithmetic are asserted on purpose
-//! Analytic single-contact cases of the flat-joint note §D.1 (Itasca's Test-TwoGrains and
-//! Test-InterlockedGrain set-ups), expected numbers to 1e-9 relative.
+//! Analytic single-contact cases (Itasca fistPkg's Test-TwoGrains and Test-InterlockedGrain
+//! set-ups; `docs/validation.md §"Contact laws"`), expected numbers to 1e-9 relative.
 
 use mesodem_contact::strategies::PairRig;
 use mesodem_contact::*;

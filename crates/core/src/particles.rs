@@ -57,7 +57,7 @@ impl Particles {
     }
 
     /// Adds a solid disk of radius `radius` (m) and density `density` (kg/m³) at rest:
-    /// m = ρπR²t, I = ½mR² (the PFC2D disk of thickness t, flat-joint note §B.3).
+    /// m = ρπR²t, I = ½mR² (the PFC2D disk of thickness t, `docs/theory.md §"Conventions"`).
     pub fn push_disk(
         &mut self,
         position: Vec2,

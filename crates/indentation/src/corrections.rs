@@ -1,5 +1,5 @@
 //! Thermal-drift and frame-compliance corrections of the depth channel (Oliver & Pharr 1992;
-//! ISO 14577-1; reference note §1.3).
+//! ISO 14577-1; `docs/indentation.md §"Oliver–Pharr"`).
 //!
 //! - Frame compliance C_f (KLA method, `Examples/Agilent/ISO.txt`):
 //!   h_sample = h_raw − C_f·P, equivalently 1/S_sample = 1/S_measured − C_f.

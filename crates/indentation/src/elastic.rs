@@ -1,4 +1,4 @@
-//! Isotropic elastic constants and their conversions (reference note §5).
+//! Isotropic elastic constants and their conversions (`docs/indentation.md §"Homogenisation"`).
 //!
 //! E = 9KG/(3K + G), ν = (3K − 2G)/(2(3K + G)), K = E/(3(1 − 2ν)), G = E/(2(1 + ν)),
 //! indentation modulus M = 4G(3K + G)/(3K + 4G) = E/(1 − ν²) (Yang et al. 2026, Eq. 15).

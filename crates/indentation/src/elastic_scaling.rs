@@ -1,5 +1,6 @@
 //! Elastic scaling Π_M(ν_s, η) = M/m_s of a porous solid with packing density η
-//! (Cariou, Ulm & Dormieux 2008; reference note §2, DERIVED; paper Eqs. 10 and 16).
+//! (Cariou, Ulm & Dormieux 2008; DERIVED, `docs/indentation.md §"Elastic scaling Π_M"`; paper
+//! Eqs. 10 and 16).
 //!
 //! Self-consistent (granular, percolation threshold η_0 = 1/2), with r = K_s/G_s =
 //! 2(1 + ν_s)/(3(1 − 2ν_s)) and g = G/G_s:

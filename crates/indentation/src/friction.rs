@@ -1,7 +1,7 @@
-//! Drucker–Prager friction coefficient α ↔ Mohr–Coulomb friction angle φ (reference note §3.1).
+//! Drucker–Prager friction coefficient α ↔ Mohr–Coulomb friction angle φ.
 //!
 //! Criterion σ_d + α σ_m − c_s ≤ 0 with σ_d = √J2 (Drucker & Prager 1952; assumed; UNCONFIRMED
-//! for Cariou 2008). The matches below are DERIVED in reference note §3.1.
+//! for Cariou 2008). The matches below are DERIVED in `docs/indentation.md §"Friction angle"`.
 //! The paper reports its "friction angle (α)" in degrees without saying which match it used,
 //! so the convention is an explicit choice and is recorded in every inversion output.
 
@@ -82,7 +82,7 @@ impl FrictionConvention {
 mod tests {
     use super::*;
 
-    /// Reference note §3.1 numbers for the paper's angles 24.39° and 11.35°.
+    /// The numbers of docs/indentation.md §4.2 for the paper's angles 24.39° and 11.35°.
     #[test]
     fn paper_angles() {
         let d = |x: f64| x.to_radians();

@@ -1,5 +1,6 @@
 //! Hardness scaling H = h_s(c_s, α)·Π_H(α, η) of a cohesive–frictional porous solid
-//! (Cariou, Ulm & Dormieux 2008; Bobko et al. 2011; paper Eqs. 11–14; reference note §3).
+//! (Cariou, Ulm & Dormieux 2008; Bobko et al. 2011; paper Eqs. 11–14;
+//! `docs/indentation.md §"Microporomechanics"`).
 //!
 //! - Solid hardness (paper Eq. 13): h_s/c_s = A(1 + Bα + Cα³ + Dα¹⁰).
 //! - Π_H(α, η) = Π_1(η) + α(1 − η)Π_2(α, η) (paper Eq. 14).
@@ -18,7 +19,7 @@
 //! source (§8.5 lists what is missing).
 //!
 //! The published coefficients (Bobko et al. 2011) could not be read. The default is the
-//! reference note's reconstruction, [`HardnessCoefficients::reconstruction`]
+//! reconstruction, [`HardnessCoefficients::reconstruction`]
 //! (labelled UNCONFIRMED): A, B, C, D = 4.76438, 2.50604, 2.57705, 1.64544 (low-confidence
 //! recollection); Π_1 = the linear-comparison pure-shear strength ratio, SCS
 //! √(3η(2η − 1)/(2 + η)), MT η/√(1 + 2(1 − η)/3); Π_2 = S(η) = √(2η − 1) (SCS) or η (MT), a
@@ -92,7 +93,7 @@ pub struct HardnessCoefficients {
     pub pi_1: Pi1,
     /// Π_2 coefficient matrix p2\[i\]\[j\] (α^i (1 − η)^j).
     pub pi_2: Vec<Vec<f64>>,
-    /// Largest α the fits may be used at (default 0.9, reference note §3.1; the validity range
+    /// Largest α the fits may be used at (default 0.9, CHOSEN; the validity range
     /// of the published fits, Bobko et al. 2011, is UNCONFIRMED).
     pub alpha_max: f64,
 }
@@ -111,7 +112,7 @@ impl HardnessCoefficients {
         Self::from_toml_str(text).expect("the shipped limit-analysis table parses (tested)")
     }
 
-    /// The reference note's reconstruction (UNCONFIRMED) of the Bobko et al. (2011) fits for a
+    /// mesodem's reconstruction (UNCONFIRMED) of the Bobko et al. (2011) fits for a
     /// Berkovich tip (module doc): the default of the pipeline stages.
     pub fn reconstruction(scheme: PorousScheme) -> Self {
         Self {
@@ -260,7 +261,8 @@ impl HardnessScaling for HardnessCoefficients {
 mod tests {
     use super::*;
 
-    /// Definitional constraints (Cariou, Ulm & Dormieux 2008; reference note §3.3): Π_H(α, 1) = 1,
+    /// Definitional constraints (Cariou, Ulm & Dormieux 2008; `docs/indentation.md §"Hardness
+    /// scaling constraints"`): Π_H(α, 1) = 1,
     /// Π_H = 0 at η ≤ 1/2 (SCS), Π_1 ∝ √(2η − 1) near 1/2, monotone in η, Π_2 ≥ 0.
     #[test]
     fn reconstruction_satisfies_the_constraints() {

@@ -1,5 +1,6 @@
 //! Homogenisation of isotropic phases: Mori–Tanaka and self-consistent estimates, 3-D spheres
-//! and 2-D disks, and the Hashin–Shtrikman(–Walpole) bounds (reference note §5).
+//! and 2-D disks, and the Hashin–Shtrikman(–Walpole) bounds
+//! (`docs/indentation.md §"Homogenisation"`).
 //!
 //! 3-D (Hill 1965; Benveniste 1987): with constraint moduli K* = 4G_0/3, G* = ζ(K_0, G_0) =
 //! G_0(9K_0 + 8G_0)/(6(K_0 + 2G_0)) of a reference medium (K_0, G_0),

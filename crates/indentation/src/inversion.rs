@@ -1,8 +1,8 @@
 //! Microporomechanics inversion of a grid of (M_n, H_n) (Cariou et al. 2008; Bobko et al.
-//! 2011; paper §4.3.1; reference note §4).
+//! 2011; paper §4.3.1; `docs/indentation.md §"Inversion objective"`).
 //!
 //! Model: M_n = m_s Π_M(ν_s, η_n), H_n = h_s Π_H(α, η_n), h_s = c_s·(h_s/c_s)(α).
-//! Objective (relative residuals, reference note §4.1; the paper's exact weights are
+//! Objective (relative residuals; the paper's exact weights are
 //! UNCONFIRMED): J = Σ_n (1 − m_s Π_M,n/M_n)² + (1 − h_s Π_H,n/H_n)².
 //! Solver (§4.2): scan α on a grid over the scaling's valid range; for each α, block-coordinate
 //! descent between the closed-form scales m_s = Σ(Π_M/M)/Σ(Π_M/M)², h_s = Σ(Π_H/H)/Σ(Π_H/H)²

@@ -1,5 +1,5 @@
-//! Oliver–Pharr analysis of one curve (Oliver & Pharr 1992; ISO 14577-1; reference note §1;
-//! paper Eqs. 1–2).
+//! Oliver–Pharr analysis of one curve (Oliver & Pharr 1992; ISO 14577-1; paper Eqs. 1–2;
+//! `docs/indentation.md §"Oliver–Pharr"`).
 //!
 //! 1. Unloading power law P = B (h − h_f)^m fitted on P ∈ [p_lo, p_hi]·P_max
 //!    ([`crate::power_law_fit`]); h_max, P_max read at the start of unloading.
@@ -68,7 +68,7 @@ pub enum ThermalDrift {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct OliverPharrParams {
     /// Unloading fit window as fractions of P_max (default 0.40–0.98, the OEFPIL defaults;
-    /// ISO 14577-1 20–98 % as OEFPIL quotes it; reference note §1.2).
+    /// ISO 14577-1 20–98 % as OEFPIL quotes it).
     pub fit_window: (f64, f64),
     /// Where S is evaluated (default at P_max).
     pub stiffness_at: StiffnessAt,

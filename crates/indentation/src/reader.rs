@@ -1,7 +1,7 @@
 //! Readers for delimited-text indentation exports.
 //!
-//! One reader covers the generic case and the vendor layouts we know of
-//! (reference note §1.4): comma, tab, semicolon or whitespace separated columns; decimal comma
+//! One reader (`docs/indentation.md §"Readers"`) covers the generic case and the vendor
+//! layouts we know of: comma, tab, semicolon or whitespace separated columns; decimal comma
 //! when the separator is not a comma; the header row found by its column names (`Pd`/depth/
 //! displacement, `Fn`/load/force, optional time and segment label); units in `[…]`, `(…)`,
 //! a `_unit` suffix or a separate unit row, converted to SI; preamble lines (sample, method,

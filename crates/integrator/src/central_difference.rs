@@ -1,12 +1,12 @@
 //! The explicit central-difference (leap-frog) update of translation and rotation
-//! (Cundall & Strack 1979; Itasca PFC "Law of Motion", flat-joint note §B.3; identical to
-//! velocity Verlet).
+//! (Cundall & Strack 1979; Itasca PFC "Law of Motion"; identical to velocity Verlet;
+//! `docs/theory.md §"Central difference"`).
 //!
 //! `particles.velocity` and `particles.spin` hold the half-step values v(t−½Δt), ω(t−½Δt); the
 //! forces F(t), torques M(t) were computed at the positions x(t). One step does
 //!
 //! ```text
-//! F_d = F − α|F|·sign(v*)             v* = v(t−½Δt) + ½Δt·F/m   (Cundall 1987, §B.2)
+//! F_d = F − α|F|·sign(v*)             v* = v(t−½Δt) + ½Δt·F/m   (Cundall 1987)
 //! v(t+½Δt) = v(t−½Δt) + Δt·F_d/m       x(t+Δt) = x(t) + Δt·v(t+½Δt)
 //! ```
 //!

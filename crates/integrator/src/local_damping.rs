@@ -1,4 +1,4 @@
-//! Cundall local (non-viscous) damping (Cundall 1987; flat-joint note §B.2).
+//! Cundall local (non-viscous) damping (Cundall 1987; `docs/theory.md §"Local damping"`).
 
 use mesodem_core::checks::in_range;
 use mesodem_core::{Real, Vec2};
@@ -10,7 +10,7 @@ use crate::IntegratorError;
 /// `F_i ← F_i − α·|F_i|·sign(v_i)` (Cundall 1987; PFC ball `damp`; YADE `cundallDamp2nd`).
 ///
 /// The velocity in the sign is the estimate of the on-step velocity
-/// `v(t) ≈ v(t−½Δt) + ½Δt·F(t)/m` (YADE's second-order variant, note §B.2), so a body at rest
+/// `v(t) ≈ v(t−½Δt) + ½Δt·F(t)/m` (YADE's second-order variant `cundallDamp2nd`), so a body at rest
 /// under a constant force is not damped on its first step and the sign is centred in time.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct LocalDamping {

@@ -1,5 +1,5 @@
 //! Stable time step from the particles' contact stiffness sums (Itasca PFC "Timestep
-//! Determination"; flat-joint note §B.5).
+//! Determination"; `docs/theory.md §"Stable time step"`).
 
 use mesodem_core::checks::in_closed;
 use mesodem_core::{Particles, Real};
@@ -20,7 +20,7 @@ pub struct DofStiffness {
 /// Parameters of the stiffness time-step rule.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct TimeStepParams {
-    /// Safety factor s ∈ (0, 1] (default 0.8, the PFC value recalled in note §B.5).
+    /// Safety factor s ∈ (0, 1] (default 0.8, as recalled of older PFC versions, UNCONFIRMED).
     pub safety: Real,
 }
 
@@ -41,8 +41,8 @@ impl TimeStepParams {
 
 /// Δt = s · min_b min(√(m_b/k_b), √(I_b/k_rot,b)) over particles with a non-zero stiffness
 /// (Itasca PFC "Timestep Determination", the stiffness constraint, UNCONFIRMED exact form;
-/// note §B.5). For one spring k between two bodies of mass m the exact central-difference limit is
-/// 2√(m_eff/k) = √2·√(m/k), so s = 1 keeps a margin of √2.
+/// `docs/theory.md §"Stable time step"`). For one spring k between two bodies of mass m the
+/// exact central-difference limit is 2√(m_eff/k) = √2·√(m/k), so s = 1 keeps a margin of √2.
 ///
 /// O(N). Errors: [`IntegratorError::LengthMismatch`], [`IntegratorError::NoStiffness`].
 pub fn stable_time_step(

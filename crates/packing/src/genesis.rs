@@ -1,7 +1,7 @@
-//! Specimen genesis (Yang et al. 2026 §4.3.2; Itasca fistPkg material genesis, flat-joint note
-//! §B.7): place the particles of a mixture with overlap inside rigid walls at a target solid
-//! fraction, relax them with the linear law and high local damping to a balanced state,
-//! install flat joints on every contact within the installation gap, balance again, and
+//! Specimen genesis (Yang et al. 2026 §4.3.2; Itasca fistPkg material genesis, `ft.fis`;
+//! `docs/theory.md §"Genesis"`): place the particles of a mixture with overlap inside rigid walls
+//! at a target solid fraction, relax them with the linear law and high local damping to a balanced
+//! state, install flat joints on every contact within the installation gap, balance again, and
 //! (optionally) remove the walls and balance once more.
 //!
 //! One stage a file: `place` (sizes, placement, separation), `relax` (calming, density and

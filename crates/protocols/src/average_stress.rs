@@ -1,12 +1,12 @@
 //! The average contact stress tensor of a measurement region (Love–Weber formula: Love 1927;
-//! Weber 1966; flat-joint note §E.4): σ̄ = −(1/V) Σ_c F⁽ᶜ⁾ ⊗ L⁽ᶜ⁾, tension positive.
+//! Weber 1966; `docs/theory.md §"Average stress"`): σ̄ = −(1/V) Σ_c F⁽ᶜ⁾ ⊗ L⁽ᶜ⁾, tension positive.
 //!
 //! F⁽ᶜ⁾ is the force on body 2 and L⁽ᶜ⁾ = x₂ − x₁ the branch vector; V = region area × t.
 //! **Inclusion rule:** each contact counts with the fraction of its branch segment that lies in
 //! the region (a contact wholly inside counts fully). For regions much larger than the grains
 //! this is PFC's "contacts in the region" rule; unlike it, the count does not jump when a layer
-//! of contacts crosses the region's edge, which matters on regular lattices (flat-joint note
-//! §E.4 leaves PFC's exact rule UNCONFIRMED). Summation is in contact-store order.
+//! of contacts crosses the region's edge, which matters on regular lattices (PFC's exact
+//! rule is UNCONFIRMED, `docs/theory.md §"Average stress"`). Summation is in contact-store order.
 
 use mesodem_core::{Particles, Vec2};
 use mesodem_scene::ContactStore;

@@ -13,7 +13,8 @@ pub const SHEAR_COEFFICIENT_RECTANGLE: f64 = 5.0 / 6.0;
 ///
 /// δ_mid/P = a(3L² − 4a²)/(48EI) + a/(2κ_s G A),  I = bd³/12, A = bd, κ_s = 5/6.
 ///
-/// Third-point loading is a = L/3 (ASTM C1609; flat-joint note §E.1 for the bending term;
+/// Third-point loading is a = L/3 (ASTM C1609; `docs/theory.md §"Four-point flexure"` for the
+/// bending term;
 /// Timoshenko 1921 for the shear term).
 #[must_use]
 pub fn four_point_compliance(
@@ -33,15 +34,15 @@ pub fn four_point_compliance(
 }
 
 /// Flexural stress of four-point bending, σ = 3P(L − s)/(2bd²) (= PL/(bd²) for third-point
-/// loading, ASTM C1609 Eq. 1; flat-joint note §E.1).
+/// loading, ASTM C1609 Eq. 1; `docs/theory.md §"Four-point flexure"`).
 #[must_use]
 pub fn flexural_stress(load: f64, span: f64, load_span: f64, thickness: f64, depth: f64) -> f64 {
     3.0 * load * (span - load_span) / (2.0 * thickness * depth * depth)
 }
 
 /// Equivalent flexural strain from the mid-span deflection δ, ε = 12dδ/(3L² − 4a²) with
-/// a = (L − s)/2 (= 108dδ/(23L²) for third-point loading; flat-joint note §E.1, from
-/// Euler–Bernoulli theory).
+/// a = (L − s)/2 (= 108dδ/(23L²) for third-point loading; DERIVED from Euler–Bernoulli
+/// theory, `docs/theory.md §"Four-point flexure"`).
 #[must_use]
 pub fn flexural_strain(deflection: f64, span: f64, load_span: f64, depth: f64) -> f64 {
     let a = 0.5 * (span - load_span);

@@ -1,5 +1,5 @@
-//! Uniaxial compression between frictionless platens (Yang et al. 2026, §4.3.3; flat-joint
-//! note §E.2).
+//! Uniaxial compression between frictionless platens (Yang et al. 2026, §4.3.3; Itasca fistPkg
+//! `ft.fis`; `docs/theory.md §"Uniaxial compression"`).
 //!
 //! Two segment walls touch the specimen's lowest and highest particles and move toward the
 //! centre at `platen_velocity` each. Stress σ = ½(F_top − F_bottom)/(W·t) (the mean platen

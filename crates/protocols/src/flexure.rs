@@ -1,5 +1,5 @@
-//! Four-point flexure (Yang et al. 2026, §4.3.2; ASTM C1609 third-point loading; flat-joint
-//! note §E.1).
+//! Four-point flexure (Yang et al. 2026, §4.3.2; ASTM C1609 third-point loading;
+//! `docs/theory.md §"Four-point flexure"`).
 //!
 //! Two circular rigid supports under the beam, their centres `support_inset` (2.5 mm) from the
 //! ends, and two circular punches on top at the third points of the span. The beam is seated
@@ -8,7 +8,7 @@
 //! a gauge of bottom mid-span particles (and, for the continuum check, δ relative to the
 //! bottom particles above the supports), the support reactions. Flexural stress
 //! σ = 3P(L − s)/(2bd²) = PL/(bd²) (ASTM C1609, Eq. 1) and equivalent strain
-//! ε = 12dδ/(3L² − 4a²) = 108dδ/(23L²) (Euler–Bernoulli; flat-joint note §E.1).
+//! ε = 12dδ/(3L² − 4a²) = 108dδ/(23L²) (Euler–Bernoulli; DERIVED).
 //! The test stops after a post-peak drop or at the deflection limit.
 
 use mesodem_core::checks::{at_least, in_closed, in_open, positive};

@@ -1,7 +1,7 @@
 //! A reference specimen for verification: the regular hexagonal (triangular) lattice of equal
 //! touching disks, fully bonded. It is centrosymmetric, deforms affinely and has closed-form
-//! plane elastic constants (DERIVED in the flat-joint note §A.11, ρ = 2√3; the affine estimate
-//! is exact for this lattice):
+//! plane elastic constants (DERIVED in `docs/theory.md §"Affine elastic estimate"`, ρ = 2√3;
+//! the affine estimate is exact for this lattice):
 //!
 //! E_2D = 2√3·K_n(K_n + K_s)/((3K_n + K_s)·t),  ν_2D = (K_n − K_s)/(3K_n + K_s),
 //!

@@ -1,4 +1,5 @@
-//! Direct tension through particle grips (Yang et al. 2026, §4.3.4; flat-joint note §E.3).
+//! Direct tension through particle grips (Yang et al. 2026, §4.3.4; Itasca fistPkg `tt.fis`;
+//! `docs/theory.md §"Direct tension"`).
 //!
 //! No walls. The particles in the top and bottom `grip_fraction` (5 %) of the height are grips
 //! moved rigidly at ±`grip_velocity` (10 mm/s each), rotation fixed. The stress is σ_yy of

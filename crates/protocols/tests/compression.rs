@@ -1,5 +1,5 @@
 //! Compression on a bonded hexagonal lattice: platen modulus vs the average stress and strain
-//! tensors vs the closed-form lattice moduli (flat-joint note §A.11).
+//! tensors vs the closed-form lattice moduli (`docs/theory.md §"Affine elastic estimate"`).
 
 mod common;
 

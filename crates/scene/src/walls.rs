@@ -2,7 +2,7 @@
 //! the reaction force and moment the particles exert on it.
 //!
 //! Wall contacts use their own law (a linear law whose stiffness the caller gives, Cundall &
-//! Strack 1979; frictionless walls as in Itasca fistPkg, flat-joint note §B.7), never the
+//! Strack 1979; frictionless walls as in Itasca fistPkg `ft.fis`), never the
 //! flat joint. Geometry is one function per shape pair: [`disk_segment`], [`disk_arc`].
 
 use mesodem_contact::ContactLaw;

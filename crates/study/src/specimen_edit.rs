@@ -11,9 +11,10 @@ use mesodem_protocols::{HexLattice, ProtocolError};
 ///
 /// Exact for intact joints: an intact joint's normal force, moment and shear force are those
 /// of the whole interface (`F_n = k_n A g_s`, `M = −k_n I θ_b`, `F_s = −k_s A δ_s`; Potyondy
-/// 2012, DERIVED in the flat-joint note §A.5), independent of N_r, and its element shear forces are
-/// equal; they are re-split into `elements` equal parts. A joint with a broken element cannot be
-/// re-partitioned (which part of the interface broke is lost): [`ProtocolError::InvalidSpecimen`].
+/// 2012; DERIVED, `docs/theory.md §"Flat joint: element normal force"`), independent of N_r, and
+/// its element shear forces are equal; they are re-split into `elements` equal parts. A joint with
+/// a broken element cannot be re-partitioned (which part of the interface broke is lost):
+/// [`ProtocolError::InvalidSpecimen`].
 pub fn with_flat_joint_elements<P: Clone>(
     specimen: &Specimen<MaterialContact, P>,
     law: &FlatJointedMaterial,

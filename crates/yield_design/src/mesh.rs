@@ -27,7 +27,7 @@ pub enum Indenter {
 impl Indenter {
     /// The Berkovich-equivalent cone: tan θ = √(24.56/π), θ = 70.32° (the cone of equal area
     /// function, as in Ganneau, Constantinides & Ulm 2006; 24.56 from the NIMS documentation,
-    /// reference note §0).
+    /// `doc/models.rst`).
     pub fn berkovich_equivalent() -> Self {
         Self::Cone {
             half_angle: 70.32_f64.to_radians(),

@@ -1,5 +1,5 @@
 //! Exact integration of the normal stress over one interface element of the flat joint
-//! (Potyondy 2012; closed forms DERIVED in the flat-joint note §A.5).
+//! (Potyondy 2012; closed forms DERIVED in `docs/theory.md §"Flat joint: element normal force"`).
 //!
 //! Along the element, in the local coordinate s ∈ [−h/2, h/2] about its centroid ξ_e, the gap is
 //! linear, g(s) = g_e − θ_b·s, and the stress is σ = k_n·g (bonded) or k_n·min(g, 0) (unbonded,
@@ -191,7 +191,7 @@ mod tests {
             }
             let u = unbonded(ge, th, XI, H, T);
             close(u, quadrature(ge, th, true), ge, th);
-            // worked check of the note: F = −t|θ|(a − |s0 on the closed side|)²/2 …
+            // worked check of docs/theory.md: F = −t|θ|(a − |s0 on the closed side|)²/2 …
             let a = 0.5 * H;
             let len = if th > 0.0 { a - s0 } else { s0 + a };
             approx::assert_relative_eq!(

@@ -1,5 +1,5 @@
 //! The 2-D flat-joint contact model (Potyondy 2012; Itasca PFC flat-joint model), as written
-//! out in the flat-joint note Part A.
+//! out in `docs/theory.md §"Flat joint"`.
 //!
 //! The interface is a flat segment of half-length R = λ·min(R₁, R₂) through the contact point,
 //! normal n̂, depth t, cut into N_r equal elements. Each element is bonded (carries tension and
@@ -243,10 +243,10 @@ impl<const N: usize> FlatJoint<N> {
     /// inside the envelope by a margin [`SCREEN_MARGIN`] of the stress scales, far above the
     /// round-off that separates these values from the element loop's own (a few ulps), so the
     /// screen never keeps an element that the element loop would break. Summed over the N_r
-    /// elements (A = 2Rt, Σξ_e = 0, ΣA_e ξ_e² + N_r I_e = I = ⅔R³t; DERIVED, flat-joint note
-    /// §A.5, the parallel bond of radius R, Potyondy & Cundall 2004): F_n = k_n A g_s,
-    /// M = −k_n I θ_b, F_s = −k_s A δ_s and U = ½k_n(A g_s² + I θ_b²) + ½k_s A δ_s², independent
-    /// of N_r.
+    /// elements (A = 2Rt, Σξ_e = 0, ΣA_e ξ_e² + N_r I_e = I = ⅔R³t; DERIVED,
+    /// `docs/theory.md §"Flat joint: element normal force"`, the parallel bond of radius R,
+    /// Potyondy & Cundall 2004): F_n = k_n A g_s, M = −k_n I θ_b, F_s = −k_s A δ_s and
+    /// U = ½k_n(A g_s² + I θ_b²) + ½k_s A δ_s², independent of N_r.
     #[inline(always)]
     fn intact(
         &self,
@@ -409,8 +409,7 @@ impl<const N: usize> ContactLaw for FlatJoint<N> {
         self.install_with(kin, Bonding::Bonded)
     }
 
-    /// One update of the flat-joint model (Potyondy 2012), in the order of the flat-joint note
-    /// §A.12:
+    /// One update of the flat-joint model (Potyondy 2012; `docs/theory.md §"Flat joint"`):
     ///
     /// 1. g_s = g₀ + g_c − g_c,inst; rotations φ_b += ω_b Δt, θ_b = φ₂ − φ₁; shear
     ///    displacement δ_s from [`shear_displacement`].
@@ -420,8 +419,8 @@ impl<const N: usize> ContactLaw for FlatJoint<N> {
     ///    F_s ← F_s − k_s A_e Δδ_s (incremental).
     /// 3. Bonded: σ = F_n/A_e, τ = |F_s|/A_e. If σ > σ_t the element breaks in tension;
     ///    otherwise if τ > c − σ tan φ it breaks in shear (order and envelope of the parallel
-    ///    bond, Potyondy & Cundall 2004; UNCONFIRMED for the flat joint, flat-joint note §A.7).
-    ///    A broken element is recomputed with
+    ///    bond, Potyondy & Cundall 2004; UNCONFIRMED for the flat joint,
+    ///    `docs/theory.md §"Flat joint: breakage"`). A broken element is recomputed with
     ///    the unbonded law and its shear force follows [`ShearAfterBreak`]; the elastic energy
     ///    this releases is `dissipated_breakage`.
     /// 4. Unbonded: |F_s| ≤ μ·max(−F_n, 0) (Coulomb slip, Cundall & Strack 1979; Potyondy
@@ -452,7 +451,7 @@ impl<const N: usize> ContactLaw for FlatJoint<N> {
 
     /// Translational k_n·A and k_s·A (A = 2Rt), rotational k_n·I (I = ⅔R³t), the interface
     /// fully bonded (an upper bound once elements break; Itasca PFC "Timestep Determination",
-    /// flat-joint note §A.8, UNCONFIRMED exact form).
+    /// `docs/theory.md §"Flat joint: time-step stiffness"`, UNCONFIRMED exact form).
     fn stiffness(&self, kin: &ContactKinematics, st: &FlatJointState<N>) -> ContactStiffness {
         let area = 2.0 * st.radius * kin.thickness;
         ContactStiffness {
@@ -484,9 +483,9 @@ impl<const N: usize> ContactLaw for FlatJoint<N> {
 /// `true` while the two faces of a joint touch somewhere and have slid less than the joint
 /// length 2R past each other.
 ///
-/// The surface gap along the interface is g(ξ) = g_s − θ_b ξ for ξ ∈ [−R, R] (flat-joint note
-/// §A.4), so the faces touch iff its least value g_s − |θ_b|R ≤ 0; they stay engaged while
-/// |δ_s| ≤ 2R (Potyondy 2015).
+/// The surface gap along the interface is g(ξ) = g_s − θ_b ξ for ξ ∈ [−R, R]
+/// (`docs/theory.md §"Flat joint: element normal force"`), so the faces touch iff its least
+/// value g_s − |θ_b|R ≤ 0; they stay engaged while |δ_s| ≤ 2R (Potyondy 2015).
 #[inline]
 #[must_use]
 pub fn faces_engaged<const N: usize>(kin: &ContactKinematics, st: &FlatJointState<N>) -> bool {
@@ -506,7 +505,7 @@ impl<const N: usize> InstallBond for FlatJoint<N> {
 /// installation and Δφ_b the rotations of the bodies,
 /// δ_s = (R₁ + g_c/2)(Δψ − Δφ₁) + (R₂ + g_c/2)(Δψ − Δφ₂).
 /// Its rate is v_rel·t̂ (the incremental PFC update, Itasca PFC "Force-Displacement Law";
-/// flat-joint note §A.6) up to a term of order ġ_c·Δψ, and being
+/// `docs/theory.md §"Flat joint: shear"`) up to a term of order ġ_c·Δψ, and being
 /// a function of the configuration it makes the bonded response path-independent and
 /// objective. Disk–wall: the incremental sum of v_rel·t̂ Δt.
 #[inline]

@@ -1,5 +1,5 @@
 //! Validated flat-joint parameters (Potyondy 2012; the properties of Itasca's PFC flat-joint
-//! model, flat-joint note §A.3).
+//! model; `docs/theory.md §"Flat joint: interface geometry"`).
 
 use mesodem_core::Real;
 use mesodem_core::checks::{in_range, non_negative, positive};
@@ -21,7 +21,7 @@ use crate::error::ContactError;
 pub const MAX_ELEMENTS: usize = 8;
 
 /// How the interface faces are created at installation (Potyondy 2015; Itasca fistPkg;
-/// flat-joint note §A.9, UNCONFIRMED which
+/// `docs/theory.md §"Flat joint: installation"`, UNCONFIRMED which
 /// one PFC 6 uses; the default follows Itasca's own flat-jointed material example).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 pub enum Installation {
@@ -34,8 +34,8 @@ pub enum Installation {
 }
 
 /// What happens to an element's shear force on the update in which its bond breaks
-/// (Itasca PFC 7 `fj_resmode`; flat-joint note §A.7, UNCONFIRMED in PFC 6; moot when μ = 0 as
-/// in Yang et al. 2026).
+/// (Itasca PFC 7 `fj_resmode`; `docs/theory.md §"Flat joint: breakage"`, UNCONFIRMED in PFC 6;
+/// moot when μ = 0 as in Yang et al. 2026).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 pub enum ShearAfterBreak {
     /// The shear force drops to zero and rebuilds frictionally (PFC 7 residual mode 0).

@@ -1,5 +1,5 @@
 //! Per-contact history of a flat joint (Potyondy 2012; the state of Itasca's PFC flat-joint
-//! model, flat-joint note §A.3).
+//! model; `docs/theory.md §"Flat joint: interface geometry"`).
 
 use mesodem_core::checks::{finite, positive};
 use mesodem_core::{Interval, InvalidValue, Real, Vec2};
@@ -327,7 +327,7 @@ impl<const N: usize> FlatJointState<N> {
         1.0 - Real::from(self.bonded_count()) / Real::from(self.elements)
     }
 
-    /// Element length h = 2R/N_r (m; Itasca fistPkg `ck.fis`, flat-joint note §A.2).
+    /// Element length h = 2R/N_r (m; Itasca fistPkg `ck.fis`).
     #[inline]
     #[must_use]
     pub fn element_length(&self) -> Real {

@@ -1,7 +1,7 @@
 //! Stages 3 and 4 of the genesis: flat joints installed on every contact within the
-//! installation gap and the packing balanced again (Yang et al. 2026 §4.3.2; flat-joint note
-//! §A.9, §B.7), then (optionally) the walls removed and a last balance; finally the true
-//! masses back and the largest bonded cluster kept.
+//! installation gap and the packing balanced again (Yang et al. 2026 §4.3.2;
+//! `docs/theory.md §"Genesis"`, step 5), then (optionally) the walls removed and a last
+//! balance; finally the true masses back and the largest bonded cluster kept.
 
 use mesodem_contact::{FlatJointedMaterial, LinearLaw, MaterialContact};
 use mesodem_core::{Particles, Vec2};
@@ -33,8 +33,8 @@ pub(super) fn install(
         .map_err(scene_err("install"))?;
     // The joints start force-free (Installation::Touching), so the grain–wall overlaps would be
     // the only load left and would crush the boundary layer of the fresh bonds. As fistPkg's
-    // ft_SmoothGrainWallInterface (note §B.1), remove them: each wall moves out to the
-    // farthest grain surface.
+    // ft_SmoothGrainWallInterface (`docs/theory.md §"Linear law"`), remove them: each wall moves
+    // out to the farthest grain surface.
     let (lo, hi) = grain_extent(scene.particles());
     let builder = Scene::builder(scene.particles().clone(), law)
         .walls(box_walls(

@@ -1,6 +1,6 @@
 //! The genesis parameters: outline, mixture, seed, target solid fraction and packing
 //! pressure, balance and the installation gap g_i (Itasca fistPkg material genesis; Yang et al.
-//! 2026, §4.3.2; flat-joint note §B.7).
+//! 2026, §4.3.2; `docs/theory.md §"Genesis"`).
 
 use mesodem_contact::{ElasticProps, FlatJointParams, PhaseTable, estimate_deformability};
 use mesodem_core::Phase;
@@ -129,7 +129,7 @@ impl GenesisParams {
 
 /// Contact properties (E*, κ*) of each phase from its E and ν, by the affine estimate of
 /// `estimate_deformability` for a random disk packing (coordination 4, porosity 0.16, λ = 1;
-/// affine Voigt 1889 estimate, DERIVED in the flat-joint note §A.11).
+/// affine Voigt 1889 estimate, DERIVED in `docs/theory.md §"Affine elastic estimate"`).
 /// An estimate: the elastic protocol calibrates it.
 pub fn deformability_from_mixture(
     mixture: &Mixture,

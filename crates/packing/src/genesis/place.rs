@@ -122,13 +122,13 @@ fn place<R: Rng>(
 }
 
 /// Geometric overlap reduction before any dynamics (a Jacobi projection, as in position-based
-/// dynamics, Müller et al. 2007; CHOSEN, `docs/theory.md`, Genesis 2): each sweep pushes every
-/// overlapping pair apart along its centre line by half its overlap δ, shared in inverse proportion
-/// to the disks' areas (the small disk moves), sums the pushes, moves the disks and keeps them
-/// inside the outline; until the largest δ/(2R_min) is ≤ `limit` or after `max_sweeps`. Placement
-/// at a high solid fraction leaves late, small disks deep inside others; removing that overlap by
-/// calming (steps of a few hundred nanoseconds with the velocities zeroed) costs thousands of
-/// cycles, by projection a few dozen sweeps. Returns the sweeps made.
+/// dynamics, Müller et al. 2007; CHOSEN, `docs/theory.md §"Genesis"`, step 2): each sweep pushes
+/// every overlapping pair apart along its centre line by half its overlap δ, shared in inverse
+/// proportion to the disks' areas (the small disk moves), sums the pushes, moves the disks and
+/// keeps them inside the outline; until the largest δ/(2R_min) is ≤ `limit` or after `max_sweeps`.
+/// Placement at a high solid fraction leaves late, small disks deep inside others; removing that
+/// overlap by calming (steps of a few hundred nanoseconds with the velocities zeroed) costs
+/// thousands of cycles, by projection a few dozen sweeps. Returns the sweeps made.
 fn separate_overlaps(
     x: &mut [Vec2],
     radii: &[f64],

@@ -1,7 +1,7 @@
 //! Stage 2 of the genesis: relaxation inside rigid, frictionless walls with the linear law and
 //! high local damping (fistPkg calming, density scaling, grain scaling to the packing
-//! pressure, balanced states; flat-joint note §B.7), and the balance helpers the later stages
-//! share.
+//! pressure, balanced states; `docs/theory.md §"Genesis"`), and the balance helpers the later
+//! stages share.
 
 use std::time::Instant;
 
@@ -182,7 +182,7 @@ fn fallback_stiffness<W: Walls>(scene: &Scene<FlatJointedMaterial, W>) -> f64 {
 
 /// Cycles until the balanced ratio ⟨|F_unbal|⟩ / max(⟨|F_c|⟩, F_ref) < tol, with
 /// F_ref = P_m·d̄·t the typical contact force at the packing pressure (the ratio of Yang et al.
-/// 2026, §4.3.2; the floor CHOSEN, `docs/theory.md`, Genesis 7). The floor keeps the
+/// 2026, §4.3.2; the floor CHOSEN, `docs/theory.md §"Genesis"`, step 7). The floor keeps the
 /// paper's ratio meaningful when the joints were installed force-free and the walls are gone
 /// (then ⟨|F_c|⟩ → 0 and the plain ratio is noise over noise).
 pub(super) fn solve<W: Walls>(
@@ -288,8 +288,8 @@ fn wall_pressure(scene: &Scene<FlatJointedMaterial, WallSet<LinearLaw>>) -> f64 
     0.5 * (w[1].reaction_force.x.abs() / (height * t) + w[2].reaction_force.y.abs() / (width * t))
 }
 
-/// Grain scaling to the pressure `target` (fistPkg `ft_grainScaling`, note §B.7): all radii
-/// are multiplied by 1 + α and the packing re-equilibrated (balanced ratio below
+/// Grain scaling to the pressure `target` (fistPkg `ft_grainScaling`; `docs/theory.md §"Genesis"`):
+/// all radii are multiplied by 1 + α and the packing re-equilibrated (balanced ratio below
 /// `balance.tol`), until the mean wall pressure p is within `tolerance` of the target. Once the packing
 /// is jammed (more contacts than particles) α = (P_m − p)·2At / Σ_c K_n L² (a uniform radius
 /// change α·L per contact changes the mean stress by Σ K_n α L²/(2At)), limited to ±0.5 %,
@@ -389,8 +389,8 @@ fn grain_scaling(
     })
 }
 
-/// Density scaling for the static stages of the genesis (CHOSEN, `docs/theory.md`, Genesis 6;
-/// Itasca PFC "Timestep Determination" for the stiffness sums): each particle gets the mass
+/// Density scaling for the static stages of the genesis (CHOSEN, `docs/theory.md §"Genesis"`, step
+/// 6; Itasca PFC "Timestep Determination" for the stiffness sums): each particle gets the mass
 /// m_i = max(2k_i, k₉₀) τ² (k_i its contact stiffness sum, k₉₀ the 90th percentile over the
 /// particles) and I_i = ½m_iR_i², so the heavy aggregates settle about as fast as the paste
 /// while every particle may double its stiffness (new contacts) before its step becomes

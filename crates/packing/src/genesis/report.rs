@@ -36,8 +36,8 @@ pub struct GenesisReport {
     pub phase_fractions: (f64, f64),
     /// Σπr² over the outline area, overlaps ignored.
     pub solid_fraction: f64,
-    /// Area fraction net of contact overlaps (Itasca PFC "Measured Quantities" porosity, note
-    /// §E.4).
+    /// Area fraction net of contact overlaps (Itasca PFC "Measured Quantities" porosity;
+    /// `docs/theory.md §"Average stress"`).
     pub area_fraction: f64,
     /// Mean number of contacts per particle, 2N_c/N_p.
     pub coordination: f64,
@@ -187,7 +187,7 @@ pub(super) fn measure<S>(
 }
 
 /// Area of the intersection of two disks of radii r₁, r₂ at centre distance d (Itasca PFC
-/// "Measured Quantities" porosity correction, note §E.4).
+/// "Measured Quantities" porosity correction; `docs/theory.md §"Average stress"`).
 fn lens_area(r1: f64, r2: f64, d: f64) -> f64 {
     if d >= r1 + r2 {
         return 0.0;

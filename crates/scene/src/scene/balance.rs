@@ -1,6 +1,6 @@
 //! Running a scene: a fixed number of steps, or the balanced-state solve (cycling until the
 //! balanced ratio falls below a tolerance; Itasca PFC `model solve` ratio, Yang et al. 2026,
-//! §4.3.2; flat-joint note §B.6), with observers.
+//! §4.3.2; `docs/theory.md §"Balanced state"`), with observers.
 
 use mesodem_contact::ContactLaw;
 use mesodem_core::Real;

@@ -44,8 +44,8 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> Scene<L, W, G, D> {
     }
 
     /// Installs a bonded joint on every disk–disk contact with gap ≤ `gap` (material genesis,
-    /// Itasca fistPkg; Potyondy 2015; flat-joint note §A.9); contacts formed later get the law's
-    /// `new_state` (linear).
+    /// Itasca fistPkg; Potyondy 2015; `docs/theory.md §"Flat joint: installation"`); contacts
+    /// formed later get the law's `new_state` (linear).
     pub fn install_bonds_within(&mut self, gap: Real) -> Result<usize, SceneError>
     where
         L: InstallBond,

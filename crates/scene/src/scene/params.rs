@@ -38,7 +38,7 @@ impl Default for SceneParams {
     }
 }
 
-/// Balanced-state solve parameters (Itasca PFC `model solve`; flat-joint note §B.6).
+/// Balanced-state solve parameters (Itasca PFC `model solve`; `docs/theory.md §"Balanced state"`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct BalanceParams {
     /// Tolerance on the balanced ratio (default 1e-5, Yang et al. 2026).

@@ -22,7 +22,7 @@ use crate::{BodyForce, Loading, SceneError, Walls};
 pub struct StepReport {
     /// Balanced ratio r = ⟨|F_unbal|⟩ over particles without constrained DOFs / ⟨|F_c|⟩ over
     /// active contacts (disk–disk and disk–wall); 0 when both are 0, ∞ when only the first is
-    /// (the criterion of Yang et al. 2026, §4.3.2; PFC's ratio-average, flat-joint note §B.6).
+    /// (the criterion of Yang et al. 2026, §4.3.2; `docs/theory.md §"Balanced state"`).
     pub ratio: Real,
     /// Mean unbalanced force (N).
     pub mean_unbalanced: Real,

@@ -1,5 +1,5 @@
 //! Per-particle contact stiffness and the stable time step Δt = s·min(√(m/k), √(I/k_rot))
-//! (Itasca PFC "Timestep Determination"; flat-joint note §B.5).
+//! (Itasca PFC "Timestep Determination"; `docs/theory.md §"Stable time step"`).
 
 use mesodem_contact::{ContactKinematics, ContactLaw};
 use mesodem_core::{Real, WallId};
