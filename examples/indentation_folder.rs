@@ -8,7 +8,8 @@
 //! Without a folder, a seeded synthetic 10 × 10 grid is written to a temporary directory.
 //! The hardness-scaling coefficients are mesodem's reconstruction (UNCONFIRMED);
 //! every output names them in `coefficients_source` (the computed limit-analysis table,
-//! `HardnessCoefficients::limit_analysis`, is not yet the default: `docs/indentation.md` §8).
+//! `HardnessCoefficients::limit_analysis`, is not yet the default:
+//! `docs/indentation.md §"Hardness by limit analysis"`).
 
 use clap::Parser;
 use mesodem_indentation::elastic_scaling::PorousScheme;

@@ -48,7 +48,8 @@ enum Family {
 enum Hardness {
     /// mesodem's reconstruction of the published fits (UNCONFIRMED).
     Reconstruction,
-    /// The table computed by mesodem limit analysis (docs/indentation.md §8).
+    /// The table computed by mesodem limit analysis
+    /// (`docs/indentation.md §"Hardness by limit analysis"`).
     LimitAnalysis,
 }
 

@@ -156,7 +156,8 @@ pub struct IndentationStageParams {
     pub inversion: InversionParams,
     /// Hardness-scaling coefficients (default: the shipped reconstruction, UNCONFIRMED; the
     /// computed limit-analysis table (α ≤ 0.75) puts the paper's grids on its α edge, with c
-    /// 4–12 MPa, so it is not yet the default: `docs/indentation.md` §8.5).
+    /// 4–12 MPa, so it is not yet the default:
+    /// `docs/indentation.md §"Consequence for the paper's grids"`).
     pub coefficients: HardnessCoefficients,
     /// How many (c, φ) pairs to pick for the flexure sweep (paper: 5).
     pub pairs: usize,

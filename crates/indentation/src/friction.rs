@@ -82,7 +82,8 @@ impl FrictionConvention {
 mod tests {
     use super::*;
 
-    /// The numbers of docs/indentation.md §4.2 for the paper's angles 24.39° and 11.35°.
+    /// The numbers of `docs/indentation.md §"Friction angle"` for the paper's angles 24.39°
+    /// and 11.35°.
     #[test]
     fn paper_angles() {
         let d = |x: f64| x.to_radians();

@@ -127,7 +127,7 @@ pub enum AlphaIdentifiability {
 pub struct InversionResult {
     /// Provenance of the hardness-scaling coefficients given to [`invert`] (the pipeline's
     /// default is the reconstruction, labelled UNCONFIRMED; `HardnessCoefficients::limit_analysis`
-    /// is the computed table, docs/indentation.md §8).
+    /// is the computed table, `docs/indentation.md §"Hardness by limit analysis"`).
     pub coefficients_source: String,
     /// α ↔ φ convention used for the angles.
     pub friction_convention: FrictionConvention,

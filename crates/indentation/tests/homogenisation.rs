@@ -17,7 +17,7 @@ fn phases<M, const N: usize>(parts: [(M, f64); N]) -> [Phase<M>; N] {
 }
 
 /// Paper pastes 32/35 GPa (ν 0.2) with 35 % aggregate (70 GPa, ν 0.17): the numbers of
-/// docs/indentation.md §5, MT 41.60 / 44.25 GPa, SC 41.98 / 44.54 GPa.
+/// `docs/indentation.md §"Homogenisation"`, MT 41.60 / 44.25 GPa, SC 41.98 / 44.54 GPa.
 #[test]
 fn paper_pastes_with_aggregate() {
     let agg = iso(70e9, 0.17);
@@ -94,7 +94,7 @@ fn estimates_inside_bounds_and_exact_limits() {
         let sc2 = homogenise_2d(&p2, Scheme::SelfConsistent).unwrap();
         assert_inside([mt2, sc2], lo2, hi2);
         assert!((mt2.bulk / lo2.bulk - 1.0).abs() < 1e-12);
-        // Hashin's (1965) 2-D form (docs/indentation.md §"Homogenisation") for κ:
+        // Hashin's (1965) 2-D form (`docs/indentation.md §"Homogenisation"`) for κ:
         let (k1, m1, k2) = (
             a.plane_strain().bulk,
             a.plane_strain().shear,
@@ -122,8 +122,8 @@ fn estimates_inside_bounds_and_exact_limits() {
 }
 
 /// The general SC fixed point with a void phase reproduces the porous closed form of
-/// docs/indentation.md §4.1 (an independent derivation), and collapses below η_0 = 1/2; the 2-D
-/// porous SC percolates at 2/3.
+/// `docs/indentation.md §"Elastic scaling Π_M"` (an independent derivation), and collapses below
+/// η_0 = 1/2; the 2-D porous SC percolates at 2/3.
 #[test]
 fn self_consistent_with_voids_matches_closed_form() {
     let solid = iso(1.0e9 * 2.0 * 1.3, 0.3); // G_s = 1 GPa

@@ -147,7 +147,8 @@ fn degenerate_pi2_is_reported_as_not_identifiable() {
     assert!(c0 > 2.0 * c1);
 }
 
-/// Π_M, self-consistent: the table of docs/indentation.md §4.1; = 2η − 1 at ν_s = 0.2; g(1) = 1;
+/// Π_M, self-consistent: the table of `docs/indentation.md §"Elastic scaling Π_M"`;
+/// = 2η − 1 at ν_s = 0.2; g(1) = 1;
 /// threshold 1/2 for every ν_s. Mori–Tanaka at ν_s = 0.2: η/(2 − η).
 #[test]
 fn pi_m_table_values() {

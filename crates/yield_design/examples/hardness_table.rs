@@ -39,7 +39,8 @@ fn table_mesh() -> MeshParams {
 
 /// The extension mesh for α > 0.6: 20 × 30 cells across and outside the contact, 30 over the
 /// depth, domain 12a × 9a, grading 20 (6000 triangles). At α = 0.7, η = 1 the table mesh
-/// gives a 9.9 % gap (87.6–96.7), this one 6.1 % (90.0–95.7; docs/indentation.md §8.4).
+/// gives a 9.9 % gap (87.6–96.7), this one 6.1 % (90.0–95.7;
+/// `docs/indentation.md §"The coefficient table"`).
 fn extension_mesh() -> MeshParams {
     MeshParams {
         n_contact: 20,

@@ -1,4 +1,5 @@
-//! The exact-solution table of `docs/indentation.md` §8.3 (fine meshes, a few minutes):
+//! The exact-solution table of `docs/indentation.md §"Validation against exact solutions"`
+//! (fine meshes, a few minutes):
 //! `cargo run --release -p mesodem-yield-design --example validation [-- FILTER]`
 //! (with FILTER, only the cases whose name contains it).
 

@@ -1,6 +1,6 @@
 //! Homogenised strength of a porous Drucker–Prager solid (linear-comparison / modified-secant
 //! homogenisation; Barthélémy & Dormieux 2003; Maghous, Dormieux & Barthélémy 2009; Cariou,
-//! Ulm & Dormieux 2008). Derivation in `docs/indentation.md` §8.2.
+//! Ulm & Dormieux 2008). Derivation in `docs/indentation.md §"Strength criteria"`.
 //!
 //! With σ_d = √J2, solid cohesion c_s, friction α and packing density η the criterion is
 //!

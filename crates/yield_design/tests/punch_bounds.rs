@@ -1,5 +1,6 @@
 //! The two exact punch solutions on coarse meshes (a few hundred triangles, under a second
-//! each in the test profile). The fine-mesh brackets are in docs/indentation.md §8.3.
+//! each in the test profile). The fine-mesh brackets are in
+//! `docs/indentation.md §"Validation against exact solutions"`.
 
 use mesodem_yield_design::{
     Bracket, DruckerPrager, IndentationProblem, Indenter, MeshParams, Morphology,
