@@ -46,9 +46,11 @@ enum Family {
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
 enum Hardness {
-    /// The reconstructed coefficients of Cariou et al. / Bobko (UNCONFIRMED; docs/indentation.md §4).
+    /// mesodem's reconstruction of the published fits (UNCONFIRMED; docs/indentation.md
+    /// §"Hardness scaling constraints").
     Reconstruction,
-    /// The table computed by mesodem limit analysis (docs/indentation.md §8).
+    /// The table computed by mesodem limit analysis
+    /// (`docs/indentation.md §"Hardness by limit analysis"`).
     LimitAnalysis,
 }
 
