@@ -5,7 +5,7 @@
 //! ```text
 //! cargo run --release -p mesodem-scene --example packing_throughput -- \
 //!     [--packing FILE] [--steps N] [--particles N] [--seed S] [--write DIR] [--sorted]
-//!     [--threads T] [--agitation F]
+//!     [--threads T] [--agitation F] [--capacity 2|8]
 //! ```
 //!
 //! `FILE` holds one disk per line, `x y r` in SI units (`#` starts a comment). Without it a
@@ -64,12 +64,15 @@ struct Args {
     sorted: bool,
     threads: Option<usize>,
     agitation: f64,
+    /// Element slots of each joint state (`FlatJointState<N>`): 8 (the default) or 2.
+    capacity: usize,
 }
 
 fn parse_args() -> Result<Args, Error> {
     let mut a = Args {
         packing: None,
         steps: 2_000,
+        capacity: 8,
         particles: 25_000,
         seed: 1,
         write: None,
@@ -89,6 +92,7 @@ fn parse_args() -> Result<Args, Error> {
             "--sorted" => a.sorted = true,
             "--threads" => a.threads = Some(value()?.parse()?),
             "--agitation" => a.agitation = value()?.parse()?,
+            "--capacity" => a.capacity = value()?.parse()?,
             other => return Err(format!("unknown argument {other}").into()),
         }
     }
@@ -170,8 +174,13 @@ fn touch_gap(disks: &[Disk]) -> f64 {
 
 /// A bonded flat-jointed scene of the packing at `threads` threads, the initial velocities
 /// scaled by `factor`.
-fn scene(disks: &[Disk], threads: usize, factor: f64) -> Result<Scene<FlatJointedMaterial>, Error> {
-    let mut b = Scene::builder(particles(disks, factor)?, material()?).threads(threads);
+fn scene<const N: usize>(
+    disks: &[Disk],
+    threads: usize,
+    factor: f64,
+) -> Result<Scene<FlatJointedMaterial<N>>, Error> {
+    let law = material()?.resized::<N>()?;
+    let mut b = Scene::builder(particles(disks, factor)?, law).threads(threads);
     if let Some(skin) = std::env::var("MESODEM_SKIN")
         .ok()
         .and_then(|v| v.parse().ok())
@@ -188,7 +197,11 @@ fn scene(disks: &[Disk], threads: usize, factor: f64) -> Result<Scene<FlatJointe
 }
 
 /// Writes the disks, a LAMMPS data file with the bonds and velocities, and the parameters.
-fn write_lammps(dir: &str, disks: &[Disk], s: &Scene<FlatJointedMaterial>) -> Result<(), Error> {
+fn write_lammps<const N: usize>(
+    dir: &str,
+    disks: &[Disk],
+    s: &Scene<FlatJointedMaterial<N>>,
+) -> Result<(), Error> {
     std::fs::create_dir_all(dir)?;
     let mut txt = String::from("# x y r (m), one disk per line\n");
     for &(x, y, r) in disks {
@@ -281,7 +294,7 @@ fn write_lammps(dir: &str, disks: &[Disk], s: &Scene<FlatJointedMaterial>) -> Re
 
 /// A hash of every bit of the particles' positions, velocities, rotations and spins and of the
 /// step report, so that two builds (or thread counts) can be checked for bitwise equal results.
-fn state_hash(s: &Scene<FlatJointedMaterial>) -> u64 {
+fn state_hash<const N: usize>(s: &Scene<FlatJointedMaterial<N>>) -> u64 {
     let p = s.particles();
     let r = s.report();
     let vectors = p
@@ -307,6 +320,15 @@ fn state_hash(s: &Scene<FlatJointedMaterial>) -> u64 {
 
 fn run() -> Result<(), Error> {
     let args = parse_args()?;
+    match args.capacity {
+        8 => time::<8>(&args),
+        2 => time::<2>(&args),
+        c => Err(format!("--capacity {c}: 2 or 8 (the joint state's element slots)").into()),
+    }
+}
+
+/// The timed runs on joint states of capacity `N` (N_r = 2 fits both).
+fn time<const N: usize>(args: &Args) -> Result<(), Error> {
     let disks = match &args.packing {
         Some(path) => read_packing(path)?,
         None => generate(args.particles, args.seed, args.sorted),
@@ -314,8 +336,9 @@ fn run() -> Result<(), Error> {
     let n = disks.len();
     let steps = args.steps;
     if let Some(dir) = &args.write {
-        write_lammps(dir, &disks, &scene(&disks, 1, 1.0)?)?;
+        write_lammps(dir, &disks, &scene::<N>(&disks, 1, 1.0)?)?;
     }
+    println!("joint-state capacity N = {N}");
     println!(
         "| threads | particles | joints | steps | dt s | wall s | cpu s | particle-steps/s | ns/contact-step | state hash | contacts at end | cracks |"
     );
@@ -323,7 +346,7 @@ fn run() -> Result<(), Error> {
     let mut base = 0.0;
     let counts = args.threads.map_or(vec![1usize, 2], |t| vec![t]);
     for &threads in &counts {
-        let mut s = scene(&disks, threads, args.agitation)?;
+        let mut s = scene::<N>(&disks, threads, args.agitation)?;
         let joints = s.contacts().active_count();
         s.run(10, &mut [])?;
         let (t0, c0) = (Instant::now(), cpu_seconds());

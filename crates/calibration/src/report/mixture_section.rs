@@ -446,7 +446,7 @@ pub(super) fn mixture_section(s: &mut String, m: &MixtureSummary) {
 fn multi_fidelity_rows(s: &mut String, m: &MixtureSummary, c: &MixtureSummary) {
     let _ = writeln!(
         s,
-        "\n### Multi-fidelity: {:?} scale first, then {:?}\n\nEach {:?}-scale stage started from the {:?}-scale solution (its first run measures the scale correction; docs/guide.md §1).\n\n| | scale | σt (MPa) | c (MPa) | φ (°) | flexure runs | compression runs | tension runs |\n|---|---|---|---|---|---|---|---|",
+        "\n### Multi-fidelity: {:?} scale first, then {:?}\n\nEach {:?}-scale stage started from the {:?}-scale solution (its first run measures the scale correction; docs/guide.md §\"The workflow\").\n\n| | scale | σt (MPa) | c (MPa) | φ (°) | flexure runs | compression runs | tension runs |\n|---|---|---|---|---|---|---|---|",
         c.scale, m.scale, m.scale, c.scale
     );
     for (label, x) in [("coarse", c), ("fine", m)] {

@@ -86,7 +86,7 @@ pub fn report_markdown(summary: &Summary) -> String {
     }) {
         s.push_str("- The hardness-scaling coefficients of the inversion are a reconstruction (UNCONFIRMED); the (c, φ) family inherits that.\n");
     } else {
-        s.push_str("- The hardness-scaling coefficients of the inversion are computed by mesodem limit analysis (bounds and fit error in their source line and in docs/indentation.md §8); the (c, φ) family inherits their accuracy.\n");
+        s.push_str("- The hardness-scaling coefficients of the inversion are computed by mesodem limit analysis (bounds and fit error in their source line and in docs/indentation.md §\"Hardness by limit analysis\"); the (c, φ) family inherits their accuracy.\n");
     }
     s.push_str("- The specimens are 2-D and, below the `Paper` scale, smaller than the paper's (same aspect ratios); strengths are plane-stress values (force / (length · thickness)).\n");
     s.push_str("- Flexure supports and punches carry Coulomb friction (see `protocols.support_friction` in summary.json): frictionless circles let a random beam drift and its seating never balance.\n");
