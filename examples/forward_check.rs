@@ -14,11 +14,11 @@
 use std::path::PathBuf;
 
 use clap::{Parser, ValueEnum};
+use mesodem_calibration::SpecimenScale;
 use mesodem_calibration::deformability_stage::DeformabilityParams;
-use mesodem_calibration::dem_runs::Protocol;
 use mesodem_calibration::forward_check::{Checkpoints, forward_run, forward_table};
-use mesodem_calibration::specimens::SpecimenScale;
 use mesodem_calibration::{CalibrationError, MixturePreset};
+use mesodem_protocols::Protocol;
 use rayon::prelude::*;
 
 #[derive(Debug, Clone, Copy, ValueEnum)]

@@ -20,6 +20,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use clap::{Parser, ValueEnum};
+use mesodem_calibration::SpecimenScale;
 use mesodem_calibration::distribution::world;
 use mesodem_calibration::ensemble::run_ensemble;
 use mesodem_calibration::flexural_reading::FlexuralReading;
@@ -30,7 +31,6 @@ use mesodem_calibration::preflight;
 use mesodem_calibration::progress::for_stdout;
 use mesodem_calibration::report::{RunMeta, family_comparison_markdown};
 use mesodem_calibration::resume::ResumeMode;
-use mesodem_calibration::specimens::SpecimenScale;
 use mesodem_calibration::{CalibrationError, MixturePreset};
 
 #[derive(Debug, Clone, Copy, ValueEnum)]

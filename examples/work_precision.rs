@@ -72,11 +72,11 @@ fn run() -> Result<(), Error> {
     }
     let (mut names, mut sweeps, mut caches) = (Vec::new(), Vec::new(), Vec::new());
     for name in args.protocols.split(',') {
-        let (preset, test) =
+        let (shape, test) =
             quick_test(name).ok_or_else(|| Error::Other(format!("unknown protocol `{name}`")))?;
         names.push(name.to_owned());
         sweeps.push(Sweep::standard(test, level));
-        caches.push(Mutex::new(SpecimenCache::new(preset)));
+        caches.push(Mutex::new(SpecimenCache::new(shape)));
     }
     let mut reports: Vec<SweepReport> = sweeps
         .iter()

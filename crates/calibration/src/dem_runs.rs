@@ -7,7 +7,7 @@ use std::time::Instant;
 use mesodem_contact::{FlatJointedMaterial, MaterialContact};
 use mesodem_packing::presets::PASTE_MEDIAN;
 use mesodem_packing::{GeneratedSpecimen, GenesisRecord, Specimen, SpecimenContact};
-pub use mesodem_protocols::Protocol;
+pub(crate) use mesodem_protocols::Protocol;
 use mesodem_protocols::{
     BrazilianConfig, CompressionConfig, FlexureConfig, ForceSegment, Measurements, StopReason,
     TensionConfig, run_brazilian_observed, run_compression_observed, run_flexure_observed,
@@ -19,7 +19,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{CalibrationError, Result};
 use crate::recorder::{FrameRecorder, LastParticles, RecordedFrames};
-use crate::specimens::{SpecimenScale, Strengths, material, wall_law};
+use crate::specimens::{Strengths, material, wall_law};
+use mesodem_packing::SpecimenScale;
 
 /// Protocol settings of the pipeline.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -86,7 +87,7 @@ impl ProtocolSettings {
             compression,
             tension,
             brazilian,
-            support_friction: 0.5,
+            support_friction: mesodem_protocols::SUPPORT_FRICTION,
             platen_friction: 0.0,
             joint_friction,
             particle_scale: scale.paste_median() / PASTE_MEDIAN,

@@ -530,7 +530,7 @@ mod tests {
         all.sort_unstable();
         all.dedup();
         assert_eq!(all.len(), 8);
-        let plain = PipelineConfig::paper(crate::specimens::SpecimenScale::Quick, 2026);
+        let plain = PipelineConfig::paper(mesodem_packing::SpecimenScale::Quick, 2026);
         let m0 = member_config(&plain, s[0]);
         assert_eq!(m0.seed, plain.seed);
         assert_eq!(
@@ -545,7 +545,7 @@ mod tests {
     fn zero_seeds_is_refused() {
         let e = run_ensemble(
             &[],
-            &PipelineConfig::paper(crate::specimens::SpecimenScale::Quick, 1),
+            &PipelineConfig::paper(mesodem_packing::SpecimenScale::Quick, 1),
             0,
             &crate::distribution::SingleProcess,
             &crate::progress::NoProgress,

@@ -11,7 +11,8 @@ use crate::dem_runs::{Protocol, ProtocolSettings, run_protocol};
 use crate::error::{CalibrationError, Result};
 use crate::flexural_reading::FlexuralReading;
 use crate::mixture_preset::MixturePreset;
-use crate::specimens::{SpecimenScale, Strengths, mixture_specimens};
+use crate::specimens::{Strengths, mixture_specimens};
+use mesodem_packing::SpecimenScale;
 
 /// One seed's forward run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -36,10 +36,11 @@ pub mod vtu;
 
 pub use error::{CalibrationError, Result};
 pub use indentation_stage::{CohesionFriction, IndentationSource, indentation_stage};
+pub use mesodem_packing::SpecimenScale;
 pub use mixture_preset::{
     DemInputs, IndentationStatistics, MixturePreset, PaperCalibration, Proportions,
 };
 pub use pipeline::{MixtureCalibration, MixtureSummary, PipelineConfig, run_mixture, run_mixtures};
 pub use root_finding::{Evaluation, Response, RootFinderParams, RootResult, RootStop, find_root};
-pub use specimens::{SpecimenScale, Strengths};
+pub use specimens::Strengths;
 pub use targets::{Targets, signed_relative_error};

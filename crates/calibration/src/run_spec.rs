@@ -31,7 +31,8 @@ use serde::{Deserialize, Serialize};
 use crate::dem_runs::{Protocol, ProtocolSettings, RunOutcome, run_protocol};
 use crate::error::{CalibrationError, Result};
 use crate::mixture_preset::MixturePreset;
-use crate::specimens::{SpecimenScale, Strengths, TestSpecimen, beam_specimen, prism_specimen};
+use crate::specimens::{Strengths, TestSpecimen, beam_specimen, prism_specimen};
+use mesodem_packing::SpecimenScale;
 
 /// Bond strengths as written in the file (angle in degrees).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

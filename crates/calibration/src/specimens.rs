@@ -4,64 +4,13 @@
 //! ([`crate::bonded_skeleton`]); and the flat-jointed material with given strengths.
 
 use mesodem_contact::{FlatJoint, FlatJointedMaterial, LinearLaw};
-use mesodem_packing::presets::PASTE_MEDIAN;
+pub(crate) use mesodem_packing::SpecimenScale;
 use mesodem_packing::{GeneratedSpecimen, GenesisParams, Geometry, generate};
 use serde::{Deserialize, Serialize};
 
 use crate::bonded_skeleton::{SkeletonReport, bonded_skeleton};
 use crate::error::Result;
 use crate::mixture_preset::MixturePreset;
-
-/// Size of the specimens: the paper's, or reduced so the whole pipeline fits a time budget.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub enum SpecimenScale {
-    /// The paper's: beam 45 × 10 mm, prism 20 × 40 mm (about 25,000 particles), paste volume
-    /// median 0.162 mm. About an hour per compression run on one core: not for the full sweep.
-    Paper,
-    /// Half the paper's lengths (beam 22.5 × 5 mm, prism 10 × 20 mm), paste median doubled
-    /// (0.324 mm): the same aspect ratios with about 1/16 of the particles.
-    Standard,
-    /// The packing crate's quick presets: beam 9 × 2 mm, prism 4 × 8 mm, paste median 0.324 mm
-    /// (a few hundred particles each).
-    Quick,
-}
-
-impl SpecimenScale {
-    /// Beam outline.
-    #[must_use]
-    pub fn beam(self) -> Geometry {
-        match self {
-            Self::Paper => Geometry::FLEXURE,
-            Self::Standard => Geometry::FLEXURE.scaled(0.5),
-            Self::Quick => Geometry::QUICK_FLEXURE,
-        }
-    }
-
-    /// Prism outline (compression and tension).
-    #[must_use]
-    pub fn prism(self) -> Geometry {
-        match self {
-            Self::Paper => Geometry::PRISM,
-            Self::Standard => Geometry::PRISM.scaled(0.5),
-            Self::Quick => Geometry::QUICK_PRISM,
-        }
-    }
-
-    /// Volume median of the numerical paste (m).
-    #[must_use]
-    pub fn paste_median(self) -> f64 {
-        match self {
-            Self::Paper => PASTE_MEDIAN,
-            Self::Standard | Self::Quick => 2.0 * PASTE_MEDIAN,
-        }
-    }
-
-    /// Beam length over the paper's 45 mm: the factor the flexure rig's lengths scale by.
-    #[must_use]
-    pub fn beam_factor(self) -> f64 {
-        self.beam().width / Geometry::FLEXURE.width
-    }
-}
 
 /// A specimen with how it was reduced to its skeleton.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

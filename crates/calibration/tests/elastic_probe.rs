@@ -2,12 +2,10 @@
 //! small strain on the same genesis prism (intact joints, so both solve the same linear
 //! network), and its exact scaling laws.
 
-use mesodem_calibration::MixturePreset;
 use mesodem_calibration::dem_runs::ProtocolSettings;
 use mesodem_calibration::elastic_probe::{ElasticProbeParams, uniaxial_response};
-use mesodem_calibration::specimens::{
-    SpecimenScale, Strengths, material, mixture_specimens, wall_law,
-};
+use mesodem_calibration::specimens::{Strengths, material, mixture_specimens, wall_law};
+use mesodem_calibration::{MixturePreset, SpecimenScale};
 use mesodem_contact::{ElasticProps, PhaseTable};
 use mesodem_protocols::run_compression;
 

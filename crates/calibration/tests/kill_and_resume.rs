@@ -14,12 +14,12 @@ use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
 use mesodem_calibration::MixturePreset;
+use mesodem_calibration::SpecimenScale;
 use mesodem_calibration::outputs::write_outputs;
 use mesodem_calibration::pipeline::{PipelineConfig, run_mixture, run_mixtures_in};
 use mesodem_calibration::progress::NoProgress;
 use mesodem_calibration::report::RunMeta;
 use mesodem_calibration::resume::{CheckpointCadence, RESUME_DIR, ResumeMode, checkpoint_files};
-use mesodem_calibration::specimens::SpecimenScale;
 use serde_json::Value;
 
 /// Set in the child: the output folder.
@@ -252,10 +252,11 @@ fn a_pipeline_killed_four_times_ends_with_the_uninterrupted_summary() {
 /// record's wall time is the first run's). A damaged entry is a typed error.
 #[test]
 fn a_finished_run_leaves_its_entry_and_no_checkpoint() {
-    use mesodem_calibration::dem_runs::{Protocol, ProtocolSettings, RunContext};
+    use mesodem_calibration::dem_runs::{ProtocolSettings, RunContext};
     use mesodem_calibration::resume::{MixtureLedger, ResumeFolder};
     use mesodem_calibration::specimens::{Strengths, prism_specimen};
     use mesodem_calibration::{CalibrationError, resume::ResumeError};
+    use mesodem_protocols::Protocol;
     let dir = std::env::temp_dir().join(format!("mesodem-ledger-run-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     let preset = MixturePreset::m20l30();

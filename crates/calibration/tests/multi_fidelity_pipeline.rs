@@ -17,11 +17,11 @@ use common::without_timings;
 use std::path::{Path, PathBuf};
 use std::time::SystemTime;
 
+use mesodem_calibration::SpecimenScale;
 use mesodem_calibration::pipeline::{PipelineConfig, run_mixtures_in};
 use mesodem_calibration::progress::NoProgress;
 use mesodem_calibration::resume::ResumeMode;
 use mesodem_calibration::resume::{ResumeError, SPECIMEN_RECORD};
-use mesodem_calibration::specimens::SpecimenScale;
 use mesodem_calibration::{CalibrationError, MixturePreset};
 
 fn config() -> PipelineConfig {
@@ -108,10 +108,7 @@ fn fine_stages_start_at_the_coarse_answer_and_the_ledger_resumes_without_its_spe
         .as_ref()
         .expect("--lab-tests runs the Brazilian test");
     assert!(c.splitting.is_none());
-    assert_eq!(
-        split.protocol,
-        mesodem_calibration::dem_runs::Protocol::Brazilian
-    );
+    assert_eq!(split.protocol, mesodem_protocols::Protocol::Brazilian);
     assert!(split.peak_stress.is_finite() && split.peak_stress > 0.0);
     assert_eq!(
         split.strengths.tensile_strength.to_bits(),

@@ -8,12 +8,12 @@ mod common;
 
 use common::without_timings;
 
+use mesodem_calibration::SpecimenScale;
 use mesodem_calibration::dem_runs::ProtocolSettings;
 use mesodem_calibration::distribution::{SingleProcess, ThreadRanks};
 use mesodem_calibration::ensemble::run_ensemble;
 use mesodem_calibration::pipeline::PipelineConfig;
 use mesodem_calibration::progress::NoProgress;
-use mesodem_calibration::specimens::SpecimenScale;
 use mesodem_calibration::*;
 
 /// The quick pipeline cut to a few DEM runs, with a 2 × 2 grid; compression stops at 0.1 %

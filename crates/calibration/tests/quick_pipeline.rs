@@ -6,6 +6,7 @@
 mod common;
 
 use common::test_meta;
+use mesodem_calibration::SpecimenScale;
 use mesodem_calibration::dem_runs::{ProtocolSettings, RunContext};
 use mesodem_calibration::flexure_stage::flexure_grid;
 use mesodem_calibration::indentation_stage::CohesionFriction;
@@ -13,7 +14,7 @@ use mesodem_calibration::outputs::write_outputs;
 use mesodem_calibration::pipeline::{PipelineConfig, run_mixture};
 use mesodem_calibration::progress::NoProgress;
 use mesodem_calibration::report::Summary;
-use mesodem_calibration::specimens::{SpecimenScale, mixture_specimens};
+use mesodem_calibration::specimens::mixture_specimens;
 use mesodem_calibration::*;
 
 fn tiny_config() -> PipelineConfig {

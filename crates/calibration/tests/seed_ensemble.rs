@@ -7,13 +7,13 @@
 mod common;
 
 use common::test_meta;
+use mesodem_calibration::SpecimenScale;
 use mesodem_calibration::distribution::{SingleProcess, assemble, run_local};
 use mesodem_calibration::ensemble::{SEED_STRIDE, run_ensemble};
 use mesodem_calibration::outputs::write_ensemble_outputs;
 use mesodem_calibration::pipeline::{MixtureCalibration, PipelineConfig};
 use mesodem_calibration::progress::NoProgress;
 use mesodem_calibration::report::Summary;
-use mesodem_calibration::specimens::SpecimenScale;
 use mesodem_calibration::*;
 
 /// The quick pipeline cut to a few DEM runs: no deformability solve, three pairs, short root

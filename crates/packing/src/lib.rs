@@ -22,7 +22,7 @@ pub use genesis::{
     GenesisReport, InstallationGap, generate, joints_per_particle, paste_median_diameter,
 };
 pub use mixture::{Mixture, PhaseSpec};
-pub use presets::{Geometry, Paste, SpecimenPreset, paper_mixture};
+pub use presets::{Geometry, Paste, SpecimenScale, SpecimenShape, paper_mixture};
 pub use specimen::{
     Provenance, SPECIMEN_BINARY_FORMAT, SPECIMEN_FORMAT, SPECIMEN_MAGIC, Specimen, SpecimenContact,
     largest_joint_cluster,

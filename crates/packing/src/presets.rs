@@ -177,54 +177,86 @@ impl Geometry {
     }
 }
 
-/// The paper's specimens and their quick test variants.
+/// The shape of a specimen: the four-point flexure beam, or the prism of the compression,
+/// tension and Brazilian tests (one packing procedure for all prisms, Yang et al. §4.3.4).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub enum SpecimenPreset {
-    /// Four-point flexure beam, 45 × 10 mm (Yang et al. §4.3.2).
-    Flexure,
-    /// Compression prism, 20 × 40 mm, about 25,000 particles (§4.3.3).
-    Compression,
-    /// Direct-tension prism, 20 × 40 mm (§4.3.4; the same packing procedure as compression).
-    Tension,
-    /// Flexure beam for tests, 9 × 2 mm, with the paste enlarged ×2 (a few hundred particles).
-    QuickFlexure,
-    /// Prism for tests, 4 × 8 mm, paste enlarged ×2.
-    QuickCompression,
-    /// Prism for tests, 4 × 8 mm, paste enlarged ×2.
-    QuickTension,
+pub enum SpecimenShape {
+    /// Four-point flexure beam.
+    Beam,
+    /// Prism (compression, tension, Brazilian).
+    Prism,
 }
 
-impl SpecimenPreset {
-    /// Outline of the specimen.
+/// Size of the specimens: the paper's, or reduced so a whole calibration fits a time budget.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum SpecimenScale {
+    /// The paper's: beam 45 × 10 mm (§4.3.2), prism 20 × 40 mm (§4.3.3, about 25,000
+    /// particles), paste volume median [`PASTE_MEDIAN`] = 0.162 mm.
+    Paper,
+    /// Half the paper's lengths (beam 22.5 × 5 mm, prism 10 × 20 mm), paste median doubled
+    /// (0.324 mm): the same aspect ratios with about 1/16 of the particles.
+    Standard,
+    /// Test specimens: beam 9 × 2 mm, prism 4 × 8 mm, paste median 0.324 mm (a few hundred
+    /// particles each).
+    Quick,
+}
+
+impl SpecimenScale {
+    /// Outline of the specimen of `shape`.
     #[must_use]
-    pub fn geometry(self) -> Geometry {
-        match self {
-            SpecimenPreset::Flexure => Geometry::FLEXURE,
-            SpecimenPreset::Compression | SpecimenPreset::Tension => Geometry::PRISM,
-            SpecimenPreset::QuickFlexure => Geometry::QUICK_FLEXURE,
-            SpecimenPreset::QuickCompression | SpecimenPreset::QuickTension => {
-                Geometry::QUICK_PRISM
-            }
+    pub fn outline(self, shape: SpecimenShape) -> Geometry {
+        match shape {
+            SpecimenShape::Beam => self.beam(),
+            SpecimenShape::Prism => self.prism(),
         }
     }
 
-    /// Volume median of the numerical paste (m): [`PASTE_MEDIAN`], doubled for the quick
-    /// variants (a quarter of the particles per area).
+    /// Beam outline.
+    #[must_use]
+    pub fn beam(self) -> Geometry {
+        match self {
+            Self::Paper => Geometry::FLEXURE,
+            Self::Standard => Geometry::FLEXURE.scaled(0.5),
+            Self::Quick => Geometry::QUICK_FLEXURE,
+        }
+    }
+
+    /// Prism outline (compression, tension, Brazilian).
+    #[must_use]
+    pub fn prism(self) -> Geometry {
+        match self {
+            Self::Paper => Geometry::PRISM,
+            Self::Standard => Geometry::PRISM.scaled(0.5),
+            Self::Quick => Geometry::QUICK_PRISM,
+        }
+    }
+
+    /// Volume median of the numerical paste (m): [`PASTE_MEDIAN`], doubled below the paper's
+    /// scale.
     #[must_use]
     pub fn paste_median(self) -> f64 {
         match self {
-            SpecimenPreset::Flexure | SpecimenPreset::Compression | SpecimenPreset::Tension => {
-                PASTE_MEDIAN
-            }
-            _ => 2.0 * PASTE_MEDIAN,
+            Self::Paper => PASTE_MEDIAN,
+            Self::Standard | Self::Quick => 2.0 * PASTE_MEDIAN,
         }
     }
 
-    /// Genesis parameters of this specimen for `paste`, seed `seed` (the procedure of
-    /// [`crate::GenesisParams::paper`]).
-    pub fn genesis(self, paste: Paste, seed: u64) -> Result<crate::GenesisParams, PackingError> {
+    /// Beam length over the paper's 45 mm: the factor the flexure rig's lengths scale by.
+    #[must_use]
+    pub fn beam_factor(self) -> f64 {
+        self.beam().width / Geometry::FLEXURE.width
+    }
+
+    /// Genesis parameters of the specimen of `shape` for `paste`, seed `seed` (the procedure
+    /// of [`crate::GenesisParams::paper`]).
+    pub fn genesis(
+        self,
+        shape: SpecimenShape,
+        paste: Paste,
+        seed: u64,
+    ) -> Result<crate::GenesisParams, PackingError> {
         crate::GenesisParams::paper(
-            self.geometry(),
+            self.outline(shape),
             paper_mixture(paste, self.paste_median())?,
             seed,
         )

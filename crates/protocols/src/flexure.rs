@@ -29,6 +29,11 @@ use crate::{
     ProtocolConfig, ProtocolError, RunConfig,
 };
 
+/// Coulomb friction coefficient of the flexure supports and punches against the beam's disks:
+/// frictionless circles let a random beam drift sideways and its seating never balance. The
+/// value of the calibration and of the work–precision studies (no value in the paper).
+pub const SUPPORT_FRICTION: f64 = 0.5;
+
 /// Which deflection enters the flexural strain and the stop rule.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 pub enum DeflectionReference {

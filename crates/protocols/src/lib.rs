@@ -41,8 +41,8 @@ pub use compression::{
 pub use crack_opening::CrackOpening;
 pub use error::ProtocolError;
 pub use flexure::{
-    DeflectionReference, FlexureConfig, FlexureResult, FlexureSample, Seating, run_flexure,
-    run_flexure_observed,
+    DeflectionReference, FlexureConfig, FlexureResult, FlexureSample, SUPPORT_FRICTION, Seating,
+    run_flexure, run_flexure_observed,
 };
 pub use fracture_energy::{FractureEnergy, integrate_stress_opening};
 pub use hondros::{hondros_diameter_stress, hondros_stress};

@@ -14,11 +14,9 @@ mod sweep;
 pub use bands::{ErrorBand, ErrorBands, ExpectedError, NoiseFloor};
 pub use job::{JobOutcome, SweepJob, run_job};
 pub use lab_test::{Case, LabTest};
-pub use mesodem_protocols::Protocol;
 pub use output::{CSV_HEADER, write_csv, write_svg};
 pub use quick_study::{
-    QuickSpecimen, SUPPORT_FRICTION, SpecimenCache, quick_specimen, quick_test, recommended_extras,
-    with_recommended,
+    QuickSpecimen, SpecimenCache, quick_specimen, quick_test, recommended_extras, with_recommended,
 };
 pub use recommend::{Recommendation, Tolerance, combine, recommend};
 pub use report::{

@@ -8,68 +8,64 @@ use std::collections::hash_map::Entry;
 
 use mesodem_contact::{FlatJointedMaterial, LinearLaw, LinearParams, MaterialContact};
 use mesodem_packing::presets::PASTE_MEDIAN;
-use mesodem_packing::{Geometry, Paste, Specimen, SpecimenPreset, generate, paper_mixture};
+use mesodem_packing::{
+    Geometry, Paste, Specimen, SpecimenScale, SpecimenShape, generate, paper_mixture,
+};
 
-use mesodem_protocols::{FlexureConfig, ProtocolError};
+use mesodem_protocols::{FlexureConfig, ProtocolError, SUPPORT_FRICTION};
 
 use crate::{Case, Knob, LabTest, Recommendation, Setting, with_flat_joint_elements};
-
-/// Coulomb friction of the flexure supports and punches (the calibration's `support_friction`).
-pub const SUPPORT_FRICTION: f64 = 0.5;
 
 /// A specimen with its flat-jointed law.
 pub type QuickSpecimen = (Specimen<MaterialContact>, FlatJointedMaterial);
 
-/// The specimen of `preset` (mixture M20L30, seed 7) at particle scale `scale` (paste median =
-/// scale × `PASTE_MEDIAN`): the largest joint cluster of its genesis specimen, with the genesis
-/// law.
-pub fn quick_specimen(preset: SpecimenPreset, scale: f64) -> Result<QuickSpecimen, ProtocolError> {
-    let mut g = preset.genesis(Paste::M20L30, 7)?;
+/// The quick specimen of `shape` (mixture M20L30, seed 7) at particle scale `scale` (paste
+/// median = scale × `PASTE_MEDIAN`): the largest joint cluster of its genesis specimen, with
+/// the genesis law.
+pub fn quick_specimen(shape: SpecimenShape, scale: f64) -> Result<QuickSpecimen, ProtocolError> {
+    let mut g = SpecimenScale::Quick.genesis(shape, Paste::M20L30, 7)?;
     g.mixture = paper_mixture(Paste::M20L30, PASTE_MEDIAN * scale)?;
     let made = generate(&g)?;
     let law = made.provenance.law;
     Ok((made.largest_joint_cluster().with_provenance(()), law))
 }
 
-/// The specimen preset and rig of the protocol named `name` (`tension`, `compression`,
+/// The quick specimen's shape and the rig of the protocol named `name` (`tension`, `compression`,
 /// `flexure`): the default rigs, the flexure rig scaled to the quick beam with seating damping
 /// 0.7 (the calibration's). `None` for another name.
 #[must_use]
-pub fn quick_test(name: &str) -> Option<(SpecimenPreset, LabTest)> {
+pub fn quick_test(name: &str) -> Option<(SpecimenShape, LabTest)> {
     Some(match name {
         "compression" => (
-            SpecimenPreset::QuickCompression,
+            SpecimenShape::Prism,
             LabTest::Compression(Default::default()),
         ),
-        "tension" => (
-            SpecimenPreset::QuickTension,
-            LabTest::Tension(Default::default()),
-        ),
+        "tension" => (SpecimenShape::Prism, LabTest::Tension(Default::default())),
         "flexure" => {
             let f = Geometry::QUICK_FLEXURE.width / Geometry::FLEXURE.width;
             let c = FlexureConfig {
                 seat_damping: Some(0.7),
                 ..FlexureConfig::default().scaled(f)
             };
-            (SpecimenPreset::QuickFlexure, LabTest::Flexure(c))
+            (SpecimenShape::Beam, LabTest::Flexure(c))
         }
         _ => return None,
     })
 }
 
-/// The specimens of one preset, made once per particle scale ([`quick_specimen`]).
+/// The quick specimens of one shape, made once per particle scale ([`quick_specimen`]).
 #[derive(Debug, Clone)]
 pub struct SpecimenCache {
-    preset: SpecimenPreset,
+    shape: SpecimenShape,
     made: HashMap<u64, QuickSpecimen>,
 }
 
 impl SpecimenCache {
-    /// An empty cache for `preset`.
+    /// An empty cache for `shape`.
     #[must_use]
-    pub fn new(preset: SpecimenPreset) -> Self {
+    pub fn new(shape: SpecimenShape) -> Self {
         Self {
-            preset,
+            shape,
             made: HashMap::new(),
         }
     }
@@ -85,12 +81,12 @@ impl SpecimenCache {
     ) -> Result<Case<FlatJointedMaterial, LinearLaw>, ProtocolError> {
         let key = s.particle_scale.to_bits();
         if let Entry::Vacant(e) = self.made.entry(key) {
-            let p = e.insert(quick_specimen(self.preset, s.particle_scale)?);
+            let p = e.insert(quick_specimen(self.shape, s.particle_scale)?);
             on_made(s.particle_scale, p.0.particles.len());
         }
         let (sp, law) = &self.made[&key];
         let (specimen, law) = with_flat_joint_elements(sp, law, s.elements)?;
-        let wall_law = if self.preset == SpecimenPreset::QuickFlexure {
+        let wall_law = if self.shape == SpecimenShape::Beam {
             LinearLaw::new(LinearParams {
                 friction: SUPPORT_FRICTION,
                 ..*law.linear.params()

@@ -94,7 +94,7 @@ pub fn report_markdown(summary: &Summary) -> String {
     if summary
         .mixtures
         .iter()
-        .any(|x| x.scale != crate::specimens::SpecimenScale::Paper)
+        .any(|x| x.scale != mesodem_packing::SpecimenScale::Paper)
     {
         s.push_str("- Below the `Paper` scale the compressive and flexural strengths are not converged in specimen size: at the paper's strengths, Quick → Standard lowers the UCS by 11–22 % and the flexural strength by 20–22 % (`docs/validation.md`, convergence in specimen scale). The calibrated c and σt carry that bias.\n");
     }

@@ -1,9 +1,9 @@
 //! Shared helpers of the calibration tests.
 #![allow(dead_code)]
 
+use mesodem_calibration::SpecimenScale;
 use mesodem_calibration::pipeline::PipelineConfig;
 use mesodem_calibration::report::RunMeta;
-use mesodem_calibration::specimens::SpecimenScale;
 
 /// The metadata of a test run: command and version `"test"`, one thread, one rank, 1 s.
 pub fn test_meta() -> RunMeta {
