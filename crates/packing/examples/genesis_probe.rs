@@ -27,7 +27,7 @@ fn main() -> Result<(), PackingError> {
         p.solid_fraction = phi;
     }
     if let Some(g) = args.get(4).and_then(|s| s.parse::<f64>().ok()) {
-        p.installation_gap = mesodem_packing::InstallationGap::of_paste_median(g);
+        p = p.with_installation_gap(mesodem_packing::InstallationGap::of_paste_median(g))?;
     }
     if let Some(pm) = std::env::var("MESO_P").ok().and_then(|s| s.parse().ok()) {
         p.packing_pressure = Some(pm);

@@ -269,8 +269,9 @@ fn aggregate_grading_of_the_prism() {
 fn joints_per_particle_rise_with_the_installation_gap_and_faces_start_touching() {
     use mesodem_contact::MaterialContact;
     let run = |ratio: f64| {
-        let mut p = params(5);
-        p.installation_gap = InstallationGap::of_paste_median(ratio);
+        let p = params(5)
+            .with_installation_gap(InstallationGap::of_paste_median(ratio))
+            .unwrap();
         (generate(&p).unwrap(), p)
     };
     let (narrow, p_narrow) = run(0.0);

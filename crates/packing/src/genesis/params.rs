@@ -89,6 +89,14 @@ impl GenesisParams {
         })
     }
 
+    /// The same procedure with flat joints installed on pairs closer than `gap`
+    /// ([`InstallationGap`]), validated: the one way a caller sets the gap.
+    pub fn with_installation_gap(mut self, gap: InstallationGap) -> Result<Self, PackingError> {
+        gap.validate()?;
+        self.installation_gap = gap;
+        Ok(self)
+    }
+
     /// Checks every field.
     pub fn validate(&self) -> Result<(), PackingError> {
         positive("width", self.geometry.width)?;

@@ -142,8 +142,9 @@ pub fn genesis_with_gap(
     seed: u64,
     ratio: f64,
 ) -> mesodem_packing::GeneratedSpecimen {
-    let mut p = paper_genesis(geometry, seed);
-    p.installation_gap = mesodem_packing::InstallationGap::of_paste_median(ratio);
+    let p = paper_genesis(geometry, seed)
+        .with_installation_gap(mesodem_packing::InstallationGap::of_paste_median(ratio))
+        .unwrap();
     mesodem_packing::generate(&p).unwrap()
 }
 
