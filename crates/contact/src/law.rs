@@ -1,6 +1,6 @@
 //! The contact-law traits: values in, values out.
 
-use crate::{ContactKinematics, ContactResponse, ContactStiffness};
+use crate::{ContactKinematics, ContactResponse, ContactStiffness, StrengthWitness};
 
 /// A force–displacement law for one contact.
 ///
@@ -16,6 +16,19 @@ pub trait ContactLaw: Send + Sync {
 
     /// Advances the contact by one step (`kin.dt`) and returns the force and moment on body 2.
     fn respond(&self, kin: &ContactKinematics, state: &mut Self::State) -> ContactResponse;
+
+    /// [`ContactLaw::respond`], noting its strength-dependent decisions in `witness`
+    /// ([`StrengthWitness`]). The default notes nothing: right for a law whose update does not
+    /// depend on bond strengths; a law whose update does must note every such decision.
+    fn respond_witnessed(
+        &self,
+        kin: &ContactKinematics,
+        state: &mut Self::State,
+        witness: &mut StrengthWitness,
+    ) -> ContactResponse {
+        let _ = witness;
+        self.respond(kin, state)
+    }
 
     /// Stiffnesses for the stable time-step estimate.
     fn stiffness(&self, kin: &ContactKinematics, state: &Self::State) -> ContactStiffness;

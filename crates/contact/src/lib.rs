@@ -9,6 +9,7 @@ pub mod linear;
 pub mod material;
 pub mod response;
 pub mod rig;
+pub mod strength_witness;
 #[cfg(feature = "proptest-support")]
 pub mod strategies;
 
@@ -26,3 +27,4 @@ pub use linear::{LinearLaw, LinearParams, LinearState, LinearStiffness};
 pub use material::{FlatJointedMaterial, MaterialContact};
 pub use response::{BreakEvents, BreakMode, ContactResponse, ContactStiffness};
 pub use rig::{MotionStep, PairRig};
+pub use strength_witness::{DecisionRange, JointStrengths, StrengthWitness, WITNESS_MARGIN};

@@ -5,7 +5,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::{
     ContactError, ContactKinematics, ContactLaw, ContactResponse, ContactStiffness, FlatJoint,
-    FlatJointState, InstallBond, LinearLaw, LinearState, MAX_ELEMENTS,
+    FlatJointState, InstallBond, JointStrengths, LinearLaw, LinearState, MAX_ELEMENTS,
+    StrengthWitness,
 };
 
 /// History of a contact in a [`FlatJointedMaterial`], its joints of capacity `N`
@@ -56,6 +57,24 @@ impl<const N: usize> FlatJointedMaterial<N> {
     }
 }
 
+impl<const N: usize> FlatJointedMaterial<N> {
+    /// The joints' strengths ([`FlatJoint::strengths`]).
+    #[must_use]
+    pub fn strengths(&self) -> JointStrengths {
+        self.joint.strengths()
+    }
+
+    /// The same material with joint strengths σ_t = c = φ = 0
+    /// ([`FlatJoint::without_strengths`]).
+    #[must_use]
+    pub fn without_strengths(&self) -> Self {
+        Self {
+            joint: self.joint.without_strengths(),
+            linear: self.linear,
+        }
+    }
+}
+
 impl<const N: usize> ContactLaw for FlatJointedMaterial<N> {
     type State = MaterialContact<N>;
 
@@ -69,6 +88,19 @@ impl<const N: usize> ContactLaw for FlatJointedMaterial<N> {
         match state {
             MaterialContact::Linear(s) => self.linear.respond(kin, s),
             MaterialContact::Joint(s) => self.joint.respond(kin, s),
+        }
+    }
+
+    #[inline]
+    fn respond_witnessed(
+        &self,
+        kin: &ContactKinematics,
+        state: &mut MaterialContact<N>,
+        witness: &mut StrengthWitness,
+    ) -> ContactResponse {
+        match state {
+            MaterialContact::Linear(s) => self.linear.respond(kin, s),
+            MaterialContact::Joint(s) => self.joint.respond_witnessed(kin, s, witness),
         }
     }
 

@@ -10,7 +10,7 @@
 //! so 1 and N threads give bitwise identical results. With one thread the same chunk loop runs
 //! on the calling thread, without rayon.
 
-use mesodem_contact::{ContactKinematics, ContactLaw, DiskState};
+use mesodem_contact::{ContactKinematics, ContactLaw, DiskState, StrengthWitness};
 use mesodem_core::{Particles, Real, Vec2};
 use rayon::prelude::*;
 
@@ -20,6 +20,14 @@ use crate::contact_store::{ContactSlot, ContactStore, PairFlag, reindex};
 pub const CONTACT_CHUNK: usize = 512;
 /// Particles per task in the sum pass.
 pub const PARTICLE_CHUNK: usize = 1024;
+
+/// The strength-dependent decisions of the contact passes since the witness was last taken:
+/// `chunks` one pass's per-chunk witnesses (scratch), `total` their merge over the passes.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct ChunkWitness {
+    pub chunks: Vec<StrengthWitness>,
+    pub total: StrengthWitness,
+}
 
 /// Partial sums of one chunk of contacts.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -73,11 +81,16 @@ pub(crate) struct DenseSlot<'a, S> {
 ///
 /// A new state is inserted at `dense.at`, a deleted one removed from there.
 ///
+/// With `WITNESS` the law notes its strength-dependent decisions in `witness`
+/// ([`ContactLaw::respond_witnessed`]); without, `witness` is not touched and the update is
+/// the plain [`ContactLaw::respond`].
+///
 /// `again` recomputes `kin` (bitwise the same: the particles do not change during the pass)
 /// for the rare creation of a state, which happens out of line: handing `kin` itself to an
 /// out-of-line call would make the compiler store the whole struct on every update.
 #[inline(always)]
-pub(crate) fn advance_contact<L: ContactLaw>(
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn advance_contact<L: ContactLaw, const WITNESS: bool>(
     law: &L,
     kin: &ContactKinematics,
     again: impl Fn() -> ContactKinematics,
@@ -85,6 +98,7 @@ pub(crate) fn advance_contact<L: ContactLaw>(
     slot: &mut ContactSlot,
     range: Real,
     sums: &mut ContactSums,
+    witness: &mut StrengthWitness,
 ) -> Outcome {
     let DenseSlot { states, at, active } = dense;
     if !active {
@@ -95,7 +109,11 @@ pub(crate) fn advance_contact<L: ContactLaw>(
         new_state(law, again, states, at);
     }
     let st = &mut states[at];
-    let r = law.respond(kin, st);
+    let r = if WITNESS {
+        law.respond_witnessed(kin, st, witness)
+    } else {
+        law.respond(kin, st)
+    };
     let (t1, t2) = kin.torques(r.force, r.moment);
     *slot = ContactSlot {
         force: r.force,
@@ -146,7 +164,8 @@ struct PassInput<'a, L> {
     range: Real,
 }
 
-fn contact_chunk<L: ContactLaw>(
+#[allow(clippy::too_many_arguments)]
+fn contact_chunk<L: ContactLaw, const WITNESS: bool>(
     input: &PassInput<'_, L>,
     pairs: &[(u32, u32)],
     states: &mut Vec<L::State>,
@@ -154,9 +173,11 @@ fn contact_chunk<L: ContactLaw>(
     flags: &mut [u8],
     index: &mut [u32],
     sums: &mut ContactSums,
+    witness: &mut StrengthWitness,
 ) {
     let PassInput { law, p, dt, range } = *input;
     let mut s = ContactSums::default();
+    let mut w = StrengthWitness::default();
     let t = p.thickness;
     // the chunk's states are those of its ACTIVE pairs, in order: `d` walks them
     let mut d = 0;
@@ -183,7 +204,7 @@ fn contact_chunk<L: ContactLaw>(
             at: d,
             active,
         };
-        match advance_contact(law, &kin, again, dense, slot, range, &mut s) {
+        match advance_contact::<L, WITNESS>(law, &kin, again, dense, slot, range, &mut s, &mut w) {
             Outcome::Kept => {
                 if !active {
                     changed = true;
@@ -203,9 +224,15 @@ fn contact_chunk<L: ContactLaw>(
         reindex(flags, index);
     }
     *sums = s;
+    if WITNESS {
+        *witness = w;
+    }
 }
 
-/// Contact pass over the whole store; `sums` gets one entry per chunk.
+/// Contact pass over the whole store; `sums` gets one entry per chunk. With `witness`, each
+/// chunk's strength-dependent decisions are noted and merged into it (maxima and minima:
+/// the same for any thread count).
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn contact_pass<L: ContactLaw>(
     pool: Option<&rayon::ThreadPool>,
     law: &L,
@@ -214,6 +241,7 @@ pub(crate) fn contact_pass<L: ContactLaw>(
     range: Real,
     store: &mut ContactStore<L::State>,
     sums: &mut Vec<ContactSums>,
+    witness: Option<&mut ChunkWitness>,
 ) -> ContactSums {
     let chunks = store.local.len().div_ceil(CONTACT_CHUNK);
     sums.clear();
@@ -227,29 +255,55 @@ pub(crate) fn contact_pass<L: ContactLaw>(
         ..
     } = store;
     let input = PassInput { law, p, dt, range };
-    match pool {
-        Some(pool) => pool.install(|| {
-            pairs
-                .par_chunks(CONTACT_CHUNK)
-                .zip(states.par_iter_mut())
-                .zip(slots.par_chunks_mut(CONTACT_CHUNK))
-                .zip(flags.par_chunks_mut(CONTACT_CHUNK))
-                .zip(index.par_chunks_mut(CONTACT_CHUNK))
-                .zip(sums.par_iter_mut())
-                .for_each(|(((((pc, st), sl), fl), ix), s)| {
-                    contact_chunk(&input, pc, st, sl, fl, ix, s);
-                });
-        }),
-        None => pairs
-            .chunks(CONTACT_CHUNK)
-            .zip(states.iter_mut())
-            .zip(slots.chunks_mut(CONTACT_CHUNK))
-            .zip(flags.chunks_mut(CONTACT_CHUNK))
-            .zip(index.chunks_mut(CONTACT_CHUNK))
-            .zip(sums.iter_mut())
-            .for_each(|(((((pc, st), sl), fl), ix), s)| {
-                contact_chunk(&input, pc, st, sl, fl, ix, s);
-            }),
+    // one pass body for both variants: `$w` the per-chunk witnesses, `$on` whether noted
+    macro_rules! pass {
+        ($par_w:expr, $ser_w:expr, $on:literal) => {
+            match pool {
+                Some(pool) => pool.install(|| {
+                    pairs
+                        .par_chunks(CONTACT_CHUNK)
+                        .zip(states.par_iter_mut())
+                        .zip(slots.par_chunks_mut(CONTACT_CHUNK))
+                        .zip(flags.par_chunks_mut(CONTACT_CHUNK))
+                        .zip(index.par_chunks_mut(CONTACT_CHUNK))
+                        .zip(sums.par_iter_mut())
+                        .zip($par_w)
+                        .for_each(|((((((pc, st), sl), fl), ix), s), mut w)| {
+                            contact_chunk::<L, $on>(&input, pc, st, sl, fl, ix, s, &mut w);
+                        });
+                }),
+                None => pairs
+                    .chunks(CONTACT_CHUNK)
+                    .zip(states.iter_mut())
+                    .zip(slots.chunks_mut(CONTACT_CHUNK))
+                    .zip(flags.chunks_mut(CONTACT_CHUNK))
+                    .zip(index.chunks_mut(CONTACT_CHUNK))
+                    .zip(sums.iter_mut())
+                    .zip($ser_w)
+                    .for_each(|((((((pc, st), sl), fl), ix), s), mut w)| {
+                        contact_chunk::<L, $on>(&input, pc, st, sl, fl, ix, s, &mut w);
+                    }),
+            }
+        };
+    }
+    match witness {
+        None => {
+            // each chunk gets a copy it never writes
+            let unused = StrengthWitness::default();
+            pass!(
+                rayon::iter::repeat_n(unused, chunks),
+                std::iter::repeat_n(unused, chunks),
+                false
+            );
+        }
+        Some(w) => {
+            w.chunks.clear();
+            w.chunks.resize(chunks, StrengthWitness::default());
+            pass!(w.chunks.par_iter_mut(), w.chunks.iter_mut(), true);
+            for c in &w.chunks {
+                w.total.merge(c);
+            }
+        }
     }
     let mut total = ContactSums::default();
     for s in sums.iter() {

@@ -6,13 +6,13 @@
 //! step), `balance` (runs and the balanced-state solve), `caller_order` (the caller's view of
 //! the reordered particles) and `snapshot` (save and restore).
 
-use mesodem_contact::ContactLaw;
+use mesodem_contact::{ContactLaw, StrengthWitness};
 use mesodem_core::checks::in_closed;
 use mesodem_core::{Particles, Real, Vec2, WallId};
 use mesodem_integrator::{Constraints, EnergyLedger, Integrator, PartialSums};
 
 use crate::contact_store::ContactStore;
-use crate::force_pass::ContactSums;
+use crate::force_pass::{ChunkWitness, ContactSums};
 use crate::particle_order::ParticleOrder;
 use crate::{AppliedLoads, BodyForce, Loading, NeighbourGrid, SceneError, WallSet, Walls};
 
@@ -72,6 +72,9 @@ pub struct Scene<L: ContactLaw, W: Walls = (), G: BodyForce = (), D: Loading = (
     wall_prev_velocity: Vec<Vec2>,
     wall_reaction: Vec<(Vec2, Real)>,
     chunk_sums: Vec<ContactSums>,
+    /// The strength-dependent decisions noted since the last [`Scene::take_witness`], while
+    /// witnessing ([`Scene::witness_strengths`]).
+    witness: Option<ChunkWitness>,
     integrator_sums: Vec<PartialSums>,
     applied: AppliedLoads,
     applied_before: Vec<(Vec2, Real)>,
@@ -124,6 +127,25 @@ impl<L: ContactLaw, WL: ContactLaw, G: BodyForce, D: Loading> Scene<L, WallSet<W
 
 impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> Scene<L, W, G, D> {
     // ---------------------------------------------------------------- accessors
+
+    /// Starts (`true`) or stops noting the strength-dependent decisions of the disk–disk
+    /// contact updates ([`ContactLaw::respond_witnessed`]; the walls' law is not witnessed).
+    /// Noting changes no result; without it the contact pass is the plain one.
+    pub fn witness_strengths(&mut self, on: bool) {
+        match (on, self.witness.is_some()) {
+            (true, false) => self.witness = Some(ChunkWitness::default()),
+            (false, true) => self.witness = None,
+            _ => {}
+        }
+    }
+
+    /// The decisions noted since witnessing started, the last take or the last restore, and
+    /// a fresh start; `None` when not witnessing.
+    pub fn take_witness(&mut self) -> Option<StrengthWitness> {
+        self.witness
+            .as_mut()
+            .map(|w| std::mem::take(&mut w.total))
+    }
 
     /// The contact law.
     pub fn law(&self) -> &L {

@@ -22,9 +22,10 @@ use mesodem_core::{Real, cross};
 use serde::{Deserialize, Serialize};
 
 use crate::deformability::stiffness_per_area;
+use crate::strength_witness::Tally;
 use crate::{
     ContactError, ContactKinematics, ContactLaw, ContactResponse, ContactStiffness, InstallBond,
-    SecondBody,
+    JointStrengths, SecondBody, StrengthWitness,
 };
 
 /// Whether a newly installed joint starts bonded (the microstructure types of Itasca fistPkg
@@ -115,6 +116,30 @@ impl<const N: usize> FlatJoint<N> {
     #[must_use]
     pub fn params(&self) -> &FlatJointParams {
         &self.params
+    }
+
+    /// The strengths as the update compares them (σ_t, c and the stored tan φ).
+    #[must_use]
+    pub fn strengths(&self) -> JointStrengths {
+        JointStrengths {
+            tensile: self.params.tensile_strength,
+            cohesion: self.params.cohesion,
+            tan_friction: self.tan_friction_angle,
+        }
+    }
+
+    /// The same law with σ_t = c = φ = 0: what every member of its family of strengths
+    /// shares (a key for comparing laws that differ only in their strengths).
+    #[must_use]
+    pub fn without_strengths(&self) -> Self {
+        let mut params = self.params;
+        params.tensile_strength = 0.0;
+        params.cohesion = 0.0;
+        params.friction_angle = 0.0;
+        Self {
+            params,
+            tan_friction_angle: 0.0,
+        }
     }
 
     /// Installs a joint on the contact `kin`: R = λ·min(R₁, R₂) (λ·R₁ on a wall; the rule of
@@ -209,7 +234,7 @@ impl<const N: usize> FlatJoint<N> {
 
 /// Relative margin by which the intact-joint screen of [`FlatJoint::respond`] keeps clear of
 /// the strength envelope (the screen's stresses differ from the element loop's by a few ulps).
-const SCREEN_MARGIN: Real = 1e-10;
+pub(crate) const SCREEN_MARGIN: Real = 1e-10;
 
 /// |ξ| of the end elements' centroids in units of R, 1 − 1/N_r, indexed by N_r (up to the
 /// largest capacity, 16: a state of any capacity indexes it in bounds).
@@ -247,13 +272,17 @@ impl<const N: usize> FlatJoint<N> {
     /// §A.5, the parallel bond of radius R, Potyondy & Cundall 2004): F_n = k_n A g_s,
     /// M = −k_n I θ_b, F_s = −k_s A δ_s and U = ½k_n(A g_s² + I θ_b²) + ½k_s A δ_s², independent
     /// of N_r.
+    ///
+    /// With a recording `tally` each evaluation of the screen notes its two arguments and
+    /// outcome ([`StrengthWitness`]); the comparisons themselves are the same.
     #[inline(always)]
-    fn intact(
+    fn intact<W: Tally>(
         &self,
         kin: &ContactKinematics,
         st: &mut FlatJointState<N>,
         gs: Real,
         shear_total: Real,
+        tally: &mut W,
     ) -> Option<ContactResponse> {
         let n = usize::from(st.elements);
         // n ≤ N ≤ 16 < 32 was validated
@@ -271,6 +300,12 @@ impl<const N: usize> FlatJoint<N> {
         let holds = sigma + SCREEN_MARGIN * scale < p.tensile_strength
             && tau + tan_phi * sigma + SCREEN_MARGIN * (tau + tan_phi * scale + p.cohesion)
                 < p.cohesion;
+        if W::ON {
+            // the very expressions compared above
+            let x = sigma + SCREEN_MARGIN * scale;
+            let y = tau + tan_phi * sigma + SCREEN_MARGIN * (tau + tan_phi * scale + p.cohesion);
+            tally.screen(x, y, x < p.tensile_strength, holds);
+        }
         if !holds {
             return None;
         }
@@ -297,14 +332,17 @@ impl<const N: usize> FlatJoint<N> {
     /// thickness rather than the kinematics so that the caller's `ContactKinematics` can stay
     /// in registers (a reference passed to an out-of-line function makes the compiler build
     /// the whole struct in memory on every update).
+    ///
+    /// With a recording `tally` each break test notes σ, τ + σ tan φ and its outcome.
     #[inline(never)]
-    fn respond_elements(
+    fn respond_elements<W: Tally>(
         &self,
         t: Real,
         st: &mut FlatJointState<N>,
         gs: Real,
         shear_total: Real,
         d_shear: Real,
+        tally: &mut W,
     ) -> ContactResponse {
         let p = &self.params;
         let theta = st.bend();
@@ -324,7 +362,12 @@ impl<const N: usize> FlatJoint<N> {
                 normal = element::bonded(ge, theta, xi, h, t);
                 let sigma = kn * normal.force / area;
                 let tau = shear.abs() / area;
-                if self.breaks(sigma, tau) {
+                let broke = self.breaks(sigma, tau);
+                if W::ON {
+                    let tension = sigma > p.tensile_strength;
+                    tally.element(sigma, tau + sigma * self.tan_friction_angle, broke, tension);
+                }
+                if broke {
                     if sigma > p.tensile_strength {
                         out.events.tension |= bit;
                     } else {
@@ -364,6 +407,31 @@ impl<const N: usize> FlatJoint<N> {
         st.broken_tension |= out.events.tension;
         st.broken_shear |= out.events.shear;
         st.slipping = slipping;
+        out
+    }
+}
+
+impl<const N: usize> FlatJoint<N> {
+    /// The update of [`ContactLaw::respond`], its strength-dependent decisions noted in
+    /// `tally` (nothing for `()`: the plain update, the same code).
+    #[inline(always)]
+    fn respond_noting<W: Tally>(
+        &self,
+        kin: &ContactKinematics,
+        st: &mut FlatJointState<N>,
+        tally: &mut W,
+    ) -> ContactResponse {
+        let gs = st.surface_gap(kin.gap);
+        st.rotation1 += kin.spin1 * kin.dt;
+        st.rotation2 += kin.spin2 * kin.dt;
+        let shear_total = shear_displacement(kin, st);
+        let d_shear = shear_total - st.shear_displacement;
+        st.shear_displacement = shear_total;
+        let mut out = match self.intact(kin, st, gs, shear_total, tally) {
+            Some(out) => out,
+            None => self.respond_elements(kin.thickness, st, gs, shear_total, d_shear, tally),
+        };
+        out.force = -out.normal_force * kin.normal + out.shear_force * kin.tangent();
         out
     }
 }
@@ -436,18 +504,18 @@ impl<const N: usize> ContactLaw for FlatJoint<N> {
     /// evaluates the small rotation Δψ by its series).
     #[inline]
     fn respond(&self, kin: &ContactKinematics, st: &mut FlatJointState<N>) -> ContactResponse {
-        let gs = st.surface_gap(kin.gap);
-        st.rotation1 += kin.spin1 * kin.dt;
-        st.rotation2 += kin.spin2 * kin.dt;
-        let shear_total = shear_displacement(kin, st);
-        let d_shear = shear_total - st.shear_displacement;
-        st.shear_displacement = shear_total;
-        let mut out = match self.intact(kin, st, gs, shear_total) {
-            Some(out) => out,
-            None => self.respond_elements(kin.thickness, st, gs, shear_total, d_shear),
-        };
-        out.force = -out.normal_force * kin.normal + out.shear_force * kin.tangent();
-        out
+        self.respond_noting(kin, st, &mut ())
+    }
+
+    /// [`ContactLaw::respond`] noting every screen and break test in `witness`.
+    #[inline]
+    fn respond_witnessed(
+        &self,
+        kin: &ContactKinematics,
+        st: &mut FlatJointState<N>,
+        witness: &mut StrengthWitness,
+    ) -> ContactResponse {
+        self.respond_noting(kin, st, witness)
     }
 
     /// Translational k_n·A and k_s·A (A = 2Rt), rotational k_n·I (I = ⅔R³t), the interface
@@ -619,7 +687,7 @@ mod tests {
                     let total = shear_displacement(&kin, &slow);
                     let d_shear = total - slow.shear_displacement;
                     slow.shear_displacement = total;
-                    let e = joint.respond_elements(kin.thickness, &mut slow, gs, total, d_shear);
+                    let e = joint.respond_elements(kin.thickness, &mut slow, gs, total, d_shear, &mut ());
                     if was_intact && r.events.is_empty() {
                         fast_taken += 1;
                     }

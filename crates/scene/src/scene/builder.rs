@@ -237,6 +237,7 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> SceneBuilder<L, W, G, D>
             wall_prev_velocity: Vec::new(),
             wall_reaction: vec![(Vec2::ZERO, 0.0); nw],
             chunk_sums: Vec::new(),
+            witness: None,
             integrator_sums: Vec::new(),
             applied: AppliedLoads::default(),
             applied_before: Vec::new(),

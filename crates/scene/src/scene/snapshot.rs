@@ -256,6 +256,10 @@ where
         self.cracks = cracks;
         self.rebuilds = rebuilds;
         self.dirty = rebuild_pending;
+        if let Some(w) = &mut self.witness {
+            // the decisions noted so far belong to the trajectory left
+            w.total = mesodem_contact::StrengthWitness::default();
+        }
         Ok(())
     }
 

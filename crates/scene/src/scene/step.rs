@@ -1,7 +1,7 @@
 //! One step of a scene: neighbours, contact forces (parallel), per-particle sums (parallel,
 //! fixed order), walls, loading, integration, ledger and divergence guard.
 
-use mesodem_contact::{BreakMode, ContactKinematics, ContactLaw};
+use mesodem_contact::{BreakMode, ContactKinematics, ContactLaw, StrengthWitness};
 use mesodem_core::{ParticleId, Real, Vec2, WallId};
 use mesodem_integrator::{
     Constraints, INTEGRATOR_CHUNK, IntegratorError, PartialSums, ParticleChunk, StepSums, WorkSums,
@@ -91,6 +91,7 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> Scene<L, W, G, D> {
             range,
             &mut self.contacts,
             &mut self.chunk_sums,
+            self.witness.as_mut(),
         );
         let disk_contacts = sums.active;
         let disk_breaks = sums.breaks;
@@ -321,7 +322,9 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> Scene<L, W, G, D> {
                     at: d,
                     active,
                 };
-                match advance_contact(law, &kin, || kin, dense, slot, range, sums) {
+                let unused = &mut StrengthWitness::default();
+                match advance_contact::<_, false>(law, &kin, || kin, dense, slot, range, sums, unused)
+                {
                     Outcome::Kept => {
                         changed |= !active;
                         *flag = PairFlag::ACTIVE;
