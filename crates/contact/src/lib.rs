@@ -9,9 +9,9 @@ pub mod linear;
 pub mod material;
 pub mod response;
 pub mod rig;
-pub mod strength_witness;
 #[cfg(feature = "proptest-support")]
 pub mod strategies;
+pub mod strength_witness;
 
 pub use deformability::{
     DeformabilityEstimate, ElasticProps, PhaseTable, estimate_deformability, stiffness_per_area,

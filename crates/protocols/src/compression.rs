@@ -311,37 +311,47 @@ where
             None
         },
     };
-    let mut driven = drive(&mut scene, run, rule, resume, save, ramp, observers, |s| {
-        let walls = s.walls();
-        let (Some(fb), Some(ft)) = (walls.wall(bottom), walls.wall(top)) else {
-            return Err(ProtocolError::EmptyGauge { gauge: "platens" });
-        };
-        let stress = 0.5 * (ft.reaction_force.y - fb.reaction_force.y) / (width * t);
-        let strain = (fb.displacement.y - ft.displacement.y) / h0;
-        let p = s.particles();
-        let lateral_strain = lateral(p);
-        let (region_stress, _) = average_stress(p, s.contacts(), &region);
-        if let Some(servo) = &servo {
-            servo.borrow_mut().observe(ServoPoint {
-                step: s.step_count(),
+    let mut driven = drive(
+        &mut scene,
+        run,
+        rule,
+        resume,
+        save,
+        ramp,
+        observers,
+        None,
+        |s| {
+            let walls = s.walls();
+            let (Some(fb), Some(ft)) = (walls.wall(bottom), walls.wall(top)) else {
+                return Err(ProtocolError::EmptyGauge { gauge: "platens" });
+            };
+            let stress = 0.5 * (ft.reaction_force.y - fb.reaction_force.y) / (width * t);
+            let strain = (fb.displacement.y - ft.displacement.y) / h0;
+            let p = s.particles();
+            let lateral_strain = lateral(p);
+            let (region_stress, _) = average_stress(p, s.contacts(), &region);
+            if let Some(servo) = &servo {
+                servo.borrow_mut().observe(ServoPoint {
+                    step: s.step_count(),
+                    strain,
+                    stress,
+                    lateral: lateral_strain,
+                })?;
+            }
+            Ok(Sample {
                 strain,
                 stress,
-                lateral: lateral_strain,
-            })?;
-        }
-        Ok(Sample {
-            strain,
-            stress,
-            limit_measure: strain,
-            lateral_measure: lateral_strain,
-            extra: CompressionSample {
-                lateral_strain,
-                platen_forces: [fb.reaction_force.y, ft.reaction_force.y],
-                region_stress: region_stress.symmetric(),
-                region_strain: region_g.displacement_gradient(p).symmetric(),
-            },
-        })
-    })?;
+                limit_measure: strain,
+                lateral_measure: lateral_strain,
+                extra: CompressionSample {
+                    lateral_strain,
+                    platen_forces: [fb.reaction_force.y, ft.reaction_force.y],
+                    region_stress: region_stress.symmetric(),
+                    region_strain: region_g.displacement_gradient(p).symmetric(),
+                },
+            })
+        },
+    )?;
 
     let (mut poisson, mut region_modulus, mut region_poisson) = (None, None, None);
     if let Some(w) = driven.secant_modulus(config.modulus_window) {

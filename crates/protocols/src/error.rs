@@ -90,4 +90,7 @@ pub enum ProtocolError {
     /// The specimen is malformed (its own validation, or its genesis, failed).
     #[error(transparent)]
     Packing(#[from] PackingError),
+    /// A trajectory store was used for a run it cannot serve.
+    #[error(transparent)]
+    Reuse(#[from] crate::trajectory_store::ReuseError),
 }

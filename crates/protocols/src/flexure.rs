@@ -465,31 +465,41 @@ where
         set: &mut speed,
         control: None,
     };
-    let mut driven = drive(&mut scene, run, rule, resume, save, ramp, observers, |s| {
-        let pf = reactions(s, &punches);
-        let load = pf[0] + pf[1];
-        let sr = reactions(s, &supports).map(|f| -f);
-        let p = s.particles();
-        let d_abs = -mid.mean_displacement(p).y;
-        let d_sup = -0.5 * (left.mean_displacement(p).y + right.mean_displacement(p).y);
-        let d_rel = d_abs - d_sup;
-        let d = match reference {
-            DeflectionReference::Absolute => d_abs,
-            DeflectionReference::Supports => d_rel,
-        };
-        Ok(Sample {
-            strain: flexural_strain(d, span, load_span, depth),
-            stress: flexural_stress(load, span, load_span, t, depth),
-            limit_measure: d,
-            lateral_measure: 0.0,
-            extra: FlexureSample {
-                load,
-                deflection: d_abs,
-                relative_deflection: d_rel,
-                support_reactions: sr,
-            },
-        })
-    })?;
+    let mut driven = drive(
+        &mut scene,
+        run,
+        rule,
+        resume,
+        save,
+        ramp,
+        observers,
+        None,
+        |s| {
+            let pf = reactions(s, &punches);
+            let load = pf[0] + pf[1];
+            let sr = reactions(s, &supports).map(|f| -f);
+            let p = s.particles();
+            let d_abs = -mid.mean_displacement(p).y;
+            let d_sup = -0.5 * (left.mean_displacement(p).y + right.mean_displacement(p).y);
+            let d_rel = d_abs - d_sup;
+            let d = match reference {
+                DeflectionReference::Absolute => d_abs,
+                DeflectionReference::Supports => d_rel,
+            };
+            Ok(Sample {
+                strain: flexural_strain(d, span, load_span, depth),
+                stress: flexural_stress(load, span, load_span, t, depth),
+                limit_measure: d,
+                lateral_measure: 0.0,
+                extra: FlexureSample {
+                    load,
+                    deflection: d_abs,
+                    relative_deflection: d_rel,
+                    support_reactions: sr,
+                },
+            })
+        },
+    )?;
 
     let (mut stiffness, mut relative_stiffness) = (None, None);
     if let Some(w) = driven.secant_modulus(config.modulus_window) {

@@ -16,6 +16,7 @@ use crate::checkpoint::{
 };
 use crate::loading_loop::{Driven, Observers, Ramp, Sample, Saver, StopRule, drive};
 use crate::specimen_input::{SpecimenInput, prepare};
+use crate::trajectory_store::{ReuseRun, StrengthFamily, family_key};
 use crate::{ProtocolConfig, ProtocolError, RunConfig};
 
 /// A protocol configuration whose run settings the harness reads and fingerprints.
@@ -133,7 +134,79 @@ impl Harness {
     {
         let resume = self.resume(scene, run.max_steps)?;
         let save = self.saver(&());
-        drive(scene, run, rule, resume, save, ramp, observers, measure)
+        drive(
+            scene, run, rule, resume, save, ramp, observers, None, measure,
+        )
+    }
+
+    /// [`Harness::drive`] served by a trajectory store: a run that resumes from a checkpoint
+    /// file is neither restarted nor recorded; any other restarts from the store when it can
+    /// (and has no observers) and is recorded.
+    #[allow(clippy::too_many_arguments)]
+    pub fn drive_reusing<S, X>(
+        &self,
+        scene: &mut S,
+        run: &RunConfig,
+        rule: StopRule,
+        ramp: Ramp<'_, S>,
+        observers: &mut Observers<'_, S>,
+        reuse: &mut ReuseRun<'_>,
+        measure: impl FnMut(&S) -> Result<Sample<X>, ProtocolError>,
+    ) -> Result<Driven<X>, ProtocolError>
+    where
+        S: SavedScene<State: Clone + Send + Sync + 'static>,
+        X: Serialize + DeserializeOwned + Clone + Send + Sync + 'static,
+    {
+        let resume = match self.resume(scene, run.max_steps)? {
+            Some(p) => {
+                reuse.skip();
+                Some(p)
+            }
+            None => reuse.start(scene, observers.is_empty())?,
+        };
+        let save = self.saver(&());
+        drive(
+            scene,
+            run,
+            rule,
+            resume,
+            save,
+            ramp,
+            observers,
+            Some(reuse),
+            measure,
+        )
+    }
+
+    /// The fingerprint of the run family of `config` on `specimen` (the configuration
+    /// without checkpoint and threads, the specimen, `law` without its strengths, the wall
+    /// law and the snapshot type `St`; [`crate::trajectory_store`]).
+    pub fn family<C, S, P, L, WL, St, X>(
+        protocol: &'static str,
+        config: &C,
+        specimen: &Specimen<S, P>,
+        law: &L,
+        wall_law: &WL,
+    ) -> Result<u64, ProtocolError>
+    where
+        C: HarnessConfig + Serialize,
+        S: Serialize,
+        L: StrengthFamily,
+        WL: Serialize,
+    {
+        let mut identity = config.clone();
+        let run = identity.run_mut();
+        *run = run.identity();
+        family_key(
+            protocol,
+            &(
+                identity,
+                specimen_identity(specimen),
+                law.without_strengths(),
+                wall_law,
+                std::any::type_name::<(St, X)>(),
+            ),
+        )
     }
 
     /// The checkpoint writer of the loading loop (`None` without checkpoints): every

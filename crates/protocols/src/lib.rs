@@ -21,6 +21,7 @@ pub mod servo_control;
 mod specimen_input;
 pub mod strain_gauge;
 pub mod tension;
+pub mod trajectory_store;
 
 pub use average_stress::{Region, Tensor2, average_stress};
 pub use beam_theory::{
@@ -59,4 +60,8 @@ pub use servo_control::{
     LateralControl, PlatenControl, RateError, RateWindow, ServoGains, ServoReport,
 };
 pub use strain_gauge::Gauge;
-pub use tension::{TensionConfig, TensionResult, TensionSample, run_tension, run_tension_observed};
+pub use tension::{
+    TensionConfig, TensionResult, TensionSample, run_tension, run_tension_observed,
+    run_tension_reusing,
+};
+pub use trajectory_store::{ReuseError, ReuseTotals, RunReuse, StrengthFamily, TrajectoryStore};

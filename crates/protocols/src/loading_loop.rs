@@ -6,6 +6,7 @@ use mesodem_scene::{Observer, SceneError, SceneParts};
 
 use crate::checkpoint::LoadingProgress;
 use crate::measurements::{force_network, secant, secant_window};
+use crate::trajectory_store::Recorder;
 use crate::{
     BreakCounts, CurvePoint, EnergySummary, Measurements, Peak, ProtocolError, RunConfig,
     StopReason,
@@ -127,7 +128,8 @@ pub(crate) struct Ramp<'a, S> {
 /// steps. Cracks and energies count from the call. With `resume` (a restored scene and its
 /// checked progress) the loop continues after the saved step exactly as the uninterrupted run
 /// would; with `save`, its `write` is called after every `every`-th loading step that does
-/// not end the test. The prescribed speeds follow `ramp` ([`ramp_factor`]). Each observer
+/// not end the test; with `record`, its `after_step` after every loading step that does not
+/// end the test and `finish` at the end (a [`crate::trajectory_store`] run). The prescribed speeds follow `ramp` ([`ramp_factor`]). Each observer
 /// sees the initial state (loading step 0) and every loading step that is a multiple of its
 /// period, and [`Observer::finish`] once at the end; observers never change the result.
 #[allow(clippy::too_many_arguments)]
@@ -139,6 +141,7 @@ pub(crate) fn drive<S: SceneParts, X>(
     mut save: Option<Saver<'_, S, X>>,
     mut ramp: Ramp<'_, S>,
     observers: &mut Observers<'_, S>,
+    mut record: Option<&mut dyn Recorder<S, X>>,
     mut measure: impl FnMut(&S) -> Result<Sample<X>, ProtocolError>,
 ) -> Result<Driven<X>, ProtocolError> {
     let resumed = resume.is_some();
@@ -247,9 +250,15 @@ pub(crate) fn drive<S: SceneParts, X>(
         {
             (s.write)(scene, &pr)?;
         }
+        if let Some(r) = record.as_mut() {
+            r.after_step(k, scene, &pr)?;
+        }
     }
     for o in observers.iter_mut() {
         o.finish(scene).map_err(observer_failed(pr.steps))?;
+    }
+    if let Some(r) = record.as_mut() {
+        r.finish(scene.scene().step_count() - pr.start_step);
     }
     let crack_start = pr.start_cracks as usize;
     let measurements = Measurements {

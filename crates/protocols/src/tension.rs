@@ -27,6 +27,7 @@ use crate::harness::{Harness, HarnessConfig};
 use crate::loading_loop::{Observers, Ramp, Sample, StopRule};
 use crate::measurements::secant;
 use crate::strain_gauge::{Gauge, region_gauge};
+use crate::trajectory_store::{ReuseRun, StrengthFamily, TrajectoryStore};
 use crate::{
     CurvePoint, Measurements, ProtocolConfig, ProtocolError, Region, RunConfig, Tensor2,
     average_stress,
@@ -160,7 +161,7 @@ pub fn run_tension<L, P>(
     config: &TensionConfig,
 ) -> Result<TensionResult, ProtocolError>
 where
-    L: SavableLaw,
+    L: SavableLaw + 'static,
 {
     run_tension_observed(specimen, law, config, &mut [])
 }
@@ -175,7 +176,48 @@ pub fn run_tension_observed<L, P>(
     observers: &mut Observers<'_, TensionScene<L>>,
 ) -> Result<TensionResult, ProtocolError>
 where
-    L: SavableLaw,
+    L: SavableLaw + 'static,
+{
+    tension(specimen, law, config, observers, None)
+}
+
+/// [`run_tension`] served by `store` (exact trajectory reuse, [`crate::trajectory_store`]):
+/// restarted from the latest snapshot of an earlier run of the same family that the
+/// strengths of `law` admit, and recorded for the next. The result is bitwise the one
+/// [`run_tension`] gives; [`TrajectoryStore::last_run`] tells where it restarted.
+pub fn run_tension_reusing<L, P>(
+    specimen: &Specimen<L::State, P>,
+    law: L,
+    config: &TensionConfig,
+    store: &mut TrajectoryStore,
+) -> Result<TensionResult, ProtocolError>
+where
+    L: StrengthFamily,
+{
+    let key = Harness::family::<_, _, _, _, _, TensionState<L>, TensionSample>(
+        "tension",
+        config,
+        specimen,
+        &law,
+        &(),
+    )?;
+    let mut reuse = ReuseRun::open(store, key, law.strengths())?;
+    tension(specimen, law, config, &mut [], Some(&mut reuse))
+}
+
+/// The scene state a tension run snapshots.
+type TensionState<L> = <TensionScene<L> as crate::harness::SavedScene>::State;
+
+/// The body of the tension runs, served by `reuse` when given.
+fn tension<L, P>(
+    specimen: &Specimen<L::State, P>,
+    law: L,
+    config: &TensionConfig,
+    observers: &mut Observers<'_, TensionScene<L>>,
+    reuse: Option<&mut ReuseRun<'_>>,
+) -> Result<TensionResult, ProtocolError>
+where
+    L: SavableLaw + 'static,
 {
     let (harness, prep) = Harness::open("tension", config, specimen, &law, &())?;
     let run = &config.run;
@@ -221,6 +263,9 @@ where
     let mut scene = run
         .configure(builder, prep.mean_radius, run.damping)?
         .build()?;
+    if reuse.is_some() {
+        ReuseRun::watch(&mut scene);
+    }
 
     let rule = StopRule {
         post_peak_fraction: config.post_peak_fraction,
@@ -238,7 +283,7 @@ where
         set: &mut speed,
         control: None,
     };
-    let mut driven = harness.drive(&mut scene, run, rule, ramp, observers, |s| {
+    let measure = |s: &TensionScene<L>| {
         let p = s.particles();
         let (sigma, _) = average_stress(p, s.contacts(), &section);
         let du = edge_top.mean_displacement(p).y - edge_bottom.mean_displacement(p).y;
@@ -257,7 +302,11 @@ where
                 layer_displacement: layers.profile(p),
             },
         })
-    })?;
+    };
+    let mut driven = match reuse {
+        Some(r) => harness.drive_reusing(&mut scene, run, rule, ramp, observers, r, measure)?,
+        None => harness.drive(&mut scene, run, rule, ramp, observers, measure)?,
+    };
 
     let mut poisson = None;
     if let Some(w) = driven.secant_modulus(config.modulus_window) {

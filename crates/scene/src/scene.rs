@@ -142,9 +142,7 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> Scene<L, W, G, D> {
     /// The decisions noted since witnessing started, the last take or the last restore, and
     /// a fresh start; `None` when not witnessing.
     pub fn take_witness(&mut self) -> Option<StrengthWitness> {
-        self.witness
-            .as_mut()
-            .map(|w| std::mem::take(&mut w.total))
+        self.witness.as_mut().map(|w| std::mem::take(&mut w.total))
     }
 
     /// The contact law.

@@ -687,7 +687,14 @@ mod tests {
                     let total = shear_displacement(&kin, &slow);
                     let d_shear = total - slow.shear_displacement;
                     slow.shear_displacement = total;
-                    let e = joint.respond_elements(kin.thickness, &mut slow, gs, total, d_shear, &mut ());
+                    let e = joint.respond_elements(
+                        kin.thickness,
+                        &mut slow,
+                        gs,
+                        total,
+                        d_shear,
+                        &mut (),
+                    );
                     if was_intact && r.events.is_empty() {
                         fast_taken += 1;
                     }

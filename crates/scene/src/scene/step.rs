@@ -323,8 +323,16 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> Scene<L, W, G, D> {
                     active,
                 };
                 let unused = &mut StrengthWitness::default();
-                match advance_contact::<_, false>(law, &kin, || kin, dense, slot, range, sums, unused)
-                {
+                match advance_contact::<_, false>(
+                    law,
+                    &kin,
+                    || kin,
+                    dense,
+                    slot,
+                    range,
+                    sums,
+                    unused,
+                ) {
                     Outcome::Kept => {
                         changed |= !active;
                         *flag = PairFlag::ACTIVE;

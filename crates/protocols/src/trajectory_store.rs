@@ -1,0 +1,429 @@
+//! Exact reuse of a run's trajectory by a run under other bond strengths (issue 27, point 2).
+//!
+//! Runs of a calibration differ only in the strengths (σ_t, c, φ) of the same specimen, test
+//! and settings. The strengths enter a run only through the comparisons a
+//! [`StrengthWitness`] records (the flat joint's screen, its break tests and their mode). A
+//! run A records, for every interval of `every_steps` loading steps, the witness of its
+//! decisions and, at the interval's end, a snapshot of the scene and the loading progress (the
+//! same pair a checkpoint holds). A later run B restarts from the last snapshot before which
+//! every interval, and the stage before loading, is admitted by B's strengths
+//! ([`StrengthWitness::admits`]): up to there, every decision B would take is the one A took,
+//! on the same state, so B's state is A's bit for bit, and restoring A's snapshot into B's
+//! scene (built with B's law) and stepping on is B's run from scratch. The check is sound
+//! only, so a B it refuses just recomputes more.
+//!
+//! B's trajectory is recorded in turn: its intervals before the restart are A's (A's witnesses
+//! stay valid: they were taken under A's strengths and are checked as such), the rest its own.
+//! The store keeps the last few trajectories and restarts from the one that saves the most.
+//!
+//! A store serves one family: the same protocol, configuration (checkpoint and thread
+//! settings aside), specimen, wall law, and contact law up to its strengths
+//! ([`StrengthFamily::without_strengths`]). A run of another family is refused
+//! ([`ReuseError::OtherFamily`]).
+
+use std::any::Any;
+use std::sync::Arc;
+
+use mesodem_contact::{FlatJoint, FlatJointedMaterial, JointStrengths, StrengthWitness};
+use mesodem_scene::SceneParts;
+
+use crate::ProtocolError;
+use crate::checkpoint::{LoadingProgress, SavableLaw, fnv1a64};
+use crate::harness::SavedScene;
+
+/// A contact law whose runs a [`TrajectoryStore`] can reuse: its strengths, and the law
+/// without them that every member of its family shares. Its update must note each
+/// strength-dependent decision in [`mesodem_contact::ContactLaw::respond_witnessed`].
+pub trait StrengthFamily: SavableLaw + 'static {
+    /// The strengths as the update compares them.
+    fn strengths(&self) -> JointStrengths;
+    /// The law with its strengths set to zero.
+    #[must_use]
+    fn without_strengths(&self) -> Self;
+}
+
+impl<const N: usize> StrengthFamily for FlatJoint<N> {
+    fn strengths(&self) -> JointStrengths {
+        FlatJoint::strengths(self)
+    }
+    fn without_strengths(&self) -> Self {
+        FlatJoint::without_strengths(self)
+    }
+}
+
+impl<const N: usize> StrengthFamily for FlatJointedMaterial<N> {
+    fn strengths(&self) -> JointStrengths {
+        FlatJointedMaterial::strengths(self)
+    }
+    fn without_strengths(&self) -> Self {
+        FlatJointedMaterial::without_strengths(self)
+    }
+}
+
+/// Invalid use of a [`TrajectoryStore`].
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[non_exhaustive]
+pub enum ReuseError {
+    /// The run is not of the family the store serves.
+    #[error(
+        "the trajectory store serves another run family (fingerprint {expected:#018x}, this run {found:#018x}): only the strengths may differ"
+    )]
+    OtherFamily {
+        /// The store's family.
+        expected: u64,
+        /// This run's.
+        found: u64,
+    },
+    /// A snapshot cadence of zero steps, or a store of no trajectories.
+    #[error("trajectory store: {what} must be at least 1")]
+    Empty {
+        /// `"every_steps"` or `"trajectories"`.
+        what: &'static str,
+    },
+    /// The run's family could not be serialised for its fingerprint.
+    #[error("cannot fingerprint the run family: {message}")]
+    Fingerprint {
+        /// The serialiser's message.
+        message: String,
+    },
+    /// The scene was not witnessing its decisions when the run asked for them.
+    #[error("the scene does not witness its strength-dependent decisions")]
+    NotWitnessed,
+}
+
+/// The decisions of one interval of a run and the strengths they were taken under.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Interval {
+    under: JointStrengths,
+    witness: StrengthWitness,
+}
+
+impl Interval {
+    fn admits(&self, b: &JointStrengths) -> bool {
+        self.witness.admits(&self.under, b)
+    }
+}
+
+/// A snapshot after loading step `step`, with the decisions since the previous one.
+struct Stop {
+    step: u64,
+    interval: Interval,
+    /// The scene state and loading progress, `(S::State, LoadingProgress<X>)`.
+    snapshot: Arc<dyn Any + Send + Sync>,
+}
+
+/// One recorded run: the decisions before loading and its snapshots in step order.
+struct Trajectory {
+    before_loading: Interval,
+    stops: Vec<Arc<Stop>>,
+}
+
+/// What the store did for one run: where it restarted and how long the run was.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct RunReuse {
+    /// Loading step the run restarted after (0: from the start).
+    pub restart_step: u64,
+    /// Loading steps of the run.
+    pub loading_steps: u64,
+}
+
+/// Totals over the runs a store served: loading steps run and not recomputed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct ReuseTotals {
+    /// Runs served.
+    pub runs: u64,
+    /// Loading steps of all runs.
+    pub loading_steps: u64,
+    /// Loading steps taken from an earlier run instead of recomputed.
+    pub reused_steps: u64,
+}
+
+impl ReuseTotals {
+    /// Reused steps over all steps (0 without steps).
+    #[must_use]
+    pub fn fraction_saved(&self) -> f64 {
+        if self.loading_steps == 0 {
+            0.0
+        } else {
+            self.reused_steps as f64 / self.loading_steps as f64
+        }
+    }
+
+    /// The sum of two totals.
+    #[must_use]
+    pub fn plus(&self, o: &Self) -> Self {
+        Self {
+            runs: self.runs + o.runs,
+            loading_steps: self.loading_steps + o.loading_steps,
+            reused_steps: self.reused_steps + o.reused_steps,
+        }
+    }
+}
+
+/// Snapshots and witnesses of earlier runs of one family, in memory (module docs).
+pub struct TrajectoryStore {
+    every_steps: u64,
+    capacity: usize,
+    family: Option<u64>,
+    trajectories: Vec<Trajectory>,
+    last: Option<RunReuse>,
+    totals: ReuseTotals,
+}
+
+impl std::fmt::Debug for TrajectoryStore {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("TrajectoryStore")
+            .field("every_steps", &self.every_steps)
+            .field("capacity", &self.capacity)
+            .field("family", &self.family)
+            .field("trajectories", &self.trajectories.len())
+            .field("last", &self.last)
+            .field("totals", &self.totals)
+            .finish()
+    }
+}
+
+impl TrajectoryStore {
+    /// A store snapshotting every `every_steps` loading steps and keeping the last
+    /// `trajectories` runs (their snapshots shared where one run restarted from another).
+    pub fn new(every_steps: u64, trajectories: usize) -> Result<Self, ReuseError> {
+        if every_steps == 0 {
+            return Err(ReuseError::Empty {
+                what: "every_steps",
+            });
+        }
+        if trajectories == 0 {
+            return Err(ReuseError::Empty {
+                what: "trajectories",
+            });
+        }
+        Ok(Self {
+            every_steps,
+            capacity: trajectories,
+            family: None,
+            trajectories: Vec::new(),
+            last: None,
+            totals: ReuseTotals::default(),
+        })
+    }
+
+    /// The snapshot cadence in loading steps.
+    #[must_use]
+    pub fn every_steps(&self) -> u64 {
+        self.every_steps
+    }
+
+    /// What the store did for the last run it served.
+    #[must_use]
+    pub fn last_run(&self) -> Option<RunReuse> {
+        self.last
+    }
+
+    /// Totals over every run served.
+    #[must_use]
+    pub fn totals(&self) -> ReuseTotals {
+        self.totals
+    }
+
+    /// Forgets every trajectory and the family (the totals stay).
+    pub fn clear(&mut self) {
+        self.family = None;
+        self.trajectories.clear();
+    }
+
+    /// The run of family `key` under `strengths` is starting: checks the family.
+    fn open(&mut self, key: u64) -> Result<(), ReuseError> {
+        match self.family {
+            Some(k) if k != key => Err(ReuseError::OtherFamily {
+                expected: k,
+                found: key,
+            }),
+            _ => {
+                self.family = Some(key);
+                Ok(())
+            }
+        }
+    }
+
+    /// The latest stop that every interval up to it, and the stage before loading, admit
+    /// for `b`, over all trajectories: (trajectory, stops kept).
+    fn restart_for(&self, b: &JointStrengths) -> Option<(usize, usize)> {
+        let mut best: Option<(usize, usize, u64)> = None;
+        for (t, tr) in self.trajectories.iter().enumerate().rev() {
+            if !tr.before_loading.admits(b) {
+                continue;
+            }
+            let kept = tr.stops.iter().take_while(|s| s.interval.admits(b)).count();
+            if kept == 0 {
+                continue;
+            }
+            let step = tr.stops[kept - 1].step;
+            if best.is_none_or(|(_, _, s)| step > s) {
+                best = Some((t, kept, step));
+            }
+        }
+        best.map(|(t, k, _)| (t, k))
+    }
+}
+
+/// The fingerprint of a run family: `protocol` and `identity` (configuration without
+/// checkpoint and threads, specimen, the law without strengths, the wall law), in postcard.
+pub(crate) fn family_key<I: serde::Serialize>(
+    protocol: &'static str,
+    identity: &I,
+) -> Result<u64, ProtocolError> {
+    let bytes = postcard::to_stdvec(&(protocol, identity)).map_err(|e| {
+        ProtocolError::Reuse(ReuseError::Fingerprint {
+            message: e.to_string(),
+        })
+    })?;
+    Ok(fnv1a64(&bytes))
+}
+
+/// One run served by a store: restart on entry, snapshots during loading, totals at the end.
+pub(crate) struct ReuseRun<'s> {
+    store: &'s mut TrajectoryStore,
+    strengths: JointStrengths,
+    /// Index of this run's trajectory in the store, once loading started.
+    recording: Option<usize>,
+    restart_step: u64,
+}
+
+impl<'s> ReuseRun<'s> {
+    /// The run of family `key` under `strengths`.
+    pub fn open(
+        store: &'s mut TrajectoryStore,
+        key: u64,
+        strengths: JointStrengths,
+    ) -> Result<Self, ProtocolError> {
+        store.open(key).map_err(ProtocolError::Reuse)?;
+        Ok(Self {
+            store,
+            strengths,
+            recording: None,
+            restart_step: 0,
+        })
+    }
+
+    /// Starts witnessing on a scene just built (before it takes any step).
+    pub fn watch<S: SceneParts>(scene: &mut S) {
+        scene.scene_mut().witness_strengths(true);
+    }
+
+    /// At the start of loading: the decisions before loading are taken from `scene`; then,
+    /// when `restart` and an earlier trajectory admits this run's strengths, the latest
+    /// admitted snapshot is restored into `scene` and its progress returned (the loading
+    /// loop continues from it, [`crate::loading_loop`]). `restart` is false when the run
+    /// resumes from a checkpoint file or has observers (which must see every step).
+    pub fn start<S, X>(
+        &mut self,
+        scene: &mut S,
+        restart: bool,
+    ) -> Result<Option<LoadingProgress<X>>, ProtocolError>
+    where
+        S: SavedScene<State: Clone + Send + Sync + 'static>,
+        X: Clone + Send + Sync + 'static,
+    {
+        let witness = scene
+            .scene_mut()
+            .take_witness()
+            .ok_or(ProtocolError::Reuse(ReuseError::NotWitnessed))?;
+        let before_loading = Interval {
+            under: self.strengths,
+            witness,
+        };
+        let mut stops = Vec::new();
+        let mut progress = None;
+        if restart {
+            if let Some((t, kept)) = self.store.restart_for(&self.strengths) {
+                let from = &self.store.trajectories[t].stops[..kept];
+                let last = &from[kept - 1];
+                if let Some((state, p)) = last
+                    .snapshot
+                    .downcast_ref::<(S::State, LoadingProgress<X>)>()
+                {
+                    scene.restore_saved(state.clone())?;
+                    progress = Some(p.clone());
+                    self.restart_step = last.step;
+                    stops = from.to_vec();
+                }
+            }
+        }
+        if self.store.trajectories.len() == self.store.capacity {
+            self.store.trajectories.remove(0);
+        }
+        self.store.trajectories.push(Trajectory {
+            before_loading,
+            stops,
+        });
+        self.recording = Some(self.store.trajectories.len() - 1);
+        Ok(progress)
+    }
+
+    /// A run that resumes from a checkpoint file: not recorded (its earlier decisions are
+    /// unknown), nothing reused.
+    pub fn skip(&mut self) {
+        self.recording = None;
+    }
+}
+
+/// What the loading loop tells a recording run: after every loading step `k` that does not
+/// end it, and once at the end with the steps run.
+pub(crate) trait Recorder<S, X> {
+    /// After loading step `k` (the progress sampled).
+    fn after_step(
+        &mut self,
+        k: u64,
+        scene: &mut S,
+        progress: &LoadingProgress<X>,
+    ) -> Result<(), ProtocolError>;
+    /// At the end of loading, after `steps` loading steps.
+    fn finish(&mut self, steps: u64);
+}
+
+impl<S, X> Recorder<S, X> for ReuseRun<'_>
+where
+    S: SavedScene<State: Clone + Send + Sync + 'static>,
+    X: Clone + Send + Sync + 'static,
+{
+    fn after_step(
+        &mut self,
+        k: u64,
+        scene: &mut S,
+        progress: &LoadingProgress<X>,
+    ) -> Result<(), ProtocolError> {
+        let Some(t) = self.recording else {
+            return Ok(());
+        };
+        if k == 0 || !k.is_multiple_of(self.store.every_steps) {
+            return Ok(());
+        }
+        let witness = scene
+            .scene_mut()
+            .take_witness()
+            .ok_or(ProtocolError::Reuse(ReuseError::NotWitnessed))?;
+        let snapshot: Arc<dyn Any + Send + Sync> =
+            Arc::new((scene.saved_state(), progress.clone()));
+        self.store.trajectories[t].stops.push(Arc::new(Stop {
+            step: k,
+            interval: Interval {
+                under: self.strengths,
+                witness,
+            },
+            snapshot,
+        }));
+        Ok(())
+    }
+
+    fn finish(&mut self, steps: u64) {
+        let run = RunReuse {
+            restart_step: self.restart_step,
+            loading_steps: steps,
+        };
+        self.store.last = Some(run);
+        let t = &mut self.store.totals;
+        t.runs += 1;
+        t.loading_steps += steps;
+        t.reused_steps += self.restart_step;
+    }
+}
