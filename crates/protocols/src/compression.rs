@@ -30,6 +30,7 @@ use crate::measurements::secant;
 use crate::post_peak_energy::PostPeakEnergy;
 use crate::servo_control::{PlatenControl, Servo, ServoPoint, ServoReport, ServoRig, check_rig};
 use crate::strain_gauge::{Gauge, region_gauge};
+use crate::trajectory_store::{Recorder, ReuseRun, StrengthFamily, TrajectoryStore};
 use crate::{
     CurvePoint, Measurements, ProtocolConfig, ProtocolError, Region, RunConfig, Tensor2,
     average_stress,
@@ -177,8 +178,8 @@ pub fn run_compression<L, WL, P>(
     config: &CompressionConfig,
 ) -> Result<CompressionResult, ProtocolError>
 where
-    L: SavableLaw,
-    WL: SavableLaw,
+    L: SavableLaw + 'static,
+    WL: SavableLaw + 'static,
 {
     run_compression_observed(specimen, law, wall_law, config, &mut [])
 }
@@ -194,8 +195,51 @@ pub fn run_compression_observed<L, WL, P>(
     observers: &mut Observers<'_, CompressionScene<L, WL>>,
 ) -> Result<CompressionResult, ProtocolError>
 where
-    L: SavableLaw,
-    WL: SavableLaw,
+    L: SavableLaw + 'static,
+    WL: SavableLaw + 'static,
+{
+    compression(specimen, law, wall_law, config, observers, None)
+}
+
+/// [`run_compression`] served by `store` (exact trajectory reuse,
+/// [`crate::trajectory_store`]): restarted from the latest snapshot of an earlier run of the
+/// same family that the strengths of `law` admit, and recorded for the next. The result is
+/// bitwise the one [`run_compression`] gives.
+pub fn run_compression_reusing<L, WL, P>(
+    specimen: &Specimen<L::State, P>,
+    law: L,
+    wall_law: WL,
+    config: &CompressionConfig,
+    store: &mut TrajectoryStore,
+) -> Result<CompressionResult, ProtocolError>
+where
+    L: StrengthFamily,
+    WL: SavableLaw + 'static,
+{
+    type State<L, WL> = <CompressionScene<L, WL> as crate::harness::SavedScene>::State;
+    let key = Harness::family::<_, _, _, _, _, State<L, WL>, CompressionSample>(
+        "compression",
+        config,
+        specimen,
+        &law,
+        &wall_law,
+    )?;
+    let mut reuse = ReuseRun::open(store, key, law.strengths())?;
+    compression(specimen, law, wall_law, config, &mut [], Some(&mut reuse))
+}
+
+/// The body of the compression runs, served by `reuse` when given.
+fn compression<L, WL, P>(
+    specimen: &Specimen<L::State, P>,
+    law: L,
+    wall_law: WL,
+    config: &CompressionConfig,
+    observers: &mut Observers<'_, CompressionScene<L, WL>>,
+    mut reuse: Option<&mut ReuseRun<'_>>,
+) -> Result<CompressionResult, ProtocolError>
+where
+    L: SavableLaw + 'static,
+    WL: SavableLaw + 'static,
 {
     let (harness, prep) = Harness::open("compression", config, specimen, &law, &wall_law)?;
     let run = &config.run;
@@ -245,6 +289,9 @@ where
     let mut scene = run
         .configure(builder, prep.mean_radius, run.damping)?
         .build()?;
+    if reuse.is_some() {
+        ReuseRun::watch(&mut scene);
+    }
 
     let lateral_control = match config.control {
         PlatenControl::Axial => None,
@@ -272,7 +319,17 @@ where
     let lateral = |p: &mesodem_core::Particles| {
         (right_g.mean_displacement(p).x - left_g.mean_displacement(p).x) / w0
     };
-    let resume = harness.resume::<_, CompressionSample>(&mut scene, run.max_steps)?;
+    let resume = match (
+        harness.resume::<_, CompressionSample>(&mut scene, run.max_steps)?,
+        &mut reuse,
+    ) {
+        (Some(p), Some(r)) => {
+            r.skip();
+            Some(p)
+        }
+        (None, Some(r)) => r.start(&mut scene, observers.is_empty())?,
+        (p, None) => p,
+    };
     if let (Some(servo), Some(p)) = (&servo, &resume) {
         // the servo's state is a function of the samples: replay them
         let mut servo = servo.borrow_mut();
@@ -319,7 +376,7 @@ where
         save,
         ramp,
         observers,
-        None,
+        reuse.map(|r| r as &mut dyn Recorder<_, _>),
         |s| {
             let walls = s.walls();
             let (Some(fb), Some(ft)) = (walls.wall(bottom), walls.wall(top)) else {

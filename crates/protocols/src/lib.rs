@@ -37,7 +37,7 @@ pub use checkpoint::{
 };
 pub use compression::{
     CompressionConfig, CompressionResult, CompressionSample, run_compression,
-    run_compression_observed,
+    run_compression_observed, run_compression_reusing,
 };
 pub use crack_opening::CrackOpening;
 pub use error::ProtocolError;

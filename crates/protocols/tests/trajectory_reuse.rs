@@ -139,3 +139,37 @@ fn another_family_and_empty_stores_are_typed_errors() {
         Err(ReuseError::Empty { .. })
     ));
 }
+
+/// Compression breaks joints in shear as well: runs A, B from scratch and B through the
+/// store on a small brittle prism; returns B's reuse after asserting bitwise equality.
+fn reuse_in_compression(a: FlatJointedMaterial, b: FlatJointedMaterial) -> RunReuse {
+    let sp = jittered(&a, 8, 16, 1e-4, false, 21);
+    let cfg = fast_compression(200_000);
+    let mut store = TrajectoryStore::new(200, 4).unwrap();
+    let ra = run_compression_reusing(&sp, a, a.linear, &cfg, &mut store).unwrap();
+    let shear = ra.measurements.breaks.shear;
+    assert!(
+        ra.measurements.finished() && shear > 0,
+        "{shear} shear breaks"
+    );
+    let plain = run_compression(&sp, b, b.linear, &cfg).unwrap();
+    let served = run_compression_reusing(&sp, b, b.linear, &cfg, &mut store).unwrap();
+    assert!(bits(&served) == bits(&plain), "B through the store differs");
+    let r = store.last_run().unwrap();
+    eprintln!(
+        "compression ({shear} shear breaks in A): restart after {} of {} loading steps ({:.0} %)",
+        r.restart_step,
+        r.loading_steps,
+        100.0 * r.restart_step as f64 / r.loading_steps as f64
+    );
+    r
+}
+
+#[test]
+fn compression_weaker_and_stronger_along_c_phi_restart_late_and_match() {
+    let a = law(15e6, 40e6, 0.35);
+    let r = reuse_in_compression(a, law(15e6, 37e6, 0.30));
+    assert!(r.restart_step > 0);
+    let r = reuse_in_compression(a, law(15e6, 43e6, 0.40));
+    assert!(r.restart_step > 0);
+}
