@@ -725,4 +725,65 @@ mod tests {
         // both paths ran
         assert!(fast_taken > 1000, "closed form taken {fast_taken} times");
     }
+
+    /// The witness is sound: whenever the decisions of an update under strengths A admit B,
+    /// B's update from the same state is bitwise A's (response and state), across the
+    /// envelope, for neighbours in σ_t and along (c, φ); and it admits often enough to serve.
+    #[test]
+    fn an_admitted_neighbour_updates_bitwise_alike() {
+        let props = PhaseTable::uniform(ElasticProps::new(30e9, 2.5).unwrap());
+        let (mut admitted, mut total) = (0, 0);
+        for n in [1usize, 2, 5, MAX_ELEMENTS] {
+            for k in 0..120 {
+                let f = f64::from(k) / 120.0;
+                let p = FlatJointParams::new(props, 5e6 + 2e7 * f, 3e7 * (1.0 - f) + 1e6, 0.6, 0.4)
+                    .unwrap()
+                    .with_elements(n)
+                    .unwrap();
+                let a = FlatJoint::new(p).unwrap();
+                let neighbours = [
+                    (1.0, 1.0, 1.0),
+                    (0.999, 1.0, 1.0),
+                    (1.001, 1.0, 1.0),
+                    (1.0, 0.98, 0.95),
+                    (1.0, 1.02, 1.05),
+                    (1.0, 1.0 + 1e-13, 1.0),
+                ];
+                let mut rig = PairRig::new(1e-3, 1.5e-3, 0.0, (Phase::Paste, Phase::Aggregate));
+                let mut st = a.install(&rig.kinematics());
+                let phase = 7.0 * f;
+                for step in 0..60 {
+                    let s = 1e-7 * f64::from(step);
+                    let d = Vec2::new(s * phase.cos(), 0.7 * s * phase.sin());
+                    let kin = rig.step(Vec2::ZERO, -0.3 * s, d, 0.5 * s * (2.0 - f));
+                    let mut wa = StrengthWitness::default();
+                    let mut sa = st;
+                    let ra = a.respond_witnessed(&kin, &mut sa, &mut wa);
+                    assert_eq!(
+                        ra,
+                        a.respond(&kin, &mut st.clone()),
+                        "witnessing changes nothing"
+                    );
+                    for &(ft, fc, fphi) in &neighbours {
+                        let mut q = p;
+                        q.tensile_strength *= ft;
+                        q.cohesion *= fc;
+                        q.friction_angle *= fphi;
+                        let b = FlatJoint::new(q).unwrap();
+                        total += 1;
+                        if wa.admits(&a.strengths(), &b.strengths()) {
+                            admitted += 1;
+                            let mut sb = st;
+                            let rb = b.respond(&kin, &mut sb);
+                            assert_eq!(format!("{ra:?}"), format!("{rb:?}"), "n = {n}, k = {k}");
+                            assert_eq!(format!("{sa:?}"), format!("{sb:?}"));
+                        }
+                    }
+                    st = sa;
+                }
+            }
+        }
+        // most are admitted, and not all: the far side of the envelope is refused
+        assert!(admitted > total / 2 && admitted < total, "{admitted} of {total} admitted");
+    }
 }
