@@ -7,6 +7,9 @@
 //! (`FlatJointedMaterial<N>`): 8 (the default, `MAX_ELEMENTS`) or 2 (the benchmark's N_r, the
 //! smallest state that holds it, 128 bytes a contact instead of 176); the results are bitwise
 //! the same, only the memory traffic differs.
+//! `... -- [particles] [steps] [capacity] witness [reps]` instead times the flat-joint law at
+//! one thread with strength witnessing off and on (`Scene::witness_strengths`), alternating
+//! `reps` times (default 3), to measure what recording the strength-dependent decisions costs.
 //! The `cpu s` column is the CPU time of the process over the timed steps (Linux; from
 //! `/proc/self/stat`, 10 ms resolution): on a shared machine a 1-thread run whose CPU time is
 //! well below its wall time was time-sliced, and CPU time is the better figure.
@@ -65,12 +68,24 @@ fn time_law<L: InstallBond>(
     steps: u64,
     threads: usize,
 ) -> Result<(Timing, u64, usize), Box<dyn std::error::Error>> {
+    time_law_witnessing(law, n, steps, threads, false)
+}
+
+/// [`time_law`] with strength witnessing on or off.
+fn time_law_witnessing<L: InstallBond>(
+    law: L,
+    n: usize,
+    steps: u64,
+    threads: usize,
+    witness: bool,
+) -> Result<(Timing, u64, usize), Box<dyn std::error::Error>> {
     let mut s = Scene::builder(assembly(n), law)
         .skin(1e-4)
         .threads(threads)
         .integrator(IntegratorParams::new().with_damping(0.1)?)
         .build()?;
     s.install_bonds_within(1e-9)?;
+    s.witness_strengths(witness);
     s.run(10, &mut [])?; // warm-up: first contact pass, buffers
     let (t0, c0) = (Instant::now(), cpu_seconds());
     s.run(steps, &mut [])?;
@@ -91,6 +106,10 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     let capacity: usize = args.next().map_or(Ok(8), |a| a.parse())?;
     if capacity != 2 && capacity != 8 {
         return Err(format!("capacity = {capacity}: 2 or 8").into());
+    }
+    if args.next().as_deref() == Some("witness") {
+        let reps: usize = args.next().map_or(Ok(3), |a| a.parse())?;
+        return witness_cost(n, steps, capacity, reps);
     }
     println!(
         "| law | threads | particles | contacts | steps | wall s | cpu s | particle-steps/s | ns/contact-step |"
@@ -127,6 +146,46 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
         "| trivial bonded spring | 1 | {n} | {contacts} | {steps} | {secs:.3} | {cpu:.2} | {ps:.3e} | {ns:.1} |"
     );
     println!("\n{summary}");
+    Ok(())
+}
+
+/// Strength witnessing off and on, alternated `reps` times at one thread.
+fn witness_cost(
+    n: usize,
+    steps: u64,
+    capacity: usize,
+    reps: usize,
+) -> Result<(), Box<dyn std::error::Error>> {
+    println!(
+        "| witness | rep | particles | contacts | steps | wall s | cpu s | particle-steps/s (cpu) |"
+    );
+    println!("|---|---|---|---|---|---|---|---|");
+    let mut best = [f64::MAX; 2];
+    for rep in 0..reps {
+        for witness in [false, true] {
+            let (time, contacts, _) = if capacity == 2 {
+                time_law_witnessing(material()?.resized::<2>()?, n, steps, 1, witness)?
+            } else {
+                time_law_witnessing(material()?, n, steps, 1, witness)?
+            };
+            let ps = n as f64 * steps as f64 / time.cpu.max(1e-9);
+            let w = usize::from(witness);
+            best[w] = best[w].min(time.cpu);
+            println!(
+                "| {} | {rep} | {n} | {contacts} | {steps} | {:.3} | {:.2} | {ps:.3e} |",
+                if witness { "on" } else { "off" },
+                time.wall,
+                time.cpu
+            );
+        }
+    }
+    let ps = |cpu: f64| n as f64 * steps as f64 / cpu;
+    println!(
+        "\nbest of {reps}: off {:.3e}, on {:.3e} particle-steps/s (cpu): witnessing costs {:.1} %",
+        ps(best[0]),
+        ps(best[1]),
+        100.0 * (best[1] / best[0] - 1.0)
+    );
     Ok(())
 }
 
