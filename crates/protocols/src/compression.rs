@@ -204,13 +204,15 @@ where
 /// [`run_compression`] served by `store` (exact trajectory reuse,
 /// [`crate::trajectory_store`]): restarted from the latest snapshot of an earlier run of the
 /// same family that the strengths of `law` admit, and recorded for the next. The result is
-/// bitwise the one [`run_compression`] gives.
+/// bitwise the one [`run_compression`] gives. `observers` as in [`run_compression_observed`]
+/// (a restart is taken only where they miss no step).
 pub fn run_compression_reusing<L, WL, P>(
     specimen: &Specimen<L::State, P>,
     law: L,
     wall_law: WL,
     config: &CompressionConfig,
     store: &mut TrajectoryStore,
+    observers: &mut Observers<'_, CompressionScene<L, WL>>,
 ) -> Result<CompressionResult, ProtocolError>
 where
     L: StrengthFamily,
@@ -225,7 +227,7 @@ where
         &wall_law,
     )?;
     let mut reuse = ReuseRun::open(store, key, law.strengths())?;
-    compression(specimen, law, wall_law, config, &mut [], Some(&mut reuse))
+    compression(specimen, law, wall_law, config, observers, Some(&mut reuse))
 }
 
 /// The body of the compression runs, served by `reuse` when given.
@@ -327,7 +329,7 @@ where
             r.skip();
             Some(p)
         }
-        (None, Some(r)) => r.start(&mut scene, observers.is_empty())?,
+        (None, Some(r)) => r.start(&mut scene, observers)?,
         (p, None) => p,
     };
     if let (Some(servo), Some(p)) = (&servo, &resume) {

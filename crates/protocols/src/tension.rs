@@ -185,11 +185,14 @@ where
 /// restarted from the latest snapshot of an earlier run of the same family that the
 /// strengths of `law` admit, and recorded for the next. The result is bitwise the one
 /// [`run_tension`] gives; [`TrajectoryStore::last_run`] tells where it restarted.
+/// `observers` as in [`run_tension_observed`] (a restart is taken only where they miss no
+/// step).
 pub fn run_tension_reusing<L, P>(
     specimen: &Specimen<L::State, P>,
     law: L,
     config: &TensionConfig,
     store: &mut TrajectoryStore,
+    observers: &mut Observers<'_, TensionScene<L>>,
 ) -> Result<TensionResult, ProtocolError>
 where
     L: StrengthFamily,
@@ -202,7 +205,7 @@ where
         &(),
     )?;
     let mut reuse = ReuseRun::open(store, key, law.strengths())?;
-    tension(specimen, law, config, &mut [], Some(&mut reuse))
+    tension(specimen, law, config, observers, Some(&mut reuse))
 }
 
 /// The scene state a tension run snapshots.

@@ -30,6 +30,7 @@ use mesodem_scene::SceneParts;
 use crate::ProtocolError;
 use crate::checkpoint::{LoadingProgress, SavableLaw, fnv1a64};
 use crate::harness::SavedScene;
+use crate::loading_loop::Observers;
 
 /// A contact law whose runs a [`TrajectoryStore`] can reuse: its strengths, and the law
 /// without them that every member of its family shares. Its update must note each
@@ -311,14 +312,16 @@ impl<'s> ReuseRun<'s> {
     }
 
     /// At the start of loading: the decisions before loading are taken from `scene`; then,
-    /// when `restart` and an earlier trajectory admits this run's strengths, the latest
-    /// admitted snapshot is restored into `scene` and its progress returned (the loading
-    /// loop continues from it, [`crate::loading_loop`]). `restart` is false when the run
-    /// resumes from a checkpoint file or has observers (which must see every step).
+    /// when an earlier trajectory admits this run's strengths, the latest admitted snapshot
+    /// is restored into `scene` and its progress returned (the loading loop continues from
+    /// it, [`crate::loading_loop`]). The `observers` must see every loading step that is a
+    /// multiple of their period: the restart is taken only when none falls at or before the
+    /// snapshot but step 0, which they are shown here, on the scene as loading starts (as
+    /// the loading loop would show it: its ledger reset).
     pub fn start<S, X>(
         &mut self,
         scene: &mut S,
-        restart: bool,
+        observers: &mut Observers<'_, S>,
     ) -> Result<Option<LoadingProgress<X>>, ProtocolError>
     where
         S: SavedScene<State: Clone + Send + Sync + 'static>,
@@ -334,19 +337,30 @@ impl<'s> ReuseRun<'s> {
         };
         let mut stops = Vec::new();
         let mut progress = None;
-        if restart {
-            if let Some((t, kept)) = self.store.restart_for(&self.strengths) {
-                let from = &self.store.trajectories[t].stops[..kept];
-                let last = &from[kept - 1];
-                if let Some((state, p)) = last
-                    .snapshot
-                    .downcast_ref::<(S::State, LoadingProgress<X>)>()
-                {
-                    scene.restore_saved(state.clone())?;
-                    progress = Some(p.clone());
-                    self.restart_step = last.step;
-                    stops = from.to_vec();
+        if let Some((t, kept)) = self.store.restart_for(&self.strengths) {
+            let from = &self.store.trajectories[t].stops[..kept];
+            let last = &from[kept - 1];
+            let seen = observers.iter().all(|o| o.every().max(1) > last.step);
+            if let (true, Some((state, p))) = (
+                seen,
+                last.snapshot
+                    .downcast_ref::<(S::State, LoadingProgress<X>)>(),
+            ) {
+                if !observers.is_empty() {
+                    scene.scene_mut().reset_ledger();
+                    for o in observers.iter_mut() {
+                        o.observe(scene).map_err(|e| {
+                            ProtocolError::Scene(mesodem_scene::SceneError::Observer {
+                                step: 0,
+                                message: e.to_string(),
+                            })
+                        })?;
+                    }
                 }
+                scene.restore_saved(state.clone())?;
+                progress = Some(p.clone());
+                self.restart_step = last.step;
+                stops = from.to_vec();
             }
         }
         if self.store.trajectories.len() == self.store.capacity {

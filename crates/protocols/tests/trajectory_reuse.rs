@@ -37,11 +37,11 @@ fn reuse(a: FlatJointedMaterial, b: FlatJointedMaterial) -> RunReuse {
     let sp = jittered(&a, 8, 16, 1e-4, false, 4);
     let cfg = config(1);
     let mut store = TrajectoryStore::new(200, 4).unwrap();
-    let ra = run_tension_reusing(&sp, a, &cfg, &mut store).unwrap();
+    let ra = run_tension_reusing(&sp, a, &cfg, &mut store, &mut []).unwrap();
     assert!(ra.measurements.finished() && !ra.measurements.cracks.is_empty());
     assert_eq!(store.last_run().unwrap().restart_step, 0);
     let plain = run_tension(&sp, b, &cfg).unwrap();
-    let served = run_tension_reusing(&sp, b, &cfg, &mut store).unwrap();
+    let served = run_tension_reusing(&sp, b, &cfg, &mut store, &mut []).unwrap();
     assert!(bits(&served) == bits(&plain), "B through the store differs");
     let r = store.last_run().unwrap();
     eprintln!(
@@ -91,14 +91,14 @@ fn recording_changes_no_result_and_threads_do_not_matter() {
     let sp = jittered(&a, 8, 16, 1e-4, false, 4);
     let mut store = TrajectoryStore::new(200, 2).unwrap();
     let plain = run_tension(&sp, a, &config(1)).unwrap();
-    let recorded = run_tension_reusing(&sp, a, &config(2), &mut store).unwrap();
+    let recorded = run_tension_reusing(&sp, a, &config(2), &mut store, &mut []).unwrap();
     let mut r2 = recorded.clone();
     r2.config.run.threads = 1;
     assert!(bits(&r2) == bits(&plain));
     // a bisection-like chain: each run is served by the ones before it
     for s in [14e6, 14.5e6, 14.2e6] {
         let b = law(s, 40e6, 0.35);
-        let served = run_tension_reusing(&sp, b, &config(2), &mut store).unwrap();
+        let served = run_tension_reusing(&sp, b, &config(2), &mut store, &mut []).unwrap();
         let mut served = served.clone();
         served.config.run.threads = 1;
         assert!(bits(&served) == bits(&run_tension(&sp, b, &config(1)).unwrap()));
@@ -125,8 +125,8 @@ fn another_family_and_empty_stores_are_typed_errors() {
     cfg.max_strain = None;
     let mut store = TrajectoryStore::new(20, 1).unwrap();
     // capped runs are fine for the store: only the family matters here
-    let _ = run_tension_reusing(&sp, a, &cfg, &mut store);
-    match run_tension_reusing(&other, a, &cfg, &mut store) {
+    let _ = run_tension_reusing(&sp, a, &cfg, &mut store, &mut []);
+    match run_tension_reusing(&other, a, &cfg, &mut store, &mut []) {
         Err(ProtocolError::Reuse(ReuseError::OtherFamily { .. })) => {}
         r => panic!("expected OtherFamily, got {r:?}"),
     }
@@ -146,14 +146,14 @@ fn reuse_in_compression(a: FlatJointedMaterial, b: FlatJointedMaterial) -> RunRe
     let sp = jittered(&a, 8, 16, 1e-4, false, 21);
     let cfg = fast_compression(200_000);
     let mut store = TrajectoryStore::new(200, 4).unwrap();
-    let ra = run_compression_reusing(&sp, a, a.linear, &cfg, &mut store).unwrap();
+    let ra = run_compression_reusing(&sp, a, a.linear, &cfg, &mut store, &mut []).unwrap();
     let shear = ra.measurements.breaks.shear;
     assert!(
         ra.measurements.finished() && shear > 0,
         "{shear} shear breaks"
     );
     let plain = run_compression(&sp, b, b.linear, &cfg).unwrap();
-    let served = run_compression_reusing(&sp, b, b.linear, &cfg, &mut store).unwrap();
+    let served = run_compression_reusing(&sp, b, b.linear, &cfg, &mut store, &mut []).unwrap();
     assert!(bits(&served) == bits(&plain), "B through the store differs");
     let r = store.last_run().unwrap();
     eprintln!(
@@ -172,4 +172,64 @@ fn compression_weaker_and_stronger_along_c_phi_restart_late_and_match() {
     assert!(r.restart_step > 0);
     let r = reuse_in_compression(a, law(15e6, 43e6, 0.40));
     assert!(r.restart_step > 0);
+}
+
+/// Keeps the positions at loading step 0 and the step count at the end, observing every
+/// `every` steps (counted).
+struct Ends {
+    every: u64,
+    seen: u64,
+    start: Vec<mesodem_core::Vec2>,
+    end: u64,
+}
+
+impl<S: mesodem_scene::SceneParts> mesodem_scene::Observer<S> for Ends {
+    fn every(&self) -> u64 {
+        self.every
+    }
+    fn observe(&mut self, scene: &S) -> Result<(), mesodem_scene::ObserverError> {
+        if self.start.is_empty() {
+            self.start = scene.scene().particles().position.clone();
+        }
+        self.seen += 1;
+        Ok(())
+    }
+    fn finish(&mut self, scene: &S) -> Result<(), mesodem_scene::ObserverError> {
+        self.end = scene.scene().step_count();
+        Ok(())
+    }
+}
+
+/// An observer of loading step 0 and the end only is shown both on a restarted run, as on
+/// the run from scratch; one that watches every 100 steps keeps the run from restarting.
+#[test]
+fn observers_see_what_they_would_have_seen() {
+    let a = law(15e6, 40e6, 0.35);
+    let b = law(14e6, 40e6, 0.35);
+    let sp = jittered(&a, 8, 16, 1e-4, false, 4);
+    let cfg = config(1);
+    let mut store = TrajectoryStore::new(200, 4).unwrap();
+    run_tension_reusing(&sp, a, &cfg, &mut store, &mut []).unwrap();
+    let ends = |every| Ends {
+        every,
+        seen: 0,
+        start: Vec::new(),
+        end: 0,
+    };
+    for every in [u64::MAX, 100] {
+        let (mut plain_obs, mut served_obs) = (ends(every), ends(every));
+        let plain = run_tension_observed(&sp, b, &cfg, &mut [&mut plain_obs]).unwrap();
+        let served = run_tension_reusing(&sp, b, &cfg, &mut store, &mut [&mut served_obs]).unwrap();
+        assert!(bits(&served) == bits(&plain));
+        let restart = store.last_run().unwrap().restart_step;
+        if every == u64::MAX {
+            assert!(restart > 0);
+            assert_eq!(served_obs.seen, 1);
+            assert!(bits(&served_obs.start) == bits(&plain_obs.start));
+        } else {
+            assert_eq!(restart, 0);
+            assert_eq!(served_obs.seen, plain_obs.seen);
+        }
+        assert_eq!(served_obs.end, plain_obs.end);
+    }
 }
