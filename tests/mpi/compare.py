@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Compares two summary.json files record for record, apart from what a run's placement and
 timing change: the run metadata (command line, threads, ranks, total wall time) and every
-wall-time field (`wall_seconds`, `seconds`, `genesis_seconds`, `particle_steps_per_second`).
+wall-time field (`wall_seconds`, `seconds`, `genesis_seconds`, `particle_steps_per_second`)
+and the trajectory-reuse counts (`trajectory_reuse`).
 
 Numbers are compared as the exact decimal text that serde_json wrote (shortest round-trip
 form, so equal text is equal bits). Exit status 0 when they match, 1 with the first
@@ -13,7 +14,14 @@ Usage: compare.py A/summary.json B/summary.json
 import json
 import sys
 
-TIMING_KEYS = {"wall_seconds", "seconds", "genesis_seconds", "particle_steps_per_second"}
+TIMING_KEYS = {
+    "wall_seconds",
+    "seconds",
+    "genesis_seconds",
+    "particle_steps_per_second",
+    # which runs a process made and reused, not a result
+    "trajectory_reuse",
+}
 
 
 def strip(node, path="$"):

@@ -9,9 +9,10 @@ use mesodem_packing::presets::PASTE_MEDIAN;
 use mesodem_packing::{GeneratedSpecimen, GenesisRecord, Specimen, SpecimenContact};
 pub use mesodem_protocols::Protocol;
 use mesodem_protocols::{
-    BrazilianConfig, CompressionConfig, FlexureConfig, ForceSegment, Measurements, StopReason,
-    TensionConfig, run_brazilian_observed, run_compression_observed, run_flexure_observed,
-    run_tension_observed,
+    BrazilianConfig, CompressionConfig, FlexureConfig, ForceSegment, Measurements, ProtocolError,
+    ReuseError, StopReason, TensionConfig, TrajectoryStore, run_brazilian_observed,
+    run_compression_observed, run_compression_reusing, run_flexure_observed, run_tension_observed,
+    run_tension_reusing,
 };
 use mesodem_scene::{Crack, Observer};
 use mesodem_study::{ErrorBands, ExpectedError, Setting};
@@ -20,6 +21,7 @@ use serde::{Deserialize, Serialize};
 use crate::error::{CalibrationError, Result};
 use crate::recorder::{FrameRecorder, LastParticles, RecordedFrames};
 use crate::specimens::{SpecimenScale, Strengths, material, wall_law};
+use crate::stage_reuse::StageStores;
 
 /// Protocol settings of the pipeline.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -134,6 +136,9 @@ pub struct RunContext<'a> {
     /// VTK frames kept in memory by every run made here ([`run_protocol_with_frames`]), so
     /// the accepted runs' series need no replay; 0: none.
     pub frames: u64,
+    /// The stages' trajectory stores ([`crate::stage_reuse`]); `None`: every run from
+    /// scratch. Runs that keep frames are not served (their recorder watches every step).
+    pub reuse: Option<&'a StageStores>,
 }
 
 impl<'a> RunContext<'a> {
@@ -148,6 +153,7 @@ impl<'a> RunContext<'a> {
             progress,
             ledger: None,
             frames: 0,
+            reuse: None,
         }
     }
 
@@ -159,8 +165,9 @@ impl<'a> RunContext<'a> {
         specimen: &GeneratedSpecimen,
         s: &Strengths,
     ) -> Result<RunOutcome> {
-        let make = |settings: &ProtocolSettings, frames| {
-            run_protocol_with_frames(protocol, specimen, s, settings, frames)
+        let make = |settings: &ProtocolSettings, frames| match (self.reuse, frames) {
+            (Some(stores), 0) => run_protocol_reusing(protocol, specimen, s, settings, stores),
+            _ => run_protocol_with_frames(protocol, specimen, s, settings, frames),
         };
         match self.ledger {
             // a run continued from its checkpoint has no frames before it: its series is a
@@ -345,6 +352,50 @@ pub fn run_protocol_recorded(
     settings: &ProtocolSettings,
     recorder: Option<&mut FrameRecorder>,
 ) -> Result<RunOutcome> {
+    run_protocol_in(protocol, specimen, s, settings, recorder, None)
+}
+
+/// [`run_protocol`] served by the store of `protocol` in `stores` ([`crate::stage_reuse`]):
+/// the same outcome, bit for bit, with the loading steps it reused counted there. Compression
+/// and tension runs are served; flexure and Brazilian runs are made from scratch and counted.
+pub fn run_protocol_reusing(
+    protocol: Protocol,
+    specimen: &GeneratedSpecimen,
+    s: &Strengths,
+    settings: &ProtocolSettings,
+    stores: &StageStores,
+) -> Result<RunOutcome> {
+    let mut store = stores.take(protocol);
+    let mut o = run_protocol_in(protocol, specimen, s, settings, None, store.as_mut());
+    if let (
+        Err(CalibrationError::Protocol(ProtocolError::Reuse(ReuseError::OtherFamily { .. }))),
+        Some(st),
+    ) = (&o, store.as_mut())
+    {
+        // another specimen or rig for this protocol (refused before any step): start over
+        st.clear();
+        o = run_protocol_in(protocol, specimen, s, settings, None, Some(st));
+    }
+    let reused = store
+        .as_mut()
+        .and_then(TrajectoryStore::take_last_run)
+        .map_or(0, |r| r.restart_step);
+    match &o {
+        Ok(out) => stores.finish(protocol, store, Some((out.record.steps, reused))),
+        Err(_) => stores.finish(protocol, store, None),
+    }
+    o
+}
+
+/// The body of the protocol runs: `recorder` on the loading stage, served by `store`.
+fn run_protocol_in(
+    protocol: Protocol,
+    specimen: &GeneratedSpecimen,
+    s: &Strengths,
+    settings: &ProtocolSettings,
+    recorder: Option<&mut FrameRecorder>,
+    store: Option<&mut TrajectoryStore>,
+) -> Result<RunOutcome> {
     let mut ends = LastParticles::default();
     let base: &FlatJointedMaterial = &specimen.provenance.law;
     let law = material(base, s, settings.joint_friction)?;
@@ -369,8 +420,8 @@ pub fn run_protocol_recorded(
         started: t,
     };
     let mut o = match lean_scene(body, &law) {
-        Some((law, body)) => run.on(&body, law, &mut ends, recorder),
-        None => run.on(body, law, &mut ends, recorder),
+        Some((law, body)) => run.on(&body, law, &mut ends, recorder, store),
+        None => run.on(body, law, &mut ends, recorder, store),
     }?;
     o.record.expected_error = expected;
     o.particles_final = ends.last.unwrap_or_else(|| specimen.particles.clone());
@@ -431,6 +482,7 @@ impl ProtocolRun<'_> {
         law: FlatJointedMaterial<N>,
         ends: &mut LastParticles,
         recorder: Option<&mut FrameRecorder>,
+        store: Option<&mut TrajectoryStore>,
     ) -> Result<RunOutcome> {
         let (protocol, settings, base, s) =
             (self.protocol, self.settings, self.base, &self.strengths);
@@ -451,8 +503,11 @@ impl ProtocolRun<'_> {
             Protocol::Compression => {
                 let walls = wall_law(base, settings.platen_friction)?;
                 let mut obs = observers(ends, recorder);
-                let r =
-                    run_compression_observed(body, law, walls, &settings.compression, &mut obs)?;
+                let cfg = &settings.compression;
+                let r = match store {
+                    Some(st) => run_compression_reusing(body, law, walls, cfg, st, &mut obs)?,
+                    None => run_compression_observed(body, law, walls, cfg, &mut obs)?,
+                };
                 finish(r.measurements, &r.curve, 0).map(|mut o| {
                     o.record.region_modulus = r.region_modulus;
                     o.record.poisson_ratio = r.poisson_ratio;
@@ -461,7 +516,11 @@ impl ProtocolRun<'_> {
             }
             Protocol::Tension => {
                 let mut obs = observers(ends, recorder);
-                let r = run_tension_observed(body, law, &settings.tension, &mut obs)?;
+                let cfg = &settings.tension;
+                let r = match store {
+                    Some(st) => run_tension_reusing(body, law, cfg, st, &mut obs)?,
+                    None => run_tension_observed(body, law, cfg, &mut obs)?,
+                };
                 finish(r.measurements, &r.curve, 0)
             }
             Protocol::Brazilian => {

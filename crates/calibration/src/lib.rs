@@ -28,6 +28,7 @@ pub mod resume;
 pub mod root_finding;
 pub mod run_spec;
 pub mod specimens;
+pub mod stage_reuse;
 pub mod sweep_over_ranks;
 pub mod targets;
 pub mod tension_stage;

@@ -31,6 +31,7 @@ use crate::root_finding::RootResult;
 use crate::specimens::{
     MixtureSpecimens, SpecimenScale, Strengths, beam_specimen, mixture_specimens, prism_specimen,
 };
+use crate::stage_reuse::{ReuseSettings, StageReuse, StageStores};
 use crate::tension_stage::predict_tension;
 
 /// Settings of a pipeline run.
@@ -84,6 +85,11 @@ pub struct PipelineConfig {
     /// tension. Default `false`.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub lab_tests: bool,
+    /// Exact trajectory reuse across the runs of a stage ([`crate::stage_reuse`]; default a
+    /// snapshot every 2,000 loading steps, two runs kept). A run setting, not an input: it
+    /// changes no result and is not serialised (nor part of a resume fingerprint).
+    #[serde(skip)]
+    pub trajectory_reuse: ReuseSettings,
 }
 
 fn default_deformability() -> Option<DeformabilityParams> {
@@ -111,6 +117,7 @@ impl PipelineConfig {
             coarse: None,
             checkpoints: CheckpointCadence::default(),
             lab_tests: false,
+            trajectory_reuse: ReuseSettings::default(),
         }
     }
 
@@ -225,6 +232,10 @@ pub struct MixtureSummary {
     /// its peak stress is the splitting strength 2P/(πDt).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub splitting: Option<RunRecord>,
+    /// Loading steps the stages took from earlier runs instead of recomputing them
+    /// ([`crate::stage_reuse`]): per stage, steps reused over the steps of all its runs.
+    #[serde(default)]
+    pub trajectory_reuse: StageReuse,
 }
 
 impl MixtureSummary {
@@ -493,9 +504,11 @@ impl MixtureJob<'_> {
         if coarse.is_some() {
             lap(&mut times, "coarse pipeline", &mut t);
         }
+        let stores = StageStores::new(config.trajectory_reuse)?;
         let ctx = RunContext {
             ledger: self.ledger,
             frames: config.frames,
+            reuse: stores.as_ref(),
             ..RunContext::new(&settings, self.progress)
         };
         let targets = &preset.targets;
@@ -606,6 +619,7 @@ impl MixtureJob<'_> {
             wall_seconds: prepared_seconds + t0.elapsed().as_secs_f64(),
             coarse: coarse.map(Box::new),
             splitting,
+            trajectory_reuse: stores.as_ref().map(StageStores::stages).unwrap_or_default(),
         };
         Ok(MixtureCalibration {
             summary,

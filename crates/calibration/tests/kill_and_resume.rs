@@ -158,6 +158,8 @@ fn without_wall_times(v: &mut Value) {
                 "genesis_seconds",
                 "stage_times",
                 "seconds",
+                // which runs each process made and reused, not a result
+                "trajectory_reuse",
             ] {
                 m.remove(key);
             }

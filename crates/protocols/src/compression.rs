@@ -30,7 +30,7 @@ use crate::measurements::secant;
 use crate::post_peak_energy::PostPeakEnergy;
 use crate::servo_control::{PlatenControl, Servo, ServoPoint, ServoReport, ServoRig, check_rig};
 use crate::strain_gauge::{Gauge, region_gauge};
-use crate::trajectory_store::{Recorder, ReuseRun, StrengthFamily, TrajectoryStore};
+use crate::trajectory_store::{ReuseRun, ServedRun, StrengthFamily, TrajectoryStore};
 use crate::{
     CurvePoint, Measurements, ProtocolConfig, ProtocolError, Region, RunConfig, Tensor2,
     average_stress,
@@ -178,8 +178,8 @@ pub fn run_compression<L, WL, P>(
     config: &CompressionConfig,
 ) -> Result<CompressionResult, ProtocolError>
 where
-    L: SavableLaw + 'static,
-    WL: SavableLaw + 'static,
+    L: SavableLaw,
+    WL: SavableLaw,
 {
     run_compression_observed(specimen, law, wall_law, config, &mut [])
 }
@@ -195,8 +195,8 @@ pub fn run_compression_observed<L, WL, P>(
     observers: &mut Observers<'_, CompressionScene<L, WL>>,
 ) -> Result<CompressionResult, ProtocolError>
 where
-    L: SavableLaw + 'static,
-    WL: SavableLaw + 'static,
+    L: SavableLaw,
+    WL: SavableLaw,
 {
     compression(specimen, law, wall_law, config, observers, None)
 }
@@ -237,11 +237,11 @@ fn compression<L, WL, P>(
     wall_law: WL,
     config: &CompressionConfig,
     observers: &mut Observers<'_, CompressionScene<L, WL>>,
-    mut reuse: Option<&mut ReuseRun<'_>>,
+    mut reuse: Option<&mut dyn ServedRun<CompressionScene<L, WL>, CompressionSample>>,
 ) -> Result<CompressionResult, ProtocolError>
 where
-    L: SavableLaw + 'static,
-    WL: SavableLaw + 'static,
+    L: SavableLaw,
+    WL: SavableLaw,
 {
     let (harness, prep) = Harness::open("compression", config, specimen, &law, &wall_law)?;
     let run = &config.run;
@@ -378,7 +378,7 @@ where
         save,
         ramp,
         observers,
-        reuse.map(|r| r as &mut dyn Recorder<_, _>),
+        reuse.map(|r| r.recorder()),
         |s| {
             let walls = s.walls();
             let (Some(fb), Some(ft)) = (walls.wall(bottom), walls.wall(top)) else {

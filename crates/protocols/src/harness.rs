@@ -16,7 +16,7 @@ use crate::checkpoint::{
 };
 use crate::loading_loop::{Driven, Observers, Ramp, Sample, Saver, StopRule, drive};
 use crate::specimen_input::{SpecimenInput, prepare};
-use crate::trajectory_store::{ReuseRun, StrengthFamily, family_key};
+use crate::trajectory_store::{ServedRun, StrengthFamily, family_key};
 use crate::{ProtocolConfig, ProtocolError, RunConfig};
 
 /// A protocol configuration whose run settings the harness reads and fingerprints.
@@ -141,7 +141,7 @@ impl Harness {
 
     /// [`Harness::drive`] served by a trajectory store: a run that resumes from a checkpoint
     /// file is neither restarted nor recorded; any other restarts from the store when it can
-    /// ([`ReuseRun::start`]) and is recorded.
+    /// ([`ServedRun::start`]) and is recorded.
     #[allow(clippy::too_many_arguments)]
     pub fn drive_reusing<S, X>(
         &self,
@@ -150,12 +150,12 @@ impl Harness {
         rule: StopRule,
         ramp: Ramp<'_, S>,
         observers: &mut Observers<'_, S>,
-        reuse: &mut ReuseRun<'_>,
+        reuse: &mut dyn ServedRun<S, X>,
         measure: impl FnMut(&S) -> Result<Sample<X>, ProtocolError>,
     ) -> Result<Driven<X>, ProtocolError>
     where
-        S: SavedScene<State: Clone + Send + Sync + 'static>,
-        X: Serialize + DeserializeOwned + Clone + Send + Sync + 'static,
+        S: SavedScene,
+        X: Serialize + DeserializeOwned,
     {
         let resume = match self.resume(scene, run.max_steps)? {
             Some(p) => {
@@ -173,7 +173,7 @@ impl Harness {
             save,
             ramp,
             observers,
-            Some(reuse),
+            Some(reuse.recorder()),
             measure,
         )
     }

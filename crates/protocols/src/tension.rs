@@ -27,7 +27,7 @@ use crate::harness::{Harness, HarnessConfig};
 use crate::loading_loop::{Observers, Ramp, Sample, StopRule};
 use crate::measurements::secant;
 use crate::strain_gauge::{Gauge, region_gauge};
-use crate::trajectory_store::{ReuseRun, StrengthFamily, TrajectoryStore};
+use crate::trajectory_store::{ReuseRun, ServedRun, StrengthFamily, TrajectoryStore};
 use crate::{
     CurvePoint, Measurements, ProtocolConfig, ProtocolError, Region, RunConfig, Tensor2,
     average_stress,
@@ -161,7 +161,7 @@ pub fn run_tension<L, P>(
     config: &TensionConfig,
 ) -> Result<TensionResult, ProtocolError>
 where
-    L: SavableLaw + 'static,
+    L: SavableLaw,
 {
     run_tension_observed(specimen, law, config, &mut [])
 }
@@ -176,7 +176,7 @@ pub fn run_tension_observed<L, P>(
     observers: &mut Observers<'_, TensionScene<L>>,
 ) -> Result<TensionResult, ProtocolError>
 where
-    L: SavableLaw + 'static,
+    L: SavableLaw,
 {
     tension(specimen, law, config, observers, None)
 }
@@ -217,10 +217,10 @@ fn tension<L, P>(
     law: L,
     config: &TensionConfig,
     observers: &mut Observers<'_, TensionScene<L>>,
-    reuse: Option<&mut ReuseRun<'_>>,
+    reuse: Option<&mut dyn ServedRun<TensionScene<L>, TensionSample>>,
 ) -> Result<TensionResult, ProtocolError>
 where
-    L: SavableLaw + 'static,
+    L: SavableLaw,
 {
     let (harness, prep) = Harness::open("tension", config, specimen, &law, &())?;
     let run = &config.run;

@@ -129,7 +129,7 @@ pub struct RunReuse {
 }
 
 /// Totals over the runs a store served: loading steps run and not recomputed.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 pub struct ReuseTotals {
     /// Runs served.
     pub runs: u64,
@@ -158,6 +158,16 @@ impl ReuseTotals {
             loading_steps: self.loading_steps + o.loading_steps,
             reused_steps: self.reused_steps + o.reused_steps,
         }
+    }
+
+    /// These totals with one more run of `loading_steps`, `reused_steps` of them reused.
+    #[must_use]
+    pub fn with_run(&self, loading_steps: u64, reused_steps: u64) -> Self {
+        self.plus(&Self {
+            runs: 1,
+            loading_steps,
+            reused_steps,
+        })
     }
 }
 
@@ -218,6 +228,12 @@ impl TrajectoryStore {
     #[must_use]
     pub fn last_run(&self) -> Option<RunReuse> {
         self.last
+    }
+
+    /// What the store did for the last run it served, taken (`None` afterwards, until it
+    /// serves another).
+    pub fn take_last_run(&mut self) -> Option<RunReuse> {
+        self.last.take()
     }
 
     /// Totals over every run served.
@@ -310,7 +326,11 @@ impl<'s> ReuseRun<'s> {
     pub fn watch<S: SceneParts>(scene: &mut S) {
         scene.scene_mut().witness_strengths(true);
     }
+}
 
+/// A run served by a store, as the protocols see it (a trait object, so that their own
+/// generic code needs none of the bounds the store's snapshots do).
+pub(crate) trait ServedRun<S, X> {
     /// At the start of loading: the decisions before loading are taken from `scene`; then,
     /// when an earlier trajectory admits this run's strengths, the latest admitted snapshot
     /// is restored into `scene` and its progress returned (the loading loop continues from
@@ -318,15 +338,28 @@ impl<'s> ReuseRun<'s> {
     /// multiple of their period: the restart is taken only when none falls at or before the
     /// snapshot but step 0, which they are shown here, on the scene as loading starts (as
     /// the loading loop would show it: its ledger reset).
-    pub fn start<S, X>(
+    fn start(
         &mut self,
         scene: &mut S,
         observers: &mut Observers<'_, S>,
-    ) -> Result<Option<LoadingProgress<X>>, ProtocolError>
-    where
-        S: SavedScene<State: Clone + Send + Sync + 'static>,
-        X: Clone + Send + Sync + 'static,
-    {
+    ) -> Result<Option<LoadingProgress<X>>, ProtocolError>;
+    /// A run that resumes from a checkpoint file: not recorded (its earlier decisions are
+    /// unknown), nothing reused.
+    fn skip(&mut self);
+    /// The recorder the loading loop calls.
+    fn recorder(&mut self) -> &mut dyn Recorder<S, X>;
+}
+
+impl<S, X> ServedRun<S, X> for ReuseRun<'_>
+where
+    S: SavedScene<State: Clone + Send + Sync + 'static>,
+    X: Clone + Send + Sync + 'static,
+{
+    fn start(
+        &mut self,
+        scene: &mut S,
+        observers: &mut Observers<'_, S>,
+    ) -> Result<Option<LoadingProgress<X>>, ProtocolError> {
         let witness = scene
             .scene_mut()
             .take_witness()
@@ -374,10 +407,12 @@ impl<'s> ReuseRun<'s> {
         Ok(progress)
     }
 
-    /// A run that resumes from a checkpoint file: not recorded (its earlier decisions are
-    /// unknown), nothing reused.
-    pub fn skip(&mut self) {
+    fn skip(&mut self) {
         self.recording = None;
+    }
+
+    fn recorder(&mut self) -> &mut dyn Recorder<S, X> {
+        self
     }
 }
 

@@ -432,6 +432,25 @@ pub(super) fn mixture_section(s: &mut String, m: &MixtureSummary) {
         let _ = writeln!(s, "| {} | {:.1} |", st.stage, st.seconds);
     }
     let _ = writeln!(s, "| total | {:.1} |\n", m.wall_seconds);
+    let r = &m.trajectory_reuse;
+    s.push_str(
+        "### Trajectory reuse\n\nLoading steps a stage's runs took, bit for bit, from its earlier runs instead of recomputing them (exact trajectory reuse; no number above depends on it).\n\n| stage | runs | loading steps | reused | saved |\n|---|---|---|---|---|\n",
+    );
+    for (stage, t) in [
+        ("flexure", &r.flexure),
+        ("compression", &r.compression),
+        ("tension", &r.tension),
+    ] {
+        let _ = writeln!(
+            s,
+            "| {stage} | {} | {} | {} | {:.1} % |",
+            t.runs,
+            t.loading_steps,
+            t.reused_steps,
+            100.0 * t.fraction_saved()
+        );
+    }
+    s.push('\n');
 }
 
 /// The multi-fidelity block: the coarse calibration beside this one, and the DEM runs each

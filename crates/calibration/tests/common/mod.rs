@@ -16,8 +16,9 @@ pub fn test_meta() -> RunMeta {
     }
 }
 
-/// The JSON text of `value` without the fields that a run's timing changes (as
-/// `tests/mpi/compare.py` strips them): equal text is equal bits.
+/// The JSON text of `value` without the fields that a run's timing changes, and the
+/// trajectory-reuse counts (which depend on which runs a process made, not on any result;
+/// as `tests/mpi/compare.py` strips them): equal text is equal bits.
 pub fn without_timings<T: serde::Serialize>(value: &T) -> String {
     fn strip(v: &mut serde_json::Value) {
         match v {
@@ -27,6 +28,7 @@ pub fn without_timings<T: serde::Serialize>(value: &T) -> String {
                     "seconds",
                     "genesis_seconds",
                     "particle_steps_per_second",
+                    "trajectory_reuse",
                 ] {
                     m.remove(k);
                 }

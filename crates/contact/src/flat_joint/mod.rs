@@ -784,6 +784,9 @@ mod tests {
             }
         }
         // most are admitted, and not all: the far side of the envelope is refused
-        assert!(admitted > total / 2 && admitted < total, "{admitted} of {total} admitted");
+        assert!(
+            admitted > total / 2 && admitted < total,
+            "{admitted} of {total} admitted"
+        );
     }
 }
