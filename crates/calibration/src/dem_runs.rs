@@ -11,8 +11,8 @@ pub use mesodem_protocols::Protocol;
 use mesodem_protocols::{
     BrazilianConfig, CompressionConfig, FlexureConfig, ForceSegment, Measurements, ProtocolError,
     ReuseError, StopReason, TensionConfig, TrajectoryStore, run_brazilian_observed,
-    run_compression_observed, run_compression_reusing, run_flexure_observed, run_tension_observed,
-    run_tension_reusing,
+    run_compression_observed, run_compression_reusing, run_flexure_observed, run_flexure_reusing,
+    run_tension_observed, run_tension_reusing,
 };
 use mesodem_scene::{Crack, Observer};
 use mesodem_study::{ErrorBands, ExpectedError, Setting};
@@ -356,8 +356,8 @@ pub fn run_protocol_recorded(
 }
 
 /// [`run_protocol`] served by the store of `protocol` in `stores` ([`crate::stage_reuse`]):
-/// the same outcome, bit for bit, with the loading steps it reused counted there. Compression
-/// and tension runs are served; flexure and Brazilian runs are made from scratch and counted.
+/// the same outcome, bit for bit, with the loading steps it reused counted there. Flexure,
+/// compression and tension runs are served; Brazilian runs are made from scratch and counted.
 pub fn run_protocol_reusing(
     protocol: Protocol,
     specimen: &GeneratedSpecimen,
@@ -497,7 +497,11 @@ impl ProtocolRun<'_> {
             Protocol::Flexure => {
                 let walls = wall_law(base, settings.support_friction)?;
                 let mut obs = observers(ends, recorder);
-                let r = run_flexure_observed(body, law, walls, &settings.flexure, &mut obs)?;
+                let cfg = &settings.flexure;
+                let r = match store {
+                    Some(st) => run_flexure_reusing(body, law, walls, cfg, st, &mut obs)?,
+                    None => run_flexure_observed(body, law, walls, cfg, &mut obs)?,
+                };
                 finish(r.measurements, &r.curve, r.seating.cycles)
             }
             Protocol::Compression => {

@@ -329,7 +329,7 @@ where
             r.skip();
             Some(p)
         }
-        (None, Some(r)) => r.start(&mut scene, observers)?,
+        (None, Some(r)) => crate::trajectory_store::start(*r, &mut scene, observers)?,
         (p, None) => p,
     };
     if let (Some(servo), Some(p)) = (&servo, &resume) {

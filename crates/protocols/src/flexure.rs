@@ -24,6 +24,7 @@ use crate::harness::{Harness, HarnessConfig};
 use crate::loading_loop::{Observers, Ramp, Sample, StopRule, drive};
 use crate::measurements::secant;
 use crate::strain_gauge::Gauge;
+use crate::trajectory_store::{ReuseError, ReuseRun, ServedRun, StrengthFamily, TrajectoryStore};
 use crate::{
     Checkpoint, CheckpointError, CurvePoint, FlexureStage, GaugeState, Measurements,
     ProtocolConfig, ProtocolError, RunConfig,
@@ -242,6 +243,48 @@ where
     L: SavableLaw + Clone,
     WL: SavableLaw + Clone,
 {
+    flexure(specimen, law, wall_law, config, observers, None)
+}
+
+/// [`run_flexure`] served by `store` (exact trajectory reuse,
+/// [`crate::trajectory_store`]): a run the store can restart skips its seating (the seating
+/// and gauges are the earlier run's: every decision before the snapshot was the same) and
+/// continues from the latest admitted loading snapshot; every run is recorded for the next.
+/// The result is bitwise the one [`run_flexure`] gives. `observers` as in
+/// [`run_flexure_observed`] (a restart is taken only where they miss no step).
+pub fn run_flexure_reusing<L, WL, P>(
+    specimen: &Specimen<L::State, P>,
+    law: L,
+    wall_law: WL,
+    config: &FlexureConfig,
+    store: &mut TrajectoryStore,
+    observers: &mut Observers<'_, FlexureScene<L, WL>>,
+) -> Result<FlexureResult, ProtocolError>
+where
+    L: StrengthFamily + Clone,
+    WL: SavableLaw + Clone + 'static,
+{
+    type State<L, WL> = <FlexureScene<L, WL> as crate::harness::SavedScene>::State;
+    let key = Harness::family::<_, _, _, _, _, State<L, WL>, FlexureSample>(
+        "flexure", config, specimen, &law, &wall_law,
+    )?;
+    let mut reuse = ReuseRun::open(store, key, law.strengths())?;
+    flexure(specimen, law, wall_law, config, observers, Some(&mut reuse))
+}
+
+/// The body of the flexure runs, served by `reuse` when given.
+fn flexure<L, WL, P>(
+    specimen: &Specimen<L::State, P>,
+    law: L,
+    wall_law: WL,
+    config: &FlexureConfig,
+    observers: &mut Observers<'_, FlexureScene<L, WL>>,
+    mut reuse: Option<&mut dyn ServedRun<FlexureScene<L, WL>, FlexureSample, FlexureStage>>,
+) -> Result<FlexureResult, ProtocolError>
+where
+    L: SavableLaw + Clone,
+    WL: SavableLaw + Clone,
+{
     let (harness, prep) = Harness::open("flexure", config, specimen, &law, &wall_law)?;
     let run = &config.run;
     let width = prep.max.x - prep.min.x;
@@ -334,7 +377,39 @@ where
         None => (None, None),
     };
 
+    // a checkpoint to resume comes first; a run that resumes one is not served
+    let file_resume = seating_resume.is_some() || loading_resume.is_some();
+    let restart = match &reuse {
+        Some(r) if !file_resume => r.can_restart(observers),
+        _ => false,
+    };
+    if let (Some(r), true) = (reuse.as_mut(), file_resume) {
+        r.skip();
+    }
     let (mut scene, seating, [mid, left, right], resume) = match loading_resume {
+        None if restart => {
+            let mut scene = build(prep.particles, prep.contacts, walls, loading_damping)?;
+            ReuseRun::watch(&mut scene);
+            let restarted = match reuse.as_mut() {
+                Some(r) => r.restart(&mut scene, observers)?,
+                None => None,
+            };
+            let Some((progress, FlexureStage::Loading { seating, gauges })) = restarted else {
+                return Err(ProtocolError::Reuse(ReuseError::LostRestart));
+            };
+            let n = scene.particles().len();
+            let [m, l, r] = gauges;
+            let store_error = |e| ProtocolError::Checkpoint {
+                path: "(trajectory store)".to_string(),
+                source: e,
+            };
+            let gauges = [
+                m.gauge("mid-span", n).map_err(store_error)?,
+                l.gauge("left support", n).map_err(store_error)?,
+                r.gauge("right support", n).map_err(store_error)?,
+            ];
+            (scene, seating, gauges, Some(progress))
+        }
         Some((ck, state, seating, gauges, progress)) => {
             let mut scene = build(prep.particles, prep.contacts, walls, loading_damping)?;
             ck.restore(&mut scene, state)?;
@@ -351,6 +426,9 @@ where
         }
         None => {
             let mut scene = build(prep.particles, prep.contacts, walls, seat_damping)?;
+            if reuse.is_some() {
+                ReuseRun::watch(&mut scene);
+            }
             let mut done = 0;
             if let Some((ck, state, cycles)) = seating_resume {
                 ck.restore(&mut scene, state)?;
@@ -395,12 +473,19 @@ where
             };
             let support_reactions = reactions(&scene, &supports).map(|f| -f);
             if rebuild {
+                if let Some(r) = reuse.as_mut() {
+                    // the seating's decisions, before its scene is replaced
+                    r.carry(&mut scene)?;
+                }
                 let dt = scene.dt();
                 let particles = scene.particles().clone();
                 let contacts = scene.contacts().to_states();
                 let walls = scene.walls().clone();
                 scene = build(particles, contacts, walls, run.damping)?;
                 scene.set_time_step(dt)?;
+                if reuse.is_some() {
+                    ReuseRun::watch(&mut scene);
+                }
             }
             for &p in &punches {
                 scene
@@ -446,6 +531,12 @@ where
         ],
     };
     let save = harness.saver(&stage);
+    if let Some(r) = reuse.as_mut()
+        && !restart
+        && !file_resume
+    {
+        r.record_from(&mut scene, &stage)?;
+    }
 
     let limit = config.max_deflection_over_span * span;
     let rule = StopRule {
@@ -473,7 +564,7 @@ where
         save,
         ramp,
         observers,
-        None,
+        reuse.map(|r| r.recorder()),
         |s| {
             let pf = reactions(s, &punches);
             let load = pf[0] + pf[1];

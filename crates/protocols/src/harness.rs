@@ -141,7 +141,7 @@ impl Harness {
 
     /// [`Harness::drive`] served by a trajectory store: a run that resumes from a checkpoint
     /// file is neither restarted nor recorded; any other restarts from the store when it can
-    /// ([`ServedRun::start`]) and is recorded.
+    /// ([`ServedRun::restart`]) and is recorded.
     #[allow(clippy::too_many_arguments)]
     pub fn drive_reusing<S, X>(
         &self,
@@ -162,7 +162,7 @@ impl Harness {
                 reuse.skip();
                 Some(p)
             }
-            None => reuse.start(scene, observers)?,
+            None => crate::trajectory_store::start(reuse, scene, observers)?,
         };
         let save = self.saver(&());
         drive(

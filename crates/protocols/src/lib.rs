@@ -43,7 +43,7 @@ pub use crack_opening::CrackOpening;
 pub use error::ProtocolError;
 pub use flexure::{
     DeflectionReference, FlexureConfig, FlexureResult, FlexureSample, Seating, run_flexure,
-    run_flexure_observed,
+    run_flexure_observed, run_flexure_reusing,
 };
 pub use fracture_energy::{FractureEnergy, integrate_stress_opening};
 pub use hondros::{hondros_diameter_stress, hondros_stress};

@@ -87,6 +87,9 @@ pub enum ReuseError {
         /// The serialiser's message.
         message: String,
     },
+    /// The store changed between the check for a restart and the restart.
+    #[error("the trajectory store lost the restart it offered")]
+    LostRestart,
     /// The scene was not witnessing its decisions when the run asked for them.
     #[error("the scene does not witness its strength-dependent decisions")]
     NotWitnessed,
@@ -113,9 +116,13 @@ struct Stop {
     snapshot: Arc<dyn Any + Send + Sync>,
 }
 
-/// One recorded run: the decisions before loading and its snapshots in step order.
+/// One recorded run: the decisions before loading, what the protocol fixed before loading
+/// (`U`: the flexure's seating and gauges, `()` elsewhere), the scene as loading starts
+/// (`S::State`, shown to observers of a restarted run) and its snapshots in step order.
 struct Trajectory {
     before_loading: Interval,
+    stage: Arc<dyn Any + Send + Sync>,
+    start: Arc<dyn Any + Send + Sync>,
     stops: Vec<Arc<Stop>>,
 }
 
@@ -301,6 +308,8 @@ pub(crate) fn family_key<I: serde::Serialize>(
 pub(crate) struct ReuseRun<'s> {
     store: &'s mut TrajectoryStore,
     strengths: JointStrengths,
+    /// The decisions of scenes this run replaced before loading ([`ServedRun::carry`]).
+    carried: StrengthWitness,
     /// Index of this run's trajectory in the store, once loading started.
     recording: Option<usize>,
     restart_step: u64,
@@ -317,6 +326,7 @@ impl<'s> ReuseRun<'s> {
         Ok(Self {
             store,
             strengths,
+            carried: StrengthWitness::default(),
             recording: None,
             restart_step: 0,
         })
@@ -326,23 +336,62 @@ impl<'s> ReuseRun<'s> {
     pub fn watch<S: SceneParts>(scene: &mut S) {
         scene.scene_mut().witness_strengths(true);
     }
+
+    /// The restart for this run's strengths that `observers` allow: (trajectory, stops
+    /// kept), its snapshots of the types `S`, `X`, `U` take.
+    fn plan<S: SavedScene<State: 'static>, X: 'static, U: 'static>(
+        &self,
+        observers: &Observers<'_, S>,
+    ) -> Option<(usize, usize)> {
+        let (t, kept) = self.store.restart_for(&self.strengths)?;
+        let tr = &self.store.trajectories[t];
+        let last = &tr.stops[kept - 1];
+        let fits = last.snapshot.is::<(S::State, LoadingProgress<X>)>()
+            && tr.stage.is::<U>()
+            && tr.start.is::<S::State>();
+        let seen = observers.iter().all(|o| o.every().max(1) > last.step);
+        (fits && seen).then_some((t, kept))
+    }
+
+    /// Adds `t` to the store as this run's trajectory (the oldest dropped beyond capacity).
+    fn push(&mut self, t: Trajectory) {
+        if self.store.trajectories.len() == self.store.capacity {
+            self.store.trajectories.remove(0);
+        }
+        self.store.trajectories.push(t);
+        self.recording = Some(self.store.trajectories.len() - 1);
+    }
+}
+
+fn witness_of<S: SceneParts>(scene: &mut S) -> Result<StrengthWitness, ProtocolError> {
+    scene
+        .scene_mut()
+        .take_witness()
+        .ok_or(ProtocolError::Reuse(ReuseError::NotWitnessed))
 }
 
 /// A run served by a store, as the protocols see it (a trait object, so that their own
-/// generic code needs none of the bounds the store's snapshots do).
-pub(crate) trait ServedRun<S, X> {
-    /// At the start of loading: the decisions before loading are taken from `scene`; then,
-    /// when an earlier trajectory admits this run's strengths, the latest admitted snapshot
-    /// is restored into `scene` and its progress returned (the loading loop continues from
-    /// it, [`crate::loading_loop`]). The `observers` must see every loading step that is a
-    /// multiple of their period: the restart is taken only when none falls at or before the
-    /// snapshot but step 0, which they are shown here, on the scene as loading starts (as
-    /// the loading loop would show it: its ledger reset).
-    fn start(
+/// generic code needs none of the bounds the store's snapshots do). `U` is what the protocol
+/// fixes before loading and a restart must give back (the flexure's seating and gauges).
+pub(crate) trait ServedRun<S, X, U = ()> {
+    /// Notes the decisions of `scene`, about to be replaced before loading, as decisions
+    /// before loading (the flexure's seating scene when the loading scene is rebuilt).
+    fn carry(&mut self, scene: &mut S) -> Result<(), ProtocolError>;
+    /// When an earlier trajectory admits this run's strengths: its latest admitted snapshot
+    /// restored into `scene` (built as for loading), with its progress and stage. The
+    /// `observers` must see every loading step that is a multiple of their period: the
+    /// restart is taken only when none falls at or before the snapshot but step 0, which
+    /// they are shown here on the trajectory's loading-start scene (its ledger reset, as the
+    /// loading loop does). `None`: no restart, `scene` untouched.
+    fn restart(
         &mut self,
         scene: &mut S,
         observers: &mut Observers<'_, S>,
-    ) -> Result<Option<LoadingProgress<X>>, ProtocolError>;
+    ) -> Result<Option<(LoadingProgress<X>, U)>, ProtocolError>;
+    /// Whether [`ServedRun::restart`] would restart (before any scene is built for it).
+    fn can_restart(&self, observers: &Observers<'_, S>) -> bool;
+    /// No restart: the run is recorded from `scene`, as loading starts, with `stage`.
+    fn record_from(&mut self, scene: &mut S, stage: &U) -> Result<(), ProtocolError>;
     /// A run that resumes from a checkpoint file: not recorded (its earlier decisions are
     /// unknown), nothing reused.
     fn skip(&mut self);
@@ -350,61 +399,98 @@ pub(crate) trait ServedRun<S, X> {
     fn recorder(&mut self) -> &mut dyn Recorder<S, X>;
 }
 
-impl<S, X> ServedRun<S, X> for ReuseRun<'_>
+/// At the start of loading of a protocol that fixes nothing before it (`U = ()`): the
+/// restart of [`ServedRun::restart`] if there is one, else recording from `scene`.
+pub(crate) fn start<S, X>(
+    run: &mut dyn ServedRun<S, X>,
+    scene: &mut S,
+    observers: &mut Observers<'_, S>,
+) -> Result<Option<LoadingProgress<X>>, ProtocolError> {
+    match run.restart(scene, observers)? {
+        Some((p, ())) => Ok(Some(p)),
+        None => {
+            run.record_from(scene, &())?;
+            Ok(None)
+        }
+    }
+}
+
+impl<S, X, U> ServedRun<S, X, U> for ReuseRun<'_>
 where
     S: SavedScene<State: Clone + Send + Sync + 'static>,
     X: Clone + Send + Sync + 'static,
+    U: Clone + Send + Sync + 'static,
 {
-    fn start(
+    fn carry(&mut self, scene: &mut S) -> Result<(), ProtocolError> {
+        let w = witness_of(scene)?;
+        self.carried.merge(&w);
+        Ok(())
+    }
+
+    fn can_restart(&self, observers: &Observers<'_, S>) -> bool {
+        self.plan::<S, X, U>(observers).is_some()
+    }
+
+    fn restart(
         &mut self,
         scene: &mut S,
         observers: &mut Observers<'_, S>,
-    ) -> Result<Option<LoadingProgress<X>>, ProtocolError> {
-        let witness = scene
-            .scene_mut()
-            .take_witness()
-            .ok_or(ProtocolError::Reuse(ReuseError::NotWitnessed))?;
-        let before_loading = Interval {
-            under: self.strengths,
-            witness,
+    ) -> Result<Option<(LoadingProgress<X>, U)>, ProtocolError> {
+        let Some((t, kept)) = self.plan::<S, X, U>(observers) else {
+            return Ok(None);
         };
-        let mut stops = Vec::new();
-        let mut progress = None;
-        if let Some((t, kept)) = self.store.restart_for(&self.strengths) {
-            let from = &self.store.trajectories[t].stops[..kept];
-            let last = &from[kept - 1];
-            let seen = observers.iter().all(|o| o.every().max(1) > last.step);
-            if let (true, Some((state, p))) = (
-                seen,
-                last.snapshot
-                    .downcast_ref::<(S::State, LoadingProgress<X>)>(),
-            ) {
-                if !observers.is_empty() {
-                    scene.scene_mut().reset_ledger();
-                    for o in observers.iter_mut() {
-                        o.observe(scene).map_err(|e| {
-                            ProtocolError::Scene(mesodem_scene::SceneError::Observer {
-                                step: 0,
-                                message: e.to_string(),
-                            })
-                        })?;
-                    }
-                }
-                scene.restore_saved(state.clone())?;
-                progress = Some(p.clone());
-                self.restart_step = last.step;
-                stops = from.to_vec();
+        let tr = &self.store.trajectories[t];
+        let last = &tr.stops[kept - 1];
+        let (Some((state, p)), Some(stage), Some(start)) = (
+            last.snapshot
+                .downcast_ref::<(S::State, LoadingProgress<X>)>(),
+            tr.stage.downcast_ref::<U>(),
+            tr.start.downcast_ref::<S::State>(),
+        ) else {
+            return Ok(None);
+        };
+        if !observers.is_empty() {
+            scene.restore_saved(start.clone())?;
+            scene.scene_mut().reset_ledger();
+            for o in observers.iter_mut() {
+                o.observe(scene).map_err(|e| {
+                    ProtocolError::Scene(mesodem_scene::SceneError::Observer {
+                        step: 0,
+                        message: e.to_string(),
+                    })
+                })?;
             }
         }
-        if self.store.trajectories.len() == self.store.capacity {
-            self.store.trajectories.remove(0);
-        }
-        self.store.trajectories.push(Trajectory {
-            before_loading,
-            stops,
+        scene.restore_saved(state.clone())?;
+        let out = (p.clone(), stage.clone());
+        self.restart_step = last.step;
+        // this run's trajectory: the earlier one's up to the restart (its decisions are this
+        // run's), then its own
+        let mine = Trajectory {
+            before_loading: tr.before_loading,
+            stage: tr.stage.clone(),
+            start: tr.start.clone(),
+            stops: tr.stops[..kept].to_vec(),
+        };
+        self.push(mine);
+        Ok(Some(out))
+    }
+
+    fn record_from(&mut self, scene: &mut S, stage: &U) -> Result<(), ProtocolError> {
+        let mut witness = witness_of(scene)?;
+        witness.merge(&self.carried);
+        let start: Arc<dyn Any + Send + Sync> = Arc::new(scene.saved_state());
+        let stage: Arc<dyn Any + Send + Sync> = Arc::new(stage.clone());
+        self.push(Trajectory {
+            before_loading: Interval {
+                under: self.strengths,
+                witness,
+            },
+            stage,
+            start,
+            stops: Vec::new(),
         });
-        self.recording = Some(self.store.trajectories.len() - 1);
-        Ok(progress)
+        Ok(())
     }
 
     fn skip(&mut self) {

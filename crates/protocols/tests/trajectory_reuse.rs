@@ -233,3 +233,42 @@ fn observers_see_what_they_would_have_seen() {
         assert_eq!(served_obs.end, plain_obs.end);
     }
 }
+
+/// Flexure: a served run skips its seating (strength-dependent too: the seating's decisions
+/// are witnessed, across the rebuild of the scene for the loading damping) and matches.
+#[test]
+fn flexure_weaker_and_stronger_restart_late_and_match() {
+    let a = law(3e6, 30e6, 0.35);
+    let sp = beam(&a, 24, 6, 1e-4);
+    let cfg = FlexureConfig {
+        seat_damping: Some(0.7),
+        max_deflection_over_span: 1e-4,
+        ramp_time: 1e-5,
+        run: RunConfig {
+            sample_every: 50,
+            max_steps: 100_000,
+            ..RunConfig::default()
+        },
+        ..FlexureConfig::default().scaled(0.2)
+    };
+    let mut store = TrajectoryStore::new(200, 4).unwrap();
+    let ra = run_flexure_reusing(&sp, a, a.linear, &cfg, &mut store, &mut []).unwrap();
+    eprintln!(
+        "flexure A: {} seating cycles, {} loading steps, {:?}, {} cracks",
+        ra.seating.cycles,
+        ra.measurements.steps,
+        ra.measurements.stop,
+        ra.measurements.cracks.len()
+    );
+    for b in [law(2.8e6, 30e6, 0.35), law(3.3e6, 33e6, 0.4)] {
+        let plain = run_flexure(&sp, b, b.linear, &cfg).unwrap();
+        let served = run_flexure_reusing(&sp, b, b.linear, &cfg, &mut store, &mut []).unwrap();
+        assert!(bits(&served) == bits(&plain), "B through the store differs");
+        let r = store.last_run().unwrap();
+        eprintln!(
+            "flexure: restart after {} of {} loading steps",
+            r.restart_step, r.loading_steps
+        );
+        assert!(r.restart_step > 0);
+    }
+}
