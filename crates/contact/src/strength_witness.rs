@@ -85,7 +85,8 @@ impl DecisionRange {
     /// Whether no decision was recorded.
     #[must_use]
     pub fn is_empty(&self) -> bool {
-        !(self.x_min <= self.x_max)
+        // min and max skip NaN, so the extremes are never NaN
+        self.x_min > self.x_max
     }
 
     #[inline(always)]
