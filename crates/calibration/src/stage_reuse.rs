@@ -26,7 +26,8 @@ use crate::error::{CalibrationError, Result};
 pub struct ReuseSettings {
     /// Loading steps between snapshots; 0 turns reuse off.
     pub every_steps: u64,
-    /// Trajectories kept per protocol (their snapshots in memory).
+    /// Trajectories kept per protocol, each of at most
+    /// [`mesodem_protocols::trajectory_store::MAX_STOPS`] snapshots, in memory.
     pub trajectories: usize,
 }
 

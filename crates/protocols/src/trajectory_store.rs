@@ -15,6 +15,9 @@
 //! B's trajectory is recorded in turn: its intervals before the restart are A's (A's witnesses
 //! stay valid: they were taken under A's strengths and are checked as such), the rest its own.
 //! The store keeps the last few trajectories and restarts from the one that saves the most.
+//! A trajectory holds at most [`MAX_STOPS`] snapshots: a long run thins its own, merging the
+//! decisions of each dropped interval into the next, so memory stays bounded and every check
+//! still covers every step before the snapshot it admits.
 //!
 //! A store serves one family: the same protocol, configuration (checkpoint and thread
 //! settings aside), specimen, wall law, and contact law up to its strengths
@@ -108,10 +111,11 @@ impl Interval {
     }
 }
 
-/// A snapshot after loading step `step`, with the decisions since the previous one.
+/// A snapshot after loading step `step`, with the decisions since the previous one (under
+/// one set of strengths, or several where thinning merged intervals of different runs).
 struct Stop {
     step: u64,
-    interval: Interval,
+    intervals: Vec<Interval>,
     /// The scene state and loading progress, `(S::State, LoadingProgress<X>)`.
     snapshot: Arc<dyn Any + Send + Sync>,
 }
@@ -120,10 +124,45 @@ struct Stop {
 /// (`U`: the flexure's seating and gauges, `()` elsewhere), the scene as loading starts
 /// (`S::State`, shown to observers of a restarted run) and its snapshots in step order.
 struct Trajectory {
+    /// Snapshots are taken every `stride · every_steps` loading steps (doubled by thinning).
+    stride: u64,
     before_loading: Interval,
     stage: Arc<dyn Any + Send + Sync>,
     start: Arc<dyn Any + Send + Sync>,
     stops: Vec<Arc<Stop>>,
+}
+
+/// Snapshots a trajectory keeps at most: on reaching it, every other one is dropped (its
+/// decisions merged into the next) and the cadence doubles, so a long run holds between
+/// `MAX_STOPS / 2` and `MAX_STOPS` snapshots.
+pub const MAX_STOPS: usize = 16;
+
+impl Trajectory {
+    /// Keeps every second stop, each with the decisions of the one dropped before it, and
+    /// doubles the stride. The stops lie at 1, 2, 3, … strides, so those kept at 2, 4, 6, …
+    /// are the multiples of the new stride.
+    fn thin(&mut self) {
+        let stops = std::mem::take(&mut self.stops);
+        self.stops = stops
+            .chunks(2)
+            .map(|pair| {
+                let last = &pair[pair.len() - 1];
+                let mut intervals: Vec<Interval> = Vec::new();
+                for i in pair.iter().flat_map(|s| &s.intervals) {
+                    match intervals.iter_mut().find(|j| j.under == i.under) {
+                        Some(j) => j.witness.merge(&i.witness),
+                        None => intervals.push(*i),
+                    }
+                }
+                Arc::new(Stop {
+                    step: last.step,
+                    intervals,
+                    snapshot: last.snapshot.clone(),
+                })
+            })
+            .collect();
+        self.stride *= 2;
+    }
 }
 
 /// What the store did for one run: where it restarted and how long the run was.
@@ -277,7 +316,11 @@ impl TrajectoryStore {
             if !tr.before_loading.admits(b) {
                 continue;
             }
-            let kept = tr.stops.iter().take_while(|s| s.interval.admits(b)).count();
+            let kept = tr
+                .stops
+                .iter()
+                .take_while(|s| s.intervals.iter().all(|i| i.admits(b)))
+                .count();
             if kept == 0 {
                 continue;
             }
@@ -467,6 +510,7 @@ where
         // this run's trajectory: the earlier one's up to the restart (its decisions are this
         // run's), then its own
         let mine = Trajectory {
+            stride: tr.stride,
             before_loading: tr.before_loading,
             stage: tr.stage.clone(),
             start: tr.start.clone(),
@@ -482,6 +526,7 @@ where
         let start: Arc<dyn Any + Send + Sync> = Arc::new(scene.saved_state());
         let stage: Arc<dyn Any + Send + Sync> = Arc::new(stage.clone());
         self.push(Trajectory {
+            stride: 1,
             before_loading: Interval {
                 under: self.strengths,
                 witness,
@@ -530,23 +575,25 @@ where
         let Some(t) = self.recording else {
             return Ok(());
         };
-        if k == 0 || !k.is_multiple_of(self.store.every_steps) {
+        let every = self.store.every_steps * self.store.trajectories[t].stride;
+        if k == 0 || !k.is_multiple_of(every) {
             return Ok(());
         }
-        let witness = scene
-            .scene_mut()
-            .take_witness()
-            .ok_or(ProtocolError::Reuse(ReuseError::NotWitnessed))?;
+        let witness = witness_of(scene)?;
         let snapshot: Arc<dyn Any + Send + Sync> =
             Arc::new((scene.saved_state(), progress.clone()));
-        self.store.trajectories[t].stops.push(Arc::new(Stop {
+        let tr = &mut self.store.trajectories[t];
+        tr.stops.push(Arc::new(Stop {
             step: k,
-            interval: Interval {
+            intervals: vec![Interval {
                 under: self.strengths,
                 witness,
-            },
+            }],
             snapshot,
         }));
+        if tr.stops.len() >= MAX_STOPS {
+            tr.thin();
+        }
         Ok(())
     }
 
