@@ -1,12 +1,17 @@
 //! Exact trajectory reuse in the calibration's runs (issue 27, point 2): a root finder's
 //! sequence of compression runs along a (c, φ) family and tension runs in σ_t, served by the
 //! stage stores, give bitwise the outcomes of the runs from scratch (record, cracks, final
-//! particles and network, reference positions), and reuse some of their loading steps.
+//! particles and network, reference positions), and reuse some of their loading steps; the
+//! trimmed quick pipeline gives the same summary with and without reuse.
+
+mod common;
 
 use mesodem_calibration::MixturePreset;
 use mesodem_calibration::dem_runs::{
     ProtocolSettings, RunOutcome, run_protocol, run_protocol_reusing,
 };
+use mesodem_calibration::pipeline::run_mixture;
+use mesodem_calibration::progress::NoProgress;
 use mesodem_calibration::specimens::{SpecimenScale, Strengths, prism_specimen};
 use mesodem_calibration::stage_reuse::{ReuseSettings, StageStores};
 use mesodem_protocols::Protocol;
@@ -64,4 +69,23 @@ fn served_runs_are_the_runs_from_scratch_and_reuse_steps() {
         assert!(t.reused_steps > 0, "{what}");
     }
     assert_eq!((r.compression.runs, r.tension.runs), (3, 2));
+}
+
+/// The pipeline with and without trajectory reuse: the same summary bit for bit (its reuse
+/// counts aside), and the stages did reuse steps.
+#[test]
+fn the_pipeline_is_the_same_with_and_without_reuse() {
+    let preset = MixturePreset::m20l30();
+    let mut on = common::trimmed_quick(11, 2, 2);
+    on.trajectory_reuse = ReuseSettings::default();
+    let mut off = on.clone();
+    off.trajectory_reuse.every_steps = 0;
+    let t = std::time::Instant::now();
+    let a = run_mixture(&preset, &on, &NoProgress).unwrap().summary;
+    let b = run_mixture(&preset, &off, &NoProgress).unwrap().summary;
+    let r = a.trajectory_reuse;
+    eprintln!("{:.0} s: {r:?}", t.elapsed().as_secs_f64());
+    assert_eq!(common::without_timings(&a), common::without_timings(&b));
+    assert_eq!(b.trajectory_reuse.compression.reused_steps, 0);
+    assert!(r.flexure.reused_steps > 0 && r.compression.reused_steps > 0);
 }
