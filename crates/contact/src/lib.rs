@@ -11,6 +11,7 @@ pub mod response;
 pub mod rig;
 #[cfg(feature = "proptest-support")]
 pub mod strategies;
+pub mod strength_witness;
 
 pub use deformability::{
     DeformabilityEstimate, ElasticProps, PhaseTable, estimate_deformability, stiffness_per_area,
@@ -26,3 +27,4 @@ pub use linear::{LinearLaw, LinearParams, LinearState, LinearStiffness};
 pub use material::{FlatJointedMaterial, MaterialContact};
 pub use response::{BreakEvents, BreakMode, ContactResponse, ContactStiffness};
 pub use rig::{MotionStep, PairRig};
+pub use strength_witness::{DecisionRange, JointStrengths, StrengthWitness, WITNESS_MARGIN};

@@ -30,6 +30,7 @@ use crate::measurements::secant;
 use crate::post_peak_energy::PostPeakEnergy;
 use crate::servo_control::{PlatenControl, Servo, ServoPoint, ServoReport, ServoRig, check_rig};
 use crate::strain_gauge::{Gauge, region_gauge};
+use crate::trajectory_store::{ReuseRun, ServedRun, StrengthFamily, TrajectoryStore};
 use crate::{
     CurvePoint, Measurements, ProtocolConfig, ProtocolError, Region, RunConfig, Tensor2,
     average_stress,
@@ -197,6 +198,51 @@ where
     L: SavableLaw,
     WL: SavableLaw,
 {
+    compression(specimen, law, wall_law, config, observers, None)
+}
+
+/// [`run_compression`] served by `store` (exact trajectory reuse,
+/// [`crate::trajectory_store`]): restarted from the latest snapshot of an earlier run of the
+/// same family that the strengths of `law` admit, and recorded for the next. The result is
+/// bitwise the one [`run_compression`] gives. `observers` as in [`run_compression_observed`]
+/// (a restart is taken only where they miss no step).
+pub fn run_compression_reusing<L, WL, P>(
+    specimen: &Specimen<L::State, P>,
+    law: L,
+    wall_law: WL,
+    config: &CompressionConfig,
+    store: &mut TrajectoryStore,
+    observers: &mut Observers<'_, CompressionScene<L, WL>>,
+) -> Result<CompressionResult, ProtocolError>
+where
+    L: StrengthFamily,
+    WL: SavableLaw + 'static,
+{
+    type State<L, WL> = <CompressionScene<L, WL> as crate::harness::SavedScene>::State;
+    let key = Harness::family::<_, _, _, _, _, State<L, WL>, CompressionSample>(
+        "compression",
+        config,
+        specimen,
+        &law,
+        &wall_law,
+    )?;
+    let mut reuse = ReuseRun::open(store, key, law.strengths())?;
+    compression(specimen, law, wall_law, config, observers, Some(&mut reuse))
+}
+
+/// The body of the compression runs, served by `reuse` when given.
+fn compression<L, WL, P>(
+    specimen: &Specimen<L::State, P>,
+    law: L,
+    wall_law: WL,
+    config: &CompressionConfig,
+    observers: &mut Observers<'_, CompressionScene<L, WL>>,
+    mut reuse: Option<&mut dyn ServedRun<CompressionScene<L, WL>, CompressionSample>>,
+) -> Result<CompressionResult, ProtocolError>
+where
+    L: SavableLaw,
+    WL: SavableLaw,
+{
     let (harness, prep) = Harness::open("compression", config, specimen, &law, &wall_law)?;
     let run = &config.run;
     let width = prep.max.x - prep.min.x;
@@ -245,6 +291,9 @@ where
     let mut scene = run
         .configure(builder, prep.mean_radius, run.damping)?
         .build()?;
+    if reuse.is_some() {
+        ReuseRun::watch(&mut scene);
+    }
 
     let lateral_control = match config.control {
         PlatenControl::Axial => None,
@@ -272,7 +321,17 @@ where
     let lateral = |p: &mesodem_core::Particles| {
         (right_g.mean_displacement(p).x - left_g.mean_displacement(p).x) / w0
     };
-    let resume = harness.resume::<_, CompressionSample>(&mut scene, run.max_steps)?;
+    let resume = match (
+        harness.resume::<_, CompressionSample>(&mut scene, run.max_steps)?,
+        &mut reuse,
+    ) {
+        (Some(p), Some(r)) => {
+            r.skip();
+            Some(p)
+        }
+        (None, Some(r)) => crate::trajectory_store::start(*r, &mut scene, observers)?,
+        (p, None) => p,
+    };
     if let (Some(servo), Some(p)) = (&servo, &resume) {
         // the servo's state is a function of the samples: replay them
         let mut servo = servo.borrow_mut();
@@ -311,37 +370,47 @@ where
             None
         },
     };
-    let mut driven = drive(&mut scene, run, rule, resume, save, ramp, observers, |s| {
-        let walls = s.walls();
-        let (Some(fb), Some(ft)) = (walls.wall(bottom), walls.wall(top)) else {
-            return Err(ProtocolError::EmptyGauge { gauge: "platens" });
-        };
-        let stress = 0.5 * (ft.reaction_force.y - fb.reaction_force.y) / (width * t);
-        let strain = (fb.displacement.y - ft.displacement.y) / h0;
-        let p = s.particles();
-        let lateral_strain = lateral(p);
-        let (region_stress, _) = average_stress(p, s.contacts(), &region);
-        if let Some(servo) = &servo {
-            servo.borrow_mut().observe(ServoPoint {
-                step: s.step_count(),
+    let mut driven = drive(
+        &mut scene,
+        run,
+        rule,
+        resume,
+        save,
+        ramp,
+        observers,
+        reuse.map(|r| r.recorder()),
+        |s| {
+            let walls = s.walls();
+            let (Some(fb), Some(ft)) = (walls.wall(bottom), walls.wall(top)) else {
+                return Err(ProtocolError::EmptyGauge { gauge: "platens" });
+            };
+            let stress = 0.5 * (ft.reaction_force.y - fb.reaction_force.y) / (width * t);
+            let strain = (fb.displacement.y - ft.displacement.y) / h0;
+            let p = s.particles();
+            let lateral_strain = lateral(p);
+            let (region_stress, _) = average_stress(p, s.contacts(), &region);
+            if let Some(servo) = &servo {
+                servo.borrow_mut().observe(ServoPoint {
+                    step: s.step_count(),
+                    strain,
+                    stress,
+                    lateral: lateral_strain,
+                })?;
+            }
+            Ok(Sample {
                 strain,
                 stress,
-                lateral: lateral_strain,
-            })?;
-        }
-        Ok(Sample {
-            strain,
-            stress,
-            limit_measure: strain,
-            lateral_measure: lateral_strain,
-            extra: CompressionSample {
-                lateral_strain,
-                platen_forces: [fb.reaction_force.y, ft.reaction_force.y],
-                region_stress: region_stress.symmetric(),
-                region_strain: region_g.displacement_gradient(p).symmetric(),
-            },
-        })
-    })?;
+                limit_measure: strain,
+                lateral_measure: lateral_strain,
+                extra: CompressionSample {
+                    lateral_strain,
+                    platen_forces: [fb.reaction_force.y, ft.reaction_force.y],
+                    region_stress: region_stress.symmetric(),
+                    region_strain: region_g.displacement_gradient(p).symmetric(),
+                },
+            })
+        },
+    )?;
 
     let (mut poisson, mut region_modulus, mut region_poisson) = (None, None, None);
     if let Some(w) = driven.secant_modulus(config.modulus_window) {

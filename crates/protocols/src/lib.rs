@@ -21,6 +21,7 @@ pub mod servo_control;
 mod specimen_input;
 pub mod strain_gauge;
 pub mod tension;
+pub mod trajectory_store;
 
 pub use average_stress::{Region, Tensor2, average_stress};
 pub use beam_theory::{
@@ -36,13 +37,13 @@ pub use checkpoint::{
 };
 pub use compression::{
     CompressionConfig, CompressionResult, CompressionSample, run_compression,
-    run_compression_observed,
+    run_compression_observed, run_compression_reusing,
 };
 pub use crack_opening::CrackOpening;
 pub use error::ProtocolError;
 pub use flexure::{
     DeflectionReference, FlexureConfig, FlexureResult, FlexureSample, SUPPORT_FRICTION, Seating,
-    run_flexure, run_flexure_observed,
+    run_flexure, run_flexure_observed, run_flexure_reusing,
 };
 pub use fracture_energy::{FractureEnergy, integrate_stress_opening};
 pub use hondros::{hondros_diameter_stress, hondros_stress};
@@ -59,4 +60,8 @@ pub use servo_control::{
     LateralControl, PlatenControl, RateError, RateWindow, ServoGains, ServoReport,
 };
 pub use strain_gauge::Gauge;
-pub use tension::{TensionConfig, TensionResult, TensionSample, run_tension, run_tension_observed};
+pub use tension::{
+    TensionConfig, TensionResult, TensionSample, run_tension, run_tension_observed,
+    run_tension_reusing,
+};
+pub use trajectory_store::{ReuseError, ReuseTotals, RunReuse, StrengthFamily, TrajectoryStore};
