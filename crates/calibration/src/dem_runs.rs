@@ -158,6 +158,17 @@ impl<'a> RunContext<'a> {
         }
     }
 
+    /// This context for the `k`-th of runs made in parallel: only the first is served by the
+    /// trajectory stores (and records into them), so which run a store serves, and the
+    /// steps it saves, do not depend on the threads' timing.
+    #[must_use]
+    pub fn served_if_first(&self, k: usize) -> Self {
+        Self {
+            reuse: if k == 0 { self.reuse } else { None },
+            ..*self
+        }
+    }
+
     /// Runs `protocol` on `specimen` at `s` ([`run_protocol`]), or takes it from the ledger
     /// ([`crate::resume::MixtureLedger::run`]: the same outcome, bit for bit).
     pub fn run(

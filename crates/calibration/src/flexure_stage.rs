@@ -129,8 +129,9 @@ pub fn flexure_grid(
     progress.begin(stage, jobs.len() as u64);
     let out: Result<Vec<RunRecord>> = jobs
         .par_iter()
-        .map(|s| {
-            let r = grid_run(beam, s, ctx);
+        .enumerate()
+        .map(|(k, s)| {
+            let r = grid_run(beam, s, &ctx.served_if_first(k));
             if let Ok(rec) = &r {
                 progress.advance(stage, &describe(rec));
             }
@@ -202,7 +203,11 @@ impl FlexureResponse<'_> {
         let (beam, pair, ctx) = (self.beam, self.pair, self.ctx);
         let outcomes: Vec<Result<RunOutcome>> = todo
             .par_iter()
-            .map(|&x| ctx.run(Protocol::Flexure, beam, &pair.at_tensile_strength(x)))
+            .enumerate()
+            .map(|(k, &x)| {
+                ctx.served_if_first(k)
+                    .run(Protocol::Flexure, beam, &pair.at_tensile_strength(x))
+            })
             .collect();
         for o in outcomes {
             let o = o?;

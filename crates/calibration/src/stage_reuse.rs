@@ -8,9 +8,11 @@
 //! loading steps not recomputed over the loading steps of all the stage's runs
 //! ([`StageReuse`]).
 //!
-//! Runs made in parallel (the flexure bracket's two ends) share a store by taking it for the
-//! length of a run: a run that finds it taken runs from scratch. Which of them is served can
-//! depend on timing, so the saved steps may vary with the thread count; the results do not.
+//! Runs made in parallel (the flexure bracket's two ends, the paper grid) are served only in
+//! their first run ([`crate::dem_runs::RunContext::served_if_first`]); the others run from
+//! scratch and record nothing, so the saved steps do not depend on the threads' timing. A store
+//! is taken for the length of a run; a run that finds it taken (not the case in the pipeline's
+//! stages) runs from scratch.
 
 use std::sync::Mutex;
 
