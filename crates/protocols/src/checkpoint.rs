@@ -49,7 +49,7 @@ use serde::{Deserialize, Serialize};
 use crate::measurements::ForceSegment;
 use crate::strain_gauge::Gauge;
 use crate::{
-    BrazilianSample, BreakCounts, CompressionSample, CurvePoint, FlexureSample, Peak,
+    BiaxialSample, BrazilianSample, BreakCounts, Confinement, CompressionSample, CurvePoint, FlexureSample, Peak,
     ProtocolError, Seating, TensionSample,
 };
 
@@ -237,7 +237,7 @@ pub struct LoadingProgress<X> {
 /// loading progress (`None` before loading).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Checkpoint<St, X, U> {
-    /// `"compression"`, `"tension"`, `"flexure"` or `"brazilian"`.
+    /// `"compression"`, `"tension"`, `"flexure"`, `"brazilian"` or `"biaxial"`.
     pub protocol: String,
     /// Fingerprint of the specimen and the configuration (see the module docs).
     pub fingerprint: u64,
@@ -323,6 +323,10 @@ pub type CompressionCheckpoint<L, WL> =
 /// Checkpoint of [`run_brazilian`](crate::run_brazilian) with laws `L`, `WL`.
 pub type BrazilianCheckpoint<L, WL> =
     Checkpoint<SceneStateOf<L, WallSet<WL>, ()>, BrazilianSample, ()>;
+/// Checkpoint of [`run_biaxial`](crate::run_biaxial) with laws `L`, `WL`: the loading stage
+/// with the confinement's figures.
+pub type BiaxialCheckpoint<L, WL> =
+    Checkpoint<SceneStateOf<L, WallSet<WL>, ()>, BiaxialSample, Confinement>;
 /// Checkpoint of [`run_tension`](crate::run_tension) with law `L`.
 pub type TensionCheckpoint<L> = Checkpoint<SceneStateOf<L, (), Grips>, TensionSample, ()>;
 /// Checkpoint of [`run_flexure`](crate::run_flexure) with laws `L`, `WL`.

@@ -84,6 +84,21 @@ pub enum ProtocolError {
         /// Last sample of the window (the switch).
         to: usize,
     },
+    /// The confinement stage of a biaxial test did not bring every wall to σ₃ within its
+    /// tolerance, balanced, within its step cap ([`crate::BiaxialConfig`]).
+    #[error(
+        "biaxial confinement: after {steps} steps (confinement_max_steps) the walls read up to {error} × σ3 = {target} Pa off the target at balanced ratio {ratio}; raise confinement_max_steps or loosen confinement_tolerance / confinement_balance"
+    )]
+    NotConfined {
+        /// Steps run.
+        steps: u64,
+        /// The confining stress σ₃ (Pa).
+        target: f64,
+        /// Largest |σ − σ₃|/σ₃ over the four walls at the end (-).
+        error: f64,
+        /// Balanced ratio at the end.
+        ratio: f64,
+    },
     /// The scene failed to build or diverged.
     #[error(transparent)]
     Scene(#[from] SceneError),

@@ -2,6 +2,7 @@
 
 pub mod average_stress;
 pub mod beam_theory;
+pub mod biaxial;
 pub mod brazilian;
 pub mod checkpoint;
 pub mod compression;
@@ -20,17 +21,23 @@ pub mod run_config;
 pub mod servo_control;
 mod specimen_input;
 pub mod strain_gauge;
+pub mod strength_envelope;
+mod student_t;
 pub mod tension;
+pub mod wall_servo;
 
 pub use average_stress::{Region, Tensor2, average_stress};
 pub use beam_theory::{
     SHEAR_COEFFICIENT_RECTANGLE, flexural_strain, flexural_stress, four_point_compliance,
 };
+pub use biaxial::{
+    BiaxialConfig, BiaxialResult, BiaxialSample, Confinement, run_biaxial, run_biaxial_observed,
+};
 pub use brazilian::{
     BrazilianConfig, BrazilianResult, BrazilianSample, Jaws, run_brazilian, run_brazilian_observed,
 };
 pub use checkpoint::{
-    BrazilianCheckpoint, CHECKPOINT_FORMAT, CHECKPOINT_MAGIC, Checkpoint, CheckpointConfig,
+    BiaxialCheckpoint, BrazilianCheckpoint, CHECKPOINT_FORMAT, CHECKPOINT_MAGIC, Checkpoint, CheckpointConfig,
     CheckpointError, CompressionCheckpoint, FlexureCheckpoint, FlexureStage, GaugeState,
     LoadingProgress, SavableLaw, TensionCheckpoint,
 };
@@ -59,4 +66,7 @@ pub use servo_control::{
     LateralControl, PlatenControl, RateError, RateWindow, ServoGains, ServoReport,
 };
 pub use strain_gauge::Gauge;
+pub use strength_envelope::{
+    EnvelopeError, HoekBrownFit, MohrCoulombFit, fit_hoek_brown, fit_mohr_coulomb,
+};
 pub use tension::{TensionConfig, TensionResult, TensionSample, run_tension, run_tension_observed};

@@ -66,6 +66,43 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> Scene<L, W, G, D> {
             .collect()
     }
 
+    /// The contact stiffness of wall `w`: the sum Σ K_n of the normal stiffnesses of its
+    /// touching contacts (active, gap ≤ 0) and their number N_c, from the positions and states
+    /// of the last step (changes made through [`Scene::particles_mut`] since are not seen).
+    /// Σ K_n = k_n·N_c is what the PFC wall servo divides by (Itasca PFC biaxial test;
+    /// Potyondy & Cundall 2004, §3.1). (0, 0) for a wall without contacts or an unknown id.
+    #[must_use]
+    pub fn wall_normal_stiffness(&self, w: WallId) -> (Real, usize) {
+        let (mut sum, mut count) = (0.0, 0);
+        if !W::PRESENT {
+            return (sum, count);
+        }
+        let p = &self.particles;
+        for (pair, &(wall, i)) in self.wall_contacts.local.iter().enumerate() {
+            if wall != w.0 {
+                continue;
+            }
+            let Some(st) = self.wall_contacts.state_at(pair) else {
+                continue;
+            };
+            let i = i as usize;
+            let x = self.walls.closest_point(w, p.position[i]);
+            let kin = ContactKinematics::disk_wall(
+                &disk(p, i),
+                x,
+                self.walls.velocity(w),
+                0.0,
+                p.thickness,
+                self.dt,
+            );
+            if kin.gap <= 0.0 {
+                sum += self.walls.law().stiffness(&kin, st).normal;
+                count += 1;
+            }
+        }
+        (sum, count)
+    }
+
     /// Stable time step Δt = s·min(√(m/k), √(I/k_rot)) over the current contacts.
     pub fn stable_time_step(&mut self, params: &TimeStepParams) -> Result<Real, SceneError> {
         let k = self.stiffness_per_particle();

@@ -1,0 +1,75 @@
+//! The stress servo of a rigid wall: the wall moves so that the stress it reads approaches a
+//! target (Itasca PFC2D, the biaxial test's servo-controlled walls; Potyondy & Cundall 2004,
+//! Int J Rock Mech Min Sci 41:1329, §3.1).
+//!
+//! A wall of loaded area A (its contact length times the disk thickness t) reads the stress
+//! σ = F/A from the force F the particles exert on it. Moved toward the specimen by u·Δt in
+//! one step, its contacts (normal stiffnesses K_n, N_c of them, sum k_n·N_c) push back by
+//! ΔF = Σ K_n·u·Δt more, so its stress changes by Δσ = Σ K_n·u·Δt / A. Asking each step to
+//! remove the fraction α of the stress error σ* − σ gives the servo law
+//!
+//! ```text
+//! u = G·(σ* − σ),   G = α·A / (Σ K_n · Δt),   α = 0.5
+//! ```
+//!
+//! (PFC's `G = α A / (k_n N_c Δt)`, α < 1 for stability). Σ K_n is the wall's own contact
+//! stiffness of the current step ([`mesodem_scene::Scene::wall_normal_stiffness`]), so the
+//! gain follows the contacts as they form and break: nothing is tuned. The specimen behind
+//! the contacts is softer than the contacts alone, so the true loop gain is below α and the
+//! wall approaches its target without overshoot. The speed is capped at `max_speed` (the
+//! protocol's axial loading speed, whose displacement per step its quasi-static checks
+//! validated); a wall without contacts (Σ K_n = 0) moves at the cap toward its target.
+
+/// Relaxation factor α of one step's correction (Potyondy & Cundall 2004, §3.1: α < 1).
+pub const SERVO_RELAXATION: f64 = 0.5;
+
+/// The wall's speed toward the specimen (m/s; negative: away from it) that moves its stress
+/// `measured` toward `target` (Pa, compression positive), for a loaded `area` (m²), contact
+/// stiffness sum `stiffness` Σ K_n (N/m) and time step `dt` (s); at most `max_speed` (m/s)
+/// either way (module docs). Zero when the stress is on target.
+#[must_use]
+pub fn servo_speed(
+    target: f64,
+    measured: f64,
+    area: f64,
+    stiffness: f64,
+    dt: f64,
+    max_speed: f64,
+) -> f64 {
+    let error = target - measured;
+    if error == 0.0 {
+        return 0.0;
+    }
+    let u = if stiffness > 0.0 {
+        SERVO_RELAXATION * area * error / (stiffness * dt)
+    } else {
+        error.signum() * max_speed
+    };
+    u.clamp(-max_speed, max_speed)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn one_step_removes_the_relaxation_fraction_of_the_error() {
+        // a wall on springs of total stiffness k over area a: Δσ = k·u·Δt/a
+        let (a, k, dt) = (2e-3, 4e9, 1e-8);
+        let (target, measured) = (10e6, 6e6);
+        let u = servo_speed(target, measured, a, k, dt, 1e3);
+        let change = k * u * dt / a;
+        assert!((change / (target - measured) - SERVO_RELAXATION).abs() < 1e-12);
+        // a stress above the target moves the wall away
+        assert!(servo_speed(target, 12e6, a, k, dt, 1e3) < 0.0);
+    }
+
+    #[test]
+    fn the_speed_is_capped_and_zero_on_target() {
+        assert_eq!(servo_speed(1e6, 0.0, 1.0, 0.0, 1e-8, 0.01), 0.01);
+        assert_eq!(servo_speed(0.0, 1e6, 1.0, 0.0, 1e-8, 0.01), -0.01);
+        assert_eq!(servo_speed(1e6, 1e6, 1.0, 1e9, 1e-8, 0.01), 0.0);
+        assert_eq!(servo_speed(0.0, 0.0, 1.0, 0.0, 1e-8, 0.01), 0.0);
+        assert_eq!(servo_speed(1e9, 0.0, 1.0, 1.0, 1e-8, 0.01), 0.01);
+    }
+}
