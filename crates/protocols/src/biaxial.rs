@@ -16,8 +16,8 @@
 //! runs in two stages.
 //!
 //! 1. **Confinement.** All four walls are servo-controlled toward σ₃ (`confining_stress`) by
-//!    the PFC wall servo ([`crate::wall_servo`]: speed G·(σ₃ − σ), G = α·A/(Σ K_n·Δt), capped at
-//!    the platen speed) until every wall reads σ₃ within `confinement_tolerance` and the
+//!    the PFC wall servo ([`crate::wall_servo`]: speed G·(σ₃ − σ), G = α·A/(Σ K_n·Δt), capped
+//!    so that no wall travels more than 10⁻³ of the mean particle radius R̄ in one step) until every wall reads σ₃ within `confinement_tolerance` and the
 //!    balanced ratio is below `confinement_balance` (an isotropic state of stress σ₃).
 //!    Reaching `confinement_max_steps` first is [`ProtocolError::NotConfined`]. At σ₃ = 0 the
 //!    stage is skipped.
@@ -32,7 +32,12 @@
 //! Reported: the peak (q and σ₁ with the σ₃,m of the same sample, [`BiaxialResult::strength_point`]
 //! for the strength envelope of [`crate::strength_envelope`]), and how well the confinement
 //! held, max |σ₃,m − σ₃|/σ₃ over the samples up to the peak
-//! ([`BiaxialResult::confinement_error`]).
+//! ([`BiaxialResult::confinement_error`]) and over the steady samples, those in whose sampling
+//! interval no element broke ([`BiaxialResult::steady_confinement_error`]). The two differ by
+//! the fracture bursts: a burst of tens of breaks within a few hundred steps dilates the
+//! specimen faster than the proportional servo follows (its following error grows with the
+//! speed it must move at, err = u·Σ K_n·Δt/(α·A)), and the side walls read a transient excess
+//! of σ₃ for a few samples until they have given way.
 //!
 //! Checkpoints are written during the loading stage and carry the confinement's figures; a
 //! resumed run skips the confinement (its end state is in the checkpoint's scene) and is
@@ -52,14 +57,18 @@ use crate::measurements::secant;
 use crate::wall_servo::servo_speed;
 use crate::{CurvePoint, Measurements, ProtocolConfig, ProtocolError, RunConfig};
 
+/// Largest wall displacement per step, in mean particle radii: the servo-controlled walls'
+/// speed cap is this fraction of R̄ per Δt.
+const STEP_TRAVEL: f64 = 1e-3;
+
 /// Configuration of the biaxial test.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct BiaxialConfig {
     /// Confining stress σ₃ held by the side walls (Pa, ≥ 0; default 10 MPa).
     pub confining_stress: f64,
-    /// Speed of each platen toward the centre during loading, and the speed cap of every
-    /// servo-controlled wall (m/s; default 10 mm/s, the compression platens').
+    /// Speed of each platen toward the centre during loading (m/s; default 10 mm/s, the
+    /// compression platens').
     pub platen_velocity: f64,
     /// Duration of the smooth start of the platens (s, ≥ 0; default 4e-5 s, as compression).
     pub ramp_time: f64,
@@ -111,7 +120,12 @@ impl ProtocolConfig for BiaxialConfig {
         in_open("post_peak_fraction", self.post_peak_fraction, 0.0, 1.0)?;
         in_closed("max_strain", self.max_strain, 1e-12, 0.5)?;
         validate_window("modulus_window", self.modulus_window)?;
-        in_open("confinement_tolerance", self.confinement_tolerance, 0.0, 1.0)?;
+        in_open(
+            "confinement_tolerance",
+            self.confinement_tolerance,
+            0.0,
+            1.0,
+        )?;
         non_negative("confinement_balance", self.confinement_balance)?;
         in_closed(
             "confinement_max_steps",
@@ -181,8 +195,15 @@ pub struct BiaxialResult {
     pub peak_confining_stress: Option<f64>,
     /// Largest |σ₃,m − σ₃| over the samples up to the peak (Pa).
     pub max_confinement_deviation: Option<f64>,
-    /// The same relative to σ₃ (-); `None` at σ₃ = 0.
+    /// The same relative to σ₃ (-): max |σ₃,m − σ₃|/σ₃ up to the peak, fracture bursts
+    /// included; `None` at σ₃ = 0.
     pub confinement_error: Option<f64>,
+    /// max |σ₃,m − σ₃|/σ₃ over the steady samples up to the peak: those in whose sampling
+    /// interval no element broke (the servo's own accuracy, without the fracture bursts);
+    /// `None` at σ₃ = 0.
+    pub steady_confinement_error: Option<f64>,
+    /// Steady samples up to the peak, and all samples up to the peak; `None` without a peak.
+    pub steady_samples: Option<[usize; 2]>,
     /// Poisson ratio Δε_l/Δε_a over the modulus window (2-D; under confinement).
     pub poisson_ratio: Option<f64>,
     /// Disk thickness t (m).
@@ -353,19 +374,17 @@ where
         thickness: t,
     };
 
+    let mean_radius = prep.mean_radius;
     let builder = Scene::builder(prep.particles, law)
         .walls(walls)
         .contacts(prep.contacts);
-    let mut scene = run
-        .configure(builder, prep.mean_radius, run.damping)?
-        .build()?;
+    let mut scene = run.configure(builder, mean_radius, run.damping)?.build()?;
 
     let sigma3 = config.confining_stress;
     let v = config.platen_velocity;
+    let cap = STEP_TRAVEL * mean_radius / scene.dt();
     let loaded = match harness.checkpointer() {
-        Some(ck) => ck
-            .load::<_, BiaxialSample, Confinement>()?
-            .map(|c| (ck, c)),
+        Some(ck) => ck.load::<_, BiaxialSample, Confinement>()?.map(|c| (ck, c)),
         None => None,
     };
     let (confinement, resume) = match loaded {
@@ -374,7 +393,7 @@ where
             let p = ck.check_progress(c.progress, &scene, run.max_steps)?;
             (c.stage, Some(p))
         }
-        None => (confine(&mut scene, &rig, config)?, None),
+        None => (confine(&mut scene, &rig, config, cap)?, None),
     };
     let save = harness.saver(&confinement);
     let (h0, w0) = (confinement.height, confinement.width);
@@ -391,7 +410,7 @@ where
     };
     let mut hold = |s: &mut CompressionScene<L, WL>| -> Result<(), ProtocolError> {
         let r = rig.read(s)?;
-        rig.servo(s, &r, &[2, 3], sigma3, v)
+        rig.servo(s, &r, &[2, 3], sigma3, cap)
     };
     let ramp = Ramp {
         time: config.ramp_time,
@@ -427,18 +446,31 @@ where
     }
     let peak = driven.measurements.peak.map(|p| p.index);
     let at_peak = peak.and_then(|k| driven.extras.get(k));
-    let deviation = peak.map(|k| {
-        driven.extras[..=k]
+    let deviation_over = |samples: &[BiaxialSample]| {
+        samples
             .iter()
             .map(|e| (e.confining_stress - sigma3).abs())
             .fold(0.0, f64::max)
+    };
+    let deviation = peak.map(|k| deviation_over(&driven.extras[..=k]));
+    // the samples up to the peak with no element broken since the previous one
+    let steady: Option<Vec<BiaxialSample>> = peak.map(|k| {
+        let broken = |c: &CurvePoint| c.broken_tension + c.broken_shear;
+        (0..=k)
+            .filter(|&j| j == 0 || broken(&driven.curve[j]) == broken(&driven.curve[j - 1]))
+            .map(|j| driven.extras[j])
+            .collect()
     });
+    let steady_deviation = steady.as_deref().map(deviation_over);
+    let relative = |d: Option<f64>| d.filter(|_| sigma3 > 0.0).map(|d| d / sigma3);
     Ok(BiaxialResult {
         config: config.clone(),
         peak_axial_stress: at_peak.map(|e| e.axial_stress),
         peak_confining_stress: at_peak.map(|e| e.confining_stress),
         max_confinement_deviation: deviation,
-        confinement_error: deviation.filter(|_| sigma3 > 0.0).map(|d| d / sigma3),
+        confinement_error: relative(deviation),
+        steady_confinement_error: relative(steady_deviation),
+        steady_samples: peak.zip(steady.as_ref()).map(|(k, v)| [v.len(), k + 1]),
         poisson_ratio: poisson,
         curve: driven.curve,
         samples: driven.extras,
@@ -454,9 +486,9 @@ fn confine<L: SavableLaw, WL: SavableLaw>(
     scene: &mut CompressionScene<L, WL>,
     rig: &Rig,
     config: &BiaxialConfig,
+    cap: f64,
 ) -> Result<Confinement, ProtocolError> {
     let sigma3 = config.confining_stress;
-    let cap = config.platen_velocity;
     let every = config.run.sample_every;
     let mut steps = 0;
     let mut r = rig.read(scene)?;
@@ -495,8 +527,7 @@ fn confine<L: SavableLaw, WL: SavableLaw>(
             for (k, &s) in r.stress.iter().enumerate() {
                 if !s.is_finite() {
                     return Err(ProtocolError::NonFinite {
-                        quantity: ["bottom stress", "top stress", "left stress", "right stress"]
-                            [k],
+                        quantity: ["bottom stress", "top stress", "left stress", "right stress"][k],
                         value: s,
                         step: steps,
                     });

@@ -49,8 +49,8 @@ use serde::{Deserialize, Serialize};
 use crate::measurements::ForceSegment;
 use crate::strain_gauge::Gauge;
 use crate::{
-    BiaxialSample, BrazilianSample, BreakCounts, Confinement, CompressionSample, CurvePoint, FlexureSample, Peak,
-    ProtocolError, Seating, TensionSample,
+    BiaxialSample, BrazilianSample, BreakCounts, CompressionSample, Confinement, CurvePoint,
+    FlexureSample, Peak, ProtocolError, Seating, TensionSample,
 };
 
 /// A contact law whose runs can be checkpointed: the law serialises (it is part of the run's

@@ -37,9 +37,9 @@ pub use brazilian::{
     BrazilianConfig, BrazilianResult, BrazilianSample, Jaws, run_brazilian, run_brazilian_observed,
 };
 pub use checkpoint::{
-    BiaxialCheckpoint, BrazilianCheckpoint, CHECKPOINT_FORMAT, CHECKPOINT_MAGIC, Checkpoint, CheckpointConfig,
-    CheckpointError, CompressionCheckpoint, FlexureCheckpoint, FlexureStage, GaugeState,
-    LoadingProgress, SavableLaw, TensionCheckpoint,
+    BiaxialCheckpoint, BrazilianCheckpoint, CHECKPOINT_FORMAT, CHECKPOINT_MAGIC, Checkpoint,
+    CheckpointConfig, CheckpointError, CompressionCheckpoint, FlexureCheckpoint, FlexureStage,
+    GaugeState, LoadingProgress, SavableLaw, TensionCheckpoint,
 };
 pub use compression::{
     CompressionConfig, CompressionResult, CompressionSample, run_compression,

@@ -232,7 +232,8 @@ pub fn fit_mohr_coulomb(
         fit.standard_errors = Some([se_q, se_k]);
         fit.residual_sd = Some(s);
         fit.cohesion_interval = Some([cohesion - t * se_c, cohesion + t * se_c]);
-        fit.friction_angle_interval = Some([friction_angle - t * se_phi, friction_angle + t * se_phi]);
+        fit.friction_angle_interval =
+            Some([friction_angle - t * se_phi, friction_angle + t * se_phi]);
     }
     Ok(fit)
 }
@@ -274,7 +275,10 @@ pub fn fit_hoek_brown(points: &[[f64; 2]]) -> Result<HoekBrownFit, EnvelopeError
     }
     check_points(points)?;
     let x: Vec<f64> = points.iter().map(|p| p[0]).collect();
-    let y: Vec<f64> = points.iter().map(|p| (p[1] - p[0]) * (p[1] - p[0])).collect();
+    let y: Vec<f64> = points
+        .iter()
+        .map(|p| (p[1] - p[0]) * (p[1] - p[0]))
+        .collect();
     let line = fit_line(&x, &y)?;
     let non_physical = |what, value| EnvelopeError::NonPhysical {
         envelope: HB,
@@ -398,12 +402,20 @@ mod tests {
         let one = [[0.0, 100e6]];
         assert!(matches!(
             fit_mohr_coulomb(&one, 0.95),
-            Err(EnvelopeError::TooFewPoints { needed: 2, got: 1, .. })
+            Err(EnvelopeError::TooFewPoints {
+                needed: 2,
+                got: 1,
+                ..
+            })
         ));
         let two = [[0.0, 100e6], [10e6, 140e6]];
         assert!(matches!(
             fit_hoek_brown(&two),
-            Err(EnvelopeError::TooFewPoints { needed: 3, got: 2, .. })
+            Err(EnvelopeError::TooFewPoints {
+                needed: 3,
+                got: 2,
+                ..
+            })
         ));
         let same = [[10e6, 100e6], [10e6, 120e6], [10e6, 110e6]];
         assert!(matches!(

@@ -134,7 +134,10 @@ mod tests {
             (0.5, 4.0, 0.0),
         ] {
             let q = quantile(p, dof);
-            assert!((q - t).abs() <= 1e-6 * t.max(1.0), "p {p}, ν {dof}: {q} vs {t}");
+            assert!(
+                (q - t).abs() <= 1e-6 * t.max(1.0),
+                "p {p}, ν {dof}: {q} vs {t}"
+            );
         }
     }
 }

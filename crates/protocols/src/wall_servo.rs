@@ -17,8 +17,8 @@
 //! gain follows the contacts as they form and break: nothing is tuned. The specimen behind
 //! the contacts is softer than the contacts alone, so the true loop gain is below α and the
 //! wall approaches its target without overshoot. The speed is capped at `max_speed` (the
-//! protocol's axial loading speed, whose displacement per step its quasi-static checks
-//! validated); a wall without contacts (Σ K_n = 0) moves at the cap toward its target.
+//! biaxial test lets no wall travel more than 10⁻³ of a mean particle radius per step); a
+//! wall without contacts (Σ K_n = 0) moves at the cap toward its target.
 
 /// Relaxation factor α of one step's correction (Potyondy & Cundall 2004, §3.1: α < 1).
 pub const SERVO_RELAXATION: f64 = 0.5;
