@@ -9,9 +9,9 @@ use mesodem_packing::presets::PASTE_MEDIAN;
 use mesodem_packing::{GeneratedSpecimen, GenesisRecord, Specimen, SpecimenContact};
 pub use mesodem_protocols::Protocol;
 use mesodem_protocols::{
-    BrazilianConfig, CompressionConfig, FlexureConfig, ForceSegment, Measurements, StopReason,
-    TensionConfig, run_brazilian_observed, run_compression_observed, run_flexure_observed,
-    run_tension_observed,
+    BiaxialConfig, BrazilianConfig, CompressionConfig, FlexureConfig, ForceSegment, Measurements,
+    StopReason, TensionConfig, run_biaxial_observed, run_brazilian_observed,
+    run_compression_observed, run_flexure_observed, run_tension_observed,
 };
 use mesodem_scene::{Crack, Observer};
 use mesodem_study::{ErrorBands, ExpectedError, Setting};
@@ -34,6 +34,11 @@ pub struct ProtocolSettings {
     /// `[brazilian]` table; absent from older files, which read as the default).
     #[serde(default)]
     pub brazilian: BrazilianConfig,
+    /// Biaxial rig ([`Protocol::Biaxial`], not a calibration stage: a run description's
+    /// `[biaxial]` table, σ₃ its `confining_stress`; absent from older files, which read as
+    /// the default). Its walls are the compression platens' (friction `platen_friction`).
+    #[serde(default)]
+    pub biaxial: BiaxialConfig,
     /// Coulomb friction of the flexure supports and punches, and of the Brazilian platens.
     /// The paper does not give it; frictionless circular supports leave a random beam free to
     /// drift sideways, so its seating never balances, and a disk between frictionless flat
@@ -81,11 +86,15 @@ impl ProtocolSettings {
         let mut brazilian = BrazilianConfig::default();
         brazilian.run.damping = damping;
         brazilian.run.threads = 1;
+        let mut biaxial = BiaxialConfig::default();
+        biaxial.run.damping = damping;
+        biaxial.run.threads = 1;
         Self {
             flexure,
             compression,
             tension,
             brazilian,
+            biaxial,
             support_friction: 0.5,
             platen_friction: 0.0,
             joint_friction,
@@ -103,6 +112,7 @@ impl ProtocolSettings {
             Protocol::Compression => (&self.compression.run, self.compression.platen_velocity),
             Protocol::Tension => (&self.tension.run, self.tension.grip_velocity),
             Protocol::Brazilian => (&self.brazilian.run, self.brazilian.platen_velocity),
+            Protocol::Biaxial => (&self.biaxial.run, self.biaxial.platen_velocity),
         };
         Setting {
             time_step_safety: run.time_step_safety,
@@ -469,6 +479,17 @@ impl ProtocolRun<'_> {
                 let mut obs = observers(ends, recorder);
                 let r = run_brazilian_observed(body, law, walls, &settings.brazilian, &mut obs)?;
                 finish(r.measurements, &r.curve, 0)
+            }
+            Protocol::Biaxial => {
+                // the curve is q = σ1 − σ3 against the axial strain; the confinement's steps
+                // count as the seating cycles
+                let walls = wall_law(base, settings.platen_friction)?;
+                let mut obs = observers(ends, recorder);
+                let r = run_biaxial_observed(body, law, walls, &settings.biaxial, &mut obs)?;
+                finish(r.measurements, &r.curve, r.confinement.steps).map(|mut o| {
+                    o.record.poisson_ratio = r.poisson_ratio;
+                    o
+                })
             }
         }
     }

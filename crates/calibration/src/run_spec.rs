@@ -3,7 +3,7 @@
 //! `mesodem-protocols` config structs, every key optional). Format: `docs/guide.md`.
 //!
 //! ```toml
-//! protocol = "Compression"        # Flexure | Compression | Tension | Brazilian
+//! protocol = "Compression"        # Flexure | Compression | Tension | Brazilian | Biaxial
 //! mixture = "M20L30"              # M20L30 | F17.5M7.5L5 | a path to a preset .json/.toml
 //! scale = "Quick"                 # Quick | Standard | Paper
 //! seed = 7
@@ -19,12 +19,14 @@
 //!
 //! `Brazilian` splits the largest disk of the prism (diameter its width, carved about its
 //! centre, cut to its bonded skeleton) between platens with the supports' friction; its table
-//! is `[brazilian]` (`BrazilianConfig`).
+//! is `[brazilian]` (`BrazilianConfig`). `Biaxial` compresses the prism between four
+//! frictionless walls, the side walls holding `confining_stress` (σ₃); its table is
+//! `[biaxial]` (`BiaxialConfig`) and its curve is q = σ₁ − σ₃ against the axial strain.
 
 use std::path::{Path, PathBuf};
 
 use mesodem_protocols::{
-    BrazilianConfig, CompressionConfig, FlexureConfig, ProtocolConfig, TensionConfig,
+    BiaxialConfig, BrazilianConfig, CompressionConfig, FlexureConfig, ProtocolConfig, TensionConfig,
 };
 use serde::{Deserialize, Serialize};
 
@@ -67,6 +69,8 @@ pub struct RunSpec {
     pub tension: Option<TensionConfig>,
     /// Brazilian rig configuration.
     pub brazilian: Option<BrazilianConfig>,
+    /// Biaxial rig configuration.
+    pub biaxial: Option<BiaxialConfig>,
 }
 
 /// A finished run of a [`RunSpec`].
@@ -89,6 +93,7 @@ impl RunSpec {
             s.compression.as_ref().map(ProtocolConfig::validate),
             s.tension.as_ref().map(ProtocolConfig::validate),
             s.brazilian.as_ref().map(ProtocolConfig::validate),
+            s.biaxial.as_ref().map(ProtocolConfig::validate),
         ] {
             if let Some(Err(e)) = c {
                 return Err(e.into());
@@ -133,6 +138,9 @@ impl RunSpec {
         }
         if let Some(c) = &self.brazilian {
             settings.brazilian = c.clone();
+        }
+        if let Some(c) = &self.biaxial {
+            settings.biaxial = c.clone();
         }
         // only the specimen this test uses: a beam for flexure, a prism otherwise (the
         // Brazilian disk is carved from it)
@@ -186,6 +194,16 @@ mod tests {
             RunSpec::from_toml_str(&brazilian.replace("= 0.7", "= 0.0"), "t"),
             Err(CalibrationError::Protocol(_))
         ));
+        let biaxial = text
+            .replace("\"Compression\"", "\"Biaxial\"")
+            .replace("[compression]", "[biaxial]\nconfining_stress = 20e6");
+        let b = RunSpec::from_toml_str(&biaxial, "t").unwrap();
+        assert_eq!(b.protocol, Protocol::Biaxial);
+        assert_eq!(b.biaxial.as_ref().map(|c| c.confining_stress), Some(20e6));
+        assert!(matches!(
+            RunSpec::from_toml_str(&biaxial.replace("= 20e6", "= -1.0"), "t"),
+            Err(CalibrationError::Protocol(_))
+        ));
     }
 
     #[test]
@@ -198,6 +216,10 @@ mod tests {
             (
                 include_str!("../scenes/brazilian_quick.toml"),
                 Protocol::Brazilian,
+            ),
+            (
+                include_str!("../scenes/biaxial_quick.toml"),
+                Protocol::Biaxial,
             ),
         ] {
             assert_eq!(

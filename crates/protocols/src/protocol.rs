@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::{BrazilianConfig, CompressionConfig, FlexureConfig, TensionConfig};
+use crate::{BiaxialConfig, BrazilianConfig, CompressionConfig, FlexureConfig, TensionConfig};
 
 /// The virtual test (Yang et al. 2026, §4.3.2–4.3.4; the Brazilian test is not in the paper).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -16,6 +16,8 @@ pub enum Protocol {
     Tension,
     /// Brazilian splitting ([`crate::run_brazilian`]; not a calibration stage).
     Brazilian,
+    /// Confined (biaxial) compression ([`crate::run_biaxial`]; not a calibration stage).
+    Biaxial,
 }
 
 impl Protocol {
@@ -27,12 +29,13 @@ impl Protocol {
             Protocol::Compression => "compression",
             Protocol::Tension => "tension",
             Protocol::Brazilian => "brazilian",
+            Protocol::Biaxial => "biaxial",
         }
     }
 
     /// The paper's loading velocity of the protocol (m/s): punches 5 mm/s, platens and grips
-    /// 10 mm/s (Yang et al. 2026, §4.3.2–4.3.4); the Brazilian platens take the compression
-    /// platens' 10 mm/s.
+    /// 10 mm/s (Yang et al. 2026, §4.3.2–4.3.4); the Brazilian and biaxial platens take the
+    /// compression platens' 10 mm/s.
     #[must_use]
     pub fn paper_velocity(self) -> f64 {
         match self {
@@ -40,6 +43,7 @@ impl Protocol {
             Protocol::Compression => CompressionConfig::default().platen_velocity,
             Protocol::Tension => TensionConfig::default().grip_velocity,
             Protocol::Brazilian => BrazilianConfig::default().platen_velocity,
+            Protocol::Biaxial => BiaxialConfig::default().platen_velocity,
         }
     }
 }

@@ -13,12 +13,22 @@
 //! ```
 //!
 //! (PFC's `G = α A / (k_n N_c Δt)`, α < 1 for stability). Σ K_n is the wall's own contact
-//! stiffness of the current step ([`mesodem_scene::Scene::wall_normal_stiffness`]), so the
-//! gain follows the contacts as they form and break: nothing is tuned. The specimen behind
-//! the contacts is softer than the contacts alone, so the true loop gain is below α and the
-//! wall approaches its target without overshoot. The speed is capped at `max_speed` (the
-//! biaxial test lets no wall travel more than 10⁻³ of a mean particle radius per step); a
-//! wall without contacts (Σ K_n = 0) moves at the cap toward its target.
+//! stiffness of the current step ([`mesodem_scene::Scene::wall_normal_stiffness`], its
+//! touching contacts), so the gain follows the contacts as they form and break: nothing is
+//! fitted to a specimen. The quasi-static argument asks only α < 1. The particles behind the
+//! contacts respond within the step the wall reads, and where the wall contacts are much
+//! stiffer than the specimen's average, at the time-step limit, α = 0.5 rings: on the 100×
+//! aggregate/paste contrast prism of the stability tests the walls were still 1.7 σ₃ off
+//! after 60,000 steps (balanced ratio 0.46) and the biaxial test ends with its typed
+//! confinement error. α = 0.25 confined that prism, but its following error (below) doubled
+//! and the quick genesis prism then read 6.8 % off σ₃ between fracture events instead of
+//! 0.7 %: α stays at 0.5. The speed is capped at `max_speed` (the biaxial test lets no wall
+//! travel more than 10⁻³ of a mean particle radius per step); a wall without contacts
+//! (Σ K_n = 0) moves at the cap toward its target.
+//!
+//! A proportional servo lags a moving specimen: to move at u the wall needs the stress error
+//! u·Σ K_n·Δt/(α·A). Steady lateral expansion needs a fraction of a per cent; in a fracture
+//! burst the specimen dilates faster and the wall reads a transient excess of σ₃.
 
 /// Relaxation factor α of one step's correction (Potyondy & Cundall 2004, §3.1: α < 1).
 pub const SERVO_RELAXATION: f64 = 0.5;

@@ -225,3 +225,92 @@ fn brazilian_extreme_cases_end_by_their_stop_rule() {
         }
     }
 }
+
+/// The biaxial test (σ₃ = 10 MPa, a jittered lattice prism of 200 particles, capped at an
+/// axial strain of 2 %) under the same extreme cases: 100× aggregate/paste contrast, 10× the
+/// default platen speed, σt = c → 0 and zero damping. Each ends by its stop rule (post-peak
+/// drop or the strain cap) with finite curves, σ₁ and σ₃ readings included, or with a typed
+/// error (a confinement stage that cannot balance is [`ProtocolError::NotConfined`]); never
+/// NaN or a hang (the step caps of both stages bound every run). The 100× contrast prism
+/// ends with that error: its walls ring (module `wall_servo`). Without damping the specimen
+/// keeps its elastic waves and its balanced ratio stays near 2.6e-2 (measured): that case
+/// ends its confinement at a balanced ratio of 0.05 instead of 1e-3.
+#[test]
+fn biaxial_extreme_cases_end_by_their_stop_rule() {
+    let config = |velocity: f64, damping: f64| BiaxialConfig {
+        confining_stress: 10e6,
+        confinement_balance: if damping > 0.0 { 1e-3 } else { 0.05 },
+        platen_velocity: velocity,
+        confinement_max_steps: 400_000,
+        run: RunConfig {
+            damping,
+            sample_every: 50,
+            max_steps: 400_000,
+            ..RunConfig::default()
+        },
+        ..BiaxialConfig::default()
+    };
+    let contrast = PhaseTable {
+        paste: ElasticProps::new(E_STAR, KAPPA).unwrap(),
+        aggregate: ElasticProps::new(100.0 * E_STAR, KAPPA).unwrap(),
+    };
+    let cases = [
+        (
+            "contrast 100x",
+            material(contrast, 15e6, 150e6, 0.35),
+            0.1,
+            0.1,
+        ),
+        (
+            "10x speed",
+            material(table(E_STAR, KAPPA), 15e6, 150e6, 0.35),
+            0.1,
+            0.1,
+        ),
+        (
+            "σt = c → 0",
+            material(table(E_STAR, KAPPA), 1e-3, 1e-3, 0.35),
+            0.01,
+            0.1,
+        ),
+        (
+            "zero damping",
+            material(table(E_STAR, KAPPA), 15e6, 150e6, 0.35),
+            0.01,
+            0.0,
+        ),
+    ];
+    for (k, (name, law, velocity, damping)) in cases.into_iter().enumerate() {
+        let sp = jittered(&law, 10, 20, 1e-4, false, 41 + k as u64);
+        match run_biaxial(&sp, law, law.linear, &config(velocity, damping)) {
+            Ok(r) => {
+                let m = &r.measurements;
+                eprintln!(
+                    "biaxial {name}: confinement {} steps, stop {:?} after {} steps, σ1 peak {:?}, \
+                     confinement error {:?} (steady {:?}), breaks {:?}",
+                    r.confinement.steps,
+                    m.stop,
+                    m.steps,
+                    r.peak_axial_stress,
+                    r.confinement_error,
+                    r.steady_confinement_error,
+                    m.breaks
+                );
+                assert!(finite_curve(&r.curve), "{name}");
+                assert!(
+                    r.samples.iter().all(|s| s.axial_stress.is_finite()
+                        && s.confining_stress.is_finite()
+                        && s.lateral_strain.is_finite()),
+                    "{name}"
+                );
+                assert!(
+                    matches!(m.stop, StopReason::PostPeakDrop | StopReason::StrainLimit),
+                    "{name}: {:?}",
+                    m.stop
+                );
+                assert!(serde_json::to_string(&r).is_ok());
+            }
+            Err(e) => eprintln!("biaxial {name}: typed error: {e}"),
+        }
+    }
+}

@@ -161,6 +161,7 @@ impl MixtureLedger {
             Protocol::Compression => settings.compression.run.checkpoint = ck,
             Protocol::Tension => settings.tension.run.checkpoint = ck,
             Protocol::Brazilian => settings.brazilian.run.checkpoint = ck,
+            Protocol::Biaxial => settings.biaxial.run.checkpoint = ck,
         }
         let o = make(&settings, checkpoint.exists())?;
         write_entry(&entry, &o)?;
