@@ -136,7 +136,9 @@ struct Args {
     #[arg(long, value_enum)]
     coarse: Option<Coarse>,
     /// Also run the tests beyond the paper at the calibrated strengths: the Brazilian splitting
-    /// of the prism's largest disk, reported beside the direct tension.
+    /// of the prism's largest disk, reported beside the direct tension, and the confined
+    /// (biaxial) compression of the prism at σ3 = 0, 10, 20, 40 MPa with its Mohr–Coulomb and
+    /// Hoek–Brown envelopes.
     #[arg(long)]
     lab_tests: bool,
     /// Continue the run whose output folder is DIR (instead of --out) from its finished

@@ -226,6 +226,24 @@ pub struct RunRecord {
     /// ([`ErrorBands::study`]); `None` where the study has no bands for the protocol (flexure).
     #[serde(default)]
     pub expected_error: Option<ExpectedError>,
+    /// Biaxial only: the confinement and the strength point ([`ConfinedReading`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub confined: Option<ConfinedReading>,
+}
+
+/// What a biaxial run adds to its record (its curve is q = σ₁ − σ₃ against the axial strain):
+/// the strength point of the envelope and how well the confinement held
+/// ([`mesodem_protocols::BiaxialResult`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ConfinedReading {
+    /// The confining stress σ₃ the side walls held (Pa).
+    pub confining_stress: f64,
+    /// (σ₃,m, σ₁) at the peak (Pa): the point the envelopes are fitted to.
+    pub strength_point: Option<[f64; 2]>,
+    /// max |σ₃,m − σ₃|/σ₃ over every sample up to the peak; `None` at σ₃ = 0.
+    pub confinement_error: Option<f64>,
+    /// The same over the steady samples (no element broken in the interval).
+    pub steady_confinement_error: Option<f64>,
 }
 
 /// A run with what the VTK and network outputs need.
@@ -285,6 +303,7 @@ fn outcome(
             broken: [m.breaks.tension, m.breaks.shear],
             curve,
             expected_error: None,
+            confined: None,
         },
         network_final: m.network_final,
         cracks: m.cracks,
@@ -486,8 +505,15 @@ impl ProtocolRun<'_> {
                 let walls = wall_law(base, settings.platen_friction)?;
                 let mut obs = observers(ends, recorder);
                 let r = run_biaxial_observed(body, law, walls, &settings.biaxial, &mut obs)?;
+                let confined = ConfinedReading {
+                    confining_stress: r.config.confining_stress,
+                    strength_point: r.strength_point(),
+                    confinement_error: r.confinement_error,
+                    steady_confinement_error: r.steady_confinement_error,
+                };
                 finish(r.measurements, &r.curve, r.confinement.steps).map(|mut o| {
                     o.record.poisson_ratio = r.poisson_ratio;
+                    o.record.confined = Some(confined);
                     o
                 })
             }

@@ -55,6 +55,101 @@ fn figure(
     )
 }
 
+/// The lab tests' confined series of `m` (`paper --lab-tests`): `curves/<slug>_biaxial.csv`
+/// (q = σ₁ − σ₃ against the axial strain, one run per σ₃), `curves/<slug>_envelope.csv` (σ₃,
+/// σ₁ at each peak) and the figures `<slug>_biaxial.svg` (the curves) and
+/// `<slug>_envelope.svg` (the peaks with the fitted Mohr–Coulomb and Hoek–Brown envelopes,
+/// where they fit).
+fn confined_outputs(
+    dir: &Path,
+    curves: &Path,
+    m: &crate::pipeline::MixtureSummary,
+    w: &mut Vec<PathBuf>,
+) -> Result<()> {
+    use mesodem_protocols::{fit_hoek_brown, fit_mohr_coulomb};
+    let slug = m.preset.slug();
+    let name = &m.preset.name;
+    write(
+        &curves.join(format!("{slug}_biaxial.csv")),
+        &curves_csv(&m.confined),
+        w,
+    )?;
+    let points: Vec<[f64; 2]> = m
+        .confined
+        .iter()
+        .filter_map(|r| r.confined.and_then(|c| c.strength_point))
+        .collect();
+    let mut csv = String::from("sigma3_Pa,sigma1_Pa\n");
+    for [s3, s1] in &points {
+        let _ = writeln!(csv, "{s3:.9e},{s1:.9e}");
+    }
+    write(&curves.join(format!("{slug}_envelope.csv")), &csv, w)?;
+    let series: Vec<Series> = m
+        .confined
+        .iter()
+        .filter_map(|r| {
+            let c = r.confined?;
+            Some(Series {
+                label: format!("σ3 = {:.0} MPa", c.confining_stress / 1e6),
+                points: percent_mpa(&r.curve, 1.0),
+                markers: false,
+            })
+        })
+        .collect();
+    figure(
+        &dir.join(format!("{slug}_biaxial.svg")),
+        &format!("{name}: confined (biaxial) compression"),
+        ["axial strain (%)", "deviatoric stress σ1 − σ3 (MPa)"],
+        &series,
+        &[],
+        w,
+    )?;
+    let top = points.iter().fold(0.0f64, |a, p| a.max(p[0]));
+    let line = |f: &dyn Fn(f64) -> f64| -> Vec<(f64, f64)> {
+        (0..=40)
+            .map(|k| {
+                let x = top * f64::from(k) / 40.0;
+                (x / 1e6, f(x) / 1e6)
+            })
+            .collect()
+    };
+    let mut env = vec![Series {
+        label: "DEM peaks".into(),
+        points: points.iter().map(|p| (p[0] / 1e6, p[1] / 1e6)).collect(),
+        markers: true,
+    }];
+    if let Ok(f) = fit_mohr_coulomb(&points, 0.95) {
+        env.push(Series {
+            label: format!(
+                "Mohr–Coulomb: c = {:.1} MPa, φ = {:.1}°",
+                f.cohesion / 1e6,
+                f.friction_angle.to_degrees()
+            ),
+            points: line(&|x| f.strength(x)),
+            markers: false,
+        });
+    }
+    if let Ok(h) = fit_hoek_brown(&points) {
+        env.push(Series {
+            label: format!(
+                "Hoek–Brown: σc = {:.1} MPa, m = {:.2}",
+                h.uniaxial_strength / 1e6,
+                h.m
+            ),
+            points: line(&|x| h.strength(x)),
+            markers: false,
+        });
+    }
+    figure(
+        &dir.join(format!("{slug}_envelope.svg")),
+        &format!("{name}: strength envelope (peaks of the confined runs)"),
+        ["confining stress σ3 (MPa)", "axial stress σ1 at the peak (MPa)"],
+        &env,
+        &[],
+        w,
+    )
+}
+
 /// Long-format CSV of runs: one row per curve point.
 #[must_use]
 pub fn curves_csv(runs: &[RunRecord]) -> String {
@@ -194,6 +289,9 @@ pub fn write_ensemble_outputs(
             &curves_csv(std::slice::from_ref(&m.tension)),
             &mut w,
         )?;
+        if !m.confined.is_empty() {
+            confined_outputs(dir, &curves, m, &mut w)?;
+        }
 
         let pair_c = r.flexure.record.strengths.cohesion;
         let mut s10: Vec<Series> = m

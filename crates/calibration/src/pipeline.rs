@@ -81,7 +81,9 @@ pub struct PipelineConfig {
     pub checkpoints: CheckpointCadence,
     /// Tests beyond the paper at the calibrated strengths (issue 28): the Brazilian splitting
     /// of the largest disk of the prism ([`Protocol::Brazilian`]), reported beside the direct
-    /// tension. Default `false`.
+    /// tension, and the confined (biaxial) compression of the prism at the confining stresses
+    /// [`LAB_CONFINING_STRESSES`] ([`Protocol::Biaxial`]), with its Mohr–Coulomb and
+    /// Hoek–Brown envelopes in the report. Default `false`.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub lab_tests: bool,
 }
@@ -225,7 +227,15 @@ pub struct MixtureSummary {
     /// its peak stress is the splitting strength 2P/(πDt).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub splitting: Option<RunRecord>,
+    /// The biaxial runs at the calibrated strengths ([`PipelineConfig::lab_tests`]), one per
+    /// confining stress of [`LAB_CONFINING_STRESSES`]; each record's `confined` holds its
+    /// strength point (σ₃, σ₁).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub confined: Vec<RunRecord>,
 }
+
+/// The confining stresses of the lab tests' biaxial series (Pa; issue 28: 0, 10, 20, 40 MPa).
+pub const LAB_CONFINING_STRESSES: [f64; 4] = [0.0, 10e6, 20e6, 40e6];
 
 impl MixtureSummary {
     /// DEM runs of stages (b), (c) and (d): the flexure grid and root finder, the compression
@@ -549,12 +559,27 @@ impl MixtureJob<'_> {
             &format!("{name} tension"),
         )?;
         lap(&mut times, "tension", &mut t);
-        let splitting = if config.lab_tests {
+        let (splitting, confined) = if config.lab_tests {
             let o = ctx.run(Protocol::Brazilian, &specimens.prism.specimen, &calibrated)?;
+            let mut confined = Vec::with_capacity(LAB_CONFINING_STRESSES.len());
+            for sigma3 in LAB_CONFINING_STRESSES {
+                let mut s3 = settings.clone();
+                s3.biaxial.confining_stress = sigma3;
+                let at = RunContext {
+                    settings: &s3,
+                    progress: ctx.progress,
+                    ledger: ctx.ledger,
+                    frames: ctx.frames,
+                };
+                confined.push(
+                    at.run(Protocol::Biaxial, &specimens.prism.specimen, &calibrated)?
+                        .record,
+                );
+            }
             lap(&mut times, "lab tests", &mut t);
-            Some(o.record)
+            (Some(o.record), confined)
         } else {
-            None
+            (None, Vec::new())
         };
 
         let summary = MixtureSummary {
@@ -606,6 +631,7 @@ impl MixtureJob<'_> {
             wall_seconds: prepared_seconds + t0.elapsed().as_secs_f64(),
             coarse: coarse.map(Box::new),
             splitting,
+            confined,
         };
         Ok(MixtureCalibration {
             summary,

@@ -122,6 +122,25 @@ fn fine_stages_start_at_the_coarse_answer_and_the_ledger_resumes_without_its_spe
         split.peak_stress / 1e6,
         s.tension.peak_stress / 1e6
     );
+    // and the confined series, one biaxial run per confining stress, σ1 rising with σ3
+    assert!(c.confined.is_empty());
+    let sigma: Vec<[f64; 2]> = s
+        .confined
+        .iter()
+        .map(|r| {
+            let c = r.confined.expect("a biaxial record holds its confinement");
+            c.strength_point.expect("every confined run has a peak")
+        })
+        .collect();
+    assert_eq!(
+        s.confined
+            .iter()
+            .map(|r| r.confined.unwrap().confining_stress)
+            .collect::<Vec<_>>(),
+        mesodem_calibration::pipeline::LAB_CONFINING_STRESSES.to_vec()
+    );
+    eprintln!("confined (σ3, σ1) at the peaks: {sigma:?}");
+    assert!(sigma.iter().all(|p| p[1].is_finite() && p[1] > p[0]));
     // resumed: everything from the ledger, the same summary
     let t = std::time::Instant::now();
     let again = run(ResumeMode::Continue).unwrap();

@@ -424,6 +424,9 @@ pub(super) fn mixture_section(s: &mut String, m: &MixtureSummary) {
         );
         runs_table(s, std::slice::from_ref(b), None);
     }
+    if !m.confined.is_empty() {
+        confined_section(s, m);
+    }
     if let Some(c) = &m.coarse {
         multi_fidelity_rows(s, m, c);
     }
@@ -432,6 +435,91 @@ pub(super) fn mixture_section(s: &mut String, m: &MixtureSummary) {
         let _ = writeln!(s, "| {} | {:.1} |", st.stage, st.seconds);
     }
     let _ = writeln!(s, "| total | {:.1} |\n", m.wall_seconds);
+}
+
+/// The lab tests' confined series: one row per confining stress, the Mohr–Coulomb envelope
+/// with its 95 % intervals and the Hoek–Brown one ([`mesodem_protocols::strength_envelope`]),
+/// and the macroscopic φ beside the bond-level φ of this calibration and of the paper.
+fn confined_section(s: &mut String, m: &MixtureSummary) {
+    use mesodem_protocols::{fit_hoek_brown, fit_mohr_coulomb};
+    s.push_str("\n### (f) Beyond the paper: confined (biaxial) compression and the strength envelope\n\nThe prism between four frictionless walls at the calibrated strengths, the side walls servo-controlled to hold σ3 (PFC's biaxial test, `mesodem_protocols::biaxial`); the curve is q = σ1 − σ3 against the axial strain. Confinement error: max |σ3,m − σ3|/σ3 up to the peak over every sample / over the steady samples (no element broken in the sampling interval).\n\n| σ3 (MPa) | σ1 at the peak (MPa) | σ3,m at the peak (MPa) | q peak (MPa) | confinement error, all / steady | stop | steps (confinement + loading) |\n|---|---|---|---|---|---|---|\n");
+    let pct = |e: Option<f64>| e.map_or_else(|| "–".into(), |e| format!("{:.2} %", 100.0 * e));
+    let mut points = Vec::new();
+    for r in &m.confined {
+        let Some(c) = r.confined else { continue };
+        points.extend(c.strength_point);
+        let [s3, s1] = c.strength_point.unwrap_or([f64::NAN; 2]);
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} | {} / {} | {:?} | {} + {} |",
+            mpa(c.confining_stress),
+            mpa(s1),
+            mpa(s3),
+            mpa(r.peak_stress),
+            pct(c.confinement_error),
+            pct(c.steady_confinement_error),
+            r.stop,
+            r.seating_cycles,
+            r.steps
+        );
+    }
+    let bond = m.calibrated.friction_angle.to_degrees();
+    let paper = m
+        .preset
+        .paper
+        .map_or(f64::NAN, |q| q.friction_angle.to_degrees());
+    match fit_mohr_coulomb(&points, 0.95) {
+        Ok(f) => {
+            let deg = |i: Option<[f64; 2]>| {
+                i.map_or_else(
+                    || "no interval".into(),
+                    |[a, b]| format!("95 % [{:.1}, {:.1}]°", a.to_degrees(), b.to_degrees()),
+                )
+            };
+            let mpas = |i: Option<[f64; 2]>| {
+                i.map_or_else(
+                    || "no interval".into(),
+                    |[a, b]| format!("95 % [{}, {}] MPa", mpa(a), mpa(b)),
+                )
+            };
+            let _ = writeln!(
+                s,
+                "\nMohr–Coulomb envelope σ1 = q + kσ3 ({} points): q = {} MPa, k = {:.3}; **c = {} MPa** ({}), **φ = {:.1}°** ({}).",
+                f.points,
+                mpa(f.intercept),
+                f.slope,
+                mpa(f.cohesion),
+                mpas(f.cohesion_interval),
+                f.friction_angle.to_degrees(),
+                deg(f.friction_angle_interval)
+            );
+            let _ = writeln!(
+                s,
+                "The specimen's friction angle against the joints' φ: {:.1}° macroscopic, {:.2}° calibrated (bond level), {:.2}° in the paper's calibration. The bond-level φ of the (c, φ) family is not the specimen's angle of internal friction; this series measures the envelope at the calibrated member of the family only.",
+                f.friction_angle.to_degrees(),
+                bond,
+                paper
+            );
+        }
+        Err(e) => {
+            let _ = writeln!(s, "\nMohr–Coulomb envelope not fitted: {e}.");
+        }
+    }
+    match fit_hoek_brown(&points) {
+        Ok(h) => {
+            let _ = writeln!(
+                s,
+                "Hoek–Brown envelope (intact, s = 1): σc = {} MPa, m = {:.2}, rms residual {} MPa.\n",
+                mpa(h.uniaxial_strength),
+                h.m,
+                mpa(h.rms_residual)
+            );
+        }
+        Err(e) => {
+            let _ = writeln!(s, "Hoek–Brown envelope not fitted: {e}.\n");
+        }
+    }
+    runs_table(s, &m.confined, None);
 }
 
 /// The multi-fidelity block: the coarse calibration beside this one, and the DEM runs each

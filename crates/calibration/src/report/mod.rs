@@ -208,6 +208,7 @@ mod tests {
             broken: [0, 0],
             curve: Vec::new(),
             expected_error: None,
+            confined: None,
         }
     }
 

@@ -139,7 +139,12 @@ impl MixtureLedger {
         settings: &ProtocolSettings,
         make: impl FnOnce(&ProtocolSettings, bool) -> Result<RunOutcome>,
     ) -> Result<RunOutcome> {
-        let stem = Self::run_stem(protocol, s);
+        let mut stem = Self::run_stem(protocol, s);
+        if protocol == Protocol::Biaxial {
+            // one run per confining stress at the same strengths
+            let sigma3 = settings.biaxial.confining_stress.to_bits();
+            stem = format!("{stem}-s3-{sigma3:016x}");
+        }
         let runs = self.dir.join("runs");
         let entry = runs.join(format!("{stem}.entry"));
         let checkpoint = runs.join(format!("{stem}.ckpt"));
