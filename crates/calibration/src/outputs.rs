@@ -143,7 +143,10 @@ fn confined_outputs(
     figure(
         &dir.join(format!("{slug}_envelope.svg")),
         &format!("{name}: strength envelope (peaks of the confined runs)"),
-        ["confining stress σ3 (MPa)", "axial stress σ1 at the peak (MPa)"],
+        [
+            "confining stress σ3 (MPa)",
+            "axial stress σ1 at the peak (MPa)",
+        ],
         &env,
         &[],
         w,

@@ -1,6 +1,6 @@
 //! Confined (biaxial) compression of a prism between four rigid walls (Itasca PFC2D, the
 //! biaxial test; Potyondy & Cundall 2004, Int J Rock Mech Min Sci 41:1329, §3.1; Jaeger, Cook
-//! & Zimmerman 2007, *Fundamentals of Rock Mechanics*, 4th ed., §4.6).
+//! & Zimmerman 2007, *Fundamentals of Rock Mechanics*, 4th ed., ch. 4).
 //!
 //! Two platens touch the specimen's lowest and highest particles, two side walls its leftmost
 //! and rightmost ones; the walls are frictionless when `wall_law` is (PFC's biaxial walls
@@ -17,8 +17,9 @@
 //!
 //! 1. **Confinement.** All four walls are servo-controlled toward σ₃ (`confining_stress`) by
 //!    the PFC wall servo ([`crate::wall_servo`]: speed G·(σ₃ − σ), G = α·A/(Σ K_n·Δt), capped
-//!    so that no wall travels more than 10⁻³ of the mean particle radius R̄ in one step) until every wall reads σ₃ within `confinement_tolerance` and the
-//!    balanced ratio is below `confinement_balance` (an isotropic state of stress σ₃).
+//!    so that no wall travels more than 10⁻³ of the mean particle radius R̄ in one step)
+//!    until every wall reads σ₃ within `confinement_tolerance` and the balanced ratio is
+//!    below `confinement_balance` (an isotropic state of stress σ₃).
 //!    Reaching `confinement_max_steps` first is [`ProtocolError::NotConfined`]. At σ₃ = 0 the
 //!    stage is skipped.
 //! 2. **Axial loading.** The platens move toward the centre at `platen_velocity` each, after
@@ -29,8 +30,9 @@
 //!    separations at the start of loading. The test stops when q falls below
 //!    `post_peak_fraction` of its peak after a break, or at `max_strain`.
 //!
-//! Reported: the peak (q and σ₁ with the σ₃,m of the same sample, [`BiaxialResult::strength_point`]
-//! for the strength envelope of [`crate::strength_envelope`]), and how well the confinement
+//! Reported: the peak (q and σ₁ with the σ₃,m of the same sample,
+//! [`BiaxialResult::strength_point`] for the strength envelope of [`crate::strength_envelope`]),
+//! and how well the confinement
 //! held, max |σ₃,m − σ₃|/σ₃ over the samples up to the peak
 //! ([`BiaxialResult::confinement_error`]) and over the steady samples, those in whose sampling
 //! interval no element broke ([`BiaxialResult::steady_confinement_error`]). The two differ by
@@ -58,7 +60,10 @@ use crate::wall_servo::servo_speed;
 use crate::{CurvePoint, Measurements, ProtocolConfig, ProtocolError, RunConfig};
 
 /// Largest wall displacement per step, in mean particle radii: the servo-controlled walls'
-/// speed cap is this fraction of R̄ per Δt.
+/// speed cap is this fraction of R̄ per Δt (on the quick prism, Δt ≈ 1e-8 s, about 10 m/s, a
+/// thousand times the platen speed). It bounds the approach of a wall without contacts; the
+/// servo's own gain sets the speed otherwise. A cap of ten times the platen speed let the side
+/// walls read up to 30 % above σ₃ in fracture bursts (`docs/validation.md`).
 const STEP_TRAVEL: f64 = 1e-3;
 
 /// Configuration of the biaxial test.

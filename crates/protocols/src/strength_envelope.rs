@@ -5,7 +5,7 @@
 //!
 //! In principal stresses (compression positive) the Mohr–Coulomb criterion τ = c + σ tan φ is
 //! the straight line (Jaeger, Cook & Zimmerman 2007, *Fundamentals of Rock Mechanics*, 4th ed.,
-//! §4.5)
+//! ch. 4)
 //!
 //! ```text
 //! σ₁ = q + k·σ₃,   k = (1 + sin φ)/(1 − sin φ),   q = 2c·cos φ/(1 − sin φ) = 2c·√k
