@@ -201,10 +201,10 @@ pub fn fit_mohr_coulomb(
         value,
         limit,
     };
-    if !(k > 1.0) {
+    if k.is_nan() || k <= 1.0 {
         return Err(non_physical("slope k (φ > 0 needs k > 1)", k, 1.0));
     }
-    if !(q > 0.0) {
+    if q.is_nan() || q <= 0.0 {
         return Err(non_physical("intercept q (c > 0 needs q > 0, Pa)", q, 0.0));
     }
     let root = k.sqrt();
@@ -286,12 +286,12 @@ pub fn fit_hoek_brown(points: &[[f64; 2]]) -> Result<HoekBrownFit, EnvelopeError
         value,
         limit: 0.0,
     };
-    if !(line.a > 0.0) {
+    if line.a.is_nan() || line.a <= 0.0 {
         return Err(non_physical("intercept σc² (Pa²)", line.a));
     }
     let sigma_c = line.a.sqrt();
     let m = line.b / sigma_c;
-    if !(m > 0.0) {
+    if m.is_nan() || m <= 0.0 {
         return Err(non_physical("constant m", m));
     }
     let mut fit = HoekBrownFit {

@@ -76,10 +76,11 @@ mod tests {
 
     #[test]
     fn the_speed_is_capped_and_zero_on_target() {
-        assert_eq!(servo_speed(1e6, 0.0, 1.0, 0.0, 1e-8, 0.01), 0.01);
-        assert_eq!(servo_speed(0.0, 1e6, 1.0, 0.0, 1e-8, 0.01), -0.01);
-        assert_eq!(servo_speed(1e6, 1e6, 1.0, 1e9, 1e-8, 0.01), 0.0);
-        assert_eq!(servo_speed(0.0, 0.0, 1.0, 0.0, 1e-8, 0.01), 0.0);
-        assert_eq!(servo_speed(1e9, 0.0, 1.0, 1.0, 1e-8, 0.01), 0.01);
+        let speed = |t, m, k, cap| servo_speed(t, m, 1.0, k, 1e-8, cap).to_bits();
+        assert_eq!(speed(1e6, 0.0, 0.0, 0.01), 0.01f64.to_bits());
+        assert_eq!(speed(0.0, 1e6, 0.0, 0.01), (-0.01f64).to_bits());
+        assert_eq!(speed(1e6, 1e6, 1e9, 0.01), 0.0f64.to_bits());
+        assert_eq!(speed(0.0, 0.0, 0.0, 0.01), 0.0f64.to_bits());
+        assert_eq!(speed(1e9, 0.0, 1.0, 0.01), 0.01f64.to_bits());
     }
 }
