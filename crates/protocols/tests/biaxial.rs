@@ -1,7 +1,7 @@
 //! Confined (biaxial) compression (issue 28, point 3) on the quick genesis prism of the paper's
 //! mixture (M20L30, 4 × 8 mm, 366 particles, seed 5; σt = 15 MPa, c = 100 MPa, φ = 0.35 rad,
 //! the servo and trend tests' material) at the default platen speed: the side walls hold σ₃
-//! within 2 % on the quasi-static branch, σ₃ = 0 gives the uniaxial peak, the peak rises
+//! within 2 % between fracture events, σ₃ = 0 gives the uniaxial peak, the peak rises
 //! with σ₃ by more than σ₃ (φ > 0). On a jittered lattice: checkpoint and resume are
 //! bitwise, 1 and 2 threads agree bitwise, invalid configurations are typed errors.
 
