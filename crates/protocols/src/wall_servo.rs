@@ -20,9 +20,10 @@
 //! stiffer than the specimen's average, at the time-step limit, α = 0.5 rings: on the 100×
 //! aggregate/paste contrast prism of the stability tests the walls were still 1.7 σ₃ off
 //! after 60,000 steps (balanced ratio 0.46) and the biaxial test ends with its typed
-//! confinement error. α = 0.25 confined that prism, but its following error (below) doubled
-//! and the quick genesis prism then read 6.8 % off σ₃ between fracture events instead of
-//! 0.7 %: α stays at 0.5. The speed is capped at `max_speed` (the biaxial test lets no wall
+//! confinement error. Smaller gains confined that prism (α = 0.1: 21,500 steps; α = 0.25
+//! with the open contacts within the detection range counted in Σ K_n: 40,750 steps), but the
+//! following error (below) grows as 1/α, and with the latter setting the quick genesis prism
+//! read 6.8 % off σ₃ between fracture events instead of 0.7 %: α stays at 0.5. The speed is capped at `max_speed` (the biaxial test lets no wall
 //! travel more than 10⁻³ of a mean particle radius per step); a wall without contacts
 //! (Σ K_n = 0) moves at the cap toward its target.
 //!
