@@ -226,8 +226,9 @@ pub struct RunRecord {
     /// ([`ErrorBands::study`]); `None` where the study has no bands for the protocol (flexure).
     #[serde(default)]
     pub expected_error: Option<ExpectedError>,
-    /// Biaxial only: the confinement and the strength point ([`ConfinedReading`]).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// Biaxial only: the confinement and the strength point ([`ConfinedReading`]). Always
+    /// written: the ledger's entries are postcard, which has no field names to skip by.
+    #[serde(default)]
     pub confined: Option<ConfinedReading>,
 }
 

@@ -89,8 +89,9 @@ pub use specimen_record::{SPECIMEN_RECORD, specimen_fingerprint};
 
 use entry_file::remove_temporaries;
 
-/// Version of the ledger layout (manifest and entries) this build writes and reads.
-pub const RESUME_FORMAT: u32 = 1;
+/// Version of the ledger layout (manifest and entries) this build writes and reads. 2: run
+/// records carry `RunRecord::confined` (the biaxial test), so format-1 entries do not decode.
+pub const RESUME_FORMAT: u32 = 2;
 /// First eight bytes of every entry file.
 pub const ENTRY_MAGIC: [u8; 8] = *b"MESOLEDG";
 /// The ledger's folder inside the output folder.
