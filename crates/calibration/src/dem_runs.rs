@@ -9,10 +9,10 @@ use mesodem_packing::presets::PASTE_MEDIAN;
 use mesodem_packing::{GeneratedSpecimen, GenesisRecord, Specimen, SpecimenContact};
 pub(crate) use mesodem_protocols::Protocol;
 use mesodem_protocols::{
-    BrazilianConfig, CompressionConfig, FlexureConfig, ForceSegment, Measurements, ProtocolError,
-    ReuseError, StopReason, TensionConfig, TrajectoryStore, run_brazilian_observed,
-    run_compression_observed, run_compression_reusing, run_flexure_observed, run_flexure_reusing,
-    run_tension_observed, run_tension_reusing,
+    BiaxialConfig, BrazilianConfig, CompressionConfig, FlexureConfig, ForceSegment, Measurements,
+    ProtocolError, ReuseError, StopReason, TensionConfig, TrajectoryStore, run_biaxial_observed,
+    run_brazilian_observed, run_compression_observed, run_compression_reusing,
+    run_flexure_observed, run_flexure_reusing, run_tension_observed, run_tension_reusing,
 };
 use mesodem_scene::{Crack, Observer};
 use mesodem_study::{ErrorBands, ExpectedError, Setting};
@@ -37,6 +37,11 @@ pub struct ProtocolSettings {
     /// `[brazilian]` table; absent from older files, which read as the default).
     #[serde(default)]
     pub brazilian: BrazilianConfig,
+    /// Biaxial rig ([`Protocol::Biaxial`], not a calibration stage: a run description's
+    /// `[biaxial]` table, σ₃ its `confining_stress`; absent from older files, which read as
+    /// the default). Its walls are the compression platens' (friction `platen_friction`).
+    #[serde(default)]
+    pub biaxial: BiaxialConfig,
     /// Coulomb friction of the flexure supports and punches, and of the Brazilian platens.
     /// The paper does not give it; frictionless circular supports leave a random beam free to
     /// drift sideways, so its seating never balances, and a disk between frictionless flat
@@ -84,11 +89,15 @@ impl ProtocolSettings {
         let mut brazilian = BrazilianConfig::default();
         brazilian.run.damping = damping;
         brazilian.run.threads = 1;
+        let mut biaxial = BiaxialConfig::default();
+        biaxial.run.damping = damping;
+        biaxial.run.threads = 1;
         Self {
             flexure,
             compression,
             tension,
             brazilian,
+            biaxial,
             support_friction: mesodem_protocols::SUPPORT_FRICTION,
             platen_friction: 0.0,
             joint_friction,
@@ -106,6 +115,7 @@ impl ProtocolSettings {
             Protocol::Compression => (&self.compression.run, self.compression.platen_velocity),
             Protocol::Tension => (&self.tension.run, self.tension.grip_velocity),
             Protocol::Brazilian => (&self.brazilian.run, self.brazilian.platen_velocity),
+            Protocol::Biaxial => (&self.biaxial.run, self.biaxial.platen_velocity),
         };
         Setting {
             time_step_safety: run.time_step_safety,
@@ -235,6 +245,25 @@ pub struct RunRecord {
     /// ([`ErrorBands::study`]); `None` where the study has no bands for the protocol (flexure).
     #[serde(default)]
     pub expected_error: Option<ExpectedError>,
+    /// Biaxial only: the confinement and the strength point ([`ConfinedReading`]). Always
+    /// written: the ledger's entries are postcard, which has no field names to skip by.
+    #[serde(default)]
+    pub confined: Option<ConfinedReading>,
+}
+
+/// What a biaxial run adds to its record (its curve is q = σ₁ − σ₃ against the axial strain):
+/// the strength point of the envelope and how well the confinement held
+/// ([`mesodem_protocols::BiaxialResult`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ConfinedReading {
+    /// The confining stress σ₃ the side walls held (Pa).
+    pub confining_stress: f64,
+    /// (σ₃,m, σ₁) at the peak (Pa): the point the envelopes are fitted to.
+    pub strength_point: Option<[f64; 2]>,
+    /// max |σ₃,m − σ₃|/σ₃ over every sample up to the peak; `None` at σ₃ = 0.
+    pub confinement_error: Option<f64>,
+    /// The same over the steady samples (no element broken in the interval).
+    pub steady_confinement_error: Option<f64>,
 }
 
 /// A run with what the VTK and network outputs need.
@@ -294,6 +323,7 @@ fn outcome(
             broken: [m.breaks.tension, m.breaks.shear],
             curve,
             expected_error: None,
+            confined: None,
         },
         network_final: m.network_final,
         cracks: m.cracks,
@@ -544,6 +574,24 @@ impl ProtocolRun<'_> {
                 let mut obs = observers(ends, recorder);
                 let r = run_brazilian_observed(body, law, walls, &settings.brazilian, &mut obs)?;
                 finish(r.measurements, &r.curve, 0)
+            }
+            Protocol::Biaxial => {
+                // the curve is q = σ1 − σ3 against the axial strain; the confinement's steps
+                // count as the seating cycles
+                let walls = wall_law(base, settings.platen_friction)?;
+                let mut obs = observers(ends, recorder);
+                let r = run_biaxial_observed(body, law, walls, &settings.biaxial, &mut obs)?;
+                let confined = ConfinedReading {
+                    confining_stress: r.config.confining_stress,
+                    strength_point: r.strength_point(),
+                    confinement_error: r.confinement_error,
+                    steady_confinement_error: r.steady_confinement_error,
+                };
+                finish(r.measurements, &r.curve, r.confinement.steps).map(|mut o| {
+                    o.record.poisson_ratio = r.poisson_ratio;
+                    o.record.confined = Some(confined);
+                    o
+                })
             }
         }
     }
