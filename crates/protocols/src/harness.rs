@@ -132,11 +132,7 @@ impl Harness {
         S: SavedScene,
         X: Serialize + DeserializeOwned,
     {
-        let resume = self.resume(scene, run.max_steps)?;
-        let save = self.saver(&());
-        drive(
-            scene, run, rule, resume, save, ramp, observers, None, measure,
-        )
+        self.drive_served(scene, run, rule, ramp, observers, None, measure)
     }
 
     /// [`Harness::drive`] served by a trajectory store: a run that resumes from a checkpoint
@@ -157,24 +153,38 @@ impl Harness {
         S: SavedScene,
         X: Serialize + DeserializeOwned,
     {
-        let resume = match self.resume(scene, run.max_steps)? {
-            Some(p) => {
-                reuse.skip();
+        self.drive_served(scene, run, rule, ramp, observers, Some(reuse), measure)
+    }
+
+    /// [`Harness::drive`] with an optional trajectory store (`None`: every step computed).
+    #[allow(clippy::too_many_arguments)]
+    fn drive_served<S, X>(
+        &self,
+        scene: &mut S,
+        run: &RunConfig,
+        rule: StopRule,
+        ramp: Ramp<'_, S>,
+        observers: &mut Observers<'_, S>,
+        mut reuse: Option<&mut dyn ServedRun<S, X>>,
+        measure: impl FnMut(&S) -> Result<Sample<X>, ProtocolError>,
+    ) -> Result<Driven<X>, ProtocolError>
+    where
+        S: SavedScene,
+        X: Serialize + DeserializeOwned,
+    {
+        let resume = match (self.resume(scene, run.max_steps)?, reuse.as_deref_mut()) {
+            (Some(p), Some(r)) => {
+                r.skip();
                 Some(p)
             }
-            None => crate::trajectory_store::start(reuse, scene, observers)?,
+            (Some(p), None) => Some(p),
+            (None, Some(r)) => crate::trajectory_store::start(r, scene, observers)?,
+            (None, None) => None,
         };
         let save = self.saver(&());
+        let recorder = reuse.map(|r| r.recorder());
         drive(
-            scene,
-            run,
-            rule,
-            resume,
-            save,
-            ramp,
-            observers,
-            Some(reuse.recorder()),
-            measure,
+            scene, run, rule, resume, save, ramp, observers, recorder, measure,
         )
     }
 

@@ -9,7 +9,6 @@ mod common;
 
 use common::*;
 use mesodem_contact::{FlatJointedMaterial, LinearLaw};
-use mesodem_core::InvalidValue;
 use mesodem_packing::{GeneratedSpecimen, Geometry};
 use mesodem_protocols::*;
 use std::time::Instant;
@@ -212,28 +211,13 @@ fn resumed_from_its_checkpoint_and_on_two_threads_is_bitwise_the_plain_run() {
     let mut other = with.clone();
     other.confining_stress = 20e6;
     let e = run_biaxial(&sp, law, walls(), &other).unwrap_err();
-    assert!(
-        matches!(
-            e,
-            ProtocolError::Checkpoint {
-                source: CheckpointError::OtherRun {
-                    what: "fingerprint",
-                    ..
-                },
-                ..
-            }
-        ),
-        "{e}"
-    );
+    assert!(is_other_run(&e), "{e}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
 fn invalid_configurations_are_typed_errors() {
-    let named = |text: &str| match BiaxialConfig::from_toml_str(text) {
-        Err(ProtocolError::Invalid(InvalidValue { name, .. })) => name,
-        other => panic!("{text}: {other:?}"),
-    };
+    let named = |text: &str| invalid_field(BiaxialConfig::from_toml_str, text);
     assert_eq!(named("confining_stress = -1.0\n"), "confining_stress");
     assert_eq!(named("confining_stress = nan\n"), "confining_stress");
     assert_eq!(named("platen_velocity = 0.0\n"), "platen_velocity");

@@ -359,28 +359,13 @@ fn resumed_from_its_last_checkpoint_and_on_two_threads_is_bitwise_the_plain_run(
     let mut other = with.clone();
     other.post_peak_fraction = 0.6;
     let e = run_brazilian(&sp, law, platens(), &other).unwrap_err();
-    assert!(
-        matches!(
-            e,
-            ProtocolError::Checkpoint {
-                source: CheckpointError::OtherRun {
-                    what: "fingerprint",
-                    ..
-                },
-                ..
-            }
-        ),
-        "{e}"
-    );
+    assert!(is_other_run(&e), "{e}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
 fn invalid_configurations_and_specimens_are_typed_errors() {
-    let named = |text: &str| match BrazilianConfig::from_toml_str(text) {
-        Err(ProtocolError::Invalid(InvalidValue { name, .. })) => name,
-        other => panic!("{text}: {other:?}"),
-    };
+    let named = |text: &str| invalid_field(BrazilianConfig::from_toml_str, text);
     assert_eq!(named("platen_velocity = 0.0\n"), "platen_velocity");
     assert_eq!(named("post_peak_fraction = 1.0\n"), "post_peak_fraction");
     assert_eq!(

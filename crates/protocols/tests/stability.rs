@@ -144,34 +144,15 @@ fn step_cap_returns_an_unfinished_result() {
     ));
 }
 
-/// The Brazilian test (ISRM jaws, a jittered lattice disk of about 500 particles, carved from
-/// a square) under the same extreme cases: 100× aggregate/paste contrast, 10× the default
-/// platen speed, σt = c → 0 and zero damping. Each ends by its stop rule (post-peak drop or
-/// the displacement cap) with a finite curve, or with a typed error; never NaN or a hang (the
-/// step cap bounds every run).
-#[test]
-fn brazilian_extreme_cases_end_by_their_stop_rule() {
-    let disk = |law: &mesodem_contact::FlatJointedMaterial, seed: u64| {
-        let sq = jittered(law, 26, 30, 1e-4, false, seed);
-        let c = 0.5 * (sq.min + sq.max);
-        sq.carve_disk(c, 4.8e-3).unwrap()
-    };
-    let config = |velocity: f64, damping: f64| BrazilianConfig {
-        jaws: Jaws::Curved,
-        platen_velocity: velocity,
-        run: RunConfig {
-            damping,
-            sample_every: 50,
-            max_steps: 400_000,
-            ..RunConfig::default()
-        },
-        ..BrazilianConfig::default()
-    };
+/// The four extreme cases of the lab tests beyond the paper: (name, law, platen speed (m/s),
+/// damping): 100× aggregate/paste stiffness contrast, 10× the default speed, σt = c → 0 and
+/// zero damping.
+fn extreme_cases() -> [(&'static str, mesodem_contact::FlatJointedMaterial, f64, f64); 4] {
     let contrast = PhaseTable {
         paste: ElasticProps::new(E_STAR, KAPPA).unwrap(),
         aggregate: ElasticProps::new(100.0 * E_STAR, KAPPA).unwrap(),
     };
-    let cases = [
+    [
         (
             "contrast 100x",
             material(contrast, 15e6, 150e6, 0.35),
@@ -196,7 +177,33 @@ fn brazilian_extreme_cases_end_by_their_stop_rule() {
             0.01,
             0.0,
         ),
-    ];
+    ]
+}
+
+/// The Brazilian test (ISRM jaws, a jittered lattice disk of about 500 particles, carved from
+/// a square) under the same extreme cases: 100× aggregate/paste contrast, 10× the default
+/// platen speed, σt = c → 0 and zero damping. Each ends by its stop rule (post-peak drop or
+/// the displacement cap) with a finite curve, or with a typed error; never NaN or a hang (the
+/// step cap bounds every run).
+#[test]
+fn brazilian_extreme_cases_end_by_their_stop_rule() {
+    let disk = |law: &mesodem_contact::FlatJointedMaterial, seed: u64| {
+        let sq = jittered(law, 26, 30, 1e-4, false, seed);
+        let c = 0.5 * (sq.min + sq.max);
+        sq.carve_disk(c, 4.8e-3).unwrap()
+    };
+    let config = |velocity: f64, damping: f64| BrazilianConfig {
+        jaws: Jaws::Curved,
+        platen_velocity: velocity,
+        run: RunConfig {
+            damping,
+            sample_every: 50,
+            max_steps: 400_000,
+            ..RunConfig::default()
+        },
+        ..BrazilianConfig::default()
+    };
+    let cases = extreme_cases();
     for (k, (name, law, velocity, damping)) in cases.into_iter().enumerate() {
         let sp = disk(&law, 31 + k as u64);
         let walls = mesodem_contact::LinearLaw::deformability(table(E_STAR, KAPPA), 0.5).unwrap();
@@ -250,36 +257,7 @@ fn biaxial_extreme_cases_end_by_their_stop_rule() {
         },
         ..BiaxialConfig::default()
     };
-    let contrast = PhaseTable {
-        paste: ElasticProps::new(E_STAR, KAPPA).unwrap(),
-        aggregate: ElasticProps::new(100.0 * E_STAR, KAPPA).unwrap(),
-    };
-    let cases = [
-        (
-            "contrast 100x",
-            material(contrast, 15e6, 150e6, 0.35),
-            0.1,
-            0.1,
-        ),
-        (
-            "10x speed",
-            material(table(E_STAR, KAPPA), 15e6, 150e6, 0.35),
-            0.1,
-            0.1,
-        ),
-        (
-            "σt = c → 0",
-            material(table(E_STAR, KAPPA), 1e-3, 1e-3, 0.35),
-            0.01,
-            0.1,
-        ),
-        (
-            "zero damping",
-            material(table(E_STAR, KAPPA), 15e6, 150e6, 0.35),
-            0.01,
-            0.0,
-        ),
-    ];
+    let cases = extreme_cases();
     for (k, (name, law, velocity, damping)) in cases.into_iter().enumerate() {
         let sp = jittered(&law, 10, 20, 1e-4, false, 41 + k as u64);
         match run_biaxial(&sp, law, law.linear, &config(velocity, damping)) {

@@ -218,3 +218,31 @@ pub fn checkpointing(path: &Path, every_steps: u64, resume: bool) -> Option<Chec
         every_seconds: None,
     })
 }
+
+/// `true` when `e` is a checkpoint refused as another run's (its fingerprint differs).
+pub fn is_other_run(e: &mesodem_protocols::ProtocolError) -> bool {
+    matches!(
+        e,
+        mesodem_protocols::ProtocolError::Checkpoint {
+            source: mesodem_protocols::CheckpointError::OtherRun {
+                what: "fingerprint",
+                ..
+            },
+            ..
+        }
+    )
+}
+
+/// The name of the field a TOML configuration text is refused for by `parse`
+/// (a [`mesodem_protocols::ProtocolError::Invalid`]); panics on anything else.
+pub fn invalid_field<C: std::fmt::Debug>(
+    parse: impl Fn(&str) -> Result<C, mesodem_protocols::ProtocolError>,
+    text: &str,
+) -> &'static str {
+    match parse(text) {
+        Err(mesodem_protocols::ProtocolError::Invalid(mesodem_core::InvalidValue {
+            name, ..
+        })) => name,
+        other => panic!("{text}: {other:?}"),
+    }
+}
