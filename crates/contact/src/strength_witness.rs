@@ -226,7 +226,7 @@ impl StrengthWitness {
 }
 
 /// The relative margin of the flat joint's intact screen (`flat_joint::SCREEN_MARGIN`).
-const SCREEN_MARGIN: Real = crate::flat_joint::SCREEN_MARGIN;
+const SCREEN_MARGIN: Real = crate::flat_joint::params::SCREEN_MARGIN;
 
 /// What a law's update notes of its strength-dependent decisions: nothing (`()`, every run
 /// that does not record) or a [`StrengthWitness`].

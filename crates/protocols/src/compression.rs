@@ -218,7 +218,7 @@ where
     L: StrengthFamily,
     WL: SavableLaw + 'static,
 {
-    type State<L, WL> = <CompressionScene<L, WL> as crate::harness::SavedScene>::State;
+    type State<L, WL> = <CompressionScene<L, WL> as crate::saved_scene::SavedScene>::State;
     let key = Harness::family::<_, _, _, _, _, State<L, WL>, CompressionSample>(
         "compression",
         config,

@@ -269,7 +269,7 @@ where
     L: StrengthFamily + Clone,
     WL: SavableLaw + Clone + 'static,
 {
-    type State<L, WL> = <FlexureScene<L, WL> as crate::harness::SavedScene>::State;
+    type State<L, WL> = <FlexureScene<L, WL> as crate::saved_scene::SavedScene>::State;
     let key = Harness::family::<_, _, _, _, _, State<L, WL>, FlexureSample>(
         "flexure", config, specimen, &law, &wall_law,
     )?;

@@ -6,7 +6,7 @@
 
 use mesodem_core::Vec2;
 use mesodem_packing::Specimen;
-use mesodem_scene::{PartState, SceneError, SceneParts, SceneStateOf};
+use mesodem_scene::SceneParts;
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 
@@ -15,6 +15,7 @@ use crate::checkpoint::{
     write_file,
 };
 use crate::loading_loop::{Driven, Observers, Ramp, Sample, Saver, StopRule, drive};
+use crate::saved_scene::SavedScene;
 use crate::specimen_input::{SpecimenInput, prepare};
 use crate::trajectory_store::{ServedRun, StrengthFamily, family_key};
 use crate::{ProtocolConfig, ProtocolError, RunConfig};
@@ -23,33 +24,6 @@ use crate::{ProtocolConfig, ProtocolError, RunConfig};
 pub(crate) trait HarnessConfig: ProtocolConfig + Clone {
     /// The run settings.
     fn run_mut(&mut self) -> &mut RunConfig;
-}
-
-/// A scene whose complete state a checkpoint holds: walls and loading with a saved state
-/// ([`PartState`]), the scene state serde. Every scene of the three protocols is one.
-pub(crate) trait SavedScene: SceneParts {
-    /// The saved state ([`mesodem_scene::SceneState`]).
-    type State: Serialize + DeserializeOwned;
-    /// The scene's state now ([`mesodem_scene::Scene::snapshot`]).
-    fn saved_state(&self) -> Self::State;
-    /// Puts `state` into the scene ([`mesodem_scene::Scene::restore`]).
-    fn restore_saved(&mut self, state: Self::State) -> Result<(), SceneError>;
-}
-
-impl<S> SavedScene for S
-where
-    S: SceneParts,
-    S::W: PartState,
-    S::D: PartState,
-    SceneStateOf<S::L, S::W, S::D>: Serialize + DeserializeOwned,
-{
-    type State = SceneStateOf<S::L, S::W, S::D>;
-    fn saved_state(&self) -> Self::State {
-        self.scene().snapshot()
-    }
-    fn restore_saved(&mut self, state: Self::State) -> Result<(), SceneError> {
-        self.scene_mut().restore(state)
-    }
 }
 
 /// The checkpointing of one protocol run (`None` inside: the run writes none).

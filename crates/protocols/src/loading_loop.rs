@@ -5,8 +5,8 @@ use mesodem_contact::BreakMode;
 use mesodem_scene::{Observer, SceneError, SceneParts};
 
 use crate::checkpoint::LoadingProgress;
+use crate::loading_recorder::Recorder;
 use crate::measurements::{force_network, secant, secant_window};
-use crate::trajectory_store::Recorder;
 use crate::{
     BreakCounts, CurvePoint, EnergySummary, Measurements, Peak, ProtocolError, RunConfig,
     StopReason,

@@ -210,7 +210,7 @@ where
 }
 
 /// The scene state a tension run snapshots.
-type TensionState<L> = <TensionScene<L> as crate::harness::SavedScene>::State;
+type TensionState<L> = <TensionScene<L> as crate::saved_scene::SavedScene>::State;
 
 /// The body of the tension runs, served by `reuse` when given.
 fn tension<L, P>(

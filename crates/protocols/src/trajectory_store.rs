@@ -32,8 +32,9 @@ use mesodem_scene::SceneParts;
 
 use crate::ProtocolError;
 use crate::checkpoint::{LoadingProgress, SavableLaw, fnv1a64};
-use crate::harness::SavedScene;
 use crate::loading_loop::Observers;
+use crate::loading_recorder::Recorder;
+use crate::saved_scene::SavedScene;
 
 /// A contact law whose runs a [`TrajectoryStore`] can reuse: its strengths, and the law
 /// without them that every member of its family shares. Its update must note each
@@ -545,20 +546,6 @@ where
     fn recorder(&mut self) -> &mut dyn Recorder<S, X> {
         self
     }
-}
-
-/// What the loading loop tells a recording run: after every loading step `k` that does not
-/// end it, and once at the end with the steps run.
-pub(crate) trait Recorder<S, X> {
-    /// After loading step `k` (the progress sampled).
-    fn after_step(
-        &mut self,
-        k: u64,
-        scene: &mut S,
-        progress: &LoadingProgress<X>,
-    ) -> Result<(), ProtocolError>;
-    /// At the end of loading, after `steps` loading steps.
-    fn finish(&mut self, steps: u64);
 }
 
 impl<S, X> Recorder<S, X> for ReuseRun<'_>

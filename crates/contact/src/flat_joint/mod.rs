@@ -8,12 +8,13 @@
 //! elements carry different stresses and the joint carries a moment, before and after damage.
 
 mod element;
-mod params;
+pub(crate) mod params;
 mod state;
 
 pub use element::{
     ElementIntegrals, bonded as bonded_integrals, closed_part, unbonded as unbonded_integrals,
 };
+use params::SCREEN_MARGIN;
 pub use params::{FlatJointParams, Installation, MAX_ELEMENTS, ShearAfterBreak};
 pub use state::FlatJointState;
 use state::STORED_ELEMENTS;
@@ -231,10 +232,6 @@ impl<const N: usize> FlatJoint<N> {
         (f, m, u)
     }
 }
-
-/// Relative margin by which the intact-joint screen of [`FlatJoint::respond`] keeps clear of
-/// the strength envelope (the screen's stresses differ from the element loop's by a few ulps).
-pub(crate) const SCREEN_MARGIN: Real = 1e-10;
 
 /// |ξ| of the end elements' centroids in units of R, 1 − 1/N_r, indexed by N_r (up to the
 /// largest capacity, 16: a state of any capacity indexes it in bounds).

@@ -20,6 +20,10 @@ use crate::error::ContactError;
 /// 25,000-disk benchmark about 15 % slower than 8 do (docs/performance.md).
 pub const MAX_ELEMENTS: usize = 8;
 
+/// Relative margin by which the intact-joint screen of `FlatJoint::respond` keeps clear of
+/// the strength envelope (the screen's stresses differ from the element loop's by a few ulps).
+pub(crate) const SCREEN_MARGIN: Real = 1e-10;
+
 /// How the interface faces are created at installation (Potyondy 2015; Itasca fistPkg;
 /// `docs/theory.md §"Flat joint: installation"`, UNCONFIRMED which
 /// one PFC 6 uses; the default follows Itasca's own flat-jointed material example).
