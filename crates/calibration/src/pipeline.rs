@@ -578,13 +578,11 @@ impl MixtureJob<'_> {
             for sigma3 in LAB_CONFINING_STRESSES {
                 let mut s3 = settings.clone();
                 s3.biaxial.confining_stress = sigma3;
+                // each confining stress is another rig: no earlier trajectory to serve it
                 let at = RunContext {
                     settings: &s3,
-                    progress: ctx.progress,
-                    ledger: ctx.ledger,
-                    frames: ctx.frames,
-                    // each confining stress is another rig: no earlier trajectory to serve it
                     reuse: None,
+                    ..ctx
                 };
                 confined.push(
                     at.run(Protocol::Biaxial, &specimens.prism.specimen, &calibrated)?

@@ -219,14 +219,14 @@ where
     WL: SavableLaw + 'static,
 {
     type State<L, WL> = <CompressionScene<L, WL> as crate::saved_scene::SavedScene>::State;
-    let key = Harness::family::<_, _, _, _, _, State<L, WL>, CompressionSample>(
+    let mut reuse = Harness::served_run::<_, _, _, _, _, State<L, WL>, CompressionSample>(
+        store,
         "compression",
         config,
         specimen,
         &law,
         &wall_law,
     )?;
-    let mut reuse = ReuseRun::open(store, key, law.strengths())?;
     compression(specimen, law, wall_law, config, observers, Some(&mut reuse))
 }
 

@@ -270,10 +270,9 @@ where
     WL: SavableLaw + Clone + 'static,
 {
     type State<L, WL> = <FlexureScene<L, WL> as crate::saved_scene::SavedScene>::State;
-    let key = Harness::family::<_, _, _, _, _, State<L, WL>, FlexureSample>(
-        "flexure", config, specimen, &law, &wall_law,
+    let mut reuse = Harness::served_run::<_, _, _, _, _, State<L, WL>, FlexureSample>(
+        store, "flexure", config, specimen, &law, &wall_law,
     )?;
-    let mut reuse = ReuseRun::open(store, key, law.strengths())?;
     flexure(specimen, law, wall_law, config, observers, Some(&mut reuse))
 }
 

@@ -17,7 +17,7 @@ use crate::checkpoint::{
 use crate::loading_loop::{Driven, Observers, Ramp, Sample, Saver, StopRule, drive};
 use crate::saved_scene::SavedScene;
 use crate::specimen_input::{SpecimenInput, prepare};
-use crate::trajectory_store::{ServedRun, StrengthFamily, family_key};
+use crate::trajectory_store::{ReuseRun, ServedRun, StrengthFamily, TrajectoryStore, family_key};
 use crate::{ProtocolConfig, ProtocolError, RunConfig};
 
 /// A protocol configuration whose run settings the harness reads and fingerprints.
@@ -162,16 +162,18 @@ impl Harness {
         )
     }
 
-    /// The fingerprint of the run family of `config` on `specimen` (the configuration
-    /// without checkpoint and threads, the specimen, `law` without its strengths, the wall
-    /// law and the snapshot type `St`; [`crate::trajectory_store`]).
-    pub fn family<C, S, P, L, WL, St, X>(
+    /// The run of `law` served by `store`, opened on the run family of `config` on
+    /// `specimen`: the configuration without checkpoint and threads, the specimen, `law`
+    /// without its strengths, the wall law and the snapshot type `St` with its samples `X`
+    /// ([`crate::trajectory_store`]). A store that holds another family is refused.
+    pub fn served_run<'s, C, S, P, L, WL, St, X>(
+        store: &'s mut TrajectoryStore,
         protocol: &'static str,
         config: &C,
         specimen: &Specimen<S, P>,
         law: &L,
         wall_law: &WL,
-    ) -> Result<u64, ProtocolError>
+    ) -> Result<ReuseRun<'s>, ProtocolError>
     where
         C: HarnessConfig + Serialize,
         S: Serialize,
@@ -181,7 +183,7 @@ impl Harness {
         let mut identity = config.clone();
         let run = identity.run_mut();
         *run = run.identity();
-        family_key(
+        let key = family_key(
             protocol,
             &(
                 identity,
@@ -190,7 +192,8 @@ impl Harness {
                 wall_law,
                 std::any::type_name::<(St, X)>(),
             ),
-        )
+        )?;
+        ReuseRun::open(store, key, law.strengths())
     }
 
     /// The checkpoint writer of the loading loop (`None` without checkpoints): every

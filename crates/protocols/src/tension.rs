@@ -198,14 +198,14 @@ pub fn run_tension_reusing<L, P>(
 where
     L: StrengthFamily,
 {
-    let key = Harness::family::<_, _, _, _, _, TensionState<L>, TensionSample>(
+    let mut reuse = Harness::served_run::<_, _, _, _, _, TensionState<L>, TensionSample>(
+        store,
         "tension",
         config,
         specimen,
         &law,
         &(),
     )?;
-    let mut reuse = ReuseRun::open(store, key, law.strengths())?;
     tension(specimen, law, config, observers, Some(&mut reuse))
 }
 
