@@ -4,7 +4,9 @@
 //!
 //! Usage: `cargo run --release --example forward_check -- [--scale quick|standard|paper]
 //! [--seeds 5,7,11] [--mixture M20L30|F17.5M7.5L5|both] [--protocols flexure,compression,tension]
-//! [--no-deformability] [--out FILE] [--checkpoint-dir DIR [--checkpoint-every STEPS]]`.
+//! [--no-deformability] [--out FILE] [--checkpoint-dir DIR [--checkpoint-every STEPS]]
+//! [--installation-gap RATIO] [--residual-friction MU]`. The last two are probes of modelling
+//! choices (docs/validation.md, "Modelling choices"); a checkpoint folder is per probe.
 //!
 //! With `--checkpoint-dir` every loading stage writes a checkpoint there every
 //! `--checkpoint-every` steps (one file per mixture, seed and test) and a later call with the
@@ -18,6 +20,7 @@ use mesodem_calibration::SpecimenScale;
 use mesodem_calibration::deformability_stage::DeformabilityParams;
 use mesodem_calibration::forward_check::{Checkpoints, forward_run, forward_table};
 use mesodem_calibration::{CalibrationError, MixturePreset};
+use mesodem_packing::InstallationGap;
 use mesodem_protocols::Protocol;
 use rayon::prelude::*;
 
@@ -67,6 +70,13 @@ struct Args {
     /// Steps between two checkpoints of a loading stage.
     #[arg(long, default_value_t = 100_000)]
     checkpoint_every: u64,
+    /// Probe: installation gap g_i as a fraction of the paste's number-median diameter
+    /// (default: the preset's, 0.2).
+    #[arg(long)]
+    installation_gap: Option<f64>,
+    /// Probe: residual friction coefficient μ of unbonded elements (default: the preset's, 0).
+    #[arg(long)]
+    residual_friction: Option<f64>,
 }
 
 fn run() -> Result<(), CalibrationError> {
@@ -79,7 +89,19 @@ fn run() -> Result<(), CalibrationError> {
     let presets: Vec<MixturePreset> = MixturePreset::paper_mixtures()
         .into_iter()
         .filter(|p| a.mixture == "both" || p.name == a.mixture)
+        .map(|mut p| {
+            if let Some(ratio) = a.installation_gap {
+                p.dem.installation_gap = InstallationGap::of_paste_median(ratio);
+            }
+            if let Some(mu) = a.residual_friction {
+                p.dem.friction = mu;
+            }
+            p
+        })
         .collect();
+    for p in &presets {
+        p.validate()?;
+    }
     let protocols: Vec<Protocol> = a
         .protocols
         .iter()
