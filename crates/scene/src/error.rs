@@ -103,6 +103,77 @@ pub enum SceneError {
         /// The offending entry (particle, pair, wall, …).
         index: usize,
     },
+    /// A decomposed run was asked for a rank count it cannot use (docs/scale-out.md,
+    /// "Decomposition").
+    #[error("{ranks} rank(s) refused: {reason} (limit {limit})")]
+    RankCount {
+        /// The rank count given.
+        ranks: usize,
+        /// The limit it breaks.
+        limit: usize,
+        /// Which limit: at least one rank, at most one per particle, the communicator's size.
+        reason: &'static str,
+    },
+    /// A slab of the decomposition would own no particle.
+    #[error("slab {rank} of {ranks} holds no particle (each needs at least 1)")]
+    EmptySlab {
+        /// The slab (its rank).
+        rank: usize,
+        /// Number of slabs.
+        ranks: usize,
+    },
+    /// An interior slab is narrower than the farthest a contact can reach across it, so a
+    /// ghost would have to come from beyond the neighbouring rank.
+    #[error(
+        "slab {rank} is {width} m wide, narrower than the contact reach {needed} m (2 R_max + range + skin)"
+    )]
+    SlabTooNarrow {
+        /// The slab (its rank).
+        rank: usize,
+        /// Its width (m).
+        width: f64,
+        /// The reach it must exceed (m).
+        needed: f64,
+    },
+    /// A particle moved past a whole slab between two neighbour rebuilds.
+    #[error(
+        "particle {particle} would migrate from rank {from} to rank {to}: only to a face neighbour"
+    )]
+    MigrationTooFar {
+        /// Its global id.
+        particle: u32,
+        /// The rank that owned it.
+        from: usize,
+        /// The rank its centre now lies in.
+        to: usize,
+    },
+    /// A contact holding a state lost its partner: the partner is neither owned by this rank
+    /// nor among its ghosts after a rebuild (the ghost-layer rule was broken).
+    #[error(
+        "rank {rank}: the contact of particles {particle} and {partner} holds a state but particle {partner} is not on this rank"
+    )]
+    GhostMissing {
+        /// The rank.
+        rank: usize,
+        /// The particle this rank owns.
+        particle: u32,
+        /// The missing partner.
+        partner: u32,
+    },
+    /// A rank could not send or receive a message, or received one it cannot read.
+    #[error("rank {rank}: communication failed: {message}")]
+    Communication {
+        /// The rank that noticed.
+        rank: usize,
+        /// What went wrong.
+        message: String,
+    },
+    /// A part of the scene the decomposed step does not handle yet.
+    #[error("the decomposed step does not handle {what} yet")]
+    Unsupported {
+        /// What (`"DOF constraints"`, …).
+        what: &'static str,
+    },
     /// An integrator value was rejected.
     #[error(transparent)]
     Integrator {

@@ -2,6 +2,7 @@
 
 pub mod body_force;
 pub mod contact_store;
+pub mod decomposition;
 pub mod error;
 pub mod force_pass;
 pub mod loading;
@@ -14,6 +15,7 @@ pub mod walls;
 
 pub use body_force::{BodyForce, Gravity};
 pub use contact_store::{ContactSlot, ContactStore, StoreState};
+pub use decomposition::{RankComm, ThreadComm};
 pub use error::SceneError;
 pub use loading::{AppliedLoad, AppliedLoads, Grip, Grips, Loading, PointLoads};
 pub use neighbour_grid::{NeighbourGrid, brute_force_pairs};
