@@ -1,20 +1,67 @@
-//! One scene over several ranks (the design of `docs/scale-out.md`): the building blocks.
+//! One scene over several ranks: slabs along x, ghosts, migration, and sums that make every
+//! rank count give the same bits (the design of `docs/scale-out.md`; its section names are
+//! cited below).
 //!
-//! * [`RankComm`]: what the ranks say to each other (a neighbour exchange and an all-gather),
-//!   with [`ThreadComm`] (ranks as threads, for tests; no MPI) and `MpiComm` (feature `mpi`).
-//! * [`ExactSum`]: fixed-point sums, exact and associative, for the global reductions
-//!   ("Sums that stay deterministic").
-//! * [`Slabs`]: slabs along x of equal particle counts, ownership by centre
-//!   ("Decomposition").
+//! A [`DecomposedScene`] is one rank's part of a [`crate::Scene`]. The rules it keeps:
+//!
+//! * **Slabs, ownership by centre** ("Decomposition"): [`Slabs::equal_counts`] cuts the
+//!   specimen along x into slabs of equal particle counts, fixed for the run; a rank owns the
+//!   particles whose centres lie in its slab and is the only one to integrate them.
+//! * **Per-particle ghost widths** ("Ghost layers and their width"): a rank holds, as ghosts,
+//!   the neighbours' particles within R_face + Rⱼ + range + skin of the face, R_face the
+//!   largest owned radius that can reach across it (`ghost_layer`), plus the members of
+//!   stateful pairs it shares. Between rebuilds the lists are fixed and each step sends only
+//!   the ghosts' position, velocity, rotation and spin (48 bytes each).
+//! * **Contacts across a face, no reverse communication** ("Contacts across a face,
+//!   bonded-joint ownership"): a pair of an owned particle and a ghost is computed on both
+//!   ranks from the same bits, body 1 being the smaller global id, so both get the same force
+//!   and the same new joint state; each applies the force to its own particle only. The
+//!   *owner of record* of a pair is the rank owning body 1: it alone counts the pair's
+//!   energies, force, count and breaks.
+//! * **Migration at neighbour rebuilds** ("Migration"): the rebuild rule is the plain scene's
+//!   (any particle or wall moved more than skin/2), decided on a global maximum; a particle
+//!   whose centre left its slab moves to the face neighbour with its state, its stateful
+//!   contacts and its wall contacts (`decomposed_rebuild`).
+//! * **Sums that do not see the partition** ("Sums that stay deterministic"): an owned
+//!   particle sums its contact forces in increasing partner global id, then its wall forces in
+//!   increasing wall id ([`rank_contacts`](self) rows); wall reactions, the energy ledger's
+//!   terms and the report's sums are fixed-point integers ([`ExactSum`]), exact and
+//!   associative, reduced with one all-gather per step.
+//!
+//! What follows: 1, 2, 3 … ranks give bitwise the same particles, forces, wall reactions,
+//! ledger and cracks, for any thread count per rank. Below
+//! [`MIN_PARTICLES`](crate::particle_order::MIN_PARTICLES) particles the plain scene keeps
+//! the caller's order, its rows are then also in increasing partner id, and the decomposed
+//! particles and forces equal the plain [`crate::Scene::step`]'s bit for bit; above it the
+//! plain scene sums in its Morton storage order and the two differ by rounding (the plain
+//! step is unchanged). Its reactions and ledger always differ from the plain ones by rounding
+//! (fixed point against floating-point chunk sums).
+//!
+//! Communication goes through [`RankComm`]: [`ThreadComm`] runs ranks as threads (tests, no
+//! MPI), `MpiComm` over MPI (feature `mpi`).
+//!
+//! Not yet: cells (P_x × P_y), DOF constraints and loading (grips, point loads), the
+//! protocols' measurements on a decomposed scene, checkpoints across rank counts, the
+//! strength witness.
 
+mod decomposed_forces;
+mod decomposed_rebuild;
+mod decomposed_scene;
+mod decomposed_step;
 mod exact_sum;
+mod ghost_layer;
 #[cfg(feature = "mpi")]
 mod mpi_comm;
 mod rank_comm;
+mod rank_contacts;
 mod slabs;
+mod step_terms;
 mod thread_comm;
+mod wire;
 
+pub use decomposed_scene::{DecomposedCrack, DecomposedScene};
 pub use exact_sum::{EXACT_SUM_BYTES, ExactSum, FIXED_POINT_BITS};
+pub use ghost_layer::SLACK as GHOST_SLACK;
 #[cfg(feature = "mpi")]
 pub use mpi;
 #[cfg(feature = "mpi")]

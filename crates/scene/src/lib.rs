@@ -15,7 +15,7 @@ pub mod walls;
 
 pub use body_force::{BodyForce, Gravity};
 pub use contact_store::{ContactSlot, ContactStore, StoreState};
-pub use decomposition::{RankComm, ThreadComm};
+pub use decomposition::{DecomposedScene, RankComm, ThreadComm};
 pub use error::SceneError;
 pub use loading::{AppliedLoad, AppliedLoads, Grip, Grips, Loading, PointLoads};
 pub use neighbour_grid::{NeighbourGrid, brute_force_pairs};

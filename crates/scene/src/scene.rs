@@ -231,6 +231,12 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> Scene<L, W, G, D> {
         self.dt
     }
 
+    /// Velocity of each wall over the last step (the first half of the next step's wall
+    /// work), for the decomposed scene built from this one.
+    pub(crate) fn wall_prev_velocity(&self) -> &[Vec2] {
+        &self.wall_prev_velocity
+    }
+
     /// Neighbour-list rebuilds so far.
     pub fn rebuilds(&self) -> u64 {
         self.rebuilds

@@ -1,0 +1,408 @@
+//! [`DecomposedScene`]: one rank's part of a scene split into slabs, built from a plain
+//! [`Scene`], with its accessors and the collective gathers of the results. The step is in
+//! `decomposed_step`, the neighbour rebuild (migration, ghost lists) in `decomposed_rebuild`.
+
+use std::ops::Range;
+use std::sync::Arc;
+
+use mesodem_contact::ContactLaw;
+use mesodem_core::checks::in_closed;
+use mesodem_core::{Particles, Real, Vec2};
+use mesodem_integrator::{EnergyLedger, Integrator};
+use serde::de::DeserializeOwned;
+use serde::{Deserialize, Serialize};
+
+use super::ghost_layer::GhostRule;
+use super::rank_contacts::{ABSENT, DiskPair, RankContacts, WallPair};
+use super::wire::{ParticleRecord, decode, encode};
+use super::{RankComm, Slabs, ThreadComm};
+use crate::{BodyForce, Crack, NeighbourGrid, Scene, SceneError, SceneParams, StepReport, Walls};
+
+/// A break counted by its owner of record (the rank owning the lower-id particle), with the
+/// ranks that owned its two particles when it broke.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct DecomposedCrack {
+    /// The break, in global ids (as [`Scene::cracks`] lists it).
+    pub crack: Crack,
+    /// The ranks owning body 1 and body 2 at that step.
+    pub ranks: (u32, u32),
+}
+
+/// One rank's part of a scene decomposed into slabs along x (module doc of
+/// [`crate::decomposition`]): the particles it owns, the ghosts it holds of its face
+/// neighbours', their contacts, and a replica of the walls and the body force.
+///
+/// Every rank builds it from the same [`Scene`] ([`DecomposedScene::new`]) and steps it in
+/// lock-step with the others ([`DecomposedScene::step`] is collective). The walls, the energy
+/// ledger and the step report are the same bits on every rank; particle results are gathered
+/// with [`DecomposedScene::gather_particles`]. For any rank count the particles, forces, wall
+/// reactions, ledger and cracks are bitwise those of one rank.
+pub struct DecomposedScene<
+    L: ContactLaw,
+    W: Walls = (),
+    G: BodyForce = (),
+    C: RankComm = ThreadComm,
+> {
+    pub(super) comm: C,
+    pub(super) rank: usize,
+    pub(super) slabs: Slabs,
+    pub(super) rule: GhostRule,
+    pub(super) law: L,
+    pub(super) walls: W,
+    pub(super) gravity: G,
+    pub(super) integrator: Integrator,
+    pub(super) params: SceneParams,
+    pub(super) pool: Option<Arc<rayon::ThreadPool>>,
+    pub(super) dt: Real,
+    pub(super) time: Real,
+    pub(super) step: u64,
+    /// Particles of the whole specimen.
+    pub(super) global_count: usize,
+    /// Owned particles (local 0..n_own, in increasing global id), then the ghosts of each
+    /// neighbour in turn (lower neighbour first), in the order the neighbour sends them.
+    pub(super) local: Particles,
+    /// Global id of each local particle.
+    pub(super) gid: Vec<u32>,
+    /// The rank owning each local particle.
+    pub(super) home: Vec<u32>,
+    pub(super) n_own: usize,
+    /// Global id → local index ([`ABSENT`] when not on this rank).
+    pub(super) local_of: Vec<u32>,
+    /// Face neighbours, lower first.
+    pub(super) neighbours: Vec<usize>,
+    /// Per neighbour: the owned particles (local indices) it holds as ghosts.
+    pub(super) send_lists: Vec<Vec<u32>>,
+    /// Per neighbour: where its ghosts sit among the local particles.
+    pub(super) ghost_ranges: Vec<Range<usize>>,
+    /// Owners of non-owned particles that stateful pairs refer to, known at construction
+    /// (global id, rank), for the first rebuild.
+    pub(super) initial_foreign: Vec<(u32, u32)>,
+    pub(super) contacts: RankContacts<L::State, <W::Law as ContactLaw>::State>,
+    pub(super) grid: NeighbourGrid,
+    pub(super) candidates: Vec<(u32, u32)>,
+    /// Positions of the owned particles at the last rebuild.
+    pub(super) reference: Vec<Vec2>,
+    pub(super) wall_travel: Vec<Real>,
+    pub(super) wall_prev_velocity: Vec<Vec2>,
+    pub(super) rebuild_pending: bool,
+    pub(super) ledger: EnergyLedger,
+    pub(super) report: StepReport,
+    /// The breaks this rank is owner of record of.
+    pub(super) cracks: Vec<DecomposedCrack>,
+    pub(super) rebuilds: u64,
+    /// Particles this rank received from its neighbours so far.
+    pub(super) arrivals: u64,
+}
+
+impl<L, W, G, C> DecomposedScene<L, W, G, C>
+where
+    L: ContactLaw + Clone,
+    L::State: Serialize + DeserializeOwned,
+    W: Walls + Clone,
+    <W::Law as ContactLaw>::State: Serialize + DeserializeOwned,
+    G: BodyForce + Clone,
+    C: RankComm,
+{
+    /// This rank's part of `scene`, split into `comm.ranks()` slabs of equal particle counts
+    /// ([`Slabs::equal_counts`]); every rank must call it with the same scene. The particles'
+    /// ids in `scene` are their global ids. The decomposed run takes over the scene's
+    /// particles, contact states, walls, body force, parameters, time step, time and step
+    /// count; it starts a fresh energy ledger and crack list.
+    ///
+    /// Errors: [`SceneError::RankCount`], [`SceneError::EmptySlab`],
+    /// [`SceneError::SlabTooNarrow`] (an interior slab narrower than 2 R_max + range + skin),
+    /// [`SceneError::Unsupported`] for a scene with DOF constraints.
+    pub fn new(scene: &Scene<L, W, G>, comm: C) -> Result<Self, SceneError> {
+        let (rank, ranks) = (comm.rank(), comm.ranks());
+        if rank >= ranks {
+            return Err(SceneError::RankCount {
+                ranks,
+                limit: rank + 1,
+                reason: "the communicator's size must exceed this rank's index",
+            });
+        }
+        if !scene.constraints().is_empty() {
+            return Err(SceneError::Unsupported {
+                what: "DOF constraints",
+            });
+        }
+        let all = scene.particles();
+        let n = all.len();
+        let slabs = Slabs::equal_counts(&all.position, ranks)?;
+        let params = *scene.params();
+        let r_max = all.radius.iter().fold(0.0, |m: Real, &r| m.max(r));
+        let rule = GhostRule {
+            r_max,
+            margin: params.skin + params.contact_range,
+        };
+        slabs.check_width(rule.reach())?;
+        let owner = |g: u32| slabs.owner(all.position[g as usize].x);
+        let mut local = Particles::new(all.thickness);
+        let mut gid = Vec::new();
+        for g in 0..n as u32 {
+            if owner(g) == rank {
+                ParticleRecord::of(all, g as usize, g).push_to(&mut local);
+                gid.push(g);
+            }
+        }
+        let n_own = gid.len();
+        let mut contacts = RankContacts::default();
+        let mut foreign = Vec::new();
+        for (a, b, state) in scene.contacts().to_states() {
+            let (oa, ob) = (owner(a), owner(b));
+            if oa != rank && ob != rank {
+                continue;
+            }
+            for (g, o) in [(a, oa), (b, ob)] {
+                if o != rank {
+                    foreign.push((g, o as u32));
+                }
+            }
+            contacts.disk.push(DiskPair {
+                gid: (a, b),
+                local: (ABSENT, ABSENT),
+                state: Some(state),
+                slot: crate::ContactSlot::default(),
+            });
+        }
+        foreign.sort_unstable();
+        foreign.dedup();
+        for (wall, g, state) in scene.wall_contacts().to_states() {
+            if owner(g) == rank {
+                contacts.wall.push(WallPair {
+                    gid: g,
+                    wall,
+                    local: ABSENT,
+                    state: Some(state),
+                    slot: crate::ContactSlot::default(),
+                });
+            }
+        }
+        contacts.wall.sort_by_key(|p| (p.gid, p.wall));
+        let neighbours: Vec<usize> = [rank.checked_sub(1), (rank + 1 < ranks).then_some(rank + 1)]
+            .into_iter()
+            .flatten()
+            .collect();
+        let walls = scene.walls().clone();
+        let nw = walls.count();
+        let mut local_of = vec![ABSENT; n];
+        for (k, &g) in gid.iter().enumerate() {
+            local_of[g as usize] = k as u32;
+        }
+        let mut s = Self {
+            comm,
+            rank,
+            slabs,
+            rule,
+            law: scene.law().clone(),
+            walls,
+            gravity: scene.gravity().clone(),
+            integrator: Integrator::new(params.integrator)?,
+            params,
+            pool: None,
+            dt: scene.dt(),
+            time: scene.time(),
+            step: scene.step_count(),
+            global_count: n,
+            home: vec![rank as u32; n_own],
+            local,
+            gid,
+            n_own,
+            local_of,
+            send_lists: vec![Vec::new(); neighbours.len()],
+            ghost_ranges: vec![n_own..n_own; neighbours.len()],
+            neighbours,
+            initial_foreign: foreign,
+            contacts,
+            grid: NeighbourGrid::new(),
+            candidates: Vec::new(),
+            reference: Vec::new(),
+            wall_travel: vec![0.0; nw],
+            wall_prev_velocity: scene.wall_prev_velocity().to_vec(),
+            rebuild_pending: true,
+            ledger: EnergyLedger::new(),
+            report: StepReport::default(),
+            cracks: Vec::new(),
+            rebuilds: 0,
+            arrivals: 0,
+        };
+        s.set_threads(params.threads)?;
+        Ok(s)
+    }
+
+    /// Every rank's owned particles, in global-id order, with the forces and torques of the
+    /// last step (collective; every rank gets the whole store).
+    pub fn gather_particles(&mut self) -> Result<Particles, SceneError> {
+        let mine: Vec<ParticleRecord> = (0..self.n_own)
+            .map(|i| ParticleRecord::of(&self.local, i, self.gid[i]))
+            .collect();
+        let all = self.comm.all_gather(&encode(self.rank, &mine)?)?;
+        let mut records = Vec::with_capacity(self.global_count);
+        for bytes in &all {
+            records.extend(decode::<Vec<ParticleRecord>>(self.rank, bytes)?);
+        }
+        records.sort_by_key(|r| r.gid);
+        let whole = records.len() == self.global_count
+            && records.iter().enumerate().all(|(k, r)| r.gid as usize == k);
+        if !whole {
+            return Err(SceneError::Communication {
+                rank: self.rank,
+                message: format!(
+                    "the ranks own {} particles, not each of the {} exactly once",
+                    records.len(),
+                    self.global_count
+                ),
+            });
+        }
+        let mut p = Particles::new(self.local.thickness);
+        for r in &records {
+            r.push_to(&mut p);
+        }
+        Ok(p)
+    }
+
+    /// Every break so far, counted once, sorted by step, then pair, then element (collective).
+    pub fn gather_cracks(&mut self) -> Result<Vec<DecomposedCrack>, SceneError> {
+        let all = self.comm.all_gather(&encode(self.rank, &self.cracks)?)?;
+        let mut cracks = Vec::new();
+        for bytes in &all {
+            cracks.extend(decode::<Vec<DecomposedCrack>>(self.rank, bytes)?);
+        }
+        // each pair's breaks come from one rank, element by element: a stable sort keeps that
+        cracks.sort_by_key(|c| (c.crack.step, c.crack.particles.0.0, c.crack.particles.1.0));
+        Ok(cracks)
+    }
+}
+
+impl<L: ContactLaw, W: Walls, G: BodyForce, C: RankComm> DecomposedScene<L, W, G, C> {
+    /// This rank.
+    pub fn rank(&self) -> usize {
+        self.rank
+    }
+
+    /// Number of ranks.
+    pub fn ranks(&self) -> usize {
+        self.slabs.ranks()
+    }
+
+    /// The slabs.
+    pub fn slabs(&self) -> &Slabs {
+        &self.slabs
+    }
+
+    /// Particles of the whole specimen.
+    pub fn global_count(&self) -> usize {
+        self.global_count
+    }
+
+    /// This rank's particles: the owned ones first ([`DecomposedScene::owned_count`] of them,
+    /// in increasing global id), then the ghosts. A ghost's force is not its owner's.
+    pub fn local_particles(&self) -> &Particles {
+        &self.local
+    }
+
+    /// Global id of each of [`DecomposedScene::local_particles`].
+    pub fn local_ids(&self) -> &[u32] {
+        &self.gid
+    }
+
+    /// Particles this rank owns.
+    pub fn owned_count(&self) -> usize {
+        self.n_own
+    }
+
+    /// Ghosts this rank holds.
+    pub fn ghost_count(&self) -> usize {
+        self.local.len() - self.n_own
+    }
+
+    /// Particles this rank has received from its neighbours at rebuilds so far.
+    pub fn arrivals(&self) -> u64 {
+        self.arrivals
+    }
+
+    /// The contact law.
+    pub fn law(&self) -> &L {
+        &self.law
+    }
+
+    /// The walls, with the reactions of the last step reduced over all ranks (the same on
+    /// every rank).
+    pub fn walls(&self) -> &W {
+        &self.walls
+    }
+
+    /// Mutable walls (velocities); forces a neighbour rebuild. Every rank must make the same
+    /// change before the same step.
+    pub fn walls_mut(&mut self) -> &mut W {
+        self.rebuild_pending = true;
+        &mut self.walls
+    }
+
+    /// The body force.
+    pub fn gravity(&self) -> &G {
+        &self.gravity
+    }
+
+    /// Energy ledger since the decomposition (the same on every rank).
+    pub fn ledger(&self) -> &EnergyLedger {
+        &self.ledger
+    }
+
+    /// Figures of the last step (the same on every rank).
+    pub fn report(&self) -> &StepReport {
+        &self.report
+    }
+
+    /// The breaks this rank is owner of record of, in the order found
+    /// ([`DecomposedScene::gather_cracks`] collects all of them).
+    pub fn cracks(&self) -> &[DecomposedCrack] {
+        &self.cracks
+    }
+
+    /// Steps taken (including the scene's before the decomposition).
+    pub fn step_count(&self) -> u64 {
+        self.step
+    }
+
+    /// Simulated time (s).
+    pub fn time(&self) -> Real {
+        self.time
+    }
+
+    /// Time step (s).
+    pub fn dt(&self) -> Real {
+        self.dt
+    }
+
+    /// Neighbour rebuilds so far (the same on every rank).
+    pub fn rebuilds(&self) -> u64 {
+        self.rebuilds
+    }
+
+    /// Run-time parameters (those of the scene it was built from).
+    pub fn params(&self) -> &SceneParams {
+        &self.params
+    }
+
+    /// Sets this rank's worker-thread count (1 runs without rayon); results do not depend
+    /// on it.
+    pub fn set_threads(&mut self, threads: usize) -> Result<(), SceneError> {
+        in_closed("threads", threads as f64, 1.0, 1024.0)?;
+        self.pool = if threads > 1 {
+            Some(Arc::new(
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads)
+                    .build()
+                    .map_err(|e| SceneError::ThreadPool {
+                        threads,
+                        message: e.to_string(),
+                    })?,
+            ))
+        } else {
+            None
+        };
+        self.params.threads = threads;
+        Ok(())
+    }
+}
