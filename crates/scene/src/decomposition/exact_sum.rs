@@ -11,7 +11,7 @@
 //! |Σ| < 2⁴⁷ ≈ 1.4·10¹⁴ (in the unit of the terms: N, N·m or J). Outside that the accumulator
 //! wraps (modular arithmetic stays associative, so every rank count still agrees, but the value
 //! is meaningless); no mesodem quantity comes near it. A non-finite term makes the total NaN.
-//! Cost: one multiply, one rounding and one 128-bit add per term.
+//! Cost: a few integer operations on the bits of the term and one 128-bit add.
 
 /// log₂ of the resolution: terms are kept to 2^−`FIXED_POINT_BITS`.
 pub const FIXED_POINT_BITS: i32 = 80;
@@ -38,8 +38,7 @@ impl ExactSum {
     #[inline]
     pub fn add(&mut self, x: f64) {
         if x.is_finite() {
-            // a saturating cast for |x| ≥ 2⁴⁷: beyond the documented range
-            self.fixed = self.fixed.wrapping_add((x * SCALE).round() as i128);
+            self.fixed = self.fixed.wrapping_add(to_fixed(x));
         } else {
             self.non_finite = true;
         }
@@ -74,6 +73,46 @@ impl ExactSum {
         let fixed = i128::from_le_bytes(bytes.get(..16)?.try_into().ok()?);
         let non_finite = *bytes.get(16)? != 0;
         Some(Self { fixed, non_finite })
+    }
+}
+
+/// `round(x·2⁸⁰)` for a finite `x`, rounding half away from zero and saturating at the `i128`
+/// range: bitwise `(x * 2⁸⁰).round() as i128`, from the bits of `x` (the cast and `round` are
+/// library calls on baseline x86-64, a third of the cost of a decomposed step when used).
+#[inline]
+fn to_fixed(x: f64) -> i128 {
+    let bits = x.to_bits();
+    let exponent = ((bits >> 52) & 0x7ff) as i32;
+    if exponent == 0 {
+        // zero or subnormal: |x·2⁸⁰| < 2⁻⁹⁴², which rounds to 0
+        return 0;
+    }
+    // x = ±m·2^(exponent − 1075) with the 53-bit integer m
+    let m = (bits & ((1u64 << 52) - 1)) | (1u64 << 52);
+    let shift = exponent - 1075 + FIXED_POINT_BITS;
+    let magnitude: i128 = if shift >= 0 {
+        if shift > 74 {
+            // m·2^shift ≥ 2¹²⁷
+            i128::MAX
+        } else {
+            i128::from(m) << shift
+        }
+    } else if shift < -63 {
+        0
+    } else {
+        let r = (-shift) as u32;
+        let (q, rest) = (m >> r, m & ((1u64 << r) - 1));
+        i128::from(q + u64::from(rest >= 1u64 << (r - 1)))
+    };
+    if bits >> 63 == 1 {
+        // a saturated magnitude becomes i128::MIN, as the cast saturates
+        if magnitude == i128::MAX {
+            i128::MIN
+        } else {
+            -magnitude
+        }
+    } else {
+        magnitude
     }
 }
 
@@ -115,6 +154,47 @@ mod tests {
         let s = sum(&[0.5, 0.25, 1024.0, -3.0, 2f64.powi(-80)]);
         assert_eq!(s.value().to_bits(), (1021.75 + 2f64.powi(-80)).to_bits());
         assert_eq!(sum(&[1e-3]).value().to_bits(), 1e-3f64.to_bits());
+    }
+
+    #[test]
+    fn the_bit_conversion_is_the_scaled_rounded_cast() {
+        let reference = |x: f64| (x * SCALE).round() as i128;
+        let mut cases = vec![
+            0.0,
+            -0.0,
+            f64::MIN_POSITIVE,
+            5e-324,
+            2f64.powi(-81),
+            -2f64.powi(-81),
+            3.0 * 2f64.powi(-82),
+            2f64.powi(-80),
+            1.5 * 2f64.powi(-80),
+            -2.5 * 2f64.powi(-80),
+            1.0,
+            -1.0 / 3.0,
+            2f64.powi(46) * 1.999,
+            2f64.powi(47),
+            -2f64.powi(47),
+            2f64.powi(200),
+            -2f64.powi(200),
+            f64::MAX,
+            f64::MIN,
+        ];
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        for _ in 0..100_000 {
+            // xorshift bits: every exponent and mantissa pattern
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            let x = f64::from_bits(state);
+            if x.is_finite() {
+                cases.push(x);
+                cases.push(x * 2f64.powi(-((state % 200) as i32)));
+            }
+        }
+        for x in cases {
+            assert_eq!(to_fixed(x), reference(x), "{x:e}");
+        }
     }
 
     #[test]
