@@ -8,7 +8,6 @@ use rayon::prelude::*;
 
 use super::decomposed_scene::DecomposedCrack;
 use super::exact_sum::ExactSum;
-use super::rank_contacts::DiskPair;
 use super::step_terms::StepTerms;
 use super::{DecomposedScene, RankComm};
 use crate::force_pass::{CONTACT_CHUNK, PARTICLE_CHUNK, disk};
@@ -40,6 +39,9 @@ impl DiskTerms {
     }
 }
 
+/// A pair's two global ids, or its two local indices.
+type PairIds = (u32, u32);
+
 /// What every task of the contact pass reads.
 struct PassInput<'a, L> {
     law: &'a L,
@@ -55,7 +57,9 @@ struct PassInput<'a, L> {
 /// order: `force_pass::contact_chunk` and `advance_contact`).
 fn disk_chunk<L: ContactLaw>(
     input: &PassInput<'_, L>,
-    pairs: &mut [DiskPair<L::State>],
+    (gid, local): (&[PairIds], &[PairIds]),
+    states: &mut [Option<L::State>],
+    slots: &mut [ContactSlot],
 ) -> DiskTerms {
     let PassInput {
         law,
@@ -66,29 +70,34 @@ fn disk_chunk<L: ContactLaw>(
         ..
     } = *input;
     let mut t = DiskTerms::default();
-    for pair in pairs {
-        let (i, j) = (pair.local.0 as usize, pair.local.1 as usize);
-        if pair.state.is_none() {
+    let pairs = gid
+        .iter()
+        .zip(local)
+        .zip(states.iter_mut())
+        .zip(slots.iter_mut());
+    for (((&gid, &(i, j)), state), slot) in pairs {
+        let (i, j) = (i as usize, j as usize);
+        if state.is_none() {
             let reach = p.radius[i] + p.radius[j] + range;
             if (p.position[j] - p.position[i]).length_squared() > reach * reach {
-                pair.slot = ContactSlot::default();
+                *slot = ContactSlot::default();
                 continue;
             }
         }
         let kin = ContactKinematics::disk_disk(&disk(p, i), &disk(p, j), p.thickness, dt);
-        let st = match &mut pair.state {
+        let st = match state {
             Some(st) => st,
             None => {
                 if kin.gap > range {
-                    pair.slot = ContactSlot::default();
+                    *slot = ContactSlot::default();
                     continue;
                 }
-                pair.state.insert(law.new_state(&kin))
+                state.insert(law.new_state(&kin))
             }
         };
         let r = law.respond(&kin, st);
         let (t1, t2) = kin.torques(r.force, r.moment);
-        pair.slot = ContactSlot {
+        *slot = ContactSlot {
             force: r.force,
             torque1: t1,
             torque2: t2,
@@ -108,7 +117,7 @@ fn disk_chunk<L: ContactLaw>(
                     t.cracks.push(DecomposedCrack {
                         crack: Crack {
                             step: input.step,
-                            particles: (ParticleId(pair.gid.0), ParticleId(pair.gid.1)),
+                            particles: (ParticleId(gid.0), ParticleId(gid.1)),
                             point: kin.point,
                             element,
                             mode,
@@ -119,7 +128,7 @@ fn disk_chunk<L: ContactLaw>(
             }
         }
         if delete {
-            pair.state = None;
+            *state = None;
         }
     }
     t
@@ -137,17 +146,23 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, C: RankComm> DecomposedScene<L, W, G
             range: self.params.contact_range,
             step: self.step,
         };
-        let pairs = &mut self.contacts.disk;
+        let d = &mut self.contacts.disk;
+        let (gid, local) = (&d.gid, &d.local);
         let t = match self.pool.as_deref() {
             Some(pool) => pool.install(|| {
-                pairs
-                    .par_chunks_mut(CONTACT_CHUNK)
-                    .map(|c| disk_chunk(&input, c))
+                gid.par_chunks(CONTACT_CHUNK)
+                    .zip(local.par_chunks(CONTACT_CHUNK))
+                    .zip(d.state.par_chunks_mut(CONTACT_CHUNK))
+                    .zip(d.slot.par_chunks_mut(CONTACT_CHUNK))
+                    .map(|(((g, l), st), sl)| disk_chunk(&input, (g, l), st, sl))
                     .reduce(DiskTerms::default, DiskTerms::merge)
             }),
-            None => pairs
-                .chunks_mut(CONTACT_CHUNK)
-                .map(|c| disk_chunk(&input, c))
+            None => gid
+                .chunks(CONTACT_CHUNK)
+                .zip(local.chunks(CONTACT_CHUNK))
+                .zip(d.state.chunks_mut(CONTACT_CHUNK))
+                .zip(d.slot.chunks_mut(CONTACT_CHUNK))
+                .map(|(((g, l), st), sl)| disk_chunk(&input, (g, l), st, sl))
                 .fold(DiskTerms::default(), DiskTerms::merge),
         };
         terms.stored.merge(t.stored);
@@ -170,7 +185,7 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, C: RankComm> DecomposedScene<L, W, G
                 let mut fi = Vec2::ZERO;
                 let mut ti = 0.0;
                 for &e in &c.csr[a..b] {
-                    let slot = &c.disk[(e >> 1) as usize].slot;
+                    let slot = &c.disk.slot[(e >> 1) as usize];
                     // body 2 gets +F and τ₂, body 1 −F and τ₁ (x − y is x + (−y) exactly:
                     // the plain sum pass's bits)
                     if e & 1 == 1 {

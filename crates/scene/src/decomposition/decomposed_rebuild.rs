@@ -29,7 +29,7 @@ use serde::de::DeserializeOwned;
 use super::RankComm;
 use super::decomposed_scene::DecomposedScene;
 use super::ghost_layer::GhostRule;
-use super::rank_contacts::{ABSENT, DiskPair, WallPair};
+use super::rank_contacts::{ABSENT, WallPair};
 use super::wire::{Migrants, ParticleRecord, decode, encode};
 use crate::{BodyForce, ContactSlot, SceneError, Walls};
 
@@ -118,13 +118,11 @@ where
                 .push(ParticleRecord::of(&self.local, i, self.gid[i]));
         }
         let leaving = |l: u32| leaves.get(l as usize).copied().flatten();
-        for pair in &self.contacts.disk {
-            let Some(state) = &pair.state else { continue };
-            let (a, b) = (leaving(pair.local.0), leaving(pair.local.1));
-            for k in [a, b.filter(|&k| Some(k) != a)].into_iter().flatten() {
-                out[k]
-                    .contacts
-                    .push((pair.gid.0, pair.gid.1, state.clone()));
+        let disk = &self.contacts.disk;
+        for (k, gid, state) in disk.stateful() {
+            let (a, b) = (leaving(disk.local[k].0), leaving(disk.local[k].1));
+            for to in [a, b.filter(|&to| Some(to) != a)].into_iter().flatten() {
+                out[to].contacts.push((gid.0, gid.1, state.clone()));
             }
         }
         for pair in &self.contacts.wall {
@@ -172,7 +170,7 @@ where
         let owned = |g: u32| self.local_of[g as usize] != ABSENT;
         self.contacts
             .disk
-            .retain(|p| p.state.is_some() && (owned(p.gid.0) || owned(p.gid.1)));
+            .retain_stateful(|g| owned(g.0) || owned(g.1));
         self.contacts
             .wall
             .retain(|p| p.state.is_some() && owned(p.gid));
@@ -187,12 +185,7 @@ where
                         foreign.push((g, sender));
                     }
                 }
-                disk_in.push(DiskPair {
-                    gid: (a, b),
-                    local: (ABSENT, ABSENT),
-                    state: Some(state),
-                    slot: ContactSlot::default(),
-                });
+                disk_in.push(((a, b), state));
             }
             for (g, wall, state) in m.wall_contacts {
                 wall_in.push(WallPair {
@@ -204,13 +197,7 @@ where
                 });
             }
         }
-        if !disk_in.is_empty() {
-            let disk = &mut self.contacts.disk;
-            disk_in.retain(|p| disk.binary_search_by_key(&p.gid, |q| q.gid).is_err());
-            disk.append(&mut disk_in);
-            disk.sort_by_key(|p| p.gid);
-            disk.dedup_by_key(|p| p.gid);
-        }
+        self.contacts.disk.insert_missing(disk_in);
         if !wall_in.is_empty() {
             let wall = &mut self.contacts.wall;
             wall.append(&mut wall_in);
@@ -280,14 +267,11 @@ where
                 .ok()
                 .map(|k| foreign[k].1 as usize)
         };
-        for pair in &self.contacts.disk {
-            let (a, b) = (
-                self.local_of[pair.gid.0 as usize],
-                self.local_of[pair.gid.1 as usize],
-            );
+        for &(g1, g2) in &self.contacts.disk.gid {
+            let (a, b) = (self.local_of[g1 as usize], self.local_of[g2 as usize]);
             let (mine, other) = match (a != ABSENT, b != ABSENT) {
-                (true, false) => (a, pair.gid.1),
-                (false, true) => (b, pair.gid.0),
+                (true, false) => (a, g2),
+                (false, true) => (b, g1),
                 _ => continue,
             };
             let missing = SceneError::GhostMissing {

@@ -13,7 +13,7 @@ use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
 use super::ghost_layer::GhostRule;
-use super::rank_contacts::{ABSENT, DiskPair, RankContacts, WallPair};
+use super::rank_contacts::{ABSENT, RankContacts, WallPair};
 use super::wire::{ParticleRecord, decode, encode};
 use super::{RankComm, Slabs, ThreadComm};
 use crate::{BodyForce, Crack, NeighbourGrid, Scene, SceneError, SceneParams, StepReport, Walls};
@@ -158,12 +158,7 @@ where
                     foreign.push((g, o as u32));
                 }
             }
-            contacts.disk.push(DiskPair {
-                gid: (a, b),
-                local: (ABSENT, ABSENT),
-                state: Some(state),
-                slot: crate::ContactSlot::default(),
-            });
+            contacts.disk.push((a, b), Some(state));
         }
         foreign.sort_unstable();
         foreign.dedup();

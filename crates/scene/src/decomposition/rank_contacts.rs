@@ -10,23 +10,104 @@
 //! meets its walls in increasing wall id, as in the plain scene's wall pass. Neither order
 //! depends on the partition.
 //!
-//! States are kept per pair (`Option`): a rank holds far fewer pairs than a whole scene and
-//! deletion is rare, so the plain store's dense chunk blocks are not needed here.
+//! Disk–disk pairs are stored as a structure of arrays; states are kept per pair (`Option`),
+//! without the plain store's dense chunk blocks: simpler, at the price of streaming the
+//! inactive candidates' state slots too.
 
 use crate::ContactSlot;
 
 /// No local index (a particle not on this rank).
 pub(crate) const ABSENT: u32 = u32::MAX;
 
-/// One disk–disk pair.
+/// The disk–disk pairs, structure of arrays (the contact pass streams `local`, `state` and
+/// `slot`, the sum pass reads only `slot`), sorted by `gid`.
 #[derive(Debug, Clone)]
-pub(crate) struct DiskPair<S> {
+pub(crate) struct DiskPairs<S> {
     /// Global ids, body 1 the smaller.
-    pub gid: (u32, u32),
+    pub gid: Vec<(u32, u32)>,
     /// Local indices of body 1 and body 2.
-    pub local: (u32, u32),
-    pub state: Option<S>,
-    pub slot: ContactSlot,
+    pub local: Vec<(u32, u32)>,
+    pub state: Vec<Option<S>>,
+    pub slot: Vec<ContactSlot>,
+}
+
+impl<S> Default for DiskPairs<S> {
+    fn default() -> Self {
+        Self {
+            gid: Vec::new(),
+            local: Vec::new(),
+            state: Vec::new(),
+            slot: Vec::new(),
+        }
+    }
+}
+
+impl<S> DiskPairs<S> {
+    /// Number of pairs.
+    pub fn len(&self) -> usize {
+        self.gid.len()
+    }
+
+    /// Appends a pair (its local indices unknown, its slot zero); the caller keeps the order.
+    pub fn push(&mut self, gid: (u32, u32), state: Option<S>) {
+        self.gid.push(gid);
+        self.local.push((ABSENT, ABSENT));
+        self.state.push(state);
+        self.slot.push(ContactSlot::default());
+    }
+
+    /// The pairs holding a state: `(global ids, state)`, in order.
+    pub fn stateful(&self) -> impl Iterator<Item = (usize, (u32, u32), &S)> + '_ {
+        self.gid
+            .iter()
+            .zip(&self.state)
+            .enumerate()
+            .filter_map(|(k, (&g, s))| s.as_ref().map(|s| (k, g, s)))
+    }
+
+    /// Keeps the pairs that hold a state and satisfy `keep(global ids)`, in order.
+    pub fn retain_stateful(&mut self, keep: impl Fn((u32, u32)) -> bool) {
+        let old = std::mem::take(self);
+        for (((g, l), st), sl) in old
+            .gid
+            .into_iter()
+            .zip(old.local)
+            .zip(old.state)
+            .zip(old.slot)
+        {
+            if st.is_some() && keep(g) {
+                self.gid.push(g);
+                self.local.push(l);
+                self.state.push(st);
+                self.slot.push(sl);
+            }
+        }
+    }
+
+    /// Adds the pairs `(global ids, state)` not held yet (a held pair keeps its own state)
+    /// and restores the order.
+    pub fn insert_missing(&mut self, pairs: Vec<((u32, u32), S)>) {
+        if pairs.is_empty() {
+            return;
+        }
+        let n = self.len();
+        for (g, st) in pairs {
+            if self.gid[..n].binary_search(&g).is_err() {
+                self.push(g, Some(st));
+            }
+        }
+        // held pairs first, then the new ones by arrival: a stable sort, then one of equals
+        let mut idx: Vec<usize> = (0..self.len()).collect();
+        idx.sort_by_key(|&k| self.gid[k]);
+        idx.dedup_by_key(|k| self.gid[*k]);
+        let mut old = std::mem::take(self);
+        for k in idx {
+            self.gid.push(old.gid[k]);
+            self.local.push(old.local[k]);
+            self.state.push(old.state[k].take());
+            self.slot.push(old.slot[k]);
+        }
+    }
 }
 
 /// One disk–wall pair of an owned particle.
@@ -44,7 +125,7 @@ pub(crate) struct WallPair<S> {
 /// The pairs of one rank (see the module doc).
 #[derive(Debug, Clone)]
 pub(crate) struct RankContacts<S, WS> {
-    pub disk: Vec<DiskPair<S>>,
+    pub disk: DiskPairs<S>,
     pub wall: Vec<WallPair<WS>>,
     /// Row starts of the owned particles (local indices 0..n_own), plus one.
     pub csr_start: Vec<u32>,
@@ -55,7 +136,7 @@ pub(crate) struct RankContacts<S, WS> {
 impl<S, WS> Default for RankContacts<S, WS> {
     fn default() -> Self {
         Self {
-            disk: Vec::new(),
+            disk: DiskPairs::default(),
             wall: Vec::new(),
             csr_start: vec![0],
             csr: Vec::new(),
@@ -69,30 +150,36 @@ impl<S, WS> RankContacts<S, WS> {
     /// local indices are left to [`RankContacts::localize`].
     pub fn merge_candidates(&mut self, candidates: &[(u32, u32)]) {
         let old = std::mem::take(&mut self.disk);
-        let mut out = Vec::with_capacity(candidates.len() + old.len() / 8);
-        let mut old = old.into_iter().filter(|p| p.state.is_some()).peekable();
+        let out = &mut self.disk;
+        let mut old = old
+            .gid
+            .into_iter()
+            .zip(old.state)
+            .filter(|(_, s)| s.is_some())
+            .peekable();
         let mut cand = candidates.iter().copied().peekable();
         loop {
-            match (old.peek().map(|p| p.gid), cand.peek().copied()) {
+            match (old.peek().map(|p| p.0), cand.peek().copied()) {
                 (Some(o), Some(c)) if o == c => {
-                    out.push(old.next().expect("peeked"));
+                    let (g, s) = old.next().expect("peeked");
+                    out.push(g, s);
                     cand.next();
                 }
-                (Some(o), Some(c)) if o < c => out.push(old.next().expect("peeked")),
-                (Some(_), None) => out.push(old.next().expect("peeked")),
+                (Some(o), Some(c)) if o < c => {
+                    let (g, s) = old.next().expect("peeked");
+                    out.push(g, s);
+                }
+                (Some(_), None) => {
+                    let (g, s) = old.next().expect("peeked");
+                    out.push(g, s);
+                }
                 (_, Some(c)) => {
                     cand.next();
-                    out.push(DiskPair {
-                        gid: c,
-                        local: (ABSENT, ABSENT),
-                        state: None,
-                        slot: ContactSlot::default(),
-                    });
+                    out.push(c, None);
                 }
                 (None, None) => break,
             }
         }
-        self.disk = out;
     }
 
     /// The same for disk–wall pairs; `candidates` are `(particle, wall)`, sorted, unique.
@@ -130,10 +217,10 @@ impl<S, WS> RankContacts<S, WS> {
     pub fn localize(&mut self, local_of: &[u32]) -> Option<(u32, u32)> {
         let at = |g: u32| local_of.get(g as usize).copied().unwrap_or(ABSENT);
         let mut missing = None;
-        for p in &mut self.disk {
-            p.local = (at(p.gid.0), at(p.gid.1));
-            if missing.is_none() && (p.local.0 == ABSENT || p.local.1 == ABSENT) {
-                missing = Some(p.gid);
+        for (l, &g) in self.disk.local.iter_mut().zip(&self.disk.gid) {
+            *l = (at(g.0), at(g.1));
+            if missing.is_none() && (l.0 == ABSENT || l.1 == ABSENT) {
+                missing = Some(g);
             }
         }
         for p in &mut self.wall {
@@ -147,8 +234,8 @@ impl<S, WS> RankContacts<S, WS> {
         let owned = |l: u32| (l as usize) < n_own;
         self.csr_start.clear();
         self.csr_start.resize(n_own + 1, 0);
-        for p in &self.disk {
-            for l in [p.local.0, p.local.1] {
+        for &(a, b) in &self.disk.local {
+            for l in [a, b] {
                 if owned(l) {
                     self.csr_start[l as usize + 1] += 1;
                 }
@@ -160,8 +247,8 @@ impl<S, WS> RankContacts<S, WS> {
         self.csr.clear();
         self.csr.resize(self.csr_start[n_own] as usize, 0);
         let mut fill: Vec<u32> = self.csr_start[..n_own].to_vec();
-        for (k, p) in self.disk.iter().enumerate() {
-            for (side, l) in [(0u32, p.local.0), (1, p.local.1)] {
+        for (k, &(a, b)) in self.disk.local.iter().enumerate() {
+            for (side, l) in [(0u32, a), (1, b)] {
                 if owned(l) {
                     self.csr[fill[l as usize] as usize] = ((k as u32) << 1) | side;
                     fill[l as usize] += 1;
@@ -191,8 +278,8 @@ mod tests {
             c.csr[a..b]
                 .iter()
                 .map(|&e| {
-                    let p = &c.disk[(e >> 1) as usize];
-                    if e & 1 == 1 { p.gid.0 } else { p.gid.1 }
+                    let g = c.disk.gid[(e >> 1) as usize];
+                    if e & 1 == 1 { g.0 } else { g.1 }
                 })
                 .collect()
         };
@@ -204,13 +291,35 @@ mod tests {
     fn stateful_pairs_survive_a_merge_and_stateless_ones_do_not() {
         let mut c: RankContacts<u8, ()> = RankContacts::default();
         c.merge_candidates(&[(1, 2), (3, 4)]);
-        c.disk[0].state = Some(7);
+        c.disk.state[0] = Some(7);
         c.merge_candidates(&[(0, 1), (3, 4)]);
-        let kept: Vec<_> = c.disk.iter().map(|p| (p.gid, p.state)).collect();
+        let kept = |c: &RankContacts<u8, ()>| -> Vec<_> {
+            c.disk
+                .gid
+                .iter()
+                .copied()
+                .zip(c.disk.state.clone())
+                .collect()
+        };
         assert_eq!(
-            kept,
+            kept(&c),
             vec![((0, 1), None), ((1, 2), Some(7)), ((3, 4), None)]
         );
         assert_eq!(c.localize(&[0, 1, ABSENT, 2, 3]), Some((1, 2)));
+        // arrivals: a held pair keeps its own state, a new one joins in order
+        c.disk
+            .insert_missing(vec![((1, 2), 9), ((0, 5), 4), ((0, 5), 4)]);
+        assert_eq!(
+            kept(&c),
+            vec![
+                ((0, 1), None),
+                ((0, 5), Some(4)),
+                ((1, 2), Some(7)),
+                ((3, 4), None)
+            ]
+        );
+        c.disk.retain_stateful(|g| g.0 == 1);
+        assert_eq!(c.disk.gid, vec![(1, 2)]);
+        assert_eq!(c.disk.len(), 1);
     }
 }
