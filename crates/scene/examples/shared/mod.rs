@@ -43,7 +43,17 @@ pub fn material() -> Result<FlatJointedMaterial, mesodem_contact::ContactError> 
 
 /// CPU time of this process so far (s), user + system, or NaN where `/proc` is not there.
 pub fn cpu_seconds() -> f64 {
-    let Ok(stat) = std::fs::read_to_string("/proc/self/stat") else {
+    stat_cpu_seconds("/proc/self/stat")
+}
+
+/// CPU time of the calling thread so far (s), user + system, or NaN without `/proc`.
+pub fn thread_cpu_seconds() -> f64 {
+    stat_cpu_seconds("/proc/thread-self/stat")
+}
+
+/// User + system time (s) of a `/proc/…/stat` file.
+fn stat_cpu_seconds(path: &str) -> f64 {
+    let Ok(stat) = std::fs::read_to_string(path) else {
         return f64::NAN;
     };
     // fields after the parenthesised command name; utime and stime are fields 14 and 15
