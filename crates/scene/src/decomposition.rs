@@ -24,7 +24,7 @@
 //!   contacts and its wall contacts (`decomposed_rebuild`).
 //! * **Sums that do not see the partition** ("Sums that stay deterministic"): an owned
 //!   particle sums its contact forces in increasing partner global id, then its wall forces in
-//!   increasing wall id ([`rank_contacts`](self) rows); wall reactions, the energy ledger's
+//!   increasing wall id (the rows of `rank_contacts`); wall reactions, the energy ledger's
 //!   terms and the report's sums are fixed-point integers ([`ExactSum`]), exact and
 //!   associative, reduced with one all-gather per step.
 //!
