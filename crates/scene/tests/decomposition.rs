@@ -266,6 +266,58 @@ fn particles_migrate_across_slab_faces_and_the_run_stays_bitwise() {
 }
 
 #[test]
+fn a_stretched_bond_across_a_face_keeps_its_ghosts_beyond_the_width_rule() {
+    // two bonded disks flying apart on a soft, unbreakable spring: their gap reaches about
+    // 4 R, past the per-particle layer (a ghost within R_face + R + range + skin of the face)
+    let mut p = Particles::new(1.0);
+    for (x, v) in [(0.0, -3.2), (2.0 * R, 3.2)] {
+        let id = p
+            .push_disk(Vec2::new(x, 0.0), R, 2500.0, mesodem_core::Phase::Paste)
+            .unwrap();
+        p.velocity[id.index()] = Vec2::new(v, 0.0);
+    }
+    let law = common::BondSpring {
+        kn: 1e4,
+        ks: 1e4,
+        strength: f64::INFINITY,
+    };
+    let mut s = Scene::builder(p, law).time_step(1e-5).build().unwrap();
+    assert_eq!(s.install_bonds_within(1e-9).unwrap(), 1);
+    let run = |ranks: usize| {
+        ThreadComm::run(ranks, |comm| {
+            let mut d = DecomposedScene::new(&s, comm).unwrap();
+            let (mut widest, mut ghosts) = (0.0f64, Vec::new());
+            for _ in 0..400 {
+                d.step().unwrap();
+                let p = d.local_particles();
+                if p.len() == 2 {
+                    widest = widest.max((p.position[1] - p.position[0]).length() - 2.0 * R);
+                }
+                ghosts.push(d.ghost_count());
+            }
+            (d.gather_particles().unwrap(), widest, ghosts, d.rebuilds())
+        })
+        .unwrap()
+    };
+    let one = run(1);
+    let two = run(2);
+    assert_bitwise_equal(&one[0].0, &two[0].0);
+    let x = &one[0].0.position;
+    let end_gap = (x[1] - x[0]).length() - 2.0 * R;
+    println!(
+        "widest gap {:.2} R, final gap {:.2} R, {} rebuilds",
+        two[0].1 / R,
+        end_gap / R,
+        two[0].3
+    );
+    assert!(two[0].1 > 3.5 * R);
+    assert!(two.iter().all(|r| r.2.iter().all(|&g| g == 1)));
+    assert!(two[0].3 > 10);
+    // the bond held: free, the disks would be 25 R apart
+    assert!(two[0].1 < 5.0 * R && end_gap < two[0].1);
+}
+
+#[test]
 fn the_thread_count_per_rank_changes_nothing() {
     let scene = prism();
     let a = decomposed(&scene, 2, 1, 300);

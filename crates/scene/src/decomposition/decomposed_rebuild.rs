@@ -42,6 +42,22 @@ where
     G: BodyForce + Clone,
     C: RankComm,
 {
+    /// `Ok` when every received global id names a particle of the specimen.
+    fn check_ids(&self, ids: impl Iterator<Item = u32>) -> Result<(), SceneError> {
+        for g in ids {
+            if g as usize >= self.global_count {
+                return Err(SceneError::Communication {
+                    rank: self.rank,
+                    message: format!(
+                        "received particle {g}, but the specimen has {}",
+                        self.global_count
+                    ),
+                });
+            }
+        }
+        Ok(())
+    }
+
     /// The neighbour index of rank `r`, if it is a face neighbour.
     fn neighbour_index(&self, r: usize) -> Option<usize> {
         self.neighbours.iter().position(|&q| q == r)
@@ -141,6 +157,11 @@ where
             .iter()
             .map(|b| decode(me, b))
             .collect::<Result<_, _>>()?;
+        for m in &arrived {
+            let ids = m.particles.iter().map(|r| r.gid);
+            let pairs = m.contacts.iter().flat_map(|c| [c.0, c.1]);
+            self.check_ids(ids.chain(pairs).chain(m.wall_contacts.iter().map(|c| c.0)))?;
+        }
         // the new owned set, in increasing global id
         let mut records: Vec<ParticleRecord> = (0..n_own)
             .filter(|&i| leaves[i].is_none())
@@ -308,6 +329,7 @@ where
         self.ghost_ranges.clear();
         for (k, bytes) in got.iter().enumerate() {
             let records: Vec<ParticleRecord> = decode(me, bytes)?;
+            self.check_ids(records.iter().map(|r| r.gid))?;
             let start = self.local.len();
             for r in &records {
                 r.push_to(&mut self.local);

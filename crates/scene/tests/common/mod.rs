@@ -21,7 +21,7 @@ pub struct BondSpring {
     pub strength: f64,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SpringState {
     pub bonded: bool,
     pub shear: f64,
