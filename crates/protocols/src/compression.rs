@@ -312,6 +312,7 @@ where
                 density: mass / (width * h0 * t),
                 dt: scene.dt(),
                 velocity: v,
+                sample_interval: run.sample_every as f64 * scene.dt(),
             };
             check_rig(&rig)?;
             Some(RefCell::new(Servo::new(c, rig)))
@@ -352,9 +353,7 @@ where
     };
     let mut feedback = |s: &mut CompressionScene<L, WL>| -> Result<(), ProtocolError> {
         let Some(servo) = &servo else { return Ok(()) };
-        let speed = servo
-            .borrow()
-            .platen_speed(s.step_count(), lateral(s.particles()));
+        let speed = servo.borrow().platen_speed();
         if let Some(u) = speed {
             s.set_wall_velocity(bottom, Vec2::new(0.0, u))?;
             s.set_wall_velocity(top, Vec2::new(0.0, -u))?;

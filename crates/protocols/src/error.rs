@@ -84,6 +84,18 @@ pub enum ProtocolError {
         /// Last sample of the window (the switch).
         to: usize,
     },
+    /// The samples of a servo-controlled compression test are too far apart to resolve the
+    /// specimen's first axial mode, which the servo's gauge filter must span with at least
+    /// three samples ([`crate::servo_control`]).
+    #[error(
+        "servo control: samples every {interval} s do not resolve the specimen's first axial mode (period {mode_period} s); sample at least twice per period (lower run.sample_every)"
+    )]
+    ServoSampling {
+        /// The sampling interval, `run.sample_every` time steps (s).
+        interval: f64,
+        /// The first axial mode's period T₁ = 2H₀/c (s).
+        mode_period: f64,
+    },
     /// The confinement stage of a biaxial test did not bring every wall to σ₃ within its
     /// tolerance, balanced, within its step cap ([`crate::BiaxialConfig`]).
     #[error(

@@ -13,22 +13,42 @@
 //!
 //! Under [`PlatenControl::LateralStrainRate`] the platens move at the constant axial speed v₀
 //! (`platen_velocity`) until the first sample whose stress reaches `switch_stress`
-//! (σ_s, default 30 MPa). From that sample on, before every step, each platen's speed toward
-//! the centre is
+//! (σ_s, default 30 MPa). From that sample on the servo acts at the samples: at sample n it
+//! sets each platen's speed toward the centre, held until the next sample, to
 //!
 //! ```text
-//! v = clamp(½ H₀ · u, −v₀, v₀),   u = (r* + e/τ) / ĝ,   e = ε_l,s + r*·(t − t_s) − ε_l(t)
+//! v_n = clamp(½ H₀ · u_n, −v₀, v₀),   u_n = (r* + e_n/τ) / ĝ,
+//! e_n = ε_l,s + r*·(t̄_n − t_s) − ε̄_l,n,   (ε̄_l,n, t̄_n) = (1/N) Σ_{k=n−N+1..n} (ε_l,k, t_k)
 //! ```
 //!
-//! with H₀ the initial platen separation, ε_l the lateral strain of the side gauges (the same
-//! reading as [`crate::CompressionSample::lateral_strain`]), r* the set-point lateral strain
-//! rate, t_s and ε_l,s the time and lateral strain at the switch. u is the commanded axial
-//! strain rate. Since e = ∫(r* − ε̇_l) dt, this is a proportional–integral law on the lateral
-//! strain rate in velocity form: the proportional part is the feed-forward r*/ĝ (the axial
-//! rate that gives r* at the measured plant gain), the integral part e/(ĝτ) removes whatever
-//! the gain has drifted by — after the peak the lateral strain grows faster than ĝ·ε̇_a (crack
-//! opening) and e, then u, go negative where the specimen must be unloaded. A steady state has
-//! ė = 0, that is ε̇_l = r*: no steady rate error at any plant gain.
+//! with H₀ the initial platen separation, ε_l,k and t_k the lateral strain of the side gauges
+//! (the reading of [`crate::CompressionSample::lateral_strain`]) and the time at sample k, r*
+//! the set-point lateral strain rate, t_s and ε_l,s the time and lateral strain at the switch.
+//! u is the commanded axial strain rate. Since e = ∫(r* − ε̇_l) dt, this is a
+//! proportional–integral law on the lateral strain rate in velocity form: the proportional part
+//! is the feed-forward r*/ĝ (the axial rate that gives r* at the measured plant gain), the
+//! integral part e/(ĝτ) removes whatever the gain has drifted by — before the peak the lateral
+//! strain grows faster than ĝ·ε̇_a (microcracking), after it faster still, and e, then u, go
+//! negative where the specimen must be unloaded. A steady state has ė = 0, that is ε̇_l = r*:
+//! no steady rate error at any plant gain.
+//!
+//! **The gauge filter.** The servo reads the mean of the last N samples (at their mean time,
+//! so that a ramp passes without lag), N the fewest samples spanning one period T₁ of the
+//! specimen's first axial mode. Read at every step instead, the loop rang at that mode: the
+//! platens drive it, the side gauges see it through the Poisson coupling, and at ω₁ = 2π/T₁ the
+//! integral action (−90°) and the mode (−90°) close the loop at −180°, with the gain
+//! (g/ĝ)·Q/(ω₁τ). Local damping α removes 4α of a mode's energy per cycle (the work α|F|·|dx|
+//! over a cycle of F = −kx, DERIVED), the fraction a viscous damping ratio ζ = α/π removes, so
+//! Q = 1/(2ζ) = π/(2α) = 15.7 at α = 0.1. With an earlier τ = 6.8 T₁ the unfiltered loop gain
+//! reached 1 at g/ĝ ≈ 3, the plant gain of a hardening quick prism, and the lateral strain
+//! oscillated at 1/T₁ with a quarter of r*·τ (docs/validation.md). An N-sample mean spanning T₁ has its first zero below
+//! 1/T₁ and passes at most its side lobes above it, up to the Nyquist frequency 1/(2Δs): 1/3
+//! of a component's amplitude at N = 3, 0.25 at N = 5, 0.22 for large N (the mean's transfer,
+//! a geometric sum, is e^(−iπf(N−1)Δs)·sin(Nπ fΔs)/(N sin(π fΔs)), Δs the sampling interval,
+//! DERIVED: a delay of ½(N − 1)Δs). With the τ below (ω₁τ > 60) the mode's loop gain
+//! stays below 1 up to g/ĝ = 60·3/15.7 ≈ 11 at α = 0.1. Acting on the samples only, the servo
+//! is a function of the samples (a resumed run replays them) and needs them to resolve the
+//! mode: Δs ≤ T₁/2, N ≥ 3, else [`ProtocolError::ServoSampling`].
 //!
 //! ## Gains, from the measured specimen and the time step (nothing to tune)
 //!
@@ -39,29 +59,30 @@
 //! windows so that the specimen's ringing does not set it). At the switch u = r*/ĝ = Δε_a/Δt
 //! = 2v₀/H₀: the platen speed is continuous.
 //!
-//! The time constant τ follows from the specimen's response time. The lateral gauges at
-//! mid-height see a platen move after the P wave has crossed half the prism, d = H₀/(2c),
-//! c = √(E_a/ρ) with ρ the specimen's mass over W·H₀·t. A loop ė = −(g/ĝτ)·e(t − d) with plant
-//! gain g does not oscillate when (g/ĝ)·d/τ ≤ 1/e (the real root of s + k·e^(−sd) exists for
-//! k·d ≤ 1/e); after the peak g grows several times above ĝ, so τ is sized for g/ĝ = 10:
-//! τ = 10·e·d ≈ 27·d = 6.8 T₁, T₁ = 2H₀/c the period of the first axial mode. It is also bounded
-//! below by the time step, as the PFC servo of Potyondy & Cundall (2004, Int J Rock Mech Min
-//! Sci 41:1329, §3.1: wall speed = G·(stress error), G chosen so that one step corrects at
-//! most a relaxation factor α < 1 of the error): here one step corrects the fraction
-//! (g/ĝ)·Δt/τ of e, so τ ≥ 10·Δt/α with α = 0.5. And the speed is clamped to ±v₀, the speed
-//! of the axial branch, whose displacement per step the ramp and the quasi-static checks
-//! (K/U < 1 %) already validated: the servo never moves a platen farther in one step than the
-//! axial control did.
+//! The time constant τ follows from the loop's dead time. The lateral gauges at mid-height see
+//! a platen move after the P wave has crossed half the prism, d = H₀/(2c), c = √(E_a/ρ) with ρ
+//! the specimen's mass over W·H₀·t, T₁ = 2H₀/c = 4d; the gauge filter delays by ½(N − 1)Δs and
+//! holding the speed between samples by ½Δs, so the dead time is d_e = d + ½NΔs. The loop
+//! (g/(ĝτ))·e^(−s·d_e)/s crosses over at ω_c = (g/ĝ)/τ with the phase margin
+//! φ_m = π/2 − ω_c·d_e; after the peak g grows several times above ĝ, so τ is sized for a
+//! phase margin of 45° at g/ĝ = 10 (Åström & Hägglund 1995, *PID Controllers*, 2nd ed., ISA,
+//! §4.2: margins of 30°–60°): τ = 10·d_e/(π/4) (> 9.5 T₁, since NΔs > T₁). It is also
+//! bounded below by the time step, as the PFC servo of Potyondy & Cundall (2004, Int J Rock
+//! Mech Min Sci 41:1329, §3.1: wall speed = G·(stress error), G chosen so that one step
+//! corrects at most a relaxation factor α < 1 of the error): here one step corrects the fraction (g/ĝ)·Δt/τ of e, so τ ≥ 10·Δt/α
+//! with α = 0.5. And the speed is clamped to ±v₀, the speed of the axial branch, whose
+//! displacement per step the ramp and the quasi-static checks (K/U < 1 %) already validated:
+//! the servo never moves a platen farther in one step than the axial control did.
 //!
-//! Fracture events move the lateral gauges by the specimen's own dynamics, within a few
-//! microseconds, faster than any platen can act. A tracking law would then pay the jump back
-//! (unload until the reference ramp has caught up, many τ for a large jump). Instead the
-//! integral state is bounded, |e| ≤ 2r*τ, re-anchoring the reference at each sample where it
-//! would leave the bound (anti-windup by clamping the integrator, Åström & Hägglund 1995, *PID
-//! Controllers*, 2nd ed., ISA, §3.5): u then stays in [−r*/ĝ, 3r*/ĝ], enough to retract at the
-//! axial speed, and the servo resumes the set-point rate within a few τ of an event. The
-//! re-anchoring happens only at samples, so the servo's state remains a function of the
-//! samples.
+//! **Anti-windup.** The integral state is clamped to the range the clamped speed can realise,
+//! e ∈ [(−ĝ·u₀ − r*)·τ, (ĝ·u₀ − r*)·τ] with u₀ = 2v₀/H₀, re-anchoring the reference at each
+//! sample where e would leave it (anti-windup by clamping the integrator, Åström & Hägglund
+//! 1995, §3.5). With the default set-point ĝ·u₀ = r* and the range is [−2r*τ, 0]: a lateral
+//! strain that lags while the platens already move at v₀ is not stored to be paid back later
+//! by an overshoot, and a fracture event, which moves the lateral gauges by the specimen's own
+//! dynamics within a few microseconds, faster than any platen can act, is not paid back by
+//! unloading until the reference ramp has caught up: the platens retract at most at v₀, and
+//! the servo resumes the set-point rate within a few τ of an event.
 //!
 //! ## Stop and report
 //!
@@ -73,6 +94,8 @@
 //! plus a settle-in of 3τ (a first-order error decays to e⁻³ = 5 % of its initial value, half
 //! the 10 % the tests accept), relative to r*.
 
+use std::collections::VecDeque;
+
 use mesodem_core::checks::{in_closed, in_open, positive};
 use serde::{Deserialize, Serialize};
 
@@ -82,12 +105,9 @@ use crate::ProtocolError;
 const STEP_RELAXATION: f64 = 0.5;
 /// Growth of the plant gain g/ĝ after the peak that the time constant is sized for.
 const GAIN_GROWTH: f64 = 10.0;
-/// Bound of the integral state |e| in set-point strains per time constant, r*τ: u stays in
-/// [−r*/ĝ, 3r*/ĝ], the full retraction speed included.
-const WINDUP_TIME_CONSTANTS: f64 = 2.0;
-/// Speed limit of the platens over the axial branch's speed v₀ (module docs; 3, the top of
-/// the anti-windup range, made the quick prism's tracking worse: quiet-window rms 0.60
-/// against 0.21).
+/// Phase margin of the loop at that gain (rad; 45°, Åström & Hägglund 1995, §4.2).
+const PHASE_MARGIN: f64 = std::f64::consts::FRAC_PI_4;
+/// Speed limit of the platens over the axial branch's speed v₀ (module docs).
 const SPEED_LIMIT: f64 = 1.0;
 /// Settle-in after the switch, in time constants (e⁻³ ≈ 5 %).
 const SETTLE_TIME_CONSTANTS: f64 = 3.0;
@@ -180,6 +200,10 @@ pub struct ServoGains {
     pub set_point: f64,
     /// First axial mode period T₁ = 2H₀/c, c = √(E_a/ρ) (s).
     pub mode_period: f64,
+    /// Samples N of the gauge filter, the fewest that span T₁.
+    pub filter_samples: usize,
+    /// Dead time of the loop d_e = H₀/(2c) + ½NΔs (s).
+    pub dead_time: f64,
     /// Time constant τ of the integral part (s).
     pub time_constant: f64,
     /// Speed limit of each platen, the axial branch's speed v₀ (m/s).
@@ -212,19 +236,26 @@ pub(crate) struct ServoRig {
     pub dt: f64,
     /// Axial platen speed v₀ (m/s).
     pub velocity: f64,
+    /// Interval between samples Δs (s).
+    pub sample_interval: f64,
 }
 
-/// The servo's state: the axial-branch samples until the switch, then the gains and the
-/// switch's step and lateral strain. A pure function of the samples, so a resumed run rebuilds
-/// it from its checkpoint's curve ([`Servo::observe`] over the saved samples).
+/// The servo's state: the axial-branch samples until the switch, then the gains, the switch
+/// sample, the gauge filter's last N samples and the speed held until the next sample. A pure
+/// function of the samples, so a resumed run rebuilds it from its checkpoint's curve
+/// ([`Servo::observe`] over the saved samples).
 #[derive(Debug, Clone)]
 pub(crate) struct Servo {
     settings: LateralControl,
     rig: ServoRig,
     history: Vec<ServoPoint>,
     switched: Option<(ServoGains, ServoPoint)>,
-    /// Shift of the lateral strain reference by the anti-windup bound (-).
+    /// Shift of the lateral strain reference by the anti-windup clamp (-).
     offset: f64,
+    /// The samples of the gauge filter since the switch, the last N.
+    recent: VecDeque<ServoPoint>,
+    /// Platen speed toward the centre until the next sample (m/s).
+    speed: f64,
 }
 
 impl Servo {
@@ -235,6 +266,8 @@ impl Servo {
             history: Vec::new(),
             switched: None,
             offset: 0.0,
+            recent: VecDeque::new(),
+            speed: rig.velocity,
         }
     }
 
@@ -244,25 +277,48 @@ impl Servo {
     }
 
     /// Records sample `p` (curve index = samples seen so far); switches at the first sample
-    /// whose stress reaches the switch stress.
+    /// whose stress reaches the switch stress; from the switch on, sets the platen speed
+    /// until the next sample (module docs).
     pub fn observe(&mut self, p: ServoPoint) -> Result<(), ProtocolError> {
-        if let Some((g, _)) = self.switched {
-            // anti-windup: the integral state e stays within ±2r*τ (module docs)
-            let bound = WINDUP_TIME_CONSTANTS * g.set_point * g.time_constant;
-            let e = self.error(p.step, p.lateral).unwrap_or(0.0);
-            if e > bound {
-                self.offset -= e - bound;
-            } else if e < -bound {
-                self.offset += -bound - e;
+        if self.switched.is_none() {
+            self.history.push(p);
+            if p.stress < self.settings.switch_stress {
+                return Ok(());
             }
-            return Ok(());
-        }
-        self.history.push(p);
-        if p.stress >= self.settings.switch_stress {
             let g = self.derive_gains()?;
             self.switched = Some((g, p));
             self.history = Vec::new();
         }
+        let Some((g, at)) = self.switched else {
+            return Ok(());
+        };
+        if self.recent.len() == g.filter_samples {
+            self.recent.pop_front();
+        }
+        self.recent.push_back(p);
+        // the mean of the last N samples at their mean time; steps counted from the switch
+        let n = self.recent.len() as f64;
+        let mut steps = 0.0;
+        let mut lateral = 0.0;
+        for q in &self.recent {
+            steps += (q.step - at.step) as f64;
+            lateral += q.lateral;
+        }
+        let t = steps / n * self.rig.dt;
+        let mut e = at.lateral + self.offset + g.set_point * t - lateral / n;
+        // anti-windup: e within the range the clamped speed realises (module docs)
+        let u_max = 2.0 * g.max_velocity / self.rig.height;
+        let hi = (g.plant_gain * u_max - g.set_point) * g.time_constant;
+        let lo = (-g.plant_gain * u_max - g.set_point) * g.time_constant;
+        if e > hi {
+            self.offset -= e - hi;
+            e = hi;
+        } else if e < lo {
+            self.offset += lo - e;
+            e = lo;
+        }
+        let u = (g.set_point + e / g.time_constant) / g.plant_gain;
+        self.speed = (0.5 * self.rig.height * u).clamp(-g.max_velocity, g.max_velocity);
         Ok(())
     }
 
@@ -297,8 +353,17 @@ impl Servo {
         };
         let c = (axial_modulus / self.rig.density).sqrt();
         let mode_period = check("first-mode period", 2.0 * self.rig.height / c)?;
-        let delay = 0.5 * self.rig.height / c;
-        let time_constant = (GAIN_GROWTH * std::f64::consts::E * delay)
+        let ds = self.rig.sample_interval;
+        if ds > 0.5 * mode_period {
+            return Err(ProtocolError::ServoSampling {
+                interval: ds,
+                mode_period,
+            });
+        }
+        // the fewest samples spanning T₁: (N − 1)·Δs ≥ T₁
+        let filter_samples = (mode_period / ds).ceil() as usize + 1;
+        let dead_time = 0.5 * self.rig.height / c + 0.5 * filter_samples as f64 * ds;
+        let time_constant = (GAIN_GROWTH * dead_time / PHASE_MARGIN)
             .max(GAIN_GROWTH * self.rig.dt / STEP_RELAXATION);
         Ok(ServoGains {
             switch_index: b,
@@ -309,26 +374,18 @@ impl Servo {
             plant_gain,
             set_point,
             mode_period,
+            filter_samples,
+            dead_time,
             time_constant,
             max_velocity: SPEED_LIMIT * self.rig.velocity,
             settle_time: SETTLE_TIME_CONSTANTS * time_constant,
         })
     }
 
-    /// The integral state e = ε_l,s + offset + r*·(t − t_s) − ε_l at scene step `step`.
-    fn error(&self, step: u64, lateral: f64) -> Option<f64> {
-        let (g, at) = self.switched?;
-        let t = step.saturating_sub(at.step) as f64 * self.rig.dt;
-        Some(at.lateral + self.offset + g.set_point * t - lateral)
-    }
-
-    /// The speed of each platen toward the centre for the step from scene step `step`, with
-    /// lateral strain `lateral` now; `None` before the switch (the axial control goes on).
-    pub fn platen_speed(&self, step: u64, lateral: f64) -> Option<f64> {
-        let (g, _) = self.switched?;
-        let e = self.error(step, lateral)?;
-        let u = (g.set_point + e / g.time_constant) / g.plant_gain;
-        Some((0.5 * self.rig.height * u).clamp(-g.max_velocity, g.max_velocity))
+    /// The speed of each platen toward the centre until the next sample; `None` before the
+    /// switch (the axial control goes on).
+    pub fn platen_speed(&self) -> Option<f64> {
+        self.switched.map(|_| self.speed)
     }
 }
 
@@ -377,8 +434,8 @@ pub struct RateWindow {
 /// The rate is measured over windows of at least one time constant τ (consecutive samples
 /// joined until they span τ: the servo does not correct faster), from the switch plus the
 /// settle-in 3τ on. Fracture events move the lateral gauges by the specimen's own dynamics, a
-/// few microseconds, faster than any platen can act; the controller then pays the jump back
-/// (it tracks the lateral strain ramp, module docs). `quiet` counts only the windows with no
+/// few microseconds, faster than any platen can act, and the servo needs a few τ to resume
+/// the set-point after one (anti-windup, module docs). `quiet` counts only the windows with no
 /// break from 3τ before them to their end: the controller's own tracking error.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ServoReport {
@@ -433,6 +490,7 @@ impl ServoReport {
 pub(crate) fn check_rig(rig: &ServoRig) -> Result<(), ProtocolError> {
     positive("specimen density", rig.density)?;
     positive("platen separation", rig.height)?;
+    positive("sampling interval", rig.sample_interval)?;
     Ok(())
 }
 
@@ -440,22 +498,25 @@ pub(crate) fn check_rig(rig: &ServoRig) -> Result<(), ProtocolError> {
 mod tests {
     use super::*;
 
-    fn servo() -> Servo {
-        Servo::new(
-            LateralControl::default(),
-            ServoRig {
-                height: 0.04,
-                density: 2400.0,
-                dt: 1e-8,
-                velocity: 0.01,
-            },
-        )
+    fn rig(sample_interval: f64) -> ServoRig {
+        ServoRig {
+            height: 0.04,
+            density: 2400.0,
+            dt: 1e-8,
+            velocity: 0.01,
+            sample_interval,
+        }
     }
 
-    /// A linear-elastic axial branch: σ = E ε, ε_l = ν ε, ε̇ = 2v/H₀.
-    fn feed(s: &mut Servo, n: u64) {
+    fn servo() -> Servo {
+        Servo::new(LateralControl::default(), rig(1e-6))
+    }
+
+    /// A linear-elastic axial branch: σ = E ε, ε_l = ν ε, ε̇ = 2v/H₀, a sample every 100
+    /// steps, up to the switch (ε = 7.5e-4 at 30 MPa: step 150,000, sample 1,500).
+    fn feed(s: &mut Servo) -> Result<(), ProtocolError> {
         let (e, nu, rate) = (40e9, 0.2, 2.0 * 0.01 / 0.04);
-        for k in 0..n {
+        for k in 0..=1500 {
             let step = 100 * k;
             let strain = rate * step as f64 * 1e-8;
             s.observe(ServoPoint {
@@ -463,32 +524,105 @@ mod tests {
                 strain,
                 stress: e * strain,
                 lateral: nu * strain,
-            })
-            .unwrap();
+            })?;
         }
+        Ok(())
+    }
+
+    /// The sample `k` samples after the switch with lateral strain `lateral` at the
+    /// set-point ramp plus `ahead`.
+    fn after(s: &mut Servo, k: u64, ahead: f64) -> f64 {
+        let (g, at) = s.switched.unwrap();
+        let step = at.step + 100 * k;
+        let t = (step - at.step) as f64 * 1e-8;
+        s.observe(ServoPoint {
+            step,
+            strain: at.strain,
+            stress: at.stress,
+            lateral: at.lateral + g.set_point * t + ahead,
+        })
+        .unwrap();
+        s.platen_speed().unwrap()
     }
 
     #[test]
     fn gains_of_a_linear_branch_give_the_axial_speed_at_the_switch() {
         let mut s = servo();
-        feed(&mut s, 20_000);
+        feed(&mut s).unwrap();
         let g = s.gains().unwrap();
-        // 30 MPa at ε = 7.5e-4: step 150,000, the sample 1,500
         assert_eq!(g.switch_index, 1500);
         assert!((g.axial_modulus / 40e9 - 1.0).abs() < 1e-9);
         assert!((g.plant_gain / 0.2 - 1.0).abs() < 1e-9);
         assert!((g.set_point / (0.2 * 0.5) - 1.0).abs() < 1e-9);
-        // e = 0 at the switch: the platen speed is the axial speed
-        let (_, at) = s.switched.unwrap();
-        let v = s.platen_speed(at.step, at.lateral).unwrap();
-        assert!((v / 0.01 - 1.0).abs() < 1e-9, "{v}");
-        // a lateral strain ahead of the target slows the platens, down to −v₀
-        assert!(s.platen_speed(at.step, at.lateral + 1e-9).unwrap() < v);
-        assert!((s.platen_speed(at.step, at.lateral + 1.0).unwrap() + 0.01).abs() < 1e-15);
-        // c = √(E/ρ), T₁ = 2H₀/c, τ = 10·e·H₀/(2c)
+        // c = √(E/ρ), T₁ = 2H₀/c = 19.6 µs: N = ⌈T₁/Δs⌉ + 1 = 21 samples of 1 µs,
+        // d_e = H₀/(2c) + ½NΔs, τ = 10·d_e/(π/4)
         let c = (40e9f64 / 2400.0).sqrt();
         assert!((g.mode_period / (0.08 / c) - 1.0).abs() < 1e-12);
-        assert!((g.time_constant / (10.0 * std::f64::consts::E * 0.02 / c) - 1.0).abs() < 1e-12);
+        assert_eq!(g.filter_samples, 21);
+        let d = 0.02 / c + 0.5 * 21.0 * 1e-6;
+        assert!((g.dead_time / d - 1.0).abs() < 1e-12);
+        assert!((g.time_constant / (40.0 * d / std::f64::consts::PI) - 1.0).abs() < 1e-12);
+        // e = 0 at the switch: the platen speed is the axial speed
+        let v = s.platen_speed().unwrap();
+        assert!((v / 0.01 - 1.0).abs() < 1e-9, "{v}");
+    }
+
+    #[test]
+    fn the_speed_follows_the_filtered_error_within_its_clamp() {
+        let mut s = servo();
+        feed(&mut s).unwrap();
+        // on the set-point ramp the platens keep the axial speed
+        for k in 1..40 {
+            let v = after(&mut s, k, 0.0);
+            assert!((v / 0.01 - 1.0).abs() < 1e-9, "{k}: {v}");
+        }
+        // ahead of the ramp they slow down; far ahead they retract at −v₀, and no more
+        assert!(after(&mut s, 40, 1e-7) < 0.01);
+        assert!((after(&mut s, 41, 1.0) + 0.01).abs() < 1e-15);
+        // falling behind the ramp, they stay at v₀ ...
+        let mut s = servo();
+        feed(&mut s).unwrap();
+        for k in 1..30 {
+            assert!((after(&mut s, k, -1e-3 * k as f64) / 0.01 - 1.0).abs() < 1e-9);
+        }
+        // ... and the lag is not stored (the integral state was clamped, not wound up): once
+        // the lateral strain runs faster than the set-point (here 11 r*), the platens slow
+        // down as soon as the filter has seen it, although the strain is still far behind
+        let n = s.gains().unwrap().filter_samples as u64;
+        let mut v = 0.0;
+        for k in 30..30 + n + 5 {
+            v = after(&mut s, k, -29e-3 + 1e-6 * (k - 29) as f64);
+        }
+        assert!(v < 0.9 * 0.01, "{v}");
+    }
+
+    #[test]
+    fn ringing_at_the_filter_zero_leaves_the_speed_unchanged() {
+        // the ramp plus an oscillation of period NΔs (the N-sample mean's first zero) and
+        // amplitude r*τ: the mean of N samples cancels it, the speed stays v₀
+        let mut s = servo();
+        feed(&mut s).unwrap();
+        let g = s.gains().unwrap();
+        let n = g.filter_samples as u64;
+        let a = g.set_point * g.time_constant;
+        for k in n..n + 200 {
+            let phase = 2.0 * std::f64::consts::PI * k as f64 / n as f64;
+            let v = after(&mut s, k, a * phase.sin());
+            if k >= 2 * n {
+                assert!((v / 0.01 - 1.0).abs() < 1e-6, "{k}: {v}");
+            }
+        }
+    }
+
+    #[test]
+    fn samples_too_sparse_for_the_first_mode_are_a_typed_error() {
+        // T₁ = 19.6 µs: samples every 10 µs are over T₁/2
+        let mut s = Servo::new(LateralControl::default(), rig(1e-5));
+        assert!(matches!(
+            feed(&mut s),
+            Err(ProtocolError::ServoSampling { interval, mode_period })
+                if interval > 0.5 * mode_period
+        ));
     }
 
     #[test]
@@ -527,6 +661,8 @@ mod tests {
             plant_gain: 0.2,
             set_point: 0.5,
             mode_period: 1e-6,
+            filter_samples: 3,
+            dead_time: 1e-6,
             time_constant: 4e-6,
             max_velocity: 0.01,
             settle_time: 1.2e-5,
