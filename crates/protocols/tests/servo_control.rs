@@ -1,10 +1,12 @@
 //! Servo-controlled compression into the post-peak (`servo_control`): set-point tracking and
-//! quasi-static post-peak on a quick genesis prism, bitwise identity with the axial control
-//! when the switch is never reached, checkpoint resume and thread count, and typed errors.
+//! quasi-static post-peak on a quick genesis prism (one run shared by both tests), bitwise
+//! identity with the axial control when the switch is never reached, checkpoint resume and
+//! thread count, and typed errors.
 
 mod common;
 
 use std::path::Path;
+use std::sync::OnceLock;
 
 use common::*;
 use mesodem_core::InvalidValue;
@@ -21,50 +23,69 @@ fn servo(c: LateralControl) -> PlatenControl {
 
 /// The quick genesis prism (M20L30, seed 5, σt = 15 MPa, c = 100 MPa) at the paper's platen
 /// speed, switched at the default 30 MPa and stopped at a lateral strain of 3e-3: through the
-/// peak into the post-peak in about 3.5e5 steps.
-fn quick_servo_run() -> CompressionResult {
-    let prism = genesis(Geometry::QUICK_PRISM, 5);
-    let law = genesis_material(&prism, 15e6, 100e6, 0.35);
-    let control = LateralControl {
-        max_lateral_strain: Some(3e-3),
-        ..LateralControl::default()
-    };
-    let cfg = CompressionConfig {
-        control: servo(control),
-        run: RunConfig {
-            max_steps: 1_500_000,
-            ..RunConfig::default()
-        },
-        ..CompressionConfig::default()
-    };
-    let t0 = std::time::Instant::now();
-    let r = run_compression(&prism, law, law.linear, &cfg).unwrap();
-    let m = &r.measurements;
-    let s = r.servo.as_ref().unwrap();
-    eprintln!(
-        "servo: stop {:?}, {} steps, {:.1} s; peak {:.1} MPa at sample {}; gains {:?}; all \
-         windows {:?}; quiet {:?}; post-peak energy {:?}",
-        m.stop,
-        m.steps,
-        t0.elapsed().as_secs_f64(),
-        m.peak.unwrap().stress / 1e6,
-        m.peak.unwrap().index,
-        s.gains,
-        s.all,
-        s.quiet,
-        r.post_peak_energy
-    );
-    r
+/// peak into the post-peak in about 4e5 steps. Run once for the two tests that read it.
+fn quick_servo_run() -> &'static CompressionResult {
+    static RUN: OnceLock<CompressionResult> = OnceLock::new();
+    RUN.get_or_init(|| {
+        let prism = genesis(Geometry::QUICK_PRISM, 5);
+        let law = genesis_material(&prism, 15e6, 100e6, 0.35);
+        let control = LateralControl {
+            max_lateral_strain: Some(3e-3),
+            ..LateralControl::default()
+        };
+        let cfg = CompressionConfig {
+            control: servo(control),
+            run: RunConfig {
+                max_steps: 1_500_000,
+                ..RunConfig::default()
+            },
+            ..CompressionConfig::default()
+        };
+        let t0 = std::time::Instant::now();
+        let r = run_compression(&prism, law, law.linear, &cfg).unwrap();
+        let m = &r.measurements;
+        let s = r.servo.as_ref().unwrap();
+        eprintln!(
+            "servo: stop {:?}, {} steps, {:.1} s; peak {:.1} MPa at sample {}; gains {:?}; all \
+             windows {:?}; quiet {:?}; post-peak energy {:?}",
+            m.stop,
+            m.steps,
+            t0.elapsed().as_secs_f64(),
+            m.peak.unwrap().stress / 1e6,
+            m.peak.unwrap().index,
+            s.gains,
+            s.all,
+            s.quiet,
+            r.post_peak_energy
+        );
+        r
+    })
 }
 
 fn kinetic_ratio(c: &CurvePoint) -> f64 {
     c.kinetic_energy / c.stored_energy.max(f64::MIN_POSITIVE)
 }
 
+/// Whether no element broke from `span` seconds before sample `i` to it.
+fn quiet_at(curve: &[CurvePoint], i: usize, span: f64) -> bool {
+    let broken = |c: &CurvePoint| c.broken_tension + c.broken_shear;
+    let from = curve
+        .iter()
+        .position(|c| c.time >= curve[i].time - span)
+        .unwrap_or(i);
+    broken(&curve[from]) == broken(&curve[i])
+}
+
 /// (ii) From the switch through the peak to the end of the post-peak branch the kinetic energy
-/// stays below 1 % of the stored energy (the bound `trends.rs` asserts on the rising branch):
-/// no dynamic burst. The run must really pass its peak: the stress after the peak falls by
-/// more than the sampling noise of the quiet branch (2 %, `trends.rs`).
+/// stays below 1 % of the stored energy (the bound `trends.rs` asserts on the rising branch)
+/// on every sample with no break in the settle-in 3τ before it (the quiet rule of the rate
+/// windows, `ServoReport::quiet`): the servo itself causes no dynamic burst. Fracture bursts
+/// are not asserted: a group of a hundred or more joints breaking within a few microseconds
+/// lifts K/U above 1 % under either control (docs/validation.md: 3 of 8 quick-prism seeds
+/// under the unfiltered servo, 4 of 8 under the filtered one), and the platens, at ±v₀, move
+/// 0.1 µm in 10 µs. The maximum over all samples is printed. The run must really pass its
+/// peak: the stress after the peak falls by more than the sampling noise of the quiet branch
+/// (2 %, `trends.rs`).
 #[test]
 fn servo_reaches_the_post_peak_quasi_statically() {
     let r = quick_servo_run();
@@ -77,32 +98,125 @@ fn servo_reaches_the_post_peak_quasi_statically() {
         .iter()
         .map(|c| c.stress)
         .fold(f64::INFINITY, f64::min);
-    let ku = r.curve[g.switch_index..]
+    let samples = g.switch_index..r.curve.len();
+    let ku_all = samples
+        .clone()
+        .map(|i| kinetic_ratio(&r.curve[i]))
+        .fold(0.0f64, f64::max);
+    let quiet: Vec<usize> = samples
+        .filter(|&i| quiet_at(&r.curve, i, g.settle_time))
+        .collect();
+    let ku = quiet
         .iter()
-        .map(kinetic_ratio)
+        .map(|&i| kinetic_ratio(&r.curve[i]))
         .fold(0.0f64, f64::max);
     eprintln!(
-        "post-peak: lowest stress after the peak {:.1} % of it; max K/U after the switch {ku:.2e}",
-        100.0 * after / peak.stress
+        "post-peak: lowest stress after the peak {:.1} % of it; after the switch max K/U \
+         {ku:.2e} over {} quiet samples, {ku_all:.2e} over all {}",
+        100.0 * after / peak.stress,
+        quiet.len(),
+        r.curve.len() - g.switch_index
     );
     assert!(after < 0.98 * peak.stress);
+    // the bound says something only if the quiet rule leaves much of the run
+    assert!(
+        quiet.len() * 3 > r.curve.len() - g.switch_index,
+        "{}",
+        quiet.len()
+    );
     assert!(ku < 0.01, "K/U {ku}");
     // the energy balance after the peak closes on the ledger's terms
     let e = r.post_peak_energy.unwrap();
     assert!(e.dissipated > 0.0 && e.dissipated.is_finite());
 }
 
+/// The relative error of the lateral strain rate over windows of `k` time constants on the
+/// run's samples, as `ServoReport` measures it for k = 1 (quiet windows only).
+fn quiet_error(r: &CompressionResult, k: f64) -> (usize, f64, f64) {
+    let g = r.servo.as_ref().unwrap().gains;
+    let (c, x) = (&r.curve, &r.samples);
+    let ts = c[g.switch_index].time;
+    let mut i = c.iter().position(|p| p.time >= ts + g.settle_time).unwrap();
+    let mut errors = Vec::new();
+    for j in i + 1..c.len() {
+        let dt = c[j].time - c[i].time;
+        if dt >= k * g.time_constant {
+            if quiet_at(c, j, dt + g.settle_time) {
+                let rate = (x[j].lateral_strain - x[i].lateral_strain) / dt;
+                errors.push(rate / g.set_point - 1.0);
+            }
+            i = j;
+        }
+    }
+    let n = errors.len();
+    let rms = (errors.iter().map(|e| e * e).sum::<f64>() / n.max(1) as f64).sqrt();
+    let max = errors.iter().map(|e| e.abs()).fold(0.0f64, f64::max);
+    (n, rms, max)
+}
+
 /// (i) The lateral strain rate over windows of one time constant τ, after the settle-in 3τ,
 /// on the windows without a break from 3τ before them (`ServoReport::quiet`), stays within
-/// 10 % of the set-point. **Fails on the quick prism** (2026-12, quiet rms 0.21, max 0.57 over
-/// 60 windows; docs/validation.md): ignored until the controller or the specimen is changed.
+/// 10 % of the set-point. Longer windows are printed for the trade-off (fewer windows, each
+/// averaging more).
 #[test]
-#[ignore = "known failure: the quick prism's quiet-window rate error is 21 % rms (docs/validation.md)"]
 fn servo_holds_the_lateral_strain_rate_within_10_percent() {
     let r = quick_servo_run();
-    let s = r.servo.unwrap();
+    let s = r.servo.as_ref().unwrap();
+    for k in [1.0, 2.0, 3.0, 5.0] {
+        let (n, rms, max) = quiet_error(r, k);
+        eprintln!("windows of {k} τ: {n} quiet, rms {rms:.4}, max {max:.4}");
+    }
+    let (n, rms, max) = quiet_error(r, 1.0);
+    assert_eq!(n, s.quiet.windows);
+    assert!((rms - s.quiet.rms).abs() < 1e-12 && (max - s.quiet.max).abs() < 1e-12);
     assert!(s.quiet.windows >= 20, "{:?}", s.quiet);
     assert!(s.quiet.max < 0.10, "{:?}", s.quiet);
+}
+
+/// The same prism without the lateral-strain limit, to 30 % of the peak (the issue's stop):
+/// printed for docs/validation.md, not asserted beyond a typed stop and a finite energy
+/// balance. The quick prism collapses at its peak within a few samples (K/U of order 1),
+/// faster than platens at ±v₀ can unload it.
+#[test]
+#[ignore = "exploratory: about 5e5 steps; the quick prism collapses at its peak (docs/validation.md)"]
+fn servo_run_to_30_percent_of_the_peak_is_reported() {
+    let prism = genesis(Geometry::QUICK_PRISM, 5);
+    let law = genesis_material(&prism, 15e6, 100e6, 0.35);
+    let cfg = CompressionConfig {
+        control: servo(LateralControl::default()),
+        run: RunConfig {
+            max_steps: 3_000_000,
+            ..RunConfig::default()
+        },
+        ..CompressionConfig::default()
+    };
+    let r = run_compression(&prism, law, law.linear, &cfg).unwrap();
+    let m = &r.measurements;
+    let peak = m.peak.unwrap();
+    let s = r.servo.as_ref().unwrap();
+    let lowest = r.curve[peak.index..]
+        .iter()
+        .map(|c| c.stress)
+        .fold(f64::INFINITY, f64::min);
+    let ku = r.curve[peak.index..]
+        .iter()
+        .map(kinetic_ratio)
+        .fold(0.0f64, f64::max);
+    let after = &r.curve[peak.index..];
+    eprintln!(
+        "to 30 %: stop {:?}, {} steps; peak {:.1} MPa; lowest after it {:.1} % within {} \
+         samples ({:.1} µs), max K/U after the peak {ku:.2e}; quiet {:?}; post-peak energy {:?}",
+        m.stop,
+        m.steps,
+        peak.stress / 1e6,
+        100.0 * lowest / peak.stress,
+        after.len() - 1,
+        1e6 * (after[after.len() - 1].time - after[0].time),
+        s.quiet,
+        r.post_peak_energy
+    );
+    assert_eq!(m.stop, StopReason::PostPeakDrop);
+    assert!(r.post_peak_energy.unwrap().dissipated.is_finite());
 }
 
 fn brittle() -> mesodem_contact::FlatJointedMaterial {
