@@ -82,7 +82,7 @@ fn quiet_at(curve: &[CurvePoint], i: usize, span: f64) -> bool {
 /// windows, `ServoReport::quiet`): the servo itself causes no dynamic burst. Fracture bursts
 /// are not asserted: a group of a hundred or more joints breaking within a few microseconds
 /// lifts K/U above 1 % under either control (docs/validation.md: 3 of 8 quick-prism seeds
-/// under the unfiltered servo, 4 of 8 under the filtered one), and the platens, at ±v₀, move
+/// under the unfiltered servo, 5 of 8 under the filtered one), and the platens, at ±v₀, move
 /// 0.1 µm in 10 µs. The maximum over all samples is printed. The run must really pass its
 /// peak: the stress after the peak falls by more than the sampling noise of the quiet branch
 /// (2 %, `trends.rs`).
