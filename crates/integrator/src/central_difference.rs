@@ -259,6 +259,27 @@ impl Integrator {
         acc
     }
 
+    /// Advances one constrained particle, index `i` of `chunk`, under `dofs` and returns its
+    /// sums and reaction: what [`Integrator::step_constrained`] does for that particle, bit
+    /// for bit, for a caller that holds only part of the store (a rank of a decomposed scene).
+    pub fn step_constrained_one(
+        &self,
+        chunk: &mut ParticleChunk<'_>,
+        i: usize,
+        dofs: DofSet,
+        dt: Real,
+        gravity: Option<Vec2>,
+    ) -> (PartialSums, Reaction) {
+        let mut acc = Acc::default();
+        let g = gravity.unwrap_or(Vec2::ZERO);
+        let r = if gravity.is_some() {
+            self.constrained::<true>(chunk, i, dofs, dt, g, &mut acc)
+        } else {
+            self.constrained::<false>(chunk, i, dofs, dt, g, &mut acc)
+        };
+        (acc, r)
+    }
+
     /// Turns folded sums into the step result, locating a divergence if one was flagged.
     pub fn finish(
         &self,
