@@ -40,10 +40,12 @@
 //! Communication goes through [`RankComm`]: [`ThreadComm`] runs ranks as threads (tests, no
 //! MPI), `MpiComm` over MPI (feature `mpi`).
 //!
-//! Not yet: cells (P_x × P_y), DOF constraints and loading (grips, point loads), the
-//! protocols' measurements on a decomposed scene, checkpoints across rank counts, the
-//! strength witness.
+//! DOF constraints and grips ([`crate::Grips`]) are replicated in global ids and applied by
+//! the owners; [`DecomposedScene::total_reaction`] reduces a grip's load cell exactly.
+//!
+//! Not yet: cells (P_x × P_y), applied point loads, the strength witness.
 
+mod decomposed_checkpoint;
 mod decomposed_forces;
 mod decomposed_rebuild;
 mod decomposed_scene;
@@ -59,7 +61,8 @@ mod step_terms;
 mod thread_comm;
 mod wire;
 
-pub use decomposed_scene::{DecomposedCrack, DecomposedScene};
+pub use decomposed_checkpoint::{DECOMPOSED_STATE_FORMAT, DecomposedState, DecomposedStateOf};
+pub use decomposed_scene::{ContactForce, DecomposedCrack, DecomposedScene};
 pub use exact_sum::{EXACT_SUM_BYTES, ExactSum, FIXED_POINT_BITS};
 pub use ghost_layer::SLACK as GHOST_SLACK;
 #[cfg(feature = "mpi")]

@@ -5,32 +5,16 @@
 
 mod common;
 
-use common::{assert_bitwise_equal, hex_lattice, material, shake};
+use common::{assert_bitwise_equal, jittered, material, shake};
 use mesodem_contact::{ContactLaw, FlatJointedMaterial, LinearLaw, LinearParams, LinearStiffness};
 use mesodem_core::{ParticleId, Particles, Vec2, WallId};
 use mesodem_integrator::{Constraints, DofSet, EnergyLedger, IntegratorParams};
 use mesodem_scene::decomposition::DecomposedCrack;
 use mesodem_scene::{DecomposedScene, Scene, SceneError, ThreadComm, WallSet, Walls};
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
 
 const R: f64 = 1e-3;
 
 type Prism = Scene<FlatJointedMaterial, WallSet<LinearLaw>>;
-
-/// The hexagonal lattice of `hex_lattice` with every radius shrunk by up to 4 % (seeded), so
-/// the disks are polydisperse and the joints are installed across small gaps.
-fn jittered(nx: usize, ny: usize, seed: u64) -> Particles {
-    let lattice = hex_lattice(nx, ny, R, 2500.0);
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let mut p = Particles::new(lattice.thickness);
-    for i in 0..lattice.len() {
-        let r = R * rng.gen_range(0.96..1.0);
-        p.push_disk(lattice.position[i], r, 2500.0, lattice.phase[i])
-            .unwrap();
-    }
-    p
-}
 
 /// Frictionless linear platens of normal stiffness 3·10¹⁰ N/m.
 fn platen_law() -> LinearLaw {
@@ -50,7 +34,7 @@ fn platen_law() -> LinearLaw {
 
 /// A bonded, shaken 30 × 24 prism (720 disks) between two platens closing at 1 m/s each.
 fn prism() -> Prism {
-    let mut p = jittered(30, 24, 11);
+    let mut p = jittered(30, 24, R, 11);
     shake(&mut p, 0.2, 5);
     let (lo, hi) = p
         .position
@@ -239,7 +223,7 @@ fn one_rank_equals_the_plain_scene_below_the_reorder_threshold() {
 #[test]
 fn particles_migrate_across_slab_faces_and_the_run_stays_bitwise() {
     // a bonded bar flying along +x at 20 m/s: 5 mm (two and a half diameters) in 1,500 steps
-    let mut p = jittered(40, 5, 3);
+    let mut p = jittered(40, 5, R, 3);
     shake(&mut p, 0.3, 9);
     for v in &mut p.velocity {
         v.x += 20.0;
@@ -384,10 +368,11 @@ fn bad_rank_counts_and_slabs_are_typed_errors() {
         matches!(e, SceneError::SlabTooNarrow { rank: 1, .. }),
         "{e}"
     );
+    // DOF constraints are taken over (tests/decomposed_loading.rs), an unknown id refused
     let mut c = Constraints::new();
     c.set(ParticleId(0), DofSet::FIXED, 2).unwrap();
     let mut fixed = small(&[(0.0, 0.0), (2.0 * R, 0.0)]);
     *fixed.constraints_mut() = c;
-    let e = first_error(&fixed, 1);
-    assert!(matches!(e, SceneError::Unsupported { .. }), "{e}");
+    let built = ThreadComm::run(1, |comm| DecomposedScene::new(&fixed, comm).is_ok()).unwrap();
+    assert_eq!(built, vec![true]);
 }

@@ -12,7 +12,7 @@ use super::step_terms::StepTerms;
 use super::{DecomposedScene, RankComm};
 use crate::force_pass::{CONTACT_CHUNK, PARTICLE_CHUNK, disk};
 use crate::walls::moment_about;
-use crate::{BodyForce, ContactSlot, Crack, Walls};
+use crate::{BodyForce, ContactSlot, Crack, Loading, Walls};
 
 /// The contact pass's partial figures of one chunk of pairs.
 #[derive(Debug, Default)]
@@ -134,7 +134,9 @@ fn disk_chunk<L: ContactLaw>(
     t
 }
 
-impl<L: ContactLaw, W: Walls, G: BodyForce, C: RankComm> DecomposedScene<L, W, G, C> {
+impl<L: ContactLaw, W: Walls, G: BodyForce, C: RankComm, D: Loading>
+    DecomposedScene<L, W, G, C, D>
+{
     /// Disk–disk contacts; returns the breaks this rank is owner of record of.
     pub(super) fn contact_pass(&mut self, terms: &mut StepTerms) -> Vec<DecomposedCrack> {
         let input = PassInput {

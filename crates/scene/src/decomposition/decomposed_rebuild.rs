@@ -31,9 +31,9 @@ use super::decomposed_scene::DecomposedScene;
 use super::ghost_layer::GhostRule;
 use super::rank_contacts::{ABSENT, WallPair};
 use super::wire::{Migrants, ParticleRecord, decode, encode};
-use crate::{BodyForce, ContactSlot, SceneError, Walls};
+use crate::{BodyForce, ContactSlot, Loading, SceneError, Walls};
 
-impl<L, W, G, C> DecomposedScene<L, W, G, C>
+impl<L, W, G, C, D> DecomposedScene<L, W, G, C, D>
 where
     L: ContactLaw + Clone,
     L::State: Serialize + DeserializeOwned,
@@ -41,6 +41,7 @@ where
     <W::Law as ContactLaw>::State: Serialize + DeserializeOwned,
     G: BodyForce + Clone,
     C: RankComm,
+    D: Loading + Clone,
 {
     /// `Ok` when every received global id names a particle of the specimen.
     fn check_ids(&self, ids: impl Iterator<Item = u32>) -> Result<(), SceneError> {

@@ -7,16 +7,29 @@ use std::sync::Arc;
 
 use mesodem_contact::ContactLaw;
 use mesodem_core::checks::in_closed;
-use mesodem_core::{Particles, Real, Vec2};
-use mesodem_integrator::{EnergyLedger, Integrator};
+use mesodem_core::{ParticleId, Particles, Real, Vec2};
+use mesodem_integrator::{Constraints, EnergyLedger, Integrator, Reaction};
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
+use super::exact_sum::ExactSum;
 use super::ghost_layer::GhostRule;
 use super::rank_contacts::{ABSENT, RankContacts, WallPair};
 use super::wire::{ParticleRecord, decode, encode};
 use super::{RankComm, Slabs, ThreadComm};
-use crate::{BodyForce, Crack, NeighbourGrid, Scene, SceneError, SceneParams, StepReport, Walls};
+use crate::{
+    AppliedLoads, BodyForce, Crack, Loading, NeighbourGrid, Scene, SceneError, SceneParams,
+    StepReport, Walls,
+};
+
+/// The force on body 2 of one disk–disk contact ([`DecomposedScene::gather_contact_forces`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ContactForce {
+    /// Global ids of body 1 and body 2 (body 1 the smaller).
+    pub particles: (u32, u32),
+    /// Force on body 2 (N).
+    pub force: Vec2,
+}
 
 /// A break counted by its owner of record (the rank owning the lower-id particle), with the
 /// ranks that owned its two particles when it broke.
@@ -26,6 +39,17 @@ pub struct DecomposedCrack {
     pub crack: Crack,
     /// The ranks owning body 1 and body 2 at that step.
     pub ranks: (u32, u32),
+}
+
+/// The global state a decomposition starts from: particles in global-id order, the
+/// stateful disk–disk pairs `(a, b, state)` (a < b, increasing), the stateful disk–wall pairs
+/// `(wall, particle, state)`, the DOF constraints and the walls' velocities over the last step.
+pub(super) struct Global<'a, S, WS> {
+    pub particles: &'a Particles,
+    pub contacts: Vec<(u32, u32, S)>,
+    pub wall_contacts: Vec<(u32, u32, WS)>,
+    pub constraints: Constraints,
+    pub wall_prev_velocity: Vec<Vec2>,
 }
 
 /// One rank's part of a scene decomposed into slabs along x (module doc of
@@ -42,6 +66,7 @@ pub struct DecomposedScene<
     W: Walls = (),
     G: BodyForce = (),
     C: RankComm = ThreadComm,
+    D: Loading = (),
 > {
     pub(super) comm: C,
     pub(super) rank: usize,
@@ -50,6 +75,14 @@ pub struct DecomposedScene<
     pub(super) law: L,
     pub(super) walls: W,
     pub(super) gravity: G,
+    /// The loading (grips), replicated: every rank sets the same constraints.
+    pub(super) loading: D,
+    /// DOF constraints in global ids, replicated (the reactions are not: see `reactions`).
+    pub(super) constraints: Constraints,
+    /// Reactions of the owned constrained particles in the last step, by global id.
+    pub(super) reactions: Vec<(u32, Reaction)>,
+    /// Scratch for the loading's applied loads (refused when any).
+    pub(super) applied: AppliedLoads,
     pub(super) integrator: Integrator,
     pub(super) params: SceneParams,
     pub(super) pool: Option<Arc<rayon::ThreadPool>>,
@@ -94,7 +127,7 @@ pub struct DecomposedScene<
     pub(super) arrivals: u64,
 }
 
-impl<L, W, G, C> DecomposedScene<L, W, G, C>
+impl<L, W, G, C, D> DecomposedScene<L, W, G, C, D>
 where
     L: ContactLaw + Clone,
     L::State: Serialize + DeserializeOwned,
@@ -102,17 +135,37 @@ where
     <W::Law as ContactLaw>::State: Serialize + DeserializeOwned,
     G: BodyForce + Clone,
     C: RankComm,
+    D: Loading + Clone,
 {
     /// This rank's part of `scene`, split into `comm.ranks()` slabs of equal particle counts
     /// ([`Slabs::equal_counts`]); every rank must call it with the same scene. The particles'
     /// ids in `scene` are their global ids. The decomposed run takes over the scene's
-    /// particles, contact states, walls, body force, parameters, time step, time and step
-    /// count; it starts a fresh energy ledger and crack list.
+    /// particles, contact states, DOF constraints, walls, body force, loading, parameters,
+    /// time step, time and step count; it starts a fresh energy ledger and crack list.
     ///
     /// Errors: [`SceneError::RankCount`], [`SceneError::EmptySlab`],
-    /// [`SceneError::SlabTooNarrow`] (an interior slab narrower than 2 R_max + range + skin),
-    /// [`SceneError::Unsupported`] for a scene with DOF constraints.
-    pub fn new(scene: &Scene<L, W, G>, comm: C) -> Result<Self, SceneError> {
+    /// [`SceneError::SlabTooNarrow`] (an interior slab narrower than 2 R_max + range + skin).
+    pub fn new(scene: &Scene<L, W, G, D>, comm: C) -> Result<Self, SceneError> {
+        Self::assemble(
+            scene,
+            comm,
+            Global {
+                particles: scene.particles(),
+                contacts: scene.contacts().to_states(),
+                wall_contacts: scene.wall_contacts().to_states(),
+                constraints: scene.constraints().clone(),
+                wall_prev_velocity: scene.wall_prev_velocity().to_vec(),
+            },
+        )
+    }
+
+    /// This rank's part of the global state `g`, with the law, walls, body force, loading
+    /// and parameters of `scene`.
+    pub(super) fn assemble(
+        scene: &Scene<L, W, G, D>,
+        comm: C,
+        g: Global<'_, L::State, <W::Law as ContactLaw>::State>,
+    ) -> Result<Self, SceneError> {
         let (rank, ranks) = (comm.rank(), comm.ranks());
         if rank >= ranks {
             return Err(SceneError::RankCount {
@@ -121,13 +174,16 @@ where
                 reason: "the communicator's size must exceed this rank's index",
             });
         }
-        if !scene.constraints().is_empty() {
-            return Err(SceneError::Unsupported {
-                what: "DOF constraints",
+        let all = g.particles;
+        let n = all.len();
+        if let Some(&last) = g.constraints.ids().last()
+            && last as usize >= n
+        {
+            return Err(SceneError::UnknownParticle {
+                particle: mesodem_core::ParticleId(last),
+                count: n,
             });
         }
-        let all = scene.particles();
-        let n = all.len();
         let slabs = Slabs::equal_counts(&all.position, ranks)?;
         let params = *scene.params();
         let r_max = all.radius.iter().fold(0.0, |m: Real, &r| m.max(r));
@@ -148,7 +204,7 @@ where
         let n_own = gid.len();
         let mut contacts = RankContacts::default();
         let mut foreign = Vec::new();
-        for (a, b, state) in scene.contacts().to_states() {
+        for (a, b, state) in g.contacts {
             let (oa, ob) = (owner(a), owner(b));
             if oa != rank && ob != rank {
                 continue;
@@ -162,7 +218,7 @@ where
         }
         foreign.sort_unstable();
         foreign.dedup();
-        for (wall, g, state) in scene.wall_contacts().to_states() {
+        for (wall, g, state) in g.wall_contacts {
             if owner(g) == rank {
                 contacts.wall.push(WallPair {
                     gid: g,
@@ -184,6 +240,12 @@ where
         for (k, &g) in gid.iter().enumerate() {
             local_of[g as usize] = k as u32;
         }
+        let reactions = g
+            .constraints
+            .iter()
+            .filter(|(id, _, _)| owner(id.0) == rank)
+            .map(|(id, _, r)| (id.0, r))
+            .collect();
         let mut s = Self {
             comm,
             rank,
@@ -192,6 +254,10 @@ where
             law: scene.law().clone(),
             walls,
             gravity: scene.gravity().clone(),
+            loading: scene.loading().clone(),
+            constraints: g.constraints,
+            reactions,
+            applied: AppliedLoads::default(),
             integrator: Integrator::new(params.integrator)?,
             params,
             pool: None,
@@ -213,7 +279,7 @@ where
             candidates: Vec::new(),
             reference: Vec::new(),
             wall_travel: vec![0.0; nw],
-            wall_prev_velocity: scene.wall_prev_velocity().to_vec(),
+            wall_prev_velocity: g.wall_prev_velocity,
             rebuild_pending: true,
             ledger: EnergyLedger::new(),
             report: StepReport::default(),
@@ -267,9 +333,70 @@ where
         cracks.sort_by_key(|c| (c.crack.step, c.crack.particles.0.0, c.crack.particles.1.0));
         Ok(cracks)
     }
+
+    /// The force on body 2 of every disk–disk pair holding a state after the last step, once
+    /// each (its owner of record's copy), in increasing (body 1, body 2) global id
+    /// (collective; every rank gets the whole list).
+    pub fn gather_contact_forces(&mut self) -> Result<Vec<ContactForce>, SceneError> {
+        let d = &self.contacts.disk;
+        let mine: Vec<ContactForce> = d
+            .stateful()
+            .filter(|&(_, g, _)| self.owns(g.0))
+            .map(|(k, g, _)| ContactForce {
+                particles: (g.0, g.1),
+                force: d.slot[k].force,
+            })
+            .collect();
+        let all = self.comm.all_gather(&encode(self.rank, &mine)?)?;
+        let mut out = Vec::new();
+        for bytes in &all {
+            out.extend(decode::<Vec<ContactForce>>(self.rank, bytes)?);
+        }
+        out.sort_by_key(|c| c.particles);
+        Ok(out)
+    }
+
+    /// The summed reaction of the DOF constraints on `ids` in the last step (a grip's load
+    /// cell, [`crate::Grips::reaction`]), reduced exactly over the ranks (collective; the same
+    /// bits on every rank and for every rank count).
+    pub fn total_reaction(&mut self, ids: &[ParticleId]) -> Result<Reaction, SceneError> {
+        let mut sums = [ExactSum::ZERO; 3];
+        for id in ids {
+            if let Ok(k) = self.reactions.binary_search_by_key(&id.0, |r| r.0) {
+                let r = self.reactions[k].1;
+                sums[0].add(r.force.x);
+                sums[1].add(r.force.y);
+                sums[2].add(r.torque);
+            }
+        }
+        let mut mine = Vec::with_capacity(3 * super::EXACT_SUM_BYTES);
+        for s in &sums {
+            s.to_bytes(&mut mine);
+        }
+        let mut total = [ExactSum::ZERO; 3];
+        for bytes in self.comm.all_gather(&mine)? {
+            for (k, t) in total.iter_mut().enumerate() {
+                let at = k * super::EXACT_SUM_BYTES;
+                let part = bytes
+                    .get(at..at + super::EXACT_SUM_BYTES)
+                    .and_then(ExactSum::from_bytes)
+                    .ok_or_else(|| SceneError::Communication {
+                        rank: self.rank,
+                        message: format!("cannot read a reaction sum ({} bytes)", bytes.len()),
+                    })?;
+                t.merge(part);
+            }
+        }
+        Ok(Reaction {
+            force: Vec2::new(total[0].value(), total[1].value()),
+            torque: total[2].value(),
+        })
+    }
 }
 
-impl<L: ContactLaw, W: Walls, G: BodyForce, C: RankComm> DecomposedScene<L, W, G, C> {
+impl<L: ContactLaw, W: Walls, G: BodyForce, C: RankComm, D: Loading>
+    DecomposedScene<L, W, G, C, D>
+{
     /// This rank.
     pub fn rank(&self) -> usize {
         self.rank
@@ -299,6 +426,14 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, C: RankComm> DecomposedScene<L, W, G
     /// Global id of each of [`DecomposedScene::local_particles`].
     pub fn local_ids(&self) -> &[u32] {
         &self.gid
+    }
+
+    /// `true` when this rank owns global particle `g` (the owner of record of the pairs
+    /// whose body 1 it is).
+    pub(super) fn owns(&self, g: u32) -> bool {
+        self.local_of
+            .get(g as usize)
+            .is_some_and(|&l| (l as usize) < self.n_own)
     }
 
     /// Particles this rank owns.
@@ -337,6 +472,24 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, C: RankComm> DecomposedScene<L, W, G
     /// The body force.
     pub fn gravity(&self) -> &G {
         &self.gravity
+    }
+
+    /// The loading (grips), the same on every rank.
+    pub fn loading(&self) -> &D {
+        &self.loading
+    }
+
+    /// Mutable loading (grip velocities). Every rank must make the same change before the
+    /// same step.
+    pub fn loading_mut(&mut self) -> &mut D {
+        &mut self.loading
+    }
+
+    /// The DOF constraints in global ids, the same on every rank; their reactions are those
+    /// of the decomposition's start ([`DecomposedScene::total_reaction`] gives the current
+    /// ones).
+    pub fn constraints(&self) -> &Constraints {
+        &self.constraints
     }
 
     /// Energy ledger since the decomposition (the same on every rank).

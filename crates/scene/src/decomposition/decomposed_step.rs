@@ -13,14 +13,19 @@
 //!    order the partition cannot change.
 //! 4. Integration of the owned particles, one particle at a time
 //!    ([`mesodem_integrator::Integrator::step_free_chunk`] on a one-particle chunk), each
-//!    particle's energy terms added to exact sums.
+//!    particle's energy terms added to exact sums. A particle the loading constrains (a grip
+//!    member; the constraints are replicated in global ids, set by every rank's replica of
+//!    the loading) takes [`mesodem_integrator::Integrator::step_constrained_one`] instead and
+//!    keeps its reaction; the reactions' work goes to exact sums too.
 //! 5. One all-gather of the exact sums, counts, the largest displacement since the last
 //!    rebuild and the lowest diverged particle: every rank then applies the same wall
 //!    reactions, ledger entry, report, guard and rebuild decision.
 
 use mesodem_contact::ContactLaw;
 use mesodem_core::{ParticleId, Real, Vec2, WallId};
-use mesodem_integrator::{IntegratorError, PartialSums, ParticleChunk, StepSums, WorkSums};
+use mesodem_integrator::{
+    Constraints, IntegratorError, PartialSums, ParticleChunk, Reaction, StepSums, WorkSums,
+};
 use rayon::prelude::*;
 use serde::Serialize;
 use serde::de::DeserializeOwned;
@@ -30,12 +35,16 @@ use super::step_terms::{QUANTITIES, StepTerms};
 use super::wire::{GHOST_STATE_BYTES, pack_ghost_state, unpack_ghost_state};
 use super::{DecomposedScene, RankComm};
 use crate::force_pass::max_displacement2;
-use crate::{BodyForce, SceneError, StepReport, Walls};
+use crate::{BodyForce, Loading, SceneError, StepReport, Walls};
+
+/// One integration task's sums, its first diverged particle and its constrained particles'
+/// reactions.
+type Integrated = (StepTerms, Option<usize>, Vec<(u32, Reaction)>);
 
 /// Owned particles per integration task.
 const INTEGRATION_CHUNK: usize = 1024;
 
-impl<L, W, G, C> DecomposedScene<L, W, G, C>
+impl<L, W, G, C, D> DecomposedScene<L, W, G, C, D>
 where
     L: ContactLaw + Clone,
     L::State: Serialize + DeserializeOwned,
@@ -43,6 +52,7 @@ where
     <W::Law as ContactLaw>::State: Serialize + DeserializeOwned,
     G: BodyForce + Clone,
     C: RankComm,
+    D: Loading + Clone,
 {
     /// One step (collective: every rank calls it). Errors as [`crate::Scene::step`] (the same
     /// error on every rank for a divergence), plus the communication and rebuild errors.
@@ -76,6 +86,24 @@ where
         self.sum_pass();
         if W::PRESENT {
             self.wall_pass(&mut terms);
+        }
+        if D::PRESENT {
+            self.applied.loads.clear();
+            self.loading
+                .apply(self.time, &mut self.constraints, &mut self.applied);
+            if !self.applied.loads.is_empty() {
+                return Err(SceneError::Unsupported {
+                    what: "applied point loads",
+                });
+            }
+            if let Some(&last) = self.constraints.ids().last()
+                && last as usize >= self.global_count
+            {
+                return Err(SceneError::UnknownParticle {
+                    particle: ParticleId(last),
+                    count: self.global_count,
+                });
+            }
         }
         let g = G::PRESENT.then(|| self.gravity.acceleration());
         self.integrate(dt, g, &mut terms);
@@ -117,7 +145,10 @@ where
                 q: total.damping_q.value(),
                 p: total.damping_p.value(),
             },
-            reaction: WorkSums::ZERO,
+            reaction: WorkSums {
+                q: total.reaction_q.value(),
+                p: total.reaction_p.value(),
+            },
             body: WorkSums {
                 q: total.body_q.value(),
                 p: total.body_p.value(),
@@ -217,15 +248,20 @@ where
         Ok(())
     }
 
-    /// Advances the owned particles, one at a time, into exact sums; notes the lowest
-    /// diverged particle and the largest displacement since the last rebuild.
+    /// Advances the owned particles, one at a time, into exact sums (a constrained one under
+    /// its DOFs, keeping its reaction); notes the lowest diverged particle and the largest
+    /// displacement since the last rebuild.
     fn integrate(&mut self, dt: Real, g: Option<Vec2>, terms: &mut StepTerms) {
         let n = self.n_own;
         let integrator = &self.integrator;
+        let constraints: &Constraints = &self.constraints;
+        let constrained = !constraints.is_empty();
+        let gid = &self.gid;
         let p = &mut self.local;
-        let chunk = |c: ParticleChunk<'_>| -> (StepTerms, Option<usize>) {
+        let chunk = |c: ParticleChunk<'_>| -> Integrated {
             let mut t = StepTerms::default();
             let mut first_bad = None;
+            let mut reactions = Vec::new();
             for k in 0..c.position.len() {
                 let mut one = ParticleChunk {
                     offset: 0,
@@ -239,7 +275,19 @@ where
                     inertia: &c.inertia[k..=k],
                     radius: &c.radius[k..=k],
                 };
-                let s: PartialSums = integrator.step_free_chunk(&mut one, &[], dt, g);
+                let id = gid[c.offset + k];
+                let dofs = if constrained {
+                    constraints.get(ParticleId(id))
+                } else {
+                    Default::default()
+                };
+                let s: PartialSums = if dofs.any() {
+                    let (s, r) = integrator.step_constrained_one(&mut one, 0, dofs, dt, g);
+                    reactions.push((id, r));
+                    s
+                } else {
+                    integrator.step_free_chunk(&mut one, &[], dt, g)
+                };
                 let x = &s.sums;
                 t.kinetic_sync.add(x.kinetic_sync);
                 t.kinetic_half.add(x.kinetic_half);
@@ -247,34 +295,41 @@ where
                 t.damping_p.add(x.damping.p);
                 t.body_q.add(x.body.q);
                 t.body_p.add(x.body.p);
+                t.reaction_q.add(x.reaction.q);
+                t.reaction_p.add(x.reaction.p);
                 t.unbalanced.add(x.unbalanced);
                 t.free += x.free as u64;
                 if s.diverged && first_bad.is_none() {
                     first_bad = Some(c.offset + k);
                 }
             }
-            (t, first_bad)
+            (t, first_bad, reactions)
         };
-        let merge = |(mut a, fa): (StepTerms, Option<usize>),
-                     (b, fb): (StepTerms, Option<usize>)| {
+        let merge = |(mut a, fa, mut ra): Integrated, (b, fb, mut rb): Integrated| {
             a.merge(&b);
             let f = match (fa, fb) {
                 (Some(x), Some(y)) => Some(x.min(y)),
                 (x, y) => x.or(y),
             };
-            (a, f)
+            ra.append(&mut rb);
+            (a, f, ra)
         };
         let chunks = OwnedChunks::new(p, n, INTEGRATION_CHUNK);
-        let (t, first_bad) = match self.pool.as_deref() {
+        let (t, first_bad, mut reactions) = match self.pool.as_deref() {
             Some(pool) => pool.install(|| {
                 chunks
                     .par_bridge()
                     .map(chunk)
-                    .reduce(|| (StepTerms::default(), None), merge)
+                    .reduce(|| (StepTerms::default(), None, Vec::new()), merge)
             }),
-            None => chunks.map(chunk).fold((StepTerms::default(), None), merge),
+            None => chunks
+                .map(chunk)
+                .fold((StepTerms::default(), None, Vec::new()), merge),
         };
         terms.merge(&t);
+        // chunks may finish in any order: the reactions are kept by global id
+        reactions.sort_unstable_by_key(|r| r.0);
+        self.reactions = reactions;
         terms.max_d2 = max_displacement2(
             self.pool.as_deref(),
             &self.local.position[..n],

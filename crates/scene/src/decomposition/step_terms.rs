@@ -22,6 +22,9 @@ pub(super) const QUANTITIES: [&str; 11] = [
     "unknown",
 ];
 
+/// Exact sums in [`StepTerms`].
+const SUMS: usize = 13;
+
 /// A rank's contributions to one step's global figures, then (merged over the ranks) the
 /// figures themselves.
 #[derive(Debug, Clone, Default)]
@@ -37,6 +40,9 @@ pub(super) struct StepTerms {
     pub(super) body_q: ExactSum,
     pub(super) body_p: ExactSum,
     pub(super) unbalanced: ExactSum,
+    /// Work of the DOF constraints' reactions (trapezoid halves).
+    pub(super) reaction_q: ExactSum,
+    pub(super) reaction_p: ExactSum,
     pub(super) disk_active: u64,
     pub(super) wall_active: u64,
     pub(super) breaks: u64,
@@ -50,7 +56,7 @@ pub(super) struct StepTerms {
 }
 
 impl StepTerms {
-    fn sums_mut(&mut self) -> [&mut ExactSum; 11] {
+    fn sums_mut(&mut self) -> [&mut ExactSum; SUMS] {
         [
             &mut self.stored,
             &mut self.friction,
@@ -63,6 +69,8 @@ impl StepTerms {
             &mut self.body_q,
             &mut self.body_p,
             &mut self.unbalanced,
+            &mut self.reaction_q,
+            &mut self.reaction_p,
         ]
     }
 
@@ -90,13 +98,13 @@ impl StepTerms {
         };
     }
 
-    fn sums(mut self) -> [ExactSum; 11] {
+    fn sums(mut self) -> [ExactSum; SUMS] {
         self.sums_mut().map(|s| *s)
     }
 
     pub(super) fn to_bytes(&self) -> Vec<u8> {
         let mut b =
-            Vec::with_capacity(11 * EXACT_SUM_BYTES + 64 + 3 * EXACT_SUM_BYTES * self.wall.len());
+            Vec::with_capacity(SUMS * EXACT_SUM_BYTES + 64 + 3 * EXACT_SUM_BYTES * self.wall.len());
         for s in self.clone().sums() {
             s.to_bytes(&mut b);
         }

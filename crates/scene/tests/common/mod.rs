@@ -105,6 +105,21 @@ pub fn hex_lattice(nx: usize, ny: usize, r: f64, rho: f64) -> Particles {
 }
 
 /// Seeded random velocities and spins of magnitude up to `v` (m/s) and `v / r` (rad/s).
+/// The hexagonal lattice of [`hex_lattice`] (radius `r`, density 2500) with every radius
+/// shrunk by up to 4 % (seeded), so the disks are polydisperse and the joints are installed
+/// across small gaps.
+pub fn jittered(nx: usize, ny: usize, r: f64, seed: u64) -> Particles {
+    let lattice = hex_lattice(nx, ny, r, 2500.0);
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut p = Particles::new(lattice.thickness);
+    for i in 0..lattice.len() {
+        let ri = r * rng.gen_range(0.96..1.0);
+        p.push_disk(lattice.position[i], ri, 2500.0, lattice.phase[i])
+            .unwrap();
+    }
+    p
+}
+
 pub fn shake(p: &mut Particles, v: f64, seed: u64) {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     for i in 0..p.len() {
