@@ -104,16 +104,32 @@ pub fn average_stress<S>(
     contacts: &ContactStore<S>,
     region: &Region,
 ) -> (Tensor2, f64) {
+    average_stress_of(
+        particles,
+        contacts
+            .iter()
+            .map(|(_, i, j, _, slot)| (i.index(), j.index(), slot.force)),
+        region,
+    )
+}
+
+/// [`average_stress`] over contacts given as (body 1, body 2, force on body 2), summed in the
+/// order given (a decomposed scene's gathered contacts, in increasing global ids).
+#[must_use]
+pub fn average_stress_of(
+    particles: &Particles,
+    contacts: impl IntoIterator<Item = (usize, usize, Vec2)>,
+    region: &Region,
+) -> (Tensor2, f64) {
     let mut s = Tensor2::default();
     let mut weight = 0.0;
-    for (_, i, j, _, slot) in contacts.iter() {
-        let (a, b) = (particles.position[i.index()], particles.position[j.index()]);
+    for (i, j, f) in contacts {
+        let (a, b) = (particles.position[i], particles.position[j]);
         let w = region.segment_fraction(a, b);
         if w <= 0.0 {
             continue;
         }
         let l = b - a;
-        let f = slot.force;
         s.xx += w * f.x * l.x;
         s.xy += w * f.x * l.y;
         s.yx += w * f.y * l.x;

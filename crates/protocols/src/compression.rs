@@ -18,22 +18,20 @@
 use mesodem_core::checks::{in_closed, in_open, positive};
 use mesodem_core::{Interval, InvalidValue, Vec2};
 use mesodem_packing::Specimen;
-use mesodem_scene::{CompressionScene, Scene, WallSet};
+use mesodem_scene::CompressionScene;
 use serde::{Deserialize, Serialize};
 
 use std::cell::RefCell;
 
 use crate::checkpoint::SavableLaw;
+use crate::compression_rig::CompressionRig;
 use crate::harness::{Harness, HarnessConfig};
-use crate::loading_loop::{Observers, Ramp, Sample, StepControl, StopRule, drive};
-use crate::measurements::secant;
+use crate::loading_loop::{Observers, Ramp, StepControl, StopRule, drive};
 use crate::post_peak_energy::PostPeakEnergy;
 use crate::servo_control::{PlatenControl, Servo, ServoPoint, ServoReport, ServoRig, check_rig};
-use crate::strain_gauge::{Gauge, region_gauge};
 use crate::trajectory_store::{ReuseRun, ServedRun, StrengthFamily, TrajectoryStore};
 use crate::{
-    CurvePoint, Measurements, ProtocolConfig, ProtocolError, Region, RunConfig, Tensor2,
-    average_stress,
+    CurvePoint, Measurements, ProtocolConfig, ProtocolError, RunConfig, Tensor2, average_stress,
 };
 
 /// Configuration of the compression test; defaults are the paper's values.
@@ -243,54 +241,9 @@ where
     L: SavableLaw,
     WL: SavableLaw,
 {
-    let (harness, prep) = Harness::open("compression", config, specimen, &law, &wall_law)?;
+    let (harness, rig, mut scene) = CompressionRig::open(specimen, law, wall_law, config)?;
     let run = &config.run;
-    let width = prep.max.x - prep.min.x;
-    let height = prep.max.y - prep.min.y;
-    let centre = 0.5 * (prep.min + prep.max);
-    let t = prep.particles.thickness;
-
-    let over = config.platen_overhang * width;
-    let mut walls = WallSet::new(wall_law);
-    let (x0, x1) = (
-        prep.left.min(prep.min.x) - over,
-        prep.right.max(prep.max.x) + over,
-    );
-    let bottom = walls.add_segment(Vec2::new(x0, prep.bottom), Vec2::new(x1, prep.bottom))?;
-    let top = walls.add_segment(Vec2::new(x0, prep.top), Vec2::new(x1, prep.top))?;
-    let v = config.platen_velocity;
-    walls.set_velocity(bottom, Vec2::new(0.0, v))?;
-    walls.set_velocity(top, Vec2::new(0.0, -v))?;
-    let h0 = prep.top - prep.bottom;
-
-    let region = Region {
-        min: centre - 0.5 * Vec2::new(config.region[0] * width, config.region[1] * height),
-        max: centre + 0.5 * Vec2::new(config.region[0] * width, config.region[1] * height),
-    };
-    let region_g = region_gauge("measurement region", &prep.particles, &region)?;
-    let band = 0.5 * config.side_gauge_height * height;
-    let reach = 1.5 * prep.mean_radius;
-    let (left, right) = (prep.left, prep.right);
-    let left_g = Gauge::select("left side", &prep.particles, |x, r| {
-        (x.y - centre.y).abs() <= band && x.x - r <= left + reach
-    })?;
-    let right_g = Gauge::select("right side", &prep.particles, |x, r| {
-        (x.y - centre.y).abs() <= band && x.x + r >= right - reach
-    })?;
-    let w0 = right_g.reference_centroid().x - left_g.reference_centroid().x;
-    let gauge_sizes = [
-        region_g.members.len(),
-        left_g.members.len(),
-        right_g.members.len(),
-    ];
-
-    let mass: f64 = prep.particles.mass.iter().sum();
-    let builder = Scene::builder(prep.particles, law)
-        .walls(walls)
-        .contacts(prep.contacts);
-    let mut scene = run
-        .configure(builder, prep.mean_radius, run.damping)?
-        .build()?;
+    let ([bottom, top], v, h0) = (rig.platens, rig.v, rig.h0);
     if reuse.is_some() {
         ReuseRun::watch(&mut scene);
     }
@@ -309,7 +262,7 @@ where
         Some(c) => {
             let rig = ServoRig {
                 height: h0,
-                density: mass / (width * h0 * t),
+                density: rig.mass / (rig.width * h0 * rig.t),
                 dt: scene.dt(),
                 velocity: v,
                 sample_interval: run.sample_every as f64 * scene.dt(),
@@ -318,9 +271,6 @@ where
             Some(RefCell::new(Servo::new(c, rig)))
         }
         None => None,
-    };
-    let lateral = |p: &mesodem_core::Particles| {
-        (right_g.mean_displacement(p).x - left_g.mean_displacement(p).x) / w0
     };
     let resume = match (
         harness.resume::<_, CompressionSample>(&mut scene, run.max_steps)?,
@@ -369,7 +319,7 @@ where
             None
         },
     };
-    let mut driven = drive(
+    let driven = drive(
         &mut scene,
         run,
         rule,
@@ -379,73 +329,18 @@ where
         observers,
         reuse.map(|r| r.recorder()),
         |s| {
-            let walls = s.walls();
-            let (Some(fb), Some(ft)) = (walls.wall(bottom), walls.wall(top)) else {
-                return Err(ProtocolError::EmptyGauge { gauge: "platens" });
-            };
-            let stress = 0.5 * (ft.reaction_force.y - fb.reaction_force.y) / (width * t);
-            let strain = (fb.displacement.y - ft.displacement.y) / h0;
-            let p = s.particles();
-            let lateral_strain = lateral(p);
-            let (region_stress, _) = average_stress(p, s.contacts(), &region);
+            let (region_stress, _) = average_stress(s.particles(), s.contacts(), &rig.region);
+            let sample = rig.sample(s.walls(), s.particles(), region_stress)?;
             if let Some(servo) = &servo {
                 servo.borrow_mut().observe(ServoPoint {
                     step: s.step_count(),
-                    strain,
-                    stress,
-                    lateral: lateral_strain,
+                    strain: sample.strain,
+                    stress: sample.stress,
+                    lateral: sample.lateral_measure,
                 })?;
             }
-            Ok(Sample {
-                strain,
-                stress,
-                limit_measure: strain,
-                lateral_measure: lateral_strain,
-                extra: CompressionSample {
-                    lateral_strain,
-                    platen_forces: [fb.reaction_force.y, ft.reaction_force.y],
-                    region_stress: region_stress.symmetric(),
-                    region_strain: region_g.displacement_gradient(p).symmetric(),
-                },
-            })
+            Ok(sample)
         },
     )?;
-
-    let (mut poisson, mut region_modulus, mut region_poisson) = (None, None, None);
-    if let Some(w) = driven.secant_modulus(config.modulus_window) {
-        let strain: Vec<f64> = driven.curve.iter().map(|c| c.strain).collect();
-        poisson = secant(&strain, &driven.series(|e| e.lateral_strain), w);
-        let ryy = driven.series(|e| -e.region_strain.yy);
-        let rxx = driven.series(|e| e.region_strain.xx);
-        let syy = driven.series(|e| -e.region_stress.yy);
-        region_modulus = secant(&ryy, &syy, w);
-        region_poisson = secant(&ryy, &rxx, w);
-    }
-    let servo = servo.and_then(|s| s.into_inner().gains()).map(|g| {
-        let time: Vec<f64> = driven.curve.iter().map(|c| c.time).collect();
-        let breaks: Vec<u64> = driven
-            .curve
-            .iter()
-            .map(|c| c.broken_tension + c.broken_shear)
-            .collect();
-        ServoReport::of(g, &time, &driven.series(|e| e.lateral_strain), &breaks)
-    });
-    let post_peak_energy = driven
-        .measurements
-        .peak
-        .and_then(|p| PostPeakEnergy::of(&driven.curve, p.index, width * t, h0));
-    Ok(CompressionResult {
-        config: config.clone(),
-        curve: driven.curve,
-        samples: driven.extras,
-        measurements: driven.measurements,
-        poisson_ratio: poisson,
-        region_modulus,
-        region_poisson_ratio: region_poisson,
-        initial_height: h0,
-        width,
-        gauge_sizes,
-        servo,
-        post_peak_energy,
-    })
+    Ok(rig.finish(config, driven, servo))
 }

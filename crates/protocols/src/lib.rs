@@ -6,7 +6,9 @@ pub mod biaxial;
 pub mod brazilian;
 pub mod checkpoint;
 pub mod compression;
+mod compression_rig;
 pub mod crack_opening;
+pub mod decomposed_loading;
 pub mod error;
 pub mod flexure;
 pub mod fracture_energy;
@@ -29,7 +31,7 @@ pub mod tension;
 pub mod trajectory_store;
 pub mod wall_servo;
 
-pub use average_stress::{Region, Tensor2, average_stress};
+pub use average_stress::{Region, Tensor2, average_stress, average_stress_of};
 pub use beam_theory::{
     SHEAR_COEFFICIENT_RECTANGLE, flexural_strain, flexural_stress, four_point_compliance,
 };
@@ -49,6 +51,7 @@ pub use compression::{
     run_compression_observed, run_compression_reusing,
 };
 pub use crack_opening::CrackOpening;
+pub use decomposed_loading::run_compression_decomposed;
 pub use error::ProtocolError;
 pub use flexure::{
     DeflectionReference, FlexureConfig, FlexureResult, FlexureSample, SUPPORT_FRICTION, Seating,

@@ -60,7 +60,7 @@ impl<X> Driven<X> {
     }
 }
 
-fn finite(quantity: &'static str, value: f64, step: u64) -> Result<f64, ProtocolError> {
+pub(crate) fn finite(quantity: &'static str, value: f64, step: u64) -> Result<f64, ProtocolError> {
     if value.is_finite() {
         Ok(value)
     } else {

@@ -131,13 +131,27 @@ pub struct ForceSegment {
 /// in contact-store order.
 #[must_use]
 pub fn force_network<S>(particles: &Particles, contacts: &ContactStore<S>) -> Vec<ForceSegment> {
+    force_network_of(
+        particles,
+        contacts
+            .iter()
+            .map(|(_, i, j, _, slot)| (i.index(), j.index(), slot.force)),
+    )
+}
+
+/// [`force_network`] over contacts given as (body 1, body 2, force on body 2), in the order
+/// given.
+#[must_use]
+pub fn force_network_of(
+    particles: &Particles,
+    contacts: impl IntoIterator<Item = (usize, usize, Vec2)>,
+) -> Vec<ForceSegment> {
     let mut out = Vec::new();
-    for (_, i, j, _, slot) in contacts.iter() {
-        let f = slot.force;
+    for (i, j, f) in contacts {
         if f.length_squared() <= 0.0 {
             continue;
         }
-        let (a, b) = (particles.position[i.index()], particles.position[j.index()]);
+        let (a, b) = (particles.position[i], particles.position[j]);
         let n = (b - a).normalize_or(Vec2::X);
         out.push(ForceSegment {
             a,

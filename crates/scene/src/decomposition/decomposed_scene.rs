@@ -554,3 +554,18 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, C: RankComm, D: Loading>
         Ok(())
     }
 }
+
+impl<L: ContactLaw, WL: ContactLaw, G: BodyForce, C: RankComm, D: Loading>
+    DecomposedScene<L, crate::WallSet<WL>, G, C, D>
+{
+    /// Sets the velocity of wall `id` (m/s) without forcing a neighbour rebuild, as
+    /// [`Scene::set_wall_velocity`] does (the walls' travel triggers one when needed). Every
+    /// rank must make the same change before the same step.
+    pub fn set_wall_velocity(
+        &mut self,
+        id: mesodem_core::WallId,
+        velocity: Vec2,
+    ) -> Result<(), SceneError> {
+        self.walls.set_velocity(id, velocity)
+    }
+}
