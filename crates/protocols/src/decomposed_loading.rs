@@ -1,5 +1,5 @@
 //! Protocols on a decomposed scene (issue 30; docs/scale-out.md, "Implemented so far"): the
-//! loading loop of [`crate::loading_loop`] driving a [`DecomposedScene`] instead of a plain
+//! loading loop of the plain protocols driving a [`DecomposedScene`] instead of a plain
 //! scene, with every measurement taken from replicated or gathered data, so 1, 2, 3 … ranks
 //! give bitwise the same curve, samples and measurements.
 //!
@@ -12,7 +12,7 @@
 //!   the force networks are computed from those on every rank, in that order. The figures
 //!   differ from the plain run's by rounding (its contact-store order), never with the rank
 //!   count.
-//! * The stop rule, ramp and step cap are [`crate::loading_loop`]'s, decided from those
+//! * The stop rule, ramp and step cap are the plain loading loop's, decided from those
 //!   figures, so every rank takes the same decisions.
 //!
 //! Compression with the platens at constant speed only: the lateral-strain servo, protocol
@@ -100,7 +100,7 @@ fn pairs(forces: &[ContactForce]) -> impl Iterator<Item = (usize, usize, Vec2)> 
         .map(|c| (c.particles.0 as usize, c.particles.1 as usize, c.force))
 }
 
-/// The loading loop of [`crate::loading_loop`] (without resume, checkpoints, observers or
+/// The plain protocols' loading loop (without resume, checkpoints, observers or
 /// recorders) on a decomposed scene: `set_speed` applies the ramp's fraction, `measure` takes
 /// a sample from the scene and the gathered particles and contact forces. Collective.
 fn drive_decomposed<L, W, G, C, D, X>(
@@ -143,7 +143,7 @@ where
         }
         step_first = true;
         let last = steps == run.max_steps;
-        if steps % run.sample_every == 0 || last {
+        if steps.is_multiple_of(run.sample_every) || last {
             let mut counts = BreakCounts::default();
             for c in d.gather_cracks()? {
                 match c.crack.mode {
