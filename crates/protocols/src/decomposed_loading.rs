@@ -174,22 +174,11 @@ where
                 });
                 network_at_peak = force_network_of(&p, pairs(&forces));
             }
+            let end = rule.stops(peak, counts, &point, &s);
             curve.push(point);
             extras.push(s.extra);
-            if let Some(q) = peak
-                && counts.total() > 0
-                && ((q.stress > 0.0 && point.stress < rule.post_peak_fraction * q.stress)
-                    || (q.stress <= 0.0 && point.stress <= 0.0 && point.step > 0))
-            {
-                stop = StopReason::PostPeakDrop;
-                break;
-            }
-            if rule.limit.is_some_and(|l| s.limit_measure >= l) {
-                stop = StopReason::StrainLimit;
-                break;
-            }
-            if rule.lateral_limit.is_some_and(|l| s.lateral_measure >= l) {
-                stop = StopReason::LateralStrainLimit;
+            if let Some(reason) = end {
+                stop = reason;
                 break;
             }
         }

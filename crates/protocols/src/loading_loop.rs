@@ -24,6 +24,37 @@ pub(crate) struct StopRule {
     pub lateral_limit: Option<f64>,
 }
 
+impl StopRule {
+    /// Why the test ends at sample `point` (with its `sample`), given the `peak` so far and the
+    /// elements broken: after breakage, below the fraction of a positive peak, or no load at
+    /// all from a specimen that never carried any (σt → 0: it fell apart); then the limits.
+    pub(crate) fn stops<X>(
+        &self,
+        peak: Option<Peak>,
+        counts: BreakCounts,
+        point: &CurvePoint,
+        sample: &Sample<X>,
+    ) -> Option<StopReason> {
+        if let Some(p) = peak
+            && counts.total() > 0
+            && ((p.stress > 0.0 && point.stress < self.post_peak_fraction * p.stress)
+                || (p.stress <= 0.0 && point.stress <= 0.0 && point.step > 0))
+        {
+            return Some(StopReason::PostPeakDrop);
+        }
+        if self.limit.is_some_and(|l| sample.limit_measure >= l) {
+            return Some(StopReason::StrainLimit);
+        }
+        if self
+            .lateral_limit
+            .is_some_and(|l| sample.lateral_measure >= l)
+        {
+            return Some(StopReason::LateralStrainLimit);
+        }
+        None
+    }
+}
+
 /// One sample taken by a protocol: strain, stress, the value compared with the limit, and the
 /// protocol's own extras.
 pub(crate) struct Sample<X> {
@@ -220,24 +251,11 @@ pub(crate) fn drive<S: SceneParts, X>(
                 pr.network_at_peak =
                     force_network(scene.scene().particles(), scene.scene().contacts());
             }
+            let end = rule.stops(pr.peak, pr.counts, &point, &s);
             pr.curve.push(point);
             pr.samples.push(s.extra);
-            // after breakage: below the fraction of a positive peak, or no load at all from a
-            // specimen that never carried any (σt → 0: it fell apart)
-            if let Some(p) = pr.peak
-                && pr.counts.total() > 0
-                && ((p.stress > 0.0 && point.stress < rule.post_peak_fraction * p.stress)
-                    || (p.stress <= 0.0 && point.stress <= 0.0 && point.step > 0))
-            {
-                stop = StopReason::PostPeakDrop;
-                break;
-            }
-            if rule.limit.is_some_and(|l| s.limit_measure >= l) {
-                stop = StopReason::StrainLimit;
-                break;
-            }
-            if rule.lateral_limit.is_some_and(|l| s.lateral_measure >= l) {
-                stop = StopReason::LateralStrainLimit;
+            if let Some(reason) = end {
+                stop = reason;
                 break;
             }
         }

@@ -3,13 +3,13 @@
 
 mod common;
 
-use common::{assert_bitwise_equal, jittered, material, shake};
-use mesodem_contact::{ContactLaw, FlatJointedMaterial, LinearLaw, LinearParams, LinearStiffness};
+use common::{assert_bitwise_equal, jittered, material, platen_prism, shake};
+use mesodem_contact::{ContactLaw, FlatJointedMaterial};
 use mesodem_core::{ParticleId, Particles, Vec2};
 use mesodem_integrator::{EnergyLedger, IntegratorParams};
 use mesodem_scene::decomposition::DecomposedStateOf;
 use mesodem_scene::{
-    DecomposedScene, Grips, Loading, PartState, Scene, SceneError, ThreadComm, WallSet, Walls,
+    DecomposedScene, Grips, Loading, PartState, Scene, SceneError, ThreadComm, Walls,
 };
 use serde::Serialize;
 use serde::de::DeserializeOwned;
@@ -20,7 +20,6 @@ const R: f64 = 1e-3;
 const GRIP_SPEED: f64 = 0.1;
 
 type Pulled = Scene<FlatJointedMaterial, (), (), Grips>;
-type Pressed = Scene<FlatJointedMaterial, WallSet<LinearLaw>>;
 
 /// The grip members: the bottom and the top three rows.
 fn grip_members(p: &Particles) -> [Vec<ParticleId>; 2] {
@@ -60,46 +59,6 @@ fn pulled() -> Pulled {
     bonded(
         Scene::builder(p, material())
             .loading(grips)
-            .skin(0.05 * R)
-            .integrator(IntegratorParams::new().with_damping(0.1).unwrap())
-            .time_step(1e-7)
-            .build()
-            .unwrap(),
-    )
-}
-
-/// The same kind of prism between two frictionless platens closing at 1 m/s each.
-fn pressed() -> Pressed {
-    let mut p = jittered(30, 24, R, 11);
-    shake(&mut p, 0.2, 5);
-    let (lo, hi) = p
-        .position
-        .iter()
-        .fold((f64::MAX, f64::MIN), |(a, b), x| (a.min(x.y), b.max(x.y)));
-    let law = LinearLaw::new(
-        LinearParams::new(
-            LinearStiffness::Constant {
-                normal: 3e10,
-                shear: 1e10,
-            },
-            0.0,
-            0.0,
-        )
-        .unwrap(),
-    )
-    .unwrap();
-    let mut walls = WallSet::new(law);
-    let b = walls
-        .add_segment(Vec2::new(-5.0 * R, lo - R), Vec2::new(70.0 * R, lo - R))
-        .unwrap();
-    let t = walls
-        .add_segment(Vec2::new(-5.0 * R, hi + R), Vec2::new(70.0 * R, hi + R))
-        .unwrap();
-    walls.set_velocity(b, Vec2::new(0.0, 1.0)).unwrap();
-    walls.set_velocity(t, Vec2::new(0.0, -1.0)).unwrap();
-    bonded(
-        Scene::builder(p, material())
-            .walls(walls)
             .skin(0.05 * R)
             .integrator(IntegratorParams::new().with_damping(0.1).unwrap())
             .time_step(1e-7)
@@ -311,7 +270,7 @@ fn a_checkpoint_on_two_ranks_resumes_bitwise_on_one_and_three() {
     for ranks in [1, 3] {
         assert_same(&whole, &resumed(&scene, before, after, ranks, &grips));
     }
-    let scene = pressed();
+    let scene = platen_prism(R);
     let whole = run(&scene, 1, 1, before + after, &[]);
     assert!(whole.cracks.iter().any(|c| c.0.0 >= before));
     for ranks in [1, 3] {

@@ -5,10 +5,10 @@
 
 mod common;
 
-use common::{assert_bitwise_equal, jittered, material, shake};
-use mesodem_contact::{ContactLaw, FlatJointedMaterial, LinearLaw, LinearParams, LinearStiffness};
+use common::{assert_bitwise_equal, jittered, material, platen_law, platen_prism, shake};
+use mesodem_contact::{ContactLaw, FlatJointedMaterial, LinearLaw};
 use mesodem_core::{ParticleId, Particles, Vec2, WallId};
-use mesodem_integrator::{Constraints, DofSet, EnergyLedger, IntegratorParams};
+use mesodem_integrator::{Constraints, DofSet, EnergyLedger};
 use mesodem_scene::decomposition::DecomposedCrack;
 use mesodem_scene::{DecomposedScene, Scene, SceneError, ThreadComm, WallSet, Walls};
 
@@ -16,50 +16,9 @@ const R: f64 = 1e-3;
 
 type Prism = Scene<FlatJointedMaterial, WallSet<LinearLaw>>;
 
-/// Frictionless linear platens of normal stiffness 3·10¹⁰ N/m.
-fn platen_law() -> LinearLaw {
-    LinearLaw::new(
-        LinearParams::new(
-            LinearStiffness::Constant {
-                normal: 3e10,
-                shear: 1e10,
-            },
-            0.0,
-            0.0,
-        )
-        .unwrap(),
-    )
-    .unwrap()
-}
-
 /// A bonded, shaken 30 × 24 prism (720 disks) between two platens closing at 1 m/s each.
 fn prism() -> Prism {
-    let mut p = jittered(30, 24, R, 11);
-    shake(&mut p, 0.2, 5);
-    let (lo, hi) = p
-        .position
-        .iter()
-        .fold((f64::MAX, f64::MIN), |(a, b), x| (a.min(x.y), b.max(x.y)));
-    let mut walls = WallSet::new(platen_law());
-    let bottom = walls
-        .add_segment(Vec2::new(-5.0 * R, lo - R), Vec2::new(70.0 * R, lo - R))
-        .unwrap();
-    let top = walls
-        .add_segment(Vec2::new(-5.0 * R, hi + R), Vec2::new(70.0 * R, hi + R))
-        .unwrap();
-    walls.set_velocity(bottom, Vec2::new(0.0, 1.0)).unwrap();
-    walls.set_velocity(top, Vec2::new(0.0, -1.0)).unwrap();
-    let mut s = Scene::builder(p, material())
-        .walls(walls)
-        .skin(0.05 * R)
-        .integrator(IntegratorParams::new().with_damping(0.1).unwrap())
-        .time_step(1e-7)
-        .build()
-        .unwrap();
-    assert!(s.install_bonds_within(0.1 * R).unwrap() > 1500);
-    let dt = s.stable_time_step(&Default::default()).unwrap();
-    s.set_time_step(dt).unwrap();
-    s
+    platen_prism(R)
 }
 
 /// What a decomposed run leaves, from rank 0 (the per-step figures checked equal on every

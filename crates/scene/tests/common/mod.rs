@@ -5,9 +5,10 @@ use mesodem_contact::{
     ContactKinematics, ContactLaw, ContactResponse, ContactStiffness, ElasticProps, FlatJoint,
     FlatJointParams, FlatJointedMaterial, InstallBond, LinearLaw, PhaseTable,
 };
+use mesodem_contact::{LinearParams, LinearStiffness};
 use mesodem_core::{Particles, Phase, Vec2};
 use mesodem_integrator::{EnergyLedger, IntegratorParams};
-use mesodem_scene::{BodyForce, Loading, Scene, SceneBuilder, Walls};
+use mesodem_scene::{BodyForce, Loading, Scene, SceneBuilder, WallSet, Walls};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -195,4 +196,51 @@ pub fn material() -> FlatJointedMaterial {
     let joint = FlatJoint::new(FlatJointParams::new(table, 5e6, 20e6, 0.5, 0.3).unwrap()).unwrap();
     let linear = LinearLaw::deformability(table, 0.5).unwrap();
     FlatJointedMaterial { joint, linear }
+}
+
+/// Frictionless linear platens of normal stiffness 3·10¹⁰ N/m.
+pub fn platen_law() -> LinearLaw {
+    LinearLaw::new(
+        LinearParams::new(
+            LinearStiffness::Constant {
+                normal: 3e10,
+                shear: 1e10,
+            },
+            0.0,
+            0.0,
+        )
+        .unwrap(),
+    )
+    .unwrap()
+}
+
+/// A bonded, shaken 30 × 24 prism (720 disks of radius 0.96–1 `r`) between two platens
+/// closing at 1 m/s each.
+pub fn platen_prism(r: f64) -> Scene<FlatJointedMaterial, WallSet<LinearLaw>> {
+    let mut p = jittered(30, 24, r, 11);
+    shake(&mut p, 0.2, 5);
+    let (lo, hi) = p
+        .position
+        .iter()
+        .fold((f64::MAX, f64::MIN), |(a, b), x| (a.min(x.y), b.max(x.y)));
+    let mut walls = WallSet::new(platen_law());
+    let bottom = walls
+        .add_segment(Vec2::new(-5.0 * r, lo - r), Vec2::new(70.0 * r, lo - r))
+        .unwrap();
+    let top = walls
+        .add_segment(Vec2::new(-5.0 * r, hi + r), Vec2::new(70.0 * r, hi + r))
+        .unwrap();
+    walls.set_velocity(bottom, Vec2::new(0.0, 1.0)).unwrap();
+    walls.set_velocity(top, Vec2::new(0.0, -1.0)).unwrap();
+    let mut s = Scene::builder(p, material())
+        .walls(walls)
+        .skin(0.05 * r)
+        .integrator(IntegratorParams::new().with_damping(0.1).unwrap())
+        .time_step(1e-7)
+        .build()
+        .unwrap();
+    assert!(s.install_bonds_within(0.1 * r).unwrap() > 1500);
+    let dt = s.stable_time_step(&Default::default()).unwrap();
+    s.set_time_step(dt).unwrap();
+    s
 }
