@@ -15,8 +15,10 @@
 //! * The stop rule, ramp and step cap are the plain loading loop's, decided from those
 //!   figures, so every rank takes the same decisions.
 //!
-//! Compression with the platens at constant speed only: the lateral-strain servo, protocol
-//! checkpoints, observers and trajectory reuse are refused ([`SceneError::Unsupported`]).
+//! Compression with the platens at constant speed ([`run_compression_decomposed`]) and
+//! direct tension through particle grips ([`run_tension_decomposed`], the grip reactions
+//! summed exactly over the ranks): the lateral-strain servo, protocol checkpoints, observers
+//! and trajectory reuse are refused ([`SceneError::Unsupported`]).
 
 use mesodem_contact::BreakMode;
 use mesodem_core::{Particles, Vec2};
@@ -31,9 +33,11 @@ use crate::compression_rig::CompressionRig;
 use crate::loading_loop::{Driven, Sample, StopRule, energy_ratio, finite, ramp_factor};
 use crate::measurements::force_network_of;
 use crate::servo_control::PlatenControl;
+use crate::tension_rig::TensionRig;
 use crate::{
     BreakCounts, CompressionConfig, CompressionResult, CurvePoint, EnergySummary, Measurements,
-    Peak, ProtocolError, RunConfig, StopReason, average_stress::average_stress_of,
+    Peak, ProtocolError, RunConfig, StopReason, TensionConfig, TensionResult,
+    average_stress::average_stress_of,
 };
 
 /// Runs the compression test of [`crate::run_compression`] on this rank's part of a
@@ -93,6 +97,54 @@ where
     Ok(rig.finish(config, driven, None))
 }
 
+/// Runs the direct tension test of [`crate::run_tension`] on this rank's part of a
+/// decomposition over `comm` (collective: every rank calls it with the same arguments and
+/// gets the same result, whatever the rank count). The grip stress comes from the grips'
+/// exact reaction sums ([`DecomposedScene::total_reaction`]).
+///
+/// Errors: those of [`crate::run_tension`] and [`DecomposedScene::new`];
+/// [`SceneError::Unsupported`] for a checkpoint configuration.
+pub fn run_tension_decomposed<L, P, C>(
+    specimen: &Specimen<L::State, P>,
+    law: L,
+    config: &TensionConfig,
+    comm: C,
+) -> Result<TensionResult, ProtocolError>
+where
+    L: SavableLaw + Clone,
+    C: RankComm,
+{
+    if config.run.checkpoint.is_some() {
+        return Err(SceneError::Unsupported {
+            what: "protocol checkpoints",
+        }
+        .into());
+    }
+    let (_harness, rig, scene) = TensionRig::open(specimen, law, config)?;
+    let mut d = DecomposedScene::new(&scene, comm)?;
+    drop(scene);
+    let rule = StopRule {
+        post_peak_fraction: config.post_peak_fraction,
+        limit: config.max_strain,
+        lateral_limit: None,
+    };
+    let [bottom, top] = &rig.grip_members;
+    let driven = drive_decomposed(
+        &mut d,
+        &config.run,
+        rule,
+        config.ramp_time,
+        |d, f| Ok(rig.set_speed(d.loading_mut(), f)?),
+        |d, p, forces| {
+            let (sigma, _) = average_stress_of(p, pairs(forces), &rig.section);
+            let rt = d.total_reaction(top)?.force.y;
+            let rb = d.total_reaction(bottom)?.force.y;
+            Ok(rig.sample(p, sigma, [rb, rt]))
+        },
+    )?;
+    Ok(rig.finish(config, driven))
+}
+
 /// The gathered contacts as (body 1, body 2, force on body 2).
 fn pairs(forces: &[ContactForce]) -> impl Iterator<Item = (usize, usize, Vec2)> + '_ {
     forces
@@ -110,7 +162,7 @@ fn drive_decomposed<L, W, G, C, D, X>(
     ramp_time: f64,
     mut set_speed: impl FnMut(&mut DecomposedScene<L, W, G, C, D>, f64) -> Result<(), ProtocolError>,
     mut measure: impl FnMut(
-        &DecomposedScene<L, W, G, C, D>,
+        &mut DecomposedScene<L, W, G, C, D>,
         &Particles,
         &[ContactForce],
     ) -> Result<Sample<X>, ProtocolError>,

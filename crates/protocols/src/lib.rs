@@ -28,6 +28,7 @@ pub mod strain_gauge;
 pub mod strength_envelope;
 mod student_t;
 pub mod tension;
+mod tension_rig;
 pub mod trajectory_store;
 pub mod wall_servo;
 
@@ -52,6 +53,7 @@ pub use compression::{
 };
 pub use crack_opening::CrackOpening;
 pub use decomposed_loading::run_compression_decomposed;
+pub use decomposed_loading::run_tension_decomposed;
 pub use error::ProtocolError;
 pub use flexure::{
     DeflectionReference, FlexureConfig, FlexureResult, FlexureSample, SUPPORT_FRICTION, Seating,

@@ -16,22 +16,20 @@
 //! after the test ([`crate::crack_opening`], [`crate::fracture_energy`]).
 
 use mesodem_core::checks::{in_closed, in_open};
-use mesodem_core::{Interval, InvalidValue, Vec2};
+use mesodem_core::{Interval, InvalidValue};
 use mesodem_packing::Specimen;
-use mesodem_scene::{Grips, Scene, TensionScene};
+use mesodem_scene::TensionScene;
 use serde::{Deserialize, Serialize};
 
 use crate::checkpoint::SavableLaw;
 use crate::compression::validate_window;
-use crate::crack_opening::{CrackOpening, Layers};
+use crate::crack_opening::CrackOpening;
 use crate::harness::{Harness, HarnessConfig};
-use crate::loading_loop::{Observers, Ramp, Sample, StopRule};
-use crate::measurements::secant;
-use crate::strain_gauge::{Gauge, region_gauge};
+use crate::loading_loop::{Observers, Ramp, StopRule};
+use crate::tension_rig::TensionRig;
 use crate::trajectory_store::{ReuseRun, ServedRun, StrengthFamily, TrajectoryStore};
 use crate::{
-    CurvePoint, Measurements, ProtocolConfig, ProtocolError, Region, RunConfig, Tensor2,
-    average_stress,
+    CurvePoint, Measurements, ProtocolConfig, ProtocolError, RunConfig, Tensor2, average_stress,
 };
 
 /// Configuration of the direct tension test; defaults are the paper's values where it gives
@@ -223,50 +221,8 @@ fn tension<L, P>(
 where
     L: SavableLaw,
 {
-    let (harness, prep) = Harness::open("tension", config, specimen, &law, &())?;
+    let (harness, rig, mut scene) = TensionRig::open(specimen, law, config)?;
     let run = &config.run;
-    let n = prep.particles.len();
-    let width = prep.max.x - prep.min.x;
-    let height = prep.max.y - prep.min.y;
-    let cy = 0.5 * (prep.min.y + prep.max.y);
-    let t = prep.particles.thickness;
-    let tg = config.grip_fraction * height;
-    let (ymin, ymax) = (prep.min.y, prep.max.y);
-    let bottom_g = Gauge::select("bottom grip", &prep.particles, |x, _| x.y <= ymin + tg)?;
-    let top_g = Gauge::select("top grip", &prep.particles, |x, _| x.y >= ymax - tg)?;
-    let v = config.grip_velocity;
-    let mut grips = Grips::new();
-    let gb = grips.add(bottom_g.members.clone(), Vec2::new(0.0, -v), 0.0, n)?;
-    let gt = grips.add(top_g.members.clone(), Vec2::new(0.0, v), 0.0, n)?;
-
-    let h = config.section_fraction * height;
-    let section = Region {
-        min: Vec2::new(prep.min.x, cy - 0.5 * h),
-        max: Vec2::new(prep.max.x, cy + 0.5 * h),
-    };
-    let reach = config.edge_gauge_radii * prep.mean_radius;
-    let edge_bottom = Gauge::select("section bottom edge", &prep.particles, |x, _| {
-        (x.y - section.min.y).abs() <= reach
-    })?;
-    let edge_top = Gauge::select("section top edge", &prep.particles, |x, _| {
-        (x.y - section.max.y).abs() <= reach
-    })?;
-    let section_g = region_gauge("central section", &prep.particles, &section)?;
-    let layers = Layers::new(&prep.particles, ymin + tg, ymax - tg, prep.mean_radius)?;
-    let gauge_length = edge_top.reference_centroid().y - edge_bottom.reference_centroid().y;
-    let gauge_sizes = [
-        bottom_g.members.len(),
-        top_g.members.len(),
-        edge_bottom.members.len(),
-        edge_top.members.len(),
-    ];
-
-    let builder = Scene::builder(prep.particles, law)
-        .loading(grips)
-        .contacts(prep.contacts);
-    let mut scene = run
-        .configure(builder, prep.mean_radius, run.damping)?
-        .build()?;
     if reuse.is_some() {
         ReuseRun::watch(&mut scene);
     }
@@ -277,74 +233,24 @@ where
         lateral_limit: None,
     };
     let mut speed = |s: &mut TensionScene<L>, f: f64| -> Result<(), ProtocolError> {
-        let grips = s.loading_mut();
-        grips.set_velocity(gb, Vec2::new(0.0, -f * v))?;
-        grips.set_velocity(gt, Vec2::new(0.0, f * v))?;
-        Ok(())
+        Ok(rig.set_speed(s.loading_mut(), f)?)
     };
     let ramp = Ramp {
         time: config.ramp_time,
         set: &mut speed,
         control: None,
     };
+    let [gb, gt] = rig.grips;
     let measure = |s: &TensionScene<L>| {
         let p = s.particles();
-        let (sigma, _) = average_stress(p, s.contacts(), &section);
-        let du = edge_top.mean_displacement(p).y - edge_bottom.mean_displacement(p).y;
-        let strain = du / gauge_length;
+        let (sigma, _) = average_stress(p, s.contacts(), &rig.section);
         let rt = s.loading().reaction(gt, s.constraints()).force.y;
         let rb = s.loading().reaction(gb, s.constraints()).force.y;
-        Ok(Sample {
-            strain,
-            stress: sigma.yy,
-            limit_measure: strain,
-            lateral_measure: 0.0,
-            extra: TensionSample {
-                grip_stress: 0.5 * (rt - rb) / (width * t),
-                section_stress: sigma.symmetric(),
-                section_strain: section_g.displacement_gradient(p).symmetric(),
-                layer_displacement: layers.profile(p),
-            },
-        })
+        Ok(rig.sample(p, sigma, [rb, rt]))
     };
-    let mut driven = match reuse {
+    let driven = match reuse {
         Some(r) => harness.drive_reusing(&mut scene, run, rule, ramp, observers, r, measure)?,
         None => harness.drive(&mut scene, run, rule, ramp, observers, measure)?,
     };
-
-    let mut poisson = None;
-    if let Some(w) = driven.secant_modulus(config.modulus_window) {
-        let eyy = driven.series(|e| e.section_strain.yy);
-        let exx = driven.series(|e| -e.section_strain.xx);
-        poisson = secant(&eyy, &exx, w);
-    }
-    let layer_heights = layers.heights();
-    let crack_opening = driven.measurements.peak.and_then(|pk| {
-        let stress: Vec<f64> = driven.curve.iter().map(|c| c.stress).collect();
-        let profiles: Vec<Vec<f64>> = driven
-            .extras
-            .iter()
-            .map(|e| e.layer_displacement.clone())
-            .collect();
-        CrackOpening::of(
-            &layer_heights,
-            &profiles,
-            &stress,
-            &layers.damage(&driven.measurements.cracks),
-            0.5 * config.crack_gauge_length * width,
-            config.modulus_window,
-            pk.index,
-        )
-    });
-    Ok(TensionResult {
-        config: config.clone(),
-        curve: driven.curve,
-        samples: driven.extras,
-        measurements: driven.measurements,
-        poisson_ratio: poisson,
-        gauge_length,
-        gauge_sizes,
-        layer_heights,
-        crack_opening,
-    })
+    Ok(rig.finish(config, driven))
 }

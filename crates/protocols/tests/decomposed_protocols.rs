@@ -1,16 +1,56 @@
 //! Protocols on a decomposed scene (`decomposed_loading`): 1, 2 and 3 in-process ranks give
-//! bitwise the same compression result, with bonds breaking across the slab faces.
+//! bitwise the same compression and tension results, with bonds breaking across the slab
+//! faces.
 
 mod common;
 
 use common::{genesis, genesis_material};
-use mesodem_packing::Geometry;
+use mesodem_packing::{GeneratedSpecimen, Geometry};
 use mesodem_protocols::*;
 use mesodem_scene::ThreadComm;
 use mesodem_scene::decomposition::Slabs;
 
 fn bits<T: serde::Serialize + ?Sized>(x: &T) -> Vec<u8> {
     postcard::to_stdvec(x).unwrap()
+}
+
+/// The result of `run` on `ranks` in-process ranks, after checking every rank got the same.
+fn on<R, F>(ranks: usize, run: F) -> R
+where
+    R: serde::Serialize + Send,
+    F: Fn(ThreadComm) -> Result<R, ProtocolError> + Sync,
+{
+    let t0 = std::time::Instant::now();
+    let mut all = ThreadComm::run(ranks, run)
+        .unwrap()
+        .into_iter()
+        .collect::<Result<Vec<_>, _>>()
+        .unwrap();
+    for r in &all[1..] {
+        assert_eq!(bits(r), bits(&all[0]), "every rank gets the same result");
+    }
+    eprintln!("{ranks} rank(s): {:.1} s", t0.elapsed().as_secs_f64());
+    all.remove(0)
+}
+
+/// Breaks between particles whose centres started in different slabs of `ranks`.
+fn across_faces(prism: &GeneratedSpecimen, m: &Measurements, ranks: usize) -> usize {
+    let slabs = Slabs::equal_counts(&prism.particles.position, ranks).unwrap();
+    let slab = |i: mesodem_core::ParticleId| slabs.owner(prism.particles.position[i.index()].x);
+    m.cracks
+        .iter()
+        .filter(|c| slab(c.particles.0) != slab(c.particles.1))
+        .count()
+}
+
+fn report(m: &Measurements) {
+    eprintln!(
+        "stop {:?}, {} steps, {} breaks, peak {:?}",
+        m.stop,
+        m.steps,
+        m.cracks.len(),
+        m.peak.map(|p| p.stress)
+    );
 }
 
 #[test]
@@ -27,42 +67,46 @@ fn quick_prism_compression_is_bitwise_equal_on_one_two_and_three_ranks() {
         },
         ..CompressionConfig::default()
     };
-    let on = |ranks: usize| -> CompressionResult {
-        let t0 = std::time::Instant::now();
-        let mut all = ThreadComm::run(ranks, |comm| {
-            run_compression_decomposed(&prism, law, law.linear, &cfg, comm)
-        })
-        .unwrap()
-        .into_iter()
-        .collect::<Result<Vec<_>, _>>()
-        .unwrap();
-        for r in &all[1..] {
-            assert_eq!(bits(r), bits(&all[0]), "every rank gets the same result");
-        }
-        eprintln!("{ranks} rank(s): {:.1} s", t0.elapsed().as_secs_f64());
-        all.remove(0)
-    };
-    let one = on(1);
+    let run = |comm: ThreadComm| run_compression_decomposed(&prism, law, law.linear, &cfg, comm);
+    let one = on(1, run);
     let m = &one.measurements;
-    eprintln!(
-        "stop {:?}, {} steps, {} breaks, peak {:?}",
-        m.stop,
-        m.steps,
-        m.cracks.len(),
-        m.peak.map(|p| p.stress)
-    );
+    report(m);
     assert!(m.cracks.len() > 20, "the prism must break");
     for ranks in [2, 3] {
-        let r = on(ranks);
+        let r = on(ranks, run);
         assert_eq!(bits(&r), bits(&one), "{ranks} ranks");
-        // breaks between particles whose centres started in different slabs
-        let slabs = Slabs::equal_counts(&prism.particles.position, ranks).unwrap();
-        let slab = |i: mesodem_core::ParticleId| slabs.owner(prism.particles.position[i.index()].x);
-        let across = m
-            .cracks
-            .iter()
-            .filter(|c| slab(c.particles.0) != slab(c.particles.1))
-            .count();
+        let across = across_faces(&prism, m, ranks);
+        eprintln!("{ranks} ranks: {across} breaks across faces");
+        assert!(across > 0);
+    }
+}
+
+#[test]
+fn quick_prism_tension_is_bitwise_equal_on_one_two_and_three_ranks() {
+    let prism = genesis(Geometry::QUICK_PRISM, 5);
+    let law = genesis_material(&prism, 15e6, 100e6, 0.35);
+    let cfg = TensionConfig {
+        grip_velocity: 0.25,
+        ramp_time: 2e-6,
+        run: RunConfig {
+            max_steps: 3000,
+            sample_every: 25,
+            ..RunConfig::default()
+        },
+        ..TensionConfig::default()
+    };
+    let run = |comm: ThreadComm| run_tension_decomposed(&prism, law, &cfg, comm);
+    let one = on(1, run);
+    let m = &one.measurements;
+    report(m);
+    assert!(m.cracks.len() > 20, "the prism must break");
+    assert!(m.peak.is_some_and(|p| p.index > 0), "a rising branch");
+    let last = one.samples.last().unwrap();
+    assert!(last.grip_stress.is_finite() && one.samples.iter().any(|s| s.grip_stress > 0.0));
+    for ranks in [2, 3] {
+        let r = on(ranks, run);
+        assert_eq!(bits(&r), bits(&one), "{ranks} ranks");
+        let across = across_faces(&prism, m, ranks);
         eprintln!("{ranks} ranks: {across} breaks across faces");
         assert!(across > 0);
     }
