@@ -101,8 +101,23 @@ fn quick_prism_tension_is_bitwise_equal_on_one_two_and_three_ranks() {
     report(m);
     assert!(m.cracks.len() > 20, "the prism must break");
     assert!(m.peak.is_some_and(|p| p.index > 0), "a rising branch");
-    let last = one.samples.last().unwrap();
-    assert!(last.grip_stress.is_finite() && one.samples.iter().any(|s| s.grip_stress > 0.0));
+    // below the plain scene's reorder threshold the particles and breaks are the plain run's
+    // bits; the stresses differ by the summation order (gathered forces, exact grip sums)
+    let plain = run_tension(&prism, law, &cfg).unwrap();
+    assert_eq!(bits(&plain.measurements.cracks), bits(&m.cracks));
+    assert_eq!(plain.curve.len(), one.curve.len());
+    let peak = m.peak.unwrap().stress;
+    for ((a, b), (sa, sb)) in plain
+        .curve
+        .iter()
+        .zip(&one.curve)
+        .zip(plain.samples.iter().zip(&one.samples))
+    {
+        assert_eq!(a.strain.to_bits(), b.strain.to_bits());
+        assert!((a.stress - b.stress).abs() <= 1e-9 * peak);
+        assert!((sa.grip_stress - sb.grip_stress).abs() <= 1e-9 * peak);
+    }
+    assert!(one.samples.iter().any(|s| s.grip_stress > 0.5 * peak));
     for ranks in [2, 3] {
         let r = on(ranks, run);
         assert_eq!(bits(&r), bits(&one), "{ranks} ranks");
