@@ -9,8 +9,8 @@
 //! `fracture-energy.json`) and a table on stdout.
 
 use clap::{Parser, ValueEnum};
+use mesodem_calibration::ProtocolSettings;
 use mesodem_calibration::deformability_stage::{DeformabilityParams, calibrate_mixture_specimens};
-use mesodem_calibration::dem_runs::ProtocolSettings;
 use mesodem_calibration::specimens::{Strengths, material, mixture_specimens};
 use mesodem_calibration::{CalibrationError, MixturePreset, SpecimenScale};
 use mesodem_protocols::{TensionConfig, run_tension};

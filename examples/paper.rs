@@ -24,13 +24,15 @@ use mesodem_calibration::SpecimenScale;
 use mesodem_calibration::distribution::world;
 use mesodem_calibration::ensemble::run_ensemble;
 use mesodem_calibration::flexural_reading::FlexuralReading;
+use mesodem_calibration::frame_store::FrameStore;
 use mesodem_calibration::indentation_stage::{FamilySource, IndentationSource};
 use mesodem_calibration::outputs::{write_ensemble_outputs, write_series};
-use mesodem_calibration::pipeline::{PipelineConfig, run_mixtures_in};
+use mesodem_calibration::pipeline::PipelineConfig;
 use mesodem_calibration::preflight;
 use mesodem_calibration::progress::for_stdout;
 use mesodem_calibration::report::{RunMeta, family_comparison_markdown};
-use mesodem_calibration::resume::ResumeMode;
+use mesodem_calibration::resumable::run_mixtures_in;
+use mesodem_calibration::resume::{ResumeFolder, ResumeMode};
 use mesodem_calibration::{CalibrationError, MixturePreset};
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -178,7 +180,6 @@ fn run() -> Result<(), Error> {
         (false, Scale::Paper) => SpecimenScale::Paper,
     };
     let mut config = PipelineConfig::paper(scale, args.seed);
-    config.frames = args.frames;
     config.lab_tests = args.lab_tests;
     config.coarse = match (args.coarse, scale) {
         (Some(Coarse::Quick), _) => Some(SpecimenScale::Quick),
@@ -246,14 +247,17 @@ fn run() -> Result<(), Error> {
     let mut all = Vec::new();
     for (family, dir) in &families {
         config.family = *family;
+        let frames = FrameStore::per_mixture(presets.len(), args.frames);
         let (results, summary) = if ledgered {
-            let r = run_mixtures_in(&presets, &config, progress.as_ref(), dir, mode)?;
+            let folder = ResumeFolder::open(dir, &presets, &config, mode)?;
+            let r = run_mixtures_in(&presets, &config, progress.as_ref(), &folder, &frames)?;
             (r, None)
         } else {
             let ensemble = run_ensemble(
                 &presets,
                 &config,
                 args.seeds,
+                &frames,
                 world.as_ref(),
                 progress.as_ref(),
             )?;
@@ -275,7 +279,13 @@ fn run() -> Result<(), Error> {
             println!("{}", m.headline());
         }
         if args.frames > 0 {
-            files.extend(write_series(dir, &results, args.frames, progress.as_ref())?);
+            files.extend(write_series(
+                dir,
+                &results,
+                &frames,
+                args.frames,
+                progress.as_ref(),
+            )?);
         }
         all.push(results);
     }

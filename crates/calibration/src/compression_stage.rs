@@ -30,13 +30,15 @@ use mesodem_core::checks::positive;
 use mesodem_packing::GeneratedSpecimen;
 use serde::{Deserialize, Serialize};
 
-use crate::dem_runs::{Protocol, RunContext, RunOutcome, RunRecord};
 use crate::error::{CalibrationError, Result};
 use crate::indentation_stage::CohesionFriction;
 use crate::multi_fidelity::{CoarseSolution, find_root_from_coarse, reaches_target};
 use crate::root_finding::{
     Evaluation, Response, RootFinderParams, RootResult, RootStop, find_root,
 };
+use crate::run_context::RunContext;
+use crate::run_record::{RunOutcome, RunRecord};
+use mesodem_protocols::Protocol;
 
 /// Settings of stage (c).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -319,6 +321,7 @@ pub fn match_cohesion(
             stage: "compression",
             what: "the run at the chosen parameter",
         })?;
+    ctx.keep_only(resp.runs.iter().map(|r| &r.1.record), &best.record);
     Ok(CompressionMatch {
         tensile_strength,
         chosen: family_at(family, parameter),

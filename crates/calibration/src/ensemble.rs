@@ -24,11 +24,13 @@ use serde::{Deserialize, Serialize};
 
 use crate::distribution::{Executor, distribute};
 use crate::error::Result;
+use crate::frame_store::FrameStore;
 use crate::grid_over_ranks::run_pipelines;
 use crate::indentation_stage::IndentationSource;
 use crate::mixture_preset::MixturePreset;
-use crate::pipeline::{MixtureCalibration, MixtureSummary, PipelineConfig, run_mixture};
+use crate::pipeline::{MixtureCalibration, MixtureJob, MixtureSummary, PipelineConfig};
 use crate::progress::Progress;
+use crate::run_watch::RunWatcher;
 
 /// Genesis-seed increment between ensemble members (a mixture's beam and prism take seeds s
 /// and s + 1, see `specimens::mixture_specimens`).
@@ -370,11 +372,15 @@ impl Progress for SeedProgress<'_> {
 /// Runs every (mixture, seed) pipeline of a `seeds`-member ensemble over the ranks of `exec`
 /// (module doc): `Some` on rank 0, `None` on the others. Jobs are mixture-major, seed-minor;
 /// a failed member is [`crate::CalibrationError::RunFailed`] naming it (with one rank, its own
-/// error).
+/// error). `frames`: one frame store per preset ([`FrameStore::per_mixture`]; empty: runs
+/// not watched); every member's runs are watched, and with one rank member 0's frames are
+/// kept in its mixture's store (on several ranks the results travel without their frames,
+/// and the series are replays).
 pub fn run_ensemble(
     presets: &[MixturePreset],
     config: &PipelineConfig,
     seeds: usize,
+    frames: &[FrameStore],
     exec: &dyn Executor,
     progress: &dyn Progress,
 ) -> Result<Option<Ensemble>> {
@@ -406,12 +412,30 @@ pub fn run_ensemble(
             MemberOutcome::Summary(Box::new(c.summary))
         }
     };
+    let frame_count = frames.first().map_or(0, FrameStore::frames);
+    // member 0's frames are kept where they can reach the outputs (one rank)
+    let one_rank = exec.ranks() <= 1;
     let outcomes = if exec.ranks() > 1 && !config.flexure.grid_tensile_strengths.is_empty() {
         let per_job: Vec<&MixturePreset> = jobs.iter().map(|&(m, _)| &presets[m]).collect();
-        run_pipelines(exec, &labels, &per_job, &configs, tagged, member)?
+        run_pipelines(
+            exec,
+            &labels,
+            &per_job,
+            &configs,
+            frame_count,
+            tagged,
+            member,
+        )?
     } else {
         distribute(exec, &labels, |j| {
-            let c = run_mixture(&presets[jobs[j].0], &configs[j], &tagged(j))?;
+            let (m, k) = jobs[j];
+            let own = (k == 0 && one_rank).then(|| frames.get(m)).flatten();
+            let scratch = (own.is_none() && frame_count > 0).then(|| FrameStore::new(frame_count));
+            let c = MixtureJob {
+                watcher: own.or(scratch.as_ref()).map(|f| f as &dyn RunWatcher),
+                ..MixtureJob::new(&presets[m], &configs[j], &tagged(j))
+            }
+            .run()?;
             Ok(member(j, c))
         })?
     };
@@ -547,6 +571,7 @@ mod tests {
             &[],
             &PipelineConfig::paper(mesodem_packing::SpecimenScale::Quick, 1),
             0,
+            &[],
             &crate::distribution::SingleProcess,
             &crate::progress::NoProgress,
         );

@@ -111,6 +111,11 @@ pub enum CalibrationError {
         /// Which protocol.
         protocol: &'static str,
     },
+    /// A run store ([`crate::RunStore`]: the resume ledger of `mesodem-runner`) failed: a
+    /// damaged entry, a changed input, a file it cannot write. The store's own error, which
+    /// its caller can take back out (`downcast` on the box).
+    #[error(transparent)]
+    Store(Box<dyn std::error::Error + Send + Sync>),
     /// The indentation crate failed.
     #[error(transparent)]
     Indentation(#[from] IndentationError),

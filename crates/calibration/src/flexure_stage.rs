@@ -20,13 +20,15 @@ use mesodem_packing::GeneratedSpecimen;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::dem_runs::{Protocol, RunContext, RunOutcome, RunRecord};
 use crate::error::Result;
 use crate::indentation_stage::CohesionFriction;
 use crate::multi_fidelity::{CoarseSolution, find_root_from_coarse};
 use crate::progress::Progress;
 use crate::root_finding::{Response, RootFinderParams, RootResult, find_root};
+use crate::run_context::RunContext;
+use crate::run_record::{RunOutcome, RunRecord};
 use crate::specimens::Strengths;
+use mesodem_protocols::Protocol;
 
 /// The paper's σ_t grid (Pa; §4.3.2): 5, 10, 15, 20 MPa at each (c, φ) pair.
 pub const PAPER_GRID: [f64; 4] = [5e6, 10e6, 15e6, 20e6];
@@ -142,13 +144,16 @@ pub fn flexure_grid(
     out
 }
 
-/// One grid run: the flexure test of `beam` at strengths `s`, its record.
+/// One grid run: the flexure test of `beam` at strengths `s`, its record (the run is never
+/// the stage's answer, see [`match_tensile_strength`]: the watcher forgets it).
 pub fn grid_run(
     beam: &GeneratedSpecimen,
     s: &Strengths,
     ctx: &RunContext<'_>,
 ) -> Result<RunRecord> {
-    ctx.run(Protocol::Flexure, beam, s).map(|o| o.record)
+    let record = ctx.run(Protocol::Flexure, beam, s)?.record;
+    ctx.forget(&record);
+    Ok(record)
 }
 
 /// One progress line of a flexure run, its peak read with the total punch load
@@ -348,6 +353,7 @@ fn finish_match(
             o
         }
     };
+    ctx.keep_only(runs.iter().map(|o| &o.record), &best.record);
     Ok(FlexureMatch {
         pair,
         root,

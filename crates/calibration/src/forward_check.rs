@@ -7,12 +7,14 @@ use mesodem_protocols::CheckpointConfig;
 use serde::{Deserialize, Serialize};
 
 use crate::deformability_stage::{DeformabilityParams, calibrate_mixture_specimens};
-use crate::dem_runs::{Protocol, ProtocolSettings, run_protocol};
+use crate::dem_runs::run_protocol;
 use crate::error::{CalibrationError, Result};
 use crate::flexural_reading::FlexuralReading;
 use crate::mixture_preset::MixturePreset;
+use crate::protocol_settings::ProtocolSettings;
 use crate::specimens::{Strengths, mixture_specimens};
 use mesodem_packing::SpecimenScale;
+use mesodem_protocols::Protocol;
 
 /// One seed's forward run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -20,24 +20,30 @@
 //!
 //! [`grid_strengths`]: crate::flexure_stage::grid_strengths
 
-use crate::dem_runs::{RunContext, RunRecord};
 use crate::distribution::{Executor, distribute, distribute_to_all, owner};
 use crate::error::Result;
 use crate::flexure_stage::{describe, grid_run};
+use crate::frame_store::FrameStore;
 use crate::mixture_preset::MixturePreset;
 use crate::pipeline::{MixtureCalibration, MixtureJob, PipelineConfig};
 use crate::progress::Progress;
+use crate::run_context::RunContext;
+use crate::run_record::RunRecord;
+use crate::run_watch::RunWatcher;
 use crate::specimens::Strengths;
 
 /// Runs pipeline `j` of `labels.len()` (preset `presets[j]`, configuration `configs[j]`,
 /// progress `progress(j)`) in the three phases of the module doc over the ranks of `exec`;
 /// `finish(j, calibration)` makes the result rank 0 gathers. `Some(results in job order)` on
-/// rank 0, `None` on the others.
+/// rank 0, `None` on the others. With `frames` > 0 the runs of stages (b)–(d) are watched by
+/// a frame store of that count (whose frames stay on the rank: the outputs replay the series).
+#[allow(clippy::too_many_arguments)]
 pub fn run_pipelines<T, P>(
     exec: &dyn Executor,
     labels: &[String],
     presets: &[&MixturePreset],
     configs: &[PipelineConfig],
+    frames: u64,
     progress: impl Fn(usize) -> P + Sync,
     finish: impl Fn(usize, MixtureCalibration) -> T + Sync,
 ) -> Result<Option<Vec<T>>>
@@ -99,8 +105,13 @@ where
             .filter(|((k, _), _)| *k == j)
             .map(|(_, r)| r.clone())
             .collect();
-        let c = MixtureJob::new(presets[j], &configs[j], &progress(j))
-            .finish(prepared[j].clone(), Some(own))?;
+        let store = (frames > 0).then(|| FrameStore::new(frames));
+        let tell = progress(j);
+        let c = MixtureJob {
+            watcher: store.as_ref().map(|f| f as &dyn RunWatcher),
+            ..MixtureJob::new(presets[j], &configs[j], &tell)
+        }
+        .finish(prepared[j].clone(), Some(own))?;
         Ok(finish(j, c))
     })
 }

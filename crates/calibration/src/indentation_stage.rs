@@ -35,6 +35,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{CalibrationError, Result};
 use crate::mixture_preset::IndentationStatistics;
+pub use crate::strengths::CohesionFriction;
 
 /// Where the indentation data come from.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -66,46 +67,6 @@ impl IndentationSource {
             ),
             Self::Pairs(v) => format!("{} measured (M, H) pairs", v.len()),
             Self::Folder(p) => format!("curve files in {}", p.display()),
-        }
-    }
-}
-
-/// One (c, φ) member of the family, in the flat joint's terms, with its Drucker–Prager origin.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct CohesionFriction {
-    /// Mohr–Coulomb cohesion c (Pa): the flat joint's cohesion.
-    pub cohesion: f64,
-    /// Mohr–Coulomb friction angle φ (rad): the flat joint's friction angle.
-    pub friction_angle: f64,
-    /// Drucker–Prager α of the inversion.
-    pub alpha: f64,
-    /// Drucker–Prager cohesion c_s (Pa).
-    pub dp_cohesion: f64,
-    /// Inversion objective J_min(α).
-    pub objective: f64,
-}
-
-impl CohesionFriction {
-    /// The pair interpolated linearly between `a` and `b` at `t` ∈ [0, 1].
-    #[must_use]
-    pub fn lerp(a: &Self, b: &Self, t: f64) -> Self {
-        let l = |x: f64, y: f64| x + t * (y - x);
-        Self {
-            cohesion: l(a.cohesion, b.cohesion),
-            friction_angle: l(a.friction_angle, b.friction_angle),
-            alpha: l(a.alpha, b.alpha),
-            dp_cohesion: l(a.dp_cohesion, b.dp_cohesion),
-            objective: l(a.objective, b.objective),
-        }
-    }
-
-    /// The bond strengths of a DEM run: this pair's c and φ with σ_t = `tensile_strength` (Pa).
-    #[must_use]
-    pub fn at_tensile_strength(&self, tensile_strength: f64) -> crate::specimens::Strengths {
-        crate::specimens::Strengths {
-            tensile_strength,
-            cohesion: self.cohesion,
-            friction_angle: self.friction_angle,
         }
     }
 }

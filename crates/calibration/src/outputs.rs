@@ -9,14 +9,17 @@ use std::path::{Path, PathBuf};
 
 use mesodem_indentation::plots::plot_c_alpha;
 
-use crate::dem_runs::{RunOutcome, RunRecord, run_protocol_recorded};
+use crate::dem_runs::run_protocol_watched;
 use crate::ensemble::EnsembleSummary;
 use crate::error::{CalibrationError, Result};
+use crate::frame_store::FrameStore;
 use crate::pipeline::MixtureCalibration;
 use crate::plots::{Reference, Series, chart, percent_mpa};
 use crate::progress::Progress;
 use crate::recorder::FrameRecorder;
 use crate::report::{RunMeta, Summary, report_markdown};
+use crate::run_key::RunKey;
+use crate::run_record::{RunOutcome, RunRecord};
 use crate::vtk::{crack_damage, cracks_vtk, network_vtk, particles_vtk_with};
 
 fn write(path: &Path, text: &str, written: &mut Vec<PathBuf>) -> Result<()> {
@@ -410,9 +413,10 @@ pub fn write_ensemble_outputs(
 }
 
 /// Writes `vtk/<slug>_<test>.pvd` and its `.vtu` frames under `vtk/<slug>_<test>/` for the
-/// calibrated flexure, compression and tension runs of every mixture. A run that kept its
-/// frames ([`crate::dem_runs::RunOutcome::frames`], pipeline `frames` > 0) writes them; any
-/// other (taken from a resume ledger, or made without frames) is replayed with a
+/// calibrated flexure, compression and tension runs of every mixture. A run whose frames the
+/// mixture's frame store kept (`stores[k]` for `results[k]`, [`FrameStore::per_mixture`])
+/// writes them; any other (taken from a resume ledger, or made without a store) is replayed
+/// with a
 /// [`FrameRecorder`] of about `frames` frames (the runs are deterministic, so a replay is the
 /// run the report shows: its peak is checked against the recorded one). Runs are written and
 /// replayed in parallel (rayon); `progress` gets one stage, `"VTK series"`. Returns the files
@@ -420,6 +424,7 @@ pub fn write_ensemble_outputs(
 pub fn write_series(
     dir: &Path,
     results: &[MixtureCalibration],
+    stores: &[FrameStore],
     frames: u64,
     progress: &dyn Progress,
 ) -> Result<Vec<PathBuf>> {
@@ -427,28 +432,40 @@ pub fn write_series(
     let vtk = dir.join("vtk");
     std::fs::create_dir_all(&vtk).map_err(|e| CalibrationError::output(&vtk, e))?;
     let mut jobs = Vec::new();
-    for r in results {
+    for (k, r) in results.iter().enumerate() {
         let slug = r.summary.preset.slug();
         let beam = &r.specimens.beam.specimen;
         let prism = &r.specimens.prism.specimen;
-        jobs.push((format!("{slug}_flexure"), beam, &r.flexure, r));
-        jobs.push((format!("{slug}_compression"), prism, &r.compression, r));
-        jobs.push((format!("{slug}_tension"), prism, &r.tension, r));
+        let store = stores.get(k);
+        jobs.push((format!("{slug}_flexure"), beam, &r.flexure, r, store));
+        jobs.push((
+            format!("{slug}_compression"),
+            prism,
+            &r.compression,
+            r,
+            store,
+        ));
+        jobs.push((format!("{slug}_tension"), prism, &r.tension, r, store));
     }
     let stage = "VTK series";
     progress.begin(stage, jobs.len() as u64);
     let out: Result<Vec<Vec<PathBuf>>> = jobs
         .par_iter()
-        .map(|(stem, specimen, o, r)| {
-            if let Some(kept) = &o.frames {
+        .map(|(stem, specimen, o, r, store)| {
+            let rec = &o.record;
+            let key = RunKey::new(
+                rec.protocol,
+                &rec.strengths,
+                r.summary.protocols.biaxial.confining_stress,
+            );
+            if let Some(kept) = store.and_then(|s| s.get(&key)) {
                 // the accepted run kept its frames: no replay
                 let files = kept.write(&vtk, stem).map_err(|e| CalibrationError::output(&vtk, e))?;
                 progress.advance(stage, &format!("{stem}: {} frames", kept.frames.len()));
                 return Ok(files);
             }
-            let rec = &o.record;
             let mut recorder = FrameRecorder::with_frame_count(&vtk, stem, rec.steps, frames);
-            let again = run_protocol_recorded(
+            let again = run_protocol_watched(
                 rec.protocol,
                 specimen,
                 &rec.strengths,

@@ -13,7 +13,6 @@ use crate::compression_stage::{
 use crate::deformability_stage::{
     DeformabilityCalibration, DeformabilityParams, calibrate_mixture_specimens,
 };
-use crate::dem_runs::{Protocol, ProtocolSettings, RunContext, RunOutcome, RunRecord};
 use crate::error::Result;
 use crate::flexural_reading::FlexuralReading;
 use crate::flexure_stage::{
@@ -26,13 +25,18 @@ use crate::indentation_stage::{
 use crate::mixture_preset::MixturePreset;
 use crate::multi_fidelity::CoarseSolution;
 use crate::progress::Progress;
-use crate::resume::{CheckpointCadence, MixtureLedger, ResumeFolder, ResumeMode};
+use crate::protocol_settings::ProtocolSettings;
 use crate::root_finding::RootResult;
+use crate::run_context::RunContext;
+use crate::run_record::{RunOutcome, RunRecord};
+use crate::run_store::RunStore;
+use crate::run_watch::RunWatcher;
 use crate::specimens::{
     MixtureSpecimens, SpecimenScale, Strengths, beam_specimen, mixture_specimens, prism_specimen,
 };
 use crate::stage_reuse::{ReuseSettings, StageReuse, StageStores};
 use crate::tension_stage::predict_tension;
+use mesodem_protocols::Protocol;
 
 /// Settings of a pipeline run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -64,22 +68,11 @@ pub struct PipelineConfig {
     /// strength [`FlexuralReading::astm_target`] of the target.
     #[serde(default)]
     pub flexural_reading: FlexuralReading,
-    /// VTK frames each run keeps in memory (`frames` to `2 · frames`; 0: none), so that
-    /// [`crate::outputs::write_series`] writes the accepted runs' series without replaying
-    /// them. An output setting, not an input: it changes no result and is not serialised
-    /// (nor part of a resume fingerprint).
-    #[serde(skip)]
-    pub frames: u64,
     /// Multi-fidelity ([`crate::multi_fidelity`]): the whole pipeline is first run at this
     /// (coarser) scale, and each DEM stage at `scale` starts from its solution. `None` (the
     /// default): every stage searches from its own bracket.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub coarse: Option<SpecimenScale>,
-    /// How often a ledgered pipeline's runs in progress write their checkpoints (default every
-    /// 10 min of wall time). A run setting, not an input: it changes no result and is not
-    /// serialised (nor part of a resume fingerprint).
-    #[serde(skip)]
-    pub checkpoints: CheckpointCadence,
     /// Tests beyond the paper at the calibrated strengths (issue 28): the Brazilian splitting
     /// of the largest disk of the prism ([`Protocol::Brazilian`]), reported beside the direct
     /// tension, and the confined (biaxial) compression of the prism at the confining stresses
@@ -115,9 +108,7 @@ impl PipelineConfig {
             family: FamilySource::Inversion,
             deformability: default_deformability(),
             flexural_reading: FlexuralReading::OnePunch,
-            frames: 0,
             coarse: None,
-            checkpoints: CheckpointCadence::default(),
             lab_tests: false,
             trajectory_reuse: ReuseSettings::default(),
         }
@@ -125,13 +116,12 @@ impl PipelineConfig {
 
     /// The configuration of the coarse pipeline of a multi-fidelity run (`None` without
     /// [`PipelineConfig::coarse`]): the same settings at the coarse scale, with that scale's
-    /// rig unless the rig was given, and no frames.
+    /// rig unless the rig was given, and no lab tests.
     #[must_use]
     pub fn coarse_config(&self) -> Option<PipelineConfig> {
         self.coarse.map(|scale| PipelineConfig {
             scale,
             coarse: None,
-            frames: 0,
             lab_tests: false,
             ..self.clone()
         })
@@ -347,12 +337,17 @@ pub struct MixtureJob<'a> {
     /// Progress receiver.
     pub progress: &'a dyn Progress,
     /// Where every finished stage and run is kept, and taken from when already there
-    /// ([`crate::resume`]); `None`: everything is made afresh.
-    pub ledger: Option<&'a MixtureLedger>,
+    /// ([`RunStore`]: the resume ledger of `mesodem-runner`); `None`: everything is made
+    /// afresh.
+    pub store: Option<&'a dyn RunStore>,
+    /// Watches the loading stage of every run of stages (b)–(d) ([`RunWatcher`]: the
+    /// in-memory VTK frames of `mesodem-outputs`); `None`: runs are not watched. The coarse
+    /// pipeline of a multi-fidelity run is never watched.
+    pub watcher: Option<&'a dyn RunWatcher>,
 }
 
 impl<'a> MixtureJob<'a> {
-    /// A job without a ledger.
+    /// A job without a store or a watcher.
     #[must_use]
     pub fn new(
         preset: &'a MixturePreset,
@@ -363,11 +358,12 @@ impl<'a> MixtureJob<'a> {
             preset,
             config,
             progress,
-            ledger: None,
+            store: None,
+            watcher: None,
         }
     }
 
-    /// Stages (a)–(d): with a ledger, the result is bitwise that of [`run_mixture`], wall
+    /// Stages (a)–(d): with a store, the result is bitwise that of [`run_mixture`], wall
     /// times of the stages aside.
     pub fn run(&self) -> Result<MixtureCalibration> {
         let prepared = self.prepare()?;
@@ -414,7 +410,8 @@ impl MixtureJob<'_> {
             preset,
             config,
             progress,
-            ledger,
+            store,
+            ..
         } = *self;
         preset.validate()?;
         config.flexure.validate()?;
@@ -422,11 +419,7 @@ impl MixtureJob<'_> {
         let mut times = Vec::new();
         let mut t = Instant::now();
         let name = preset.name.as_str();
-        let stage_a = || stage_a(preset, config);
-        let mut ind = match ledger {
-            Some(l) => l.cached("indentation", stage_a)?,
-            None => stage_a()?,
-        };
+        let mut ind = self.indentation()?;
         let inversion_family_range = family_range(&ind.family);
         if config.family == FamilySource::Paper {
             let paper = preset.paper.ok_or(crate::CalibrationError::MissingInput {
@@ -439,12 +432,12 @@ impl MixtureJob<'_> {
         lap(&mut times, "indentation", &mut t);
 
         progress.begin(&format!("{name} genesis"), 2);
-        let mut specimens = match ledger {
+        let mut specimens = match store {
             Some(l) => {
                 let (scale, seed) = (config.scale, config.seed);
                 MixtureSpecimens {
-                    beam: l.specimen("beam", || beam_specimen(preset, scale, seed))?,
-                    prism: l.specimen("prism", || prism_specimen(preset, scale, seed))?,
+                    beam: l.specimen("beam", &mut || beam_specimen(preset, scale, seed))?,
+                    prism: l.specimen("prism", &mut || prism_specimen(preset, scale, seed))?,
                     scale,
                 }
             }
@@ -454,11 +447,11 @@ impl MixtureJob<'_> {
         progress.end(&format!("{name} genesis"));
         lap(&mut times, "genesis", &mut t);
 
-        let deformability = match (&config.deformability, ledger) {
+        let deformability = match (&config.deformability, store) {
             (Some(params), Some(l)) => {
                 let scale = specimens.scale;
                 let MixtureSpecimens { beam, prism, .. } = &mut specimens;
-                Some(l.deformed(beam, prism, |beam, prism| {
+                Some(l.deformed(beam, prism, &mut |beam, prism| {
                     let mut both = MixtureSpecimens {
                         beam: beam.clone(),
                         prism: prism.clone(),
@@ -516,8 +509,8 @@ impl MixtureJob<'_> {
         }
         let stores = StageStores::new(config.trajectory_reuse)?;
         let ctx = RunContext {
-            ledger: self.ledger,
-            frames: config.frames,
+            store: self.store,
+            watcher: self.watcher,
             reuse: stores.as_ref(),
             ..RunContext::new(&settings, self.progress)
         };
@@ -574,6 +567,8 @@ impl MixtureJob<'_> {
         lap(&mut times, "tension", &mut t);
         let (splitting, confined) = if config.lab_tests {
             let o = ctx.run(Protocol::Brazilian, &specimens.prism.specimen, &calibrated)?;
+            // the lab tests have no VTK series
+            ctx.forget(&o.record);
             let mut confined = Vec::with_capacity(LAB_CONFINING_STRESSES.len());
             for sigma3 in LAB_CONFINING_STRESSES {
                 let mut s3 = settings.clone();
@@ -584,10 +579,11 @@ impl MixtureJob<'_> {
                     reuse: None,
                     ..ctx
                 };
-                confined.push(
-                    at.run(Protocol::Biaxial, &specimens.prism.specimen, &calibrated)?
-                        .record,
-                );
+                let record = at
+                    .run(Protocol::Biaxial, &specimens.prism.specimen, &calibrated)?
+                    .record;
+                at.forget(&record);
+                confined.push(record);
             }
             lap(&mut times, "lab tests", &mut t);
             (Some(o.record), confined)
@@ -659,18 +655,31 @@ impl MixtureJob<'_> {
 
 impl MixtureJob<'_> {
     /// The coarse pipeline of a multi-fidelity run ([`PipelineConfig::coarse`]), in the
-    /// sub-ledger `coarse/` of this job's ledger; `None` without a coarse scale.
+    /// sub-store `coarse` of this job's store, not watched; `None` without a coarse scale.
     fn coarse_run(&self) -> Result<Option<MixtureSummary>> {
         let Some(config) = self.config.coarse_config() else {
             return Ok(None);
         };
-        let ledger = self.ledger.map(|l| l.sub("coarse")).transpose()?;
+        let store = self.store.map(|l| l.sub("coarse")).transpose()?;
         let job = MixtureJob {
             config: &config,
-            ledger: ledger.as_ref(),
+            store: store.as_deref(),
+            watcher: None,
             ..*self
         };
         Ok(Some(job.run()?.summary))
+    }
+}
+
+impl MixtureJob<'_> {
+    /// Stage (a), from the store when it holds it (the pipeline's first stage; a caller may
+    /// run it for every mixture before any genesis, so that its failures come first).
+    pub fn indentation(&self) -> Result<IndentationStage> {
+        let (preset, config) = (self.preset, self.config);
+        match self.store {
+            Some(l) => l.indentation(&mut || stage_a(preset, config)),
+            None => stage_a(preset, config),
+        }
     }
 }
 
@@ -715,42 +724,5 @@ pub fn run_mixtures(
     presets
         .par_iter()
         .map(|p| run_mixture(p, config, progress))
-        .collect()
-}
-
-/// [`run_mixtures`] resumable: every finished stage and run is kept in the ledger of the
-/// output folder `out` (`<out>/resume/`, [`crate::resume`]) as it completes. With
-/// [`ResumeMode::Continue`] a pipeline that was cut off continues from what the ledger holds
-/// (refused with [`crate::resume::ResumeError`] if the inputs changed); the result is bitwise
-/// that of an uninterrupted run, the stages' wall times aside.
-pub fn run_mixtures_in(
-    presets: &[MixturePreset],
-    config: &PipelineConfig,
-    progress: &dyn Progress,
-    out: &std::path::Path,
-    mode: ResumeMode,
-) -> Result<Vec<MixtureCalibration>> {
-    use rayon::prelude::*;
-    let folder = ResumeFolder::open(out, presets, config, mode)?;
-    let ledgers = presets
-        .iter()
-        .enumerate()
-        .map(|(k, p)| Ok(folder.mixture(k, p)?.with_cadence(config.checkpoints)))
-        .collect::<Result<Vec<_>>>()?;
-    // stage (a) of every mixture first (the cheap stage): its failures come before any
-    // genesis, not after another mixture's flexure runs
-    for (p, l) in presets.iter().zip(&ledgers) {
-        l.cached("indentation", || stage_a(p, config))?;
-    }
-    presets
-        .par_iter()
-        .zip(&ledgers)
-        .map(|(p, l)| {
-            MixtureJob {
-                ledger: Some(l),
-                ..MixtureJob::new(p, config, progress)
-            }
-            .run()
-        })
         .collect()
 }

@@ -4,7 +4,7 @@
 //! pipeline settings, and stage (a)'s input: every indentation curve of a folder read and
 //! parsed (a reader error names the file, line and column). Stage (a) itself (too few
 //! indents, an empty family) runs for every mixture before any genesis in
-//! [`crate::pipeline::run_mixtures_in`].
+//! [`crate::resumable::run_mixtures_in`].
 
 use std::path::Path;
 
@@ -12,11 +12,11 @@ use mesodem_indentation::grid_report::curve_files;
 use mesodem_indentation::reader::{ReaderParams, read_curve_bytes};
 use mesodem_protocols::ProtocolConfig;
 
-use crate::dem_runs::ProtocolSettings;
 use crate::error::{CalibrationError, Result};
 use crate::indentation_stage::IndentationSource;
 use crate::mixture_preset::MixturePreset;
 use crate::pipeline::PipelineConfig;
+use crate::protocol_settings::ProtocolSettings;
 
 /// Name of the probe file written into (and removed from) the output folder.
 pub const PROBE: &str = ".mesodem-write-probe";

@@ -1,16 +1,18 @@
-//! Scene observers for the outputs: [`FrameRecorder`] writes a `.vtu` frame every k loading
-//! steps and, when the test ends, the last frame and the `.pvd` collection, so ParaView plays
-//! the test as an animation; [`LastParticles`] keeps the first and the last particle state of
-//! a run, so the legacy particle file shows the same configuration as the network file.
+//! The frame recorder: [`FrameRecorder`] writes a `.vtu` frame every k loading steps and, when
+//! the test ends, the last frame and the `.pvd` collection, so ParaView plays the test as an
+//! animation; or keeps its frames in memory ([`RecordedFrames`]) for a run of unknown length.
 //!
-//! Both are generic over the scene's parts and are handed to the protocols'
-//! `run_*_observed` functions; they read the scene and never change it.
+//! It is a run watch of the calibration ([`RunWatch`], handed to a run by a run watcher or to
+//! `run_protocol_watched`) and a scene observer of any scene; it reads the scene and never
+//! changes it.
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
-use mesodem_core::{Particles, Phase, Vec2};
+use mesodem_core::{Phase, Vec2};
 use mesodem_scene::{Crack, Observer, ObserverError, SceneParts};
+
+use crate::run_watch::{LoadingView, RunWatch, SceneView};
 
 use crate::vtu::{Frame, Joint, collection_pvd, frame_vtu};
 
@@ -30,30 +32,26 @@ fn broken_counts(n: usize, cracks: &[Crack]) -> (HashMap<(u32, u32), u32>, Vec<u
     (pairs, per_particle)
 }
 
-/// The frame of `scene` now, displacements from `reference`.
-pub fn scene_frame<S: SceneParts>(scene: &S, reference: &[Vec2]) -> Frame {
-    let scene = scene.scene();
-    let p = scene.particles();
-    let (pairs, broken) = broken_counts(p.len(), scene.cracks());
-    let joints = scene
-        .contacts()
-        .iter()
-        .map(|(_, i, j, _, slot)| {
-            let (a, b) = (p.position[i.index()], p.position[j.index()]);
-            let n = (b - a).normalize_or(Vec2::X);
-            let key = (i.index() as u32, j.index() as u32);
-            Joint {
-                i: key.0,
-                j: key.1,
-                normal_force: -slot.force.dot(n),
-                shear_force: slot.force.dot(n.perp()),
-                broken_elements: pairs
-                    .get(&(key.0.min(key.1), key.0.max(key.1)))
-                    .copied()
-                    .unwrap_or(0),
-            }
-        })
-        .collect();
+/// The frame of the scene `view` shows now, displacements from `reference`.
+pub fn scene_frame(view: &dyn LoadingView, reference: &[Vec2]) -> Frame {
+    let p = view.particles();
+    let (pairs, broken) = broken_counts(p.len(), view.cracks());
+    let mut joints = Vec::new();
+    view.for_each_contact_force(&mut |i, j, force| {
+        let (a, b) = (p.position[i.index()], p.position[j.index()]);
+        let n = (b - a).normalize_or(Vec2::X);
+        let key = (i.index() as u32, j.index() as u32);
+        joints.push(Joint {
+            i: key.0,
+            j: key.1,
+            normal_force: -force.dot(n),
+            shear_force: force.dot(n.perp()),
+            broken_elements: pairs
+                .get(&(key.0.min(key.1), key.0.max(key.1)))
+                .copied()
+                .unwrap_or(0),
+        });
+    });
     Frame {
         position: p.position.clone(),
         radius: p.radius.clone(),
@@ -177,6 +175,14 @@ impl FrameRecorder {
         self.memory.map(|(_, frames)| RecordedFrames { frames })
     }
 
+    /// The frames an in-memory recorder kept so far, taken out of it (`None` for a file
+    /// recorder).
+    pub fn take_frames(&mut self) -> Option<RecordedFrames> {
+        self.memory.as_mut().map(|(_, frames)| RecordedFrames {
+            frames: std::mem::take(frames),
+        })
+    }
+
     /// A recorder whose period gives about `frames` frames over a test of `steps` loading
     /// steps (the last state is added when it is not on the period).
     #[must_use]
@@ -204,8 +210,7 @@ impl FrameRecorder {
 
     /// Records the frame of `scene` now: on disk, or kept in memory, where `thin` lets the
     /// frames on the period be halved (the last state, off the period, is never thinned).
-    fn record<S: SceneParts>(&mut self, scene: &S, thin: bool) -> Result<(), ObserverError> {
-        let scene = scene.scene();
+    fn record(&mut self, scene: &dyn LoadingView, thin: bool) -> Result<(), ObserverError> {
         if self.reference.is_empty() {
             self.reference = scene.particles().position.clone();
             self.start_time = Some(scene.time());
@@ -245,18 +250,18 @@ fn frame_file(stem: &str, k: usize) -> String {
     format!("{stem}/{stem}_{k:04}.vtu")
 }
 
-impl<S: SceneParts> Observer<S> for FrameRecorder {
+impl RunWatch for FrameRecorder {
     fn every(&self) -> u64 {
         self.every
     }
 
-    fn observe(&mut self, scene: &S) -> Result<(), ObserverError> {
-        self.record(scene, true)
+    fn observe(&mut self, view: &dyn LoadingView) -> Result<(), ObserverError> {
+        self.record(view, true)
     }
 
-    fn finish(&mut self, scene: &S) -> Result<(), ObserverError> {
-        if self.last_step != Some(scene.scene().step_count()) {
-            self.record(scene, false)?;
+    fn finish(&mut self, view: &dyn LoadingView) -> Result<(), ObserverError> {
+        if self.last_step != Some(view.step_count()) {
+            self.record(view, false)?;
         }
         if self.memory.is_some() {
             return Ok(());
@@ -268,30 +273,16 @@ impl<S: SceneParts> Observer<S> for FrameRecorder {
     }
 }
 
-/// Keeps the particles at the start of loading (`reference`) and at the end (`last`).
-#[derive(Debug, Default, Clone)]
-pub struct LastParticles {
-    /// Positions at the start of loading (empty until observed).
-    pub reference: Vec<Vec2>,
-    /// The particles when the test ended (`None` until it ended).
-    pub last: Option<Particles>,
-}
-
-impl<S: SceneParts> Observer<S> for LastParticles {
+impl<S: SceneParts> Observer<S> for FrameRecorder {
     fn every(&self) -> u64 {
-        // called at loading step 0 only
-        u64::MAX
+        self.every
     }
 
     fn observe(&mut self, scene: &S) -> Result<(), ObserverError> {
-        if self.reference.is_empty() {
-            self.reference = scene.scene().particles().position.clone();
-        }
-        Ok(())
+        RunWatch::observe(self, &SceneView(scene))
     }
 
     fn finish(&mut self, scene: &S) -> Result<(), ObserverError> {
-        self.last = Some(scene.scene().particles().clone());
-        Ok(())
+        RunWatch::finish(self, &SceneView(scene))
     }
 }

@@ -30,11 +30,14 @@ use mesodem_protocols::{
 };
 use serde::{Deserialize, Serialize};
 
-use crate::dem_runs::{Protocol, ProtocolSettings, RunOutcome, run_protocol};
+use crate::dem_runs::run_protocol;
 use crate::error::{CalibrationError, Result};
 use crate::mixture_preset::MixturePreset;
+use crate::protocol_settings::ProtocolSettings;
+use crate::run_record::RunOutcome;
 use crate::specimens::{Strengths, TestSpecimen, beam_specimen, prism_specimen};
 use mesodem_packing::SpecimenScale;
+use mesodem_protocols::Protocol;
 
 /// Bond strengths as written in the file (angle in degrees).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

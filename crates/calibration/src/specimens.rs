@@ -11,6 +11,7 @@ use serde::{Deserialize, Serialize};
 use crate::bonded_skeleton::{SkeletonReport, bonded_skeleton};
 use crate::error::Result;
 use crate::mixture_preset::MixturePreset;
+pub use crate::strengths::Strengths;
 
 /// A specimen with how it was reduced to its skeleton.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -110,17 +111,6 @@ pub fn prism_specimen(
         scale.paste_median(),
         seed.wrapping_add(1),
     )
-}
-
-/// The bond strengths of a run (paper Table 4's calibrated entries).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct Strengths {
-    /// Tensile strength σ_t (Pa).
-    pub tensile_strength: f64,
-    /// Cohesion c (Pa).
-    pub cohesion: f64,
-    /// Friction angle φ (rad).
-    pub friction_angle: f64,
 }
 
 /// The specimen's flat-jointed material with strengths `s` and residual friction `friction`:

@@ -9,7 +9,7 @@
 //! ([`StageReuse`]).
 //!
 //! Runs made in parallel (the flexure bracket's two ends, the paper grid) are served only in
-//! their first run ([`crate::dem_runs::RunContext::served_if_first`]); the others run from
+//! their first run ([`crate::RunContext::served_if_first`]); the others run from
 //! scratch and record nothing, so the saved steps do not depend on the threads' timing. A store
 //! is taken for the length of a run; a run that finds it taken (not the case in the pipeline's
 //! stages) runs from scratch.
@@ -19,8 +19,8 @@ use std::sync::Mutex;
 use mesodem_protocols::{ReuseTotals, TrajectoryStore};
 use serde::{Deserialize, Serialize};
 
-use crate::dem_runs::Protocol;
 use crate::error::{CalibrationError, Result};
+use mesodem_protocols::Protocol;
 
 /// Snapshot cadence and store size of the pipeline's trajectory reuse (a run setting: it
 /// changes no result).

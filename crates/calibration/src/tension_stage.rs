@@ -3,9 +3,11 @@
 
 use mesodem_packing::GeneratedSpecimen;
 
-use crate::dem_runs::{Protocol, RunContext, RunOutcome};
 use crate::error::Result;
+use crate::run_context::RunContext;
+use crate::run_record::RunOutcome;
 use crate::specimens::Strengths;
+use mesodem_protocols::Protocol;
 
 /// Runs the tension test on `prism` with the calibrated strengths.
 pub fn predict_tension(

@@ -2,7 +2,7 @@
 //! small strain on the same genesis prism (intact joints, so both solve the same linear
 //! network), and its exact scaling laws.
 
-use mesodem_calibration::dem_runs::ProtocolSettings;
+use mesodem_calibration::ProtocolSettings;
 use mesodem_calibration::elastic_probe::{ElasticProbeParams, uniaxial_response};
 use mesodem_calibration::specimens::{Strengths, material, mixture_specimens, wall_law};
 use mesodem_calibration::{MixturePreset, SpecimenScale};

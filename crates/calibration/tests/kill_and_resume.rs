@@ -16,10 +16,13 @@ use std::time::{Duration, Instant};
 use mesodem_calibration::MixturePreset;
 use mesodem_calibration::SpecimenScale;
 use mesodem_calibration::outputs::write_outputs;
-use mesodem_calibration::pipeline::{PipelineConfig, run_mixture, run_mixtures_in};
+use mesodem_calibration::pipeline::{PipelineConfig, run_mixture};
 use mesodem_calibration::progress::NoProgress;
 use mesodem_calibration::report::RunMeta;
-use mesodem_calibration::resume::{CheckpointCadence, RESUME_DIR, ResumeMode, checkpoint_files};
+use mesodem_calibration::resumable::run_mixtures_in;
+use mesodem_calibration::resume::{
+    CheckpointCadence, RESUME_DIR, ResumeFolder, ResumeMode, checkpoint_files,
+};
 use serde_json::Value;
 
 /// Set in the child: the output folder.
@@ -30,14 +33,14 @@ const CONTINUE: &str = "MESODEM_RESUME_TEST_CONTINUE";
 /// The quick pipeline, trimmed so that the test fits its budget: three pairs, the root
 /// finders with fewer iterations. Every stage and every kind of run is still there.
 fn config() -> PipelineConfig {
-    let mut c = common::trimmed_quick(11, 3, 2);
-    // quick runs take 10⁴–10⁵ steps: checkpoints by steps, so that every run has some
-    c.checkpoints = CheckpointCadence {
-        every_steps: 2_000,
-        every_seconds: None,
-    };
-    c
+    common::trimmed_quick(11, 3, 2)
 }
+
+/// Quick runs take 10⁴–10⁵ steps: checkpoints by steps, so that every run has some.
+const CADENCE: CheckpointCadence = CheckpointCadence {
+    every_steps: 2_000,
+    every_seconds: None,
+};
 
 fn meta() -> RunMeta {
     RunMeta {
@@ -64,7 +67,10 @@ fn child_pipeline() {
         ResumeMode::Fresh
     };
     let presets = [MixturePreset::m20l30()];
-    let r = run_mixtures_in(&presets, &config(), &NoProgress, &dir, mode).unwrap();
+    let folder = ResumeFolder::open(&dir, &presets, &config(), mode)
+        .unwrap()
+        .with_cadence(CADENCE);
+    let r = run_mixtures_in(&presets, &config(), &NoProgress, &folder, &[]).unwrap();
     write_outputs(&dir, &r, &meta()).unwrap();
 }
 
@@ -254,10 +260,10 @@ fn a_pipeline_killed_four_times_ends_with_the_uninterrupted_summary() {
 /// record's wall time is the first run's). A damaged entry is a typed error.
 #[test]
 fn a_finished_run_leaves_its_entry_and_no_checkpoint() {
-    use mesodem_calibration::dem_runs::{ProtocolSettings, RunContext};
-    use mesodem_calibration::resume::{MixtureLedger, ResumeFolder};
+    use mesodem_calibration::resume::MixtureLedger;
     use mesodem_calibration::specimens::{Strengths, prism_specimen};
     use mesodem_calibration::{CalibrationError, resume::ResumeError};
+    use mesodem_calibration::{ProtocolSettings, RunContext};
     use mesodem_protocols::Protocol;
     let dir = std::env::temp_dir().join(format!("mesodem-ledger-run-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
@@ -274,7 +280,7 @@ fn a_finished_run_leaves_its_entry_and_no_checkpoint() {
         friction_angle: 0.3,
     };
     let ctx = RunContext {
-        ledger: Some(&ledger),
+        store: Some(&ledger),
         ..RunContext::new(&settings, &NoProgress)
     };
     let first = ctx.run(Protocol::Tension, &prism.specimen, &s).unwrap();
@@ -289,7 +295,7 @@ fn a_finished_run_leaves_its_entry_and_no_checkpoint() {
     ));
     assert!(entry.is_file());
     let again = ctx.run(Protocol::Tension, &prism.specimen, &s).unwrap();
-    let bits = |o: &mesodem_calibration::dem_runs::RunOutcome| {
+    let bits = |o: &mesodem_calibration::RunOutcome| {
         serde_json::to_string(&o.record).unwrap()
             + &serde_json::to_string(&o.particles_final).unwrap()
             + &serde_json::to_string(&o.cracks).unwrap()

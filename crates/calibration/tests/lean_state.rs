@@ -3,7 +3,8 @@
 //! specimen's stored bytes, compression and tension results (their postcard bytes) and the
 //! curve of a `run_protocol` run.
 
-use mesodem_calibration::dem_runs::{ProtocolSettings, lean_scene, run_protocol};
+use mesodem_calibration::ProtocolSettings;
+use mesodem_calibration::dem_runs::{lean_scene, run_protocol};
 use mesodem_calibration::specimens::{Strengths, material, prism_specimen, wall_law};
 use mesodem_calibration::{MixturePreset, SpecimenScale};
 use mesodem_contact::MaterialContact;

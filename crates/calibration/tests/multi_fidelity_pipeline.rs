@@ -18,10 +18,11 @@ use std::path::{Path, PathBuf};
 use std::time::SystemTime;
 
 use mesodem_calibration::SpecimenScale;
-use mesodem_calibration::pipeline::{PipelineConfig, run_mixtures_in};
+use mesodem_calibration::pipeline::PipelineConfig;
 use mesodem_calibration::progress::NoProgress;
-use mesodem_calibration::resume::ResumeMode;
+use mesodem_calibration::resumable::run_mixtures_in;
 use mesodem_calibration::resume::{ResumeError, SPECIMEN_RECORD};
+use mesodem_calibration::resume::{ResumeFolder, ResumeMode};
 use mesodem_calibration::{CalibrationError, MixturePreset};
 
 fn config() -> PipelineConfig {
@@ -36,13 +37,9 @@ fn fine_stages_start_at_the_coarse_answer_and_the_ledger_resumes_without_its_spe
     let preset = MixturePreset::m20l30();
     let dir = std::env::temp_dir().join(format!("mesodem-mf-{}", std::process::id()));
     let run = |mode| {
-        run_mixtures_in(
-            std::slice::from_ref(&preset),
-            &config(),
-            &NoProgress,
-            &dir,
-            mode,
-        )
+        let presets = std::slice::from_ref(&preset);
+        let folder = ResumeFolder::open(&dir, presets, &config(), mode)?;
+        run_mixtures_in(presets, &config(), &NoProgress, &folder, &[])
     };
     let t = std::time::Instant::now();
     let r = run(ResumeMode::Fresh).unwrap();

@@ -8,8 +8,8 @@ mod common;
 
 use common::without_timings;
 
+use mesodem_calibration::ProtocolSettings;
 use mesodem_calibration::SpecimenScale;
-use mesodem_calibration::dem_runs::ProtocolSettings;
 use mesodem_calibration::distribution::{SingleProcess, ThreadRanks};
 use mesodem_calibration::ensemble::run_ensemble;
 use mesodem_calibration::pipeline::PipelineConfig;
@@ -44,13 +44,13 @@ fn grid_runs_over_ranks_give_the_one_process_records() {
     let config = small_grid_config(11);
     let presets = std::slice::from_ref(&preset);
     let t = std::time::Instant::now();
-    let one = run_ensemble(presets, &config, 2, &SingleProcess, &NoProgress)
+    let one = run_ensemble(presets, &config, 2, &[], &SingleProcess, &NoProgress)
         .unwrap()
         .expect("one process is rank 0");
     eprintln!("one process: {:.1} s", t.elapsed().as_secs_f64());
     let t = std::time::Instant::now();
     let mut many = ThreadRanks::run(3, |exec| {
-        run_ensemble(presets, &config, 2, exec, &NoProgress).unwrap()
+        run_ensemble(presets, &config, 2, &[], exec, &NoProgress).unwrap()
     });
     eprintln!("three ranks: {:.1} s", t.elapsed().as_secs_f64());
     assert!(many[1..].iter().all(Option::is_none), "only rank 0 gathers");

@@ -7,7 +7,6 @@ mod common;
 
 use common::test_meta;
 use mesodem_calibration::SpecimenScale;
-use mesodem_calibration::dem_runs::{ProtocolSettings, RunContext};
 use mesodem_calibration::flexure_stage::flexure_grid;
 use mesodem_calibration::indentation_stage::CohesionFriction;
 use mesodem_calibration::outputs::write_outputs;
@@ -16,6 +15,7 @@ use mesodem_calibration::progress::NoProgress;
 use mesodem_calibration::report::Summary;
 use mesodem_calibration::specimens::mixture_specimens;
 use mesodem_calibration::*;
+use mesodem_calibration::{ProtocolSettings, RunContext};
 
 fn tiny_config() -> PipelineConfig {
     let mut config = PipelineConfig::paper(SpecimenScale::Quick, 11);

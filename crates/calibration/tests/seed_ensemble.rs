@@ -37,6 +37,7 @@ fn a_two_seed_ensemble_gives_its_members_statistics_and_crosses_the_wire_exactly
         std::slice::from_ref(&preset),
         &small_config(base),
         2,
+        &[],
         &SingleProcess,
         &NoProgress,
     )

@@ -5,10 +5,11 @@
 use std::fmt::Write as _;
 
 use super::{mpa, rel};
-use crate::dem_runs::{Protocol, RunRecord};
 use crate::flexural_reading::FlexuralReading;
 use crate::pipeline::MixtureSummary;
 use crate::root_finding::RootResult;
+use crate::run_record::RunRecord;
+use mesodem_protocols::Protocol;
 
 /// The expected error band of a run: peak stress, strain at peak and modulus errors, marked
 /// when a knob lies outside the study's range; a quantity the study cannot bound (its errors

@@ -181,9 +181,10 @@ pub fn family_comparison_markdown(
 #[cfg(test)]
 mod tests {
     use super::mixture_section::{flexure_reasons, runs_table};
-    use crate::dem_runs::{Protocol, RunRecord};
     use crate::root_finding::{Evaluation, RootFinderParams, RootResult, RootStop};
+    use crate::run_record::RunRecord;
     use crate::specimens::Strengths;
+    use mesodem_protocols::Protocol;
     use mesodem_protocols::StopReason;
 
     fn run(tensile_strength: f64) -> RunRecord {

@@ -9,9 +9,9 @@ use serde::{Deserialize, Serialize};
 use super::corrupt;
 use crate::bonded_skeleton::SkeletonReport;
 use crate::deformability_stage::DeformabilityCalibration;
-use crate::dem_runs::{Protocol, RunOutcome};
 use crate::error::Result;
-use crate::specimens::{Strengths, TestSpecimen};
+use crate::run_record::RunOutcome;
+use crate::specimens::TestSpecimen;
 
 /// A specimen as the ledger keeps it: the packing crate's binary specimen file (loaded through
 /// its validating reader, genesis record included) and how it was made.
@@ -81,56 +81,7 @@ pub struct DeformedEntry {
     pub calibration: DeformabilityCalibration,
 }
 
-/// A finished run as the ledger keeps it: the [`RunOutcome`] itself, whose serialised form
-/// leaves out the in-memory frames ([`RunOutcome::frames`] is never written, and is `None`
-/// when read back: a run taken from the ledger has its series replayed).
+/// A finished run as the ledger keeps it: the [`RunOutcome`] itself (checked when read back
+/// by [`RunOutcome::validate`]). Its recording, if it was watched, is not part of it: a run
+/// taken from the ledger has its series replayed.
 pub type RunEntry = RunOutcome;
-
-impl RunOutcome {
-    /// Checks the entry against the run it must be (`protocol`, `strengths` bit for bit) and
-    /// its own consistency: finite peak, curve and timings; particle arrays of one length,
-    /// as many as the record counts; reference positions one per particle or none.
-    pub fn validate(&self, protocol: Protocol, strengths: &Strengths) -> Result<(), String> {
-        let r = &self.record;
-        let bits = |s: &Strengths| {
-            [
-                s.tensile_strength.to_bits(),
-                s.cohesion.to_bits(),
-                s.friction_angle.to_bits(),
-            ]
-        };
-        if r.protocol != protocol || bits(&r.strengths) != bits(strengths) {
-            return Err(format!(
-                "the entry is the {:?} run at {:?}, expected the {protocol:?} run at {strengths:?}",
-                r.protocol, r.strengths
-            ));
-        }
-        let finite = [
-            r.peak_stress,
-            r.peak_strain,
-            r.wall_seconds,
-            r.particle_steps_per_second,
-        ]
-        .iter()
-        .all(|v| v.is_finite())
-            && r.curve.iter().flatten().all(|v| v.is_finite());
-        if !finite || r.curve.is_empty() {
-            return Err("peak, curve or timings not finite, or the curve empty".into());
-        }
-        let p = &self.particles_final;
-        let n = p.len();
-        if !p.is_consistent()
-            || n != r.particles
-            || !(self.reference_positions.is_empty() || self.reference_positions.len() == n)
-            || !self.reference_positions.iter().all(|x| x.is_finite())
-        {
-            return Err(format!(
-                "{n} final particles (consistent: {}), {} reference positions, the record counts {}",
-                p.is_consistent(),
-                self.reference_positions.len(),
-                r.particles
-            ));
-        }
-        Ok(())
-    }
-}

@@ -7,10 +7,10 @@ use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
 use super::{RESUME_FORMAT, ResumeError, corrupt};
-use crate::dem_runs::ProtocolSettings;
 use crate::error::{CalibrationError, Result};
 use crate::mixture_preset::MixturePreset;
 use crate::pipeline::PipelineConfig;
+use crate::protocol_settings::ProtocolSettings;
 
 /// One named part of the inputs a resume must match.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -4,7 +4,6 @@
 use std::path::{Path, PathBuf};
 
 use mesodem_protocols::CheckpointConfig;
-use mesodem_protocols::checkpoint::fnv1a64;
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 
@@ -13,9 +12,15 @@ use super::entry_file::{read_entry, remove_if_present, write_entry};
 use super::specimen_record::check_or_record;
 use super::{CheckpointCadence, corrupt};
 use crate::deformability_stage::DeformabilityCalibration;
-use crate::dem_runs::{Protocol, ProtocolSettings, RunOutcome};
 use crate::error::Result;
-use crate::specimens::{Strengths, TestSpecimen};
+use crate::indentation_stage::IndentationStage;
+use crate::protocol_settings::ProtocolSettings;
+use crate::run_key::RunKey;
+use crate::run_record::RunOutcome;
+use crate::run_store::RunStore;
+use crate::specimens::TestSpecimen;
+use crate::strengths::Strengths;
+use mesodem_protocols::Protocol;
 
 /// The ledger of one mixture (module doc, layout).
 #[derive(Debug, Clone)]
@@ -40,12 +45,6 @@ impl MixtureLedger {
             dir,
             cadence: self.cadence,
         })
-    }
-
-    /// This ledger with its runs checkpointed at `cadence`.
-    #[must_use]
-    pub fn with_cadence(self, cadence: CheckpointCadence) -> Self {
-        Self { cadence, ..self }
     }
 
     /// The value stored as `name`, or `compute`d and stored.
@@ -113,43 +112,59 @@ impl MixtureLedger {
         Ok(entry.calibration)
     }
 
-    /// File stem of the run of `protocol` at `s`: `<protocol>-<FNV-1a of protocol and the
-    /// strengths' bits, hex>`.
+    /// File stem of the run of `protocol` at `s` ([`RunKey::stem`] of a run that is not
+    /// biaxial).
     #[must_use]
     pub fn run_stem(protocol: Protocol, s: &Strengths) -> String {
-        let key = [
-            protocol as u64,
-            s.tensile_strength.to_bits(),
-            s.cohesion.to_bits(),
-            s.friction_angle.to_bits(),
-        ];
-        let bytes: Vec<u8> = key.iter().flat_map(|k| k.to_le_bytes()).collect();
-        format!("{}-{:016x}", protocol.name(), fnv1a64(&bytes))
+        RunKey::new(protocol, s, 0.0).stem()
+    }
+}
+
+impl RunStore for MixtureLedger {
+    fn indentation(
+        &self,
+        compute: &mut dyn FnMut() -> Result<IndentationStage>,
+    ) -> Result<IndentationStage> {
+        self.cached("indentation", compute)
     }
 
-    /// The run of `protocol` at `s`: from its entry when finished; otherwise made by `make`
-    /// with `settings` given checkpoints beside the entry (`make`'s second argument: whether
-    /// a checkpoint exists to continue from), its entry written and its checkpoint removed
-    /// when it ends. [`crate::dem_runs::RunContext::run`] makes it with
-    /// [`crate::dem_runs::run_protocol_with_frames`].
-    pub fn run(
+    fn specimen(
         &self,
-        protocol: Protocol,
-        s: &Strengths,
+        name: &str,
+        make: &mut dyn FnMut() -> Result<TestSpecimen>,
+    ) -> Result<TestSpecimen> {
+        MixtureLedger::specimen(self, name, make)
+    }
+
+    fn deformed(
+        &self,
+        beam: &mut TestSpecimen,
+        prism: &mut TestSpecimen,
+        calibrate: &mut dyn FnMut(
+            &mut TestSpecimen,
+            &mut TestSpecimen,
+        ) -> Result<DeformabilityCalibration>,
+    ) -> Result<DeformabilityCalibration> {
+        MixtureLedger::deformed(self, beam, prism, calibrate)
+    }
+
+    /// From its entry when finished; otherwise made by `make` with `settings` given
+    /// checkpoints beside the entry, its entry written and its checkpoint removed when it
+    /// ends.
+    fn run(
+        &self,
+        key: &RunKey,
         settings: &ProtocolSettings,
-        make: impl FnOnce(&ProtocolSettings, bool) -> Result<RunOutcome>,
+        make: &mut dyn FnMut(&ProtocolSettings, bool) -> Result<RunOutcome>,
     ) -> Result<RunOutcome> {
-        let mut stem = Self::run_stem(protocol, s);
-        if protocol == Protocol::Biaxial {
-            // one run per confining stress at the same strengths
-            let sigma3 = settings.biaxial.confining_stress.to_bits();
-            stem = format!("{stem}-s3-{sigma3:016x}");
-        }
+        let stem = key.stem();
+        let protocol = key.protocol();
         let runs = self.dir.join("runs");
         let entry = runs.join(format!("{stem}.entry"));
         let checkpoint = runs.join(format!("{stem}.ckpt"));
         if let Some(e) = read_entry::<RunEntry>(&entry)? {
-            e.validate(protocol, s).map_err(|m| corrupt(&entry, m))?;
+            e.validate(protocol, &key.strengths())
+                .map_err(|m| corrupt(&entry, m))?;
             // a kill between the entry and the removal leaves the checkpoint
             remove_if_present(&checkpoint)?;
             return Ok(e);
@@ -172,5 +187,9 @@ impl MixtureLedger {
         write_entry(&entry, &o)?;
         remove_if_present(&checkpoint)?;
         Ok(o)
+    }
+
+    fn sub(&self, name: &str) -> Result<Box<dyn RunStore>> {
+        Ok(Box::new(MixtureLedger::sub(self, name)?))
     }
 }

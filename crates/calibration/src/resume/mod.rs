@@ -16,7 +16,7 @@
 //!   ends: its record and what the VTK files need (final particles, force network, cracks).
 //!   A run still going writes a protocol checkpoint (`mesodem_protocols::checkpoint`) next
 //!   to its future entry every 10 min of wall time by default ([`CheckpointCadence`],
-//!   `PipelineConfig::checkpoints`) and, resumed, continues from it bitwise; the checkpoint is
+//!   [`ResumeFolder::with_cadence`]) and, resumed, continues from it bitwise; the checkpoint is
 //!   removed once the run's entry is written.
 //!
 //! ## Carrying a ledger without its specimens
@@ -44,8 +44,8 @@
 //! genesis record included; run entries, the runs' [`RunOutcome`]s, by
 //! [`RunOutcome::validate`]); a damaged one is [`ResumeError::Corrupt`], never a panic.
 //!
-//! [`RunOutcome`]: crate::dem_runs::RunOutcome
-//! [`RunOutcome::validate`]: crate::dem_runs::RunOutcome::validate
+//! [`RunOutcome`]: crate::RunOutcome
+//! [`RunOutcome::validate`]: crate::RunOutcome::validate
 //!
 //! ## Layout of `<out>/resume/`
 //!
@@ -212,6 +212,7 @@ pub(crate) fn create_dir(dir: &Path) -> Result<()> {
 #[derive(Debug, Clone)]
 pub struct ResumeFolder {
     root: PathBuf,
+    cadence: CheckpointCadence,
 }
 
 impl ResumeFolder {
@@ -255,17 +256,27 @@ impl ResumeFolder {
                 remove_temporaries(&root)?;
             }
         }
-        Ok(Self { root })
+        Ok(Self {
+            root,
+            cadence: CheckpointCadence::default(),
+        })
+    }
+
+    /// This folder with the runs of its mixtures checkpointed at `cadence` (default every
+    /// [`CHECKPOINT_SECONDS`] of wall time).
+    #[must_use]
+    pub fn with_cadence(self, cadence: CheckpointCadence) -> Self {
+        Self { cadence, ..self }
     }
 
     /// The ledger of mixture `index` (its folder created), its runs checkpointed at the
-    /// default [`CheckpointCadence`] ([`MixtureLedger::with_cadence`] to change it).
+    /// folder's [`CheckpointCadence`] ([`ResumeFolder::with_cadence`]).
     pub fn mixture(&self, index: usize, preset: &MixturePreset) -> Result<MixtureLedger> {
         let dir = self.root.join(format!("m{index}_{}", preset.slug()));
         create_dir(&dir.join("runs"))?;
         Ok(MixtureLedger {
             dir,
-            cadence: CheckpointCadence::default(),
+            cadence: self.cadence,
         })
     }
 

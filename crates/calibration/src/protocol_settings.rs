@@ -1,0 +1,121 @@
+//! The rig settings of the pipeline's DEM runs: each protocol's rig at a specimen scale, the
+//! frictions of supports, platens and unbonded elements, and the work–precision study's
+//! expected error of each run's numerical settings.
+
+use mesodem_packing::SpecimenScale;
+use mesodem_packing::presets::PASTE_MEDIAN;
+use mesodem_protocols::{
+    BiaxialConfig, BrazilianConfig, CompressionConfig, FlexureConfig, Protocol, TensionConfig,
+};
+use mesodem_study::{ErrorBands, ExpectedError, Setting};
+use serde::{Deserialize, Serialize};
+
+/// Protocol settings of the pipeline.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ProtocolSettings {
+    /// Flexure rig (lengths scaled to the beam).
+    pub flexure: FlexureConfig,
+    /// Compression rig.
+    pub compression: CompressionConfig,
+    /// Tension rig.
+    pub tension: TensionConfig,
+    /// Brazilian rig ([`Protocol::Brazilian`], not a calibration stage: a run description's
+    /// `[brazilian]` table; absent from older files, which read as the default).
+    #[serde(default)]
+    pub brazilian: BrazilianConfig,
+    /// Biaxial rig ([`Protocol::Biaxial`], not a calibration stage: a run description's
+    /// `[biaxial]` table, σ₃ its `confining_stress`; absent from older files, which read as
+    /// the default). Its walls are the compression platens' (friction `platen_friction`).
+    #[serde(default)]
+    pub biaxial: BiaxialConfig,
+    /// Coulomb friction of the flexure supports and punches, and of the Brazilian platens.
+    /// The paper does not give it; frictionless circular supports leave a random beam free to
+    /// drift sideways, so its seating never balances, and a disk between frictionless flat
+    /// platens turns and slides out (default 0.5).
+    pub support_friction: f64,
+    /// Coulomb friction of the compression platens (paper: frictionless, 0).
+    pub platen_friction: f64,
+    /// Residual friction μ of unbonded elements (paper Table 4: 0).
+    pub joint_friction: f64,
+    /// Paste volume median of the specimens over the paper's
+    /// (`mesodem_packing::presets::PASTE_MEDIAN`): the work–precision study's particle scale,
+    /// used only to look up the expected error of each run (default 1).
+    #[serde(default = "unit_scale")]
+    pub particle_scale: f64,
+}
+
+fn unit_scale() -> f64 {
+    1.0
+}
+
+/// Grip speed of the pipeline's tension runs over the paper's 10 mm/s: the fastest of the
+/// work–precision study (`docs/performance.md`, quick study of 2026-12-17) whose tensile peak
+/// moves by ≤ 1 % against the reference at half the paper's rate (×4: 0.63 %; ×8: 1.1 %).
+/// Compression and flexure keep the paper's rates: their rate effect is not resolved on quick
+/// specimens.
+pub const TENSION_VELOCITY_FACTOR: f64 = 4.0;
+
+impl ProtocolSettings {
+    /// The paper's rigs at `scale`, loading damping `damping` (Table 4: 0.1), seating damping
+    /// 0.7, each run single-threaded; the tension grips at [`TENSION_VELOCITY_FACTOR`] × the
+    /// paper's 10 mm/s (the work–precision study's loading-rate answer).
+    #[must_use]
+    pub fn paper(scale: SpecimenScale, damping: f64, joint_friction: f64) -> Self {
+        let mut flexure = FlexureConfig::default().scaled(scale.beam_factor());
+        flexure.seat_damping = Some(0.7);
+        flexure.run.damping = damping;
+        flexure.run.threads = 1;
+        let mut compression = CompressionConfig::default();
+        compression.run.damping = damping;
+        compression.run.threads = 1;
+        let mut tension = TensionConfig::default();
+        tension.grip_velocity *= TENSION_VELOCITY_FACTOR;
+        tension.run.damping = damping;
+        tension.run.threads = 1;
+        let mut brazilian = BrazilianConfig::default();
+        brazilian.run.damping = damping;
+        brazilian.run.threads = 1;
+        let mut biaxial = BiaxialConfig::default();
+        biaxial.run.damping = damping;
+        biaxial.run.threads = 1;
+        Self {
+            flexure,
+            compression,
+            tension,
+            brazilian,
+            biaxial,
+            support_friction: mesodem_protocols::SUPPORT_FRICTION,
+            platen_friction: 0.0,
+            joint_friction,
+            particle_scale: scale.paste_median() / PASTE_MEDIAN,
+        }
+    }
+
+    /// The work–precision setting of `protocol`'s runs with flat joints of `elements` elements:
+    /// time-step safety and loading damping of the rig, loading velocity over the paper's, and
+    /// [`Self::particle_scale`].
+    #[must_use]
+    pub fn study_setting(&self, protocol: Protocol, elements: usize) -> Setting {
+        let (run, velocity) = match protocol {
+            Protocol::Flexure => (&self.flexure.run, self.flexure.punch_velocity),
+            Protocol::Compression => (&self.compression.run, self.compression.platen_velocity),
+            Protocol::Tension => (&self.tension.run, self.tension.grip_velocity),
+            Protocol::Brazilian => (&self.brazilian.run, self.brazilian.platen_velocity),
+            Protocol::Biaxial => (&self.biaxial.run, self.biaxial.platen_velocity),
+        };
+        Setting {
+            time_step_safety: run.time_step_safety,
+            velocity_factor: velocity / protocol.paper_velocity(),
+            damping: run.damping,
+            elements,
+            particle_scale: self.particle_scale,
+        }
+    }
+
+    /// The expected error of `protocol`'s runs from the work–precision study
+    /// ([`ErrorBands::study`]); `None` where the study has no bands for the protocol.
+    #[must_use]
+    pub fn expected_error(&self, protocol: Protocol, elements: usize) -> Option<ExpectedError> {
+        ErrorBands::study().expected(protocol, &self.study_setting(protocol, elements))
+    }
+}

@@ -1,0 +1,118 @@
+//! What every stage's runs share ([`RunContext`]): the rig settings, where progress goes, the
+//! store that keeps finished runs (a resumable pipeline), the watcher of the runs' loading
+//! stages (the VTK frames) and the stages' trajectory stores; and the one call that makes a
+//! run in it ([`RunContext::run`]).
+
+use mesodem_packing::GeneratedSpecimen;
+use mesodem_protocols::Protocol;
+
+use crate::dem_runs::{run_protocol, run_protocol_reusing, run_protocol_watched};
+use crate::error::Result;
+use crate::progress::Progress;
+use crate::protocol_settings::ProtocolSettings;
+use crate::run_key::RunKey;
+use crate::run_record::{RunOutcome, RunRecord};
+use crate::run_store::RunStore;
+use crate::run_watch::RunWatcher;
+use crate::stage_reuse::StageStores;
+use crate::strengths::Strengths;
+
+/// What every stage's runs share (module doc).
+#[derive(Clone, Copy)]
+pub struct RunContext<'a> {
+    /// Rig settings.
+    pub settings: &'a ProtocolSettings,
+    /// Progress receiver.
+    pub progress: &'a dyn Progress,
+    /// Where finished runs are kept and looked up ([`RunStore`], the resume ledger of
+    /// `mesodem-runner`); `None`: every run is made afresh.
+    pub store: Option<&'a dyn RunStore>,
+    /// Watches the loading stage of every run made here ([`RunWatcher`]: the in-memory VTK
+    /// frames of `mesodem-outputs`, so the accepted runs' series need no replay); `None`:
+    /// runs are not watched.
+    pub watcher: Option<&'a dyn RunWatcher>,
+    /// The stages' trajectory stores ([`crate::stage_reuse`]); `None`: every run from
+    /// scratch. Watched runs are not served (their watch sees every step).
+    pub reuse: Option<&'a StageStores>,
+}
+
+impl<'a> RunContext<'a> {
+    /// A context without a store, a watcher or trajectory reuse.
+    #[must_use]
+    pub fn new(settings: &'a ProtocolSettings, progress: &'a dyn Progress) -> Self {
+        Self {
+            settings,
+            progress,
+            store: None,
+            watcher: None,
+            reuse: None,
+        }
+    }
+
+    /// This context for the `k`-th of runs made in parallel: only the first is served by the
+    /// trajectory stores (and records into them), so which run a store serves, and the
+    /// steps it saves, do not depend on the threads' timing.
+    #[must_use]
+    pub fn served_if_first(&self, k: usize) -> Self {
+        Self {
+            reuse: if k == 0 { self.reuse } else { None },
+            ..*self
+        }
+    }
+
+    /// The key of the run of `protocol` at `s` in this context.
+    #[must_use]
+    pub fn key(&self, protocol: Protocol, s: &Strengths) -> RunKey {
+        RunKey::new(protocol, s, self.settings.biaxial.confining_stress)
+    }
+
+    /// Runs `protocol` on `specimen` at `s` ([`crate::dem_runs::run_protocol`]), watched by
+    /// the watcher, or takes it from the store ([`RunStore::run`]: the same outcome, bit for
+    /// bit).
+    pub fn run(
+        &self,
+        protocol: Protocol,
+        specimen: &GeneratedSpecimen,
+        s: &Strengths,
+    ) -> Result<RunOutcome> {
+        let key = self.key(protocol, s);
+        let make = |settings: &ProtocolSettings, watched: bool| match (
+            self.reuse,
+            self.watcher.filter(|_| watched),
+        ) {
+            (_, Some(w)) => {
+                let mut watch = w.watch(&key);
+                run_protocol_watched(protocol, specimen, s, settings, Some(watch.as_mut()))
+            }
+            (Some(stores), None) => run_protocol_reusing(protocol, specimen, s, settings, stores),
+            (None, None) => run_protocol(protocol, specimen, s, settings),
+        };
+        match self.store {
+            // a run continued from its checkpoint has no frames before it: it is not
+            // watched, and its series is a replay
+            Some(store) => store.run(&key, self.settings, &mut |settings, continued| {
+                make(settings, !continued)
+            }),
+            None => make(self.settings, true),
+        }
+    }
+
+    /// Tells the watcher that the run of `record` in this context is held no more (module
+    /// doc of [`crate::run_watch`]); nothing without a watcher.
+    pub fn forget(&self, record: &RunRecord) {
+        if let Some(w) = self.watcher {
+            w.forget(&self.key(record.protocol, &record.strengths));
+        }
+    }
+
+    /// Forgets every run of `runs` but the one `kept` is the record of (the stage's answer;
+    /// [`Self::forget`]).
+    pub fn keep_only<'r>(&self, runs: impl IntoIterator<Item = &'r RunRecord>, kept: &RunRecord) {
+        let kept = self.key(kept.protocol, &kept.strengths);
+        for r in runs {
+            if self.key(r.protocol, &r.strengths) != kept {
+                self.forget(r);
+            }
+        }
+    }
+}

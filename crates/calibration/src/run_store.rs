@@ -1,0 +1,64 @@
+//! Where a pipeline's finished pieces are kept: a [`RunStore`] handed to a pipeline (the
+//! resume ledger of `mesodem-runner`, which keeps them in the output folder) gives back what
+//! it holds and keeps what is made, so a pipeline cut off continues where it stopped and ends
+//! with the result of an uninterrupted one. Every piece is a deterministic function of its
+//! inputs, so a store keeps results, not a program counter: stage (a), each specimen after
+//! genesis and after the deformability stage, and every DEM run under its [`RunKey`].
+//!
+//! The store's own failures (a damaged entry, a changed input, a file that cannot be written)
+//! reach the pipeline's caller as [`CalibrationError::Store`], which carries the store's own
+//! error type.
+//!
+//! [`CalibrationError::Store`]: crate::CalibrationError::Store
+
+use crate::deformability_stage::DeformabilityCalibration;
+use crate::error::Result;
+use crate::indentation_stage::IndentationStage;
+use crate::protocol_settings::ProtocolSettings;
+use crate::run_key::RunKey;
+use crate::run_record::RunOutcome;
+use crate::specimens::TestSpecimen;
+
+/// Keeps the finished pieces of one mixture's pipeline (module doc). Called from the threads
+/// of runs made in parallel.
+pub trait RunStore: Sync {
+    /// Stage (a): the stored result, or `compute`d and stored.
+    fn indentation(
+        &self,
+        compute: &mut dyn FnMut() -> Result<IndentationStage>,
+    ) -> Result<IndentationStage>;
+
+    /// The specimen `name` (`"beam"`, `"prism"`) after its genesis: the stored one, or `make`d
+    /// and stored.
+    fn specimen(
+        &self,
+        name: &str,
+        make: &mut dyn FnMut() -> Result<TestSpecimen>,
+    ) -> Result<TestSpecimen>;
+
+    /// Both specimens and the deformability stage's result: the stored ones, or `calibrate`d
+    /// (which changes `beam` and `prism` in place) and stored.
+    fn deformed(
+        &self,
+        beam: &mut TestSpecimen,
+        prism: &mut TestSpecimen,
+        calibrate: &mut dyn FnMut(
+            &mut TestSpecimen,
+            &mut TestSpecimen,
+        ) -> Result<DeformabilityCalibration>,
+    ) -> Result<DeformabilityCalibration>;
+
+    /// The run `key`: the stored outcome when it finished; otherwise made by `make` with
+    /// `settings` (which the store may give checkpoints; `make`'s second argument says whether
+    /// a checkpoint exists to continue from) and stored.
+    fn run(
+        &self,
+        key: &RunKey,
+        settings: &ProtocolSettings,
+        make: &mut dyn FnMut(&ProtocolSettings, bool) -> Result<RunOutcome>,
+    ) -> Result<RunOutcome>;
+
+    /// The store of a sub-pipeline of this mixture (the coarse pipeline of a multi-fidelity
+    /// run), named `name`.
+    fn sub(&self, name: &str) -> Result<Box<dyn RunStore>>;
+}
