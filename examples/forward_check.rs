@@ -16,12 +16,12 @@
 use std::path::PathBuf;
 
 use clap::{Parser, ValueEnum};
-use mesodem_calibration::SpecimenScale;
-use mesodem_calibration::deformability_stage::DeformabilityParams;
-use mesodem_calibration::forward_check::{Checkpoints, forward_run, forward_table};
-use mesodem_calibration::{CalibrationError, MixturePreset};
+use mesodem_calibration::{
+    Checkpoints, DeformabilityParams, MixturePreset, SpecimenScale, forward_run, forward_table,
+};
 use mesodem_packing::InstallationGap;
 use mesodem_protocols::Protocol;
+use mesodem_runner::RunnerError;
 use rayon::prelude::*;
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -79,7 +79,7 @@ struct Args {
     residual_friction: Option<f64>,
 }
 
-fn run() -> Result<(), CalibrationError> {
+fn run() -> Result<(), RunnerError> {
     let a = Args::parse();
     let scale = match a.scale {
         Scale::Quick => SpecimenScale::Quick,
@@ -112,6 +112,9 @@ fn run() -> Result<(), CalibrationError> {
         })
         .collect();
     let deform = (!a.no_deformability).then(DeformabilityParams::default);
+    if let Some(dir) = &a.checkpoint_dir {
+        std::fs::create_dir_all(dir).map_err(|e| RunnerError::output(dir, e))?;
+    }
     let jobs: Vec<(&MixturePreset, u64)> = presets
         .iter()
         .flat_map(|p| a.seeds.iter().map(move |&s| (p, s)))
@@ -141,12 +144,8 @@ fn run() -> Result<(), CalibrationError> {
             .collect();
         println!("{}", forward_table(p, &mine));
     }
-    let json = serde_json::to_string_pretty(&rows).map_err(|e| CalibrationError::Output {
-        path: a.out.display().to_string(),
-        message: e.to_string(),
-    })?;
-    mesodem_core::write_atomic(&a.out, json.as_bytes())
-        .map_err(|e| CalibrationError::output(&a.out, e))
+    let json = serde_json::to_string_pretty(&rows).map_err(|e| RunnerError::output(&a.out, e))?;
+    mesodem_core::write_atomic(&a.out, json.as_bytes()).map_err(|e| RunnerError::output(&a.out, e))
 }
 
 fn main() {

@@ -10,10 +10,11 @@
 
 use clap::{Parser, ValueEnum};
 use mesodem_calibration::ProtocolSettings;
-use mesodem_calibration::deformability_stage::{DeformabilityParams, calibrate_mixture_specimens};
-use mesodem_calibration::specimens::{Strengths, material, mixture_specimens};
 use mesodem_calibration::{CalibrationError, MixturePreset, SpecimenScale};
+use mesodem_calibration::{DeformabilityParams, calibrate_mixture_specimens};
+use mesodem_calibration::{Strengths, material, mixture_specimens};
 use mesodem_protocols::{TensionConfig, run_tension};
+use mesodem_runner::RunnerError;
 use rayon::prelude::*;
 
 /// Direct tension into the softening branch: G_F at several scales and seeds.
@@ -137,7 +138,7 @@ fn one(
     })
 }
 
-fn run() -> Result<(), CalibrationError> {
+fn run() -> Result<(), RunnerError> {
     let a = Args::parse();
     let presets: Vec<MixturePreset> = MixturePreset::paper_mixtures()
         .into_iter()
@@ -178,10 +179,8 @@ fn run() -> Result<(), CalibrationError> {
         );
     }
     let values: Vec<serde_json::Value> = rows.iter().map(Row::json).collect();
-    let json =
-        serde_json::to_string_pretty(&values).map_err(|e| CalibrationError::output(&a.out, e))?;
-    mesodem_core::write_atomic(&a.out, json.as_bytes())
-        .map_err(|e| CalibrationError::output(&a.out, e))
+    let json = serde_json::to_string_pretty(&values).map_err(|e| RunnerError::output(&a.out, e))?;
+    mesodem_core::write_atomic(&a.out, json.as_bytes()).map_err(|e| RunnerError::output(&a.out, e))
 }
 
 fn main() {

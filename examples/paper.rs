@@ -20,20 +20,17 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use clap::{Parser, ValueEnum};
-use mesodem_calibration::SpecimenScale;
-use mesodem_calibration::distribution::world;
-use mesodem_calibration::ensemble::run_ensemble;
-use mesodem_calibration::flexural_reading::FlexuralReading;
-use mesodem_calibration::frame_store::FrameStore;
-use mesodem_calibration::indentation_stage::{FamilySource, IndentationSource};
-use mesodem_calibration::outputs::{write_ensemble_outputs, write_series};
-use mesodem_calibration::pipeline::PipelineConfig;
-use mesodem_calibration::preflight;
-use mesodem_calibration::progress::for_stdout;
-use mesodem_calibration::report::{RunMeta, family_comparison_markdown};
-use mesodem_calibration::resumable::run_mixtures_in;
-use mesodem_calibration::resume::{ResumeFolder, ResumeMode};
-use mesodem_calibration::{CalibrationError, MixturePreset};
+use mesodem_calibration::{
+    FamilySource, FlexuralReading, HardnessCoefficients, IndentationSource, MixturePreset,
+    PAPER_GRID, PipelineConfig, PorousScheme, SpecimenScale,
+};
+use mesodem_outputs::{
+    FrameStore, OutputError, RunMeta, write_ensemble_outputs, write_family_comparison, write_series,
+};
+use mesodem_runner::{
+    ResumeFolder, ResumeMode, RunnerError, for_stdout, preflight, read_mixture, run_ensemble,
+    run_mixtures_in, thread_count, world,
+};
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
 enum Family {
@@ -154,7 +151,7 @@ struct Args {
 #[derive(Debug, thiserror::Error)]
 enum Error {
     #[error(transparent)]
-    Calibration(#[from] CalibrationError),
+    Runner(#[from] RunnerError),
     #[error("cannot start the thread pool: {0}")]
     Threads(String),
     #[error(
@@ -164,10 +161,16 @@ enum Error {
     NotResumable { seeds: usize, ranks: usize },
 }
 
+impl From<OutputError> for Error {
+    fn from(e: OutputError) -> Self {
+        Self::Runner(e.into())
+    }
+}
+
 fn run() -> Result<(), Error> {
     let args = Args::parse();
     let start = Instant::now();
-    let threads = preflight::thread_count(args.threads)?;
+    let threads = thread_count(args.threads)?;
     let world = world()?;
     let (rank, ranks) = (world.rank(), world.ranks());
     rayon::ThreadPoolBuilder::new()
@@ -189,14 +192,11 @@ fn run() -> Result<(), Error> {
     };
     config.indentation = args.indentation.clone().map(IndentationSource::Folder);
     if args.paper_grid {
-        config.flexure.grid_tensile_strengths =
-            mesodem_calibration::flexure_stage::PAPER_GRID.to_vec();
+        config.flexure.grid_tensile_strengths = PAPER_GRID.to_vec();
     }
     if let Hardness::LimitAnalysis = args.hardness {
         config.indentation_params.coefficients =
-            mesodem_indentation::hardness_scaling::HardnessCoefficients::limit_analysis(
-                mesodem_indentation::elastic_scaling::PorousScheme::SelfConsistent,
-            );
+            HardnessCoefficients::limit_analysis(PorousScheme::SelfConsistent);
     }
     config.flexural_reading = match args.flexural_reading {
         Reading::OnePunch => FlexuralReading::OnePunch,
@@ -207,7 +207,7 @@ fn run() -> Result<(), Error> {
     } else {
         args.mixtures
             .iter()
-            .map(|p| MixturePreset::from_file(p))
+            .map(|p| read_mixture(p))
             .collect::<Result<Vec<_>, _>>()?
     };
     let (out, mode) = match &args.resume {
@@ -233,7 +233,7 @@ fn run() -> Result<(), Error> {
     if rank == 0 {
         for (family, dir) in &families {
             config.family = *family;
-            preflight::preflight(&presets, &config, dir)?;
+            preflight(&presets, &config, dir)?;
         }
         println!(
             "mesodem paper pipeline: {} mixture(s) × {} seed(s), {scale:?} specimens, seed {}, {threads} thread(s) × {ranks} rank(s)",
@@ -293,12 +293,9 @@ fn run() -> Result<(), Error> {
         return Ok(());
     }
     if let [inversion, paper] = all.as_slice() {
-        let path = out.join("families.md");
         let inv: Vec<_> = inversion.iter().map(|r| r.summary.clone()).collect();
         let pap: Vec<_> = paper.iter().map(|r| r.summary.clone()).collect();
-        mesodem_core::write_atomic(&path, family_comparison_markdown(&inv, &pap).as_bytes())
-            .map_err(|e| CalibrationError::output(&path, e))?;
-        files.push(path);
+        files.push(write_family_comparison(&out, &inv, &pap)?);
     }
     for r in all.iter().flatten() {
         let s = &r.summary;

@@ -3,20 +3,17 @@
 //! (VTK).
 //!
 //! Usage: `cargo run --release --example protocol_from_toml -- [RUN.toml] [OUTPUT_DIR]`
-//! (default run: `crates/calibration/scenes/compression_quick.toml`; format: docs/guide.md;
+//! (default run: `crates/runner/scenes/compression_quick.toml`; format: docs/guide.md;
 //! `--help` for the options).
 
 use std::path::PathBuf;
 
 use clap::Parser;
-use mesodem_calibration::CalibrationError;
-use mesodem_calibration::outputs::curves_csv;
-use mesodem_calibration::run_spec::RunSpec;
-use mesodem_calibration::vtk::{crack_damage, cracks_vtk, network_vtk, particles_vtk_with};
+use mesodem_outputs::{crack_damage, cracks_vtk, curves_csv, network_vtk, particles_vtk_with};
+use mesodem_runner::{RunSpec, RunnerError};
 
-fn write(path: PathBuf, text: &str) -> Result<(), CalibrationError> {
-    mesodem_core::write_atomic(&path, text.as_bytes())
-        .map_err(|e| CalibrationError::output(&path, e))
+fn write(path: PathBuf, text: &str) -> Result<(), RunnerError> {
+    mesodem_core::write_atomic(&path, text.as_bytes()).map_err(|e| RunnerError::output(&path, e))
 }
 
 /// Run one protocol described by a TOML run file; write its curve, record and VTK files.
@@ -24,19 +21,16 @@ fn write(path: PathBuf, text: &str) -> Result<(), CalibrationError> {
 #[command(version)]
 struct Args {
     /// The run file (format: docs/guide.md).
-    #[arg(default_value = "crates/calibration/scenes/compression_quick.toml")]
+    #[arg(default_value = "crates/runner/scenes/compression_quick.toml")]
     run_file: PathBuf,
     /// Output folder.
     #[arg(default_value = "protocol-output")]
     out: PathBuf,
 }
 
-fn run() -> Result<(), CalibrationError> {
+fn run() -> Result<(), RunnerError> {
     let Args { run_file, out } = Args::parse();
-    std::fs::create_dir_all(&out).map_err(|e| CalibrationError::Output {
-        path: out.display().to_string(),
-        message: e.to_string(),
-    })?;
+    std::fs::create_dir_all(&out).map_err(|e| RunnerError::output(&out, e))?;
     let spec = RunSpec::from_file(&run_file)?;
     println!(
         "{}: {:?} on {} ({:?} scale, seed {})",
@@ -63,10 +57,8 @@ fn run() -> Result<(), CalibrationError> {
         out.join(format!("{stem}_curve.csv")),
         &curves_csv(std::slice::from_ref(rec)),
     )?;
-    let json = serde_json::to_string_pretty(rec).map_err(|e| CalibrationError::Output {
-        path: stem.into(),
-        message: e.to_string(),
-    })?;
+    let json = serde_json::to_string_pretty(rec)
+        .map_err(|e| RunnerError::output(std::path::Path::new(stem), e))?;
     write(out.join(format!("{stem}_record.json")), &json)?;
     let p = &r.outcome.particles_final;
     let damage = crack_damage(p.len(), &r.outcome.cracks);

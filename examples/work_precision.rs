@@ -16,9 +16,7 @@ use std::path::PathBuf;
 use std::sync::{Mutex, PoisonError};
 
 use clap::Parser;
-use mesodem_calibration::CalibrationError;
-use mesodem_calibration::distribution::world;
-use mesodem_calibration::sweep_over_ranks::run_sweep_jobs;
+use mesodem_runner::{RunnerError, run_sweep_jobs, world};
 use mesodem_study::*;
 
 /// Work–precision study of flexure, compression and tension (M20L30).
@@ -47,7 +45,7 @@ enum Error {
     #[error(transparent)]
     Protocol(#[from] mesodem_protocols::ProtocolError),
     #[error(transparent)]
-    Calibration(#[from] CalibrationError),
+    Runner(#[from] RunnerError),
     #[error("{0}")]
     Other(String),
 }

@@ -30,5 +30,11 @@ pub use mesodem_study as study;
 #[cfg(feature = "calibration")]
 pub use mesodem_calibration as calibration;
 
+#[cfg(feature = "outputs")]
+pub use mesodem_outputs as outputs;
+
+#[cfg(feature = "runner")]
+pub use mesodem_runner as runner;
+
 #[cfg(feature = "yield-design")]
 pub use mesodem_yield_design as yield_design;

@@ -388,12 +388,14 @@ fn fast<T: std::fmt::Debug, E>(what: &str, f: impl FnOnce() -> Result<T, E>) -> 
 
 #[test]
 fn pipeline_inputs_before_any_dem_run() {
-    use mesodem_calibration::indentation_stage::IndentationSource;
-    use mesodem_calibration::pipeline::PipelineConfig;
-    use mesodem_calibration::preflight::{
-        check_indentation_folder, check_output_folder, preflight, thread_count,
+    use mesodem_calibration::{
+        CalibrationError, IndentationSource, MixturePreset, PipelineConfig, SpecimenScale,
     };
-    use mesodem_calibration::{CalibrationError, MixturePreset, SpecimenScale};
+    use mesodem_outputs::OutputError;
+    use mesodem_runner::{
+        RunnerError, check_indentation_folder, check_output_folder, preflight, read_mixture,
+        thread_count,
+    };
     let presets = [MixturePreset::m20l30()];
     let config = PipelineConfig::paper(SpecimenScale::Quick, 1);
     // 46: an output path that is a file
@@ -401,7 +403,7 @@ fn pipeline_inputs_before_any_dem_run() {
     std::fs::write(&file, b"x").unwrap();
     let e = fast("output is a file", || preflight(&presets, &config, &file));
     assert!(
-        matches!(&e, CalibrationError::Output { message, .. } if message.contains("is a file")),
+        matches!(&e, RunnerError::Output(OutputError::Write { message, .. }) if message.contains("is a file")),
         "{e}"
     );
     // 47: an output folder that cannot be created (its parent is a file)
@@ -409,13 +411,13 @@ fn pipeline_inputs_before_any_dem_run() {
         check_output_folder(&file.join("sub"))
     });
     assert!(
-        matches!(&e, CalibrationError::Output { message, .. } if message.contains("cannot create")),
+        matches!(&e, RunnerError::Output(OutputError::Write { message, .. }) if message.contains("cannot create")),
         "{e}"
     );
     // 48: --threads 0
     assert!(matches!(
         thread_count(Some(0)),
-        Err(CalibrationError::Threads { value: 0 })
+        Err(RunnerError::Threads { value: 0 })
     ));
     assert_eq!(thread_count(Some(3)).unwrap(), 3);
     // 49: an indentation folder with an unreadable curve: file, line and column named
@@ -443,22 +445,24 @@ fn pipeline_inputs_before_any_dem_run() {
     // 50: a mixture TOML with a misspelt key names the line and column
     let toml = temp("mixture.toml");
     std::fs::write(&toml, "name = \"x\"\nnot_a_field = 1\n").unwrap();
-    let e = fast("mixture TOML", || MixturePreset::from_file(&toml));
+    let e = fast("mixture TOML", || read_mixture(&toml));
     assert!(e.to_string().contains("line"), "{e}");
     // 51: an unusable flexure setting is refused before genesis
     let mut bad = config.clone();
     bad.flexure.bracket = [5e6, 1e6];
     let e = fast("flexure bracket", || preflight(&presets, &bad, &out));
-    assert!(matches!(e, CalibrationError::Invalid(_)), "{e}");
+    assert!(
+        matches!(e, RunnerError::Calibration(CalibrationError::Invalid(_))),
+        "{e}"
+    );
 }
 
 #[test]
 fn resume_folders() {
-    use mesodem_calibration::pipeline::PipelineConfig;
-    use mesodem_calibration::resume::{
-        MANIFEST, RESUME_DIR, RESUME_FORMAT, ResumeError, ResumeFolder, ResumeMode,
+    use mesodem_calibration::{MixturePreset, PipelineConfig, SpecimenScale};
+    use mesodem_runner::{
+        MANIFEST, RESUME_DIR, RESUME_FORMAT, ResumeError, ResumeFolder, ResumeMode, RunnerError,
     };
-    use mesodem_calibration::{CalibrationError, MixturePreset, SpecimenScale};
     let presets = [MixturePreset::m20l30()];
     let config = PipelineConfig::paper(SpecimenScale::Quick, 1);
     let dir = temp("resume");
@@ -468,7 +472,7 @@ fn resume_folders() {
         ResumeFolder::open(&dir, &presets, &config, ResumeMode::Continue)
     });
     assert!(
-        matches!(e, CalibrationError::Resume(ResumeError::NoLedger { .. })),
+        matches!(e, RunnerError::Resume(ResumeError::NoLedger { .. })),
         "{e}"
     );
     ResumeFolder::open(&dir, &presets, &config, ResumeMode::Fresh).unwrap();
@@ -492,7 +496,7 @@ fn resume_folders() {
             ResumeFolder::open(&dir, p.as_slice(), c, ResumeMode::Continue)
         });
         match &e {
-            CalibrationError::Resume(ResumeError::Changed { what: w, .. }) => {
+            RunnerError::Resume(ResumeError::Changed { what: w, .. }) => {
                 assert_eq!(w, what, "{e}");
             }
             other => panic!("{what}: {other}"),
@@ -510,7 +514,7 @@ fn resume_folders() {
     assert!(
         matches!(
             e,
-            CalibrationError::Resume(ResumeError::Format { found: 99, .. })
+            RunnerError::Resume(ResumeError::Format { found: 99, .. })
         ),
         "{e}"
     );
@@ -527,9 +531,9 @@ fn resume_folders() {
 /// error is typed, the old file stays and no temporary is left.
 #[test]
 fn full_disk() {
-    use mesodem_calibration::pipeline::PipelineConfig;
-    use mesodem_calibration::preflight::preflight;
-    use mesodem_calibration::{CalibrationError, MixturePreset, SpecimenScale};
+    use mesodem_calibration::{MixturePreset, PipelineConfig, SpecimenScale};
+    use mesodem_outputs::OutputError;
+    use mesodem_runner::{RunnerError, preflight};
     // 56: injected
     let f = temp("full_disk_injected.txt");
     std::fs::write(&f, b"old").unwrap();
@@ -563,7 +567,7 @@ fn full_disk() {
     let e = fast("full disk", || preflight(&presets, &config, &out));
     let umount = std::process::Command::new("umount").arg(&mnt).status();
     assert!(
-        matches!(&e, CalibrationError::Output { message, .. } if message.contains("not writable") || message.contains("cannot create")),
+        matches!(&e, RunnerError::Output(OutputError::Write { message, .. }) if message.contains("not writable") || message.contains("cannot create")),
         "{e}"
     );
     assert!(umount.is_ok_and(|s| s.success()));

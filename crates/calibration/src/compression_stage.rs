@@ -31,13 +31,13 @@ use mesodem_packing::GeneratedSpecimen;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{CalibrationError, Result};
-use crate::indentation_stage::CohesionFriction;
 use crate::multi_fidelity::{CoarseSolution, find_root_from_coarse, reaches_target};
 use crate::root_finding::{
     Evaluation, Response, RootFinderParams, RootResult, RootStop, find_root,
 };
 use crate::run_context::RunContext;
 use crate::run_record::{RunOutcome, RunRecord};
+use crate::strengths::CohesionFriction;
 use mesodem_protocols::Protocol;
 
 /// Settings of stage (c).
@@ -230,7 +230,7 @@ pub fn family_parameter(family: &[CohesionFriction], c: f64) -> f64 {
     1.0
 }
 
-/// The coarse stage (c) as a prior on the family parameter s ([`crate::multi_fidelity`]):
+/// The coarse stage (c) as a prior on the family parameter s ([`find_root_from_coarse`](crate::find_root_from_coarse)):
 /// the coarse root finder's parameter and evaluations when it ran (s exactly as the coarse
 /// stage evaluated it), else the coarse choice and the coarse runs, s from each cohesion by
 /// [`family_parameter`].

@@ -97,7 +97,7 @@ pub fn run_protocol(
     run_protocol_watched(protocol, specimen, s, settings, None)
 }
 
-/// [`run_protocol`] with `watch` on the loading stage ([`crate::run_watch`]; the result is
+/// [`run_protocol`] with `watch` on the loading stage ([`RunWatcher`](crate::RunWatcher); the result is
 /// the same: a watch only reads the scene).
 ///
 /// When the specimen's joints and the law all have N_r ≤ 2 (the paper's scenes), the run goes
@@ -115,7 +115,7 @@ pub fn run_protocol_watched(
     run_protocol_in(protocol, specimen, s, settings, watch, None)
 }
 
-/// [`run_protocol`] served by the store of `protocol` in `stores` ([`crate::stage_reuse`]):
+/// [`run_protocol`] served by the store of `protocol` in `stores` ([`StageStores`](crate::StageStores)):
 /// the same outcome, bit for bit, with the loading steps it reused counted there. Flexure,
 /// compression and tension runs are served; Brazilian runs are made from scratch and counted.
 pub fn run_protocol_reusing(

@@ -1,10 +1,13 @@
-//! Errors of the calibration crate.
+//! Errors of the calibration crate: the science's own (invalid values, numerics, a stage
+//! without its input, a DEM run without its stop rule) and those of the crates it runs on
+//! (indentation, packing, protocols, contact). Reading and writing files, MPI and the command
+//! line are `mesodem-runner`'s (`RunnerError`), writing the outputs `mesodem-outputs`'s.
 
 use mesodem_indentation::IndentationError;
 use mesodem_packing::PackingError;
 use mesodem_protocols::ProtocolError;
 
-/// What can go wrong in the calibration pipeline.
+/// What can go wrong in the calibration pipeline (module doc).
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum CalibrationError {
@@ -59,13 +62,6 @@ pub enum CalibrationError {
     NotConverged {
         /// Iterations run.
         iterations: u64,
-    },
-    /// The root finder failed (its message). Kept for callers that match on it; the crate's
-    /// own Brent iteration does not return it.
-    #[error("root finder failed: {message}")]
-    Solver {
-        /// The message.
-        message: String,
     },
     /// The indentation data gave no usable (c, φ) pair.
     #[error("the indentation inversion gave no admissible (c, phi) pair: {reason}")]
@@ -128,76 +124,7 @@ pub enum CalibrationError {
     /// The contact law refused its parameters.
     #[error(transparent)]
     Contact(#[from] mesodem_contact::ContactError),
-    /// An output could not be written.
-    #[error("cannot write {path}: {message}")]
-    Output {
-        /// The file.
-        path: String,
-        /// The reason.
-        message: String,
-    },
-    /// A resume folder cannot be used (nothing to resume, another format, changed inputs, a
-    /// damaged entry).
-    #[error(transparent)]
-    Resume(#[from] crate::resume::ResumeError),
-    /// The thread count is not admissible.
-    #[error("--threads {value}: at least 1 worker thread is needed")]
-    Threads {
-        /// The count given.
-        value: usize,
-    },
-    /// One run of a set spread over ranks failed (`distribution`); the others finished.
-    #[error("run `{run}` failed on rank {rank}: {message}")]
-    RunFailed {
-        /// The run (mixture and genesis seed).
-        run: String,
-        /// The rank that ran it.
-        rank: usize,
-        /// Its error.
-        message: String,
-    },
-    /// Ranks could not exchange their results (an undecodable or inconsistent message).
-    #[error("rank {rank}: {message}")]
-    Distribution {
-        /// The rank concerned.
-        rank: usize,
-        /// What went wrong.
-        message: String,
-    },
-    /// An input file could not be read or parsed.
-    #[error("cannot read {path}: {message}")]
-    Input {
-        /// The file.
-        path: String,
-        /// The reason.
-        message: String,
-    },
 }
 
 /// Result alias of the crate.
 pub type Result<T, E = CalibrationError> = std::result::Result<T, E>;
-
-impl CalibrationError {
-    /// [`Self::Input`]: `path` (a file, or where a text came from) could not be read or
-    /// parsed, for `message`.
-    pub fn input(path: impl std::fmt::Display, message: impl std::fmt::Display) -> Self {
-        Self::Input {
-            path: path.to_string(),
-            message: message.to_string(),
-        }
-    }
-
-    /// [`Self::Output`]: `path` could not be written, for `message`.
-    pub fn output(path: &std::path::Path, message: impl std::fmt::Display) -> Self {
-        Self::Output {
-            path: path.display().to_string(),
-            message: message.to_string(),
-        }
-    }
-}
-
-/// The text of the input file `path`; one that cannot be read is [`CalibrationError::Input`]
-/// naming it.
-pub(crate) fn read_input(path: &std::path::Path) -> Result<String> {
-    std::fs::read_to_string(path).map_err(|e| CalibrationError::input(path.display(), e))
-}

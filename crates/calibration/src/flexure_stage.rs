@@ -21,13 +21,13 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::error::Result;
-use crate::indentation_stage::CohesionFriction;
 use crate::multi_fidelity::{CoarseSolution, find_root_from_coarse};
 use crate::progress::Progress;
 use crate::root_finding::{Response, RootFinderParams, RootResult, find_root};
 use crate::run_context::RunContext;
 use crate::run_record::{RunOutcome, RunRecord};
-use crate::specimens::Strengths;
+use crate::strengths::CohesionFriction;
+use crate::strengths::Strengths;
 use mesodem_protocols::Protocol;
 
 /// The paper's σ_t grid (Pa; §4.3.2): 5, 10, 15, 20 MPa at each (c, φ) pair.
@@ -118,7 +118,7 @@ pub fn grid_strengths(pairs: &[CohesionFriction], tensile_strengths: &[f64]) -> 
 
 /// Runs the grid ([`grid_strengths`]) in parallel, results pair-major in input order. Each
 /// run is [`grid_run`], so the records are those of the grid spread over ranks
-/// ([`crate::ensemble::run_ensemble`]).
+/// (`mesodem-runner`'s `run_ensemble`).
 pub fn flexure_grid(
     beam: &GeneratedSpecimen,
     pairs: &[CohesionFriction],
@@ -157,7 +157,7 @@ pub fn grid_run(
 }
 
 /// One progress line of a flexure run, its peak read with the total punch load
-/// (σ = PL/(bd²), the rig's own reading; [`crate::flexural_reading`]).
+/// (σ = PL/(bd²), the rig's own reading; [`FlexuralReading`](crate::FlexuralReading)).
 #[must_use]
 pub fn describe(r: &RunRecord) -> String {
     format!(

@@ -12,7 +12,8 @@ use crate::error::{CalibrationError, Result};
 use crate::flexural_reading::FlexuralReading;
 use crate::mixture_preset::MixturePreset;
 use crate::protocol_settings::ProtocolSettings;
-use crate::specimens::{Strengths, mixture_specimens};
+use crate::specimens::mixture_specimens;
+use crate::strengths::Strengths;
 use mesodem_packing::SpecimenScale;
 use mesodem_protocols::Protocol;
 
@@ -55,7 +56,7 @@ pub struct ForwardRow {
 /// (the specimens are regenerated bitwise from their seeds, so the fingerprint matches).
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Checkpoints {
-    /// Folder of the checkpoint files (created when missing).
+    /// Folder of the checkpoint files (the caller creates it).
     pub dir: std::path::PathBuf,
     /// Steps between two checkpoints (≥ 1).
     pub every_steps: u64,
@@ -92,7 +93,6 @@ pub fn forward_run(
     };
     let mut settings = ProtocolSettings::paper(scale, preset.dem.damping, preset.dem.friction);
     if let Some(ck) = checkpoints {
-        std::fs::create_dir_all(&ck.dir).map_err(|e| CalibrationError::output(&ck.dir, e))?;
         let file = |test: &str| CheckpointConfig {
             path: ck
                 .dir

@@ -35,7 +35,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{CalibrationError, Result};
 use crate::mixture_preset::IndentationStatistics;
-pub use crate::strengths::CohesionFriction;
+use crate::strengths::CohesionFriction;
 
 /// Where the indentation data come from.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

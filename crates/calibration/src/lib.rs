@@ -2,62 +2,97 @@
 // `!(x > 0.0)` is the NaN-rejecting form of a positivity check, used on purpose throughout.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-pub mod bonded_skeleton;
-pub mod compression_stage;
-pub mod deformability_stage;
-pub mod dem_runs;
-pub mod distribution;
-pub mod elastic_probe;
-pub mod ensemble;
-pub mod error;
-pub mod flexural_reading;
-pub mod flexure_stage;
-pub mod forward_check;
-pub mod frame_store;
-pub mod grid_over_ranks;
-pub mod indentation_stage;
-pub mod last_particles;
-pub mod mixture_preset;
-pub mod multi_fidelity;
-pub mod outputs;
-pub mod pipeline;
-pub mod plots;
-pub mod preflight;
-pub mod progress;
-pub mod protocol_settings;
-pub mod recorder;
-pub mod report;
-pub mod resumable;
-pub mod resume;
-pub mod root_finding;
-pub mod run_context;
-pub mod run_key;
-pub mod run_record;
-pub mod run_spec;
-pub mod run_store;
-pub mod run_watch;
-pub mod specimens;
-pub mod stage_reuse;
-pub mod strengths;
-pub mod sweep_over_ranks;
-pub mod targets;
-pub mod tension_stage;
-pub mod vtk;
-pub mod vtu;
+mod bonded_skeleton;
+mod compression_stage;
+mod deformability_stage;
+mod dem_runs;
+mod elastic_probe;
+mod error;
+mod flexural_reading;
+mod flexure_stage;
+mod forward_check;
+mod indentation_stage;
+mod last_particles;
+mod mixture_preset;
+mod multi_fidelity;
+mod pipeline;
+mod progress;
+mod protocol_settings;
+mod root_finding;
+mod run_context;
+mod run_key;
+mod run_record;
+mod run_store;
+mod run_watch;
+mod seed_ensemble;
+mod specimens;
+mod stage_reuse;
+mod strengths;
+mod targets;
+mod tension_stage;
 
+// the pipeline and what a user starts from
 pub use error::{CalibrationError, Result};
-pub use indentation_stage::{CohesionFriction, IndentationSource, indentation_stage};
 pub use mesodem_packing::SpecimenScale;
 pub use mixture_preset::{
     DemInputs, IndentationStatistics, MixturePreset, PaperCalibration, Proportions,
 };
-pub use pipeline::{MixtureCalibration, MixtureSummary, PipelineConfig, run_mixture, run_mixtures};
+pub use pipeline::{
+    LAB_CONFINING_STRESSES, MixtureCalibration, MixtureJob, MixtureSummary, PAPER_FAMILY_MEMBERS,
+    PipelineConfig, PreparedMixture, StageTime, flexure_stage, run_mixture, run_mixtures,
+};
+pub use progress::{NoProgress, Progress};
+pub use strengths::{CohesionFriction, Strengths};
+pub use targets::{Targets, concrete_poisson, signed_relative_error};
+
+// the stages
+pub use compression_stage::{
+    CompressionMatch, CompressionStageParams, coarse_compression, family_at, family_parameter,
+    match_cohesion,
+};
+pub use deformability_stage::{
+    DeformabilityCalibration, DeformabilityParams, DeformabilityProbe, apply_deformability,
+    calibrate_deformability, calibrate_mixture_specimens,
+};
+pub use elastic_probe::{ElasticProbeParams, ElasticResponse, uniaxial_response};
+pub use flexural_reading::FlexuralReading;
+pub use flexure_stage::{
+    FlexureMatch, FlexureStageParams, PAPER_GRID, describe, flexure_grid, grid_run, grid_strengths,
+    match_tensile_strength,
+};
+pub use indentation_stage::{
+    FamilySource, IndentationSource, IndentationStage, IndentationStageParams, indentation_stage,
+    paper_family, spanning_pairs, synthetic_values,
+};
+pub use mesodem_indentation::elastic_scaling::PorousScheme;
+pub use mesodem_indentation::hardness_scaling::HardnessCoefficients;
+pub use tension_stage::predict_tension;
+
+// the specimens and one DEM run
+pub use bonded_skeleton::{SkeletonReport, bonded_skeleton};
+pub use dem_runs::{lean_scene, run_protocol, run_protocol_reusing, run_protocol_watched};
+pub use last_particles::LastParticles;
 pub use protocol_settings::{ProtocolSettings, TENSION_VELOCITY_FACTOR};
-pub use root_finding::{Evaluation, Response, RootFinderParams, RootResult, RootStop, find_root};
 pub use run_context::RunContext;
 pub use run_key::RunKey;
 pub use run_record::{ConfinedReading, RunOutcome, RunRecord};
 pub use run_store::RunStore;
 pub use run_watch::{LoadingView, RunWatch, RunWatcher, SceneView, Watching};
-pub use specimens::Strengths;
-pub use targets::{Targets, signed_relative_error};
+pub use specimens::{
+    GENESIS_ATTEMPTS, MixtureSpecimens, RESEED_STRIDE, TestSpecimen, beam_specimen, material,
+    mixture_specimens, prism_specimen, wall_law,
+};
+pub use stage_reuse::{ReuseSettings, StageReuse, StageStores};
+
+// root finding, multi-fidelity, ensembles, the forward check
+pub use forward_check::{Checkpoints, ForwardRow, forward_run, forward_table, mean_sd};
+pub use multi_fidelity::{
+    CoarseSolution, coarse_at, corrected_prior_root, find_root_from_coarse, reaches_target,
+};
+pub use root_finding::{
+    Evaluation, Response, RootFinderParams, RootResult, RootStop, find_root, noise_band,
+};
+pub use seed_ensemble::{
+    EnsembleSummary, MixtureEnsemble, QUANTITIES, Quantity, SEED_STRIDE, Statistic, genesis_seeds,
+    member_config,
+};

@@ -6,8 +6,6 @@
 //! calibrated values and predictions ([`PaperCalibration`]), so that a report can put ours next
 //! to theirs. SI units throughout: Pa, kg/m³, radians, strains as fractions.
 
-use std::path::Path;
-
 use mesodem_core::checks::{in_open, in_range, non_negative, positive};
 use mesodem_packing::{
     DEFAULT_INSTALLATION_GAP, InstallationGap, Mixture, Paste, PhaseSpec, paper_mixture,
@@ -340,26 +338,6 @@ impl MixturePreset {
             .collect()
     }
 
-    /// Parses and validates a preset from JSON or TOML text (`json` selects the format).
-    pub fn from_str_format(text: &str, json: bool, origin: &str) -> Result<Self> {
-        let p: Self = if json {
-            serde_json::from_str(text).map_err(|e| CalibrationError::input(origin, e))?
-        } else {
-            toml::from_str(text).map_err(|e| CalibrationError::input(origin, e))?
-        };
-        p.validate()?;
-        Ok(p)
-    }
-
-    /// Reads a `.json` or `.toml` preset file.
-    pub fn from_file(path: &Path) -> Result<Self> {
-        let text = crate::error::read_input(path)?;
-        let json = path
-            .extension()
-            .is_some_and(|e| e.eq_ignore_ascii_case("json"));
-        Self::from_str_format(&text, json, &path.display().to_string())
-    }
-
     /// The two-phase packing mixture: the gradings of [`Self::grading`] with the paste of
     /// volume median `paste_median` (m), phase properties and fractions from [`DemInputs`].
     pub fn packing_mixture(&self, paste_median: f64) -> Result<Mixture> {
@@ -412,25 +390,5 @@ mod tests {
         let paper = f.paper.unwrap();
         assert!((paper.friction_angle.to_degrees() - 24.39).abs() < 1e-12);
         assert!((paper.tensile_prediction_strain - 1.99e-4).abs() < 1e-18);
-    }
-
-    #[test]
-    fn presets_round_trip_through_json_and_toml_and_refuse_bad_values() {
-        let p = MixturePreset::m20l30();
-        let j = serde_json::to_string(&p).unwrap();
-        assert_eq!(MixturePreset::from_str_format(&j, true, "j").unwrap(), p);
-        let t = toml::to_string(&p).unwrap();
-        assert_eq!(MixturePreset::from_str_format(&t, false, "t").unwrap(), p);
-        let mut bad = p.clone();
-        bad.targets.flexural_strength = 200e6;
-        let j = serde_json::to_string(&bad).unwrap();
-        assert!(matches!(
-            MixturePreset::from_str_format(&j, true, "j"),
-            Err(CalibrationError::InconsistentTargets { .. })
-        ));
-        assert!(matches!(
-            MixturePreset::from_str_format("name = 3", false, "t"),
-            Err(CalibrationError::Input { .. })
-        ));
     }
 }

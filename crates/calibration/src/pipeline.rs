@@ -19,8 +19,8 @@ use crate::flexure_stage::{
     FlexureMatch, FlexureStageParams, flexure_grid, match_tensile_strength,
 };
 use crate::indentation_stage::{
-    CohesionFriction, FamilySource, IndentationSource, IndentationStage, IndentationStageParams,
-    indentation_stage, paper_family, spanning_pairs,
+    FamilySource, IndentationSource, IndentationStage, IndentationStageParams, indentation_stage,
+    paper_family, spanning_pairs,
 };
 use crate::mixture_preset::MixturePreset;
 use crate::multi_fidelity::CoarseSolution;
@@ -32,9 +32,10 @@ use crate::run_record::{RunOutcome, RunRecord};
 use crate::run_store::RunStore;
 use crate::run_watch::RunWatcher;
 use crate::specimens::{
-    MixtureSpecimens, SpecimenScale, Strengths, beam_specimen, mixture_specimens, prism_specimen,
+    MixtureSpecimens, SpecimenScale, beam_specimen, mixture_specimens, prism_specimen,
 };
 use crate::stage_reuse::{ReuseSettings, StageReuse, StageStores};
+use crate::strengths::{CohesionFriction, Strengths};
 use crate::tension_stage::predict_tension;
 use mesodem_protocols::Protocol;
 
@@ -68,7 +69,7 @@ pub struct PipelineConfig {
     /// strength [`FlexuralReading::astm_target`] of the target.
     #[serde(default)]
     pub flexural_reading: FlexuralReading,
-    /// Multi-fidelity ([`crate::multi_fidelity`]): the whole pipeline is first run at this
+    /// Multi-fidelity ([`find_root_from_coarse`](crate::find_root_from_coarse)): the whole pipeline is first run at this
     /// (coarser) scale, and each DEM stage at `scale` starts from its solution. `None` (the
     /// default): every stage searches from its own bracket.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -80,7 +81,7 @@ pub struct PipelineConfig {
     /// Hoek–Brown envelopes in the report. Default `false`.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub lab_tests: bool,
-    /// Exact trajectory reuse across the runs of a stage ([`crate::stage_reuse`]; default a
+    /// Exact trajectory reuse across the runs of a stage ([`StageStores`](crate::StageStores); default a
     /// snapshot every 2,000 loading steps, two runs kept). A run setting, not an input: it
     /// changes no result and is not serialised (nor part of a resume fingerprint).
     #[serde(skip)]
@@ -225,7 +226,7 @@ pub struct MixtureSummary {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub splitting: Option<RunRecord>,
     /// Loading steps the stages took from earlier runs instead of recomputing them
-    /// ([`crate::stage_reuse`]): per stage, steps reused over the steps of all its runs.
+    /// ([`StageStores`](crate::StageStores)): per stage, steps reused over the steps of all its runs.
     #[serde(default)]
     pub trajectory_reuse: StageReuse,
     /// The biaxial runs at the calibrated strengths ([`PipelineConfig::lab_tests`]), one per
@@ -267,13 +268,13 @@ pub struct MixtureCalibration {
 }
 
 /// Stage (b) whole: the grid (if configured) and the root finder at the middle pair. `grid`:
-/// the grid's records when they were run elsewhere (over ranks, [`crate::ensemble`]), in
+/// the grid's records when they were run elsewhere (over ranks, `mesodem-runner`'s `run_ensemble`), in
 /// [`crate::flexure_stage::grid_strengths`] order; `None` runs the grid here. `coarse`: a
-/// coarser scale's σ_t search, the multi-fidelity start ([`crate::multi_fidelity`]; no grid).
+/// coarser scale's σ_t search, the multi-fidelity start ([`find_root_from_coarse`](crate::find_root_from_coarse); no grid).
 #[allow(clippy::too_many_arguments)]
 pub fn flexure_stage(
     specimens: &MixtureSpecimens,
-    pairs: &[crate::indentation_stage::CohesionFriction],
+    pairs: &[CohesionFriction],
     target: f64,
     params: &FlexureStageParams,
     ctx: &RunContext<'_>,
@@ -327,7 +328,7 @@ pub fn run_mixture(
 
 /// One mixture's pipeline: what each of its stages reads. [`MixtureJob::run`] runs it whole;
 /// [`MixtureJob::prepare`] and [`MixtureJob::finish`] are its two halves, for a caller that
-/// runs the flexure grid in between elsewhere ([`crate::grid_over_ranks`]).
+/// runs the flexure grid in between elsewhere (`mesodem-runner`'s `run_pipelines`).
 #[derive(Clone, Copy)]
 pub struct MixtureJob<'a> {
     /// The mixture.

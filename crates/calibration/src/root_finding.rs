@@ -98,7 +98,7 @@ pub enum RootStop {
     /// |response − target| within the response's measured noise band, wider than the
     /// response tolerance ([`RootFinderParams::noise_window`]).
     NoiseBand,
-    /// A search from a coarse model's solution ([`crate::multi_fidelity`]) reached an end of
+    /// A search from a coarse model's solution ([`find_root_from_coarse`](crate::find_root_from_coarse)) reached an end of
     /// its parameter range without bracketing the target: the end closest to it is kept.
     NotBracketed,
 }

@@ -31,7 +31,7 @@ pub struct RunContext<'a> {
     /// frames of `mesodem-outputs`, so the accepted runs' series need no replay); `None`:
     /// runs are not watched.
     pub watcher: Option<&'a dyn RunWatcher>,
-    /// The stages' trajectory stores ([`crate::stage_reuse`]); `None`: every run from
+    /// The stages' trajectory stores ([`StageStores`](crate::StageStores)); `None`: every run from
     /// scratch. Watched runs are not served (their watch sees every step).
     pub reuse: Option<&'a StageStores>,
 }
@@ -66,7 +66,7 @@ impl<'a> RunContext<'a> {
         RunKey::new(protocol, s, self.settings.biaxial.confining_stress)
     }
 
-    /// Runs `protocol` on `specimen` at `s` ([`crate::dem_runs::run_protocol`]), watched by
+    /// Runs `protocol` on `specimen` at `s` ([`run_protocol`](crate::run_protocol)), watched by
     /// the watcher, or takes it from the store ([`RunStore::run`]: the same outcome, bit for
     /// bit).
     pub fn run(
@@ -98,7 +98,7 @@ impl<'a> RunContext<'a> {
     }
 
     /// Tells the watcher that the run of `record` in this context is held no more (module
-    /// doc of [`crate::run_watch`]); nothing without a watcher.
+    /// doc of [`RunWatcher`](crate::RunWatcher)); nothing without a watcher.
     pub fn forget(&self, record: &RunRecord) {
         if let Some(w) = self.watcher {
             w.forget(&self.key(record.protocol, &record.strengths));

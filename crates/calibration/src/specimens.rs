@@ -11,7 +11,7 @@ use serde::{Deserialize, Serialize};
 use crate::bonded_skeleton::{SkeletonReport, bonded_skeleton};
 use crate::error::Result;
 use crate::mixture_preset::MixturePreset;
-pub use crate::strengths::Strengths;
+use crate::strengths::Strengths;
 
 /// A specimen with how it was reduced to its skeleton.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

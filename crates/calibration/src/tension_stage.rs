@@ -6,7 +6,7 @@ use mesodem_packing::GeneratedSpecimen;
 use crate::error::Result;
 use crate::run_context::RunContext;
 use crate::run_record::RunOutcome;
-use crate::specimens::Strengths;
+use crate::strengths::Strengths;
 use mesodem_protocols::Protocol;
 
 /// Runs the tension test on `prism` with the calibrated strengths.

@@ -3,9 +3,9 @@
 //! network), and its exact scaling laws.
 
 use mesodem_calibration::ProtocolSettings;
-use mesodem_calibration::elastic_probe::{ElasticProbeParams, uniaxial_response};
-use mesodem_calibration::specimens::{Strengths, material, mixture_specimens, wall_law};
+use mesodem_calibration::{ElasticProbeParams, uniaxial_response};
 use mesodem_calibration::{MixturePreset, SpecimenScale};
+use mesodem_calibration::{Strengths, material, mixture_specimens, wall_law};
 use mesodem_contact::{ElasticProps, PhaseTable};
 use mesodem_protocols::run_compression;
 
@@ -129,9 +129,7 @@ fn the_probe_is_linear_in_the_moduli_and_poisson_depends_on_the_stiffness_ratio_
 /// probe stands for once the moduli are applied to the specimen.
 #[test]
 fn the_deformability_stage_gives_the_prism_a_prescribed_modulus_and_poisson_ratio() {
-    use mesodem_calibration::deformability_stage::{
-        DeformabilityParams, apply_deformability, calibrate_deformability,
-    };
+    use mesodem_calibration::{DeformabilityParams, apply_deformability, calibrate_deformability};
     let preset = MixturePreset::m20l30();
     let mut sp = mixture_specimens(&preset, SpecimenScale::Quick, 5).unwrap();
     let moduli = PhaseTable {

@@ -4,9 +4,9 @@
 //! curve of a `run_protocol` run.
 
 use mesodem_calibration::ProtocolSettings;
-use mesodem_calibration::dem_runs::{lean_scene, run_protocol};
-use mesodem_calibration::specimens::{Strengths, material, prism_specimen, wall_law};
 use mesodem_calibration::{MixturePreset, SpecimenScale};
+use mesodem_calibration::{Strengths, material, prism_specimen, wall_law};
+use mesodem_calibration::{lean_scene, run_protocol};
 use mesodem_contact::MaterialContact;
 use mesodem_protocols::{Protocol, run_compression, run_tension};
 

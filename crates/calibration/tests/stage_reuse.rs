@@ -7,13 +7,13 @@
 mod common;
 
 use mesodem_calibration::MixturePreset;
+use mesodem_calibration::NoProgress;
 use mesodem_calibration::SpecimenScale;
-use mesodem_calibration::dem_runs::{run_protocol, run_protocol_reusing};
-use mesodem_calibration::pipeline::run_mixture;
-use mesodem_calibration::progress::NoProgress;
-use mesodem_calibration::specimens::{Strengths, prism_specimen};
-use mesodem_calibration::stage_reuse::{ReuseSettings, StageStores};
+use mesodem_calibration::run_mixture;
 use mesodem_calibration::{ProtocolSettings, RunOutcome};
+use mesodem_calibration::{ReuseSettings, StageStores};
+use mesodem_calibration::{Strengths, prism_specimen};
+use mesodem_calibration::{run_protocol, run_protocol_reusing};
 use mesodem_protocols::Protocol;
 
 /// The outcome without its wall time (which differs from run to run), as bytes.

@@ -1,20 +1,7 @@
 //! Shared helpers of the calibration tests.
 #![allow(dead_code)]
 
-use mesodem_calibration::SpecimenScale;
-use mesodem_calibration::pipeline::PipelineConfig;
-use mesodem_calibration::report::RunMeta;
-
-/// The metadata of a test run: command and version `"test"`, one thread, one rank, 1 s.
-pub fn test_meta() -> RunMeta {
-    RunMeta {
-        command: "test".into(),
-        threads: 1,
-        ranks: 1,
-        wall_seconds: 1.0,
-        version: "test".into(),
-    }
-}
+use mesodem_calibration::{PipelineConfig, SpecimenScale};
 
 /// The JSON text of `value` without the fields that a run's timing changes, and the
 /// trajectory-reuse counts (which depend on which runs a process made, not on any result;

@@ -1,0 +1,30 @@
+#![doc = include_str!("../README.md")]
+
+mod ensemble_markdown;
+mod error;
+mod frame_store;
+mod output_folder;
+mod plots;
+mod recorder;
+mod report;
+mod vtk;
+mod vtu;
+
+// the output folder and its report
+pub use error::{OutputError, Result};
+pub use output_folder::{
+    curves_csv, write_ensemble_outputs, write_family_comparison, write_outputs, write_series,
+};
+pub use report::{RunMeta, Summary, family_comparison_markdown, report_markdown};
+
+// the frames of the runs
+pub use frame_store::FrameStore;
+pub use recorder::{FrameRecorder, RecordedFrames, scene_frame};
+
+// the file formats and figures
+pub use ensemble_markdown::ensemble_markdown;
+pub use plots::{Reference, Series, chart, percent_mpa};
+pub use vtk::{
+    TITLE_MAX, crack_damage, cracks_vtk, network_vtk, particles_vtk, particles_vtk_with, vtk_title,
+};
+pub use vtu::{Frame, Joint, base64, collection_pvd, frame_vtu, xml_escape};

@@ -1,0 +1,505 @@
+//! Writes a pipeline's output folder: `report.md`, `summary.json`, `curves/*.csv`, the SVG
+//! figures, and `vtk/*.vtk` (the final particles, force networks and crack patterns, one
+//! configuration per run); [`write_series`] adds `vtk/<run>.pvd` time series of `.vtu`
+//! frames. Every file is written to a temporary name and renamed into place, so an
+//! interrupted run never leaves a truncated file. Layout and columns: `docs/guide.md`.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use mesodem_indentation::plots::plot_c_alpha;
+
+use mesodem_calibration::{
+    EnsembleSummary, MixtureCalibration, MixtureSummary, Progress, RunKey, RunOutcome, RunRecord,
+    run_protocol_watched,
+};
+
+use crate::error::{OutputError, Result};
+use crate::frame_store::FrameStore;
+use crate::plots::{Reference, Series, chart, percent_mpa};
+use crate::recorder::FrameRecorder;
+use crate::report::{RunMeta, Summary, family_comparison_markdown, report_markdown};
+use crate::vtk::{crack_damage, cracks_vtk, network_vtk, particles_vtk_with};
+
+fn write(path: &Path, text: &str, written: &mut Vec<PathBuf>) -> Result<()> {
+    mesodem_core::write_atomic(path, text.as_bytes()).map_err(|e| OutputError::write(path, e))?;
+    written.push(path.to_path_buf());
+    Ok(())
+}
+
+/// Runs `draw` on `path` (an SVG writer that writes atomically itself: [`chart`],
+/// `plot_c_alpha`) and records it.
+fn plot<F: FnOnce(&Path) -> Result<()>>(
+    path: &Path,
+    draw: F,
+    written: &mut Vec<PathBuf>,
+) -> Result<()> {
+    draw(path)?;
+    written.push(path.to_path_buf());
+    Ok(())
+}
+
+/// Writes the chart `title` of `series` and `refs` (axis labels `[x, y]`) to `path`
+/// ([`chart`]) and records it.
+fn figure(
+    path: &Path,
+    title: &str,
+    labels: [&str; 2],
+    series: &[Series],
+    refs: &[Reference],
+    written: &mut Vec<PathBuf>,
+) -> Result<()> {
+    plot(
+        path,
+        |p| chart(p, title, labels[0], labels[1], series, refs),
+        written,
+    )
+}
+
+/// The lab tests' confined series of `m` (`paper --lab-tests`): `curves/<slug>_biaxial.csv`
+/// (q = σ₁ − σ₃ against the axial strain, one run per σ₃), `curves/<slug>_envelope.csv` (σ₃,
+/// σ₁ at each peak) and the figures `<slug>_biaxial.svg` (the curves) and
+/// `<slug>_envelope.svg` (the peaks with the fitted Mohr–Coulomb and Hoek–Brown envelopes,
+/// where they fit).
+fn confined_outputs(
+    dir: &Path,
+    curves: &Path,
+    m: &MixtureSummary,
+    w: &mut Vec<PathBuf>,
+) -> Result<()> {
+    use mesodem_protocols::{fit_hoek_brown, fit_mohr_coulomb};
+    let slug = m.preset.slug();
+    let name = &m.preset.name;
+    write(
+        &curves.join(format!("{slug}_biaxial.csv")),
+        &curves_csv(&m.confined),
+        w,
+    )?;
+    let points: Vec<[f64; 2]> = m
+        .confined
+        .iter()
+        .filter_map(|r| r.confined.and_then(|c| c.strength_point))
+        .collect();
+    let mut csv = String::from("sigma3_Pa,sigma1_Pa\n");
+    for [s3, s1] in &points {
+        let _ = writeln!(csv, "{s3:.9e},{s1:.9e}");
+    }
+    write(&curves.join(format!("{slug}_envelope.csv")), &csv, w)?;
+    let series: Vec<Series> = m
+        .confined
+        .iter()
+        .filter_map(|r| {
+            let c = r.confined?;
+            Some(Series {
+                label: format!("σ3 = {:.0} MPa", c.confining_stress / 1e6),
+                points: percent_mpa(&r.curve, 1.0),
+                markers: false,
+            })
+        })
+        .collect();
+    figure(
+        &dir.join(format!("{slug}_biaxial.svg")),
+        &format!("{name}: confined (biaxial) compression"),
+        ["axial strain (%)", "deviatoric stress σ1 − σ3 (MPa)"],
+        &series,
+        &[],
+        w,
+    )?;
+    let top = points.iter().fold(0.0f64, |a, p| a.max(p[0]));
+    let line = |f: &dyn Fn(f64) -> f64| -> Vec<(f64, f64)> {
+        (0..=40)
+            .map(|k| {
+                let x = top * f64::from(k) / 40.0;
+                (x / 1e6, f(x) / 1e6)
+            })
+            .collect()
+    };
+    let mut env = vec![Series {
+        label: "DEM peaks".into(),
+        points: points.iter().map(|p| (p[0] / 1e6, p[1] / 1e6)).collect(),
+        markers: true,
+    }];
+    if let Ok(f) = fit_mohr_coulomb(&points, 0.95) {
+        env.push(Series {
+            label: format!(
+                "Mohr–Coulomb: c = {:.1} MPa, φ = {:.1}°",
+                f.cohesion / 1e6,
+                f.friction_angle.to_degrees()
+            ),
+            points: line(&|x| f.strength(x)),
+            markers: false,
+        });
+    }
+    if let Ok(h) = fit_hoek_brown(&points) {
+        env.push(Series {
+            label: format!(
+                "Hoek–Brown: σc = {:.1} MPa, m = {:.2}",
+                h.uniaxial_strength / 1e6,
+                h.m
+            ),
+            points: line(&|x| h.strength(x)),
+            markers: false,
+        });
+    }
+    figure(
+        &dir.join(format!("{slug}_envelope.svg")),
+        &format!("{name}: strength envelope (peaks of the confined runs)"),
+        [
+            "confining stress σ3 (MPa)",
+            "axial stress σ1 at the peak (MPa)",
+        ],
+        &env,
+        &[],
+        w,
+    )
+}
+
+/// Long-format CSV of runs: one row per curve point.
+#[must_use]
+pub fn curves_csv(runs: &[RunRecord]) -> String {
+    let mut s = String::from(
+        "run,protocol,tensile_strength_Pa,cohesion_Pa,friction_angle_rad,strain,stress_Pa\n",
+    );
+    for (k, r) in runs.iter().enumerate() {
+        for p in &r.curve {
+            let _ = writeln!(
+                s,
+                "{k},{},{:.6e},{:.6e},{:.6e},{:.9e},{:.9e}",
+                r.protocol.name(),
+                r.strengths.tensile_strength,
+                r.strengths.cohesion,
+                r.strengths.friction_angle,
+                p[0],
+                p[1]
+            );
+        }
+    }
+    s
+}
+
+fn vtk_set(dir: &Path, stem: &str, o: &RunOutcome, written: &mut Vec<PathBuf>) -> Result<()> {
+    let p = &o.particles_final;
+    let damage = crack_damage(p.len(), &o.cracks);
+    let title = format!(
+        "{stem}: particles at the end, damage = broken elements per particle (normalised), displacement since the start of loading"
+    );
+    write(
+        &dir.join(format!("{stem}_particles.vtk")),
+        &particles_vtk_with(&title, p, &damage, Some(&o.reference_positions)),
+        written,
+    )?;
+    write(
+        &dir.join(format!("{stem}_network.vtk")),
+        &network_vtk(
+            &format!("{stem}: contact forces at the end"),
+            &o.network_final,
+        ),
+        written,
+    )?;
+    write(
+        &dir.join(format!("{stem}_cracks.vtk")),
+        &cracks_vtk(&format!("{stem}: broken elements"), &o.cracks),
+        written,
+    )
+}
+
+/// Writes every output of `results` into `dir` (created if needed); returns the files written.
+pub fn write_outputs(
+    dir: &Path,
+    results: &[MixtureCalibration],
+    meta: &RunMeta,
+) -> Result<Vec<PathBuf>> {
+    write_ensemble_outputs(dir, results, None, meta)
+}
+
+/// [`write_outputs`] with a seed ensemble's statistics in `summary.json` and `report.md`
+/// (`results`: the ensemble's base-seed calibrations).
+pub fn write_ensemble_outputs(
+    dir: &Path,
+    results: &[MixtureCalibration],
+    ensemble: Option<&EnsembleSummary>,
+    meta: &RunMeta,
+) -> Result<Vec<PathBuf>> {
+    let mut w = Vec::new();
+    let (curves, vtk) = (dir.join("curves"), dir.join("vtk"));
+    for d in [dir, curves.as_path(), vtk.as_path()] {
+        std::fs::create_dir_all(d).map_err(|e| OutputError::write(d, e))?;
+    }
+    let summary = Summary {
+        meta: meta.clone(),
+        mixtures: results.iter().map(|r| r.summary.clone()).collect(),
+        ensemble: ensemble.cloned(),
+    };
+    let json = serde_json::to_string_pretty(&summary).map_err(|e| OutputError::write(dir, e))?;
+    write(&dir.join("summary.json"), &json, &mut w)?;
+    write(&dir.join("report.md"), &report_markdown(&summary), &mut w)?;
+
+    let mut fig5 = Vec::new();
+    let (mut fig14, mut fig15) = (Vec::new(), Vec::new());
+    for r in results {
+        let m = &r.summary;
+        let slug = m.preset.slug();
+        let name = &m.preset.name;
+        let t = &m.preset.targets;
+        let ind = &m.indentation;
+        let mut csv = String::from("modulus_Pa,hardness_Pa,synthetic\n");
+        for v in &ind.values {
+            let _ = writeln!(
+                csv,
+                "{:.6e},{:.6e},{}",
+                v.modulus, v.hardness, ind.synthetic
+            );
+        }
+        write(
+            &curves.join(format!("{slug}_indentation.csv")),
+            &csv,
+            &mut w,
+        )?;
+        let label = if ind.synthetic {
+            format!("{name} (SYNTHETIC)")
+        } else {
+            name.clone()
+        };
+        fig5.push(Series {
+            label,
+            points: ind
+                .values
+                .iter()
+                .map(|v| (v.hardness / 1e9, v.modulus / 1e9))
+                .collect(),
+            markers: true,
+        });
+        plot(
+            &dir.join(format!("c_alpha_{slug}.svg")),
+            |p| plot_c_alpha(&ind.inversion, p).map_err(|e| OutputError::Calibration(e.into())),
+            &mut w,
+        )?;
+
+        let mut flex: Vec<RunRecord> = m.flexure_grid.clone();
+        flex.extend(m.flexure_runs.iter().cloned());
+        write(
+            &curves.join(format!("{slug}_flexure.csv")),
+            &curves_csv(&flex),
+            &mut w,
+        )?;
+        write(
+            &curves.join(format!("{slug}_compression.csv")),
+            &curves_csv(&m.compression_runs),
+            &mut w,
+        )?;
+        write(
+            &curves.join(format!("{slug}_tension.csv")),
+            &curves_csv(std::slice::from_ref(&m.tension)),
+            &mut w,
+        )?;
+        if !m.confined.is_empty() {
+            confined_outputs(dir, &curves, m, &mut w)?;
+        }
+
+        let pair_c = r.flexure.record.strengths.cohesion;
+        // the flexure figure plots the reading the target uses, target line on the same reading
+        let reading = m.flexural_reading;
+        let read_flexure = |curve: &[[f64; 2]]| -> Vec<(f64, f64)> {
+            let f = reading.load_fraction();
+            percent_mpa(curve, 1.0)
+                .into_iter()
+                .map(|(e, y)| (e, f * y))
+                .collect()
+        };
+        let flexure_axis = format!("flexural stress (MPa), {}", reading.label());
+        let mut s10: Vec<Series> = m
+            .flexure_grid
+            .iter()
+            .filter(|g| g.strengths.cohesion.to_bits() == pair_c.to_bits())
+            .map(|g| Series {
+                label: format!("σt {:.1} MPa (grid)", g.strengths.tensile_strength / 1e6),
+                points: read_flexure(&g.curve),
+                markers: false,
+            })
+            .collect();
+        s10.push(Series {
+            label: format!(
+                "σt {:.2} MPa (calibrated)",
+                m.calibrated.tensile_strength / 1e6
+            ),
+            points: read_flexure(&r.flexure.record.curve),
+            markers: false,
+        });
+
+        let s11: Vec<Series> = m
+            .compression_runs
+            .iter()
+            .map(|c| Series {
+                label: format!("c = {:.0} MPa", c.strengths.cohesion / 1e6),
+                points: percent_mpa(&c.curve, 1.0),
+                markers: false,
+            })
+            .collect();
+        // (file, title, axes, series, experiment's label, its strength): each with the
+        // experimental strength as a reference line
+        for (file, title, axes, series, experiment, strength) in [
+            (
+                format!("fig10b_flexure_{slug}.svg"),
+                format!("{name}: flexural stress-strain (cf. paper Fig. 10b)"),
+                ["equivalent flexural strain (%)", flexure_axis.as_str()],
+                s10,
+                "experiment ≈",
+                t.flexural_strength,
+            ),
+            (
+                format!("fig11_compression_{slug}.svg"),
+                format!("{name}: uniaxial compression (cf. paper Fig. 11)"),
+                ["axial strain (%)", "axial stress (MPa)"],
+                s11,
+                "experiment",
+                t.compressive_strength,
+            ),
+        ] {
+            let refs = [Reference {
+                label: format!("{experiment} {:.0} MPa", strength / 1e6),
+                y: strength / 1e6,
+            }];
+            figure(&dir.join(file), &title, axes, &series, &refs, &mut w)?;
+        }
+
+        fig14.push(Series {
+            label: name.clone(),
+            points: percent_mpa(&m.tension.curve, 1.0),
+            markers: false,
+        });
+        fig15.push(Series {
+            label: format!("{name} compression"),
+            points: percent_mpa(&m.compression.curve, 1.0),
+            markers: false,
+        });
+        fig15.push(Series {
+            label: format!("{name} tension"),
+            points: percent_mpa(&m.tension.curve, -1.0),
+            markers: false,
+        });
+
+        vtk_set(&vtk, &format!("{slug}_flexure"), &r.flexure, &mut w)?;
+        vtk_set(&vtk, &format!("{slug}_compression"), &r.compression, &mut w)?;
+        vtk_set(&vtk, &format!("{slug}_tension"), &r.tension, &mut w)?;
+    }
+    figure(
+        &dir.join("fig05_modulus_hardness.svg"),
+        "Indentation modulus vs hardness (cf. paper Fig. 5)",
+        ["hardness H (GPa)", "indentation modulus M (GPa)"],
+        &fig5,
+        &[],
+        &mut w,
+    )?;
+    figure(
+        &dir.join("fig14a_tension.svg"),
+        "Direct tension, predicted (cf. paper Fig. 14a)",
+        ["axial strain (%)", "axial stress (MPa)"],
+        &fig14,
+        &[],
+        &mut w,
+    )?;
+    figure(
+        &dir.join("fig15_uniaxial.svg"),
+        "Compression (+) and tension (-) (cf. paper Fig. 15)",
+        ["axial strain (%)", "axial stress (MPa)"],
+        &fig15,
+        &[],
+        &mut w,
+    )?;
+    Ok(w)
+}
+
+/// Writes `vtk/<slug>_<test>.pvd` and its `.vtu` frames under `vtk/<slug>_<test>/` for the
+/// calibrated flexure, compression and tension runs of every mixture. A run whose frames the
+/// mixture's frame store kept (`stores[k]` for `results[k]`, [`FrameStore::per_mixture`])
+/// writes them; any other (taken from a resume ledger, or made without a store) is replayed
+/// with a
+/// [`FrameRecorder`] of about `frames` frames (the runs are deterministic, so a replay is the
+/// run the report shows: its peak is checked against the recorded one). Runs are written and
+/// replayed in parallel (rayon); `progress` gets one stage, `"VTK series"`. Returns the files
+/// written.
+pub fn write_series(
+    dir: &Path,
+    results: &[MixtureCalibration],
+    stores: &[FrameStore],
+    frames: u64,
+    progress: &dyn Progress,
+) -> Result<Vec<PathBuf>> {
+    use rayon::prelude::*;
+    let vtk = dir.join("vtk");
+    std::fs::create_dir_all(&vtk).map_err(|e| OutputError::write(&vtk, e))?;
+    let mut jobs = Vec::new();
+    for (k, r) in results.iter().enumerate() {
+        let slug = r.summary.preset.slug();
+        let beam = &r.specimens.beam.specimen;
+        let prism = &r.specimens.prism.specimen;
+        let store = stores.get(k);
+        jobs.push((format!("{slug}_flexure"), beam, &r.flexure, r, store));
+        jobs.push((
+            format!("{slug}_compression"),
+            prism,
+            &r.compression,
+            r,
+            store,
+        ));
+        jobs.push((format!("{slug}_tension"), prism, &r.tension, r, store));
+    }
+    let stage = "VTK series";
+    progress.begin(stage, jobs.len() as u64);
+    let out: Result<Vec<Vec<PathBuf>>> = jobs
+        .par_iter()
+        .map(|(stem, specimen, o, r, store)| {
+            let rec = &o.record;
+            let key = RunKey::new(
+                rec.protocol,
+                &rec.strengths,
+                r.summary.protocols.biaxial.confining_stress,
+            );
+            if let Some(kept) = store.and_then(|s| s.get(&key)) {
+                // the accepted run kept its frames: no replay
+                let files = kept.write(&vtk, stem).map_err(|e| OutputError::write(&vtk, e))?;
+                progress.advance(stage, &format!("{stem}: {} frames", kept.frames.len()));
+                return Ok(files);
+            }
+            let mut recorder = FrameRecorder::with_frame_count(&vtk, stem, rec.steps, frames);
+            let again = run_protocol_watched(
+                rec.protocol,
+                specimen,
+                &rec.strengths,
+                &r.summary.protocols,
+                Some(&mut recorder),
+            )?;
+            if again.record.peak_stress.to_bits() != rec.peak_stress.to_bits()
+                || again.record.steps != rec.steps
+            {
+                return Err(OutputError::write(
+                    &recorder.collection_path(),
+                    format!(
+                        "the replay differs from the recorded run: peak {} vs {} Pa, {} vs {} steps",
+                        again.record.peak_stress, rec.peak_stress, again.record.steps, rec.steps
+                    ),
+                ));
+            }
+            progress.advance(
+                stage,
+                &format!("{stem}: {} frames", recorder.frame_count()),
+            );
+            Ok(recorder.written().to_vec())
+        })
+        .collect();
+    progress.end(stage);
+    Ok(out?.into_iter().flatten().collect())
+}
+
+/// Writes `families.md` into `dir`: the calibrations of the two families (`paper --family
+/// both`) side by side ([`family_comparison_markdown`]); returns the file written.
+pub fn write_family_comparison(
+    dir: &Path,
+    inversion: &[MixtureSummary],
+    paper: &[MixtureSummary],
+) -> Result<PathBuf> {
+    let path = dir.join("families.md");
+    let text = family_comparison_markdown(inversion, paper);
+    mesodem_core::write_atomic(&path, text.as_bytes()).map_err(|e| OutputError::write(&path, e))?;
+    Ok(path)
+}
