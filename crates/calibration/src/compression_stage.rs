@@ -30,11 +30,10 @@ use mesodem_core::checks::positive;
 use mesodem_packing::GeneratedSpecimen;
 use serde::{Deserialize, Serialize};
 
+use crate::brent_root::find_root;
 use crate::error::{CalibrationError, Result};
 use crate::multi_fidelity::{CoarseSolution, find_root_from_coarse, reaches_target};
-use crate::root_finding::{
-    Evaluation, Response, RootFinderParams, RootResult, RootStop, find_root,
-};
+use crate::root_finding::{Evaluation, Response, RootFinderParams, RootResult, RootStop};
 use crate::run_context::RunContext;
 use crate::run_record::{RunOutcome, RunRecord};
 use crate::strengths::CohesionFriction;

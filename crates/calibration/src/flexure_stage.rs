@@ -20,12 +20,14 @@ use mesodem_packing::GeneratedSpecimen;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::error::Result;
+use crate::brent_root::find_root;
+use crate::error::{CalibrationError, Result};
 use crate::multi_fidelity::{CoarseSolution, find_root_from_coarse};
 use crate::progress::Progress;
-use crate::root_finding::{Response, RootFinderParams, RootResult, find_root};
+use crate::root_finding::{Response, RootFinderParams, RootResult};
 use crate::run_context::RunContext;
 use crate::run_record::{RunOutcome, RunRecord};
+use crate::specimens::MixtureSpecimens;
 use crate::strengths::CohesionFriction;
 use crate::strengths::Strengths;
 use mesodem_protocols::Protocol;
@@ -254,6 +256,55 @@ impl Response for FlexureResponse<'_> {
         self.runs.push(o);
         Ok(y)
     }
+}
+
+/// Stage (b) whole: the grid (if configured) and the root finder at the middle pair. `grid`:
+/// the grid's records when they were run elsewhere (over ranks, `mesodem-runner`'s
+/// `run_pipelines`), in [`grid_strengths`] order; `None` runs the grid here. `coarse`: a
+/// coarser scale's σ_t search, the multi-fidelity start ([`find_root_from_coarse`]; no grid).
+#[allow(clippy::too_many_arguments)]
+pub fn flexure_stage(
+    specimens: &MixtureSpecimens,
+    pairs: &[CohesionFriction],
+    target: f64,
+    params: &FlexureStageParams,
+    ctx: &RunContext<'_>,
+    name: &str,
+    grid: Option<Vec<RunRecord>>,
+    coarse: Option<&CoarseSolution>,
+) -> Result<(Vec<RunRecord>, FlexureMatch)> {
+    let pair = pairs
+        .get(pairs.len() / 2)
+        .copied()
+        .ok_or(CalibrationError::MissingInput {
+            stage: "flexure",
+            what: "at least one (c, phi) pair",
+        })?;
+    let beam = &specimens.beam.specimen;
+    let grid = if let Some(grid) = grid {
+        grid
+    } else if params.grid_tensile_strengths.is_empty() || coarse.is_some() {
+        Vec::new()
+    } else {
+        flexure_grid(
+            beam,
+            pairs,
+            &params.grid_tensile_strengths,
+            ctx,
+            &format!("{name} flexure grid"),
+        )?
+    };
+    let m = match_tensile_strength(
+        beam,
+        pair,
+        target,
+        &grid,
+        params,
+        ctx,
+        &format!("{name} flexure → σt"),
+        coarse,
+    )?;
+    Ok((grid, m))
 }
 
 /// Matches σ_t to `target` (Pa) at `pair` (module doc). `grid`: the grid's records, whose

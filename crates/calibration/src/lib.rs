@@ -3,6 +3,7 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 mod bonded_skeleton;
+mod brent_root;
 mod compression_stage;
 mod deformability_stage;
 mod dem_runs;
@@ -14,8 +15,10 @@ mod forward_check;
 mod indentation_stage;
 mod last_particles;
 mod mixture_preset;
+mod mixture_summary;
 mod multi_fidelity;
 mod pipeline;
+mod pipeline_config;
 mod progress;
 mod protocol_settings;
 mod root_finding;
@@ -37,10 +40,9 @@ pub use mesodem_packing::SpecimenScale;
 pub use mixture_preset::{
     DemInputs, IndentationStatistics, MixturePreset, PaperCalibration, Proportions,
 };
-pub use pipeline::{
-    LAB_CONFINING_STRESSES, MixtureCalibration, MixtureJob, MixtureSummary, PAPER_FAMILY_MEMBERS,
-    PipelineConfig, PreparedMixture, StageTime, flexure_stage, run_mixture, run_mixtures,
-};
+pub use mixture_summary::{LAB_CONFINING_STRESSES, MixtureCalibration, MixtureSummary, StageTime};
+pub use pipeline::{MixtureJob, PAPER_FAMILY_MEMBERS, PreparedMixture, run_mixture, run_mixtures};
+pub use pipeline_config::PipelineConfig;
 pub use progress::{NoProgress, Progress};
 pub use strengths::{CohesionFriction, Strengths};
 pub use targets::{Targets, concrete_poisson, signed_relative_error};
@@ -85,13 +87,12 @@ pub use specimens::{
 pub use stage_reuse::{ReuseSettings, StageReuse, StageStores};
 
 // root finding, multi-fidelity, ensembles, the forward check
+pub use brent_root::find_root;
 pub use forward_check::{Checkpoints, ForwardRow, forward_run, forward_table, mean_sd};
 pub use multi_fidelity::{
     CoarseSolution, coarse_at, corrected_prior_root, find_root_from_coarse, reaches_target,
 };
-pub use root_finding::{
-    Evaluation, Response, RootFinderParams, RootResult, RootStop, find_root, noise_band,
-};
+pub use root_finding::{Evaluation, Response, RootFinderParams, RootResult, RootStop, noise_band};
 pub use seed_ensemble::{
     EnsembleSummary, MixtureEnsemble, QUANTITIES, Quantity, SEED_STRIDE, Statistic, genesis_seeds,
     member_config,

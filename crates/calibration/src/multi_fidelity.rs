@@ -19,10 +19,9 @@
 
 use mesodem_core::checks::finite;
 
+use crate::brent_root::{Residual, brent_root};
 use crate::error::Result;
-use crate::root_finding::{
-    Evaluation, Residual, Response, RootFinderParams, RootResult, RootStop, brent_root,
-};
+use crate::root_finding::{Evaluation, Response, RootFinderParams, RootResult, RootStop};
 
 /// A coarse model's solution: where its search ended and every evaluation it made.
 #[derive(Debug, Clone, PartialEq)]

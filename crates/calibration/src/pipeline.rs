@@ -1,133 +1,38 @@
 //! The micro → meso pipeline of Yang et al. (2026, §4.3) for one mixture: (a) indentation →
 //! (c, φ) family, (b) flexure → σ_t (grid and root finder), (c) compression → c (with its φ),
-//! (d) tension prediction. Each stage is its own library call (the modules of this crate);
-//! this module only chains them, times them and collects what the report needs.
+//! (d) tension prediction. Each stage is its own library call (the stage files of this
+//! crate); this file only chains them, times them and collects what the report needs
+//! ([`MixtureSummary`], settings in [`PipelineConfig`]).
 
 use std::time::Instant;
 
+use mesodem_protocols::Protocol;
 use serde::{Deserialize, Serialize};
 
-use crate::compression_stage::{
-    CompressionMatch, CompressionStageParams, coarse_compression, match_cohesion,
-};
-use crate::deformability_stage::{
-    DeformabilityCalibration, DeformabilityParams, calibrate_mixture_specimens,
-};
+use crate::compression_stage::{CompressionMatch, coarse_compression, match_cohesion};
+use crate::deformability_stage::{DeformabilityCalibration, calibrate_mixture_specimens};
 use crate::error::Result;
-use crate::flexural_reading::FlexuralReading;
-use crate::flexure_stage::{
-    FlexureMatch, FlexureStageParams, flexure_grid, match_tensile_strength,
-};
+use crate::flexure_stage::flexure_stage;
 use crate::indentation_stage::{
-    FamilySource, IndentationSource, IndentationStage, IndentationStageParams, indentation_stage,
-    paper_family, spanning_pairs,
+    FamilySource, IndentationSource, IndentationStage, indentation_stage, paper_family,
+    spanning_pairs,
 };
 use crate::mixture_preset::MixturePreset;
+use crate::mixture_summary::{
+    LAB_CONFINING_STRESSES, MixtureCalibration, MixtureSummary, StageTime,
+};
 use crate::multi_fidelity::CoarseSolution;
+use crate::pipeline_config::PipelineConfig;
 use crate::progress::Progress;
 use crate::protocol_settings::ProtocolSettings;
-use crate::root_finding::RootResult;
 use crate::run_context::RunContext;
-use crate::run_record::{RunOutcome, RunRecord};
+use crate::run_record::RunRecord;
 use crate::run_store::RunStore;
 use crate::run_watch::RunWatcher;
-use crate::specimens::{
-    MixtureSpecimens, SpecimenScale, beam_specimen, mixture_specimens, prism_specimen,
-};
-use crate::stage_reuse::{ReuseSettings, StageReuse, StageStores};
+use crate::specimens::{MixtureSpecimens, beam_specimen, mixture_specimens, prism_specimen};
+use crate::stage_reuse::StageStores;
 use crate::strengths::{CohesionFriction, Strengths};
 use crate::tension_stage::predict_tension;
-use mesodem_protocols::Protocol;
-
-/// Settings of a pipeline run.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct PipelineConfig {
-    /// Specimen size.
-    pub scale: SpecimenScale,
-    /// Seed of the genesis (and of the synthetic indentation grid by default).
-    pub seed: u64,
-    /// Indentation data; `None`: the SYNTHETIC grid from the preset's Table 3 statistics.
-    pub indentation: Option<IndentationSource>,
-    /// Stage (a) settings.
-    pub indentation_params: IndentationStageParams,
-    /// Stage (b) settings.
-    pub flexure: FlexureStageParams,
-    /// Stage (c) settings.
-    pub compression: CompressionStageParams,
-    /// Rig settings; `None`: [`ProtocolSettings::paper`] at `scale` with the preset's damping.
-    pub protocols: Option<ProtocolSettings>,
-    /// Which (c, φ) family stages (b) and (c) walk: the inversion's, or the paper's published
-    /// ranges (judges the DEM stages apart from the hardness scaling).
-    #[serde(default)]
-    pub family: FamilySource,
-    /// The deformability stage (E*, κ* matched to the concrete's E and ν on the prism before
-    /// any strength); `None` keeps the affine estimate of the contact moduli.
-    #[serde(default = "default_deformability")]
-    pub deformability: Option<DeformabilityParams>,
-    /// How the flexural strength target is read from the rig's punch load (the paper's reading,
-    /// one punch's force, by default; see [`FlexuralReading`]). Stage (b) matches the ASTM
-    /// strength [`FlexuralReading::astm_target`] of the target.
-    #[serde(default)]
-    pub flexural_reading: FlexuralReading,
-    /// Multi-fidelity ([`find_root_from_coarse`](crate::find_root_from_coarse)): the whole pipeline is first run at this
-    /// (coarser) scale, and each DEM stage at `scale` starts from its solution. `None` (the
-    /// default): every stage searches from its own bracket.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub coarse: Option<SpecimenScale>,
-    /// Tests beyond the paper at the calibrated strengths (issue 28): the Brazilian splitting
-    /// of the largest disk of the prism ([`Protocol::Brazilian`]), reported beside the direct
-    /// tension, and the confined (biaxial) compression of the prism at the confining stresses
-    /// [`LAB_CONFINING_STRESSES`] ([`Protocol::Biaxial`]), with its Mohr–Coulomb and
-    /// Hoek–Brown envelopes in the report. Default `false`.
-    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
-    pub lab_tests: bool,
-    /// Exact trajectory reuse across the runs of a stage ([`StageStores`](crate::StageStores); default a
-    /// snapshot every 2,000 loading steps, two runs kept). A run setting, not an input: it
-    /// changes no result and is not serialised (nor part of a resume fingerprint).
-    #[serde(skip)]
-    pub trajectory_reuse: ReuseSettings,
-}
-
-fn default_deformability() -> Option<DeformabilityParams> {
-    Some(DeformabilityParams::default())
-}
-
-impl PipelineConfig {
-    /// The paper's pipeline at `scale`: Brent on σ_t (the paper's 20-run grid is an option,
-    /// [`crate::flexure_stage::PAPER_GRID`]) and on c, synthetic indentation, the
-    /// deformability stage.
-    #[must_use]
-    pub fn paper(scale: SpecimenScale, seed: u64) -> Self {
-        Self {
-            scale,
-            seed,
-            indentation: None,
-            indentation_params: IndentationStageParams::default(),
-            flexure: FlexureStageParams::default(),
-            compression: CompressionStageParams::default(),
-            protocols: None,
-            family: FamilySource::Inversion,
-            deformability: default_deformability(),
-            flexural_reading: FlexuralReading::OnePunch,
-            coarse: None,
-            lab_tests: false,
-            trajectory_reuse: ReuseSettings::default(),
-        }
-    }
-
-    /// The configuration of the coarse pipeline of a multi-fidelity run (`None` without
-    /// [`PipelineConfig::coarse`]): the same settings at the coarse scale, with that scale's
-    /// rig unless the rig was given, and no lab tests.
-    #[must_use]
-    pub fn coarse_config(&self) -> Option<PipelineConfig> {
-        self.coarse.map(|scale| PipelineConfig {
-            scale,
-            coarse: None,
-            lab_tests: false,
-            ..self.clone()
-        })
-    }
-}
 
 /// Records the wall time of `stage` since `*t` in `times`, and restarts `*t`.
 fn lap(times: &mut Vec<StageTime>, stage: &str, t: &mut Instant) {
@@ -136,185 +41,6 @@ fn lap(times: &mut Vec<StageTime>, stage: &str, t: &mut Instant) {
         seconds: t.elapsed().as_secs_f64(),
     });
     *t = Instant::now();
-}
-
-/// Wall time of one stage.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct StageTime {
-    /// Stage name.
-    pub stage: String,
-    /// Wall time (s).
-    pub seconds: f64,
-}
-
-/// The calibrated parameters and predictions of one mixture (serde; the JSON summary).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct MixtureSummary {
-    /// The preset (targets and the paper's values included).
-    pub preset: MixturePreset,
-    /// Specimen scale.
-    pub scale: SpecimenScale,
-    /// Seed.
-    pub seed: u64,
-    /// Rig settings used.
-    pub protocols: ProtocolSettings,
-    /// Particles in the beam and the prism (after the skeleton reduction) and removed from
-    /// each.
-    pub specimen_particles: [usize; 2],
-    /// Floaters and islands removed from the beam and the prism.
-    pub specimen_removed: [usize; 2],
-    /// Genesis seeds of the beam and the prism, and the attempts they took (a seed whose
-    /// genesis fails is replaced, see `specimens::GENESIS_ATTEMPTS`).
-    pub specimen_seeds: [(u64, u32); 2],
-    /// Genesis wall time of the beam and the prism (s).
-    pub genesis_seconds: [f64; 2],
-    /// Installation gap g_i of the beam's and the prism's joints (m).
-    #[serde(default)]
-    pub installation_gap: [f64; 2],
-    /// Flat joints per particle of the beam and the prism (2·joints/particles).
-    #[serde(default)]
-    pub joints_per_particle: [f64; 2],
-    /// The deformability stage, when run.
-    #[serde(default)]
-    pub deformability: Option<DeformabilityCalibration>,
-    /// Which (c, φ) family stages (b) and (c) walked.
-    #[serde(default)]
-    pub family: FamilySource,
-    /// The inversion's family range, `[[c_min, c_max], [φ_min, φ_max]]` (Pa, rad), kept beside
-    /// the paper's when the paper's family was walked.
-    #[serde(default)]
-    pub inversion_family_range: Option<[[f64; 2]; 2]>,
-    /// Stage (a).
-    pub indentation: IndentationStage,
-    /// Grid runs (pair-major, σ_t-minor).
-    pub flexure_grid: Vec<RunRecord>,
-    /// Root finder of stage (b).
-    pub flexure_root: RootResult,
-    /// Runs of stage (b)'s root finder.
-    pub flexure_runs: Vec<RunRecord>,
-    /// Runs of stage (c).
-    pub compression_runs: Vec<RunRecord>,
-    /// Root finder of stage (c), when the family bracketed the target.
-    pub compression_root: Option<RootResult>,
-    /// Whether the family bracketed the compressive target.
-    pub compression_bracketed: bool,
-    /// The calibrated strengths.
-    pub calibrated: Strengths,
-    /// Flexural strength at the calibrated σ_t (Pa), ASTM reading (total punch load).
-    pub flexural_strength: f64,
-    /// The reading the flexural target was matched under.
-    #[serde(default)]
-    pub flexural_reading: FlexuralReading,
-    /// Flexural strength at the calibrated σ_t under `flexural_reading` (Pa): the number
-    /// compared with the target.
-    #[serde(default)]
-    pub flexural_strength_read: f64,
-    /// Compressive strength, strain at peak and secant modulus at the calibrated strengths.
-    pub compression: RunRecord,
-    /// The tension prediction.
-    pub tension: RunRecord,
-    /// Stage wall times.
-    pub stage_times: Vec<StageTime>,
-    /// Total wall time (s).
-    pub wall_seconds: f64,
-    /// The coarse pipeline of a multi-fidelity run ([`PipelineConfig::coarse`]), whose
-    /// solution each stage started from.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub coarse: Option<Box<MixtureSummary>>,
-    /// The Brazilian splitting run at the calibrated strengths ([`PipelineConfig::lab_tests`]):
-    /// its peak stress is the splitting strength 2P/(πDt).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub splitting: Option<RunRecord>,
-    /// Loading steps the stages took from earlier runs instead of recomputing them
-    /// ([`StageStores`](crate::StageStores)): per stage, steps reused over the steps of all its runs.
-    #[serde(default)]
-    pub trajectory_reuse: StageReuse,
-    /// The biaxial runs at the calibrated strengths ([`PipelineConfig::lab_tests`]), one per
-    /// confining stress of [`LAB_CONFINING_STRESSES`]; each record's `confined` holds its
-    /// strength point (σ₃, σ₁).
-    #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub confined: Vec<RunRecord>,
-}
-
-/// The confining stresses of the lab tests' biaxial series (Pa; issue 28: 0, 10, 20, 40 MPa).
-pub const LAB_CONFINING_STRESSES: [f64; 4] = [0.0, 10e6, 20e6, 40e6];
-
-impl MixtureSummary {
-    /// DEM runs of stages (b), (c) and (d): the flexure grid and root finder, the compression
-    /// runs and the tension prediction.
-    #[must_use]
-    pub fn runs_per_stage(&self) -> [usize; 3] {
-        [
-            self.flexure_grid.len() + self.flexure_runs.len(),
-            self.compression_runs.len(),
-            1,
-        ]
-    }
-}
-
-/// A mixture's pipeline result: the summary and the final runs' networks and cracks.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct MixtureCalibration {
-    /// The serde summary.
-    pub summary: MixtureSummary,
-    /// The specimens (for the VTK particle files).
-    pub specimens: MixtureSpecimens,
-    /// The flexure run at the calibrated σ_t.
-    pub flexure: RunOutcome,
-    /// The compression run at the calibrated strengths.
-    pub compression: RunOutcome,
-    /// The tension prediction.
-    pub tension: RunOutcome,
-}
-
-/// Stage (b) whole: the grid (if configured) and the root finder at the middle pair. `grid`:
-/// the grid's records when they were run elsewhere (over ranks, `mesodem-runner`'s `run_ensemble`), in
-/// [`crate::flexure_stage::grid_strengths`] order; `None` runs the grid here. `coarse`: a
-/// coarser scale's σ_t search, the multi-fidelity start ([`find_root_from_coarse`](crate::find_root_from_coarse); no grid).
-#[allow(clippy::too_many_arguments)]
-pub fn flexure_stage(
-    specimens: &MixtureSpecimens,
-    pairs: &[CohesionFriction],
-    target: f64,
-    params: &FlexureStageParams,
-    ctx: &RunContext<'_>,
-    name: &str,
-    grid: Option<Vec<RunRecord>>,
-    coarse: Option<&CoarseSolution>,
-) -> Result<(Vec<RunRecord>, FlexureMatch)> {
-    let pair =
-        pairs
-            .get(pairs.len() / 2)
-            .copied()
-            .ok_or(crate::CalibrationError::MissingInput {
-                stage: "flexure",
-                what: "at least one (c, phi) pair",
-            })?;
-    let beam = &specimens.beam.specimen;
-    let grid = if let Some(grid) = grid {
-        grid
-    } else if params.grid_tensile_strengths.is_empty() || coarse.is_some() {
-        Vec::new()
-    } else {
-        flexure_grid(
-            beam,
-            pairs,
-            &params.grid_tensile_strengths,
-            ctx,
-            &format!("{name} flexure grid"),
-        )?
-    };
-    let m = match_tensile_strength(
-        beam,
-        pair,
-        target,
-        &grid,
-        params,
-        ctx,
-        &format!("{name} flexure → σt"),
-        coarse,
-    )?;
-    Ok((grid, m))
 }
 
 /// Runs stages (a)–(d) for `preset` (module doc).

@@ -17,7 +17,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::indentation_stage::IndentationSource;
 use crate::mixture_preset::MixturePreset;
-use crate::pipeline::{MixtureSummary, PipelineConfig};
+use crate::mixture_summary::MixtureSummary;
+use crate::pipeline_config::PipelineConfig;
 
 /// Genesis-seed increment between ensemble members (a mixture's beam and prism take seeds s
 /// and s + 1, see `specimens::mixture_specimens`).

@@ -9,6 +9,7 @@ pub mod compression;
 pub mod crack_opening;
 pub mod error;
 pub mod flexure;
+mod flexure_config;
 pub mod fracture_energy;
 pub(crate) mod harness;
 pub mod hondros;

@@ -1,0 +1,104 @@
+//! The settings of one pipeline run ([`PipelineConfig`]): the specimen scale and seed, the
+//! indentation data, each stage's settings, the rig, the (c, φ) family walked, the flexural
+//! reading, multi-fidelity, the lab tests and trajectory reuse.
+
+use serde::{Deserialize, Serialize};
+
+use crate::compression_stage::CompressionStageParams;
+use crate::deformability_stage::DeformabilityParams;
+use crate::flexural_reading::FlexuralReading;
+use crate::flexure_stage::FlexureStageParams;
+use crate::indentation_stage::{FamilySource, IndentationSource, IndentationStageParams};
+use crate::protocol_settings::ProtocolSettings;
+use crate::specimens::SpecimenScale;
+use crate::stage_reuse::ReuseSettings;
+
+/// Settings of a pipeline run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PipelineConfig {
+    /// Specimen size.
+    pub scale: SpecimenScale,
+    /// Seed of the genesis (and of the synthetic indentation grid by default).
+    pub seed: u64,
+    /// Indentation data; `None`: the SYNTHETIC grid from the preset's Table 3 statistics.
+    pub indentation: Option<IndentationSource>,
+    /// Stage (a) settings.
+    pub indentation_params: IndentationStageParams,
+    /// Stage (b) settings.
+    pub flexure: FlexureStageParams,
+    /// Stage (c) settings.
+    pub compression: CompressionStageParams,
+    /// Rig settings; `None`: [`ProtocolSettings::paper`] at `scale` with the preset's damping.
+    pub protocols: Option<ProtocolSettings>,
+    /// Which (c, φ) family stages (b) and (c) walk: the inversion's, or the paper's published
+    /// ranges (judges the DEM stages apart from the hardness scaling).
+    #[serde(default)]
+    pub family: FamilySource,
+    /// The deformability stage (E*, κ* matched to the concrete's E and ν on the prism before
+    /// any strength); `None` keeps the affine estimate of the contact moduli.
+    #[serde(default = "default_deformability")]
+    pub deformability: Option<DeformabilityParams>,
+    /// How the flexural strength target is read from the rig's punch load (the paper's reading,
+    /// one punch's force, by default; see [`FlexuralReading`]). Stage (b) matches the ASTM
+    /// strength [`FlexuralReading::astm_target`] of the target.
+    #[serde(default)]
+    pub flexural_reading: FlexuralReading,
+    /// Multi-fidelity ([`find_root_from_coarse`](crate::find_root_from_coarse)): the whole pipeline is first run at this
+    /// (coarser) scale, and each DEM stage at `scale` starts from its solution. `None` (the
+    /// default): every stage searches from its own bracket.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub coarse: Option<SpecimenScale>,
+    /// Tests beyond the paper at the calibrated strengths (issue 28): the Brazilian splitting
+    /// of the largest disk of the prism ([`Protocol::Brazilian`]), reported beside the direct
+    /// tension, and the confined (biaxial) compression of the prism at the confining stresses
+    /// [`LAB_CONFINING_STRESSES`] ([`Protocol::Biaxial`]), with its Mohr–Coulomb and
+    /// Hoek–Brown envelopes in the report. Default `false`.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub lab_tests: bool,
+    /// Exact trajectory reuse across the runs of a stage ([`StageStores`](crate::StageStores); default a
+    /// snapshot every 2,000 loading steps, two runs kept). A run setting, not an input: it
+    /// changes no result and is not serialised (nor part of a resume fingerprint).
+    #[serde(skip)]
+    pub trajectory_reuse: ReuseSettings,
+}
+
+fn default_deformability() -> Option<DeformabilityParams> {
+    Some(DeformabilityParams::default())
+}
+
+impl PipelineConfig {
+    /// The paper's pipeline at `scale`: Brent on σ_t (the paper's 20-run grid is an option,
+    /// [`crate::flexure_stage::PAPER_GRID`]) and on c, synthetic indentation, the
+    /// deformability stage.
+    #[must_use]
+    pub fn paper(scale: SpecimenScale, seed: u64) -> Self {
+        Self {
+            scale,
+            seed,
+            indentation: None,
+            indentation_params: IndentationStageParams::default(),
+            flexure: FlexureStageParams::default(),
+            compression: CompressionStageParams::default(),
+            protocols: None,
+            family: FamilySource::Inversion,
+            deformability: default_deformability(),
+            flexural_reading: FlexuralReading::OnePunch,
+            coarse: None,
+            lab_tests: false,
+            trajectory_reuse: ReuseSettings::default(),
+        }
+    }
+
+    /// The configuration of the coarse pipeline of a multi-fidelity run (`None` without
+    /// [`PipelineConfig::coarse`]): the same settings at the coarse scale, with that scale's
+    /// rig unless the rig was given, and no lab tests.
+    #[must_use]
+    pub fn coarse_config(&self) -> Option<PipelineConfig> {
+        self.coarse.map(|scale| PipelineConfig {
+            scale,
+            coarse: None,
+            lab_tests: false,
+            ..self.clone()
+        })
+    }
+}
