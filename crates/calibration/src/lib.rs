@@ -33,6 +33,8 @@ mod stage_reuse;
 mod strengths;
 mod targets;
 mod tension_stage;
+#[cfg(feature = "test-support")]
+pub mod testing;
 
 // the pipeline and what a user starts from
 pub use error::{CalibrationError, Result};
@@ -78,7 +80,7 @@ pub use protocol_settings::{ProtocolSettings, TENSION_VELOCITY_FACTOR};
 pub use run_context::RunContext;
 pub use run_key::RunKey;
 pub use run_record::{ConfinedReading, RunOutcome, RunRecord};
-pub use run_store::RunStore;
+pub use run_store::{Deform, MakeRun, RunStore};
 pub use run_watch::{LoadingView, RunWatch, RunWatcher, SceneView, Watching};
 pub use specimens::{
     GENESIS_ATTEMPTS, MixtureSpecimens, RESEED_STRIDE, TestSpecimen, beam_specimen, material,

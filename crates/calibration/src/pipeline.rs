@@ -175,20 +175,9 @@ impl MixtureJob<'_> {
         lap(&mut times, "genesis", &mut t);
 
         let deformability = match (&config.deformability, store) {
-            (Some(params), Some(l)) => {
-                let scale = specimens.scale;
-                let MixtureSpecimens { beam, prism, .. } = &mut specimens;
-                Some(l.deformed(beam, prism, &mut |beam, prism| {
-                    let mut both = MixtureSpecimens {
-                        beam: beam.clone(),
-                        prism: prism.clone(),
-                        scale,
-                    };
-                    let d = calibrate_mixture_specimens(preset, &mut both, params)?;
-                    (*beam, *prism) = (both.beam, both.prism);
-                    Ok(d)
-                })?)
-            }
+            (Some(params), Some(l)) => Some(l.deformed(&mut specimens, &mut |both| {
+                calibrate_mixture_specimens(preset, both, params)
+            })?),
             (Some(params), None) => {
                 Some(calibrate_mixture_specimens(preset, &mut specimens, params)?)
             }

@@ -5,7 +5,8 @@
 use mesodem_packing::SpecimenScale;
 use mesodem_packing::presets::PASTE_MEDIAN;
 use mesodem_protocols::{
-    BiaxialConfig, BrazilianConfig, CompressionConfig, FlexureConfig, Protocol, TensionConfig,
+    BiaxialConfig, BrazilianConfig, CheckpointConfig, CompressionConfig, FlexureConfig, Protocol,
+    RunConfig, TensionConfig,
 };
 use mesodem_study::{ErrorBands, ExpectedError, Setting};
 use serde::{Deserialize, Serialize};
@@ -61,23 +62,23 @@ impl ProtocolSettings {
     /// paper's 10 mm/s (the work–precision study's loading-rate answer).
     #[must_use]
     pub fn paper(scale: SpecimenScale, damping: f64, joint_friction: f64) -> Self {
+        // every rig's loading stage at `damping`, each run single-threaded
+        let loading = |run: &mut RunConfig| {
+            run.damping = damping;
+            run.threads = 1;
+        };
         let mut flexure = FlexureConfig::default().scaled(scale.beam_factor());
         flexure.seat_damping = Some(0.7);
-        flexure.run.damping = damping;
-        flexure.run.threads = 1;
+        loading(&mut flexure.run);
         let mut compression = CompressionConfig::default();
-        compression.run.damping = damping;
-        compression.run.threads = 1;
+        loading(&mut compression.run);
         let mut tension = TensionConfig::default();
         tension.grip_velocity *= TENSION_VELOCITY_FACTOR;
-        tension.run.damping = damping;
-        tension.run.threads = 1;
+        loading(&mut tension.run);
         let mut brazilian = BrazilianConfig::default();
-        brazilian.run.damping = damping;
-        brazilian.run.threads = 1;
+        loading(&mut brazilian.run);
         let mut biaxial = BiaxialConfig::default();
-        biaxial.run.damping = damping;
-        biaxial.run.threads = 1;
+        loading(&mut biaxial.run);
         Self {
             flexure,
             compression,
@@ -89,6 +90,22 @@ impl ProtocolSettings {
             joint_friction,
             particle_scale: scale.paste_median() / PASTE_MEDIAN,
         }
+    }
+
+    /// These settings with `protocol`'s loading loop checkpointed by `checkpoint` (a run
+    /// store's checkpoint file, [`crate::RunStore::run`]).
+    #[must_use]
+    pub fn with_checkpoint(&self, protocol: Protocol, checkpoint: CheckpointConfig) -> Self {
+        let mut s = self.clone();
+        let run = match protocol {
+            Protocol::Flexure => &mut s.flexure.run,
+            Protocol::Compression => &mut s.compression.run,
+            Protocol::Tension => &mut s.tension.run,
+            Protocol::Brazilian => &mut s.brazilian.run,
+            Protocol::Biaxial => &mut s.biaxial.run,
+        };
+        run.checkpoint = Some(checkpoint);
+        s
     }
 
     /// The work–precision setting of `protocol`'s runs with flat joints of `elements` elements:

@@ -90,8 +90,12 @@ impl<'a> RunContext<'a> {
         match self.store {
             // a run continued from its checkpoint has no frames before it: it is not
             // watched, and its series is a replay
-            Some(store) => store.run(&key, self.settings, &mut |settings, continued| {
-                make(settings, !continued)
+            Some(store) => store.run(&key, &mut |checkpoint, continued| {
+                let settings = match checkpoint {
+                    Some(ck) => self.settings.with_checkpoint(protocol, ck),
+                    None => self.settings.clone(),
+                };
+                make(&settings, !continued)
             }),
             None => make(self.settings, true),
         }

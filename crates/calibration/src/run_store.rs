@@ -11,13 +11,22 @@
 //!
 //! [`CalibrationError::Store`]: crate::CalibrationError::Store
 
+use mesodem_protocols::CheckpointConfig;
+
 use crate::deformability_stage::DeformabilityCalibration;
 use crate::error::Result;
 use crate::indentation_stage::IndentationStage;
-use crate::protocol_settings::ProtocolSettings;
 use crate::run_key::RunKey;
 use crate::run_record::RunOutcome;
-use crate::specimens::TestSpecimen;
+use crate::specimens::{MixtureSpecimens, TestSpecimen};
+
+/// The deformability stage as a store calls it: both specimens of `MixtureSpecimens` changed
+/// in place ([`RunStore::deformed`]).
+pub type Deform<'a> = dyn FnMut(&mut MixtureSpecimens) -> Result<DeformabilityCalibration> + 'a;
+
+/// A DEM run as a store calls it ([`RunStore::run`]): with the checkpoint the store gives it
+/// (`None`: none), and whether that checkpoint exists to continue from.
+pub type MakeRun<'a> = dyn FnMut(Option<CheckpointConfig>, bool) -> Result<RunOutcome> + 'a;
 
 /// Keeps the finished pieces of one mixture's pipeline (module doc). Called from the threads
 /// of runs made in parallel.
@@ -37,26 +46,16 @@ pub trait RunStore: Sync {
     ) -> Result<TestSpecimen>;
 
     /// Both specimens and the deformability stage's result: the stored ones, or `calibrate`d
-    /// (which changes `beam` and `prism` in place) and stored.
+    /// (which changes the specimens in place) and stored.
     fn deformed(
         &self,
-        beam: &mut TestSpecimen,
-        prism: &mut TestSpecimen,
-        calibrate: &mut dyn FnMut(
-            &mut TestSpecimen,
-            &mut TestSpecimen,
-        ) -> Result<DeformabilityCalibration>,
+        specimens: &mut MixtureSpecimens,
+        calibrate: &mut Deform<'_>,
     ) -> Result<DeformabilityCalibration>;
 
-    /// The run `key`: the stored outcome when it finished; otherwise made by `make` with
-    /// `settings` (which the store may give checkpoints; `make`'s second argument says whether
-    /// a checkpoint exists to continue from) and stored.
-    fn run(
-        &self,
-        key: &RunKey,
-        settings: &ProtocolSettings,
-        make: &mut dyn FnMut(&ProtocolSettings, bool) -> Result<RunOutcome>,
-    ) -> Result<RunOutcome>;
+    /// The run `key`: the stored outcome when it finished; otherwise `make`d (with a
+    /// checkpoint the store may give it) and stored.
+    fn run(&self, key: &RunKey, make: &mut MakeRun<'_>) -> Result<RunOutcome>;
 
     /// The store of a sub-pipeline of this mixture (the coarse pipeline of a multi-fidelity
     /// run), named `name`.

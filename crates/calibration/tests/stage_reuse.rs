@@ -4,12 +4,11 @@
 //! particles and network, reference positions), and reuse some of their loading steps; the
 //! trimmed quick pipeline gives the same summary with and without reuse.
 
-mod common;
-
 use mesodem_calibration::MixturePreset;
 use mesodem_calibration::NoProgress;
 use mesodem_calibration::SpecimenScale;
 use mesodem_calibration::run_mixture;
+use mesodem_calibration::testing::{trimmed_quick, without_timings};
 use mesodem_calibration::{ProtocolSettings, RunOutcome};
 use mesodem_calibration::{ReuseSettings, StageStores};
 use mesodem_calibration::{Strengths, prism_specimen};
@@ -76,7 +75,7 @@ fn served_runs_are_the_runs_from_scratch_and_reuse_steps() {
 #[test]
 fn the_pipeline_is_the_same_with_and_without_reuse() {
     let preset = MixturePreset::m20l30();
-    let mut on = common::trimmed_quick(11, 2, 2);
+    let mut on = trimmed_quick(11, 2, 2);
     on.trajectory_reuse = ReuseSettings::default();
     let mut off = on.clone();
     off.trajectory_reuse.every_steps = 0;
@@ -85,7 +84,7 @@ fn the_pipeline_is_the_same_with_and_without_reuse() {
     let b = run_mixture(&preset, &off, &NoProgress).unwrap().summary;
     let r = a.trajectory_reuse;
     eprintln!("{:.0} s: {r:?}", t.elapsed().as_secs_f64());
-    assert_eq!(common::without_timings(&a), common::without_timings(&b));
+    assert_eq!(without_timings(&a), without_timings(&b));
     assert_eq!(b.trajectory_reuse.compression.reused_steps, 0);
     assert!(r.flexure.reused_steps > 0 && r.compression.reused_steps > 0);
 }

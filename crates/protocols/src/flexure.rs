@@ -11,6 +11,7 @@
 //! ε = 12dδ/(3L² − 4a²) = 108dδ/(23L²) (Euler–Bernoulli; DERIVED).
 //! The test stops after a post-peak drop or at the deflection limit.
 
+use mesodem_core::checks::{at_least, in_closed, in_open, positive};
 use mesodem_core::{Interval, InvalidValue, Vec2};
 use mesodem_packing::Specimen;
 use mesodem_scene::{BalanceParams, FlexureScene, Gravity, Scene, SceneError, WallSet};
@@ -18,15 +19,51 @@ use serde::{Deserialize, Serialize};
 
 use crate::beam_theory::{flexural_strain, flexural_stress};
 use crate::checkpoint::{LoadingProgress, SavableLaw};
+use crate::compression::validate_window;
 pub use crate::flexure_config::{DeflectionReference, FlexureConfig, SUPPORT_FRICTION};
-use crate::harness::Harness;
+use crate::harness::{Harness, HarnessConfig};
 use crate::loading_loop::{Observers, Ramp, Sample, StopRule, drive};
 use crate::measurements::secant;
 use crate::strain_gauge::Gauge;
 use crate::trajectory_store::{ReuseError, ReuseRun, ServedRun, StrengthFamily, TrajectoryStore};
 use crate::{
-    Checkpoint, CheckpointError, CurvePoint, FlexureStage, GaugeState, Measurements, ProtocolError,
+    Checkpoint, CheckpointError, CurvePoint, FlexureStage, GaugeState, Measurements,
+    ProtocolConfig, ProtocolError, RunConfig,
 };
+
+impl ProtocolConfig for FlexureConfig {
+    fn validate(&self) -> Result<(), ProtocolError> {
+        in_closed("punch_velocity", self.punch_velocity, 1e-9, 1e3)?;
+        in_closed("ramp_time", self.ramp_time, 0.0, 1.0)?;
+        positive("support_inset", self.support_inset)?;
+        positive("support_radius", self.support_radius)?;
+        positive("punch_radius", self.punch_radius)?;
+        in_open("load_span_fraction", self.load_span_fraction, 0.0, 1.0)?;
+        positive("gauge_width", self.gauge_width)?;
+        in_closed("gauge_depth_radii", self.gauge_depth_radii, 0.1, 10.0)?;
+        in_open("post_peak_fraction", self.post_peak_fraction, 0.0, 1.0)?;
+        in_closed(
+            "max_deflection_over_span",
+            self.max_deflection_over_span,
+            1e-9,
+            0.2,
+        )?;
+        in_closed("gravity", self.gravity, 0.0, 1e4)?;
+        in_closed("seat_tolerance", self.seat_tolerance, 1e-300, 1.0)?;
+        at_least("seat_max_cycles", self.seat_max_cycles as f64, 1.0)?;
+        if let Some(a) = self.seat_damping {
+            in_closed("seat_damping", a, 0.0, 0.999_999)?;
+        }
+        validate_window("modulus_window", self.modulus_window)?;
+        self.run.validate()
+    }
+}
+
+impl HarnessConfig for FlexureConfig {
+    fn run_mut(&mut self) -> &mut RunConfig {
+        &mut self.run
+    }
+}
 
 /// Flexure-specific values of one curve point.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]

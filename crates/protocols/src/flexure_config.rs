@@ -1,13 +1,11 @@
 //! The four-point flexure rig ([`FlexureConfig`], Yang et al. 2026, §4.3.2; ASTM C1609
-//! third-point loading): supports, punches, gauges, seating and stop rule, with their
-//! validation; the run is `crate::flexure`'s.
+//! third-point loading): supports, punches, gauges, seating and stop rule, their defaults
+//! (the paper's beam) and their scaling to another beam. What a rig admits, the run and its
+//! result are `crate::flexure`'s.
 
-use mesodem_core::checks::{at_least, in_closed, in_open, positive};
 use serde::{Deserialize, Serialize};
 
-use crate::compression::validate_window;
-use crate::harness::HarnessConfig;
-use crate::{ProtocolConfig, ProtocolError, RunConfig};
+use crate::RunConfig;
 
 /// Coulomb friction coefficient of the flexure supports and punches against the beam's disks:
 /// frictionless circles let a random beam drift sideways and its seating never balance. The
@@ -107,39 +105,5 @@ impl FlexureConfig {
         self.gauge_width *= factor;
         self.ramp_time *= factor;
         self
-    }
-}
-
-impl ProtocolConfig for FlexureConfig {
-    fn validate(&self) -> Result<(), ProtocolError> {
-        in_closed("punch_velocity", self.punch_velocity, 1e-9, 1e3)?;
-        in_closed("ramp_time", self.ramp_time, 0.0, 1.0)?;
-        positive("support_inset", self.support_inset)?;
-        positive("support_radius", self.support_radius)?;
-        positive("punch_radius", self.punch_radius)?;
-        in_open("load_span_fraction", self.load_span_fraction, 0.0, 1.0)?;
-        positive("gauge_width", self.gauge_width)?;
-        in_closed("gauge_depth_radii", self.gauge_depth_radii, 0.1, 10.0)?;
-        in_open("post_peak_fraction", self.post_peak_fraction, 0.0, 1.0)?;
-        in_closed(
-            "max_deflection_over_span",
-            self.max_deflection_over_span,
-            1e-9,
-            0.2,
-        )?;
-        in_closed("gravity", self.gravity, 0.0, 1e4)?;
-        in_closed("seat_tolerance", self.seat_tolerance, 1e-300, 1.0)?;
-        at_least("seat_max_cycles", self.seat_max_cycles as f64, 1.0)?;
-        if let Some(a) = self.seat_damping {
-            in_closed("seat_damping", a, 0.0, 0.999_999)?;
-        }
-        validate_window("modulus_window", self.modulus_window)?;
-        self.run.validate()
-    }
-}
-
-impl HarnessConfig for FlexureConfig {
-    fn run_mut(&mut self) -> &mut RunConfig {
-        &mut self.run
     }
 }

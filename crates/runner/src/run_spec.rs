@@ -182,33 +182,31 @@ mod tests {
             RunSpec::from_toml_str(&text.replace("seed", "sead"), "t"),
             Err(RunnerError::Input { .. })
         ));
-        assert!(matches!(
-            RunSpec::from_toml_str(
-                &text.replace("post_peak_fraction = 0.7", "post_peak_fraction = 1.7"),
-                "t"
-            ),
-            Err(RunnerError::Calibration(CalibrationError::Protocol(_)))
-        ));
+        // a rig value out of range is the protocol's refusal
+        let refused = |text: String| {
+            matches!(
+                RunSpec::from_toml_str(&text, "t"),
+                Err(RunnerError::Calibration(CalibrationError::Protocol(_)))
+            )
+        };
+        assert!(refused(text.replace(
+            "post_peak_fraction = 0.7",
+            "post_peak_fraction = 1.7"
+        )));
         let brazilian = text
             .replace("\"Compression\"", "\"Brazilian\"")
             .replace("[compression]", "[brazilian]");
         let b = RunSpec::from_toml_str(&brazilian, "t").unwrap();
         assert_eq!(b.protocol, Protocol::Brazilian);
         assert!(b.brazilian.is_some() && b.compression.is_none());
-        assert!(matches!(
-            RunSpec::from_toml_str(&brazilian.replace("= 0.7", "= 0.0"), "t"),
-            Err(RunnerError::Calibration(CalibrationError::Protocol(_)))
-        ));
+        assert!(refused(brazilian.replace("= 0.7", "= 0.0")));
         let biaxial = text
             .replace("\"Compression\"", "\"Biaxial\"")
             .replace("[compression]", "[biaxial]\nconfining_stress = 20e6");
         let b = RunSpec::from_toml_str(&biaxial, "t").unwrap();
         assert_eq!(b.protocol, Protocol::Biaxial);
         assert_eq!(b.biaxial.as_ref().map(|c| c.confining_stress), Some(20e6));
-        assert!(matches!(
-            RunSpec::from_toml_str(&biaxial.replace("= 20e6", "= -1.0"), "t"),
-            Err(RunnerError::Calibration(CalibrationError::Protocol(_)))
-        ));
+        assert!(refused(biaxial.replace("= 20e6", "= -1.0")));
     }
 
     #[test]

@@ -7,8 +7,6 @@
 //! `summary.json` must equal, bit for bit apart from wall times, that of an uninterrupted
 //! pipeline run in this process without any ledger; no checkpoint file may be left.
 
-mod common;
-
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
@@ -16,6 +14,7 @@ use std::time::{Duration, Instant};
 use mesodem_calibration::MixturePreset;
 use mesodem_calibration::NoProgress;
 use mesodem_calibration::SpecimenScale;
+use mesodem_calibration::testing::trimmed_quick;
 use mesodem_calibration::{PipelineConfig, run_mixture};
 use mesodem_outputs::RunMeta;
 use mesodem_outputs::write_outputs;
@@ -31,7 +30,7 @@ const CONTINUE: &str = "MESODEM_RESUME_TEST_CONTINUE";
 /// The quick pipeline, trimmed so that the test fits its budget: three pairs, the root
 /// finders with fewer iterations. Every stage and every kind of run is still there.
 fn config() -> PipelineConfig {
-    common::trimmed_quick(11, 3, 2)
+    trimmed_quick(11, 3, 2)
 }
 
 /// Quick runs take 10⁴–10⁵ steps: checkpoints by steps, so that every run has some.

@@ -10,10 +10,6 @@
 //! run made again; a fingerprint that does not match is refused by name. With `lab_tests` the
 //! fine pipeline also splits the prism's largest disk at the calibrated strengths.
 
-mod common;
-
-use common::without_timings;
-
 use std::path::{Path, PathBuf};
 use std::time::SystemTime;
 
@@ -21,11 +17,12 @@ use mesodem_calibration::MixturePreset;
 use mesodem_calibration::NoProgress;
 use mesodem_calibration::PipelineConfig;
 use mesodem_calibration::SpecimenScale;
+use mesodem_calibration::testing::{trimmed_quick, without_timings};
 use mesodem_runner::run_mixtures_in;
 use mesodem_runner::{ResumeError, ResumeFolder, ResumeMode, RunnerError, SPECIMEN_RECORD};
 
 fn config() -> PipelineConfig {
-    let mut c = common::trimmed_quick(11, 3, 2);
+    let mut c = trimmed_quick(11, 3, 2);
     c.coarse = Some(SpecimenScale::Quick);
     c.lab_tests = true;
     c

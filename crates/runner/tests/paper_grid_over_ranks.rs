@@ -4,14 +4,11 @@
 //! `grid_over_ranks`, give the one-process ensemble's summaries record for record, wall times
 //! aside.
 
-mod common;
-
-use common::without_timings;
-
 use mesodem_calibration::NoProgress;
 use mesodem_calibration::PipelineConfig;
 use mesodem_calibration::ProtocolSettings;
 use mesodem_calibration::SpecimenScale;
+use mesodem_calibration::testing::without_timings;
 use mesodem_calibration::*;
 use mesodem_runner::run_ensemble;
 use mesodem_runner::{SingleProcess, ThreadRanks};

@@ -4,8 +4,8 @@
 use std::path::{Path, PathBuf};
 
 use mesodem_calibration::{
-    CalibrationError, DeformabilityCalibration, IndentationStage, ProtocolSettings, RunKey,
-    RunOutcome, RunStore, Strengths, TestSpecimen,
+    CalibrationError, Deform, DeformabilityCalibration, IndentationStage, MakeRun,
+    MixtureSpecimens, RunKey, RunOutcome, RunStore, Strengths, TestSpecimen,
 };
 use mesodem_protocols::{CheckpointConfig, Protocol};
 use serde::Serialize;
@@ -63,96 +63,6 @@ impl MixtureLedger {
     pub fn run_stem(protocol: Protocol, s: &Strengths) -> String {
         RunKey::new(protocol, s, 0.0).stem()
     }
-
-    /// [`RunStore::specimen`] with the ledger's own errors.
-    fn specimen_entry(
-        &self,
-        name: &str,
-        make: &mut dyn FnMut() -> Result<TestSpecimen, CalibrationError>,
-    ) -> Result<TestSpecimen> {
-        let path = self.dir.join(format!("{name}.entry"));
-        if let Some(e) = read_entry::<SpecimenEntry>(&path)? {
-            let t = e.specimen(&path)?;
-            check_or_record(&self.dir, name, &t.specimen)?;
-            return Ok(t);
-        }
-        let t = make()?;
-        check_or_record(&self.dir, name, &t.specimen)?;
-        write_entry(&path, &SpecimenEntry::of(&t)?)?;
-        Ok(t)
-    }
-
-    /// [`RunStore::deformed`] with the ledger's own errors.
-    fn deformed_entry(
-        &self,
-        beam: &mut TestSpecimen,
-        prism: &mut TestSpecimen,
-        calibrate: &mut dyn FnMut(
-            &mut TestSpecimen,
-            &mut TestSpecimen,
-        ) -> Result<DeformabilityCalibration, CalibrationError>,
-    ) -> Result<DeformabilityCalibration> {
-        let path = self.dir.join("deformed.entry");
-        let check = |beam: &TestSpecimen, prism: &TestSpecimen| {
-            check_or_record(&self.dir, "deformed beam", &beam.specimen)?;
-            check_or_record(&self.dir, "deformed prism", &prism.specimen)
-        };
-        if let Some(e) = read_entry::<DeformedEntry>(&path)? {
-            *beam = e.beam.specimen(&path)?;
-            *prism = e.prism.specimen(&path)?;
-            check(beam, prism)?;
-            return Ok(e.calibration);
-        }
-        let calibration = calibrate(beam, prism)?;
-        check(beam, prism)?;
-        let entry = DeformedEntry {
-            beam: SpecimenEntry::of(beam)?,
-            prism: SpecimenEntry::of(prism)?,
-            calibration,
-        };
-        write_entry(&path, &entry)?;
-        Ok(entry.calibration)
-    }
-
-    /// [`RunStore::run`] with the ledger's own errors: from its entry when finished;
-    /// otherwise made by `make` with `settings` given checkpoints beside the entry, its entry
-    /// written and its checkpoint removed when it ends.
-    fn run_entry(
-        &self,
-        key: &RunKey,
-        settings: &ProtocolSettings,
-        make: &mut dyn FnMut(&ProtocolSettings, bool) -> Result<RunOutcome, CalibrationError>,
-    ) -> Result<RunOutcome> {
-        let (protocol, stem) = (key.protocol(), key.stem());
-        let runs = self.dir.join("runs");
-        let entry = runs.join(format!("{stem}.entry"));
-        let checkpoint = runs.join(format!("{stem}.ckpt"));
-        if let Some(e) = read_entry::<RunEntry>(&entry)? {
-            e.validate(protocol, &key.strengths())
-                .map_err(|m| corrupt(&entry, m))?;
-            // a kill between the entry and the removal leaves the checkpoint
-            remove_if_present(&checkpoint)?;
-            return Ok(e);
-        }
-        let mut settings = settings.clone();
-        let ck = Some(CheckpointConfig {
-            path: checkpoint.clone(),
-            every_steps: self.cadence.every_steps,
-            resume: true,
-            every_seconds: self.cadence.every_seconds,
-        });
-        match protocol {
-            Protocol::Flexure => settings.flexure.run.checkpoint = ck,
-            Protocol::Compression => settings.compression.run.checkpoint = ck,
-            Protocol::Tension => settings.tension.run.checkpoint = ck,
-            Protocol::Brazilian => settings.brazilian.run.checkpoint = ck,
-            Protocol::Biaxial => settings.biaxial.run.checkpoint = ck,
-        }
-        let o = make(&settings, checkpoint.exists())?;
-        write_entry(&entry, &o)?;
-        remove_if_present(&checkpoint)?;
-        Ok(o)
-    }
 }
 
 /// The ledger as the calibration's store: its own failures reach the pipeline's caller as
@@ -171,31 +81,79 @@ impl RunStore for MixtureLedger {
         name: &str,
         make: &mut dyn FnMut() -> Result<TestSpecimen, CalibrationError>,
     ) -> Result<TestSpecimen, CalibrationError> {
-        self.specimen_entry(name, make)
-            .map_err(RunnerError::into_store_error)
+        let path = self.dir.join(format!("{name}.entry"));
+        let mut kept = || -> Result<TestSpecimen> {
+            if let Some(e) = read_entry::<SpecimenEntry>(&path)? {
+                let t = e.specimen(&path)?;
+                check_or_record(&self.dir, name, &t.specimen)?;
+                return Ok(t);
+            }
+            let t = make()?;
+            check_or_record(&self.dir, name, &t.specimen)?;
+            write_entry(&path, &SpecimenEntry::of(&t)?)?;
+            Ok(t)
+        };
+        kept().map_err(RunnerError::into_store_error)
     }
 
     fn deformed(
         &self,
-        beam: &mut TestSpecimen,
-        prism: &mut TestSpecimen,
-        calibrate: &mut dyn FnMut(
-            &mut TestSpecimen,
-            &mut TestSpecimen,
-        ) -> Result<DeformabilityCalibration, CalibrationError>,
+        specimens: &mut MixtureSpecimens,
+        calibrate: &mut Deform<'_>,
     ) -> Result<DeformabilityCalibration, CalibrationError> {
-        self.deformed_entry(beam, prism, calibrate)
-            .map_err(RunnerError::into_store_error)
+        let path = self.dir.join("deformed.entry");
+        let mut kept = || -> Result<DeformabilityCalibration> {
+            let check = |s: &MixtureSpecimens| {
+                check_or_record(&self.dir, "deformed beam", &s.beam.specimen)?;
+                check_or_record(&self.dir, "deformed prism", &s.prism.specimen)
+            };
+            if let Some(e) = read_entry::<DeformedEntry>(&path)? {
+                specimens.beam = e.beam.specimen(&path)?;
+                specimens.prism = e.prism.specimen(&path)?;
+                check(specimens)?;
+                return Ok(e.calibration);
+            }
+            let calibration = calibrate(specimens)?;
+            check(specimens)?;
+            let entry = DeformedEntry {
+                beam: SpecimenEntry::of(&specimens.beam)?,
+                prism: SpecimenEntry::of(&specimens.prism)?,
+                calibration,
+            };
+            write_entry(&path, &entry)?;
+            Ok(entry.calibration)
+        };
+        kept().map_err(RunnerError::into_store_error)
     }
 
-    fn run(
-        &self,
-        key: &RunKey,
-        settings: &ProtocolSettings,
-        make: &mut dyn FnMut(&ProtocolSettings, bool) -> Result<RunOutcome, CalibrationError>,
-    ) -> Result<RunOutcome, CalibrationError> {
-        self.run_entry(key, settings, make)
-            .map_err(RunnerError::into_store_error)
+    /// From its entry when finished; otherwise made by `make` with a checkpoint beside the
+    /// entry (written every [`CheckpointCadence`] and continued from when it exists), its
+    /// entry written and its checkpoint removed when it ends.
+    fn run(&self, key: &RunKey, make: &mut MakeRun<'_>) -> Result<RunOutcome, CalibrationError> {
+        let stem = key.stem();
+        let runs = self.dir.join("runs");
+        let entry = runs.join(format!("{stem}.entry"));
+        let checkpoint = runs.join(format!("{stem}.ckpt"));
+        let mut kept = || -> Result<RunOutcome> {
+            if let Some(e) = read_entry::<RunEntry>(&entry)? {
+                e.validate(key.protocol(), &key.strengths())
+                    .map_err(|m| corrupt(&entry, m))?;
+                // a kill between the entry and the removal leaves the checkpoint
+                remove_if_present(&checkpoint)?;
+                return Ok(e);
+            }
+            let ck = CheckpointConfig {
+                path: checkpoint.clone(),
+                every_steps: self.cadence.every_steps,
+                resume: true,
+                every_seconds: self.cadence.every_seconds,
+            };
+            let o = make(Some(ck), checkpoint.exists())?;
+            write_entry(&entry, &o)?;
+            remove_if_present(&checkpoint)?;
+            Ok(o)
+        };
+        kept().map_err(RunnerError::into_store_error)
     }
 
     fn sub(&self, name: &str) -> Result<Box<dyn RunStore>, CalibrationError> {

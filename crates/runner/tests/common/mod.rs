@@ -1,7 +1,6 @@
 //! Shared helpers of the runner tests.
 #![allow(dead_code)]
 
-use mesodem_calibration::{PipelineConfig, SpecimenScale};
 use mesodem_outputs::RunMeta;
 
 /// The metadata of a test run: command and version `"test"`, one thread, one rank, 1 s.
@@ -13,43 +12,4 @@ pub fn test_meta() -> RunMeta {
         wall_seconds: 1.0,
         version: "test".into(),
     }
-}
-
-/// The JSON text of `value` without the fields that a run's timing changes, and the
-/// trajectory-reuse counts (which depend on which runs a process made, not on any result;
-/// as `.ci/compare_summaries.py` strips them): equal text is equal bits.
-pub fn without_timings<T: serde::Serialize>(value: &T) -> String {
-    fn strip(v: &mut serde_json::Value) {
-        match v {
-            serde_json::Value::Object(m) => {
-                for k in [
-                    "wall_seconds",
-                    "seconds",
-                    "genesis_seconds",
-                    "particle_steps_per_second",
-                    "trajectory_reuse",
-                ] {
-                    m.remove(k);
-                }
-                m.values_mut().for_each(strip);
-            }
-            serde_json::Value::Array(a) => a.iter_mut().for_each(strip),
-            _ => {}
-        }
-    }
-    let mut v = serde_json::to_value(value).unwrap();
-    strip(&mut v);
-    v.to_string()
-}
-
-/// The quick pipeline at `seed`, trimmed so that a test fits its budget: three pairs, a coarse
-/// inversion step, at most `flexure` / `compression` root-finder iterations. Every stage and
-/// every kind of run is still there.
-pub fn trimmed_quick(seed: u64, flexure: u64, compression: u64) -> PipelineConfig {
-    let mut c = PipelineConfig::paper(SpecimenScale::Quick, seed);
-    c.indentation_params.pairs = 3;
-    c.indentation_params.inversion.alpha_step = 0.05;
-    c.flexure.max_iterations = flexure;
-    c.compression.max_iterations = compression;
-    c
 }

@@ -1,7 +1,8 @@
-//! Shared helpers of the calibration tests.
-#![allow(dead_code)]
+//! Helpers for tests (feature `test-support`): the quick pipeline trimmed to a test's budget,
+//! and a summary's JSON without what a run's timing changes.
 
-use mesodem_calibration::{PipelineConfig, SpecimenScale};
+use crate::pipeline_config::PipelineConfig;
+use crate::specimens::SpecimenScale;
 
 /// The JSON text of `value` without the fields that a run's timing changes, and the
 /// trajectory-reuse counts (which depend on which runs a process made, not on any result;
