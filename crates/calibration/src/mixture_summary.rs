@@ -94,11 +94,11 @@ pub struct MixtureSummary {
     pub stage_times: Vec<StageTime>,
     /// Total wall time (s).
     pub wall_seconds: f64,
-    /// The coarse pipeline of a multi-fidelity run ([`PipelineConfig::coarse`]), whose
+    /// The coarse pipeline of a multi-fidelity run ([`PipelineConfig::coarse`](crate::PipelineConfig::coarse)), whose
     /// solution each stage started from.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub coarse: Option<Box<MixtureSummary>>,
-    /// The Brazilian splitting run at the calibrated strengths ([`PipelineConfig::lab_tests`]):
+    /// The Brazilian splitting run at the calibrated strengths ([`PipelineConfig::lab_tests`](crate::PipelineConfig::lab_tests)):
     /// its peak stress is the splitting strength 2P/(πDt).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub splitting: Option<RunRecord>,
@@ -106,7 +106,7 @@ pub struct MixtureSummary {
     /// ([`StageStores`](crate::StageStores)): per stage, steps reused over the steps of all its runs.
     #[serde(default)]
     pub trajectory_reuse: StageReuse,
-    /// The biaxial runs at the calibrated strengths ([`PipelineConfig::lab_tests`]), one per
+    /// The biaxial runs at the calibrated strengths ([`PipelineConfig::lab_tests`](crate::PipelineConfig::lab_tests)), one per
     /// confining stress of [`LAB_CONFINING_STRESSES`]; each record's `confined` holds its
     /// strength point (σ₃, σ₁).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]

@@ -200,7 +200,7 @@ impl MixtureJob<'_> {
     }
 
     /// Stages (b)–(d) of the prepared pipeline ([`MixtureJob::run`]'s second half): `grid`,
-    /// the paper grid's records when they were run elsewhere ([`flexure_stage`]).
+    /// the paper grid's records when they were run elsewhere (as `flexure_stage` takes them).
     pub fn finish(
         &self,
         prepared: PreparedMixture,

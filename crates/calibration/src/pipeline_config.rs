@@ -49,9 +49,9 @@ pub struct PipelineConfig {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub coarse: Option<SpecimenScale>,
     /// Tests beyond the paper at the calibrated strengths (issue 28): the Brazilian splitting
-    /// of the largest disk of the prism ([`Protocol::Brazilian`]), reported beside the direct
+    /// of the largest disk of the prism ([`Protocol::Brazilian`](mesodem_protocols::Protocol::Brazilian)), reported beside the direct
     /// tension, and the confined (biaxial) compression of the prism at the confining stresses
-    /// [`LAB_CONFINING_STRESSES`] ([`Protocol::Biaxial`]), with its Mohr–Coulomb and
+    /// [`LAB_CONFINING_STRESSES`](crate::LAB_CONFINING_STRESSES) ([`Protocol::Biaxial`](mesodem_protocols::Protocol::Biaxial)), with its Mohr–Coulomb and
     /// Hoek–Brown envelopes in the report. Default `false`.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub lab_tests: bool,

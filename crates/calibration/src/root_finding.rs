@@ -22,7 +22,7 @@ impl<F: FnMut(f64) -> Result<f64>> Response for F {
     }
 }
 
-/// Settings of [`find_root`].
+/// Settings of [`find_root`](crate::find_root).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RootFinderParams {
@@ -99,7 +99,7 @@ pub struct Evaluation {
     pub response: f64,
 }
 
-/// Outcome of [`find_root`].
+/// Outcome of [`find_root`](crate::find_root).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RootResult {
     /// The parameter whose response is closest to the target.

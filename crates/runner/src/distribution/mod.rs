@@ -268,10 +268,6 @@ pub fn world() -> Result<Box<dyn Executor>> {
 #[cfg(feature = "mpi")]
 pub use mpi_world::MpiWorld;
 
-/// The rsmpi crate, for programs that exchange their own messages over [`MpiWorld`].
-#[cfg(feature = "mpi")]
-pub use mpi;
-
 #[cfg(feature = "mpi")]
 mod mpi_world;
 
