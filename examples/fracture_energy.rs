@@ -9,10 +9,10 @@
 //! `fracture-energy.json`) and a table on stdout.
 
 use clap::{Parser, ValueEnum};
-use mesodem_calibration::ProtocolSettings;
-use mesodem_calibration::{CalibrationError, MixturePreset, SpecimenScale};
-use mesodem_calibration::{DeformabilityParams, calibrate_mixture_specimens};
-use mesodem_calibration::{Strengths, material, mixture_specimens};
+use mesodem_calibration::{
+    CalibrationError, DeformabilityParams, MixturePreset, ProtocolSettings, SpecimenScale,
+    Strengths, calibrate_mixture_specimens, material, mixture_specimens,
+};
 use mesodem_protocols::{TensionConfig, run_tension};
 use mesodem_runner::RunnerError;
 use rayon::prelude::*;

@@ -4,8 +4,9 @@
 //!
 //! `cargo run --release --example hardness_family [-- SEED]`
 
-use mesodem_calibration::IndentationStageParams;
-use mesodem_calibration::{IndentationSource, MixturePreset, indentation_stage};
+use mesodem_calibration::{
+    IndentationSource, IndentationStageParams, MixturePreset, indentation_stage,
+};
 use mesodem_indentation::elastic_scaling::PorousScheme;
 use mesodem_indentation::hardness_scaling::HardnessCoefficients;
 

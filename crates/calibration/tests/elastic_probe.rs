@@ -2,10 +2,10 @@
 //! small strain on the same genesis prism (intact joints, so both solve the same linear
 //! network), and its exact scaling laws.
 
-use mesodem_calibration::ProtocolSettings;
-use mesodem_calibration::{ElasticProbeParams, uniaxial_response};
-use mesodem_calibration::{MixturePreset, SpecimenScale};
-use mesodem_calibration::{Strengths, material, mixture_specimens, wall_law};
+use mesodem_calibration::{
+    ElasticProbeParams, MixturePreset, ProtocolSettings, SpecimenScale, Strengths, material,
+    mixture_specimens, uniaxial_response, wall_law,
+};
 use mesodem_contact::{ElasticProps, PhaseTable};
 use mesodem_protocols::run_compression;
 

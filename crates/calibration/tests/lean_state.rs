@@ -3,10 +3,10 @@
 //! specimen's stored bytes, compression and tension results (their postcard bytes) and the
 //! curve of a `run_protocol` run.
 
-use mesodem_calibration::ProtocolSettings;
-use mesodem_calibration::{MixturePreset, SpecimenScale};
-use mesodem_calibration::{Strengths, material, prism_specimen, wall_law};
-use mesodem_calibration::{lean_scene, run_protocol};
+use mesodem_calibration::{
+    MixturePreset, ProtocolSettings, SpecimenScale, Strengths, lean_scene, material,
+    prism_specimen, run_protocol, wall_law,
+};
 use mesodem_contact::MaterialContact;
 use mesodem_protocols::{Protocol, run_compression, run_tension};
 

@@ -4,15 +4,11 @@
 //! particles and network, reference positions), and reuse some of their loading steps; the
 //! trimmed quick pipeline gives the same summary with and without reuse.
 
-use mesodem_calibration::MixturePreset;
-use mesodem_calibration::NoProgress;
-use mesodem_calibration::SpecimenScale;
-use mesodem_calibration::run_mixture;
 use mesodem_calibration::testing::{trimmed_quick, without_timings};
-use mesodem_calibration::{ProtocolSettings, RunOutcome};
-use mesodem_calibration::{ReuseSettings, StageStores};
-use mesodem_calibration::{Strengths, prism_specimen};
-use mesodem_calibration::{run_protocol, run_protocol_reusing};
+use mesodem_calibration::{
+    MixturePreset, NoProgress, ProtocolSettings, ReuseSettings, RunOutcome, SpecimenScale,
+    StageStores, Strengths, prism_specimen, run_mixture, run_protocol, run_protocol_reusing,
+};
 use mesodem_protocols::Protocol;
 
 /// The outcome without its wall time (which differs from run to run), as bytes.

@@ -9,8 +9,7 @@ use std::path::PathBuf;
 
 use mesodem_contact::{LinearLaw, LinearParams, LinearStiffness};
 use mesodem_core::{Particles, Phase, Vec2};
-use mesodem_outputs::FrameRecorder;
-use mesodem_outputs::{cracks_vtk, network_vtk, particles_vtk, particles_vtk_with};
+use mesodem_outputs::{FrameRecorder, cracks_vtk, network_vtk, particles_vtk, particles_vtk_with};
 use mesodem_protocols::ForceSegment;
 use mesodem_scene::{Observer, Scene};
 

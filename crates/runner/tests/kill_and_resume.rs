@@ -11,15 +11,12 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
-use mesodem_calibration::MixturePreset;
-use mesodem_calibration::NoProgress;
-use mesodem_calibration::SpecimenScale;
 use mesodem_calibration::testing::trimmed_quick;
-use mesodem_calibration::{PipelineConfig, run_mixture};
-use mesodem_outputs::RunMeta;
-use mesodem_outputs::write_outputs;
-use mesodem_runner::run_mixtures_in;
-use mesodem_runner::{CheckpointCadence, RESUME_DIR, ResumeFolder, ResumeMode, checkpoint_files};
+use mesodem_calibration::{MixturePreset, NoProgress, PipelineConfig, SpecimenScale, run_mixture};
+use mesodem_outputs::{RunMeta, write_outputs};
+use mesodem_runner::{
+    CheckpointCadence, RESUME_DIR, ResumeFolder, ResumeMode, checkpoint_files, run_mixtures_in,
+};
 use serde_json::Value;
 
 /// Set in the child: the output folder.

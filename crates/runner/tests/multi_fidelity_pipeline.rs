@@ -13,13 +13,11 @@
 use std::path::{Path, PathBuf};
 use std::time::SystemTime;
 
-use mesodem_calibration::MixturePreset;
-use mesodem_calibration::NoProgress;
-use mesodem_calibration::PipelineConfig;
-use mesodem_calibration::SpecimenScale;
 use mesodem_calibration::testing::{trimmed_quick, without_timings};
-use mesodem_runner::run_mixtures_in;
-use mesodem_runner::{ResumeError, ResumeFolder, ResumeMode, RunnerError, SPECIMEN_RECORD};
+use mesodem_calibration::{MixturePreset, NoProgress, PipelineConfig, SpecimenScale};
+use mesodem_runner::{
+    ResumeError, ResumeFolder, ResumeMode, RunnerError, SPECIMEN_RECORD, run_mixtures_in,
+};
 
 fn config() -> PipelineConfig {
     let mut c = trimmed_quick(11, 3, 2);

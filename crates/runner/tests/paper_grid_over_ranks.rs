@@ -4,14 +4,10 @@
 //! `grid_over_ranks`, give the one-process ensemble's summaries record for record, wall times
 //! aside.
 
-use mesodem_calibration::NoProgress;
-use mesodem_calibration::PipelineConfig;
-use mesodem_calibration::ProtocolSettings;
-use mesodem_calibration::SpecimenScale;
 use mesodem_calibration::testing::without_timings;
 use mesodem_calibration::*;
-use mesodem_runner::run_ensemble;
-use mesodem_runner::{SingleProcess, ThreadRanks};
+use mesodem_calibration::{NoProgress, PipelineConfig, ProtocolSettings, SpecimenScale};
+use mesodem_runner::{SingleProcess, ThreadRanks, run_ensemble};
 
 /// The quick pipeline cut to a few DEM runs, with a 2 × 2 grid; compression stops at 0.1 %
 /// strain, before its peak (the grid is what this test spreads; the compression runs only

@@ -6,16 +6,12 @@
 mod common;
 
 use common::test_meta;
-use mesodem_calibration::CohesionFriction;
-use mesodem_calibration::NoProgress;
-use mesodem_calibration::SpecimenScale;
-use mesodem_calibration::flexure_grid;
-use mesodem_calibration::mixture_specimens;
 use mesodem_calibration::*;
-use mesodem_calibration::{PipelineConfig, run_mixture};
-use mesodem_calibration::{ProtocolSettings, RunContext};
-use mesodem_outputs::Summary;
-use mesodem_outputs::write_outputs;
+use mesodem_calibration::{
+    CohesionFriction, NoProgress, PipelineConfig, ProtocolSettings, RunContext, SpecimenScale,
+    flexure_grid, mixture_specimens, run_mixture,
+};
+use mesodem_outputs::{Summary, write_outputs};
 
 fn tiny_config() -> PipelineConfig {
     let mut config = PipelineConfig::paper(SpecimenScale::Quick, 11);

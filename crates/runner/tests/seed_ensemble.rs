@@ -7,15 +7,12 @@
 mod common;
 
 use common::test_meta;
-use mesodem_calibration::NoProgress;
-use mesodem_calibration::SEED_STRIDE;
-use mesodem_calibration::SpecimenScale;
 use mesodem_calibration::*;
-use mesodem_calibration::{MixtureCalibration, PipelineConfig};
-use mesodem_outputs::Summary;
-use mesodem_outputs::write_ensemble_outputs;
-use mesodem_runner::run_ensemble;
-use mesodem_runner::{SingleProcess, assemble, run_local};
+use mesodem_calibration::{
+    MixtureCalibration, NoProgress, PipelineConfig, SEED_STRIDE, SpecimenScale,
+};
+use mesodem_outputs::{Summary, write_ensemble_outputs};
+use mesodem_runner::{SingleProcess, assemble, run_ensemble, run_local};
 
 /// The quick pipeline cut to a few DEM runs: no deformability solve, three pairs, short root
 /// finders (the statistics and the transport do not need converged calibrations).

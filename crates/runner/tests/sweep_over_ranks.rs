@@ -8,8 +8,7 @@ use mesodem_contact::{
     ElasticProps, FlatJoint, FlatJointParams, FlatJointedMaterial, LinearLaw, PhaseTable,
 };
 use mesodem_protocols::{CompressionConfig, HexLattice, ProtocolError, TensionConfig};
-use mesodem_runner::run_sweep_jobs;
-use mesodem_runner::{SingleProcess, ThreadRanks};
+use mesodem_runner::{SingleProcess, ThreadRanks, run_sweep_jobs};
 use mesodem_study::*;
 
 fn law() -> FlatJointedMaterial {
