@@ -28,7 +28,8 @@ use crate::harness::{Harness, HarnessConfig};
 use crate::loading_loop::{Observers, Ramp, Sample, StepControl, StopRule, drive};
 use crate::measurements::secant;
 use crate::post_peak_energy::PostPeakEnergy;
-use crate::servo_control::{PlatenControl, Servo, ServoPoint, ServoReport, ServoRig, check_rig};
+use crate::servo_control::{PlatenControl, Servo, ServoPoint, ServoRig, check_rig};
+use crate::servo_report::ServoReport;
 use crate::strain_gauge::{Gauge, region_gauge};
 use crate::trajectory_store::{ReuseRun, ServedRun, StrengthFamily, TrajectoryStore};
 use crate::{

@@ -22,6 +22,7 @@ pub mod protocol;
 pub mod run_config;
 mod saved_scene;
 pub mod servo_control;
+mod servo_report;
 mod specimen_input;
 pub mod strain_gauge;
 pub mod strength_envelope;
@@ -66,9 +67,8 @@ pub use measurements::{
 pub use post_peak_energy::PostPeakEnergy;
 pub use protocol::Protocol;
 pub use run_config::{ProtocolConfig, RunConfig};
-pub use servo_control::{
-    LateralControl, PlatenControl, RateError, RateWindow, ServoGains, ServoReport,
-};
+pub use servo_control::{LateralControl, PlatenControl, ServoGains};
+pub use servo_report::{RateError, RateWindow, ServoReport};
 pub use strain_gauge::Gauge;
 pub use strength_envelope::{
     EnvelopeError, HoekBrownFit, MohrCoulombFit, fit_hoek_brown, fit_mohr_coulomb,

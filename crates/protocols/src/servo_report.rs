@@ -1,0 +1,149 @@
+//! How closely the lateral-strain-rate servo held its set-point ([`ServoReport`]): the lateral
+//! strain rate over windows of at least one time constant after the settle-in, and its
+//! relative error over all windows and over the quiet ones (no break nearby).
+
+use serde::{Deserialize, Serialize};
+
+use crate::servo_control::ServoGains;
+
+/// Relative errors of the lateral strain rate over a set of windows.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct RateError {
+    /// Windows measured.
+    pub windows: usize,
+    /// Root-mean-square relative error, (ε̇_l − r*)/r*.
+    pub rms: f64,
+    /// Largest absolute relative error.
+    pub max: f64,
+}
+
+impl RateError {
+    fn of(errors: impl Iterator<Item = f64>) -> Self {
+        let (mut n, mut sum2, mut max) = (0usize, 0.0f64, 0.0f64);
+        for e in errors {
+            n += 1;
+            sum2 += e * e;
+            max = max.max(e.abs());
+        }
+        Self {
+            windows: n,
+            rms: if n > 0 { (sum2 / n as f64).sqrt() } else { 0.0 },
+            max,
+        }
+    }
+}
+
+/// One window of the lateral strain rate after the switch.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct RateWindow {
+    /// Curve index of the window's first sample.
+    pub start: usize,
+    /// Curve index of its last sample.
+    pub end: usize,
+    /// Lateral strain rate over the window, Δε_l/Δt (1/s).
+    pub rate: f64,
+    /// `true` when no element broke from one settle-in (3τ) before the window to its end.
+    pub quiet: bool,
+}
+
+/// How closely the servo held its set-point, and its gains.
+///
+/// The rate is measured over windows of at least one time constant τ (consecutive samples
+/// joined until they span τ: the servo does not correct faster), from the switch plus the
+/// settle-in 3τ on. Fracture events move the lateral gauges by the specimen's own dynamics, a
+/// few microseconds, faster than any platen can act, and the servo needs a few τ to resume
+/// the set-point after one (anti-windup, module docs). `quiet` counts only the windows with no
+/// break from 3τ before them to their end: the controller's own tracking error.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ServoReport {
+    /// The gains derived at the switch.
+    pub gains: ServoGains,
+    /// Error over every window after the settle-in.
+    pub all: RateError,
+    /// Error over the quiet windows (no break from 3τ before the window to its end).
+    pub quiet: RateError,
+    /// The windows, in order.
+    pub windows: Vec<RateWindow>,
+}
+
+impl ServoReport {
+    /// The report of a curve: `time` (s since loading), `lateral` strain and cumulative
+    /// `breaks` per sample.
+    pub(crate) fn of(gains: ServoGains, time: &[f64], lateral: &[f64], breaks: &[u64]) -> Self {
+        let ts = time[gains.switch_index];
+        let start = time
+            .iter()
+            .position(|&t| t >= ts + gains.settle_time)
+            .unwrap_or(time.len());
+        let mut windows = Vec::new();
+        let mut i = start;
+        for j in start + 1..time.len() {
+            if time[j] - time[i] >= gains.time_constant {
+                let rate = (lateral[j] - lateral[i]) / (time[j] - time[i]);
+                let from = time
+                    .iter()
+                    .position(|&t| t >= time[i] - gains.settle_time)
+                    .unwrap_or(i);
+                windows.push(RateWindow {
+                    start: i,
+                    end: j,
+                    rate,
+                    quiet: breaks[j] == breaks[from],
+                });
+                i = j;
+            }
+        }
+        let err = |w: &RateWindow| w.rate / gains.set_point - 1.0;
+        Self {
+            gains,
+            all: RateError::of(windows.iter().map(err)),
+            quiet: RateError::of(windows.iter().filter(|w| w.quiet).map(err)),
+            windows,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn report_of_an_exact_ramp_has_no_error() {
+        // windows start at the first sample 3τ after the switch and span one τ (4 samples)
+        let g = ServoGains {
+            switch_index: 2,
+            switch_stress: 30e6,
+            window_start: 0,
+            axial_modulus: 40e9,
+            lateral_modulus: 200e9,
+            plant_gain: 0.2,
+            set_point: 0.5,
+            mode_period: 1e-6,
+            filter_samples: 3,
+            dead_time: 1e-6,
+            time_constant: 4e-6,
+            max_velocity: 0.01,
+            settle_time: 1.2e-5,
+        };
+        let time: Vec<f64> = (0..200).map(|k| 1e-6 * k as f64).collect();
+        let lateral: Vec<f64> = time.iter().map(|t| 0.5 * t).collect();
+        let mut breaks = vec![0u64; 200];
+        let r = ServoReport::of(g, &time, &lateral, &breaks);
+        assert!(r.all.windows > 30 && r.quiet.windows == r.all.windows);
+        assert!(r.all.max < 1e-9, "{}", r.all.max);
+        let doubled: Vec<f64> = time.iter().map(|t| 1.0 * t).collect();
+        let r = ServoReport::of(g, &time, &doubled, &breaks);
+        assert!((r.all.rms - 1.0).abs() < 1e-9);
+        // a break at sample 100 takes out the windows that hold it or start within 3τ = 12
+        // samples (12 µs) after it
+        breaks[100..].fill(1);
+        let r = ServoReport::of(g, &time, &lateral, &breaks);
+        let mut loud = 0;
+        for w in &r.windows {
+            let holds = w.end >= 100 && w.start < 100 + 12;
+            assert_eq!(w.quiet, !holds, "{w:?}");
+            loud += usize::from(holds);
+        }
+        assert!(loud >= 3, "{loud}");
+    }
+}
