@@ -20,13 +20,17 @@ use mesodem_packing::GeneratedSpecimen;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::dem_runs::{Protocol, RunContext, RunOutcome, RunRecord};
-use crate::error::Result;
-use crate::indentation_stage::CohesionFriction;
+use crate::brent_root::find_root;
+use crate::error::{CalibrationError, Result};
 use crate::multi_fidelity::{CoarseSolution, find_root_from_coarse};
 use crate::progress::Progress;
-use crate::root_finding::{Response, RootFinderParams, RootResult, find_root};
-use crate::specimens::Strengths;
+use crate::root_finding::{Response, RootFinderParams, RootResult};
+use crate::run_context::RunContext;
+use crate::run_record::{RunOutcome, RunRecord};
+use crate::specimens::MixtureSpecimens;
+use crate::strengths::CohesionFriction;
+use crate::strengths::Strengths;
+use mesodem_protocols::Protocol;
 
 /// The paper's σ_t grid (Pa; §4.3.2): 5, 10, 15, 20 MPa at each (c, φ) pair.
 pub const PAPER_GRID: [f64; 4] = [5e6, 10e6, 15e6, 20e6];
@@ -116,7 +120,7 @@ pub fn grid_strengths(pairs: &[CohesionFriction], tensile_strengths: &[f64]) -> 
 
 /// Runs the grid ([`grid_strengths`]) in parallel, results pair-major in input order. Each
 /// run is [`grid_run`], so the records are those of the grid spread over ranks
-/// ([`crate::ensemble::run_ensemble`]).
+/// (`mesodem-runner`'s `run_ensemble`).
 pub fn flexure_grid(
     beam: &GeneratedSpecimen,
     pairs: &[CohesionFriction],
@@ -142,17 +146,20 @@ pub fn flexure_grid(
     out
 }
 
-/// One grid run: the flexure test of `beam` at strengths `s`, its record.
+/// One grid run: the flexure test of `beam` at strengths `s`, its record (the run is never
+/// the stage's answer, see [`match_tensile_strength`]: the watcher forgets it).
 pub fn grid_run(
     beam: &GeneratedSpecimen,
     s: &Strengths,
     ctx: &RunContext<'_>,
 ) -> Result<RunRecord> {
-    ctx.run(Protocol::Flexure, beam, s).map(|o| o.record)
+    let record = ctx.run(Protocol::Flexure, beam, s)?.record;
+    ctx.forget(&record);
+    Ok(record)
 }
 
 /// One progress line of a flexure run, its peak read with the total punch load
-/// (σ = PL/(bd²), the rig's own reading; [`crate::flexural_reading`]).
+/// (σ = PL/(bd²), the rig's own reading; [`FlexuralReading`](crate::FlexuralReading)).
 #[must_use]
 pub fn describe(r: &RunRecord) -> String {
     format!(
@@ -249,6 +256,55 @@ impl Response for FlexureResponse<'_> {
         self.runs.push(o);
         Ok(y)
     }
+}
+
+/// Stage (b) whole: the grid (if configured) and the root finder at the middle pair. `grid`:
+/// the grid's records when they were run elsewhere (over ranks, `mesodem-runner`'s
+/// `run_pipelines`), in [`grid_strengths`] order; `None` runs the grid here. `coarse`: a
+/// coarser scale's σ_t search, the multi-fidelity start ([`find_root_from_coarse`]; no grid).
+#[allow(clippy::too_many_arguments)]
+pub fn flexure_stage(
+    specimens: &MixtureSpecimens,
+    pairs: &[CohesionFriction],
+    target: f64,
+    params: &FlexureStageParams,
+    ctx: &RunContext<'_>,
+    name: &str,
+    grid: Option<Vec<RunRecord>>,
+    coarse: Option<&CoarseSolution>,
+) -> Result<(Vec<RunRecord>, FlexureMatch)> {
+    let pair = pairs
+        .get(pairs.len() / 2)
+        .copied()
+        .ok_or(CalibrationError::MissingInput {
+            stage: "flexure",
+            what: "at least one (c, phi) pair",
+        })?;
+    let beam = &specimens.beam.specimen;
+    let grid = if let Some(grid) = grid {
+        grid
+    } else if params.grid_tensile_strengths.is_empty() || coarse.is_some() {
+        Vec::new()
+    } else {
+        flexure_grid(
+            beam,
+            pairs,
+            &params.grid_tensile_strengths,
+            ctx,
+            &format!("{name} flexure grid"),
+        )?
+    };
+    let m = match_tensile_strength(
+        beam,
+        pair,
+        target,
+        &grid,
+        params,
+        ctx,
+        &format!("{name} flexure → σt"),
+        coarse,
+    )?;
+    Ok((grid, m))
 }
 
 /// Matches σ_t to `target` (Pa) at `pair` (module doc). `grid`: the grid's records, whose
@@ -348,6 +404,7 @@ fn finish_match(
             o
         }
     };
+    ctx.keep_only(runs.iter().map(|o| &o.record), &best.record);
     Ok(FlexureMatch {
         pair,
         root,

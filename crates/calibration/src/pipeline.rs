@@ -1,142 +1,38 @@
 //! The micro → meso pipeline of Yang et al. (2026, §4.3) for one mixture: (a) indentation →
 //! (c, φ) family, (b) flexure → σ_t (grid and root finder), (c) compression → c (with its φ),
-//! (d) tension prediction. Each stage is its own library call (the modules of this crate);
-//! this module only chains them, times them and collects what the report needs.
+//! (d) tension prediction. Each stage is its own library call (the stage files of this
+//! crate); this file only chains them, times them and collects what the report needs
+//! ([`MixtureSummary`], settings in [`PipelineConfig`]).
 
 use std::time::Instant;
 
+use mesodem_protocols::Protocol;
 use serde::{Deserialize, Serialize};
 
-use crate::compression_stage::{
-    CompressionMatch, CompressionStageParams, coarse_compression, match_cohesion,
-};
-use crate::deformability_stage::{
-    DeformabilityCalibration, DeformabilityParams, calibrate_mixture_specimens,
-};
-use crate::dem_runs::{Protocol, ProtocolSettings, RunContext, RunOutcome, RunRecord};
+use crate::compression_stage::{CompressionMatch, coarse_compression, match_cohesion};
+use crate::deformability_stage::{DeformabilityCalibration, calibrate_mixture_specimens};
 use crate::error::Result;
-use crate::flexural_reading::FlexuralReading;
-use crate::flexure_stage::{
-    FlexureMatch, FlexureStageParams, flexure_grid, match_tensile_strength,
-};
+use crate::flexure_stage::flexure_stage;
 use crate::indentation_stage::{
-    CohesionFriction, FamilySource, IndentationSource, IndentationStage, IndentationStageParams,
-    indentation_stage, paper_family, spanning_pairs,
+    FamilySource, IndentationSource, IndentationStage, indentation_stage, paper_family,
+    spanning_pairs,
 };
 use crate::mixture_preset::MixturePreset;
-use crate::multi_fidelity::CoarseSolution;
-use crate::progress::Progress;
-use crate::resume::{CheckpointCadence, MixtureLedger, ResumeFolder, ResumeMode};
-use crate::root_finding::RootResult;
-use crate::specimens::{
-    MixtureSpecimens, SpecimenScale, Strengths, beam_specimen, mixture_specimens, prism_specimen,
+use crate::mixture_summary::{
+    LAB_CONFINING_STRESSES, MixtureCalibration, MixtureSummary, StageTime,
 };
-use crate::stage_reuse::{ReuseSettings, StageReuse, StageStores};
+use crate::multi_fidelity::CoarseSolution;
+use crate::pipeline_config::PipelineConfig;
+use crate::progress::Progress;
+use crate::protocol_settings::ProtocolSettings;
+use crate::run_context::RunContext;
+use crate::run_record::RunRecord;
+use crate::run_store::RunStore;
+use crate::run_watch::RunWatcher;
+use crate::specimens::{MixtureSpecimens, beam_specimen, mixture_specimens, prism_specimen};
+use crate::stage_reuse::StageStores;
+use crate::strengths::{CohesionFriction, Strengths};
 use crate::tension_stage::predict_tension;
-
-/// Settings of a pipeline run.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct PipelineConfig {
-    /// Specimen size.
-    pub scale: SpecimenScale,
-    /// Seed of the genesis (and of the synthetic indentation grid by default).
-    pub seed: u64,
-    /// Indentation data; `None`: the SYNTHETIC grid from the preset's Table 3 statistics.
-    pub indentation: Option<IndentationSource>,
-    /// Stage (a) settings.
-    pub indentation_params: IndentationStageParams,
-    /// Stage (b) settings.
-    pub flexure: FlexureStageParams,
-    /// Stage (c) settings.
-    pub compression: CompressionStageParams,
-    /// Rig settings; `None`: [`ProtocolSettings::paper`] at `scale` with the preset's damping.
-    pub protocols: Option<ProtocolSettings>,
-    /// Which (c, φ) family stages (b) and (c) walk: the inversion's, or the paper's published
-    /// ranges (judges the DEM stages apart from the hardness scaling).
-    #[serde(default)]
-    pub family: FamilySource,
-    /// The deformability stage (E*, κ* matched to the concrete's E and ν on the prism before
-    /// any strength); `None` keeps the affine estimate of the contact moduli.
-    #[serde(default = "default_deformability")]
-    pub deformability: Option<DeformabilityParams>,
-    /// How the flexural strength target is read from the rig's punch load (the paper's reading,
-    /// one punch's force, by default; see [`FlexuralReading`]). Stage (b) matches the ASTM
-    /// strength [`FlexuralReading::astm_target`] of the target.
-    #[serde(default)]
-    pub flexural_reading: FlexuralReading,
-    /// VTK frames each run keeps in memory (`frames` to `2 · frames`; 0: none), so that
-    /// [`crate::outputs::write_series`] writes the accepted runs' series without replaying
-    /// them. An output setting, not an input: it changes no result and is not serialised
-    /// (nor part of a resume fingerprint).
-    #[serde(skip)]
-    pub frames: u64,
-    /// Multi-fidelity ([`crate::multi_fidelity`]): the whole pipeline is first run at this
-    /// (coarser) scale, and each DEM stage at `scale` starts from its solution. `None` (the
-    /// default): every stage searches from its own bracket.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub coarse: Option<SpecimenScale>,
-    /// How often a ledgered pipeline's runs in progress write their checkpoints (default every
-    /// 10 min of wall time). A run setting, not an input: it changes no result and is not
-    /// serialised (nor part of a resume fingerprint).
-    #[serde(skip)]
-    pub checkpoints: CheckpointCadence,
-    /// Tests beyond the paper at the calibrated strengths (issue 28): the Brazilian splitting
-    /// of the largest disk of the prism ([`Protocol::Brazilian`]), reported beside the direct
-    /// tension, and the confined (biaxial) compression of the prism at the confining stresses
-    /// [`LAB_CONFINING_STRESSES`] ([`Protocol::Biaxial`]), with its Mohr–Coulomb and
-    /// Hoek–Brown envelopes in the report. Default `false`.
-    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
-    pub lab_tests: bool,
-    /// Exact trajectory reuse across the runs of a stage ([`crate::stage_reuse`]; default a
-    /// snapshot every 2,000 loading steps, two runs kept). A run setting, not an input: it
-    /// changes no result and is not serialised (nor part of a resume fingerprint).
-    #[serde(skip)]
-    pub trajectory_reuse: ReuseSettings,
-}
-
-fn default_deformability() -> Option<DeformabilityParams> {
-    Some(DeformabilityParams::default())
-}
-
-impl PipelineConfig {
-    /// The paper's pipeline at `scale`: Brent on σ_t (the paper's 20-run grid is an option,
-    /// [`crate::flexure_stage::PAPER_GRID`]) and on c, synthetic indentation, the
-    /// deformability stage.
-    #[must_use]
-    pub fn paper(scale: SpecimenScale, seed: u64) -> Self {
-        Self {
-            scale,
-            seed,
-            indentation: None,
-            indentation_params: IndentationStageParams::default(),
-            flexure: FlexureStageParams::default(),
-            compression: CompressionStageParams::default(),
-            protocols: None,
-            family: FamilySource::Inversion,
-            deformability: default_deformability(),
-            flexural_reading: FlexuralReading::OnePunch,
-            frames: 0,
-            coarse: None,
-            checkpoints: CheckpointCadence::default(),
-            lab_tests: false,
-            trajectory_reuse: ReuseSettings::default(),
-        }
-    }
-
-    /// The configuration of the coarse pipeline of a multi-fidelity run (`None` without
-    /// [`PipelineConfig::coarse`]): the same settings at the coarse scale, with that scale's
-    /// rig unless the rig was given, and no frames.
-    #[must_use]
-    pub fn coarse_config(&self) -> Option<PipelineConfig> {
-        self.coarse.map(|scale| PipelineConfig {
-            scale,
-            coarse: None,
-            frames: 0,
-            lab_tests: false,
-            ..self.clone()
-        })
-    }
-}
 
 /// Records the wall time of `stage` since `*t` in `times`, and restarts `*t`.
 fn lap(times: &mut Vec<StageTime>, stage: &str, t: &mut Instant) {
@@ -145,185 +41,6 @@ fn lap(times: &mut Vec<StageTime>, stage: &str, t: &mut Instant) {
         seconds: t.elapsed().as_secs_f64(),
     });
     *t = Instant::now();
-}
-
-/// Wall time of one stage.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct StageTime {
-    /// Stage name.
-    pub stage: String,
-    /// Wall time (s).
-    pub seconds: f64,
-}
-
-/// The calibrated parameters and predictions of one mixture (serde; the JSON summary).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct MixtureSummary {
-    /// The preset (targets and the paper's values included).
-    pub preset: MixturePreset,
-    /// Specimen scale.
-    pub scale: SpecimenScale,
-    /// Seed.
-    pub seed: u64,
-    /// Rig settings used.
-    pub protocols: ProtocolSettings,
-    /// Particles in the beam and the prism (after the skeleton reduction) and removed from
-    /// each.
-    pub specimen_particles: [usize; 2],
-    /// Floaters and islands removed from the beam and the prism.
-    pub specimen_removed: [usize; 2],
-    /// Genesis seeds of the beam and the prism, and the attempts they took (a seed whose
-    /// genesis fails is replaced, see `specimens::GENESIS_ATTEMPTS`).
-    pub specimen_seeds: [(u64, u32); 2],
-    /// Genesis wall time of the beam and the prism (s).
-    pub genesis_seconds: [f64; 2],
-    /// Installation gap g_i of the beam's and the prism's joints (m).
-    #[serde(default)]
-    pub installation_gap: [f64; 2],
-    /// Flat joints per particle of the beam and the prism (2·joints/particles).
-    #[serde(default)]
-    pub joints_per_particle: [f64; 2],
-    /// The deformability stage, when run.
-    #[serde(default)]
-    pub deformability: Option<DeformabilityCalibration>,
-    /// Which (c, φ) family stages (b) and (c) walked.
-    #[serde(default)]
-    pub family: FamilySource,
-    /// The inversion's family range, `[[c_min, c_max], [φ_min, φ_max]]` (Pa, rad), kept beside
-    /// the paper's when the paper's family was walked.
-    #[serde(default)]
-    pub inversion_family_range: Option<[[f64; 2]; 2]>,
-    /// Stage (a).
-    pub indentation: IndentationStage,
-    /// Grid runs (pair-major, σ_t-minor).
-    pub flexure_grid: Vec<RunRecord>,
-    /// Root finder of stage (b).
-    pub flexure_root: RootResult,
-    /// Runs of stage (b)'s root finder.
-    pub flexure_runs: Vec<RunRecord>,
-    /// Runs of stage (c).
-    pub compression_runs: Vec<RunRecord>,
-    /// Root finder of stage (c), when the family bracketed the target.
-    pub compression_root: Option<RootResult>,
-    /// Whether the family bracketed the compressive target.
-    pub compression_bracketed: bool,
-    /// The calibrated strengths.
-    pub calibrated: Strengths,
-    /// Flexural strength at the calibrated σ_t (Pa), ASTM reading (total punch load).
-    pub flexural_strength: f64,
-    /// The reading the flexural target was matched under.
-    #[serde(default)]
-    pub flexural_reading: FlexuralReading,
-    /// Flexural strength at the calibrated σ_t under `flexural_reading` (Pa): the number
-    /// compared with the target.
-    #[serde(default)]
-    pub flexural_strength_read: f64,
-    /// Compressive strength, strain at peak and secant modulus at the calibrated strengths.
-    pub compression: RunRecord,
-    /// The tension prediction.
-    pub tension: RunRecord,
-    /// Stage wall times.
-    pub stage_times: Vec<StageTime>,
-    /// Total wall time (s).
-    pub wall_seconds: f64,
-    /// The coarse pipeline of a multi-fidelity run ([`PipelineConfig::coarse`]), whose
-    /// solution each stage started from.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub coarse: Option<Box<MixtureSummary>>,
-    /// The Brazilian splitting run at the calibrated strengths ([`PipelineConfig::lab_tests`]):
-    /// its peak stress is the splitting strength 2P/(πDt).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub splitting: Option<RunRecord>,
-    /// Loading steps the stages took from earlier runs instead of recomputing them
-    /// ([`crate::stage_reuse`]): per stage, steps reused over the steps of all its runs.
-    #[serde(default)]
-    pub trajectory_reuse: StageReuse,
-    /// The biaxial runs at the calibrated strengths ([`PipelineConfig::lab_tests`]), one per
-    /// confining stress of [`LAB_CONFINING_STRESSES`]; each record's `confined` holds its
-    /// strength point (σ₃, σ₁).
-    #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub confined: Vec<RunRecord>,
-}
-
-/// The confining stresses of the lab tests' biaxial series (Pa; issue 28: 0, 10, 20, 40 MPa).
-pub const LAB_CONFINING_STRESSES: [f64; 4] = [0.0, 10e6, 20e6, 40e6];
-
-impl MixtureSummary {
-    /// DEM runs of stages (b), (c) and (d): the flexure grid and root finder, the compression
-    /// runs and the tension prediction.
-    #[must_use]
-    pub fn runs_per_stage(&self) -> [usize; 3] {
-        [
-            self.flexure_grid.len() + self.flexure_runs.len(),
-            self.compression_runs.len(),
-            1,
-        ]
-    }
-}
-
-/// A mixture's pipeline result: the summary and the final runs' networks and cracks.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct MixtureCalibration {
-    /// The serde summary.
-    pub summary: MixtureSummary,
-    /// The specimens (for the VTK particle files).
-    pub specimens: MixtureSpecimens,
-    /// The flexure run at the calibrated σ_t.
-    pub flexure: RunOutcome,
-    /// The compression run at the calibrated strengths.
-    pub compression: RunOutcome,
-    /// The tension prediction.
-    pub tension: RunOutcome,
-}
-
-/// Stage (b) whole: the grid (if configured) and the root finder at the middle pair. `grid`:
-/// the grid's records when they were run elsewhere (over ranks, [`crate::ensemble`]), in
-/// [`crate::flexure_stage::grid_strengths`] order; `None` runs the grid here. `coarse`: a
-/// coarser scale's σ_t search, the multi-fidelity start ([`crate::multi_fidelity`]; no grid).
-#[allow(clippy::too_many_arguments)]
-pub fn flexure_stage(
-    specimens: &MixtureSpecimens,
-    pairs: &[crate::indentation_stage::CohesionFriction],
-    target: f64,
-    params: &FlexureStageParams,
-    ctx: &RunContext<'_>,
-    name: &str,
-    grid: Option<Vec<RunRecord>>,
-    coarse: Option<&CoarseSolution>,
-) -> Result<(Vec<RunRecord>, FlexureMatch)> {
-    let pair =
-        pairs
-            .get(pairs.len() / 2)
-            .copied()
-            .ok_or(crate::CalibrationError::MissingInput {
-                stage: "flexure",
-                what: "at least one (c, phi) pair",
-            })?;
-    let beam = &specimens.beam.specimen;
-    let grid = if let Some(grid) = grid {
-        grid
-    } else if params.grid_tensile_strengths.is_empty() || coarse.is_some() {
-        Vec::new()
-    } else {
-        flexure_grid(
-            beam,
-            pairs,
-            &params.grid_tensile_strengths,
-            ctx,
-            &format!("{name} flexure grid"),
-        )?
-    };
-    let m = match_tensile_strength(
-        beam,
-        pair,
-        target,
-        &grid,
-        params,
-        ctx,
-        &format!("{name} flexure → σt"),
-        coarse,
-    )?;
-    Ok((grid, m))
 }
 
 /// Runs stages (a)–(d) for `preset` (module doc).
@@ -337,7 +54,7 @@ pub fn run_mixture(
 
 /// One mixture's pipeline: what each of its stages reads. [`MixtureJob::run`] runs it whole;
 /// [`MixtureJob::prepare`] and [`MixtureJob::finish`] are its two halves, for a caller that
-/// runs the flexure grid in between elsewhere ([`crate::grid_over_ranks`]).
+/// runs the flexure grid in between elsewhere (`mesodem-runner`'s `run_pipelines`).
 #[derive(Clone, Copy)]
 pub struct MixtureJob<'a> {
     /// The mixture.
@@ -347,12 +64,17 @@ pub struct MixtureJob<'a> {
     /// Progress receiver.
     pub progress: &'a dyn Progress,
     /// Where every finished stage and run is kept, and taken from when already there
-    /// ([`crate::resume`]); `None`: everything is made afresh.
-    pub ledger: Option<&'a MixtureLedger>,
+    /// ([`RunStore`]: the resume ledger of `mesodem-runner`); `None`: everything is made
+    /// afresh.
+    pub store: Option<&'a dyn RunStore>,
+    /// Watches the loading stage of every run of stages (b)–(d) ([`RunWatcher`]: the
+    /// in-memory VTK frames of `mesodem-outputs`); `None`: runs are not watched. The coarse
+    /// pipeline of a multi-fidelity run is never watched.
+    pub watcher: Option<&'a dyn RunWatcher>,
 }
 
 impl<'a> MixtureJob<'a> {
-    /// A job without a ledger.
+    /// A job without a store or a watcher.
     #[must_use]
     pub fn new(
         preset: &'a MixturePreset,
@@ -363,11 +85,12 @@ impl<'a> MixtureJob<'a> {
             preset,
             config,
             progress,
-            ledger: None,
+            store: None,
+            watcher: None,
         }
     }
 
-    /// Stages (a)–(d): with a ledger, the result is bitwise that of [`run_mixture`], wall
+    /// Stages (a)–(d): with a store, the result is bitwise that of [`run_mixture`], wall
     /// times of the stages aside.
     pub fn run(&self) -> Result<MixtureCalibration> {
         let prepared = self.prepare()?;
@@ -414,7 +137,8 @@ impl MixtureJob<'_> {
             preset,
             config,
             progress,
-            ledger,
+            store,
+            ..
         } = *self;
         preset.validate()?;
         config.flexure.validate()?;
@@ -422,11 +146,7 @@ impl MixtureJob<'_> {
         let mut times = Vec::new();
         let mut t = Instant::now();
         let name = preset.name.as_str();
-        let stage_a = || stage_a(preset, config);
-        let mut ind = match ledger {
-            Some(l) => l.cached("indentation", stage_a)?,
-            None => stage_a()?,
-        };
+        let mut ind = self.indentation()?;
         let inversion_family_range = family_range(&ind.family);
         if config.family == FamilySource::Paper {
             let paper = preset.paper.ok_or(crate::CalibrationError::MissingInput {
@@ -439,12 +159,12 @@ impl MixtureJob<'_> {
         lap(&mut times, "indentation", &mut t);
 
         progress.begin(&format!("{name} genesis"), 2);
-        let mut specimens = match ledger {
+        let mut specimens = match store {
             Some(l) => {
                 let (scale, seed) = (config.scale, config.seed);
                 MixtureSpecimens {
-                    beam: l.specimen("beam", || beam_specimen(preset, scale, seed))?,
-                    prism: l.specimen("prism", || prism_specimen(preset, scale, seed))?,
+                    beam: l.specimen("beam", &mut || beam_specimen(preset, scale, seed))?,
+                    prism: l.specimen("prism", &mut || prism_specimen(preset, scale, seed))?,
                     scale,
                 }
             }
@@ -454,21 +174,10 @@ impl MixtureJob<'_> {
         progress.end(&format!("{name} genesis"));
         lap(&mut times, "genesis", &mut t);
 
-        let deformability = match (&config.deformability, ledger) {
-            (Some(params), Some(l)) => {
-                let scale = specimens.scale;
-                let MixtureSpecimens { beam, prism, .. } = &mut specimens;
-                Some(l.deformed(beam, prism, |beam, prism| {
-                    let mut both = MixtureSpecimens {
-                        beam: beam.clone(),
-                        prism: prism.clone(),
-                        scale,
-                    };
-                    let d = calibrate_mixture_specimens(preset, &mut both, params)?;
-                    (*beam, *prism) = (both.beam, both.prism);
-                    Ok(d)
-                })?)
-            }
+        let deformability = match (&config.deformability, store) {
+            (Some(params), Some(l)) => Some(l.deformed(&mut specimens, &mut |both| {
+                calibrate_mixture_specimens(preset, both, params)
+            })?),
             (Some(params), None) => {
                 Some(calibrate_mixture_specimens(preset, &mut specimens, params)?)
             }
@@ -491,7 +200,7 @@ impl MixtureJob<'_> {
     }
 
     /// Stages (b)–(d) of the prepared pipeline ([`MixtureJob::run`]'s second half): `grid`,
-    /// the paper grid's records when they were run elsewhere ([`flexure_stage`]).
+    /// the paper grid's records when they were run elsewhere (as `flexure_stage` takes them).
     pub fn finish(
         &self,
         prepared: PreparedMixture,
@@ -516,8 +225,8 @@ impl MixtureJob<'_> {
         }
         let stores = StageStores::new(config.trajectory_reuse)?;
         let ctx = RunContext {
-            ledger: self.ledger,
-            frames: config.frames,
+            store: self.store,
+            watcher: self.watcher,
             reuse: stores.as_ref(),
             ..RunContext::new(&settings, self.progress)
         };
@@ -574,6 +283,8 @@ impl MixtureJob<'_> {
         lap(&mut times, "tension", &mut t);
         let (splitting, confined) = if config.lab_tests {
             let o = ctx.run(Protocol::Brazilian, &specimens.prism.specimen, &calibrated)?;
+            // the lab tests have no VTK series
+            ctx.forget(&o.record);
             let mut confined = Vec::with_capacity(LAB_CONFINING_STRESSES.len());
             for sigma3 in LAB_CONFINING_STRESSES {
                 let mut s3 = settings.clone();
@@ -584,10 +295,11 @@ impl MixtureJob<'_> {
                     reuse: None,
                     ..ctx
                 };
-                confined.push(
-                    at.run(Protocol::Biaxial, &specimens.prism.specimen, &calibrated)?
-                        .record,
-                );
+                let record = at
+                    .run(Protocol::Biaxial, &specimens.prism.specimen, &calibrated)?
+                    .record;
+                at.forget(&record);
+                confined.push(record);
             }
             lap(&mut times, "lab tests", &mut t);
             (Some(o.record), confined)
@@ -659,18 +371,31 @@ impl MixtureJob<'_> {
 
 impl MixtureJob<'_> {
     /// The coarse pipeline of a multi-fidelity run ([`PipelineConfig::coarse`]), in the
-    /// sub-ledger `coarse/` of this job's ledger; `None` without a coarse scale.
+    /// sub-store `coarse` of this job's store, not watched; `None` without a coarse scale.
     fn coarse_run(&self) -> Result<Option<MixtureSummary>> {
         let Some(config) = self.config.coarse_config() else {
             return Ok(None);
         };
-        let ledger = self.ledger.map(|l| l.sub("coarse")).transpose()?;
+        let store = self.store.map(|l| l.sub("coarse")).transpose()?;
         let job = MixtureJob {
             config: &config,
-            ledger: ledger.as_ref(),
+            store: store.as_deref(),
+            watcher: None,
             ..*self
         };
         Ok(Some(job.run()?.summary))
+    }
+}
+
+impl MixtureJob<'_> {
+    /// Stage (a), from the store when it holds it (the pipeline's first stage; a caller may
+    /// run it for every mixture before any genesis, so that its failures come first).
+    pub fn indentation(&self) -> Result<IndentationStage> {
+        let (preset, config) = (self.preset, self.config);
+        match self.store {
+            Some(l) => l.indentation(&mut || stage_a(preset, config)),
+            None => stage_a(preset, config),
+        }
     }
 }
 
@@ -715,42 +440,5 @@ pub fn run_mixtures(
     presets
         .par_iter()
         .map(|p| run_mixture(p, config, progress))
-        .collect()
-}
-
-/// [`run_mixtures`] resumable: every finished stage and run is kept in the ledger of the
-/// output folder `out` (`<out>/resume/`, [`crate::resume`]) as it completes. With
-/// [`ResumeMode::Continue`] a pipeline that was cut off continues from what the ledger holds
-/// (refused with [`crate::resume::ResumeError`] if the inputs changed); the result is bitwise
-/// that of an uninterrupted run, the stages' wall times aside.
-pub fn run_mixtures_in(
-    presets: &[MixturePreset],
-    config: &PipelineConfig,
-    progress: &dyn Progress,
-    out: &std::path::Path,
-    mode: ResumeMode,
-) -> Result<Vec<MixtureCalibration>> {
-    use rayon::prelude::*;
-    let folder = ResumeFolder::open(out, presets, config, mode)?;
-    let ledgers = presets
-        .iter()
-        .enumerate()
-        .map(|(k, p)| Ok(folder.mixture(k, p)?.with_cadence(config.checkpoints)))
-        .collect::<Result<Vec<_>>>()?;
-    // stage (a) of every mixture first (the cheap stage): its failures come before any
-    // genesis, not after another mixture's flexure runs
-    for (p, l) in presets.iter().zip(&ledgers) {
-        l.cached("indentation", || stage_a(p, config))?;
-    }
-    presets
-        .par_iter()
-        .zip(&ledgers)
-        .map(|(p, l)| {
-            MixtureJob {
-                ledger: Some(l),
-                ..MixtureJob::new(p, config, progress)
-            }
-            .run()
-        })
         .collect()
 }

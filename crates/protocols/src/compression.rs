@@ -28,7 +28,8 @@ use crate::compression_rig::CompressionRig;
 use crate::harness::{Harness, HarnessConfig};
 use crate::loading_loop::{Observers, Ramp, StepControl, StopRule, drive};
 use crate::post_peak_energy::PostPeakEnergy;
-use crate::servo_control::{PlatenControl, Servo, ServoPoint, ServoReport, ServoRig, check_rig};
+use crate::servo_control::{PlatenControl, Servo, ServoPoint, ServoRig, check_rig};
+use crate::servo_report::ServoReport;
 use crate::trajectory_store::{ReuseRun, ServedRun, StrengthFamily, TrajectoryStore};
 use crate::{
     CurvePoint, Measurements, ProtocolConfig, ProtocolError, RunConfig, Tensor2, average_stress,

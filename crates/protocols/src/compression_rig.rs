@@ -15,7 +15,8 @@ use crate::harness::Harness;
 use crate::loading_loop::{Driven, Sample};
 use crate::measurements::secant;
 use crate::post_peak_energy::PostPeakEnergy;
-use crate::servo_control::{Servo, ServoReport};
+use crate::servo_control::Servo;
+use crate::servo_report::ServoReport;
 use crate::strain_gauge::{Gauge, region_gauge};
 use crate::{
     CompressionConfig, CompressionResult, CompressionSample, ProtocolError, Region, Tensor2,

@@ -11,6 +11,7 @@ pub mod crack_opening;
 pub mod decomposed_loading;
 pub mod error;
 pub mod flexure;
+mod flexure_config;
 pub mod fracture_energy;
 pub(crate) mod harness;
 pub mod hondros;
@@ -23,6 +24,7 @@ pub mod protocol;
 pub mod run_config;
 mod saved_scene;
 pub mod servo_control;
+mod servo_report;
 mod specimen_input;
 pub mod strain_gauge;
 pub mod strength_envelope;
@@ -70,9 +72,8 @@ pub use measurements::{
 pub use post_peak_energy::PostPeakEnergy;
 pub use protocol::Protocol;
 pub use run_config::{ProtocolConfig, RunConfig};
-pub use servo_control::{
-    LateralControl, PlatenControl, RateError, RateWindow, ServoGains, ServoReport,
-};
+pub use servo_control::{LateralControl, PlatenControl, ServoGains};
+pub use servo_report::{RateError, RateWindow, ServoReport};
 pub use strain_gauge::Gauge;
 pub use strength_envelope::{
     EnvelopeError, HoekBrownFit, MohrCoulombFit, fit_hoek_brown, fit_mohr_coulomb,
