@@ -22,7 +22,7 @@ mod caller_order;
 mod neighbours;
 mod params;
 mod snapshot;
-mod step;
+pub(crate) mod step;
 mod stiffness;
 
 pub use balance::BalanceReport;

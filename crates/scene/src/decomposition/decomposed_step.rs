@@ -35,6 +35,7 @@ use super::step_terms::{QUANTITIES, StepTerms};
 use super::wire::{GHOST_STATE_BYTES, pack_ghost_state, unpack_ghost_state};
 use super::{DecomposedScene, RankComm};
 use crate::force_pass::max_displacement2;
+use crate::scene::step::kinetic_runaway;
 use crate::{BodyForce, Loading, SceneError, StepReport, Walls};
 
 /// One integration task's sums, its first diverged particle and its constrained particles'
@@ -163,37 +164,19 @@ where
             boundary,
         );
         self.ledger.record(&entry);
-        let active = total.disk_active + total.wall_active;
-        let mean_unbalanced = step_sums.mean_unbalanced();
-        let mean_contact_force = if active > 0 {
-            total.contact_force.value() / active as Real
-        } else {
-            0.0
-        };
-        let ratio = if mean_contact_force > 0.0 {
-            mean_unbalanced / mean_contact_force
-        } else if mean_unbalanced > 0.0 {
-            Real::INFINITY
-        } else {
-            0.0
-        };
-        self.report = StepReport {
-            ratio,
-            mean_unbalanced,
-            mean_contact_force,
-            contacts: total.disk_active,
-            wall_contacts: total.wall_active,
-            breaks: total.breaks,
-            kinetic_energy: step_sums.kinetic_half,
-        };
-        let input = self.ledger.reference().abs()
-            + self.ledger.boundary_work().abs()
-            + self.ledger.body_work().abs()
-            + entry.boundary.q.abs()
-            + entry.boundary.p.abs()
-            + entry.body.q.abs()
-            + entry.body.p.abs();
-        if input > 0.0 && step_sums.kinetic_half > self.params.kinetic_runaway * input {
+        self.report = StepReport::from_sums(
+            &step_sums,
+            total.contact_force.value(),
+            total.disk_active,
+            total.wall_active,
+            total.breaks,
+        );
+        if kinetic_runaway(
+            &self.ledger,
+            &entry,
+            &step_sums,
+            self.params.kinetic_runaway,
+        ) {
             return Err(SceneError::Diverged {
                 step: self.step,
                 particle: self.most_kinetic()?,

@@ -4,7 +4,8 @@
 use mesodem_contact::{BreakMode, ContactKinematics, ContactLaw, StrengthWitness};
 use mesodem_core::{ParticleId, Real, Vec2, WallId};
 use mesodem_integrator::{
-    Constraints, INTEGRATOR_CHUNK, IntegratorError, PartialSums, ParticleChunk, StepSums, WorkSums,
+    Constraints, EnergyLedger, INTEGRATOR_CHUNK, IntegratorError, PartialSums, ParticleChunk,
+    StepEnergy, StepSums, WorkSums,
 };
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -36,6 +37,61 @@ pub struct StepReport {
     pub breaks: u64,
     /// Half-step kinetic energy ½Σ m|v|² + Iω² (J).
     pub kinetic_energy: Real,
+}
+
+impl StepReport {
+    /// The report of a step from its integration sums, the sum of its active contacts' force
+    /// magnitudes and its contact counts (the plain and the decomposed step alike).
+    pub(crate) fn from_sums(
+        step_sums: &StepSums,
+        contact_force: Real,
+        contacts: u64,
+        wall_contacts: u64,
+        breaks: u64,
+    ) -> Self {
+        let active = contacts + wall_contacts;
+        let mean_unbalanced = step_sums.mean_unbalanced();
+        let mean_contact_force = if active > 0 {
+            contact_force / active as Real
+        } else {
+            0.0
+        };
+        let ratio = if mean_contact_force > 0.0 {
+            mean_unbalanced / mean_contact_force
+        } else if mean_unbalanced > 0.0 {
+            Real::INFINITY
+        } else {
+            0.0
+        };
+        Self {
+            ratio,
+            mean_unbalanced,
+            mean_contact_force,
+            contacts,
+            wall_contacts,
+            breaks,
+            kinetic_energy: step_sums.kinetic_half,
+        }
+    }
+}
+
+/// Whether the step's half-step kinetic energy exceeds `limit` times the energy put in so far,
+/// including this step's pending half-step terms (a start from rest under gravity gains
+/// ½m(gΔt)² before the trapezoidal work has counted anything); never when nothing was put in.
+pub(crate) fn kinetic_runaway(
+    ledger: &EnergyLedger,
+    entry: &StepEnergy,
+    step_sums: &StepSums,
+    limit: Real,
+) -> bool {
+    let input = ledger.reference().abs()
+        + ledger.boundary_work().abs()
+        + ledger.body_work().abs()
+        + entry.boundary.q.abs()
+        + entry.boundary.p.abs()
+        + entry.body.q.abs()
+        + entry.body.p.abs();
+    input > 0.0 && step_sums.kinetic_half > limit * input
 }
 
 /// One broken flat-joint element (or bond) during a run.
@@ -162,38 +218,19 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> Scene<L, W, G, D> {
         }
         let entry = step_sums.energy(sums.stored, sums.friction, sums.breakage, boundary);
         self.ledger.record(&entry);
-        let mean_unbalanced = step_sums.mean_unbalanced();
-        let mean_contact_force = if sums.active > 0 {
-            sums.force / sums.active as Real
-        } else {
-            0.0
-        };
-        let ratio = if mean_contact_force > 0.0 {
-            mean_unbalanced / mean_contact_force
-        } else if mean_unbalanced > 0.0 {
-            Real::INFINITY
-        } else {
-            0.0
-        };
-        self.report = StepReport {
-            ratio,
-            mean_unbalanced,
-            mean_contact_force,
-            contacts: disk_contacts,
-            wall_contacts: sums.active - disk_contacts,
-            breaks: sums.breaks,
-            kinetic_energy: step_sums.kinetic_half,
-        };
-        // energy put in so far, including this step's pending half-step terms (a start from rest
-        // under gravity gains ½m(gΔt)² before the trapezoidal work has counted anything)
-        let input = self.ledger.reference().abs()
-            + self.ledger.boundary_work().abs()
-            + self.ledger.body_work().abs()
-            + entry.boundary.q.abs()
-            + entry.boundary.p.abs()
-            + entry.body.q.abs()
-            + entry.body.p.abs();
-        if input > 0.0 && step_sums.kinetic_half > self.params.kinetic_runaway * input {
+        self.report = StepReport::from_sums(
+            &step_sums,
+            sums.force,
+            disk_contacts,
+            sums.active - disk_contacts,
+            sums.breaks,
+        );
+        if kinetic_runaway(
+            &self.ledger,
+            &entry,
+            &step_sums,
+            self.params.kinetic_runaway,
+        ) {
             return Err(SceneError::Diverged {
                 step: self.step,
                 particle: self.most_kinetic(),
