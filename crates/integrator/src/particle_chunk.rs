@@ -44,17 +44,23 @@ pub struct ParticleChunk<'a> {
 impl<'a> ParticleChunk<'a> {
     /// The whole store as one chunk.
     pub fn whole(p: &'a mut Particles) -> Self {
+        let n = p.position.len();
+        Self::prefix(p, n)
+    }
+
+    /// The first `n` particles of the store (n ≤ its length) as one chunk.
+    pub fn prefix(p: &'a mut Particles, n: usize) -> Self {
         Self {
             offset: 0,
-            position: &mut p.position,
-            velocity: &mut p.velocity,
-            rotation: &mut p.rotation,
-            spin: &mut p.spin,
-            force: &p.force,
-            torque: &p.torque,
-            mass: &p.mass,
-            inertia: &p.inertia,
-            radius: &p.radius,
+            position: &mut p.position[..n],
+            velocity: &mut p.velocity[..n],
+            rotation: &mut p.rotation[..n],
+            spin: &mut p.spin[..n],
+            force: &p.force[..n],
+            torque: &p.torque[..n],
+            mass: &p.mass[..n],
+            inertia: &p.inertia[..n],
+            radius: &p.radius[..n],
         }
     }
 
@@ -63,9 +69,14 @@ impl<'a> ParticleChunk<'a> {
     /// of a caller that runs the same chunks in parallel and folds their sums in the same
     /// order.
     pub fn chunks(p: &'a mut Particles) -> ParticleChunks<'a> {
-        ParticleChunks {
-            rest: Self::whole(p),
-        }
+        Self::whole(p).into_chunks(INTEGRATOR_CHUNK)
+    }
+
+    /// This chunk cut into chunks of `size` particles (size > 0), in index order (the last one
+    /// shorter).
+    pub fn into_chunks(self, size: usize) -> ParticleChunks<'a> {
+        assert!(size > 0, "chunks of no particles");
+        ParticleChunks { rest: self, size }
     }
 
     /// Cuts off the first `k` particles (k ≤ len) as a chunk; `self` keeps the rest.
@@ -107,11 +118,12 @@ impl<'a> ParticleChunk<'a> {
     }
 }
 
-/// Iterator over the [`INTEGRATOR_CHUNK`]-particle chunks of a store, in index order
-/// ([`ParticleChunk::chunks`]).
+/// Iterator over the fixed-size chunks of a store, in index order ([`ParticleChunk::chunks`],
+/// [`ParticleChunk::into_chunks`]).
 #[derive(Debug)]
 pub struct ParticleChunks<'a> {
     rest: ParticleChunk<'a>,
+    size: usize,
 }
 
 impl<'a> Iterator for ParticleChunks<'a> {
@@ -122,12 +134,12 @@ impl<'a> Iterator for ParticleChunks<'a> {
         if left == 0 {
             return None;
         }
-        let k = INTEGRATOR_CHUNK.min(left);
+        let k = self.size.min(left);
         Some(self.rest.split_off_front(k))
     }
 
     fn size_hint(&self) -> (usize, Option<usize>) {
-        let n = self.rest.position.len().div_ceil(INTEGRATOR_CHUNK);
+        let n = self.rest.position.len().div_ceil(self.size);
         (n, Some(n))
     }
 }

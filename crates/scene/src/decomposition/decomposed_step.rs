@@ -297,7 +297,7 @@ where
             ra.append(&mut rb);
             (a, f, ra)
         };
-        let chunks = OwnedChunks::new(p, n, INTEGRATION_CHUNK);
+        let chunks = ParticleChunk::prefix(p, n).into_chunks(INTEGRATION_CHUNK);
         let (t, first_bad, mut reactions) = match self.pool.as_deref() {
             Some(pool) => pool.install(|| {
                 chunks
@@ -391,78 +391,5 @@ where
             }
         }
         Ok(ParticleId(top.0))
-    }
-}
-
-/// The owned particles 0..n of a store cut into integration chunks, in index order.
-struct OwnedChunks<'a> {
-    rest: ParticleChunk<'a>,
-    size: usize,
-}
-
-impl<'a> OwnedChunks<'a> {
-    fn new(p: &'a mut mesodem_core::Particles, n: usize, size: usize) -> Self {
-        Self {
-            rest: ParticleChunk {
-                offset: 0,
-                position: &mut p.position[..n],
-                velocity: &mut p.velocity[..n],
-                rotation: &mut p.rotation[..n],
-                spin: &mut p.spin[..n],
-                force: &p.force[..n],
-                torque: &p.torque[..n],
-                mass: &p.mass[..n],
-                inertia: &p.inertia[..n],
-                radius: &p.radius[..n],
-            },
-            size,
-        }
-    }
-}
-
-impl<'a> Iterator for OwnedChunks<'a> {
-    type Item = ParticleChunk<'a>;
-
-    fn next(&mut self) -> Option<ParticleChunk<'a>> {
-        let left = self.rest.position.len();
-        if left == 0 {
-            return None;
-        }
-        let k = self.size.min(left);
-        let r = &mut self.rest;
-        let (position, x) = std::mem::take(&mut r.position).split_at_mut(k);
-        let (velocity, v) = std::mem::take(&mut r.velocity).split_at_mut(k);
-        let (rotation, o) = std::mem::take(&mut r.rotation).split_at_mut(k);
-        let (spin, w) = std::mem::take(&mut r.spin).split_at_mut(k);
-        let (force, f) = r.force.split_at(k);
-        let (torque, t) = r.torque.split_at(k);
-        let (mass, m) = r.mass.split_at(k);
-        let (inertia, i) = r.inertia.split_at(k);
-        let (radius, rr) = r.radius.split_at(k);
-        let head = ParticleChunk {
-            offset: r.offset,
-            position,
-            velocity,
-            rotation,
-            spin,
-            force,
-            torque,
-            mass,
-            inertia,
-            radius,
-        };
-        *r = ParticleChunk {
-            offset: r.offset + k,
-            position: x,
-            velocity: v,
-            rotation: o,
-            spin: w,
-            force: f,
-            torque: t,
-            mass: m,
-            inertia: i,
-            radius: rr,
-        };
-        Some(head)
     }
 }
