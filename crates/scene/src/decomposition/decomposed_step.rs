@@ -171,12 +171,7 @@ where
             total.wall_active,
             total.breaks,
         );
-        if kinetic_runaway(
-            &self.ledger,
-            &entry,
-            &step_sums,
-            self.params.kinetic_runaway,
-        ) {
+        if kinetic_runaway(&self.ledger, &entry, &step_sums, &self.params) {
             return Err(SceneError::Diverged {
                 step: self.step,
                 particle: self.most_kinetic()?,

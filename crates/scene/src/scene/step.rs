@@ -16,7 +16,7 @@ use crate::force_pass::{
     self, CONTACT_CHUNK, ContactSums, DenseSlot, Outcome, advance_contact, disk,
 };
 use crate::walls::moment_about;
-use crate::{BodyForce, Loading, SceneError, Walls};
+use crate::{BodyForce, Loading, SceneError, SceneParams, Walls};
 
 /// Figures of the last step.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
@@ -75,14 +75,15 @@ impl StepReport {
     }
 }
 
-/// Whether the step's half-step kinetic energy exceeds `limit` times the energy put in so far,
-/// including this step's pending half-step terms (a start from rest under gravity gains
-/// ½m(gΔt)² before the trapezoidal work has counted anything); never when nothing was put in.
+/// Whether the step's half-step kinetic energy exceeds [`SceneParams::kinetic_runaway`] times
+/// the energy put in so far, including this step's pending half-step terms (a start from rest
+/// under gravity gains ½m(gΔt)² before the trapezoidal work has counted anything); never when
+/// nothing was put in.
 pub(crate) fn kinetic_runaway(
     ledger: &EnergyLedger,
     entry: &StepEnergy,
     step_sums: &StepSums,
-    limit: Real,
+    params: &SceneParams,
 ) -> bool {
     let input = ledger.reference().abs()
         + ledger.boundary_work().abs()
@@ -91,7 +92,7 @@ pub(crate) fn kinetic_runaway(
         + entry.boundary.p.abs()
         + entry.body.q.abs()
         + entry.body.p.abs();
-    input > 0.0 && step_sums.kinetic_half > limit * input
+    input > 0.0 && step_sums.kinetic_half > params.kinetic_runaway * input
 }
 
 /// One broken flat-joint element (or bond) during a run.
@@ -225,12 +226,7 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> Scene<L, W, G, D> {
             sums.active - disk_contacts,
             sums.breaks,
         );
-        if kinetic_runaway(
-            &self.ledger,
-            &entry,
-            &step_sums,
-            self.params.kinetic_runaway,
-        ) {
+        if kinetic_runaway(&self.ledger, &entry, &step_sums, &self.params) {
             return Err(SceneError::Diverged {
                 step: self.step,
                 particle: self.most_kinetic(),
