@@ -11,9 +11,10 @@
 //! on the calling thread, without rayon.
 
 use mesodem_contact::{ContactKinematics, ContactLaw, DiskState, StrengthWitness};
-use mesodem_core::{Particles, Real, Vec2};
+use mesodem_core::{Particles, Real, Vec2, WallId};
 use rayon::prelude::*;
 
+use crate::Walls;
 pub use crate::contact_store::CONTACT_CHUNK;
 use crate::contact_store::{ContactSlot, ContactStore, PairFlag, reindex};
 /// Particles per task in the sum pass.
@@ -52,6 +53,27 @@ impl ContactSums {
 #[inline(always)]
 pub(crate) fn disk(p: &Particles, i: usize) -> DiskState {
     DiskState::of_particle(p, i)
+}
+
+/// Kinematics of disk `i` against wall `w` at `x`, the wall's closest point to it (a wall
+/// does not spin).
+#[inline(always)]
+pub(crate) fn wall_kinematics<W: Walls>(
+    walls: &W,
+    p: &Particles,
+    w: WallId,
+    i: usize,
+    x: Vec2,
+    dt: Real,
+) -> ContactKinematics {
+    ContactKinematics::disk_wall(&disk(p, i), x, walls.velocity(w), 0.0, p.thickness, dt)
+}
+
+/// Whether `x` lies beyond disk `i`'s radius plus `range` from its centre.
+#[inline(always)]
+pub(crate) fn beyond_reach(p: &Particles, i: usize, x: Vec2, range: Real) -> bool {
+    let reach = p.radius[i] + range;
+    (x - p.position[i]).length_squared() > reach * reach
 }
 
 /// What [`advance_contact`] did to a pair.

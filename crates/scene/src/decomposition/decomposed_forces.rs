@@ -10,7 +10,7 @@ use super::decomposed_scene::DecomposedCrack;
 use super::exact_sum::ExactSum;
 use super::step_terms::StepTerms;
 use super::{DecomposedScene, RankComm};
-use crate::force_pass::{CONTACT_CHUNK, PARTICLE_CHUNK, disk};
+use crate::force_pass::{CONTACT_CHUNK, PARTICLE_CHUNK, beyond_reach, disk, wall_kinematics};
 use crate::walls::moment_about;
 use crate::{BodyForce, ContactSlot, Crack, Loading, Walls};
 
@@ -231,20 +231,12 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, C: RankComm, D: Loading>
             let (w, i) = (WallId(pair.wall), pair.local as usize);
             let x = self.walls.closest_point(w, p.position[i]);
             if pair.state.is_none() {
-                let reach = p.radius[i] + range;
-                if (x - p.position[i]).length_squared() > reach * reach {
+                if beyond_reach(p, i, x, range) {
                     pair.slot = ContactSlot::default();
                     continue;
                 }
             }
-            let kin = ContactKinematics::disk_wall(
-                &disk(p, i),
-                x,
-                self.walls.velocity(w),
-                0.0,
-                p.thickness,
-                dt,
-            );
+            let kin = wall_kinematics(&self.walls, p, w, i, x, dt);
             let st = match &mut pair.state {
                 Some(st) => st,
                 None => {

@@ -13,7 +13,8 @@ use serde::{Deserialize, Serialize};
 use super::Scene;
 use crate::contact_store::{ContactSlot, ContactStore, PairFlag, reindex};
 use crate::force_pass::{
-    self, CONTACT_CHUNK, ContactSums, DenseSlot, Outcome, advance_contact, disk,
+    self, CONTACT_CHUNK, ContactSums, DenseSlot, Outcome, advance_contact, beyond_reach, disk,
+    wall_kinematics,
 };
 use crate::walls::moment_about;
 use crate::{BodyForce, Loading, SceneError, SceneParams, Walls};
@@ -335,21 +336,13 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> Scene<L, W, G, D> {
                 let x = self.walls.closest_point(w, p.position[i]);
                 let active = *flag == PairFlag::ACTIVE;
                 if !active {
-                    let reach = p.radius[i] + range;
-                    if (x - p.position[i]).length_squared() > reach * reach {
+                    if beyond_reach(p, i, x, range) {
                         *slot = ContactSlot::default();
                         *flag = PairFlag::CLEAN;
                         continue;
                     }
                 }
-                let kin = ContactKinematics::disk_wall(
-                    &disk(p, i),
-                    x,
-                    self.walls.velocity(w),
-                    0.0,
-                    p.thickness,
-                    dt,
-                );
+                let kin = wall_kinematics(&self.walls, p, w, i, x, dt);
                 let dense = DenseSlot {
                     states: &mut *states,
                     at: d,

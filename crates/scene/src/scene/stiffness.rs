@@ -6,7 +6,7 @@ use mesodem_core::{Real, WallId};
 use mesodem_integrator::{DofStiffness, TimeStepParams, stable_time_step};
 
 use super::Scene;
-use crate::force_pass::disk;
+use crate::force_pass::{disk, wall_kinematics};
 use crate::{BodyForce, Loading, SceneError, Walls};
 
 impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> Scene<L, W, G, D> {
@@ -40,14 +40,7 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> Scene<L, W, G, D> {
                 let st = self.wall_contacts.state_at(pair);
                 let i = i as usize;
                 let x = self.walls.closest_point(WallId(w), p.position[i]);
-                let kin = ContactKinematics::disk_wall(
-                    &disk(p, i),
-                    x,
-                    self.walls.velocity(WallId(w)),
-                    0.0,
-                    p.thickness,
-                    self.dt,
-                );
+                let kin = wall_kinematics(&self.walls, p, WallId(w), i, x, self.dt);
                 let wl = self.walls.law();
                 let s = match st {
                     Some(s) => wl.stiffness(&kin, s),
@@ -87,14 +80,7 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> Scene<L, W, G, D> {
             };
             let i = i as usize;
             let x = self.walls.closest_point(w, p.position[i]);
-            let kin = ContactKinematics::disk_wall(
-                &disk(p, i),
-                x,
-                self.walls.velocity(w),
-                0.0,
-                p.thickness,
-                self.dt,
-            );
+            let kin = wall_kinematics(&self.walls, p, w, i, x, self.dt);
             if kin.gap <= 0.0 {
                 sum += self.walls.law().stiffness(&kin, st).normal;
                 count += 1;
