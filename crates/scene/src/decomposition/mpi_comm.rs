@@ -17,6 +17,7 @@ use mpi::topology::{Communicator, SimpleCommunicator};
 use mpi::traits::{CommunicatorCollectives, Destination, Source};
 
 use super::RankComm;
+use super::rank_comm::{check_exchange, comm_error};
 use crate::SceneError;
 
 /// The tag of every message of the decomposition.
@@ -47,10 +48,7 @@ impl MpiComm {
     }
 
     fn error(&self, message: String) -> SceneError {
-        SceneError::Communication {
-            rank: self.rank(),
-            message,
-        }
+        comm_error(self.rank(), message)
     }
 
     /// `len` as an MPI count, or an error naming the limit.
@@ -78,9 +76,7 @@ impl RankComm for MpiComm {
         peers: &[usize],
         send: Vec<Vec<u8>>,
     ) -> Result<Vec<Vec<u8>>, SceneError> {
-        if peers.len() != send.len() {
-            return Err(self.error(format!("{} peers but {} messages", peers.len(), send.len())));
-        }
+        check_exchange(self.rank(), peers, &send)?;
         let size = self.ranks();
         let mut targets = Vec::with_capacity(peers.len());
         for (&p, m) in peers.iter().zip(&send) {

@@ -38,3 +38,22 @@ pub trait RankComm {
     /// Every rank's `bytes`, in rank order (this rank's included). Every rank must call it.
     fn all_gather(&mut self, bytes: &[u8]) -> Result<Vec<Vec<u8>>, SceneError>;
 }
+
+/// The [`SceneError::Communication`] of rank `rank`.
+pub(super) fn comm_error(rank: usize, message: String) -> SceneError {
+    SceneError::Communication { rank, message }
+}
+
+/// `Ok` when an [`RankComm::exchange`] on rank `rank` has one message for each peer.
+pub(super) fn check_exchange(
+    rank: usize,
+    peers: &[usize],
+    send: &[Vec<u8>],
+) -> Result<(), SceneError> {
+    if peers.len() == send.len() {
+        Ok(())
+    } else {
+        let message = format!("{} peers but {} messages", peers.len(), send.len());
+        Err(comm_error(rank, message))
+    }
+}

@@ -9,6 +9,7 @@
 use std::sync::mpsc::{Receiver, Sender, channel};
 
 use super::RankComm;
+use super::rank_comm::{check_exchange, comm_error};
 use crate::SceneError;
 
 /// Most ranks [`ThreadComm::world`] starts (one thread each, ranks² channels).
@@ -88,10 +89,7 @@ impl ThreadComm {
     }
 
     fn error(&self, message: String) -> SceneError {
-        SceneError::Communication {
-            rank: self.rank,
-            message,
-        }
+        comm_error(self.rank, message)
     }
 
     fn send(&self, peer: usize, bytes: Vec<u8>) -> Result<(), SceneError> {
@@ -125,9 +123,7 @@ impl RankComm for ThreadComm {
         peers: &[usize],
         send: Vec<Vec<u8>>,
     ) -> Result<Vec<Vec<u8>>, SceneError> {
-        if peers.len() != send.len() {
-            return Err(self.error(format!("{} peers but {} messages", peers.len(), send.len())));
-        }
+        check_exchange(self.rank, peers, &send)?;
         // sends never block (unbounded channels): send everything, then receive
         for (&p, m) in peers.iter().zip(send) {
             self.send(p, m)?;
