@@ -16,11 +16,10 @@
 use mesodem_contact::{FlatJoint, FlatJointParams, FlatJointedMaterial};
 use mesodem_packing::{GeneratedSpecimen, GenesisParams, Geometry, Paste, paper_mixture, presets};
 use mesodem_protocols::{CompressionConfig, RunConfig, run_compression_decomposed};
-use mesodem_scene::decomposition::mpi::traits::Communicator;
-use mesodem_scene::decomposition::{MpiComm, mpi};
-use mesodem_scene::{RankComm, ThreadComm};
+use mesodem_scene::RankComm;
+use mesodem_scene::decomposition::launch::{RankProgram, fnv1a, launch, rank_args};
 
-type Error = Box<dyn std::error::Error>;
+type Error = mesodem_scene::decomposition::launch::LaunchError;
 
 /// The quick genesis prism of M20L30 (paste median doubled, the calibration's quick scale),
 /// seed 5, and its material with σt = 15 MPa, c = 100 MPa, φ = 0.35 rad.
@@ -37,84 +36,49 @@ fn specimen() -> Result<(GeneratedSpecimen, FlatJointedMaterial), Error> {
     Ok((prism, FlatJointedMaterial { joint, ..base }))
 }
 
-/// FNV-1a, 64 bits, over bytes.
-fn fnv(bytes: &[u8]) -> u64 {
-    let mut h = 0xcbf2_9ce4_8422_2325u64;
-    for &b in bytes {
-        h = (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3);
-    }
-    h
+/// The compression of a specimen, `steps` steps at most.
+struct Run {
+    prism: GeneratedSpecimen,
+    law: FlatJointedMaterial,
+    steps: u64,
 }
 
-/// Runs the compression on `comm`'s ranks; rank 0's summary line.
-fn run_on<C: RankComm>(
-    prism: &GeneratedSpecimen,
-    law: FlatJointedMaterial,
-    comm: C,
-    steps: u64,
-) -> Result<Option<String>, Error> {
-    let rank = comm.rank();
-    let ranks = comm.ranks();
-    let cfg = CompressionConfig {
-        platen_velocity: 0.5,
-        ramp_time: 2e-6,
-        run: RunConfig {
-            max_steps: steps,
-            sample_every: 50,
-            ..RunConfig::default()
-        },
-        ..CompressionConfig::default()
-    };
-    let r = run_compression_decomposed(prism, law, law.linear, &cfg, comm)?;
-    let digest = fnv(&postcard::to_stdvec(&r)?);
-    let m = &r.measurements;
-    Ok((rank == 0).then(|| {
-        format!(
-            "{ranks} rank(s), {} particles, {} steps: {} breaks, peak {:.4e} Pa, digest {digest:016x}",
-            prism.particles.len(),
-            m.steps,
-            m.cracks.len(),
-            m.peak.map_or(f64::NAN, |p| p.stress),
-        )
-    }))
+impl RankProgram for Run {
+    /// Runs the compression on `comm`'s ranks; rank 0's summary line.
+    fn run_on<C: RankComm>(&self, comm: C) -> Result<Option<String>, Error> {
+        let Run { prism, law, steps } = self;
+        let (law, steps) = (*law, *steps);
+        let rank = comm.rank();
+        let ranks = comm.ranks();
+        let cfg = CompressionConfig {
+            platen_velocity: 0.5,
+            ramp_time: 2e-6,
+            run: RunConfig {
+                max_steps: steps,
+                sample_every: 50,
+                ..RunConfig::default()
+            },
+            ..CompressionConfig::default()
+        };
+        let r = run_compression_decomposed(prism, law, law.linear, &cfg, comm)?;
+        let digest = fnv1a(postcard::to_stdvec(&r)?);
+        let m = &r.measurements;
+        Ok((rank == 0).then(|| {
+            format!(
+                "{ranks} rank(s), {} particles, {} steps: {} breaks, peak {:.4e} Pa, digest {digest:016x}",
+                prism.particles.len(),
+                m.steps,
+                m.cracks.len(),
+                m.peak.map_or(f64::NAN, |p| p.stress),
+            )
+        }))
+    }
 }
 
 fn run() -> Result<(), Error> {
-    let mut steps = 3000u64;
-    let mut thread_ranks = None;
-    let mut it = std::env::args().skip(1);
-    while let Some(flag) = it.next() {
-        let mut value = || it.next().ok_or(format!("{flag} needs a value"));
-        match flag.as_str() {
-            "--steps" => steps = value()?.parse()?,
-            "--thread-ranks" => thread_ranks = Some(value()?.parse::<usize>()?),
-            other => return Err(format!("unknown argument {other}").into()),
-        }
-    }
+    let (steps, thread_ranks) = rank_args(3000)?;
     let (prism, law) = specimen()?;
-    if let Some(ranks) = thread_ranks {
-        let lines = ThreadComm::run(ranks, |comm| {
-            run_on(&prism, law, comm, steps).map_err(|e| e.to_string())
-        })?;
-        for line in lines {
-            if let Some(l) = line? {
-                println!("{l} (in-process ranks)");
-            }
-        }
-        return Ok(());
-    }
-    let (universe, _) = mpi::initialize_with_threading(mpi::Threading::Funneled)
-        .ok_or("MPI is already initialised")?;
-    let world = universe.world();
-    match run_on(&prism, law, MpiComm::new(&world), steps) {
-        Ok(Some(line)) => println!("{line} (MPI)"),
-        Ok(None) => {}
-        Err(e) => {
-            eprintln!("rank {}: error: {e}", world.rank());
-            world.abort(1);
-        }
-    }
-    Ok(())
+    launch(&Run { prism, law, steps }, thread_ranks)
 }
 
 fn main() {

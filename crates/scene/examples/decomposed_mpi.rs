@@ -16,14 +16,13 @@
 use mesodem_contact::{FlatJointedMaterial, LinearLaw, LinearParams, LinearStiffness};
 use mesodem_core::{Vec2, WallId};
 use mesodem_integrator::IntegratorParams;
-use mesodem_scene::decomposition::mpi::traits::Communicator;
-use mesodem_scene::decomposition::{MpiComm, mpi};
-use mesodem_scene::{DecomposedScene, RankComm, Scene, ThreadComm, WallSet};
+use mesodem_scene::decomposition::launch::{RankProgram, fnv1a, launch, rank_args};
+use mesodem_scene::{DecomposedScene, RankComm, Scene, WallSet};
 use shared::{assembly, material};
 
 mod shared;
 
-type Error = Box<dyn std::error::Error>;
+type Error = mesodem_scene::decomposition::launch::LaunchError;
 type Prism = Scene<FlatJointedMaterial, WallSet<LinearLaw>>;
 
 /// 2,000 bonded disks, agitated, between platens closing at 2 m/s each.
@@ -61,94 +60,65 @@ fn prism() -> Result<Prism, Error> {
     Ok(s)
 }
 
-/// FNV-1a, 64 bits, over words.
-fn fnv(words: impl Iterator<Item = u64>) -> u64 {
-    let mut h = 0xcbf2_9ce4_8422_2325u64;
-    for w in words {
-        for b in w.to_le_bytes() {
-            h = (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3);
-        }
-    }
-    h
+/// The prism stepped `steps` times.
+struct Run {
+    prism: Prism,
+    steps: u64,
 }
 
-/// Steps the prism on `comm`'s ranks; rank 0's summary line.
-fn run_on<C: RankComm>(prism: &Prism, comm: C, steps: u64) -> Result<Option<String>, Error> {
-    let mut d = DecomposedScene::new(prism, comm)?;
-    let mut reactions = Vec::new();
-    for _ in 0..steps {
-        d.step()?;
-        for w in [WallId(0), WallId(1)] {
-            let (f, m) = d.walls().reaction(w).unwrap_or_default();
-            reactions.extend([f.x, f.y, m].map(f64::to_bits));
+impl RankProgram for Run {
+    /// Steps the prism on `comm`'s ranks; rank 0's summary line.
+    fn run_on<C: RankComm>(&self, comm: C) -> Result<Option<String>, Error> {
+        let steps = self.steps;
+        let mut d = DecomposedScene::new(&self.prism, comm)?;
+        let mut reactions = Vec::new();
+        for _ in 0..steps {
+            d.step()?;
+            for w in [WallId(0), WallId(1)] {
+                let (f, m) = d.walls().reaction(w).unwrap_or_default();
+                reactions.extend([f.x, f.y, m].map(f64::to_bits));
+            }
         }
+        let p = d.gather_particles()?;
+        let cracks = d.gather_cracks()?;
+        let across = cracks.iter().filter(|c| c.ranks.0 != c.ranks.1).count();
+        let words = (0..p.len())
+            .flat_map(|i| {
+                [
+                    p.position[i].x,
+                    p.position[i].y,
+                    p.velocity[i].x,
+                    p.velocity[i].y,
+                    p.rotation[i],
+                    p.spin[i],
+                    p.force[i].x,
+                    p.force[i].y,
+                    p.torque[i],
+                ]
+                .map(f64::to_bits)
+            })
+            .chain(reactions);
+        let digest = fnv1a(words.flat_map(u64::to_le_bytes));
+        Ok((d.rank() == 0).then(|| {
+            format!(
+                "{} rank(s), {} particles, {steps} steps: {} breaks ({across} across faces), digest {digest:016x}",
+                d.ranks(),
+                p.len(),
+                cracks.len()
+            )
+        }))
     }
-    let p = d.gather_particles()?;
-    let cracks = d.gather_cracks()?;
-    let across = cracks.iter().filter(|c| c.ranks.0 != c.ranks.1).count();
-    let words = (0..p.len())
-        .flat_map(|i| {
-            [
-                p.position[i].x,
-                p.position[i].y,
-                p.velocity[i].x,
-                p.velocity[i].y,
-                p.rotation[i],
-                p.spin[i],
-                p.force[i].x,
-                p.force[i].y,
-                p.torque[i],
-            ]
-            .map(f64::to_bits)
-        })
-        .chain(reactions);
-    let digest = fnv(words);
-    Ok((d.rank() == 0).then(|| {
-        format!(
-            "{} rank(s), {} particles, {steps} steps: {} breaks ({across} across faces), digest {digest:016x}",
-            d.ranks(),
-            p.len(),
-            cracks.len()
-        )
-    }))
 }
 
 fn run() -> Result<(), Error> {
-    let mut steps = 600u64;
-    let mut thread_ranks = None;
-    let mut it = std::env::args().skip(1);
-    while let Some(flag) = it.next() {
-        let mut value = || it.next().ok_or(format!("{flag} needs a value"));
-        match flag.as_str() {
-            "--steps" => steps = value()?.parse()?,
-            "--thread-ranks" => thread_ranks = Some(value()?.parse::<usize>()?),
-            other => return Err(format!("unknown argument {other}").into()),
-        }
-    }
-    let prism = prism()?;
-    if let Some(ranks) = thread_ranks {
-        let lines = ThreadComm::run(ranks, |comm| {
-            run_on(&prism, comm, steps).map_err(|e| e.to_string())
-        })?;
-        for line in lines {
-            if let Some(l) = line? {
-                println!("{l} (in-process ranks)");
-            }
-        }
-        return Ok(());
-    }
-    let (universe, _) = mpi::initialize_with_threading(mpi::Threading::Funneled)
-        .ok_or("MPI is already initialised")?;
-    let world = universe.world();
-    match run_on(&prism, MpiComm::new(&world), steps) {
-        Ok(Some(line)) => println!("{line} (MPI)"),
-        Ok(None) => {}
-        Err(e) => {
-            eprintln!("rank {}: error: {e}", world.rank());
-            world.abort(1);
-        }
-    }
-    Ok(())
+    let (steps, thread_ranks) = rank_args(600)?;
+    launch(
+        &Run {
+            prism: prism()?,
+            steps,
+        },
+        thread_ranks,
+    )
 }
 
 fn main() {

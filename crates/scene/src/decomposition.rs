@@ -53,6 +53,8 @@ mod decomposed_step;
 mod exact_sum;
 mod ghost_layer;
 #[cfg(feature = "mpi")]
+pub mod launch;
+#[cfg(feature = "mpi")]
 mod mpi_comm;
 mod rank_comm;
 mod rank_contacts;
