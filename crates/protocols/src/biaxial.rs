@@ -403,11 +403,7 @@ where
     let save = harness.saver(&confinement);
     let (h0, w0) = (confinement.height, confinement.width);
 
-    let rule = StopRule {
-        post_peak_fraction: config.post_peak_fraction,
-        limit: Some(config.max_strain),
-        lateral_limit: None,
-    };
+    let rule = StopRule::axial(config.post_peak_fraction, Some(config.max_strain));
     let mut speed = |s: &mut CompressionScene<L, WL>, f: f64| -> Result<(), ProtocolError> {
         s.set_wall_velocity(bottom, Vec2::new(0.0, f * v))?;
         s.set_wall_velocity(top, Vec2::new(0.0, -f * v))?;

@@ -287,11 +287,10 @@ where
         .configure(builder, prep.mean_radius, run.damping)?
         .build()?;
 
-    let rule = StopRule {
-        post_peak_fraction: config.post_peak_fraction,
-        limit: Some(config.max_displacement_ratio),
-        lateral_limit: None,
-    };
+    let rule = StopRule::axial(
+        config.post_peak_fraction,
+        Some(config.max_displacement_ratio),
+    );
     let mut speed = |s: &mut CompressionScene<L, WL>, f: f64| -> Result<(), ProtocolError> {
         s.set_wall_velocity(bottom, Vec2::new(0.0, f * v))?;
         s.set_wall_velocity(top, Vec2::new(0.0, -f * v))?;

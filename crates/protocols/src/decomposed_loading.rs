@@ -64,20 +64,11 @@ where
         }
         .into());
     }
-    if config.run.checkpoint.is_some() {
-        return Err(SceneError::Unsupported {
-            what: "protocol checkpoints",
-        }
-        .into());
-    }
+    no_checkpoints(&config.run)?;
     let (_harness, rig, scene) = CompressionRig::open(specimen, law, wall_law, config)?;
     let mut d = DecomposedScene::new(&scene, comm)?;
     drop(scene);
-    let rule = StopRule {
-        post_peak_fraction: config.post_peak_fraction,
-        limit: config.max_strain,
-        lateral_limit: None,
-    };
+    let rule = StopRule::axial(config.post_peak_fraction, config.max_strain);
     let ([bottom, top], v) = (rig.platens, rig.v);
     let driven = drive_decomposed(
         &mut d,
@@ -114,20 +105,11 @@ where
     L: SavableLaw + Clone,
     C: RankComm,
 {
-    if config.run.checkpoint.is_some() {
-        return Err(SceneError::Unsupported {
-            what: "protocol checkpoints",
-        }
-        .into());
-    }
+    no_checkpoints(&config.run)?;
     let (_harness, rig, scene) = TensionRig::open(specimen, law, config)?;
     let mut d = DecomposedScene::new(&scene, comm)?;
     drop(scene);
-    let rule = StopRule {
-        post_peak_fraction: config.post_peak_fraction,
-        limit: config.max_strain,
-        lateral_limit: None,
-    };
+    let rule = StopRule::axial(config.post_peak_fraction, config.max_strain);
     let [bottom, top] = &rig.grip_members;
     let driven = drive_decomposed(
         &mut d,
@@ -259,4 +241,16 @@ where
         extras,
         measurements,
     })
+}
+
+/// `Ok` unless `run` asks for protocol checkpoints, which a decomposed run does not write
+/// ([`SceneError::Unsupported`]).
+fn no_checkpoints(run: &RunConfig) -> Result<(), ProtocolError> {
+    match run.checkpoint {
+        Some(_) => Err(SceneError::Unsupported {
+            what: "protocol checkpoints",
+        }
+        .into()),
+        None => Ok(()),
+    }
 }

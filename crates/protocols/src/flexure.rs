@@ -443,11 +443,7 @@ where
     }
 
     let limit = config.max_deflection_over_span * span;
-    let rule = StopRule {
-        post_peak_fraction: config.post_peak_fraction,
-        limit: Some(limit),
-        lateral_limit: None,
-    };
+    let rule = StopRule::axial(config.post_peak_fraction, Some(limit));
     let reference = config.deflection_reference;
     let mut speed = |s: &mut FlexureScene<L, WL>, f: f64| -> Result<(), ProtocolError> {
         for &p in &punches {

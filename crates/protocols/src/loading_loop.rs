@@ -25,6 +25,15 @@ pub(crate) struct StopRule {
 }
 
 impl StopRule {
+    /// The rule without a lateral limit.
+    pub(crate) fn axial(post_peak_fraction: f64, limit: Option<f64>) -> Self {
+        Self {
+            post_peak_fraction,
+            limit,
+            lateral_limit: None,
+        }
+    }
+
     /// Why the test ends at sample `point` (with its `sample`), given the `peak` so far and the
     /// elements broken: after breakage, below the fraction of a positive peak, or no load at
     /// all from a specimen that never carried any (σt → 0: it fell apart); then the limits.

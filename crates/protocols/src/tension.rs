@@ -227,11 +227,7 @@ where
         ReuseRun::watch(&mut scene);
     }
 
-    let rule = StopRule {
-        post_peak_fraction: config.post_peak_fraction,
-        limit: config.max_strain,
-        lateral_limit: None,
-    };
+    let rule = StopRule::axial(config.post_peak_fraction, config.max_strain);
     let mut speed = |s: &mut TensionScene<L>, f: f64| -> Result<(), ProtocolError> {
         Ok(rig.set_speed(s.loading_mut(), f)?)
     };
