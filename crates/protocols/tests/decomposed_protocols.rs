@@ -43,7 +43,25 @@ fn across_faces(prism: &GeneratedSpecimen, m: &Measurements, ranks: usize) -> us
         .count()
 }
 
-fn report(m: &Measurements) {
+/// The quick genesis prism (seed 5) and its material with σt = 15 MPa, c = 100 MPa,
+/// φ = 0.35 rad.
+fn quick_prism() -> (GeneratedSpecimen, mesodem_contact::FlatJointedMaterial) {
+    let prism = genesis(Geometry::QUICK_PRISM, 5);
+    let law = genesis_material(&prism, 15e6, 100e6, 0.35);
+    (prism, law)
+}
+
+/// At most 3000 steps, sampled every `sample_every`.
+fn quick_run(sample_every: u64) -> RunConfig {
+    RunConfig {
+        max_steps: 3000,
+        sample_every,
+        ..RunConfig::default()
+    }
+}
+
+/// Prints the one-rank run's figures and checks that the prism broke.
+fn report_broken(m: &Measurements) {
     eprintln!(
         "stop {:?}, {} steps, {} breaks, peak {:?}",
         m.stop,
@@ -51,55 +69,54 @@ fn report(m: &Measurements) {
         m.cracks.len(),
         m.peak.map(|p| p.stress)
     );
+    assert!(m.cracks.len() > 20, "the prism must break");
 }
 
-#[test]
-fn quick_prism_compression_is_bitwise_equal_on_one_two_and_three_ranks() {
-    let prism = genesis(Geometry::QUICK_PRISM, 5);
-    let law = genesis_material(&prism, 15e6, 100e6, 0.35);
-    let cfg = CompressionConfig {
-        platen_velocity: 0.5,
-        ramp_time: 2e-6,
-        run: RunConfig {
-            max_steps: 3000,
-            sample_every: 50,
-            ..RunConfig::default()
-        },
-        ..CompressionConfig::default()
-    };
-    let run = |comm: ThreadComm| run_compression_decomposed(&prism, law, law.linear, &cfg, comm);
-    let one = on(1, run);
-    let m = &one.measurements;
-    report(m);
-    assert!(m.cracks.len() > 20, "the prism must break");
+/// Checks that `run` on 2 and 3 ranks gives bitwise `one` (its 1-rank result, measurements
+/// `m`), with breaks across the slab faces.
+fn same_on_two_and_three<R, F>(prism: &GeneratedSpecimen, one: &R, m: &Measurements, run: F)
+where
+    R: serde::Serialize + Send,
+    F: Fn(ThreadComm) -> Result<R, ProtocolError> + Sync + Copy,
+{
     for ranks in [2, 3] {
         let r = on(ranks, run);
-        assert_eq!(bits(&r), bits(&one), "{ranks} ranks");
-        let across = across_faces(&prism, m, ranks);
+        assert_eq!(bits(&r), bits(one), "{ranks} ranks");
+        let across = across_faces(prism, m, ranks);
         eprintln!("{ranks} ranks: {across} breaks across faces");
         assert!(across > 0);
     }
 }
 
 #[test]
+fn quick_prism_compression_is_bitwise_equal_on_one_two_and_three_ranks() {
+    let (prism, law) = quick_prism();
+    let cfg = CompressionConfig {
+        platen_velocity: 0.5,
+        ramp_time: 2e-6,
+        run: quick_run(50),
+        ..CompressionConfig::default()
+    };
+    let run = |comm: ThreadComm| run_compression_decomposed(&prism, law, law.linear, &cfg, comm);
+    let one = on(1, run);
+    let m = &one.measurements;
+    report_broken(m);
+    same_on_two_and_three(&prism, &one, m, run);
+}
+
+#[test]
 fn quick_prism_tension_is_bitwise_equal_on_one_two_and_three_ranks() {
-    let prism = genesis(Geometry::QUICK_PRISM, 5);
-    let law = genesis_material(&prism, 15e6, 100e6, 0.35);
+    let (prism, law) = quick_prism();
     let cfg = TensionConfig {
         grip_velocity: 0.25,
         ramp_time: 2e-6,
-        run: RunConfig {
-            max_steps: 3000,
-            sample_every: 25,
-            ..RunConfig::default()
-        },
+        run: quick_run(25),
         ..TensionConfig::default()
     };
     let run = |comm: ThreadComm| run_tension_decomposed(&prism, law, &cfg, comm);
     let one = on(1, run);
     let m = &one.measurements;
-    report(m);
-    assert!(m.cracks.len() > 20, "the prism must break");
+    report_broken(m);
     assert!(m.peak.is_some_and(|p| p.index > 0), "a rising branch");
     // below the plain scene's reorder threshold the particles and breaks are the plain run's
     // bits; the stresses differ by the summation order (gathered forces, exact grip sums)
@@ -118,11 +135,5 @@ fn quick_prism_tension_is_bitwise_equal_on_one_two_and_three_ranks() {
         assert!((sa.grip_stress - sb.grip_stress).abs() <= 1e-9 * peak);
     }
     assert!(one.samples.iter().any(|s| s.grip_stress > 0.5 * peak));
-    for ranks in [2, 3] {
-        let r = on(ranks, run);
-        assert_eq!(bits(&r), bits(&one), "{ranks} ranks");
-        let across = across_faces(&prism, m, ranks);
-        eprintln!("{ranks} ranks: {across} breaks across faces");
-        assert!(across > 0);
-    }
+    same_on_two_and_three(&prism, &one, m, run);
 }
