@@ -132,7 +132,17 @@ where
     })
 }
 
-fn first(per_rank: Vec<Outcome>) -> Outcome {
+/// `program` on `ranks` in-process ranks: rank 0's outcome, after checking that every rank
+/// holds the same reactions and ledger.
+fn on_ranks(
+    ranks: usize,
+    program: impl Fn(ThreadComm) -> Result<Outcome, SceneError> + Sync,
+) -> Outcome {
+    let per_rank: Vec<Outcome> = ThreadComm::run(ranks, program)
+        .unwrap()
+        .into_iter()
+        .collect::<Result<_, _>>()
+        .unwrap();
     for r in &per_rank[1..] {
         assert_eq!(
             r.grips, per_rank[0].grips,
@@ -158,17 +168,11 @@ where
     <W::Law as ContactLaw>::State: Serialize + DeserializeOwned,
     D: Loading + Clone,
 {
-    first(
-        ThreadComm::run(ranks, |comm| {
-            let mut d = DecomposedScene::new(scene, comm)?;
-            d.set_threads(threads)?;
-            finish(&mut d, steps, grips, Vec::new())
-        })
-        .unwrap()
-        .into_iter()
-        .collect::<Result<_, _>>()
-        .unwrap(),
-    )
+    on_ranks(ranks, |comm| {
+        let mut d = DecomposedScene::new(scene, comm)?;
+        d.set_threads(threads)?;
+        finish(&mut d, steps, grips, Vec::new())
+    })
 }
 
 const STEPS: u64 = 900;
@@ -231,18 +235,12 @@ where
     })
     .unwrap();
     let (history, bytes) = saved.into_iter().next().unwrap().unwrap();
-    first(
-        ThreadComm::run(ranks, |comm| {
-            let state: DecomposedStateOf<FlatJointedMaterial, W, D> =
-                postcard::from_bytes(&bytes).unwrap();
-            let mut d = DecomposedScene::restore(scene, state, comm)?;
-            finish(&mut d, after, grips, history.clone())
-        })
-        .unwrap()
-        .into_iter()
-        .collect::<Result<_, _>>()
-        .unwrap(),
-    )
+    on_ranks(ranks, |comm| {
+        let state: DecomposedStateOf<FlatJointedMaterial, W, D> =
+            postcard::from_bytes(&bytes).unwrap();
+        let mut d = DecomposedScene::restore(scene, state, comm)?;
+        finish(&mut d, after, grips, history.clone())
+    })
 }
 
 #[test]
