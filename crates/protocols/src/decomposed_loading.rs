@@ -23,10 +23,8 @@
 use mesodem_contact::BreakMode;
 use mesodem_core::{Particles, Vec2};
 use mesodem_packing::Specimen;
-use mesodem_scene::decomposition::ContactForce;
-use mesodem_scene::{BodyForce, DecomposedScene, Loading, RankComm, SceneError, Walls};
-use serde::Serialize;
-use serde::de::DeserializeOwned;
+use mesodem_scene::decomposition::{ContactForce, RankLaw, RankWalls};
+use mesodem_scene::{BodyForce, DecomposedScene, Loading, RankComm, SceneError};
 
 use crate::checkpoint::SavableLaw;
 use crate::compression_rig::CompressionRig;
@@ -150,10 +148,8 @@ fn drive_decomposed<L, W, G, C, D, X>(
     ) -> Result<Sample<X>, ProtocolError>,
 ) -> Result<Driven<X>, ProtocolError>
 where
-    L: mesodem_contact::ContactLaw + Clone,
-    L::State: Serialize + DeserializeOwned,
-    W: Walls + Clone,
-    <W::Law as mesodem_contact::ContactLaw>::State: Serialize + DeserializeOwned,
+    L: RankLaw,
+    W: RankWalls,
     G: BodyForce + Clone,
     C: RankComm,
     D: Loading + Clone,

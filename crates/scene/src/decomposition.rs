@@ -64,7 +64,7 @@ mod thread_comm;
 mod wire;
 
 pub use decomposed_checkpoint::{DECOMPOSED_STATE_FORMAT, DecomposedState, DecomposedStateOf};
-pub use decomposed_scene::{ContactForce, DecomposedCrack, DecomposedScene};
+pub use decomposed_scene::{ContactForce, DecomposedCrack, DecomposedScene, RankLaw, RankWalls};
 pub use exact_sum::{EXACT_SUM_BYTES, ExactSum, FIXED_POINT_BITS};
 pub use ghost_layer::SLACK as GHOST_SLACK;
 #[cfg(feature = "mpi")]

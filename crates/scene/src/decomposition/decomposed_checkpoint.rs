@@ -24,7 +24,7 @@ use serde::{Deserialize, Serialize};
 
 use super::decomposed_scene::{DecomposedCrack, Global};
 use super::wire::{decode, encode};
-use super::{DecomposedScene, RankComm};
+use super::{DecomposedScene, RankComm, RankLaw, RankWalls};
 use crate::{BodyForce, Loading, PartState, Scene, SceneError, StepReport, Walls};
 
 /// Version of the [`DecomposedState`] layout written by this crate.
@@ -89,15 +89,13 @@ fn gather_all<T: Serialize + DeserializeOwned, C: RankComm>(
     Ok(out)
 }
 
-impl<L, W, G, C, D> DecomposedScene<L, W, G, C, D>
-where
-    L: ContactLaw + Clone,
-    L::State: Serialize + DeserializeOwned,
-    W: Walls + Clone + PartState,
-    <W::Law as ContactLaw>::State: Serialize + DeserializeOwned,
+impl<
+    L: RankLaw,
+    W: RankWalls + PartState,
     G: BodyForce + Clone,
     C: RankComm,
     D: Loading + Clone + PartState,
+> DecomposedScene<L, W, G, C, D>
 {
     /// The global state (collective; every rank gets the same bits, whatever the rank count).
     pub fn checkpoint(&mut self) -> Result<DecomposedStateOf<L, W, D>, SceneError> {

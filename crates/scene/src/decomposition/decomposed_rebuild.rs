@@ -23,25 +23,16 @@
 
 use mesodem_contact::ContactLaw;
 use mesodem_core::{Particles, Real};
-use serde::Serialize;
-use serde::de::DeserializeOwned;
 
 use super::RankComm;
-use super::decomposed_scene::DecomposedScene;
+use super::decomposed_scene::{DecomposedScene, RankLaw, RankWalls};
 use super::ghost_layer::GhostRule;
 use super::rank_contacts::{ABSENT, WallPair};
 use super::wire::{Migrants, ParticleRecord, decode, encode};
-use crate::{BodyForce, ContactSlot, Loading, SceneError, Walls};
+use crate::{BodyForce, ContactSlot, Loading, SceneError};
 
-impl<L, W, G, C, D> DecomposedScene<L, W, G, C, D>
-where
-    L: ContactLaw + Clone,
-    L::State: Serialize + DeserializeOwned,
-    W: Walls + Clone,
-    <W::Law as ContactLaw>::State: Serialize + DeserializeOwned,
-    G: BodyForce + Clone,
-    C: RankComm,
-    D: Loading + Clone,
+impl<L: RankLaw, W: RankWalls, G: BodyForce + Clone, C: RankComm, D: Loading + Clone>
+    DecomposedScene<L, W, G, C, D>
 {
     /// `Ok` when every received global id names a particle of the specimen.
     fn check_ids(&self, ids: impl Iterator<Item = u32>) -> Result<(), SceneError> {

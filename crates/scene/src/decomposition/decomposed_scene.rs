@@ -22,6 +22,18 @@ use crate::{
     StepReport, Walls,
 };
 
+/// A contact law a decomposed scene can run: cloned onto every rank, its contact states sent
+/// between ranks. Every cloneable law with serializable states is one.
+pub trait RankLaw: ContactLaw<State: Serialize + DeserializeOwned> + Clone {}
+
+impl<L: ContactLaw<State: Serialize + DeserializeOwned> + Clone> RankLaw for L {}
+
+/// Walls a decomposed scene can run: cloned onto every rank, their contacts' states sent
+/// between ranks. Every cloneable wall set whose law has serializable states is one.
+pub trait RankWalls: Walls<Law: ContactLaw<State: Serialize + DeserializeOwned>> + Clone {}
+
+impl<W: Walls<Law: ContactLaw<State: Serialize + DeserializeOwned>> + Clone> RankWalls for W {}
+
 /// The force on body 2 of one disk–disk contact ([`DecomposedScene::gather_contact_forces`]).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct ContactForce {
@@ -127,15 +139,8 @@ pub struct DecomposedScene<
     pub(super) arrivals: u64,
 }
 
-impl<L, W, G, C, D> DecomposedScene<L, W, G, C, D>
-where
-    L: ContactLaw + Clone,
-    L::State: Serialize + DeserializeOwned,
-    W: Walls + Clone,
-    <W::Law as ContactLaw>::State: Serialize + DeserializeOwned,
-    G: BodyForce + Clone,
-    C: RankComm,
-    D: Loading + Clone,
+impl<L: RankLaw, W: RankWalls, G: BodyForce + Clone, C: RankComm, D: Loading + Clone>
+    DecomposedScene<L, W, G, C, D>
 {
     /// This rank's part of `scene`, split into `comm.ranks()` slabs of equal particle counts
     /// ([`Slabs::equal_counts`]); every rank must call it with the same scene. The particles'

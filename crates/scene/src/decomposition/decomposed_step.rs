@@ -21,22 +21,19 @@
 //!    rebuild and the lowest diverged particle: every rank then applies the same wall
 //!    reactions, ledger entry, report, guard and rebuild decision.
 
-use mesodem_contact::ContactLaw;
 use mesodem_core::{ParticleId, Real, Vec2, WallId};
 use mesodem_integrator::{
     Constraints, IntegratorError, PartialSums, ParticleChunk, Reaction, StepSums, WorkSums,
 };
 use rayon::prelude::*;
-use serde::Serialize;
-use serde::de::DeserializeOwned;
 
 use super::exact_sum::ExactSum;
 use super::step_terms::{QUANTITIES, StepTerms};
 use super::wire::{GHOST_STATE_BYTES, pack_ghost_state, unpack_ghost_state};
-use super::{DecomposedScene, RankComm};
+use super::{DecomposedScene, RankComm, RankLaw, RankWalls};
 use crate::force_pass::max_displacement2;
 use crate::scene::step::kinetic_runaway;
-use crate::{BodyForce, Loading, SceneError, StepReport, Walls};
+use crate::{BodyForce, Loading, SceneError, StepReport};
 
 /// One integration task's sums, its first diverged particle and its constrained particles'
 /// reactions.
@@ -45,15 +42,8 @@ type Integrated = (StepTerms, Option<usize>, Vec<(u32, Reaction)>);
 /// Owned particles per integration task.
 const INTEGRATION_CHUNK: usize = 1024;
 
-impl<L, W, G, C, D> DecomposedScene<L, W, G, C, D>
-where
-    L: ContactLaw + Clone,
-    L::State: Serialize + DeserializeOwned,
-    W: Walls + Clone,
-    <W::Law as ContactLaw>::State: Serialize + DeserializeOwned,
-    G: BodyForce + Clone,
-    C: RankComm,
-    D: Loading + Clone,
+impl<L: RankLaw, W: RankWalls, G: BodyForce + Clone, C: RankComm, D: Loading + Clone>
+    DecomposedScene<L, W, G, C, D>
 {
     /// One step (collective: every rank calls it). Errors as [`crate::Scene::step`] (the same
     /// error on every rank for a divergence), plus the communication and rebuild errors.
