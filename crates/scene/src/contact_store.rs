@@ -19,7 +19,7 @@
 //! dense packing, costs its one-byte flag and no `Option<S>`), and a contact created or deleted
 //! moves the states of one chunk only.
 
-use mesodem_contact::BreakEvents;
+use mesodem_contact::{BreakEvents, ContactKinematics, ContactResponse};
 use mesodem_core::{ContactId, ParticleId, Real, Vec2};
 use serde::{Deserialize, Serialize};
 
@@ -41,6 +41,20 @@ pub struct ContactSlot {
     pub torque2: Real,
     /// Elements that broke in the last update.
     pub events: BreakEvents,
+}
+
+impl ContactSlot {
+    /// The slot of a contact with kinematics `kin` that responded `r`.
+    #[inline(always)]
+    pub(crate) fn of(kin: &ContactKinematics, r: &ContactResponse) -> Self {
+        let (torque1, torque2) = kin.torques(r.force, r.moment);
+        Self {
+            force: r.force,
+            torque1,
+            torque2,
+            events: r.events,
+        }
+    }
 }
 
 /// What the contact pass knows of a pair without reading its state.

@@ -134,13 +134,7 @@ pub(crate) fn advance_contact<L: ContactLaw, const WITNESS: bool>(
     } else {
         law.respond(kin, st)
     };
-    let (t1, t2) = kin.torques(r.force, r.moment);
-    *slot = ContactSlot {
-        force: r.force,
-        torque1: t1,
-        torque2: t2,
-        events: r.events,
-    };
+    *slot = ContactSlot::of(kin, &r);
     sums.stored += r.stored_energy;
     sums.friction += r.dissipated_friction;
     sums.breakage += r.dissipated_breakage;

@@ -96,13 +96,7 @@ fn disk_chunk<L: ContactLaw>(
             }
         };
         let r = law.respond(&kin, st);
-        let (t1, t2) = kin.torques(r.force, r.moment);
-        *slot = ContactSlot {
-            force: r.force,
-            torque1: t1,
-            torque2: t2,
-            events: r.events,
-        };
+        *slot = ContactSlot::of(&kin, &r);
         let delete = kin.gap > range && !law.persists_at(&kin, st);
         // the owner of record (body 1's rank) counts it; the replica's copy is dropped
         if i < n_own {
@@ -248,13 +242,7 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, C: RankComm, D: Loading>
                 }
             };
             let r = law.respond(&kin, st);
-            let (t1, t2) = kin.torques(r.force, r.moment);
-            let slot = ContactSlot {
-                force: r.force,
-                torque1: t1,
-                torque2: t2,
-                events: r.events,
-            };
+            let slot = ContactSlot::of(&kin, &r);
             terms.stored.add(r.stored_energy);
             terms.friction.add(r.dissipated_friction);
             terms.breakage.add(r.dissipated_breakage);
