@@ -224,11 +224,9 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, C: RankComm, D: Loading>
         for pair in &mut self.contacts.wall {
             let (w, i) = (WallId(pair.wall), pair.local as usize);
             let x = self.walls.closest_point(w, p.position[i]);
-            if pair.state.is_none() {
-                if beyond_reach(p, i, x, range) {
-                    pair.slot = ContactSlot::default();
-                    continue;
-                }
+            if pair.state.is_none() && beyond_reach(p, i, x, range) {
+                pair.slot = ContactSlot::default();
+                continue;
             }
             let kin = wall_kinematics(&self.walls, p, w, i, x, dt);
             let st = match &mut pair.state {

@@ -335,12 +335,10 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> Scene<L, W, G, D> {
                 let (w, i) = (WallId(w), i as usize);
                 let x = self.walls.closest_point(w, p.position[i]);
                 let active = *flag == PairFlag::ACTIVE;
-                if !active {
-                    if beyond_reach(p, i, x, range) {
-                        *slot = ContactSlot::default();
-                        *flag = PairFlag::CLEAN;
-                        continue;
-                    }
+                if !active && beyond_reach(p, i, x, range) {
+                    *slot = ContactSlot::default();
+                    *flag = PairFlag::CLEAN;
+                    continue;
                 }
                 let kin = wall_kinematics(&self.walls, p, w, i, x, dt);
                 let dense = DenseSlot {
