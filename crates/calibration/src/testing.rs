@@ -7,6 +7,10 @@ use crate::specimens::SpecimenScale;
 /// The JSON text of `value` without the fields that a run's timing changes, and the
 /// trajectory-reuse counts (which depend on which runs a process made, not on any result;
 /// as `.ci/compare_summaries.py` strips them): equal text is equal bits.
+///
+/// # Panics
+/// If `value` has no JSON form (a map with non-string keys): a test's own type, never user
+/// input (this module exists only under the `test-support` feature).
 pub fn without_timings<T: serde::Serialize>(value: &T) -> String {
     fn strip(v: &mut serde_json::Value) {
         match v {
@@ -26,7 +30,8 @@ pub fn without_timings<T: serde::Serialize>(value: &T) -> String {
             _ => {}
         }
     }
-    let mut v = serde_json::to_value(value).unwrap();
+    let mut v =
+        serde_json::to_value(value).expect("a summary record has a JSON form (string keys only)");
     strip(&mut v);
     v.to_string()
 }
