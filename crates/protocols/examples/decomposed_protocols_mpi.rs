@@ -21,11 +21,13 @@
 use mesodem_contact::{FlatJoint, FlatJointParams, FlatJointedMaterial, LinearLaw};
 use mesodem_packing::{GeneratedSpecimen, GenesisParams, Geometry, Paste, paper_mixture, presets};
 use mesodem_protocols::{
-    CompressionConfig, FlexureConfig, Measurements, RunConfig, run_compression_decomposed,
-    run_flexure_decomposed,
+    CompressionConfig, DecomposedRun, FlexureConfig, Measurements, RunConfig,
+    run_compression_decomposed, run_flexure_decomposed,
 };
 use mesodem_scene::RankComm;
+use mesodem_scene::decomposition::DecomposedState;
 use mesodem_scene::decomposition::launch::{RankProgram, fnv1a, launch, rank_args};
+use serde::Serialize;
 
 type Error = mesodem_scene::decomposition::launch::LaunchError;
 
@@ -56,15 +58,27 @@ struct Run {
     steps: u64,
 }
 
-/// Rank 0's line for one test.
-fn line(test: &str, ranks: usize, s: &GeneratedSpecimen, m: &Measurements, digest: u64) -> String {
-    format!(
+/// Rank 0's line for one test: its run `r` (measurements `m`) on `ranks` ranks of `s`, and
+/// the digest of the result and the final state without the partition's bookkeeping.
+fn line<R: Serialize, S, WS, WP, DP>(
+    test: &str,
+    ranks: usize,
+    s: &GeneratedSpecimen,
+    r: DecomposedRun<R, DecomposedState<S, WS, WP, DP>>,
+    m: impl Fn(&R) -> &Measurements,
+) -> Result<String, Error>
+where
+    DecomposedState<S, WS, WP, DP>: Serialize,
+{
+    let digest = fnv1a(postcard::to_stdvec(&(&r.result, r.state.partition_free()))?);
+    let m = m(&r.result);
+    Ok(format!(
         "{test}: {ranks} rank(s), {} particles, {} steps: {} breaks, peak {:.4e} Pa, digest {digest:016x}",
         s.particles.len(),
         m.steps,
         m.cracks.len(),
         m.peak.map_or(f64::NAN, |p| p.stress),
-    )
+    ))
 }
 
 impl RankProgram for Run {
@@ -84,13 +98,7 @@ impl RankProgram for Run {
             ..CompressionConfig::default()
         };
         let r = run_compression_decomposed(prism, *law, law.linear, &cfg, &mut comm)?;
-        let compression = line(
-            "compression",
-            ranks,
-            prism,
-            &r.result.measurements,
-            fnv1a(postcard::to_stdvec(&(&r.result, r.state.partition_free()))?),
-        );
+        let compression = line("compression", ranks, prism, r, |r| &r.measurements)?;
         let (beam, law) = &self.beam;
         let m = law.joint.params().materials;
         let cfg = FlexureConfig {
@@ -104,13 +112,7 @@ impl RankProgram for Run {
         };
         let supports = LinearLaw::deformability(m, 0.5)?;
         let r = run_flexure_decomposed(beam, *law, supports, &cfg, &mut comm)?;
-        let flexure = line(
-            "flexure",
-            ranks,
-            beam,
-            &r.result.measurements,
-            fnv1a(postcard::to_stdvec(&(&r.result, r.state.partition_free()))?),
-        );
+        let flexure = line("flexure", ranks, beam, r, |r| &r.measurements)?;
         Ok((rank == 0).then(|| format!("{compression}\n{flexure}")))
     }
 }
