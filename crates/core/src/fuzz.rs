@@ -30,10 +30,26 @@ pub fn cases() -> u32 {
         .unwrap_or(DEFAULT_CASES)
 }
 
-/// A proptest configuration with [`cases`] cases.
+/// A proptest configuration with [`cases`] cases; failing cases are kept next to the test
+/// file ([`regressions_beside_the_source`]).
 #[must_use]
 pub fn config() -> ProptestConfig {
-    ProptestConfig::with_cases(cases())
+    ProptestConfig {
+        failure_persistence: regressions_beside_the_source(),
+        ..ProptestConfig::with_cases(cases())
+    }
+}
+
+/// Failing cases kept in `<test file>.proptest-regressions` beside the test file, wherever the
+/// file sits. (proptest's default looks for the `lib.rs` or `main.rs` above the file and
+/// writes under a `proptest-regressions/` folder beside that one: for a module of a test
+/// binary's `tests/<binary>/main.rs` that is `tests/proptest-regressions/`, away from the file.)
+#[must_use]
+pub fn regressions_beside_the_source() -> Option<Box<dyn proptest::test_runner::FailurePersistence>>
+{
+    Some(Box::new(
+        proptest::test_runner::FileFailurePersistence::WithSource("proptest-regressions"),
+    ))
 }
 
 /// One edit of a byte string; positions are fractions of the current length.

@@ -2,6 +2,8 @@
 
 pub mod atomic_write;
 pub mod checks;
+#[cfg(feature = "test-support")]
+pub mod child_test;
 pub mod error;
 #[cfg(feature = "proptest-support")]
 pub mod fuzz;
