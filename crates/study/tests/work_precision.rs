@@ -5,7 +5,7 @@
 //! (CSV, SVG, error bands) are written and consistent.
 
 // the protocols crate's test helpers (materials, lattice specimens), one copy for both crates
-#[path = "../../protocols/tests/common/mod.rs"]
+#[path = "../../protocols/tests/suite/common/mod.rs"]
 mod common;
 
 use common::*;

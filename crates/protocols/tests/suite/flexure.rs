@@ -1,0 +1,80 @@
+//! Four-point flexure on a bonded hexagonal lattice beam: elastic slope vs Timoshenko theory
+//! with E and ν measured in compression on the same packing; equal support reactions.
+
+use crate::common::*;
+use mesodem_protocols::*;
+use std::time::Instant;
+
+const R: f64 = 0.05e-3;
+
+fn quick_beam_config(max_deflection_over_span: f64) -> FlexureConfig {
+    FlexureConfig {
+        max_deflection_over_span,
+        seat_damping: Some(0.7),
+        ..FlexureConfig::default().scaled(0.2)
+    }
+}
+
+#[test]
+fn elastic_slope_agrees_with_timoshenko_and_reactions_are_equal() {
+    let law = strong();
+    let sp = beam(&law, 90, 23, R);
+    let t0 = Instant::now();
+    let r = run_flexure(&sp, law, law.linear, &quick_beam_config(1.5e-4)).unwrap();
+    let wall = t0.elapsed().as_secs_f64();
+    // E, ν of the same packing (same lattice, same law) from compression tensors
+    let prism = prism(&law, 20, 46, R);
+    let rc = run_compression(
+        &prism,
+        law,
+        law.linear,
+        &CompressionConfig {
+            region: [0.6, 0.6],
+            ..elastic_compression(3e-4)
+        },
+    )
+    .unwrap();
+    let (e, nu) = (rc.region_modulus.unwrap(), rc.region_poisson_ratio.unwrap());
+    let c = four_point_compliance(r.span, 0.5 * (r.span - r.load_span), r.depth, 1.0, e, nu);
+    let k_th = 1.0 / c;
+    let k_rel = r.relative_stiffness.unwrap();
+    let k_abs = r.stiffness.unwrap();
+    let m = &r.measurements;
+    let last = r.samples.last().unwrap();
+    let react = last.support_reactions;
+    eprintln!(
+        "flexure: n = {}, seat {} cycles (ratio {:.1e}), {} loading steps, dt {:.2e}, {wall:.1} s; \
+         span {:.3e}, depth {:.3e}; E {e:.4e}, nu {nu:.4}; slope rel {k_rel:.4e} ({:+.2} % vs \
+         Timoshenko {k_th:.4e}), abs {k_abs:.4e} ({:+.2} %); EB only {:.4e}; reactions {:?} \
+         (asym {:.2e}), load {:.4e}; gauges {:?}",
+        sp.particles.len(),
+        r.seating.cycles,
+        r.seating.ratio,
+        m.steps,
+        m.time_step,
+        r.span,
+        r.depth,
+        100.0 * (k_rel / k_th - 1.0),
+        100.0 * (k_abs / k_th - 1.0),
+        {
+            let a = 0.5 * (r.span - r.load_span);
+            let i = r.depth.powi(3) / 12.0;
+            48.0 * e * i / (a * (3.0 * r.span * r.span - 4.0 * a * a))
+        },
+        react,
+        (react[0] - react[1]).abs() / (react[0] + react[1]),
+        last.load,
+        r.gauge_sizes
+    );
+    let peak = m.peak.unwrap();
+    let k_over_u = r.curve[..=peak.index]
+        .iter()
+        .filter(|p| p.stress >= 0.2 * peak.stress && p.stored_energy > 0.0)
+        .map(|p| p.kinetic_energy / p.stored_energy)
+        .fold(0.0, f64::max);
+    eprintln!("max K/U from 20 % of the largest load on: {k_over_u:.2e}");
+    assert!(k_over_u < 0.01);
+    assert!((k_rel / k_th - 1.0).abs() < 0.10);
+    assert!((react[0] - react[1]).abs() < 0.01 * 0.5 * (react[0] + react[1]));
+    assert!(((react[0] + react[1]) / last.load - 1.0).abs() < 0.05);
+}

@@ -1,0 +1,292 @@
+//! Stiff and extreme cases run to their stop rule or return a typed error, never NaN:
+//! 100× aggregate/paste stiffness contrast, 10× the default velocity, σt → 0, zero damping,
+//! and the step cap.
+
+use crate::common::*;
+use mesodem_contact::{ElasticProps, PhaseTable};
+use mesodem_protocols::*;
+
+fn finite_curve(curve: &[CurvePoint]) -> bool {
+    curve.iter().all(|p| {
+        p.stress.is_finite()
+            && p.strain.is_finite()
+            && p.kinetic_energy.is_finite()
+            && p.stored_energy.is_finite()
+    })
+}
+
+fn check(name: &str, r: Result<CompressionResult, ProtocolError>) {
+    match r {
+        Ok(r) => {
+            let m = &r.measurements;
+            eprintln!(
+                "{name}: stop {:?} after {} steps, peak {:.3e} Pa, breaks {:?}",
+                m.stop,
+                m.steps,
+                m.peak.map_or(f64::NAN, |p| p.stress),
+                m.breaks
+            );
+            assert!(finite_curve(&r.curve));
+            assert!(serde_json::to_string(&r).is_ok());
+        }
+        Err(e) => eprintln!("{name}: typed error: {e}"),
+    }
+}
+
+fn small_run() -> RunConfig {
+    RunConfig {
+        max_steps: 400_000,
+        ..RunConfig::default()
+    }
+}
+
+#[test]
+fn stiffness_contrast_100x_runs_to_the_stop_rule() {
+    let materials = PhaseTable {
+        paste: ElasticProps::new(E_STAR, KAPPA).unwrap(),
+        aggregate: ElasticProps::new(100.0 * E_STAR, KAPPA).unwrap(),
+    };
+    let law = material(materials, 15e6, 150e6, 0.35);
+    let sp = jittered(&law, 10, 20, 1e-4, false, 3);
+    let cfg = TensionConfig {
+        run: small_run(),
+        ..TensionConfig::default()
+    };
+    let r = run_tension(&sp, law, &cfg).unwrap();
+    eprintln!(
+        "contrast 100x tension: dt {:.3e}, stop {:?}, {} steps, peak {:?}",
+        r.measurements.time_step,
+        r.measurements.stop,
+        r.measurements.steps,
+        r.measurements.peak.map(|p| p.stress)
+    );
+    assert!(r.measurements.finished());
+    assert!(finite_curve(&r.curve));
+}
+
+#[test]
+fn ten_times_the_velocity_runs_to_the_stop_rule() {
+    let law = material(table(E_STAR, KAPPA), 15e6, 150e6, 0.35);
+    let sp = jittered(&law, 10, 20, 1e-4, false, 5);
+    let cfg = TensionConfig {
+        grip_velocity: 0.1,
+        run: small_run(),
+        ..TensionConfig::default()
+    };
+    let r = run_tension(&sp, law, &cfg).unwrap();
+    eprintln!(
+        "tension 10x: stop {:?}, {} steps, peak {:?}",
+        r.measurements.stop, r.measurements.steps, r.measurements.peak
+    );
+    assert!(r.measurements.finished());
+    assert!(finite_curve(&r.curve));
+}
+
+#[test]
+fn vanishing_tensile_strength_falls_apart_gracefully() {
+    let law = material(table(E_STAR, KAPPA), 1e-3, 1e-3, 0.35);
+    let sp = jittered(&law, 10, 20, 1e-4, false, 9);
+    let cfg = TensionConfig {
+        run: small_run(),
+        ..TensionConfig::default()
+    };
+    match run_tension(&sp, law, &cfg) {
+        Ok(r) => {
+            eprintln!(
+                "σt→0 tension: stop {:?}, {} steps, peak {:?}, breaks {:?}",
+                r.measurements.stop,
+                r.measurements.steps,
+                r.measurements.peak.map(|p| p.stress),
+                r.measurements.breaks
+            );
+            assert!(finite_curve(&r.curve));
+            assert!(r.measurements.breaks.total() > 0);
+        }
+        Err(e) => eprintln!("σt→0 tension: typed error {e}"),
+    }
+    let cfg = CompressionConfig {
+        run: small_run(),
+        ..CompressionConfig::default()
+    };
+    check(
+        "σt→0 compression",
+        run_compression(&sp, law, law.linear, &cfg),
+    );
+}
+
+#[test]
+fn zero_damping_runs_to_the_stop_rule_or_a_typed_error() {
+    let law = material(table(E_STAR, KAPPA), 15e6, 150e6, 0.35);
+    let sp = jittered(&law, 10, 20, 1e-4, false, 13);
+    let cfg = CompressionConfig {
+        run: RunConfig {
+            damping: 0.0,
+            ..small_run()
+        },
+        ..CompressionConfig::default()
+    };
+    check("zero damping", run_compression(&sp, law, law.linear, &cfg));
+}
+
+#[test]
+fn step_cap_returns_an_unfinished_result() {
+    let law = strong();
+    let sp = prism(&law, 6, 10, 1e-4);
+    let cfg = capped_compression(500);
+    let r = run_compression(&sp, law, law.linear, &cfg).unwrap();
+    assert_eq!(r.measurements.stop, StopReason::MaxSteps);
+    assert_eq!(r.measurements.steps, 500);
+    assert!(matches!(
+        r.measurements.require_finished(),
+        Err(ProtocolError::NotFinished { max_steps: 500 })
+    ));
+}
+
+/// The four extreme cases of the lab tests beyond the paper: (name, law, platen speed (m/s),
+/// damping): 100× aggregate/paste stiffness contrast, 10× the default speed, σt = c → 0 and
+/// zero damping.
+fn extreme_cases() -> [(&'static str, mesodem_contact::FlatJointedMaterial, f64, f64); 4] {
+    let contrast = PhaseTable {
+        paste: ElasticProps::new(E_STAR, KAPPA).unwrap(),
+        aggregate: ElasticProps::new(100.0 * E_STAR, KAPPA).unwrap(),
+    };
+    [
+        (
+            "contrast 100x",
+            material(contrast, 15e6, 150e6, 0.35),
+            0.1,
+            0.1,
+        ),
+        (
+            "10x speed",
+            material(table(E_STAR, KAPPA), 15e6, 150e6, 0.35),
+            0.1,
+            0.1,
+        ),
+        (
+            "σt = c → 0",
+            material(table(E_STAR, KAPPA), 1e-3, 1e-3, 0.35),
+            0.01,
+            0.1,
+        ),
+        (
+            "zero damping",
+            material(table(E_STAR, KAPPA), 15e6, 150e6, 0.35),
+            0.01,
+            0.0,
+        ),
+    ]
+}
+
+/// The Brazilian test (ISRM jaws, a jittered lattice disk of about 500 particles, carved from
+/// a square) under the same extreme cases: 100× aggregate/paste contrast, 10× the default
+/// platen speed, σt = c → 0 and zero damping. Each ends by its stop rule (post-peak drop or
+/// the displacement cap) with a finite curve, or with a typed error; never NaN or a hang (the
+/// step cap bounds every run).
+#[test]
+fn brazilian_extreme_cases_end_by_their_stop_rule() {
+    let disk = |law: &mesodem_contact::FlatJointedMaterial, seed: u64| {
+        let sq = jittered(law, 26, 30, 1e-4, false, seed);
+        let c = 0.5 * (sq.min + sq.max);
+        sq.carve_disk(c, 4.8e-3).unwrap()
+    };
+    let config = |velocity: f64, damping: f64| BrazilianConfig {
+        jaws: Jaws::Curved,
+        platen_velocity: velocity,
+        run: RunConfig {
+            damping,
+            sample_every: 50,
+            max_steps: 400_000,
+            ..RunConfig::default()
+        },
+        ..BrazilianConfig::default()
+    };
+    let cases = extreme_cases();
+    for (k, (name, law, velocity, damping)) in cases.into_iter().enumerate() {
+        let sp = disk(&law, 31 + k as u64);
+        let walls = mesodem_contact::LinearLaw::deformability(table(E_STAR, KAPPA), 0.5).unwrap();
+        match run_brazilian(&sp, law, walls, &config(velocity, damping)) {
+            Ok(r) => {
+                let m = &r.measurements;
+                eprintln!(
+                    "brazilian {name}: stop {:?} after {} steps, σ_sp {:?}, breaks {:?}",
+                    m.stop, m.steps, r.splitting_strength, m.breaks
+                );
+                assert!(finite_curve(&r.curve), "{name}");
+                assert!(
+                    matches!(
+                        m.stop,
+                        StopReason::PostPeakDrop | StopReason::StrainLimit | StopReason::MaxSteps
+                    ),
+                    "{name}: {:?}",
+                    m.stop
+                );
+                assert!(
+                    r.splitting_strength
+                        .is_none_or(|s| s.is_finite() && s >= 0.0)
+                );
+            }
+            Err(e) => eprintln!("brazilian {name}: typed error: {e}"),
+        }
+    }
+}
+
+/// The biaxial test (σ₃ = 10 MPa, a jittered lattice prism of 200 particles, capped at an
+/// axial strain of 2 %) under the same extreme cases: 100× aggregate/paste contrast, 10× the
+/// default platen speed, σt = c → 0 and zero damping. Each ends by its stop rule (post-peak
+/// drop or the strain cap) with finite curves, σ₁ and σ₃ readings included, or with a typed
+/// error (a confinement stage that cannot balance is [`ProtocolError::NotConfined`]); never
+/// NaN or a hang (the step caps of both stages bound every run). The 100× contrast prism
+/// ends with that error: its walls ring (module `wall_servo`). Without damping the specimen
+/// keeps its elastic waves and its balanced ratio stays near 2.6e-2 (measured): that case
+/// ends its confinement at a balanced ratio of 0.05 instead of 1e-3.
+#[test]
+fn biaxial_extreme_cases_end_by_their_stop_rule() {
+    let config = |velocity: f64, damping: f64| BiaxialConfig {
+        confining_stress: 10e6,
+        confinement_balance: if damping > 0.0 { 1e-3 } else { 0.05 },
+        platen_velocity: velocity,
+        confinement_max_steps: 400_000,
+        run: RunConfig {
+            damping,
+            sample_every: 50,
+            max_steps: 400_000,
+            ..RunConfig::default()
+        },
+        ..BiaxialConfig::default()
+    };
+    let cases = extreme_cases();
+    for (k, (name, law, velocity, damping)) in cases.into_iter().enumerate() {
+        let sp = jittered(&law, 10, 20, 1e-4, false, 41 + k as u64);
+        match run_biaxial(&sp, law, law.linear, &config(velocity, damping)) {
+            Ok(r) => {
+                let m = &r.measurements;
+                eprintln!(
+                    "biaxial {name}: confinement {} steps, stop {:?} after {} steps, σ1 peak {:?}, \
+                     confinement error {:?} (steady {:?}), breaks {:?}",
+                    r.confinement.steps,
+                    m.stop,
+                    m.steps,
+                    r.peak_axial_stress,
+                    r.confinement_error,
+                    r.steady_confinement_error,
+                    m.breaks
+                );
+                assert!(finite_curve(&r.curve), "{name}");
+                assert!(
+                    r.samples.iter().all(|s| s.axial_stress.is_finite()
+                        && s.confining_stress.is_finite()
+                        && s.lateral_strain.is_finite()),
+                    "{name}"
+                );
+                assert!(
+                    matches!(m.stop, StopReason::PostPeakDrop | StopReason::StrainLimit),
+                    "{name}: {:?}",
+                    m.stop
+                );
+                assert!(serde_json::to_string(&r).is_ok());
+            }
+            Err(e) => eprintln!("biaxial {name}: typed error: {e}"),
+        }
+    }
+}

@@ -1,0 +1,12 @@
+//! Every integration test of `mesodem-runner` in one test binary: one build and one link, not
+//! one per file. Each module is a former test file and names its tests `<module>::<test>`;
+//! `cargo test -p mesodem-runner --test suite <module>::` runs one module.
+
+mod common;
+mod fuzz_readers;
+mod kill_and_resume;
+mod multi_fidelity_pipeline;
+mod paper_grid_over_ranks;
+mod quick_pipeline;
+mod seed_ensemble;
+mod sweep_over_ranks;
