@@ -7,21 +7,31 @@
 
 use crate::common::*;
 use mesodem_contact::{FlatJointedMaterial, LinearLaw};
-use mesodem_packing::{GeneratedSpecimen, Geometry};
 use mesodem_protocols::*;
+use std::sync::OnceLock;
 use std::time::Instant;
-
-fn quick_prism() -> (GeneratedSpecimen, FlatJointedMaterial) {
-    let prism = genesis(Geometry::QUICK_PRISM, 5);
-    let law = genesis_material(&prism, 15e6, 100e6, 0.35);
-    (prism, law)
-}
 
 fn confined(sigma3: f64) -> BiaxialConfig {
     BiaxialConfig {
         confining_stress: sigma3,
         ..BiaxialConfig::default()
     }
+}
+
+/// The quick prism in its material at σ₃ = `sigma3` (Pa), the default platen speed; reported.
+fn quick_biaxial(sigma3: f64) -> BiaxialResult {
+    let (prism, law) = quick_prism();
+    let t0 = Instant::now();
+    let r = run_biaxial(prism, law, law.linear, &confined(sigma3)).unwrap();
+    let label = format!("σ3 = {} MPa", sigma3 / 1e6);
+    report(&label, &r, t0.elapsed().as_secs_f64());
+    r
+}
+
+/// The quick prism at σ₃ = 0, run once for the two tests that read it.
+fn unconfined() -> &'static BiaxialResult {
+    static RUN: OnceLock<BiaxialResult> = OnceLock::new();
+    RUN.get_or_init(|| quick_biaxial(0.0))
 }
 
 fn report(label: &str, r: &BiaxialResult, seconds: f64) {
@@ -55,10 +65,7 @@ fn report(label: &str, r: &BiaxialResult, seconds: f64) {
 /// peak is reported (measured 4.9 %) and bounded at 10 %.
 #[test]
 fn the_side_walls_hold_sigma3_within_2_percent_up_to_the_peak() {
-    let (prism, law) = quick_prism();
-    let t0 = Instant::now();
-    let r = run_biaxial(&prism, law, law.linear, &confined(10e6)).unwrap();
-    report("σ3 = 10 MPa", &r, t0.elapsed().as_secs_f64());
+    let r = quick_biaxial(10e6);
     assert_eq!(r.measurements.stop, StopReason::PostPeakDrop);
     assert!(r.confinement.steps > 0);
     assert!(
@@ -87,11 +94,7 @@ fn the_side_walls_hold_sigma3_within_2_percent_up_to_the_peak() {
 /// trajectory-chaotic"). Measured +5.1 % (150.2 against 142.9 MPa).
 #[test]
 fn without_confinement_the_peak_is_the_uniaxial_one() {
-    let (prism, law) = quick_prism();
-    let t0 = Instant::now();
-    let u = run_compression(&prism, law, law.linear, &CompressionConfig::default()).unwrap();
-    let r = run_biaxial(&prism, law, law.linear, &confined(0.0)).unwrap();
-    report("σ3 = 0", &r, t0.elapsed().as_secs_f64());
+    let (u, r) = (quick_uniaxial(), unconfined());
     let (uniaxial, biaxial) = (
         u.measurements.peak.unwrap().stress,
         r.peak_axial_stress.unwrap(),
@@ -111,16 +114,9 @@ fn without_confinement_the_peak_is_the_uniaxial_one() {
 /// σ1 150.2 → 226.3 MPa, k ≈ 3.8 between the two (the four-point fit gives 3.1).
 #[test]
 fn the_peak_rises_with_the_confining_stress() {
-    let (prism, law) = quick_prism();
+    let at_20 = quick_biaxial(20e6);
     let mut points = Vec::new();
-    for sigma3 in [0.0, 20e6] {
-        let t0 = Instant::now();
-        let r = run_biaxial(&prism, law, law.linear, &confined(sigma3)).unwrap();
-        report(
-            &format!("σ3 = {} MPa", sigma3 / 1e6),
-            &r,
-            t0.elapsed().as_secs_f64(),
-        );
+    for r in [unconfined(), &at_20] {
         assert_eq!(r.measurements.stop, StopReason::PostPeakDrop);
         points.push(r.strength_point().unwrap());
     }
@@ -178,39 +174,21 @@ fn resumed_from_its_checkpoint_and_on_two_threads_is_bitwise_the_plain_run() {
     );
     assert_eq!(m.stop, StopReason::StrainLimit);
 
-    let mut two = cfg.clone();
-    two.run.threads = 2;
-    let threaded = run_biaxial(&sp, law, walls(), &two).unwrap();
-    assert!(
-        bits(&threaded) == bits(&plain),
-        "2 threads changed the result"
-    );
-
-    let dir = scratch_dir("biaxial", "checkpoint");
-    let path = dir.join("run.ckpt");
-    let every = m.steps / 2 + 7;
-    let mut with = cfg.clone();
-    with.run.checkpoint = checkpointing(&path, every, false);
-    let written = run_biaxial(&sp, law, walls(), &with).unwrap();
-    assert!(
-        bits(&written) == bits(&plain),
-        "writing checkpoints changed it"
-    );
-    let ck = BiaxialCheckpoint::<FlatJointedMaterial, LinearLaw>::read(&path).unwrap();
+    let run = |c: &BiaxialConfig| run_biaxial(&sp, law, walls(), c).unwrap();
+    let rerun = Rerun::new(|c| &mut c.run, run, bits);
+    let mut mid = rerun.checkpoint_at_mid_run("biaxial", &cfg, &plain, m.steps);
+    let ck = BiaxialCheckpoint::<FlatJointedMaterial, LinearLaw>::read(&mid.path).unwrap();
     assert_eq!(ck.protocol, "biaxial");
-    assert_eq!(ck.progress.as_ref().unwrap().steps, every);
+    assert_eq!(ck.progress.as_ref().unwrap().steps, mid.every);
     assert_eq!(ck.stage, plain.confinement);
 
-    with.run.checkpoint = checkpointing(&path, every, true);
-    with.run.threads = 2;
-    let resumed = run_biaxial(&sp, law, walls(), &with).unwrap();
-    assert!(bits(&resumed) == bits(&plain), "resumed on 2 threads");
+    rerun.resumed_on_two_threads(&mut mid, &plain);
     // another confining stress's checkpoint is refused
-    let mut other = with.clone();
+    let mut other = mid.with.clone();
     other.confining_stress = 20e6;
     let e = run_biaxial(&sp, law, walls(), &other).unwrap_err();
     assert!(is_other_run(&e), "{e}");
-    std::fs::remove_dir_all(&dir).unwrap();
+    std::fs::remove_dir_all(&mid.dir).unwrap();
 }
 
 #[test]

@@ -317,48 +317,33 @@ fn resumed_from_its_last_checkpoint_and_on_two_threads_is_bitwise_the_plain_run(
     );
     assert!(m.finished() && !m.cracks.is_empty());
 
-    let mut two = cfg.clone();
-    two.run.threads = 2;
-    let threaded = run_brazilian(&sp, law, platens(), &two).unwrap();
-    assert!(
-        bits(&threaded) == bits(&plain),
-        "2 threads changed the result"
-    );
-
-    let dir = scratch_dir("brazilian", "checkpoint");
-    let path = dir.join("run.ckpt");
-    let every = m.steps / 2 + 7;
-    let mut with = cfg.clone();
-    with.run.checkpoint = checkpointing(&path, every, false);
-    let written = run_brazilian(&sp, law, platens(), &with).unwrap();
-    assert!(
-        bits(&written) == bits(&plain),
-        "writing checkpoints changed it"
-    );
-    let ck = BrazilianCheckpoint::<FlatJointedMaterial, LinearLaw>::read(&path).unwrap();
+    let run = |c: &BrazilianConfig| run_brazilian(&sp, law, platens(), c).unwrap();
+    let rerun = Rerun::new(|c| &mut c.run, run, bits);
+    let mut mid = rerun.checkpoint_at_mid_run("brazilian", &cfg, &plain, m.steps);
+    let ck = BrazilianCheckpoint::<FlatJointedMaterial, LinearLaw>::read(&mid.path).unwrap();
     let progress = ck.progress.as_ref().unwrap();
     assert_eq!(ck.protocol, "brazilian");
-    assert_eq!(progress.steps, every, "the only checkpoint is at mid-run");
+    assert_eq!(
+        progress.steps, mid.every,
+        "the only checkpoint is at mid-run"
+    );
     assert!(
         progress.counted_cracks > 0,
         "checkpoint taken after breakage"
     );
 
-    with.run.checkpoint = checkpointing(&path, every, true);
-    with.run.threads = 2;
-    let resumed = run_brazilian(&sp, law, platens(), &with).unwrap();
-    assert!(bits(&resumed) == bits(&plain), "resumed on 2 threads");
+    let resumed = rerun.resumed_on_two_threads(&mut mid, &plain);
     assert!(
         postcard::to_stdvec(&resumed.curve[..progress.curve.len()]).unwrap()
             == postcard::to_stdvec(&progress.curve).unwrap(),
         "the resumed run did not start from the checkpoint"
     );
     // another configuration's checkpoint is refused
-    let mut other = with.clone();
+    let mut other = mid.with.clone();
     other.post_peak_fraction = 0.6;
     let e = run_brazilian(&sp, law, platens(), &other).unwrap_err();
     assert!(is_other_run(&e), "{e}");
-    std::fs::remove_dir_all(&dir).unwrap();
+    std::fs::remove_dir_all(&mid.dir).unwrap();
 }
 
 #[test]

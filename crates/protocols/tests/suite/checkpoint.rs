@@ -7,7 +7,6 @@ use std::path::{Path, PathBuf};
 
 use crate::common::*;
 use mesodem_contact::{FlatJointedMaterial, LinearLaw, LinearParams, LinearStiffness};
-use mesodem_core::InvalidValue;
 use mesodem_protocols::*;
 use serde::Serialize;
 
@@ -135,20 +134,10 @@ fn tension_resumed_from_its_last_checkpoint_is_bitwise_the_uninterrupted_run() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// A short flexure: the loading checkpoint falls inside the smooth start, and the loading
+/// stays shorter than the seating.
 fn flexure_config() -> FlexureConfig {
-    FlexureConfig {
-        seat_damping: Some(0.7),
-        max_deflection_over_span: 3e-5,
-        // a short smooth start: the loading checkpoint falls inside the ramp, and the loading
-        // stays shorter than the seating
-        ramp_time: 1e-5,
-        run: RunConfig {
-            sample_every: 50,
-            max_steps: 100_000,
-            ..RunConfig::default()
-        },
-        ..FlexureConfig::default().scaled(0.2)
-    }
+    short_flexure(3e-5)
 }
 
 #[test]
@@ -381,13 +370,13 @@ fn checkpoint_settings_load_from_toml_and_are_validated() {
         CompressionConfig::from_toml_str(&c.to_toml_string().unwrap()).unwrap(),
         c
     );
-    assert!(matches!(
-        TensionConfig::from_toml_str("[run.checkpoint]\npath = \"x\"\nevery_steps = 0\n"),
-        Err(ProtocolError::Invalid(InvalidValue {
-            name: "run.checkpoint.every_steps",
-            ..
-        }))
-    ));
+    assert_eq!(
+        invalid_field(
+            TensionConfig::from_toml_str,
+            "[run.checkpoint]\npath = \"x\"\nevery_steps = 0\n"
+        ),
+        "run.checkpoint.every_steps"
+    );
     assert!(matches!(
         FlexureConfig::from_toml_str("[run.checkpoint]\npath = \"x\"\nevery = 3\n"),
         Err(ProtocolError::Toml { .. })

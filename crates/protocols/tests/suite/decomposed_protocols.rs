@@ -2,8 +2,8 @@
 //! bitwise the same compression and tension results, with bonds breaking across the slab
 //! faces.
 
-use crate::common::{genesis, genesis_material};
-use mesodem_packing::{GeneratedSpecimen, Geometry};
+use crate::common::quick_prism;
+use mesodem_packing::GeneratedSpecimen;
 use mesodem_protocols::*;
 use mesodem_scene::ThreadComm;
 use mesodem_scene::decomposition::Slabs;
@@ -39,14 +39,6 @@ fn across_faces(prism: &GeneratedSpecimen, m: &Measurements, ranks: usize) -> us
         .iter()
         .filter(|c| slab(c.particles.0) != slab(c.particles.1))
         .count()
-}
-
-/// The quick genesis prism (seed 5) and its material with σt = 15 MPa, c = 100 MPa,
-/// φ = 0.35 rad.
-fn quick_prism() -> (GeneratedSpecimen, mesodem_contact::FlatJointedMaterial) {
-    let prism = genesis(Geometry::QUICK_PRISM, 5);
-    let law = genesis_material(&prism, 15e6, 100e6, 0.35);
-    (prism, law)
 }
 
 /// At most 3000 steps, sampled every `sample_every`.
@@ -95,11 +87,11 @@ fn quick_prism_compression_is_bitwise_equal_on_one_two_and_three_ranks() {
         run: quick_run(50),
         ..CompressionConfig::default()
     };
-    let run = |comm: ThreadComm| run_compression_decomposed(&prism, law, law.linear, &cfg, comm);
+    let run = |comm: ThreadComm| run_compression_decomposed(prism, law, law.linear, &cfg, comm);
     let one = on(1, run);
     let m = &one.measurements;
     report_broken(m);
-    same_on_two_and_three(&prism, &one, m, run);
+    same_on_two_and_three(prism, &one, m, run);
 }
 
 #[test]
@@ -111,14 +103,14 @@ fn quick_prism_tension_is_bitwise_equal_on_one_two_and_three_ranks() {
         run: quick_run(25),
         ..TensionConfig::default()
     };
-    let run = |comm: ThreadComm| run_tension_decomposed(&prism, law, &cfg, comm);
+    let run = |comm: ThreadComm| run_tension_decomposed(prism, law, &cfg, comm);
     let one = on(1, run);
     let m = &one.measurements;
     report_broken(m);
     assert!(m.peak.is_some_and(|p| p.index > 0), "a rising branch");
     // below the plain scene's reorder threshold the particles and breaks are the plain run's
     // bits; the stresses differ by the summation order (gathered forces, exact grip sums)
-    let plain = run_tension(&prism, law, &cfg).unwrap();
+    let plain = run_tension(prism, law, &cfg).unwrap();
     assert_eq!(bits(&plain.measurements.cracks), bits(&m.cracks));
     assert_eq!(plain.curve.len(), one.curve.len());
     let peak = m.peak.unwrap().stress;
@@ -133,5 +125,5 @@ fn quick_prism_tension_is_bitwise_equal_on_one_two_and_three_ranks() {
         assert!((sa.grip_stress - sb.grip_stress).abs() <= 1e-9 * peak);
     }
     assert!(one.samples.iter().any(|s| s.grip_stress > 0.5 * peak));
-    same_on_two_and_three(&prism, &one, m, run);
+    same_on_two_and_three(prism, &one, m, run);
 }

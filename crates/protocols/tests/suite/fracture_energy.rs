@@ -4,7 +4,6 @@
 //! `fracture_energy.rs`.
 
 use crate::common::*;
-use mesodem_packing::Geometry;
 use mesodem_protocols::*;
 
 fn bits<T: serde::Serialize + ?Sized>(x: &T) -> Vec<u8> {
@@ -13,13 +12,12 @@ fn bits<T: serde::Serialize + ?Sized>(x: &T) -> Vec<u8> {
 
 #[test]
 fn quick_prism_has_a_positive_fracture_energy_and_opens_from_zero_at_the_peak() {
-    let prism = genesis(Geometry::QUICK_PRISM, 5);
-    let law = genesis_material(&prism, 15e6, 100e6, 0.35);
+    let (prism, law) = quick_prism();
     let cfg = TensionConfig {
         post_peak_fraction: 0.05,
         ..TensionConfig::default()
     };
-    let r = run_tension(&prism, law, &cfg).unwrap();
+    let r = run_tension(prism, law, &cfg).unwrap();
     let m = &r.measurements;
     let peak = m.peak.unwrap();
     let c = r.crack_opening.as_ref().unwrap();
@@ -61,7 +59,7 @@ fn quick_prism_has_a_positive_fracture_energy_and_opens_from_zero_at_the_peak() 
         crack_gauge_length: 0.25,
         ..cfg.clone()
     };
-    let r2 = run_tension(&prism, law, &other).unwrap();
+    let r2 = run_tension(prism, law, &other).unwrap();
     assert_eq!(bits(&r.curve), bits(&r2.curve));
     assert_eq!(bits(&r.measurements), bits(&r2.measurements));
     assert!(r2.crack_opening.unwrap().gauge_length < c.gauge_length);

@@ -8,7 +8,6 @@ use std::sync::OnceLock;
 
 use crate::common::*;
 use mesodem_core::InvalidValue;
-use mesodem_packing::Geometry;
 use mesodem_protocols::*;
 
 fn bits<T: serde::Serialize + ?Sized>(x: &T) -> Vec<u8> {
@@ -25,8 +24,7 @@ fn servo(c: LateralControl) -> PlatenControl {
 fn quick_servo_run() -> &'static CompressionResult {
     static RUN: OnceLock<CompressionResult> = OnceLock::new();
     RUN.get_or_init(|| {
-        let prism = genesis(Geometry::QUICK_PRISM, 5);
-        let law = genesis_material(&prism, 15e6, 100e6, 0.35);
+        let (prism, law) = quick_prism();
         let control = LateralControl {
             max_lateral_strain: Some(3e-3),
             ..LateralControl::default()
@@ -40,7 +38,7 @@ fn quick_servo_run() -> &'static CompressionResult {
             ..CompressionConfig::default()
         };
         let t0 = std::time::Instant::now();
-        let r = run_compression(&prism, law, law.linear, &cfg).unwrap();
+        let r = run_compression(prism, law, law.linear, &cfg).unwrap();
         let m = &r.measurements;
         let s = r.servo.as_ref().unwrap();
         eprintln!(
@@ -178,8 +176,7 @@ fn servo_holds_the_lateral_strain_rate_within_10_percent() {
 #[test]
 #[ignore = "exploratory: about 5e5 steps; the quick prism collapses at its peak (docs/validation.md)"]
 fn servo_run_to_30_percent_of_the_peak_is_reported() {
-    let prism = genesis(Geometry::QUICK_PRISM, 5);
-    let law = genesis_material(&prism, 15e6, 100e6, 0.35);
+    let (prism, law) = quick_prism();
     let cfg = CompressionConfig {
         control: servo(LateralControl::default()),
         run: RunConfig {
@@ -188,7 +185,7 @@ fn servo_run_to_30_percent_of_the_peak_is_reported() {
         },
         ..CompressionConfig::default()
     };
-    let r = run_compression(&prism, law, law.linear, &cfg).unwrap();
+    let r = run_compression(prism, law, law.linear, &cfg).unwrap();
     let m = &r.measurements;
     let peak = m.peak.unwrap();
     let s = r.servo.as_ref().unwrap();

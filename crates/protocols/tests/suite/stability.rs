@@ -178,6 +178,17 @@ fn extreme_cases() -> [(&'static str, mesodem_contact::FlatJointedMaterial, f64,
     ]
 }
 
+/// The run settings of the lab tests' extreme cases: local damping `damping`, sampled every 50
+/// steps, capped at 4·10⁵ steps.
+fn extreme_run(damping: f64) -> RunConfig {
+    RunConfig {
+        damping,
+        sample_every: 50,
+        max_steps: 400_000,
+        ..RunConfig::default()
+    }
+}
+
 /// The Brazilian test (ISRM jaws, a jittered lattice disk of about 500 particles, carved from
 /// a square) under the same extreme cases: 100× aggregate/paste contrast, 10× the default
 /// platen speed, σt = c → 0 and zero damping. Each ends by its stop rule (post-peak drop or
@@ -193,12 +204,7 @@ fn brazilian_extreme_cases_end_by_their_stop_rule() {
     let config = |velocity: f64, damping: f64| BrazilianConfig {
         jaws: Jaws::Curved,
         platen_velocity: velocity,
-        run: RunConfig {
-            damping,
-            sample_every: 50,
-            max_steps: 400_000,
-            ..RunConfig::default()
-        },
+        run: extreme_run(damping),
         ..BrazilianConfig::default()
     };
     let cases = extreme_cases();
@@ -247,12 +253,7 @@ fn biaxial_extreme_cases_end_by_their_stop_rule() {
         confinement_balance: if damping > 0.0 { 1e-3 } else { 0.05 },
         platen_velocity: velocity,
         confinement_max_steps: 400_000,
-        run: RunConfig {
-            damping,
-            sample_every: 50,
-            max_steps: 400_000,
-            ..RunConfig::default()
-        },
+        run: extreme_run(damping),
         ..BiaxialConfig::default()
     };
     let cases = extreme_cases();

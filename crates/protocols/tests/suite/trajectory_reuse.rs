@@ -51,28 +51,23 @@ fn reuse(a: FlatJointedMaterial, b: FlatJointedMaterial) -> RunReuse {
     r
 }
 
-#[test]
-fn weaker_in_tension_restarts_late_and_matches() {
-    let r = reuse(law(15e6, 40e6, 0.35), law(14e6, 40e6, 0.35));
-    assert!(r.restart_step > 0);
+/// One test per neighbour B = (σt, c, φ) of A = (15 MPa, 40 MPa, 0.35 rad): B through a store
+/// that holds A gives B from scratch bitwise and restarts late (after its first loading step).
+macro_rules! restarts_late {
+    ($($name:ident: $sigma_t:expr, $cohesion:expr, $phi:expr;)+) => {$(
+        #[test]
+        fn $name() {
+            let r = reuse(law(15e6, 40e6, 0.35), law($sigma_t, $cohesion, $phi));
+            assert!(r.restart_step > 0);
+        }
+    )+};
 }
 
-#[test]
-fn stronger_in_tension_restarts_late_and_matches() {
-    let r = reuse(law(15e6, 40e6, 0.35), law(16e6, 40e6, 0.35));
-    assert!(r.restart_step > 0);
-}
-
-#[test]
-fn weaker_in_shear_along_c_phi_restarts_late_and_matches() {
-    let r = reuse(law(15e6, 40e6, 0.35), law(15e6, 37e6, 0.30));
-    assert!(r.restart_step > 0);
-}
-
-#[test]
-fn stronger_in_shear_along_c_phi_restarts_late_and_matches() {
-    let r = reuse(law(15e6, 40e6, 0.35), law(15e6, 43e6, 0.40));
-    assert!(r.restart_step > 0);
+restarts_late! {
+    weaker_in_tension_restarts_late_and_matches: 14e6, 40e6, 0.35;
+    stronger_in_tension_restarts_late_and_matches: 16e6, 40e6, 0.35;
+    weaker_in_shear_along_c_phi_restarts_late_and_matches: 15e6, 37e6, 0.30;
+    stronger_in_shear_along_c_phi_restarts_late_and_matches: 15e6, 43e6, 0.40;
 }
 
 #[test]
@@ -238,17 +233,7 @@ fn observers_see_what_they_would_have_seen() {
 fn flexure_weaker_and_stronger_restart_late_and_match() {
     let a = law(3e6, 30e6, 0.35);
     let sp = beam(&a, 24, 6, 1e-4);
-    let cfg = FlexureConfig {
-        seat_damping: Some(0.7),
-        max_deflection_over_span: 1e-4,
-        ramp_time: 1e-5,
-        run: RunConfig {
-            sample_every: 50,
-            max_steps: 100_000,
-            ..RunConfig::default()
-        },
-        ..FlexureConfig::default().scaled(0.2)
-    };
+    let cfg = short_flexure(1e-4);
     let mut store = TrajectoryStore::new(200, 4).unwrap();
     let ra = run_flexure_reusing(&sp, a, a.linear, &cfg, &mut store, &mut []).unwrap();
     eprintln!(

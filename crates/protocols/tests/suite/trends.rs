@@ -92,14 +92,21 @@ fn flexural_strength_rises_with_tensile_strength() {
 
 #[test]
 fn compressive_strength_rises_with_cohesion() {
-    let prism = genesis(Geometry::QUICK_PRISM, 5);
+    let (prism, quick_law) = quick_prism();
     let mut strengths = Vec::new();
     // c doubles per step: on a 366-particle prism the peak moves by up to 12 % from the
     // trajectory alone (docs/performance.md, noise floor), so 150 vs 100 MPa is not resolved
     for cohesion in [50e6, 100e6, 200e6] {
-        let law = genesis_material(&prism, 15e6, cohesion, 0.35);
+        let law = genesis_material(prism, 15e6, cohesion, 0.35);
         let t0 = Instant::now();
-        let r = run_compression(&prism, law, law.linear, &CompressionConfig::default()).unwrap();
+        let run;
+        // c = 100 MPa is the quick prism's own material: its run is the one the binary shares
+        let r = if law == quick_law {
+            quick_uniaxial()
+        } else {
+            run = run_compression(prism, law, law.linear, &CompressionConfig::default()).unwrap();
+            &run
+        };
         let m = &r.measurements;
         let peak = m.peak.unwrap();
         let (quiet, samples, all) = kinetic_ratios(&r.curve, &peak);

@@ -1,15 +1,20 @@
-//! Shared test helpers: flat-jointed materials, frictionless wall laws and lattice specimens.
+//! Shared test helpers: flat-jointed materials, frictionless wall laws and lattice specimens,
+//! and the quick genesis prism with its uniaxial compression, each made once per test binary.
 #![allow(dead_code)]
 
 use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
 
 use mesodem_contact::{
     ElasticProps, FlatJoint, FlatJointParams, FlatJointedMaterial, LinearLaw, MaterialContact,
     PhaseTable,
 };
 use mesodem_core::Phase;
-use mesodem_packing::Specimen;
-use mesodem_protocols::{CheckpointConfig, CompressionConfig, HexLattice, RunConfig};
+use mesodem_packing::{GeneratedSpecimen, Geometry, Specimen};
+use mesodem_protocols::{
+    CheckpointConfig, CompressionConfig, CompressionResult, FlexureConfig, HexLattice, RunConfig,
+    run_compression,
+};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -166,6 +171,34 @@ pub fn genesis_material(
     FlatJointedMaterial { joint, ..base }
 }
 
+/// The quick genesis prism of the paper's mixture (M20L30, 4 × 8 mm, 366 particles, seed 5)
+/// and its material of the servo, biaxial, trend and fracture-energy tests: σt = 15 MPa,
+/// c = 100 MPa, φ = 0.35 rad. The genesis runs once per test binary; it is deterministic, so
+/// every test gets the specimen it would have made itself.
+pub fn quick_prism() -> (&'static GeneratedSpecimen, FlatJointedMaterial) {
+    static PRISM: OnceLock<GeneratedSpecimen> = OnceLock::new();
+    let prism = PRISM.get_or_init(|| genesis(Geometry::QUICK_PRISM, 5));
+    (prism, genesis_material(prism, 15e6, 100e6, 0.35))
+}
+
+/// The uniaxial compression of the [`quick_prism`] in its material at the default
+/// configuration, run once per test binary for the tests that read it (the biaxial test's
+/// unconfined peak, the trend in c).
+pub fn quick_uniaxial() -> &'static CompressionResult {
+    static RUN: OnceLock<CompressionResult> = OnceLock::new();
+    RUN.get_or_init(|| {
+        let (prism, law) = quick_prism();
+        let t0 = std::time::Instant::now();
+        let r = run_compression(prism, law, law.linear, &CompressionConfig::default()).unwrap();
+        eprintln!(
+            "quick prism, uniaxial compression (shared): {} steps, {:.1} s",
+            r.measurements.steps,
+            t0.elapsed().as_secs_f64()
+        );
+        r
+    })
+}
+
 /// Frictional linear law of the genesis material (flexure supports and punches: μ = 0.5, as
 /// the calibration's rig).
 pub fn genesis_support_law(s: &mesodem_packing::GeneratedSpecimen) -> LinearLaw {
@@ -209,6 +242,23 @@ pub fn fast_compression(max_steps: u64) -> CompressionConfig {
     c
 }
 
+/// A short flexure on a fifth of the default rig: seated with damping 0.7, a short smooth
+/// start (ramp of 1e-5 s), sampled every 50 steps, capped at 10⁵ steps, stopped at a
+/// deflection of `max_deflection_over_span` × the span.
+pub fn short_flexure(max_deflection_over_span: f64) -> FlexureConfig {
+    FlexureConfig {
+        seat_damping: Some(0.7),
+        max_deflection_over_span,
+        ramp_time: 1e-5,
+        run: RunConfig {
+            sample_every: 50,
+            max_steps: 100_000,
+            ..RunConfig::default()
+        },
+        ..FlexureConfig::default().scaled(0.2)
+    }
+}
+
 /// Checkpoints at `path` every `every_steps` steps, continued from when `resume`.
 pub fn checkpointing(path: &Path, every_steps: u64, resume: bool) -> Option<CheckpointConfig> {
     Some(CheckpointConfig {
@@ -217,6 +267,73 @@ pub fn checkpointing(path: &Path, every_steps: u64, resume: bool) -> Option<Chec
         resume,
         every_seconds: None,
     })
+}
+
+/// How a protocol test reruns its protocol for the thread and checkpoint checks: where its
+/// configuration keeps the [`RunConfig`], the run itself, and the bits of a result that must
+/// not change (the settings that do not change it cleared).
+pub struct Rerun<C, R, F: Fn(&C) -> R> {
+    run_config: fn(&mut C) -> &mut RunConfig,
+    run: F,
+    bits: fn(&R) -> Vec<u8>,
+}
+
+/// A checkpointing configuration [`Rerun::checkpoint_at_mid_run`] made, with its folder.
+pub struct MidRun<C> {
+    /// The scratch folder (removed by the test at its end).
+    pub dir: PathBuf,
+    /// The checkpoint file in it.
+    pub path: PathBuf,
+    /// The checkpoint period: one checkpoint, past the middle of the run.
+    pub every: u64,
+    /// The configuration that wrote it.
+    pub with: C,
+}
+
+impl<C: Clone, R, F: Fn(&C) -> R> Rerun<C, R, F> {
+    pub fn new(run_config: fn(&mut C) -> &mut RunConfig, run: F, bits: fn(&R) -> Vec<u8>) -> Self {
+        Self {
+            run_config,
+            run,
+            bits,
+        }
+    }
+
+    /// Against its plain result `plain` (configuration `cfg`, `steps` loading steps): run on
+    /// two threads, and run writing one checkpoint past mid-run to a fresh folder of the test
+    /// `name`, the protocol gives `plain` bitwise.
+    pub fn checkpoint_at_mid_run(&self, name: &str, cfg: &C, plain: &R, steps: u64) -> MidRun<C> {
+        let mut two = cfg.clone();
+        (self.run_config)(&mut two).threads = 2;
+        let same = |r: &R| (self.bits)(r) == (self.bits)(plain);
+        assert!(same(&(self.run)(&two)), "2 threads changed the result");
+        let dir = scratch_dir(name, "checkpoint");
+        let path = dir.join("run.ckpt");
+        let every = steps / 2 + 7;
+        let mut with = cfg.clone();
+        (self.run_config)(&mut with).checkpoint = checkpointing(&path, every, false);
+        assert!(same(&(self.run)(&with)), "writing checkpoints changed it");
+        MidRun {
+            dir,
+            path,
+            every,
+            with,
+        }
+    }
+
+    /// The run resumed from `mid`'s checkpoint on two threads, asserted bitwise `plain`;
+    /// `mid` keeps the resuming configuration.
+    pub fn resumed_on_two_threads(&self, mid: &mut MidRun<C>, plain: &R) -> R {
+        let run = (self.run_config)(&mut mid.with);
+        run.checkpoint = checkpointing(&mid.path, mid.every, true);
+        run.threads = 2;
+        let resumed = (self.run)(&mid.with);
+        assert!(
+            (self.bits)(&resumed) == (self.bits)(plain),
+            "resumed on 2 threads"
+        );
+        resumed
+    }
 }
 
 /// `true` when `e` is a checkpoint refused as another run's (its fingerprint differs).
