@@ -2,9 +2,10 @@
 //! small strain on the same genesis prism (intact joints, so both solve the same linear
 //! network), and its exact scaling laws.
 
+use crate::common::quick_prism;
 use mesodem_calibration::{
-    ElasticProbeParams, MixturePreset, ProtocolSettings, SpecimenScale, Strengths, material,
-    mixture_specimens, uniaxial_response, wall_law,
+    ElasticProbeParams, ProtocolSettings, SpecimenScale, Strengths, material, uniaxial_response,
+    wall_law,
 };
 use mesodem_contact::{ElasticProps, PhaseTable};
 use mesodem_protocols::run_compression;
@@ -41,9 +42,7 @@ fn elastic_dem_compression(
 /// the seated state, which the platen reading approaches from below.
 #[test]
 fn static_probe_matches_the_dynamic_compression_test_at_small_strain() {
-    let preset = MixturePreset::m20l30();
-    let sp = mixture_specimens(&preset, SpecimenScale::Quick, 5).unwrap();
-    let prism = &sp.prism.specimen;
+    let prism = &quick_prism(5).specimen;
     let base = &prism.provenance.law;
     let materials = base.joint.params().materials;
     let probe = uniaxial_response(prism, &materials, &ElasticProbeParams::default()).unwrap();
@@ -92,9 +91,7 @@ fn static_probe_matches_the_dynamic_compression_test_at_small_strain() {
 
 #[test]
 fn the_probe_is_linear_in_the_moduli_and_poisson_depends_on_the_stiffness_ratio_only() {
-    let preset = MixturePreset::m20l30();
-    let sp = mixture_specimens(&preset, SpecimenScale::Quick, 7).unwrap();
-    let prism = &sp.prism.specimen;
+    let prism = &quick_prism(7).specimen;
     let m0 = prism.provenance.law.joint.params().materials;
     let scaled = |a: f64, kappa: f64| PhaseTable {
         paste: ElasticProps::new(a * m0.paste.modulus, kappa).unwrap(),
@@ -130,16 +127,14 @@ fn the_probe_is_linear_in_the_moduli_and_poisson_depends_on_the_stiffness_ratio_
 #[test]
 fn the_deformability_stage_gives_the_prism_a_prescribed_modulus_and_poisson_ratio() {
     use mesodem_calibration::{DeformabilityParams, apply_deformability, calibrate_deformability};
-    let preset = MixturePreset::m20l30();
-    let mut sp = mixture_specimens(&preset, SpecimenScale::Quick, 5).unwrap();
+    let mut prism = quick_prism(5).specimen.clone();
     let moduli = PhaseTable {
         paste: 35e9,
         aggregate: 70e9,
     };
     let (e_target, nu_target) = (30e9, 0.18);
     let params = DeformabilityParams::default();
-    let d =
-        calibrate_deformability(&sp.prism.specimen, moduli, e_target, nu_target, &params).unwrap();
+    let d = calibrate_deformability(&prism, moduli, e_target, nu_target, &params).unwrap();
     eprintln!(
         "a = {:.4}, κ* = {:.4} after {} probes ({:.3} s): E {:.3} GPa, ν {:.4}",
         d.modulus_factor,
@@ -157,8 +152,8 @@ fn the_deformability_stage_gives_the_prism_a_prescribed_modulus_and_poisson_rati
         "one common factor on the Table 4 moduli"
     );
 
-    apply_deformability(&mut sp.prism.specimen, d.materials).unwrap();
-    let prism = &sp.prism.specimen;
+    apply_deformability(&mut prism, d.materials).unwrap();
+    let prism = &prism;
     // applying the moduli to the specimen and probing it again gives the same response
     let again = uniaxial_response(
         prism,

@@ -3,9 +3,9 @@
 //! specimen's stored bytes, compression and tension results (their postcard bytes) and the
 //! curve of a `run_protocol` run.
 
+use crate::common::quick_prism;
 use mesodem_calibration::{
-    MixturePreset, ProtocolSettings, SpecimenScale, Strengths, lean_scene, material,
-    prism_specimen, run_protocol, wall_law,
+    ProtocolSettings, SpecimenScale, Strengths, lean_scene, material, run_protocol, wall_law,
 };
 use mesodem_contact::MaterialContact;
 use mesodem_protocols::{Protocol, run_compression, run_tension};
@@ -17,10 +17,9 @@ const S: Strengths = Strengths {
     friction_angle: 0.5,
 };
 
-fn prism() -> mesodem_packing::GeneratedSpecimen {
-    prism_specimen(&MixturePreset::m20l30(), SpecimenScale::Quick, 3)
-        .unwrap()
-        .specimen
+/// The quick prism of seed 3.
+fn prism() -> &'static mesodem_packing::GeneratedSpecimen {
+    &quick_prism(3).specimen
 }
 
 #[test]

@@ -2,6 +2,7 @@
 //! one per file. Each module is a former test file and names its tests `<module>::<test>`;
 //! `cargo test -p mesodem-calibration --test suite <module>::` runs one module.
 
+mod common;
 mod elastic_probe;
 mod lean_state;
 mod stage_reuse;

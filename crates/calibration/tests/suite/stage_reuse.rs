@@ -4,10 +4,11 @@
 //! particles and network, reference positions), and reuse some of their loading steps; the
 //! trimmed quick pipeline gives the same summary with and without reuse.
 
+use crate::common::quick_prism;
 use mesodem_calibration::testing::{trimmed_quick, without_timings};
 use mesodem_calibration::{
     MixturePreset, NoProgress, ProtocolSettings, ReuseSettings, RunOutcome, SpecimenScale,
-    StageStores, Strengths, prism_specimen, run_mixture, run_protocol, run_protocol_reusing,
+    StageStores, Strengths, run_mixture, run_protocol, run_protocol_reusing,
 };
 use mesodem_protocols::Protocol;
 
@@ -21,9 +22,7 @@ fn bits(o: &RunOutcome) -> Vec<u8> {
 
 #[test]
 fn served_runs_are_the_runs_from_scratch_and_reuse_steps() {
-    let prism = prism_specimen(&MixturePreset::m20l30(), SpecimenScale::Quick, 3)
-        .unwrap()
-        .specimen;
+    let prism = &quick_prism(3).specimen;
     let mut settings = ProtocolSettings::paper(SpecimenScale::Quick, 0.1, 0.0);
     // stop soon after the peak: the test's budget
     settings.compression.post_peak_fraction = 0.9;
