@@ -2,15 +2,13 @@
 //! resume on another rank count (issue 30; docs/scale-out.md, "Implemented so far").
 
 use crate::common::{assert_bitwise_equal, jittered, material, platen_prism, shake};
-use mesodem_contact::{ContactLaw, FlatJointedMaterial};
+use mesodem_contact::FlatJointedMaterial;
 use mesodem_core::{ParticleId, Particles, Vec2};
 use mesodem_integrator::{EnergyLedger, IntegratorParams};
-use mesodem_scene::decomposition::DecomposedStateOf;
+use mesodem_scene::decomposition::{DecomposedStateOf, RankWalls};
 use mesodem_scene::{
     DecomposedScene, Grips, Loading, PartState, Scene, SceneError, ThreadComm, Walls,
 };
-use serde::Serialize;
-use serde::de::DeserializeOwned;
 
 const R: f64 = 1e-3;
 
@@ -90,17 +88,12 @@ fn across_faces(o: &Outcome) -> usize {
 
 /// Steps a decomposed rank and collects its outcome; `grips` are the members whose summed
 /// reaction is recorded after every step.
-fn finish<W, D>(
+fn finish<W: RankWalls, D: Loading + Clone>(
     d: &mut DecomposedScene<FlatJointedMaterial, W, (), ThreadComm, D>,
     steps: u64,
     grips: &[Vec<ParticleId>],
     mut history: Vec<[u64; 6]>,
-) -> Result<Outcome, SceneError>
-where
-    W: Walls + Clone,
-    <W::Law as ContactLaw>::State: Serialize + DeserializeOwned,
-    D: Loading + Clone,
-{
+) -> Result<Outcome, SceneError> {
     for _ in 0..steps {
         d.step()?;
         let mut row = [0; 6];
@@ -154,18 +147,13 @@ fn on_ranks(
     per_rank.into_iter().next().unwrap()
 }
 
-fn run<W, D>(
+fn run<W: RankWalls, D: Loading + Clone>(
     scene: &Scene<FlatJointedMaterial, W, (), D>,
     ranks: usize,
     threads: usize,
     steps: u64,
     grips: &[Vec<ParticleId>],
-) -> Outcome
-where
-    W: Walls + Clone,
-    <W::Law as ContactLaw>::State: Serialize + DeserializeOwned,
-    D: Loading + Clone,
-{
+) -> Outcome {
     on_ranks(ranks, |comm| {
         let mut d = DecomposedScene::new(scene, comm)?;
         d.set_threads(threads)?;
@@ -175,15 +163,16 @@ where
 
 const STEPS: u64 = 900;
 
+/// The members of each grip of a pulled scene, whose summed reactions the runs record.
+fn grips_of(scene: &Pulled) -> Vec<Vec<ParticleId>> {
+    let grips = scene.loading().grips();
+    grips.iter().map(|g| g.particles.clone()).collect()
+}
+
 #[test]
 fn grips_pull_bitwise_equal_on_one_two_and_three_ranks_and_break_bonds_across_faces() {
     let scene = pulled();
-    let grips: Vec<Vec<ParticleId>> = scene
-        .loading()
-        .grips()
-        .iter()
-        .map(|g| g.particles.clone())
-        .collect();
+    let grips = grips_of(&scene);
     let one = run(&scene, 1, 1, STEPS, &grips);
     let two = run(&scene, 2, 1, STEPS, &grips);
     let three = run(&scene, 3, 2, STEPS, &grips);
@@ -214,18 +203,13 @@ fn grips_pull_bitwise_equal_on_one_two_and_three_ranks_and_break_bonds_across_fa
 }
 
 /// `before` steps on 2 ranks, a checkpoint through bytes, then `after` steps on `ranks`.
-fn resumed<W, D>(
+fn resumed<W: RankWalls + PartState, D: Loading + Clone + PartState>(
     scene: &Scene<FlatJointedMaterial, W, (), D>,
     before: u64,
     after: u64,
     ranks: usize,
     grips: &[Vec<ParticleId>],
-) -> Outcome
-where
-    W: Walls + Clone + PartState,
-    <W::Law as ContactLaw>::State: Serialize + DeserializeOwned,
-    D: Loading + Clone + PartState,
-{
+) -> Outcome {
     let saved = ThreadComm::run(2, |comm| -> Result<_, SceneError> {
         let mut d = DecomposedScene::new(scene, comm)?;
         let o = finish(&mut d, before, grips, Vec::new())?;
@@ -245,12 +229,7 @@ where
 fn a_checkpoint_on_two_ranks_resumes_bitwise_on_one_and_three() {
     let (before, after) = (400, 500);
     let scene = pulled();
-    let grips: Vec<Vec<ParticleId>> = scene
-        .loading()
-        .grips()
-        .iter()
-        .map(|g| g.particles.clone())
-        .collect();
+    let grips = grips_of(&scene);
     let whole = run(&scene, 1, 1, before + after, &grips);
     let steps: Vec<u64> = whole.cracks.iter().map(|c| c.0.0).collect();
     println!(

@@ -5,11 +5,11 @@
 
 use crate::common;
 use crate::common::{assert_bitwise_equal, jittered, material, platen_law, platen_prism, shake};
-use mesodem_contact::{ContactLaw, FlatJointedMaterial, LinearLaw};
+use mesodem_contact::{FlatJointedMaterial, LinearLaw};
 use mesodem_core::{ParticleId, Particles, Vec2, WallId};
 use mesodem_integrator::{Constraints, DofSet, EnergyLedger};
-use mesodem_scene::decomposition::DecomposedCrack;
-use mesodem_scene::{DecomposedScene, Scene, SceneError, ThreadComm, WallSet, Walls};
+use mesodem_scene::decomposition::{DecomposedCrack, RankWalls};
+use mesodem_scene::{DecomposedScene, Scene, SceneError, ThreadComm, WallSet};
 
 const R: f64 = 1e-3;
 
@@ -43,16 +43,12 @@ fn reactions(walls: &WallSet<LinearLaw>) -> [u64; 6] {
 }
 
 /// `steps` steps of `scene` on `ranks` in-process ranks of `threads` workers each.
-fn decomposed<W>(
+fn decomposed<W: RankWalls + AsWallSet>(
     scene: &Scene<FlatJointedMaterial, W>,
     ranks: usize,
     threads: usize,
     steps: u64,
-) -> Outcome
-where
-    W: Walls + Clone + AsWallSet,
-    <W::Law as ContactLaw>::State: serde::Serialize + serde::de::DeserializeOwned,
-{
+) -> Outcome {
     let per_rank = ThreadComm::run(ranks, |comm| {
         let mut d = DecomposedScene::new(scene, comm).unwrap();
         d.set_threads(threads).unwrap();
