@@ -5,6 +5,7 @@
 mod bonded_skeleton;
 mod brent_root;
 mod compression_stage;
+mod decomposed_runs;
 mod deformability_stage;
 mod dem_runs;
 mod elastic_probe;
@@ -20,7 +21,7 @@ mod multi_fidelity;
 mod pipeline;
 mod pipeline_config;
 mod progress;
-mod protocol_settings;
+mod rig_configs;
 mod root_finding;
 mod run_context;
 mod run_key;
@@ -61,11 +62,11 @@ pub use deformability_stage::{
 pub use elastic_probe::{ElasticProbeParams, ElasticResponse, uniaxial_response};
 pub use flexural_reading::FlexuralReading;
 pub use flexure_stage::{
-    FlexureMatch, FlexureStageParams, PAPER_GRID, describe, flexure_grid, grid_run, grid_strengths,
-    match_tensile_strength,
+    FlexureMatch, FlexureStageParams, PAPER_GRID, calibrate_flexure, describe, flexure_grid,
+    grid_run, grid_strengths, match_tensile_strength,
 };
 pub use indentation_stage::{
-    FamilySource, IndentationSource, IndentationStage, IndentationStageParams, indentation_stage,
+    FamilySource, IndentationSource, IndentationStage, IndentationStageParams, invert_indentation,
     paper_family, spanning_pairs, synthetic_values,
 };
 pub use mesodem_indentation::elastic_scaling::PorousScheme;
@@ -74,9 +75,11 @@ pub use tension_stage::predict_tension;
 
 // the specimens and one DEM run
 pub use bonded_skeleton::{SkeletonReport, bonded_skeleton};
-pub use dem_runs::{lean_scene, run_protocol, run_protocol_reusing, run_protocol_watched};
+pub use dem_runs::{
+    lean_scene, run_protocol, run_protocol_decomposed, run_protocol_reusing, run_protocol_watched,
+};
 pub use last_particles::LastParticles;
-pub use protocol_settings::{ProtocolSettings, TENSION_VELOCITY_FACTOR};
+pub use rig_configs::{RigConfigs, TENSION_VELOCITY_FACTOR};
 pub use run_context::RunContext;
 pub use run_key::RunKey;
 pub use run_record::{ConfinedReading, RunOutcome, RunRecord};

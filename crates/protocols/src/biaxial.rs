@@ -48,7 +48,7 @@
 use mesodem_core::checks::{in_closed, in_open, non_negative, positive};
 use mesodem_core::{Vec2, WallId};
 use mesodem_packing::Specimen;
-use mesodem_scene::{CompressionScene, Scene, SceneParts, WallSet};
+use mesodem_scene::{CompressionScene, SceneParts, WallSet};
 use serde::{Deserialize, Serialize};
 
 use crate::checkpoint::SavableLaw;
@@ -56,6 +56,7 @@ use crate::compression::validate_window;
 use crate::harness::{Harness, HarnessConfig};
 use crate::loading_loop::{Observers, Ramp, Sample, StepControl, StopRule, drive};
 use crate::measurements::secant;
+use crate::platens::close_platens;
 use crate::wall_servo::servo_speed;
 use crate::{CurvePoint, Measurements, ProtocolConfig, ProtocolError, RunConfig};
 
@@ -380,35 +381,23 @@ where
     };
 
     let mean_radius = prep.mean_radius;
-    let builder = Scene::builder(prep.particles, law)
-        .walls(walls)
-        .contacts(prep.contacts);
-    let mut scene = run.configure(builder, mean_radius, run.damping)?.build()?;
+    let mut scene = prep.into_scene(law, run, |b| b.walls(walls))?;
 
     let sigma3 = config.confining_stress;
     let v = config.platen_velocity;
     let cap = STEP_TRAVEL * mean_radius / scene.dt();
-    let loaded = match harness.checkpointer() {
-        Some(ck) => ck.load::<_, BiaxialSample, Confinement>()?.map(|c| (ck, c)),
-        None => None,
-    };
+    let loaded =
+        harness.resume_stage::<_, BiaxialSample, Confinement>(&mut scene, run.max_steps)?;
     let (confinement, resume) = match loaded {
-        Some((ck, c)) => {
-            ck.restore(&mut scene, c.scene)?;
-            let p = ck.check_progress(c.progress, &scene, run.max_steps)?;
-            (c.stage, Some(p))
-        }
+        Some((stage, p)) => (stage, Some(p)),
         None => (confine(&mut scene, &rig, config, cap)?, None),
     };
     let save = harness.saver(&confinement);
     let (h0, w0) = (confinement.height, confinement.width);
 
     let rule = StopRule::axial(config.post_peak_fraction, Some(config.max_strain));
-    let mut speed = |s: &mut CompressionScene<L, WL>, f: f64| -> Result<(), ProtocolError> {
-        s.set_wall_velocity(bottom, Vec2::new(0.0, f * v))?;
-        s.set_wall_velocity(top, Vec2::new(0.0, -f * v))?;
-        Ok(())
-    };
+    let mut speed =
+        |s: &mut CompressionScene<L, WL>, f: f64| close_platens(s, [bottom, top], f * v);
     let mut hold = |s: &mut CompressionScene<L, WL>| -> Result<(), ProtocolError> {
         let r = rig.read(s)?;
         rig.servo(s, &r, &[2, 3], sigma3, cap)

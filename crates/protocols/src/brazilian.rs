@@ -31,12 +31,13 @@
 use mesodem_core::checks::{in_closed, in_open};
 use mesodem_core::{Interval, InvalidValue, Vec2};
 use mesodem_packing::Specimen;
-use mesodem_scene::{CompressionScene, Scene, WallSet};
+use mesodem_scene::{CompressionScene, WallSet};
 use serde::{Deserialize, Serialize};
 
 use crate::checkpoint::SavableLaw;
 use crate::harness::{Harness, HarnessConfig};
 use crate::loading_loop::{Observers, Ramp, Sample, StopRule};
+use crate::platens::close_platens;
 use crate::strain_gauge::region_gauge;
 use crate::{
     CurvePoint, Measurements, ProtocolConfig, ProtocolError, Region, RunConfig, Tensor2,
@@ -228,8 +229,7 @@ where
 {
     let (harness, prep) = Harness::open("brazilian", config, specimen, &law, &wall_law)?;
     let run = &config.run;
-    let d = prep.max.x - prep.min.x;
-    let h = prep.max.y - prep.min.y;
+    let Vec2 { x: d, y: h } = prep.size();
     if (h - d).abs() > 1e-9 * d {
         return Err(ProtocolError::InvalidSpecimen {
             message: format!(
@@ -238,7 +238,7 @@ where
         });
     }
     let radius = 0.5 * d;
-    let centre = 0.5 * (prep.min + prep.max);
+    let centre = prep.centre();
     let t = prep.particles.thickness;
 
     let mut walls = WallSet::new(wall_law);
@@ -280,29 +280,17 @@ where
         .members
         .len();
 
-    let builder = Scene::builder(prep.particles, law)
-        .walls(walls)
-        .contacts(prep.contacts);
-    let mut scene = run
-        .configure(builder, prep.mean_radius, run.damping)?
-        .build()?;
+    let mut scene = prep.into_scene(law, run, |b| b.walls(walls))?;
 
     let rule = StopRule::axial(
         config.post_peak_fraction,
         Some(config.max_displacement_ratio),
     );
-    let mut speed = |s: &mut CompressionScene<L, WL>, f: f64| -> Result<(), ProtocolError> {
-        s.set_wall_velocity(bottom, Vec2::new(0.0, f * v))?;
-        s.set_wall_velocity(top, Vec2::new(0.0, -f * v))?;
-        Ok(())
-    };
-    let ramp = Ramp {
-        time: config.ramp_time,
-        set: &mut speed,
-        control: None,
-    };
+    let mut speed =
+        |s: &mut CompressionScene<L, WL>, f: f64| close_platens(s, [bottom, top], f * v);
+    let ramp = Ramp::speeds(config.ramp_time, &mut speed);
     let unit = 2.0 / (std::f64::consts::PI * d * t);
-    let mut driven = harness.drive(&mut scene, run, rule, ramp, observers, |s| {
+    let mut driven = harness.drive(&mut scene, run, rule, ramp, observers, None, |s| {
         let walls = s.walls();
         let (Some(fb), Some(ft)) = (walls.wall(bottom), walls.wall(top)) else {
             return Err(ProtocolError::EmptyGauge { gauge: "platens" });

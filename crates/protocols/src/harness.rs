@@ -69,70 +69,63 @@ impl Harness {
         self.checkpointer.as_ref()
     }
 
+    /// The checkpoint to continue from, of a protocol whose checkpoint stage is `U`: `None`
+    /// without one to resume; else its scene state restored into `scene`, and its stage and
+    /// its loading progress, checked against the scene and the step cap `max_steps`.
+    pub fn resume_stage<S, X, U>(
+        &self,
+        scene: &mut S,
+        max_steps: u64,
+    ) -> Result<Option<(U, LoadingProgress<X>)>, ProtocolError>
+    where
+        S: SavedScene,
+        X: Serialize + DeserializeOwned,
+        U: Serialize + DeserializeOwned,
+    {
+        let Some(ck) = &self.checkpointer else {
+            return Ok(None);
+        };
+        let Some(c) = ck.load::<S::State, X, U>()? else {
+            return Ok(None);
+        };
+        ck.restore(scene, c.scene)?;
+        let progress = ck.check_progress(c.progress, scene, max_steps)?;
+        Ok(Some((c.stage, progress)))
+    }
+
     /// The loading progress to continue from, for a protocol whose checkpoint stage is `()`:
-    /// `None` without a checkpoint to resume; else the checkpoint's scene state restored into
-    /// `scene` and its progress checked against it and the step cap `max_steps`.
+    /// that of the checkpoint to resume ([`Harness::resume_stage`]), the trajectory store
+    /// `reuse`, if any, then neither restarting nor recording the run; without one, the
+    /// restart of the store where it has one ([`ServedRun::restart`], recorded from there
+    /// on), else `None`.
     pub fn resume<S, X>(
         &self,
         scene: &mut S,
         max_steps: u64,
+        reuse: Option<&mut (dyn ServedRun<S, X> + '_)>,
+        observers: &mut Observers<'_, S>,
     ) -> Result<Option<LoadingProgress<X>>, ProtocolError>
     where
         S: SavedScene,
         X: Serialize + DeserializeOwned,
     {
-        let Some(ck) = &self.checkpointer else {
-            return Ok(None);
-        };
-        let Some(c) = ck.load::<_, X, ()>()? else {
-            return Ok(None);
-        };
-        ck.restore(scene, c.scene)?;
-        Ok(Some(ck.check_progress(c.progress, scene, max_steps)?))
+        match (self.resume_stage::<S, X, ()>(scene, max_steps)?, reuse) {
+            (Some(((), p)), reuse) => {
+                if let Some(r) = reuse {
+                    r.skip();
+                }
+                Ok(Some(p))
+            }
+            (None, Some(r)) => crate::trajectory_store::start(r, scene, observers),
+            (None, None) => Ok(None),
+        }
     }
 
-    /// The loading stage of a protocol whose checkpoint stage is `()` (compression, tension):
-    /// [`Harness::resume`], then [`drive`] with this run's checkpoint writer.
+    /// The loading stage of a protocol whose checkpoint stage is `()` (tension, Brazilian):
+    /// [`Harness::resume`] served by `reuse` (a trajectory store; `None`: every step
+    /// computed), then [`drive`] with this run's checkpoint writer and the store's recorder.
+    #[allow(clippy::too_many_arguments)]
     pub fn drive<S, X>(
-        &self,
-        scene: &mut S,
-        run: &RunConfig,
-        rule: StopRule,
-        ramp: Ramp<'_, S>,
-        observers: &mut Observers<'_, S>,
-        measure: impl FnMut(&S) -> Result<Sample<X>, ProtocolError>,
-    ) -> Result<Driven<X>, ProtocolError>
-    where
-        S: SavedScene,
-        X: Serialize + DeserializeOwned,
-    {
-        self.drive_served(scene, run, rule, ramp, observers, None, measure)
-    }
-
-    /// [`Harness::drive`] served by a trajectory store: a run that resumes from a checkpoint
-    /// file is neither restarted nor recorded; any other restarts from the store when it can
-    /// ([`ServedRun::restart`]) and is recorded.
-    #[allow(clippy::too_many_arguments)]
-    pub fn drive_reusing<S, X>(
-        &self,
-        scene: &mut S,
-        run: &RunConfig,
-        rule: StopRule,
-        ramp: Ramp<'_, S>,
-        observers: &mut Observers<'_, S>,
-        reuse: &mut dyn ServedRun<S, X>,
-        measure: impl FnMut(&S) -> Result<Sample<X>, ProtocolError>,
-    ) -> Result<Driven<X>, ProtocolError>
-    where
-        S: SavedScene,
-        X: Serialize + DeserializeOwned,
-    {
-        self.drive_served(scene, run, rule, ramp, observers, Some(reuse), measure)
-    }
-
-    /// [`Harness::drive`] with an optional trajectory store (`None`: every step computed).
-    #[allow(clippy::too_many_arguments)]
-    fn drive_served<S, X>(
         &self,
         scene: &mut S,
         run: &RunConfig,
@@ -146,15 +139,7 @@ impl Harness {
         S: SavedScene,
         X: Serialize + DeserializeOwned,
     {
-        let resume = match (self.resume(scene, run.max_steps)?, reuse.as_deref_mut()) {
-            (Some(p), Some(r)) => {
-                r.skip();
-                Some(p)
-            }
-            (Some(p), None) => Some(p),
-            (None, Some(r)) => crate::trajectory_store::start(r, scene, observers)?,
-            (None, None) => None,
-        };
+        let resume = self.resume(scene, run.max_steps, reuse.as_deref_mut(), observers)?;
         let save = self.saver(&());
         let recorder = reuse.map(|r| r.recorder());
         drive(
@@ -252,6 +237,16 @@ impl Checkpointer {
         crate::checkpoint::Cadence::of(&self.config)
     }
 
+    /// This run's checkpoint file.
+    pub fn path(&self) -> &std::path::Path {
+        &self.config.path
+    }
+
+    /// `true` when checkpoints are also due by wall time (`every_seconds`).
+    pub fn timed(&self) -> bool {
+        self.config.every_seconds.is_some()
+    }
+
     /// `error` about this run's checkpoint file.
     pub fn error(&self, source: CheckpointError) -> ProtocolError {
         self_error(&self.config, source)
@@ -333,20 +328,32 @@ impl Checkpointer {
         max_steps: u64,
     ) -> Result<LoadingProgress<X>, ProtocolError> {
         let scene = scene.scene();
+        let (step_count, cracks) = (scene.step_count(), scene.cracks().len() as u64);
+        self.check_progress_at(progress, step_count, cracks, max_steps)
+    }
+
+    /// Checks restored loading `progress` against the step cap and the scene it continues, at
+    /// step `step_count` with `cracks` breaks so far (a plain or a decomposed scene).
+    pub fn check_progress_at<X>(
+        &self,
+        progress: Option<LoadingProgress<X>>,
+        step_count: u64,
+        cracks: u64,
+        max_steps: u64,
+    ) -> Result<LoadingProgress<X>, ProtocolError> {
         let bad =
             |what, value, limit| self.error(CheckpointError::Inconsistent { what, value, limit });
         let p = progress.ok_or_else(|| bad("loading progress present", 0, 1))?;
         if p.steps >= max_steps {
             return Err(bad("loading steps", p.steps, max_steps - 1));
         }
-        if p.start_step.checked_add(p.steps) != Some(scene.step_count()) {
+        if p.start_step.checked_add(p.steps) != Some(step_count) {
             return Err(bad(
                 "loading start step + loading steps",
                 p.start_step.saturating_add(p.steps),
-                scene.step_count(),
+                step_count,
             ));
         }
-        let cracks = scene.cracks().len() as u64;
         if p.counted_cracks > cracks {
             return Err(bad("counted cracks", p.counted_cracks, cracks));
         }

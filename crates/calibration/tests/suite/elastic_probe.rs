@@ -4,8 +4,7 @@
 
 use crate::common::quick_prism;
 use mesodem_calibration::{
-    ElasticProbeParams, ProtocolSettings, SpecimenScale, Strengths, material, uniaxial_response,
-    wall_law,
+    ElasticProbeParams, RigConfigs, SpecimenScale, Strengths, material, uniaxial_response, wall_law,
 };
 use mesodem_contact::{ElasticProps, PhaseTable};
 use mesodem_protocols::run_compression;
@@ -20,7 +19,7 @@ fn elastic_dem_compression(
         cohesion: 1e10,
         friction_angle: 0.0,
     };
-    let mut settings = ProtocolSettings::paper(SpecimenScale::Quick, 0.1, 0.0);
+    let mut settings = RigConfigs::paper(SpecimenScale::Quick, 0.1, 0.0);
     settings.compression.max_strain = Some(2e-3);
     settings.compression.modulus_window = [0.5, 0.9];
     let base = &prism.provenance.law;

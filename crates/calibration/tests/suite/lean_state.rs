@@ -5,7 +5,7 @@
 
 use crate::common::quick_prism;
 use mesodem_calibration::{
-    ProtocolSettings, SpecimenScale, Strengths, lean_scene, material, run_protocol, wall_law,
+    RigConfigs, SpecimenScale, Strengths, lean_scene, material, run_protocol, wall_law,
 };
 use mesodem_contact::MaterialContact;
 use mesodem_protocols::{Protocol, run_compression, run_tension};
@@ -45,7 +45,7 @@ fn capacity_two_runs_compression_and_tension_bitwise_as_capacity_eight() {
         postcard::to_stdvec(&law2).unwrap()
     );
 
-    let settings = ProtocolSettings::paper(SpecimenScale::Quick, 0.1, 0.0);
+    let settings = RigConfigs::paper(SpecimenScale::Quick, 0.1, 0.0);
     let walls = wall_law(base, settings.platen_friction).unwrap();
     let c8 = run_compression(&prism, law8, walls, &settings.compression).unwrap();
     let c2 = run_compression(&prism2, law2, walls, &settings.compression).unwrap();
