@@ -27,6 +27,22 @@ pub fn spin_velocity(omega: Real, r: Vec2) -> Vec2 {
     omega * perp(r)
 }
 
+/// The median of `values`, which it reorders: the middle value, or the mean of the middle two
+/// of an even count; 0 for none.
+#[must_use]
+pub fn median(values: &mut [Real]) -> Real {
+    if values.is_empty() {
+        return 0.0;
+    }
+    values.sort_unstable_by(Real::total_cmp);
+    let n = values.len();
+    if n % 2 == 1 {
+        values[n / 2]
+    } else {
+        0.5 * (values[n / 2 - 1] + values[n / 2])
+    }
+}
+
 #[cfg(test)]
 #[allow(clippy::float_cmp)] // exact arithmetic is asserted on purpose
 mod tests {
@@ -42,5 +58,12 @@ mod tests {
         let n = Vec2::new(0.6, 0.8);
         let t = perp(n);
         assert!((perp(t) + n).length() < 1e-15);
+    }
+
+    #[test]
+    fn median_of_odd_even_and_empty_sets() {
+        assert_eq!(median(&mut [3.0, -1.0, 2.0]), 2.0);
+        assert_eq!(median(&mut [4.0, 1.0, 3.0, 2.0]), 2.5);
+        assert_eq!(median(&mut []), 0.0);
     }
 }

@@ -14,6 +14,7 @@ use crate::curve::IndentationCurve;
 use crate::error::Result;
 use crate::segment::SegmentKind;
 use mesodem_core::checks::{at_least, in_open, positive};
+use mesodem_core::math::median;
 use serde::{Deserialize, Serialize};
 
 /// Settings of [`check_curve`].
@@ -101,19 +102,6 @@ impl Jump {
                 self.load
             ),
         }
-    }
-}
-
-fn median(v: &mut [f64]) -> f64 {
-    if v.is_empty() {
-        return 0.0;
-    }
-    v.sort_unstable_by(f64::total_cmp);
-    let n = v.len();
-    if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
     }
 }
 

@@ -1,6 +1,7 @@
 //! Strain measurements from particle displacements: a least-squares displacement gradient over
 //! a region, and the mean displacement of a particle group (edge and deflection gauges).
 
+use mesodem_core::math::median;
 use mesodem_core::{ParticleId, Particles, Vec2};
 
 use crate::{ProtocolError, Region, Tensor2};
@@ -61,6 +62,23 @@ impl Gauge {
             u += particles.position[id.index()] - x0;
         }
         u / self.members.len() as f64
+    }
+
+    /// Component-wise median of the members' displacements from their reference positions (m;
+    /// of an even count, the mean of the middle two). Unlike the mean it ignores a minority of
+    /// members that left the specimen: a particle ejected by a fracture moves the mean by its
+    /// own displacement over the member count, the median not at all while fewer than half
+    /// the members have left.
+    #[must_use]
+    pub fn median_displacement(&self, particles: &Particles) -> Vec2 {
+        let mut ux = Vec::with_capacity(self.members.len());
+        let mut uy = Vec::with_capacity(self.members.len());
+        for (id, &x0) in self.members.iter().zip(&self.reference) {
+            let u = particles.position[id.index()] - x0;
+            ux.push(u.x);
+            uy.push(u.y);
+        }
+        Vec2::new(median(&mut ux), median(&mut uy))
     }
 
     /// Least-squares displacement gradient H (u ≈ a + H·(X − X̄)) over the members:
@@ -149,5 +167,33 @@ mod tests {
         }
         assert!((g.mean_displacement(&p).x - (7.0 + 1e-3 * 2.0 - 2e-4 * 0.95)).abs() < 1e-9);
         assert!(Gauge::select("none", &p, |_, _| false).is_err());
+    }
+
+    #[test]
+    fn median_ignores_a_minority_of_ejected_members() {
+        let mut p = Particles::new(1.0);
+        for i in 0..5 {
+            p.push_disk(Vec2::new(i as f64, 0.0), 0.1, 1.0, Phase::Paste)
+                .unwrap();
+        }
+        let g = Gauge::select("row", &p, |_, _| true).unwrap();
+        for (k, x) in p.position.iter_mut().enumerate() {
+            *x += Vec2::new(1e-3 * k as f64, -2e-3);
+        }
+        let expected = Vec2::new(2e-3, -2e-3);
+        assert!((g.median_displacement(&p) - expected).length() < 1e-15);
+        // two of five members fly off: the mean follows them by 10/5, the median does not
+        // move (an outlier on the other side would shift it by one rank, 1e-3 here)
+        p.position[0].x -= 10.0;
+        p.position[4].y -= 10.0;
+        assert!((g.median_displacement(&p) - expected).length() < 1e-15);
+        assert!((g.mean_displacement(&p).x + 1.998).abs() < 1e-12);
+        // an even count takes the mean of the middle two
+        let g4 = Gauge::select("four", &p, |x, _| x.x > -5.0).unwrap();
+        assert_eq!(g4.members.len(), 4);
+        for (k, x) in p.position.iter_mut().enumerate() {
+            x.x += 1e-3 * k as f64;
+        }
+        assert!((g4.median_displacement(&p).x - 2.5e-3).abs() < 1e-15);
     }
 }
