@@ -18,8 +18,9 @@
 //! | 20–27 | FNV-1a 64 checksum of the payload, u64 little-endian |
 //! | 28– | payload: the [`Checkpoint`] in postcard (serde; f64 verbatim, integers as varints) |
 //!
-//! Format 1 (mesodem 0.1) held a bincode payload; it is refused with
-//! [`CheckpointError::Format`] (start the run again).
+//! Format 1 (mesodem 0.1) held a bincode payload, format 2 a compression sample without the
+//! median lateral strain; both are refused with [`CheckpointError::Format`] (start the run
+//! again).
 //!
 //! Files are written to a temporary name and renamed ([`mesodem_core::write_atomic`]), so a
 //! run killed while writing leaves the previous checkpoint intact. Reading checks the
@@ -62,8 +63,9 @@ pub trait SavableLaw: ContactLaw<State: Serialize + DeserializeOwned> + Serializ
 impl<L> SavableLaw for L where L: ContactLaw<State: Serialize + DeserializeOwned> + Serialize {}
 
 /// Version of the checkpoint layout written by this crate (2: a postcard payload, and the
-/// scene state gained the scene's storage order; version-1 bincode files are refused).
-pub const CHECKPOINT_FORMAT: u32 = 2;
+/// scene state gained the scene's storage order; version-1 bincode files are refused; 3: the
+/// compression sample gained the side gauges' median lateral strain).
+pub const CHECKPOINT_FORMAT: u32 = 3;
 /// First eight bytes of every checkpoint file.
 pub const CHECKPOINT_MAGIC: [u8; 8] = *b"MESODEMC";
 /// Bytes of a [`frame`]'s header (signature, format, length, checksum).

@@ -126,6 +126,9 @@ pub(crate) fn validate_window(field: &'static str, w: [f64; 2]) -> Result<(), Pr
 pub struct CompressionSample {
     /// Lateral strain from the side gauges, positive when the specimen widens (-).
     pub lateral_strain: f64,
+    /// The same from the medians of the side gauges' displacements, which a particle ejected
+    /// from the specimen does not move: what the lateral-strain servo reads (-).
+    pub lateral_strain_median: f64,
     /// y components of the forces the particles exert on the `[bottom, top]` platens (N).
     pub platen_forces: [f64; 2],
     /// Average stress tensor of the measurement region (Pa, tension positive).
@@ -267,6 +270,7 @@ where
                 dt: scene.dt(),
                 velocity: v,
                 sample_interval: run.sample_every as f64 * scene.dt(),
+                damping: run.damping,
             };
             check_rig(&rig)?;
             Some(RefCell::new(Servo::new(c, rig)))
@@ -292,10 +296,15 @@ where
                 step: p.start_step + c.step,
                 strain: c.strain,
                 stress: c.stress,
-                lateral: x.lateral_strain,
+                lateral: x.lateral_strain_median,
+                broken: c.broken_tension + c.broken_shear,
             })?;
         }
     }
+    // breaks since the loading started, as the curve counts them
+    let crack_base = resume
+        .as_ref()
+        .map_or(scene.cracks().len(), |p| p.start_cracks as usize);
     let save = harness.saver(&());
     let mut speed = |s: &mut CompressionScene<L, WL>, f: f64| -> Result<(), ProtocolError> {
         s.set_wall_velocity(bottom, Vec2::new(0.0, f * v))?;
@@ -338,6 +347,7 @@ where
                     strain: sample.strain,
                     stress: sample.stress,
                     lateral: sample.lateral_measure,
+                    broken: s.cracks().len().saturating_sub(crack_base) as u64,
                 })?;
             }
             Ok(sample)

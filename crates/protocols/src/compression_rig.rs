@@ -137,13 +137,17 @@ impl CompressionRig {
         let strain = (fb.displacement.y - ft.displacement.y) / self.h0;
         let lateral_strain =
             (self.right_g.mean_displacement(p).x - self.left_g.mean_displacement(p).x) / self.w0;
+        let lateral_strain_median = (self.right_g.median_displacement(p).x
+            - self.left_g.median_displacement(p).x)
+            / self.w0;
         Ok(Sample {
             strain,
             stress,
             limit_measure: strain,
-            lateral_measure: lateral_strain,
+            lateral_measure: lateral_strain_median,
             extra: CompressionSample {
                 lateral_strain,
+                lateral_strain_median,
                 platen_forces: [fb.reaction_force.y, ft.reaction_force.y],
                 region_stress: region_stress.symmetric(),
                 region_strain: self.region_g.displacement_gradient(p).symmetric(),
@@ -169,14 +173,17 @@ impl CompressionRig {
             region_modulus = secant(&ryy, &syy, w);
             region_poisson = secant(&ryy, &rxx, w);
         }
-        let servo = servo.and_then(|s| s.into_inner().gains()).map(|g| {
+        let servo = servo.map(RefCell::into_inner).and_then(|s| {
             let time: Vec<f64> = driven.curve.iter().map(|c| c.time).collect();
             let breaks: Vec<u64> = driven
                 .curve
                 .iter()
                 .map(|c| c.broken_tension + c.broken_shear)
                 .collect();
-            ServoReport::of(g, &time, &driven.series(|e| e.lateral_strain), &breaks)
+            let lateral = driven.series(|e| e.lateral_strain_median);
+            let mut report = ServoReport::of(s.gains()?, &time, &lateral, &breaks);
+            report.kicks = s.kicks().to_vec();
+            Some(report)
         });
         let post_peak_energy = driven
             .measurements

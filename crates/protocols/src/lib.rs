@@ -24,6 +24,8 @@ pub mod protocol;
 pub mod run_config;
 mod saved_scene;
 pub mod servo_control;
+mod servo_gains;
+mod servo_kicks;
 mod servo_report;
 mod specimen_input;
 pub mod strain_gauge;

@@ -22,9 +22,11 @@
 //! ```
 //!
 //! with H₀ the initial platen separation, ε_l,k and t_k the lateral strain of the side gauges
-//! (the reading of [`crate::CompressionSample::lateral_strain`]) and the time at sample k, r*
-//! the set-point lateral strain rate, t_s and ε_l,s the time and lateral strain at the switch.
-//! u is the commanded axial strain rate. Since e = ∫(r* − ε̇_l) dt, this is a
+//! (the reading of [`crate::CompressionSample::lateral_strain_median`]: the medians of the two
+//! gauges' displacements, which a particle ejected by a fracture does not move, where the mean
+//! ran with it and drove the servo back for hundreds of microseconds) and the time at sample
+//! k, r* the set-point lateral strain rate, t_s and ε_l,s the time and lateral strain at the
+//! switch. u is the commanded axial strain rate. Since e = ∫(r* − ε̇_l) dt, this is a
 //! proportional–integral law on the lateral strain rate in velocity form: the proportional part
 //! is the feed-forward r*/ĝ (the axial rate that gives r* at the measured plant gain), the
 //! integral part e/(ĝτ) removes whatever the gain has drifted by — before the peak the lateral
@@ -84,6 +86,16 @@
 //! unloading until the reference ramp has caught up: the platens retract at most at v₀, and
 //! the servo resumes the set-point rate within a few τ of an event.
 //!
+//! ## Crack-arrest kicks
+//!
+//! The law above is far too slow for a crack running through the specimen at its peak (the
+//! lateral strain gains ×2–3 per microsecond). At a sample where elements broke and the
+//! unfiltered lateral strain gained more than r*·τ beyond the ramp, the platens retract by the
+//! dead-beat travel that takes the gain back elastically, split into two pulses half a first-
+//! mode period apart (a zero-vibration shaper), each at most at the quasi-static retraction
+//! speed √(3κ)·σ/(ρc), κ = 1 %: module [`crate::servo_kicks`]. Where a kick asks for a faster
+//! retraction than v_n, it replaces v_n for that sample; the slow law's state goes on.
+//!
 //! ## Stop and report
 //!
 //! A servo run stops when the stress falls below `post_peak_fraction` (default 30 %) of the
@@ -96,21 +108,14 @@
 
 use std::collections::VecDeque;
 
-use mesodem_core::checks::{in_closed, in_open, positive};
+use mesodem_core::checks::{in_closed, in_open};
 use serde::{Deserialize, Serialize};
 
 use crate::ProtocolError;
-
-/// Relaxation factor of one step's correction (Potyondy & Cundall 2004: α < 1).
-const STEP_RELAXATION: f64 = 0.5;
-/// Growth of the plant gain g/ĝ after the peak that the time constant is sized for.
-const GAIN_GROWTH: f64 = 10.0;
-/// Phase margin of the loop at that gain (rad; 45°, Åström & Hägglund 1995, §4.2).
-const PHASE_MARGIN: f64 = std::f64::consts::FRAC_PI_4;
-/// Speed limit of the platens over the axial branch's speed v₀ (module docs).
-const SPEED_LIMIT: f64 = 1.0;
-/// Settle-in after the switch, in time constants (e⁻³ ≈ 5 %).
-const SETTLE_TIME_CONSTANTS: f64 = 3.0;
+pub use crate::servo_gains::ServoGains;
+use crate::servo_gains::derive_gains;
+pub(crate) use crate::servo_gains::{ServoPoint, ServoRig, check_rig};
+use crate::servo_kicks::Kicks;
 
 /// How the compression platens are driven (the `control` field of
 /// [`crate::CompressionConfig`]).
@@ -136,7 +141,8 @@ pub struct LateralControl {
     /// Stop when the stress falls below this fraction of the peak after the peak (default
     /// 0.3); replaces the configuration's `post_peak_fraction` under this control.
     pub post_peak_fraction: f64,
-    /// Optional lateral-strain limit (-) that also ends the test (the paper's 1.5 %).
+    /// Optional lateral-strain limit (-) that also ends the test (the paper's 1.5 %), on the
+    /// servo's reading ([`crate::CompressionSample::lateral_strain_median`]).
     pub max_lateral_strain: Option<f64>,
 }
 
@@ -181,69 +187,10 @@ impl PlatenControl {
     }
 }
 
-/// The servo's gains, derived at the switch from the axial branch (module docs).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct ServoGains {
-    /// Curve index of the switch sample.
-    pub switch_index: usize,
-    /// Stress at the switch sample (Pa).
-    pub switch_stress: f64,
-    /// Curve index of the first sample at half the switch stress (start of the window).
-    pub window_start: usize,
-    /// Axial modulus E_a = Δσ/Δε_a over the window (Pa).
-    pub axial_modulus: f64,
-    /// Lateral modulus E_l = Δσ/Δε_l over the window (Pa).
-    pub lateral_modulus: f64,
-    /// Plant gain ĝ = Δε_l/Δε_a = E_a/E_l (-).
-    pub plant_gain: f64,
-    /// Set-point lateral strain rate r* (1/s).
-    pub set_point: f64,
-    /// First axial mode period T₁ = 2H₀/c, c = √(E_a/ρ) (s).
-    pub mode_period: f64,
-    /// Samples N of the gauge filter, the fewest that span T₁.
-    pub filter_samples: usize,
-    /// Dead time of the loop d_e = H₀/(2c) + ½NΔs (s).
-    pub dead_time: f64,
-    /// Time constant τ of the integral part (s).
-    pub time_constant: f64,
-    /// Speed limit of each platen, the axial branch's speed v₀ (m/s).
-    pub max_velocity: f64,
-    /// Settle-in after the switch excluded from the set-point error, 3τ (s).
-    pub settle_time: f64,
-}
-
-/// One sample as the servo sees it.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct ServoPoint {
-    /// Scene step count of the sample.
-    pub step: u64,
-    /// Axial strain (-).
-    pub strain: f64,
-    /// Stress (Pa).
-    pub stress: f64,
-    /// Lateral strain (-).
-    pub lateral: f64,
-}
-
-/// What the servo needs of the specimen and the rig, fixed at set-up.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct ServoRig {
-    /// Initial platen separation H₀ (m).
-    pub height: f64,
-    /// Specimen mass per volume, Σm/(W·H₀·t) (kg/m³).
-    pub density: f64,
-    /// Time step (s).
-    pub dt: f64,
-    /// Axial platen speed v₀ (m/s).
-    pub velocity: f64,
-    /// Interval between samples Δs (s).
-    pub sample_interval: f64,
-}
-
 /// The servo's state: the axial-branch samples until the switch, then the gains, the switch
-/// sample, the gauge filter's last N samples and the speed held until the next sample. A pure
-/// function of the samples, so a resumed run rebuilds it from its checkpoint's curve
-/// ([`Servo::observe`] over the saved samples).
+/// sample, the gauge filter's last N samples, the kicks' state and the speed held until the
+/// next sample. A pure function of the samples, so a resumed run rebuilds it from its
+/// checkpoint's curve ([`Servo::observe`] over the saved samples).
 #[derive(Debug, Clone)]
 pub(crate) struct Servo {
     settings: LateralControl,
@@ -256,6 +203,10 @@ pub(crate) struct Servo {
     recent: VecDeque<ServoPoint>,
     /// Platen speed toward the centre until the next sample (m/s).
     speed: f64,
+    /// Samples observed (the next sample's curve index).
+    samples: usize,
+    /// The crack-arrest kicks (module [`crate::servo_kicks`]).
+    kicks: Kicks,
 }
 
 impl Servo {
@@ -268,6 +219,8 @@ impl Servo {
             offset: 0.0,
             recent: VecDeque::new(),
             speed: rig.velocity,
+            samples: 0,
+            kicks: Kicks::default(),
         }
     }
 
@@ -280,12 +233,19 @@ impl Servo {
     /// whose stress reaches the switch stress; from the switch on, sets the platen speed
     /// until the next sample (module docs).
     pub fn observe(&mut self, p: ServoPoint) -> Result<(), ProtocolError> {
+        let index = self.samples;
+        self.samples += 1;
         if self.switched.is_none() {
             self.history.push(p);
             if p.stress < self.settings.switch_stress {
                 return Ok(());
             }
-            let g = self.derive_gains()?;
+            let g = derive_gains(
+                self.settings.switch_stress,
+                self.settings.set_point,
+                &self.rig,
+                &self.history,
+            )?;
             self.switched = Some((g, p));
             self.history = Vec::new();
         }
@@ -319,67 +279,18 @@ impl Servo {
         }
         let u = (g.set_point + e / g.time_constant) / g.plant_gain;
         self.speed = (0.5 * self.rig.height * u).clamp(-g.max_velocity, g.max_velocity);
+        // a running crack: the kick's retraction where it is faster (module servo_kicks)
+        let t = (p.step - at.step) as f64 * self.rig.dt;
+        let excess = p.lateral - (at.lateral + self.offset + g.set_point * t);
+        if let Some(v) = self.kicks.observe(&g, &self.rig, &p, excess, index) {
+            self.speed = self.speed.min(-v);
+        }
         Ok(())
     }
 
-    fn derive_gains(&self) -> Result<ServoGains, ProtocolError> {
-        let h = &self.history;
-        let b = h.len() - 1;
-        let half = 0.5 * self.settings.switch_stress;
-        let a = h.iter().position(|p| p.stress >= half).unwrap_or(b);
-        let (pa, pb) = (h[a], h[b]);
-        let check = |what: &'static str, value: f64| {
-            if value.is_finite() && value > 0.0 {
-                Ok(value)
-            } else {
-                Err(ProtocolError::ServoSetup {
-                    what,
-                    value,
-                    from: a,
-                    to: b,
-                })
-            }
-        };
-        let ds = check("stress increase", pb.stress - pa.stress)?;
-        let de = check("axial strain increase", pb.strain - pa.strain)?;
-        let dl = check("lateral strain increase", pb.lateral - pa.lateral)?;
-        let dt = (pb.step - pa.step) as f64 * self.rig.dt;
-        let axial_modulus = check("axial modulus", ds / de)?;
-        let lateral_modulus = check("lateral modulus", ds / dl)?;
-        let plant_gain = dl / de;
-        let set_point = match self.settings.set_point {
-            Some(r) => r,
-            None => check("lateral strain rate", dl / dt)?,
-        };
-        let c = (axial_modulus / self.rig.density).sqrt();
-        let mode_period = check("first-mode period", 2.0 * self.rig.height / c)?;
-        let ds = self.rig.sample_interval;
-        if ds > 0.5 * mode_period {
-            return Err(ProtocolError::ServoSampling {
-                interval: ds,
-                mode_period,
-            });
-        }
-        // the fewest samples spanning T₁: (N − 1)·Δs ≥ T₁
-        let filter_samples = (mode_period / ds).ceil() as usize + 1;
-        let dead_time = 0.5 * self.rig.height / c + 0.5 * filter_samples as f64 * ds;
-        let time_constant = (GAIN_GROWTH * dead_time / PHASE_MARGIN)
-            .max(GAIN_GROWTH * self.rig.dt / STEP_RELAXATION);
-        Ok(ServoGains {
-            switch_index: b,
-            switch_stress: pb.stress,
-            window_start: a,
-            axial_modulus,
-            lateral_modulus,
-            plant_gain,
-            set_point,
-            mode_period,
-            filter_samples,
-            dead_time,
-            time_constant,
-            max_velocity: SPEED_LIMIT * self.rig.velocity,
-            settle_time: SETTLE_TIME_CONSTANTS * time_constant,
-        })
+    /// Curve indices of the samples that started a crack-arrest kick.
+    pub fn kicks(&self) -> &[usize] {
+        self.kicks.started()
     }
 
     /// The speed of each platen toward the centre until the next sample; `None` before the
@@ -387,14 +298,6 @@ impl Servo {
     pub fn platen_speed(&self) -> Option<f64> {
         self.switched.map(|_| self.speed)
     }
-}
-
-/// Checks the rig values the servo derives its gains from.
-pub(crate) fn check_rig(rig: &ServoRig) -> Result<(), ProtocolError> {
-    positive("specimen density", rig.density)?;
-    positive("platen separation", rig.height)?;
-    positive("sampling interval", rig.sample_interval)?;
-    Ok(())
 }
 
 #[cfg(test)]
@@ -408,6 +311,7 @@ mod tests {
             dt: 1e-8,
             velocity: 0.01,
             sample_interval,
+            damping: 0.1,
         }
     }
 
@@ -427,6 +331,7 @@ mod tests {
                 strain,
                 stress: e * strain,
                 lateral: nu * strain,
+                broken: 0,
             })?;
         }
         Ok(())
@@ -443,6 +348,7 @@ mod tests {
             strain: at.strain,
             stress: at.stress,
             lateral: at.lateral + g.set_point * t + ahead,
+            broken: 0,
         })
         .unwrap();
         s.platen_speed().unwrap()
@@ -538,6 +444,7 @@ mod tests {
                 strain: 1e-6 * k as f64,
                 stress: 4e4 * k as f64,
                 lateral: 0.0,
+                broken: 0,
             });
             if r.is_err() {
                 break;

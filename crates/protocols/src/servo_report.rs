@@ -4,7 +4,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::servo_control::ServoGains;
+use crate::servo_gains::ServoGains;
 
 /// Relative errors of the lateral strain rate over a set of windows.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
@@ -64,6 +64,9 @@ pub struct ServoReport {
     pub quiet: RateError,
     /// The windows, in order.
     pub windows: Vec<RateWindow>,
+    /// Curve indices of the samples that started a crack-arrest kick
+    /// ([`crate::servo_control`], "Crack-arrest kicks").
+    pub kicks: Vec<usize>,
 }
 
 impl ServoReport {
@@ -99,6 +102,7 @@ impl ServoReport {
             all: RateError::of(windows.iter().map(err)),
             quiet: RateError::of(windows.iter().filter(|w| w.quiet).map(err)),
             windows,
+            kicks: Vec::new(),
         }
     }
 }
@@ -112,18 +116,7 @@ mod tests {
         // windows start at the first sample 3τ after the switch and span one τ (4 samples)
         let g = ServoGains {
             switch_index: 2,
-            switch_stress: 30e6,
-            window_start: 0,
-            axial_modulus: 40e9,
-            lateral_modulus: 200e9,
-            plant_gain: 0.2,
-            set_point: 0.5,
-            mode_period: 1e-6,
-            filter_samples: 3,
-            dead_time: 1e-6,
-            time_constant: 4e-6,
-            max_velocity: 0.01,
-            settle_time: 1.2e-5,
+            ..ServoGains::example(1e-6, 3, 1e-6, 4e-6)
         };
         let time: Vec<f64> = (0..200).map(|k| 1e-6 * k as f64).collect();
         let lateral: Vec<f64> = time.iter().map(|t| 0.5 * t).collect();

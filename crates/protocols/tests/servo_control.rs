@@ -1,5 +1,6 @@
-//! Servo-controlled compression into the post-peak (`servo_control`): set-point tracking and
-//! quasi-static post-peak on a quick genesis prism (one run shared by both tests), bitwise
+//! Servo-controlled compression into the post-peak (`servo_control`): set-point tracking, the
+//! quiet post-peak and the snap-back to 30 % of the peak on a quick genesis prism (one run
+//! shared by the three tests), bitwise
 //! identity with the axial control when the switch is never reached, checkpoint resume and
 //! thread count, and typed errors.
 
@@ -22,19 +23,16 @@ fn servo(c: LateralControl) -> PlatenControl {
 }
 
 /// The quick genesis prism (M20L30, seed 5, σt = 15 MPa, c = 100 MPa) at the paper's platen
-/// speed, switched at the default 30 MPa and stopped at a lateral strain of 3e-3: through the
-/// peak into the post-peak in about 4e5 steps. Run once for the two tests that read it.
+/// speed, switched at the default 30 MPa and stopped at 30 % of the peak (the issue's stop):
+/// through the peak into the post-peak in about 5.6e5 steps. Run once for the three tests that
+/// read it.
 fn quick_servo_run() -> &'static CompressionResult {
     static RUN: OnceLock<CompressionResult> = OnceLock::new();
     RUN.get_or_init(|| {
         let prism = genesis(Geometry::QUICK_PRISM, 5);
         let law = genesis_material(&prism, 15e6, 100e6, 0.35);
-        let control = LateralControl {
-            max_lateral_strain: Some(3e-3),
-            ..LateralControl::default()
-        };
         let cfg = CompressionConfig {
-            control: servo(control),
+            control: servo(LateralControl::default()),
             run: RunConfig {
                 max_steps: 1_500_000,
                 ..RunConfig::default()
@@ -47,7 +45,7 @@ fn quick_servo_run() -> &'static CompressionResult {
         let s = r.servo.as_ref().unwrap();
         eprintln!(
             "servo: stop {:?}, {} steps, {:.1} s; peak {:.1} MPa at sample {}; gains {:?}; all \
-             windows {:?}; quiet {:?}; post-peak energy {:?}",
+             windows {:?}; quiet {:?}; post-peak energy {:?}; kicks at {:?}",
             m.stop,
             m.steps,
             t0.elapsed().as_secs_f64(),
@@ -56,7 +54,8 @@ fn quick_servo_run() -> &'static CompressionResult {
             s.gains,
             s.all,
             s.quiet,
-            r.post_peak_energy
+            r.post_peak_energy,
+            s.kicks
         );
         r
     })
@@ -80,17 +79,18 @@ fn quiet_at(curve: &[CurvePoint], i: usize, span: f64) -> bool {
 /// stays below 1 % of the stored energy (the bound `trends.rs` asserts on the rising branch)
 /// on every sample with no break in the settle-in 3τ before it (the quiet rule of the rate
 /// windows, `ServoReport::quiet`): the servo itself causes no dynamic burst. Fracture bursts
-/// are not asserted: a group of a hundred or more joints breaking within a few microseconds
-/// lifts K/U above 1 % under either control (docs/validation.md: 3 of 8 quick-prism seeds
-/// under the unfiltered servo, 5 of 8 under the filtered one), and the platens, at ±v₀, move
-/// 0.1 µm in 10 µs. The maximum over all samples is printed. The run must really pass its
+/// are asserted only by the bound of (ii b): a group of a hundred or more joints breaking
+/// within a few microseconds lifts K/U above 1 % under either control (docs/validation.md: 3
+/// of 8 quick-prism seeds under the unfiltered servo, 5 of 8 under the filtered one, before
+/// the peak), faster than any platen acts. The maximum over all samples is printed. The run
+/// must really pass its
 /// peak: the stress after the peak falls by more than the sampling noise of the quiet branch
 /// (2 %, `trends.rs`).
 #[test]
 fn servo_reaches_the_post_peak_quasi_statically() {
     let r = quick_servo_run();
     let m = &r.measurements;
-    assert_eq!(m.stop, StopReason::LateralStrainLimit);
+    assert_eq!(m.stop, StopReason::PostPeakDrop);
     let peak = m.peak.unwrap();
     let g = r.servo.as_ref().unwrap().gains;
     assert!(g.switch_index < peak.index && peak.index + 1 < r.curve.len());
@@ -142,7 +142,7 @@ fn quiet_error(r: &CompressionResult, k: f64) -> (usize, f64, f64) {
         let dt = c[j].time - c[i].time;
         if dt >= k * g.time_constant {
             if quiet_at(c, j, dt + g.settle_time) {
-                let rate = (x[j].lateral_strain - x[i].lateral_strain) / dt;
+                let rate = (x[j].lateral_strain_median - x[i].lateral_strain_median) / dt;
                 errors.push(rate / g.set_point - 1.0);
             }
             i = j;
@@ -173,49 +173,50 @@ fn servo_holds_the_lateral_strain_rate_within_10_percent() {
     assert!(s.quiet.max < 0.10, "{:?}", s.quiet);
 }
 
-/// The same prism without the lateral-strain limit, to 30 % of the peak (the issue's stop):
-/// printed for docs/validation.md, not asserted beyond a typed stop and a finite energy
-/// balance. The quick prism collapses at its peak within a few samples (K/U of order 1),
-/// faster than platens at ±v₀ can unload it.
+/// (ii b) The same run reaches the issue's stop, 30 % of the peak, by the post-peak rule, along
+/// a snap-back: after the peak the stress and the axial strain both fall (class II), the
+/// platens retracting under the crack-arrest kicks. The kinetic energy after the peak stays
+/// below 10 % of the stored energy on every sample, bursts included (the servo without kicks:
+/// 1.19, a collapse from 139.6 MPa to 23 % within 7 µs). The issue's 1 % is met only on the
+/// quiet samples of (ii): the first microsecond of a crack run, before any platen can act,
+/// already carries a few per cent (docs/validation.md).
 #[test]
-#[ignore = "exploratory: about 5e5 steps; the quick prism collapses at its peak (docs/validation.md)"]
-fn servo_run_to_30_percent_of_the_peak_is_reported() {
-    let prism = genesis(Geometry::QUICK_PRISM, 5);
-    let law = genesis_material(&prism, 15e6, 100e6, 0.35);
-    let cfg = CompressionConfig {
-        control: servo(LateralControl::default()),
-        run: RunConfig {
-            max_steps: 3_000_000,
-            ..RunConfig::default()
-        },
-        ..CompressionConfig::default()
-    };
-    let r = run_compression(&prism, law, law.linear, &cfg).unwrap();
+fn servo_run_to_30_percent_of_the_peak_is_a_bounded_snap_back() {
+    let r = quick_servo_run();
     let m = &r.measurements;
     let peak = m.peak.unwrap();
     let s = r.servo.as_ref().unwrap();
-    let lowest = r.curve[peak.index..]
-        .iter()
-        .map(|c| c.stress)
-        .fold(f64::INFINITY, f64::min);
-    let ku = r.curve[peak.index..]
-        .iter()
-        .map(kinetic_ratio)
-        .fold(0.0f64, f64::max);
     let after = &r.curve[peak.index..];
+    let last = after[after.len() - 1];
+    let ku = after.iter().map(kinetic_ratio).fold(0.0f64, f64::max);
+    let kicks_after = s.kicks.iter().filter(|&&k| k >= peak.index).count();
     eprintln!(
-        "to 30 %: stop {:?}, {} steps; peak {:.1} MPa; lowest after it {:.1} % within {} \
-         samples ({:.1} µs), max K/U after the peak {ku:.2e}; quiet {:?}; post-peak energy {:?}",
+        "to 30 %: stop {:?}, {} steps; peak {:.1} MPa at ε {:.3e}; end {:.1} % at ε {:.3e}, {} \
+         samples ({:.1} µs) after the peak; max K/U after it {ku:.2e}; kicks {} ({} after the \
+         peak); post-peak energy {:?}",
         m.stop,
         m.steps,
         peak.stress / 1e6,
-        100.0 * lowest / peak.stress,
+        peak.strain,
+        100.0 * last.stress / peak.stress,
+        last.strain,
         after.len() - 1,
-        1e6 * (after[after.len() - 1].time - after[0].time),
-        s.quiet,
+        1e6 * (last.time - after[0].time),
+        s.kicks.len(),
+        kicks_after,
         r.post_peak_energy
     );
     assert_eq!(m.stop, StopReason::PostPeakDrop);
+    assert!(last.stress < 0.3 * peak.stress);
+    // class II: the axial strain ends well below the peak's (not only the stress)
+    assert!(
+        last.strain < 0.8 * peak.strain,
+        "{} vs {}",
+        last.strain,
+        peak.strain
+    );
+    assert!(kicks_after > 0);
+    assert!(ku < 0.1, "K/U {ku}");
     assert!(r.post_peak_energy.unwrap().dissipated.is_finite());
 }
 
