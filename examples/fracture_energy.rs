@@ -10,8 +10,8 @@
 
 use clap::{Parser, ValueEnum};
 use mesodem_calibration::{
-    CalibrationError, DeformabilityParams, MixturePreset, ProtocolSettings, SpecimenScale,
-    Strengths, calibrate_mixture_specimens, material, mixture_specimens,
+    CalibrationError, DeformabilityParams, MixturePreset, RigConfigs, SpecimenScale,
+    calibrate_mixture_specimens, material, mixture_specimens,
 };
 use mesodem_protocols::{TensionConfig, run_tension};
 use mesodem_runner::RunnerError;
@@ -102,20 +102,12 @@ fn one(
     post_peak_fraction: f64,
 ) -> Result<Row, CalibrationError> {
     let t = std::time::Instant::now();
-    let paper = preset.paper.ok_or(CalibrationError::MissingInput {
-        stage: "fracture energy",
-        what: "one of the paper's mixtures (its calibrated strengths)",
-    })?;
+    let s = preset.paper_strengths("fracture energy")?;
     let mut sp = mixture_specimens(preset, scale, seed)?;
     calibrate_mixture_specimens(preset, &mut sp, &DeformabilityParams::default())?;
-    let s = Strengths {
-        tensile_strength: paper.tensile_strength,
-        cohesion: paper.cohesion,
-        friction_angle: paper.friction_angle,
-    };
     let prism = &sp.prism.specimen;
     let law = material(&prism.provenance.law, &s, preset.dem.friction)?;
-    let settings = ProtocolSettings::paper(scale, preset.dem.damping, preset.dem.friction);
+    let settings = RigConfigs::paper(scale, preset.dem.damping, preset.dem.friction);
     let cfg = TensionConfig {
         post_peak_fraction,
         ..settings.tension
@@ -179,8 +171,7 @@ fn run() -> Result<(), RunnerError> {
         );
     }
     let values: Vec<serde_json::Value> = rows.iter().map(Row::json).collect();
-    let json = serde_json::to_string_pretty(&values).map_err(|e| RunnerError::output(&a.out, e))?;
-    mesodem_core::write_atomic(&a.out, json.as_bytes()).map_err(|e| RunnerError::output(&a.out, e))
+    Ok(mesodem_outputs::write_json(&a.out, &values)?)
 }
 
 fn main() {

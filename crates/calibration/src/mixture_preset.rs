@@ -13,6 +13,7 @@ use mesodem_packing::{
 use serde::{Deserialize, Serialize};
 
 use crate::error::{CalibrationError, Result};
+use crate::strengths::Strengths;
 use crate::targets::Targets;
 
 /// Mix proportions (kg/m³; HRWR as a fraction of the binder's mass), paper Table 2.
@@ -179,6 +180,18 @@ pub struct PaperCalibration {
     pub tensile_prediction_strain: f64,
 }
 
+impl PaperCalibration {
+    /// The bond strengths of a run at the paper's calibrated values (σ_t, c, φ).
+    #[must_use]
+    pub fn strengths(&self) -> Strengths {
+        Strengths {
+            tensile_strength: self.tensile_strength,
+            cohesion: self.cohesion,
+            friction_angle: self.friction_angle,
+        }
+    }
+}
+
 /// One mixture: proportions, indentation statistics, DEM inputs, targets, the paper's values.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -329,6 +342,22 @@ impl MixturePreset {
         self.targets.validate()
     }
 
+    /// The same preset with another installation gap (a probe of the flat joints' reach),
+    /// its DEM inputs validated.
+    pub fn with_installation_gap(mut self, gap: InstallationGap) -> Result<Self> {
+        self.dem.installation_gap = gap;
+        self.dem.validate()?;
+        Ok(self)
+    }
+
+    /// The same preset with another residual friction coefficient μ of unbonded elements,
+    /// its DEM inputs validated.
+    pub fn with_residual_friction(mut self, friction: f64) -> Result<Self> {
+        self.dem.friction = friction;
+        self.dem.validate()?;
+        Ok(self)
+    }
+
     /// A file-system-safe form of the name (`F17.5M7.5L5` → `F17_5M7_5L5`).
     #[must_use]
     pub fn slug(&self) -> String {
@@ -336,6 +365,16 @@ impl MixturePreset {
             .chars()
             .map(|c| if c.is_ascii_alphanumeric() { c } else { '_' })
             .collect()
+    }
+
+    /// The paper's calibrated strengths of this mixture, for a run at them (`stage` names it
+    /// in the error): [`CalibrationError::MissingInput`] when it is not one of the paper's.
+    pub fn paper_strengths(&self, stage: &'static str) -> Result<Strengths> {
+        let paper = self.paper.ok_or(CalibrationError::MissingInput {
+            stage,
+            what: "one of the paper's mixtures (its calibrated strengths)",
+        })?;
+        Ok(paper.strengths())
     }
 
     /// The two-phase packing mixture: the gradings of [`Self::grading`] with the paste of
@@ -390,5 +429,22 @@ mod tests {
         let paper = f.paper.unwrap();
         assert!((paper.friction_angle.to_degrees() - 24.39).abs() < 1e-12);
         assert!((paper.tensile_prediction_strain - 1.99e-4).abs() < 1e-18);
+    }
+
+    #[test]
+    fn paper_strengths_are_the_papers_calibration_or_a_typed_error() {
+        let m = MixturePreset::m20l30();
+        let paper = m.paper.unwrap();
+        let expected = Strengths {
+            tensile_strength: paper.tensile_strength,
+            cohesion: paper.cohesion,
+            friction_angle: paper.friction_angle,
+        };
+        assert_eq!(m.paper_strengths("test").unwrap(), expected);
+        let own = MixturePreset { paper: None, ..m };
+        assert!(matches!(
+            own.paper_strengths("test"),
+            Err(CalibrationError::MissingInput { stage: "test", .. })
+        ));
     }
 }

@@ -12,9 +12,9 @@ use serde::{Deserialize, Serialize};
 use crate::compression_stage::{CompressionMatch, coarse_compression, match_cohesion};
 use crate::deformability_stage::{DeformabilityCalibration, calibrate_mixture_specimens};
 use crate::error::Result;
-use crate::flexure_stage::flexure_stage;
+use crate::flexure_stage::calibrate_flexure;
 use crate::indentation_stage::{
-    FamilySource, IndentationSource, IndentationStage, indentation_stage, paper_family,
+    FamilySource, IndentationSource, IndentationStage, invert_indentation, paper_family,
     spanning_pairs,
 };
 use crate::mixture_preset::MixturePreset;
@@ -24,7 +24,7 @@ use crate::mixture_summary::{
 use crate::multi_fidelity::CoarseSolution;
 use crate::pipeline_config::PipelineConfig;
 use crate::progress::Progress;
-use crate::protocol_settings::ProtocolSettings;
+use crate::rig_configs::RigConfigs;
 use crate::run_context::RunContext;
 use crate::run_record::RunRecord;
 use crate::run_store::RunStore;
@@ -64,7 +64,7 @@ pub struct MixtureJob<'a> {
     /// Progress receiver.
     pub progress: &'a dyn Progress,
     /// Where every finished stage and run is kept, and taken from when already there
-    /// ([`RunStore`]: the resume ledger of `mesodem-runner`); `None`: everything is made
+    /// ([`RunStore`]: the ledger of `mesodem-runner`); `None`: everything is made
     /// afresh.
     pub store: Option<&'a dyn RunStore>,
     /// Watches the loading stage of every run of stages (b)–(d) ([`RunWatcher`]: the
@@ -111,7 +111,7 @@ pub struct PreparedMixture {
     /// The deformability stage, when run.
     pub deformability: Option<DeformabilityCalibration>,
     /// Rig settings.
-    pub settings: ProtocolSettings,
+    pub settings: RigConfigs,
     /// Wall times of the stages so far.
     pub stage_times: Vec<StageTime>,
     /// Wall time so far (s).
@@ -186,7 +186,7 @@ impl MixtureJob<'_> {
         lap(&mut times, "deformability", &mut t);
 
         let settings = config.protocols.clone().unwrap_or_else(|| {
-            ProtocolSettings::paper(config.scale, preset.dem.damping, preset.dem.friction)
+            RigConfigs::paper(config.scale, preset.dem.damping, preset.dem.friction)
         });
         Ok(PreparedMixture {
             indentation: ind,
@@ -200,7 +200,7 @@ impl MixtureJob<'_> {
     }
 
     /// Stages (b)–(d) of the prepared pipeline ([`MixtureJob::run`]'s second half): `grid`,
-    /// the paper grid's records when they were run elsewhere (as `flexure_stage` takes them).
+    /// the paper grid's records when they were run elsewhere (as `calibrate_flexure` takes them).
     pub fn finish(
         &self,
         prepared: PreparedMixture,
@@ -243,7 +243,7 @@ impl MixtureJob<'_> {
                 &c.compression_runs,
             )
         });
-        let (grid, flex) = flexure_stage(
+        let (grid, flex) = calibrate_flexure(
             &specimens,
             &ind.selected,
             config
@@ -406,7 +406,7 @@ fn stage_a(preset: &MixturePreset, config: &PipelineConfig) -> Result<Indentatio
         .indentation
         .clone()
         .unwrap_or(IndentationSource::Synthetic { seed: config.seed });
-    indentation_stage(&source, &preset.indentation, &config.indentation_params)
+    invert_indentation(&source, &preset.indentation, &config.indentation_params)
 }
 
 /// Members of the paper's (c, φ) family line ([`paper_family`]).

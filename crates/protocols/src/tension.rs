@@ -231,11 +231,7 @@ where
     let mut speed = |s: &mut TensionScene<L>, f: f64| -> Result<(), ProtocolError> {
         Ok(rig.set_speed(s.loading_mut(), f)?)
     };
-    let ramp = Ramp {
-        time: config.ramp_time,
-        set: &mut speed,
-        control: None,
-    };
+    let ramp = Ramp::speeds(config.ramp_time, &mut speed);
     let [gb, gt] = rig.grips;
     let measure = |s: &TensionScene<L>| {
         let p = s.particles();
@@ -244,9 +240,6 @@ where
         let rb = s.loading().reaction(gb, s.constraints()).force.y;
         Ok(rig.sample(p, sigma, [rb, rt]))
     };
-    let driven = match reuse {
-        Some(r) => harness.drive_reusing(&mut scene, run, rule, ramp, observers, r, measure)?,
-        None => harness.drive(&mut scene, run, rule, ramp, observers, measure)?,
-    };
+    let driven = harness.drive(&mut scene, run, rule, ramp, observers, reuse, measure)?;
     Ok(rig.finish(config, driven))
 }

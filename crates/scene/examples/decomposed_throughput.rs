@@ -18,8 +18,9 @@ use std::time::Instant;
 
 use mesodem_contact::FlatJointedMaterial;
 use mesodem_integrator::IntegratorParams;
+use mesodem_scene::decomposition::launch::each_flag;
 use mesodem_scene::{DecomposedScene, Scene, ThreadComm};
-use shared::{assembly, cpu_seconds, material, thread_cpu_seconds};
+use shared::{assembly, cpu_seconds, load_average, material, thread_cpu_seconds};
 
 mod shared;
 
@@ -27,12 +28,6 @@ type Error = Box<dyn std::error::Error>;
 
 /// Warm-up steps before the clock starts (the first neighbour rebuild among them).
 const WARM_UP: u64 = 10;
-
-fn load_average() -> String {
-    std::fs::read_to_string("/proc/loadavg")
-        .map(|s| s.split_whitespace().take(3).collect::<Vec<_>>().join(" "))
-        .unwrap_or_else(|_| "n/a".into())
-}
 
 /// The bonded scene at `threads` threads, at its stable time step.
 fn scene(n: usize, threads: usize) -> Result<Scene<FlatJointedMaterial>, Error> {
@@ -65,16 +60,15 @@ fn run() -> Result<(), Error> {
     let mut particles = 25_000usize;
     let mut steps = 2_000u64;
     let mut plain = true;
-    let mut it = std::env::args().skip(1);
-    while let Some(flag) = it.next() {
-        let mut value = || it.next().ok_or(format!("{flag} needs a value"));
-        match flag.as_str() {
+    each_flag(|flag, value| {
+        match flag {
             "--particles" => particles = value()?.parse()?,
             "--steps" => steps = value()?.parse()?,
             "--skip-plain" => plain = false,
             other => return Err(format!("unknown argument {other}").into()),
         }
-    }
+        Ok(())
+    })?;
     let base = scene(particles, 1)?;
     println!(
         "{particles} disks, {} joints, {steps} steps after {WARM_UP} warm-up",
