@@ -18,9 +18,12 @@
 //! | 20–27 | FNV-1a 64 checksum of the payload, u64 little-endian |
 //! | 28– | payload: the [`Checkpoint`] in postcard (serde; f64 verbatim, integers as varints) |
 //!
-//! Format 1 (mesodem 0.1) held a bincode payload, format 2 a compression sample without the
-//! median lateral strain; both are refused with [`CheckpointError::Format`] (start the run
-//! again).
+//! Format 1 (mesodem 0.1) held a bincode payload; it is refused with
+//! [`CheckpointError::Format`] (start the run again). Format 2 held a compression sample
+//! without the median lateral strain; it is read, each sample through its layout-2 form
+//! ([`crate::checkpoint_layouts`]: the median taken as the mean), so a run resumes from it.
+//! A compression run resumed from a format-2 checkpoint is the uninterrupted run's curve and
+//! measurements bitwise; its samples before the checkpoint carry the mean as their median.
 //!
 //! Files are written to a temporary name and renamed ([`mesodem_core::write_atomic`]), so a
 //! run killed while writing leaves the previous checkpoint intact. Reading checks the
@@ -47,6 +50,7 @@ use mesodem_scene::{Grips, SceneError, SceneStateOf, WallSet};
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
+use crate::checkpoint_layouts::SavedSample;
 use crate::measurements::ForceSegment;
 use crate::strain_gauge::Gauge;
 use crate::{
@@ -64,8 +68,11 @@ impl<L> SavableLaw for L where L: ContactLaw<State: Serialize + DeserializeOwned
 
 /// Version of the checkpoint layout written by this crate (2: a postcard payload, and the
 /// scene state gained the scene's storage order; version-1 bincode files are refused; 3: the
-/// compression sample gained the side gauges' median lateral strain).
+/// compression sample gained the side gauges' median lateral strain; version-2 files are
+/// read, [`crate::checkpoint_layouts`]).
 pub const CHECKPOINT_FORMAT: u32 = 3;
+/// The older layout this crate still reads (module docs).
+pub const CHECKPOINT_FORMAT_2: u32 = 2;
 /// First eight bytes of every checkpoint file.
 pub const CHECKPOINT_MAGIC: [u8; 8] = *b"MESODEMC";
 /// Bytes of a [`frame`]'s header (signature, format, length, checksum).
@@ -151,12 +158,12 @@ pub enum CheckpointError {
     NotACheckpoint,
     /// Written in another layout version.
     #[error(
-        "checkpoint format {found} is not the supported format {supported} (format 1 was written by mesodem 0.1 with bincode; start the run again)"
+        "checkpoint format {found} is not a supported format ({supported} or 2; format 1 was written by mesodem 0.1 with bincode; start the run again)"
     )]
     Format {
         /// Version in the file.
         found: u32,
-        /// Version this build reads.
+        /// Version this build writes (it also reads 2).
         supported: u32,
     },
     /// The file is shorter or longer than its header says (truncated or padded).
@@ -373,10 +380,42 @@ fn word<const N: usize>(bytes: &[u8], at: usize) -> [u8; N] {
     w
 }
 
+impl<X> LoadingProgress<X> {
+    /// The same progress with each sample mapped by `f` (a layout-2 checkpoint's samples into
+    /// the present layout).
+    fn map_samples<Y>(self, f: impl FnMut(X) -> Y) -> LoadingProgress<Y> {
+        LoadingProgress {
+            steps: self.steps,
+            start_step: self.start_step,
+            start_time: self.start_time,
+            start_cracks: self.start_cracks,
+            counted_cracks: self.counted_cracks,
+            counts: self.counts,
+            curve: self.curve,
+            samples: self.samples.into_iter().map(f).collect(),
+            peak: self.peak,
+            network_at_peak: self.network_at_peak,
+        }
+    }
+}
+
+/// The payload decoded as `T`, trailing bytes refused.
+fn decode<T: DeserializeOwned>(payload: &[u8]) -> Result<T, CheckpointError> {
+    match postcard::take_from_bytes(payload) {
+        Ok((body, [])) => Ok(body),
+        Ok((_, rest)) => Err(CheckpointError::Decode {
+            message: format!("{} trailing bytes after the checkpoint", rest.len()),
+        }),
+        Err(e) => Err(CheckpointError::Decode {
+            message: e.to_string(),
+        }),
+    }
+}
+
 impl<St, X, U> Checkpoint<St, X, U>
 where
     St: Serialize + DeserializeOwned,
-    X: Serialize + DeserializeOwned,
+    X: SavedSample,
     U: Serialize + DeserializeOwned,
 {
     /// The checkpoint as file bytes (header and payload, see the module docs).
@@ -397,7 +436,7 @@ where
             });
         }
         let format = u32::from_le_bytes(word(bytes, 8));
-        if format != CHECKPOINT_FORMAT {
+        if format != CHECKPOINT_FORMAT && format != CHECKPOINT_FORMAT_2 {
             return Err(CheckpointError::Format {
                 found: format,
                 supported: CHECKPOINT_FORMAT,
@@ -419,15 +458,17 @@ where
                 expected: sum,
             });
         }
-        match postcard::take_from_bytes(payload) {
-            Ok((body, [])) => Ok(body),
-            Ok((_, rest)) => Err(CheckpointError::Decode {
-                message: format!("{} trailing bytes after the checkpoint", rest.len()),
-            }),
-            Err(e) => Err(CheckpointError::Decode {
-                message: e.to_string(),
-            }),
+        if format == CHECKPOINT_FORMAT {
+            return decode(payload);
         }
+        let old: Checkpoint<St, X::Format2, U> = decode(payload)?;
+        Ok(Self {
+            protocol: old.protocol,
+            fingerprint: old.fingerprint,
+            scene: old.scene,
+            stage: old.stage,
+            progress: old.progress.map(|p| p.map_samples(X::from_format2)),
+        })
     }
 
     /// Reads a checkpoint file.

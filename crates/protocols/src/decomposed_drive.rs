@@ -23,6 +23,7 @@ use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
 use crate::checkpoint::{Cadence, LoadingProgress};
+use crate::checkpoint_layouts::SavedSample;
 use crate::harness::{Checkpointer, Harness};
 use crate::loading_loop::{Driven, Ramp, Sample, SampledAt, StopRule};
 use crate::measurements::force_network_of;
@@ -168,7 +169,7 @@ where
     L: RankLaw,
     W: RankWalls + PartState,
     D: Loading + PartState,
-    X: Serialize + DeserializeOwned,
+    X: SavedSample,
     U: Serialize + DeserializeOwned,
 {
     let Some(ck) = harness.checkpointer() else {
@@ -194,7 +195,7 @@ where
     G: BodyForce + Clone,
     C: RankComm,
     D: Loading + Clone + PartState,
-    X: Serialize + DeserializeOwned,
+    X: SavedSample,
 {
     Ok(match load::<L, W, D, X, ()>(harness)? {
         Some((ck, c)) => {

@@ -14,6 +14,7 @@ use crate::checkpoint::{
     Checkpoint, CheckpointConfig, CheckpointError, CheckpointRef, LoadingProgress, encode, fnv1a64,
     write_file,
 };
+use crate::checkpoint_layouts::SavedSample;
 use crate::loading_loop::{Driven, Observers, Ramp, Sample, Saver, StopRule, drive};
 use crate::saved_scene::SavedScene;
 use crate::specimen_input::{SpecimenInput, prepare};
@@ -79,7 +80,7 @@ impl Harness {
     ) -> Result<Option<(U, LoadingProgress<X>)>, ProtocolError>
     where
         S: SavedScene,
-        X: Serialize + DeserializeOwned,
+        X: SavedSample,
         U: Serialize + DeserializeOwned,
     {
         let Some(ck) = &self.checkpointer else {
@@ -107,7 +108,7 @@ impl Harness {
     ) -> Result<Option<LoadingProgress<X>>, ProtocolError>
     where
         S: SavedScene,
-        X: Serialize + DeserializeOwned,
+        X: SavedSample,
     {
         match (self.resume_stage::<S, X, ()>(scene, max_steps)?, reuse) {
             (Some(((), p)), reuse) => {
@@ -137,7 +138,7 @@ impl Harness {
     ) -> Result<Driven<X>, ProtocolError>
     where
         S: SavedScene,
-        X: Serialize + DeserializeOwned,
+        X: SavedSample,
     {
         let resume = self.resume(scene, run.max_steps, reuse.as_deref_mut(), observers)?;
         let save = self.saver(&());
@@ -256,7 +257,7 @@ impl Checkpointer {
     pub fn load<St, X, U>(&self) -> Result<Option<Checkpoint<St, X, U>>, ProtocolError>
     where
         St: Serialize + DeserializeOwned,
-        X: Serialize + DeserializeOwned,
+        X: SavedSample,
         U: Serialize + DeserializeOwned,
     {
         if !self.config.resume {

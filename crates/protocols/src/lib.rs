@@ -5,6 +5,7 @@ pub mod beam_theory;
 pub mod biaxial;
 pub mod brazilian;
 pub mod checkpoint;
+mod checkpoint_layouts;
 pub mod compression;
 mod compression_rig;
 pub mod crack_opening;
@@ -54,6 +55,7 @@ pub use checkpoint::{
     CheckpointConfig, CheckpointError, CompressionCheckpoint, FlexureCheckpoint, FlexureStage,
     GaugeState, LoadingProgress, SavableLaw, TensionCheckpoint,
 };
+pub use checkpoint_layouts::{CompressionSampleFormat2, SavedSample};
 pub use compression::{
     CompressionConfig, CompressionResult, CompressionSample, run_compression,
     run_compression_observed, run_compression_reusing,

@@ -107,6 +107,97 @@ fn compression_resumed_from_its_last_checkpoint_is_bitwise_the_uninterrupted_run
         &bits(&progress.curve),
         "curve up to the checkpoint",
     );
+    resumes_from_format_2(&ck, &plain, |path| {
+        with.run.checkpoint = checkpointing(path, every, true);
+        run_compression(&sp, law, law.linear, &with)
+    });
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// The compression sample of checkpoint layout 2 (before the median lateral strain), field by
+/// field as that layout wrote it; written out here, not taken from the crate.
+#[derive(Serialize)]
+struct CompressionSampleV2 {
+    lateral_strain: f64,
+    platen_forces: [f64; 2],
+    region_stress: Tensor2,
+    region_strain: Tensor2,
+}
+
+/// The checkpoint `ck` rewritten in layout 2 (its samples without the median, format 2 in
+/// the header) and resumed by `run` from a file: the curve and measurements are bitwise the
+/// uninterrupted run's `plain`; the samples after the checkpoint are too, those before it
+/// carry the mean lateral strain as their median. The layout-2 payload does not decode as
+/// layout 3: the reader really takes the old layout.
+fn resumes_from_format_2(
+    ck: &CompressionCk,
+    plain: &CompressionResult,
+    run: impl FnOnce(&Path) -> Result<CompressionResult, ProtocolError>,
+) {
+    let p = ck.progress.as_ref().unwrap();
+    let old = Checkpoint {
+        protocol: ck.protocol.clone(),
+        fingerprint: ck.fingerprint,
+        scene: &ck.scene,
+        stage: (),
+        progress: Some(LoadingProgress {
+            samples: p
+                .samples
+                .iter()
+                .map(|x| CompressionSampleV2 {
+                    lateral_strain: x.lateral_strain,
+                    platen_forces: x.platen_forces,
+                    region_stress: x.region_stress,
+                    region_strain: x.region_strain,
+                })
+                .collect(),
+            steps: p.steps,
+            start_step: p.start_step,
+            start_time: p.start_time,
+            start_cracks: p.start_cracks,
+            counted_cracks: p.counted_cracks,
+            counts: p.counts,
+            curve: p.curve.clone(),
+            peak: p.peak,
+            network_at_peak: p.network_at_peak.clone(),
+        }),
+    };
+    let payload = postcard::to_stdvec(&old).unwrap();
+    let v2 = checkpoint::frame(CHECKPOINT_MAGIC, 2, &payload);
+    assert!(matches!(
+        CompressionCk::from_bytes(&checkpoint::frame(CHECKPOINT_MAGIC, 3, &payload)),
+        Err(CheckpointError::Decode { .. })
+    ));
+    let back = CompressionCk::from_bytes(&v2).unwrap();
+    assert_eq!(back.progress.unwrap().samples.len(), p.samples.len());
+    let dir = scratch("format2");
+    let path = dir.join("run.ckpt");
+    std::fs::write(&path, &v2).unwrap();
+    let resumed = run(&path).unwrap();
+    assert_same(
+        &bits(&resumed.curve),
+        &bits(&plain.curve),
+        "format 2: curve",
+    );
+    assert_same(
+        &bits(&resumed.measurements),
+        &bits(&plain.measurements),
+        "format 2: measurements",
+    );
+    let n = p.samples.len();
+    assert_eq!(resumed.samples.len(), plain.samples.len());
+    for (a, b) in resumed.samples[..n].iter().zip(&plain.samples) {
+        let mean_as_median = CompressionSample {
+            lateral_strain_median: b.lateral_strain,
+            ..*b
+        };
+        assert_eq!(bits(a), bits(&mean_as_median));
+    }
+    assert_same(
+        &bits(&resumed.samples[n..]),
+        &bits(&plain.samples[n..]),
+        "format 2: samples after the checkpoint",
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
