@@ -427,6 +427,7 @@ where
                 stress: axial - confining,
                 limit_measure: strain,
                 lateral_measure: 0.0,
+                stop: None,
                 extra: BiaxialSample {
                     axial_stress: axial,
                     confining_stress: confining,

@@ -308,6 +308,7 @@ where
             stress: unit * load,
             limit_measure: displacement / d,
             lateral_measure: 0.0,
+            stop: None,
             extra: BrazilianSample {
                 load,
                 displacement,

@@ -33,7 +33,8 @@ use crate::servo_control::{PlatenControl, Servo, ServoPoint, ServoRig, check_rig
 use crate::servo_report::ServoReport;
 use crate::trajectory_store::{ReuseRun, ServedRun, StrengthFamily, TrajectoryStore};
 use crate::{
-    CurvePoint, Measurements, ProtocolConfig, ProtocolError, RunConfig, Tensor2, average_stress,
+    CurvePoint, Measurements, ProtocolConfig, ProtocolError, RunConfig, StopReason, Tensor2,
+    average_stress,
 };
 
 /// Configuration of the compression test; defaults are the paper's values.
@@ -328,15 +329,19 @@ where
         reuse.map(|r| r.recorder()),
         |s| {
             let (region_stress, _) = average_stress(s.particles(), s.contacts(), &rig.region);
-            let sample = rig.sample(s.walls(), s.particles(), region_stress)?;
+            let mut sample = rig.sample(s.walls(), s.particles(), region_stress)?;
             if let Some(servo) = &servo {
-                servo.borrow_mut().observe(ServoPoint {
+                let mut servo = servo.borrow_mut();
+                servo.observe(ServoPoint {
                     step: s.step_count(),
                     strain: sample.strain,
                     stress: sample.stress,
                     lateral: sample.lateral_measure,
                     broken: s.cracks().len().saturating_sub(crack_base) as u64,
                 })?;
+                if servo.lost() {
+                    sample.stop = Some(StopReason::LateralControlLost);
+                }
             }
             Ok(sample)
         },

@@ -157,6 +157,7 @@ impl CompressionRig {
             stress,
             limit_measure: strain,
             lateral_measure: lateral_strain_median,
+            stop: None,
             extra: CompressionSample {
                 lateral_strain,
                 lateral_strain_median,

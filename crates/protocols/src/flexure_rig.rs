@@ -393,6 +393,7 @@ impl<'c, L: SavableLaw + Clone> FlexureRig<'c, L> {
             stress: flexural_stress(load, span, load_span, self.t, depth),
             limit_measure: d,
             lateral_measure: 0.0,
+            stop: None,
             extra: FlexureSample {
                 load,
                 deflection: d_abs,

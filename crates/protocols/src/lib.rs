@@ -31,6 +31,7 @@ pub mod servo_control;
 mod servo_gains;
 mod servo_kicks;
 mod servo_report;
+mod servo_watch;
 mod specimen_input;
 pub mod strain_gauge;
 pub mod strength_envelope;

@@ -61,7 +61,7 @@ impl StopRule {
         {
             return Some(StopReason::LateralStrainLimit);
         }
-        None
+        sample.stop
     }
 }
 
@@ -73,6 +73,9 @@ pub(crate) struct Sample<X> {
     pub limit_measure: f64,
     /// Compared with [`StopRule::lateral_limit`] (0 where there is none).
     pub lateral_measure: f64,
+    /// A stop the protocol itself calls at this sample (the lateral servo's
+    /// [`StopReason::LateralControlLost`]); after the rule's own.
+    pub stop: Option<StopReason>,
     pub extra: X,
 }
 

@@ -175,6 +175,10 @@ pub enum StopReason {
     LateralStrainLimit,
     /// The step cap `run.max_steps` was reached first: the result is not finished.
     MaxSteps,
+    /// The lateral-strain servo lost the lateral strain: ten quiet windows of its time constant
+    /// in a row missed the set-point by more than 10 % ([`crate::servo_control`], "Losing the
+    /// set-point").
+    LateralControlLost,
 }
 
 /// What every protocol returns besides its curve.

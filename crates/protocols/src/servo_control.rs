@@ -94,13 +94,28 @@
 //! dead-beat travel that takes the gain back elastically, split into two pulses half a first-
 //! mode period apart (a zero-vibration shaper), each at most at the quasi-static retraction
 //! speed √(3κ)·σ/(ρc), κ = 1 %: module [`crate::servo_kicks`]. Where a kick asks for a faster
-//! retraction than v_n, it replaces v_n for that sample; the slow law's state goes on.
+//! retraction than v_n, it replaces v_n for that sample; the slow law's state goes on. Kicks
+//! start only in the post-peak, at samples below 70 % of the running maximum of the stress
+//! (the paper's DEM stop, §4.3.3): the pop-ins before the peak stop by themselves, and a servo
+//! that answered them would change the curve it is to follow. Up to its first kick a run is
+//! bitwise the run with `crack_arrest = false`.
 //!
+//! ## Losing the set-point
+//!
+//! τ is sized for plant gains up to 10ĝ. A fractured prism's residual load path need not
+//! dilate with the platens at all (the quick prism, seed 4: after its collapse nothing breaks
+//! for 12 ms and the side gauges move in antiphase with the platens over a 60 µs cycle), and the
+//! loop then cycles between ±v₀ without advancing the lateral strain. A watch (module
+//! [`crate::servo_watch`]) measures the rate over windows of τ as the report does; after ten
+//! quiet windows in a row off the set-point by more than 10 % the run stops with
+//! [`crate::StopReason::LateralControlLost`].
+
 //! ## Stop and report
 //!
 //! A servo run stops when the stress falls below `post_peak_fraction` (default 30 %) of the
 //! peak after the peak, when the axial strain reaches `max_strain`, or when the lateral strain
-//! reaches `max_lateral_strain` ([`crate::StopReason::LateralStrainLimit`]). [`ServoReport`](crate::ServoReport)
+//! reaches `max_lateral_strain` ([`crate::StopReason::LateralStrainLimit`]), or when the
+//! lateral strain no longer follows the set-point ([`crate::StopReason::LateralControlLost`]). [`ServoReport`](crate::ServoReport)
 //! gives the gains and how closely the set-point was held: the lateral strain rate over
 //! windows of at least one τ (consecutive samples joined until they span τ), from the switch
 //! plus a settle-in of 3τ (a first-order error decays to e⁻³ = 5 % of its initial value, half
@@ -116,6 +131,7 @@ pub use crate::servo_gains::ServoGains;
 use crate::servo_gains::derive_gains;
 pub(crate) use crate::servo_gains::{ServoPoint, ServoRig, check_rig};
 use crate::servo_kicks::Kicks;
+use crate::servo_watch::ControlWatch;
 
 /// How the compression platens are driven (the `control` field of
 /// [`crate::CompressionConfig`]).
@@ -144,6 +160,9 @@ pub struct LateralControl {
     /// Optional lateral-strain limit (-) that also ends the test (the paper's 1.5 %), on the
     /// servo's reading ([`crate::CompressionSample::lateral_strain_median`]).
     pub max_lateral_strain: Option<f64>,
+    /// Crack-arrest kicks in the post-peak (default `true`; "Crack-arrest kicks" below and
+    /// module [`crate::servo_kicks`]); `false`: the slow law alone.
+    pub crack_arrest: bool,
 }
 
 impl Default for LateralControl {
@@ -153,6 +172,7 @@ impl Default for LateralControl {
             set_point: None,
             post_peak_fraction: 0.3,
             max_lateral_strain: None,
+            crack_arrest: true,
         }
     }
 }
@@ -207,6 +227,10 @@ pub(crate) struct Servo {
     samples: usize,
     /// The crack-arrest kicks (module [`crate::servo_kicks`]).
     kicks: Kicks,
+    /// Whether the set-point is still held (module [`crate::servo_watch`]).
+    watch: ControlWatch,
+    /// Whether the watch has called the set-point lost.
+    lost: bool,
 }
 
 impl Servo {
@@ -221,6 +245,8 @@ impl Servo {
             speed: rig.velocity,
             samples: 0,
             kicks: Kicks::default(),
+            watch: ControlWatch::default(),
+            lost: false,
         }
     }
 
@@ -266,10 +292,16 @@ impl Servo {
         }
         let t = steps / n * self.rig.dt;
         let mut e = at.lateral + self.offset + g.set_point * t - lateral / n;
+        // the set-point lost on a branch without breaks: the run stops (module servo_watch)
+        let now = (p.step - at.step) as f64 * self.rig.dt;
+        self.lost |= self
+            .watch
+            .observe(g.time_constant, g.set_point, now, p.lateral, p.broken);
+        let tau = g.time_constant;
         // anti-windup: e within the range the clamped speed realises (module docs)
         let u_max = 2.0 * g.max_velocity / self.rig.height;
-        let hi = (g.plant_gain * u_max - g.set_point) * g.time_constant;
-        let lo = (-g.plant_gain * u_max - g.set_point) * g.time_constant;
+        let hi = (g.plant_gain * u_max - g.set_point) * tau;
+        let lo = (-g.plant_gain * u_max - g.set_point) * tau;
         if e > hi {
             self.offset -= e - hi;
             e = hi;
@@ -277,15 +309,23 @@ impl Servo {
             self.offset += lo - e;
             e = lo;
         }
-        let u = (g.set_point + e / g.time_constant) / g.plant_gain;
+        let u = (g.set_point + e / tau) / g.plant_gain;
         self.speed = (0.5 * self.rig.height * u).clamp(-g.max_velocity, g.max_velocity);
         // a running crack: the kick's retraction where it is faster (module servo_kicks)
-        let t = (p.step - at.step) as f64 * self.rig.dt;
+        let t = now;
         let excess = p.lateral - (at.lateral + self.offset + g.set_point * t);
+        if !self.settings.crack_arrest {
+            return Ok(());
+        }
         if let Some(v) = self.kicks.observe(&g, &self.rig, &p, excess, index) {
             self.speed = self.speed.min(-v);
         }
         Ok(())
+    }
+
+    /// Whether the servo lost the lateral strain ([`crate::StopReason::LateralControlLost`]).
+    pub fn lost(&self) -> bool {
+        self.lost
     }
 
     /// Curve indices of the samples that started a crack-arrest kick.

@@ -6,7 +6,20 @@
 //! the servo's slow law corrects (its time constant τ is tens of microseconds, set by the phase
 //! margin at the first axial mode). An oracle that retracted the platens by 1–2 µm within the
 //! first microsecond arrested the collapse (docs/validation.md). The kick does that from the
-//! samples, with three rules.
+//! samples, with four rules.
+//!
+//! **Gate: the post-peak only.** A kick starts only at a sample whose stress lies below
+//! [`POST_PEAK_STRESS`] = 70 % of the running maximum since the switch, the paper's own
+//! post-peak criterion for its DEM (Yang et al. 2026, §4.3.3: the compression stops at 70 % of
+//! the peak). Before the peak, crack runs stop by themselves (pop-ins) and the specimen carries
+//! more load after them; the servo must not answer them, or it changes the curve it is to
+//! follow: ungated, the kicks unloaded the pop-ins and lowered the quick prism's peak from the
+//! slow law's 112.7 to 96.2 MPa (seed 5) and from 125.3 to 96.5 MPa (seed 4). Pop-ins drop the
+//! stress by up to 24.1 % below its running maximum on the eight quick prisms under axial
+//! control (seed 3) and by 14.7 % under the servo (seed 5), less than the gate's 30 %; a crack
+//! run through the peak falls past it within 3–10 samples. A sample above the gate leaves the
+//! slow law's speed as it is, so the run is bitwise the servo without kicks up to its first
+//! kick, which comes after the peak (docs/validation.md).
 //!
 //! **Trigger.** At sample n, elements broke since sample n − 1 and the lateral strain gained
 //! beyond the reference ramp more than the ramp adds in one time constant:
@@ -55,11 +68,18 @@ use crate::servo_gains::{ServoGains, ServoPoint, ServoRig};
 /// K/U of a quasi-static run (the protocols' tests, `trends.rs`: 1 %).
 const QUASI_STATIC_KU: f64 = 0.01;
 
-/// The kick state: the last sample's excess and break count, the pending second pulse and the
-/// curve indices of the samples that started a kick. A function of the samples.
+/// The post-peak gate: a kick starts only at a sample whose stress lies below this fraction
+/// of the running maximum since the switch (module docs; Yang et al. 2026, §4.3.3).
+pub(crate) const POST_PEAK_STRESS: f64 = 0.7;
+
+/// The kick state: the last sample's excess and break count, the running maximum of the
+/// stress, the pending second pulse and the curve indices of the samples that started a kick.
+/// A function of the samples.
 #[derive(Debug, Clone, Default)]
 pub(crate) struct Kicks {
     last: Option<(f64, u64)>,
+    /// Largest stress seen since the switch (Pa).
+    peak: f64,
     /// Samples until the second pulse, and its speed (m/s).
     pending: Option<(usize, f64)>,
     started: Vec<usize>,
@@ -69,8 +89,9 @@ impl Kicks {
     /// Observes sample `p` (curve `index`) with the lateral strain's unfiltered `excess` x_n
     /// over the reference ramp; the speed of retraction (m/s, positive) this sample asks for
     /// until the next one, if any: the pending second pulse A₂·D/Δs, or a new kick's first
-    /// pulse A₁·D/Δs where B_n > B_{n−1} and x_n − x_{n−1} > r*τ, D = ½H₀(x_n − x_{n−1})/ĝ,
-    /// each at most v_qs (module docs: Lockner et al. 1991; Singer & Seering 1990).
+    /// pulse A₁·D/Δs where σ_n < 0.7 max σ, B_n > B_{n−1} and x_n − x_{n−1} > r*τ,
+    /// D = ½H₀(x_n − x_{n−1})/ĝ, each at most v_qs (module docs: Yang et al. 2026; Lockner et
+    /// al. 1991; Singer & Seering 1990).
     pub fn observe(
         &mut self,
         g: &ServoGains,
@@ -80,6 +101,7 @@ impl Kicks {
         index: usize,
     ) -> Option<f64> {
         let last = self.last.replace((excess, p.broken));
+        self.peak = self.peak.max(p.stress);
         let cap = quasi_static_speed(g, rig, p.stress);
         if let Some((k, v)) = self.pending {
             if k > 1 {
@@ -91,7 +113,10 @@ impl Kicks {
         }
         let (x0, b0) = last?;
         let gained = excess - x0;
-        if p.broken <= b0 || gained <= g.set_point * g.time_constant {
+        if p.stress >= POST_PEAK_STRESS * self.peak
+            || p.broken <= b0
+            || gained <= g.set_point * g.time_constant
+        {
             return None;
         }
         let travel = 0.5 * rig.height * gained / g.plant_gain;
@@ -188,7 +213,8 @@ mod tests {
     fn a_running_crack_gets_a_shaped_dead_beat_kick() {
         let (g, r) = (gains(), rig());
         let mut k = Kicks::default();
-        // r*τ = 2e-5: a gain of 5e-5 with new breaks starts a kick
+        // past a peak of 150 MPa, r*τ = 2e-5: a gain of 5e-5 with new breaks starts a kick
+        assert_eq!(k.observe(&g, &r, &point(0, 150e6), 0.0, 6), None);
         assert_eq!(k.observe(&g, &r, &point(10, 100e6), 0.0, 7), None);
         let v1 = k.observe(&g, &r, &point(12, 100e6), 5e-5, 8).unwrap();
         let travel = 0.5 * 0.008 * 5e-5 / 0.2;
@@ -206,6 +232,7 @@ mod tests {
     fn no_kick_without_breaks_or_below_the_ramp_of_one_time_constant() {
         let (g, r) = (gains(), rig());
         let mut k = Kicks::default();
+        k.observe(&g, &r, &point(0, 150e6), 0.0, 0);
         k.observe(&g, &r, &point(10, 100e6), 0.0, 0);
         // ringing: a large gain, nothing broke
         assert_eq!(k.observe(&g, &r, &point(10, 100e6), 1e-4, 1), None);
@@ -214,10 +241,30 @@ mod tests {
         assert!(k.started().is_empty());
     }
 
+    /// A crack run that the kick would answer, at 70 % of the running maximum and above it:
+    /// the pop-ins before the peak; just below it: the post-peak.
+    #[test]
+    fn no_kick_above_70_percent_of_the_running_maximum() {
+        let (g, r) = (gains(), rig());
+        for (stress, kicked) in [(100e6, false), (71e6, false), (70e6, false), (69.9e6, true)] {
+            let mut k = Kicks::default();
+            k.observe(&g, &r, &point(0, 100e6), 0.0, 0);
+            let v = k.observe(&g, &r, &point(10, stress), 1e-3, 1);
+            assert_eq!(v.is_some(), kicked, "{stress}");
+            assert_eq!(k.started().len(), usize::from(kicked));
+        }
+        // the maximum is the running one: a pop-in at 100 MPa after a peak of 150 MPa
+        let mut k = Kicks::default();
+        k.observe(&g, &r, &point(0, 150e6), 0.0, 0);
+        k.observe(&g, &r, &point(1, 90e6), 0.0, 1);
+        assert!(k.observe(&g, &r, &point(10, 100e6), 1e-3, 2).is_some());
+    }
+
     #[test]
     fn kicks_are_capped_at_the_quasi_static_speed() {
         let (g, r) = (gains(), rig());
         let mut k = Kicks::default();
+        k.observe(&g, &r, &point(0, 50e6), 0.0, 0);
         k.observe(&g, &r, &point(0, 30e6), 0.0, 0);
         let v = k.observe(&g, &r, &point(5, 30e6), 1.0, 1).unwrap();
         // √(3 %)·σ/√(Eρ) = 0.1732 × 30 MPa / 8.94e6 Pa·s/m = 0.581 m/s
@@ -225,6 +272,7 @@ mod tests {
         assert!((v - vqs).abs() < 1e-12, "{v} vs {vqs}");
         // never below the axial speed
         let mut k = Kicks::default();
+        k.observe(&g, &r, &point(0, 2e3), 0.0, 0);
         k.observe(&g, &r, &point(0, 1e3), 0.0, 0);
         assert_eq!(k.observe(&g, &r, &point(5, 1e3), 1.0, 1), Some(0.01));
     }

@@ -127,6 +127,7 @@ impl TensionRig {
             stress: sigma.yy,
             limit_measure: strain,
             lateral_measure: 0.0,
+            stop: None,
             extra: TensionSample {
                 grip_stress: 0.5 * (rt - rb) / (self.width * self.t),
                 section_stress: sigma.symmetric(),
