@@ -21,7 +21,7 @@
 //! Format 1 (mesodem 0.1) held a bincode payload; it is refused with
 //! [`CheckpointError::Format`] (start the run again). Format 2 held a compression sample
 //! without the median lateral strain; it is read, each sample through its layout-2 form
-//! ([`crate::checkpoint_layouts`]: the median taken as the mean), so a run resumes from it.
+//! ([`crate::SavedSample`]: the median taken as the mean), so a run resumes from it.
 //! A compression run resumed from a format-2 checkpoint is the uninterrupted run's curve and
 //! measurements bitwise; its samples before the checkpoint carry the mean as their median.
 //!
@@ -69,7 +69,7 @@ impl<L> SavableLaw for L where L: ContactLaw<State: Serialize + DeserializeOwned
 /// Version of the checkpoint layout written by this crate (2: a postcard payload, and the
 /// scene state gained the scene's storage order; version-1 bincode files are refused; 3: the
 /// compression sample gained the side gauges' median lateral strain; version-2 files are
-/// read, [`crate::checkpoint_layouts`]).
+/// read, [`crate::SavedSample`]).
 pub const CHECKPOINT_FORMAT: u32 = 3;
 /// The older layout this crate still reads (module docs).
 pub const CHECKPOINT_FORMAT_2: u32 = 2;

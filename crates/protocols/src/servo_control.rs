@@ -93,7 +93,7 @@
 //! unfiltered lateral strain gained more than r*·τ beyond the ramp, the platens retract by the
 //! dead-beat travel that takes the gain back elastically, split into two pulses half a first-
 //! mode period apart (a zero-vibration shaper), each at most at the quasi-static retraction
-//! speed √(3κ)·σ/(ρc), κ = 1 %: module [`crate::servo_kicks`]. Where a kick asks for a faster
+//! speed √(3κ)·σ/(ρc), κ = 1 %: module `servo_kicks`. Where a kick asks for a faster
 //! retraction than v_n, it replaces v_n for that sample; the slow law's state goes on. Kicks
 //! start only in the post-peak, at samples below 70 % of the running maximum of the stress
 //! (the paper's DEM stop, §4.3.3): the pop-ins before the peak stop by themselves, and a servo
@@ -106,7 +106,7 @@
 //! dilate with the platens at all (the quick prism, seed 4: after its collapse nothing breaks
 //! for 12 ms and the side gauges move in antiphase with the platens over a 60 µs cycle), and the
 //! loop then cycles between ±v₀ without advancing the lateral strain. A watch (module
-//! [`crate::servo_watch`]) measures the rate over windows of τ as the report does; after ten
+//! `servo_watch`) measures the rate over windows of τ as the report does; after ten
 //! quiet windows in a row off the set-point by more than 10 % the run stops with
 //! [`crate::StopReason::LateralControlLost`].
 
@@ -161,7 +161,7 @@ pub struct LateralControl {
     /// servo's reading ([`crate::CompressionSample::lateral_strain_median`]).
     pub max_lateral_strain: Option<f64>,
     /// Crack-arrest kicks in the post-peak (default `true`; "Crack-arrest kicks" below and
-    /// module [`crate::servo_kicks`]); `false`: the slow law alone.
+    /// module `servo_kicks`); `false`: the slow law alone.
     pub crack_arrest: bool,
 }
 
@@ -225,9 +225,9 @@ pub(crate) struct Servo {
     speed: f64,
     /// Samples observed (the next sample's curve index).
     samples: usize,
-    /// The crack-arrest kicks (module [`crate::servo_kicks`]).
+    /// The crack-arrest kicks (module `servo_kicks`).
     kicks: Kicks,
-    /// Whether the set-point is still held (module [`crate::servo_watch`]).
+    /// Whether the set-point is still held (module `servo_watch`).
     watch: ControlWatch,
     /// Whether the watch has called the set-point lost.
     lost: bool,
