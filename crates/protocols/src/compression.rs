@@ -33,7 +33,8 @@ use crate::servo_control::{PlatenControl, Servo, ServoPoint, ServoRig, check_rig
 use crate::servo_report::ServoReport;
 use crate::trajectory_store::{ReuseRun, ServedRun, StrengthFamily, TrajectoryStore};
 use crate::{
-    CurvePoint, Measurements, ProtocolConfig, ProtocolError, RunConfig, Tensor2, average_stress,
+    CurvePoint, Measurements, ProtocolConfig, ProtocolError, RunConfig, StopReason, Tensor2,
+    average_stress,
 };
 
 /// Configuration of the compression test; defaults are the paper's values.
@@ -127,6 +128,9 @@ pub(crate) fn validate_window(field: &'static str, w: [f64; 2]) -> Result<(), Pr
 pub struct CompressionSample {
     /// Lateral strain from the side gauges, positive when the specimen widens (-).
     pub lateral_strain: f64,
+    /// The same from the medians of the side gauges' displacements, which a particle ejected
+    /// from the specimen does not move: what the lateral-strain servo reads (-).
+    pub lateral_strain_median: f64,
     /// y components of the forces the particles exert on the `[bottom, top]` platens (N).
     pub platen_forces: [f64; 2],
     /// Average stress tensor of the measurement region (Pa, tension positive).
@@ -268,6 +272,7 @@ where
                 dt: scene.dt(),
                 velocity: v,
                 sample_interval: run.sample_every as f64 * scene.dt(),
+                damping: run.damping,
             };
             check_rig(&rig)?;
             Some(RefCell::new(Servo::new(c, rig)))
@@ -283,10 +288,15 @@ where
                 step: p.start_step + c.step,
                 strain: c.strain,
                 stress: c.stress,
-                lateral: x.lateral_strain,
+                lateral: x.lateral_strain_median,
+                broken: c.broken_tension + c.broken_shear,
             })?;
         }
     }
+    // breaks since the loading started, as the curve counts them
+    let crack_base = resume
+        .as_ref()
+        .map_or(scene.cracks().len(), |p| p.start_cracks as usize);
     let save = harness.saver(&());
     let mut speed = |s: &mut CompressionScene<L, WL>, f: f64| {
         rig.set_speed(f, |id, v| s.set_wall_velocity(id, v))
@@ -319,14 +329,19 @@ where
         reuse.map(|r| r.recorder()),
         |s| {
             let (region_stress, _) = average_stress(s.particles(), s.contacts(), &rig.region);
-            let sample = rig.sample(s.walls(), s.particles(), region_stress)?;
+            let mut sample = rig.sample(s.walls(), s.particles(), region_stress)?;
             if let Some(servo) = &servo {
-                servo.borrow_mut().observe(ServoPoint {
+                let mut servo = servo.borrow_mut();
+                servo.observe(ServoPoint {
                     step: s.step_count(),
                     strain: sample.strain,
                     stress: sample.stress,
                     lateral: sample.lateral_measure,
+                    broken: s.cracks().len().saturating_sub(crack_base) as u64,
                 })?;
+                if servo.lost() {
+                    sample.stop = Some(StopReason::LateralControlLost);
+                }
             }
             Ok(sample)
         },

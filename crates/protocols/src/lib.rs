@@ -5,6 +5,7 @@ pub mod beam_theory;
 pub mod biaxial;
 pub mod brazilian;
 pub mod checkpoint;
+mod checkpoint_layouts;
 pub mod compression;
 mod compression_rig;
 pub mod crack_opening;
@@ -27,7 +28,10 @@ pub mod protocol;
 pub mod run_config;
 mod saved_scene;
 pub mod servo_control;
+mod servo_gains;
+mod servo_kicks;
 mod servo_report;
+mod servo_watch;
 mod specimen_input;
 pub mod strain_gauge;
 pub mod strength_envelope;
@@ -52,6 +56,7 @@ pub use checkpoint::{
     CheckpointConfig, CheckpointError, CompressionCheckpoint, FlexureCheckpoint, FlexureStage,
     GaugeState, LoadingProgress, SavableLaw, TensionCheckpoint,
 };
+pub use checkpoint_layouts::{CompressionSampleFormat2, SavedSample};
 pub use compression::{
     CompressionConfig, CompressionResult, CompressionSample, run_compression,
     run_compression_observed, run_compression_reusing,

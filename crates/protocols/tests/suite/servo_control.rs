@@ -1,7 +1,9 @@
-//! Servo-controlled compression into the post-peak (`servo_control`): set-point tracking and
-//! quasi-static post-peak on a quick genesis prism (one run shared by both tests), bitwise
-//! identity with the axial control when the switch is never reached, checkpoint resume and
-//! thread count, and typed errors.
+//! Servo-controlled compression into the post-peak (`servo_control`) on a quick genesis prism
+//! (M20L30, seed 5; one run shared by the tests that read it): (a) set-point tracking after
+//! the switch; (b) the post-peak reached to 30 % of the peak, K/U < 1 % on the quiet samples,
+//! the crack-arrest kicks only after the peak; (c) the curve to the peak bitwise the servo's
+//! without kicks, and with the switch above the peak bitwise the axial control (peak
+//! included). Also on a lattice: checkpoint resume across thread counts, and typed errors.
 
 use std::path::Path;
 use std::sync::OnceLock;
@@ -18,32 +20,34 @@ fn servo(c: LateralControl) -> PlatenControl {
     PlatenControl::LateralStrainRate(c)
 }
 
-/// The quick genesis prism (M20L30, seed 5, σt = 15 MPa, c = 100 MPa) at the paper's platen
-/// speed, switched at the default 30 MPa and stopped at a lateral strain of 3e-3: through the
-/// peak into the post-peak in about 4e5 steps. Run once for the two tests that read it.
+/// The quick prism under `control`, stopped at 30 % of the peak or at `max_steps`.
+fn quick_run(control: PlatenControl, max_steps: u64) -> CompressionResult {
+    let (prism, law) = quick_prism();
+    let cfg = CompressionConfig {
+        control,
+        post_peak_fraction: 0.3,
+        run: RunConfig {
+            max_steps,
+            ..RunConfig::default()
+        },
+        ..CompressionConfig::default()
+    };
+    run_compression(prism, law, law.linear, &cfg).unwrap()
+}
+
+/// The quick prism under the default servo (switched at 30 MPa, kicks on, stopped at 30 % of
+/// the peak, the issue's stop): through the peak into the post-peak in about 3.8e5 steps.
+/// Run once for the tests that read it.
 fn quick_servo_run() -> &'static CompressionResult {
     static RUN: OnceLock<CompressionResult> = OnceLock::new();
     RUN.get_or_init(|| {
-        let (prism, law) = quick_prism();
-        let control = LateralControl {
-            max_lateral_strain: Some(3e-3),
-            ..LateralControl::default()
-        };
-        let cfg = CompressionConfig {
-            control: servo(control),
-            run: RunConfig {
-                max_steps: 1_500_000,
-                ..RunConfig::default()
-            },
-            ..CompressionConfig::default()
-        };
         let t0 = std::time::Instant::now();
-        let r = run_compression(prism, law, law.linear, &cfg).unwrap();
+        let r = quick_run(servo(LateralControl::default()), 1_500_000);
         let m = &r.measurements;
         let s = r.servo.as_ref().unwrap();
         eprintln!(
-            "servo: stop {:?}, {} steps, {:.1} s; peak {:.1} MPa at sample {}; gains {:?}; all \
-             windows {:?}; quiet {:?}; post-peak energy {:?}",
+            "servo: stop {:?}, {} steps, {:.1} s; peak {:.2} MPa at sample {}; gains {:?}; all \
+             windows {:?}; quiet {:?}; post-peak energy {:?}; kicks at {:?}",
             m.stop,
             m.steps,
             t0.elapsed().as_secs_f64(),
@@ -52,10 +56,17 @@ fn quick_servo_run() -> &'static CompressionResult {
             s.gains,
             s.all,
             s.quiet,
-            r.post_peak_energy
+            r.post_peak_energy,
+            s.kicks
         );
         r
     })
+}
+
+/// The quick prism under axial control, stopped at 30 % of the peak (as the servo run).
+fn quick_axial_run() -> &'static CompressionResult {
+    static RUN: OnceLock<CompressionResult> = OnceLock::new();
+    RUN.get_or_init(|| quick_run(PlatenControl::Axial, 1_500_000))
 }
 
 fn kinetic_ratio(c: &CurvePoint) -> f64 {
@@ -76,17 +87,18 @@ fn quiet_at(curve: &[CurvePoint], i: usize, span: f64) -> bool {
 /// stays below 1 % of the stored energy (the bound `trends.rs` asserts on the rising branch)
 /// on every sample with no break in the settle-in 3τ before it (the quiet rule of the rate
 /// windows, `ServoReport::quiet`): the servo itself causes no dynamic burst. Fracture bursts
-/// are not asserted: a group of a hundred or more joints breaking within a few microseconds
-/// lifts K/U above 1 % under either control (docs/validation.md: 3 of 8 quick-prism seeds
-/// under the unfiltered servo, 5 of 8 under the filtered one), and the platens, at ±v₀, move
-/// 0.1 µm in 10 µs. The maximum over all samples is printed. The run must really pass its
+/// are asserted only by the bound of (ii b): a group of a hundred or more joints breaking
+/// within a few microseconds lifts K/U above 1 % under either control (docs/validation.md: 3
+/// of 8 quick-prism seeds under the unfiltered servo, 5 of 8 under the filtered one, before
+/// the peak), faster than any platen acts. The maximum over all samples is printed. The run
+/// must really pass its
 /// peak: the stress after the peak falls by more than the sampling noise of the quiet branch
 /// (2 %, `trends.rs`).
 #[test]
 fn servo_reaches_the_post_peak_quasi_statically() {
     let r = quick_servo_run();
     let m = &r.measurements;
-    assert_eq!(m.stop, StopReason::LateralStrainLimit);
+    assert_eq!(m.stop, StopReason::PostPeakDrop);
     let peak = m.peak.unwrap();
     let g = r.servo.as_ref().unwrap().gains;
     assert!(g.switch_index < peak.index && peak.index + 1 < r.curve.len());
@@ -138,7 +150,7 @@ fn quiet_error(r: &CompressionResult, k: f64) -> (usize, f64, f64) {
         let dt = c[j].time - c[i].time;
         if dt >= k * g.time_constant {
             if quiet_at(c, j, dt + g.settle_time) {
-                let rate = (x[j].lateral_strain - x[i].lateral_strain) / dt;
+                let rate = (x[j].lateral_strain_median - x[i].lateral_strain_median) / dt;
                 errors.push(rate / g.set_point - 1.0);
             }
             i = j;
@@ -169,49 +181,122 @@ fn servo_holds_the_lateral_strain_rate_within_10_percent() {
     assert!(s.quiet.max < 0.10, "{:?}", s.quiet);
 }
 
-/// The same prism without the lateral-strain limit, to 30 % of the peak (the issue's stop):
-/// printed for docs/validation.md, not asserted beyond a typed stop and a finite energy
-/// balance. The quick prism collapses at its peak within a few samples (K/U of order 1),
-/// faster than platens at ±v₀ can unload it.
+/// (ii b) The same run reaches the issue's stop, 30 % of the peak, by the post-peak rule, and
+/// the crack-arrest kicks act only after the peak: every kick starts at a sample more than 30 %
+/// below the running maximum of the stress (the gate), after the peak sample. K/U after the
+/// peak over all samples, bursts included, is printed, not asserted: the crack run through
+/// the peak of this μ = 0 prism is dynamic before any platen can act (max K/U 0.29 with the
+/// kicks, 0.49 without, docs/validation.md); the quasi-static bound is the 1 % of (ii) on the
+/// quiet samples, as `trends.rs` bounds only the branch before the first softening.
 #[test]
-#[ignore = "exploratory: about 5e5 steps; the quick prism collapses at its peak (docs/validation.md)"]
-fn servo_run_to_30_percent_of_the_peak_is_reported() {
-    let (prism, law) = quick_prism();
-    let cfg = CompressionConfig {
-        control: servo(LateralControl::default()),
-        run: RunConfig {
-            max_steps: 3_000_000,
-            ..RunConfig::default()
-        },
-        ..CompressionConfig::default()
-    };
-    let r = run_compression(prism, law, law.linear, &cfg).unwrap();
+fn servo_reaches_30_percent_of_the_peak_with_kicks_after_it_only() {
+    let r = quick_servo_run();
     let m = &r.measurements;
     let peak = m.peak.unwrap();
     let s = r.servo.as_ref().unwrap();
-    let lowest = r.curve[peak.index..]
-        .iter()
-        .map(|c| c.stress)
-        .fold(f64::INFINITY, f64::min);
-    let ku = r.curve[peak.index..]
-        .iter()
-        .map(kinetic_ratio)
-        .fold(0.0f64, f64::max);
     let after = &r.curve[peak.index..];
+    let last = after[after.len() - 1];
+    let ku = after.iter().map(kinetic_ratio).fold(0.0f64, f64::max);
     eprintln!(
-        "to 30 %: stop {:?}, {} steps; peak {:.1} MPa; lowest after it {:.1} % within {} \
-         samples ({:.1} µs), max K/U after the peak {ku:.2e}; quiet {:?}; post-peak energy {:?}",
+        "to 30 %: stop {:?}, {} steps; peak {:.2} MPa at sample {}, ε {:.3e}; end {:.1} % at ε \
+         {:.3e}, {} samples ({:.1} µs) after the peak; max K/U after it {ku:.2e}; kicks at {:?}; \
+         post-peak energy {:?}",
         m.stop,
         m.steps,
         peak.stress / 1e6,
-        100.0 * lowest / peak.stress,
+        peak.index,
+        peak.strain,
+        100.0 * last.stress / peak.stress,
+        last.strain,
         after.len() - 1,
-        1e6 * (after[after.len() - 1].time - after[0].time),
-        s.quiet,
+        1e6 * (last.time - after[0].time),
+        s.kicks,
         r.post_peak_energy
     );
     assert_eq!(m.stop, StopReason::PostPeakDrop);
-    assert!(r.post_peak_energy.unwrap().dissipated.is_finite());
+    assert!(last.stress < 0.3 * peak.stress);
+    assert!(!s.kicks.is_empty());
+    for &k in &s.kicks {
+        let top = r.curve[..=k]
+            .iter()
+            .map(|c| c.stress)
+            .fold(f64::NEG_INFINITY, f64::max);
+        assert!(
+            k > peak.index && r.curve[k].stress < 0.7 * top,
+            "kick at {k}"
+        );
+    }
+    assert!(r.post_peak_energy.unwrap().dissipated > 0.0);
+}
+
+/// (iii a) The kicks leave the curve to the peak as it is: the run without them
+/// (`crack_arrest = false`), stopped at the sample of the first kick, is bitwise the run with
+/// them up to there (curve, samples), peak included.
+#[test]
+fn kicks_leave_the_curve_to_the_peak_bitwise_as_the_slow_law() {
+    let r = quick_servo_run();
+    let first = r.servo.as_ref().unwrap().kicks[0];
+    let slow = quick_run(
+        servo(LateralControl {
+            crack_arrest: false,
+            ..LateralControl::default()
+        }),
+        r.curve[first].step,
+    );
+    let n = slow.curve.len();
+    eprintln!(
+        "without kicks to sample {first}: {n} samples, peak {:.2} MPa at sample {}; with: {:.2} \
+         MPa at {}",
+        slow.measurements.peak.unwrap().stress / 1e6,
+        slow.measurements.peak.unwrap().index,
+        r.measurements.peak.unwrap().stress / 1e6,
+        r.measurements.peak.unwrap().index
+    );
+    assert_eq!(n, first + 1);
+    assert_eq!(bits(&slow.curve), bits(&r.curve[..n]));
+    assert_eq!(bits(&slow.samples), bits(&r.samples[..n]));
+    assert_eq!(
+        bits(&slow.measurements.peak),
+        bits(&r.measurements.peak),
+        "peak"
+    );
+    assert!(slow.servo.unwrap().kicks.is_empty());
+}
+
+/// (iii b) On the quick prism, with the switch stress above the axial control's peak, the servo
+/// (kicks on) never acts: curve, samples and measurements, the peak with them, are bitwise the
+/// axial control's. The servo's own peak (switched at 30 MPa) is printed beside it: lateral
+/// control changes the path after the switch, and a single run's peak then differs within the
+/// prism's chaotic scatter (docs/validation.md: seed 5 over 1 % changes of the platen speed,
+/// 132–150 MPa axial, 112–140 MPa servo).
+#[test]
+fn a_switch_above_the_peak_is_bitwise_the_axial_control_on_the_quick_prism() {
+    let a = quick_axial_run();
+    let peak = a.measurements.peak.unwrap();
+    let b = quick_run(
+        servo(LateralControl {
+            switch_stress: 1.5 * peak.stress,
+            ..LateralControl::default()
+        }),
+        1_500_000,
+    );
+    let s = quick_servo_run().measurements.peak.unwrap();
+    eprintln!(
+        "axial: {} steps, peak {:.2} MPa at ε {:.3e}, stop {:?}; servo from 30 MPa: peak {:.2} \
+         MPa at ε {:.3e} ({:+.1} %)",
+        a.measurements.steps,
+        peak.stress / 1e6,
+        peak.strain,
+        a.measurements.stop,
+        s.stress / 1e6,
+        s.strain,
+        100.0 * (s.stress / peak.stress - 1.0)
+    );
+    assert!(b.servo.is_none());
+    assert_eq!(bits(&a.measurements.peak), bits(&b.measurements.peak));
+    assert_eq!(bits(&a.curve), bits(&b.curve));
+    assert_eq!(bits(&a.samples), bits(&b.samples));
+    assert_eq!(bits(&a.measurements), bits(&b.measurements));
 }
 
 fn brittle() -> mesodem_contact::FlatJointedMaterial {
