@@ -27,6 +27,7 @@ mod stiffness;
 
 pub use balance::BalanceReport;
 pub use builder::SceneBuilder;
+pub(crate) use params::worker_pool;
 pub use params::{BalanceParams, SceneParams};
 pub use snapshot::{PartState, SCENE_STATE_FORMAT, SceneState, SceneStateOf};
 pub use step::{Crack, StepReport};
@@ -254,20 +255,7 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> Scene<L, W, G, D> {
 
     /// Sets the worker-thread count (1 runs without rayon); results do not depend on it.
     pub fn set_threads(&mut self, threads: usize) -> Result<(), SceneError> {
-        in_closed("threads", threads as f64, 1.0, 1024.0)?;
-        self.pool = if threads > 1 {
-            Some(std::sync::Arc::new(
-                rayon::ThreadPoolBuilder::new()
-                    .num_threads(threads)
-                    .build()
-                    .map_err(|e| SceneError::ThreadPool {
-                        threads,
-                        message: e.to_string(),
-                    })?,
-            ))
-        } else {
-            None
-        };
+        self.pool = worker_pool(threads)?;
         self.params.threads = threads;
         Ok(())
     }

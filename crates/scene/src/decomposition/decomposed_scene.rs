@@ -6,7 +6,6 @@ use std::ops::Range;
 use std::sync::Arc;
 
 use mesodem_contact::ContactLaw;
-use mesodem_core::checks::in_closed;
 use mesodem_core::{ParticleId, Particles, Real, Vec2};
 use mesodem_integrator::{Constraints, EnergyLedger, Integrator, Reaction};
 use serde::de::DeserializeOwned;
@@ -17,6 +16,7 @@ use super::ghost_layer::GhostRule;
 use super::rank_contacts::{ABSENT, RankContacts, WallPair};
 use super::wire::{ParticleRecord, decode, encode};
 use super::{RankComm, Slabs, ThreadComm};
+use crate::scene::worker_pool;
 use crate::{
     AppliedLoads, BodyForce, Crack, Loading, NeighbourGrid, Scene, SceneError, SceneParams,
     StepReport, Walls,
@@ -554,20 +554,7 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, C: RankComm, D: Loading>
     /// Sets this rank's worker-thread count (1 runs without rayon); results do not depend
     /// on it.
     pub fn set_threads(&mut self, threads: usize) -> Result<(), SceneError> {
-        in_closed("threads", threads as f64, 1.0, 1024.0)?;
-        self.pool = if threads > 1 {
-            Some(Arc::new(
-                rayon::ThreadPoolBuilder::new()
-                    .num_threads(threads)
-                    .build()
-                    .map_err(|e| SceneError::ThreadPool {
-                        threads,
-                        message: e.to_string(),
-                    })?,
-            ))
-        } else {
-            None
-        };
+        self.pool = worker_pool(threads)?;
         self.params.threads = threads;
         Ok(())
     }

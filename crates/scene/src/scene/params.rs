@@ -1,4 +1,5 @@
-//! The run-time parameters of a scene and of its balanced-state solve, validated on use.
+//! The run-time parameters of a scene and of its balanced-state solve, validated on use, and
+//! the worker pool its thread count builds.
 
 use mesodem_integrator::IntegratorParams;
 use serde::{Deserialize, Serialize};
@@ -7,6 +8,27 @@ use mesodem_core::checks::in_closed;
 use mesodem_core::{Interval, InvalidValue, Real};
 
 use crate::SceneError;
+
+/// The worker pool of `threads` threads (in 1..=1024); `None` for one thread, which runs
+/// without rayon.
+pub(crate) fn worker_pool(
+    threads: usize,
+) -> Result<Option<std::sync::Arc<rayon::ThreadPool>>, SceneError> {
+    in_closed("threads", threads as f64, 1.0, 1024.0)?;
+    Ok(if threads > 1 {
+        Some(std::sync::Arc::new(
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .map_err(|e| SceneError::ThreadPool {
+                    threads,
+                    message: e.to_string(),
+                })?,
+        ))
+    } else {
+        None
+    })
+}
 
 /// Run-time parameters of a scene.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
