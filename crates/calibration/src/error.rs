@@ -107,6 +107,14 @@ pub enum CalibrationError {
         /// Which protocol.
         protocol: &'static str,
     },
+    /// A part of the pipeline that does not work on decomposed runs yet (issue 30,
+    /// `--ranks-per-run`; [`crate::RunRanks`]): watched runs (VTK frames), trajectory reuse,
+    /// the lab tests, or a pipeline whose settings and runs disagree on decomposition.
+    #[error("{what} cannot be combined with decomposed runs (--ranks-per-run) yet")]
+    NotDecomposable {
+        /// What.
+        what: &'static str,
+    },
     /// A run store ([`crate::RunStore`]: the ledger of `mesodem-runner`) failed: a
     /// damaged entry, a changed input, a file it cannot write. The store's own error, which
     /// its caller can take back out (`downcast` on the box).

@@ -17,7 +17,6 @@
 
 use mesodem_core::checks::positive;
 use mesodem_packing::GeneratedSpecimen;
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::brent_root::find_root;
@@ -118,7 +117,7 @@ pub fn grid_strengths(pairs: &[CohesionFriction], tensile_strengths: &[f64]) -> 
         .collect()
 }
 
-/// Runs the grid ([`grid_strengths`]) in parallel, results pair-major in input order. Each
+/// Runs the grid ([`grid_strengths`]) in parallel ([`RunContext::map_runs`]), results pair-major in input order. Each
 /// run is [`grid_run`], so the records are those of the grid spread over ranks
 /// (`mesodem-runner`'s `run_ensemble`).
 pub fn flexure_grid(
@@ -131,16 +130,15 @@ pub fn flexure_grid(
     let progress = ctx.progress;
     let jobs = grid_strengths(pairs, tensile_strengths);
     progress.begin(stage, jobs.len() as u64);
-    let out: Result<Vec<RunRecord>> = jobs
-        .par_iter()
-        .enumerate()
-        .map(|(k, s)| {
+    let out: Result<Vec<RunRecord>> = ctx
+        .map_runs(&jobs, |k, s| {
             let r = grid_run(beam, s, &ctx.served_if_first(k));
             if let Ok(rec) = &r {
                 progress.advance(stage, &describe(rec));
             }
             r
         })
+        .into_iter()
         .collect();
     progress.end(stage);
     out
@@ -197,7 +195,7 @@ struct FlexureResponse<'a> {
 }
 
 impl FlexureResponse<'_> {
-    /// Runs every σ_t of `xs` not run yet, in parallel (rayon; each run is the deterministic
+    /// Runs every σ_t of `xs` not run yet, in parallel ([`RunContext::map_runs`]; each run is the deterministic
     /// computation it would be alone, and the results are kept in the order of `xs`, so
     /// nothing depends on the thread count). The bracket's two ends are independent runs: on
     /// a free core they cost the wall time of one.
@@ -208,14 +206,10 @@ impl FlexureResponse<'_> {
             .filter(|x| self.cached(*x).is_none())
             .collect();
         let (beam, pair, ctx) = (self.beam, self.pair, self.ctx);
-        let outcomes: Vec<Result<RunOutcome>> = todo
-            .par_iter()
-            .enumerate()
-            .map(|(k, &x)| {
-                ctx.served_if_first(k)
-                    .run(Protocol::Flexure, beam, &pair.at_tensile_strength(x))
-            })
-            .collect();
+        let outcomes: Vec<Result<RunOutcome>> = ctx.map_runs(&todo, |k, &x| {
+            ctx.served_if_first(k)
+                .run(Protocol::Flexure, beam, &pair.at_tensile_strength(x))
+        });
         for o in outcomes {
             let o = o?;
             self.progress.advance(self.stage, &describe(&o.record));

@@ -26,6 +26,7 @@ use crate::pipeline_config::PipelineConfig;
 use crate::progress::Progress;
 use crate::rig_configs::RigConfigs;
 use crate::run_context::RunContext;
+use crate::run_ranks::RunRanks;
 use crate::run_record::RunRecord;
 use crate::run_store::RunStore;
 use crate::run_watch::RunWatcher;
@@ -71,6 +72,14 @@ pub struct MixtureJob<'a> {
     /// in-memory VTK frames of `mesodem-outputs`); `None`: runs are not watched. The coarse
     /// pipeline of a multi-fidelity run is never watched.
     pub watcher: Option<&'a dyn RunWatcher>,
+    /// The ranks every DEM run of stages (b)–(d) steps on, decomposed ([`RunRanks`],
+    /// `--ranks-per-run`; the coarse pipeline's runs too); `None`: plain scenes. Needs
+    /// [`PipelineConfig::decomposed`], no watcher and no lab tests; trajectory reuse is off
+    /// ([`CalibrationError::NotDecomposable`] otherwise). The deformability stage makes no
+    /// DEM run (static solves), so it is the same either way.
+    ///
+    /// [`CalibrationError::NotDecomposable`]: crate::CalibrationError::NotDecomposable
+    pub ranks: Option<&'a dyn RunRanks>,
 }
 
 impl<'a> MixtureJob<'a> {
@@ -87,6 +96,7 @@ impl<'a> MixtureJob<'a> {
             progress,
             store: None,
             watcher: None,
+            ranks: None,
         }
     }
 
@@ -142,6 +152,7 @@ impl MixtureJob<'_> {
         } = *self;
         preset.validate()?;
         config.flexure.validate()?;
+        self.check_decomposition()?;
         let t0 = Instant::now();
         let mut times = Vec::new();
         let mut t = Instant::now();
@@ -223,11 +234,17 @@ impl MixtureJob<'_> {
         if coarse.is_some() {
             lap(&mut times, "coarse pipeline", &mut t);
         }
-        let stores = StageStores::new(config.trajectory_reuse)?;
+        self.check_decomposition()?;
+        // the trajectory stores hold plain scenes' snapshots: none for decomposed runs
+        let stores = match self.ranks {
+            Some(_) => None,
+            None => StageStores::new(config.trajectory_reuse)?,
+        };
         let ctx = RunContext {
             store: self.store,
             watcher: self.watcher,
             reuse: stores.as_ref(),
+            ranks: self.ranks,
             ..RunContext::new(&settings, self.progress)
         };
         let targets = &preset.targets;
@@ -370,6 +387,25 @@ impl MixtureJob<'_> {
 }
 
 impl MixtureJob<'_> {
+    /// `Ok` unless the job's ranks and [`PipelineConfig::decomposed`] disagree, or its
+    /// decomposed runs would be watched or include the lab tests (Brazilian and biaxial runs
+    /// are not decomposed yet): [`CalibrationError::NotDecomposable`].
+    ///
+    /// [`CalibrationError::NotDecomposable`]: crate::CalibrationError::NotDecomposable
+    fn check_decomposition(&self) -> Result<()> {
+        let refused = |what| Err(crate::CalibrationError::NotDecomposable { what });
+        match (self.ranks.is_some(), self.config.decomposed) {
+            (false, false) => Ok(()),
+            (true, false) => refused("a pipeline configured for plain runs (decomposed: false)"),
+            (false, true) => refused("a job without ranks (MixtureJob::ranks)"),
+            (true, true) if self.watcher.is_some() => refused("watching runs (VTK frames)"),
+            (true, true) if self.config.lab_tests => {
+                refused("the lab tests (Brazilian and biaxial runs)")
+            }
+            (true, true) => Ok(()),
+        }
+    }
+
     /// The coarse pipeline of a multi-fidelity run ([`PipelineConfig::coarse`]), in the
     /// sub-store `coarse` of this job's store, not watched; `None` without a coarse scale.
     fn coarse_run(&self) -> Result<Option<MixtureSummary>> {

@@ -60,6 +60,13 @@ pub struct PipelineConfig {
     /// changes no result and is not serialised (nor part of a resume fingerprint).
     #[serde(skip)]
     pub trajectory_reuse: ReuseSettings,
+    /// Every DEM run on a scene decomposed over ranks (`--ranks-per-run`; the ranks are the
+    /// job's, [`MixtureJob::ranks`](crate::MixtureJob::ranks), which must be given exactly
+    /// when this is set). Part of a resume's fingerprint: the figures of decomposed runs
+    /// differ from plain runs' by rounding. The rank count is not (any count gives the same
+    /// bits). Default `false`, not serialised then.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub decomposed: bool,
 }
 
 fn default_deformability() -> Option<DeformabilityParams> {
@@ -86,6 +93,7 @@ impl PipelineConfig {
             coarse: None,
             lab_tests: false,
             trajectory_reuse: ReuseSettings::default(),
+            decomposed: false,
         }
     }
 

@@ -1,16 +1,18 @@
 //! What every stage's runs share ([`RunContext`]): the rig settings, where progress goes, the
 //! store that keeps finished runs (a resumable pipeline), the watcher of the runs' loading
-//! stages (the VTK frames) and the stages' trajectory stores; and the one call that makes a
-//! run in it ([`RunContext::run`]).
+//! stages (the VTK frames), the stages' trajectory stores and the ranks of decomposed runs;
+//! the one call that makes a run in it ([`RunContext::run`]) and the one that makes several
+//! ([`RunContext::map_runs`]).
 
 use mesodem_packing::GeneratedSpecimen;
 use mesodem_protocols::Protocol;
 
 use crate::dem_runs::{run_protocol, run_protocol_reusing, run_protocol_watched};
-use crate::error::Result;
+use crate::error::{CalibrationError, Result};
 use crate::progress::Progress;
 use crate::rig_configs::RigConfigs;
 use crate::run_key::RunKey;
+use crate::run_ranks::RunRanks;
 use crate::run_record::{RunOutcome, RunRecord};
 use crate::run_store::RunStore;
 use crate::run_watch::RunWatcher;
@@ -34,6 +36,10 @@ pub struct RunContext<'a> {
     /// The stages' trajectory stores ([`StageStores`](crate::StageStores)); `None`: every run from
     /// scratch. Watched runs are not served (their watch sees every step).
     pub reuse: Option<&'a StageStores>,
+    /// The ranks every run steps on, decomposed ([`RunRanks`], `--ranks-per-run`); `None`:
+    /// plain scenes. Decomposed runs are neither watched nor served by trajectory stores
+    /// (a context with either is refused, [`CalibrationError::NotDecomposable`]).
+    pub ranks: Option<&'a dyn RunRanks>,
 }
 
 impl<'a> RunContext<'a> {
@@ -46,6 +52,28 @@ impl<'a> RunContext<'a> {
             store: None,
             watcher: None,
             reuse: None,
+            ranks: None,
+        }
+    }
+
+    /// `run(k, &items[k])` for every item, results in item order: in parallel (rayon), or
+    /// one after the other when the context's ranks make their runs in turn
+    /// ([`RunRanks::in_turn`]). Each run is the deterministic computation it would be alone,
+    /// so the results are the same either way.
+    pub fn map_runs<T: Sync, R: Send>(
+        &self,
+        items: &[T],
+        run: impl Fn(usize, &T) -> R + Sync + Send,
+    ) -> Vec<R> {
+        use rayon::prelude::*;
+        if self.ranks.is_some_and(|r| r.in_turn()) {
+            items.iter().enumerate().map(|(k, x)| run(k, x)).collect()
+        } else {
+            items
+                .par_iter()
+                .enumerate()
+                .map(|(k, x)| run(k, x))
+                .collect()
         }
     }
 
@@ -68,7 +96,9 @@ impl<'a> RunContext<'a> {
 
     /// Runs `protocol` on `specimen` at `s` ([`run_protocol`](crate::run_protocol)), watched by
     /// the watcher, or takes it from the store ([`RunStore::run`]: the same outcome, bit for
-    /// bit).
+    /// bit); with ranks, decomposed over them ([`RunRanks::run`]; the store keeps and serves
+    /// those runs the same way). A context with ranks and a watcher or trajectory stores is
+    /// [`CalibrationError::NotDecomposable`].
     pub fn run(
         &self,
         protocol: Protocol,
@@ -76,16 +106,29 @@ impl<'a> RunContext<'a> {
         s: &Strengths,
     ) -> Result<RunOutcome> {
         let key = self.key(protocol, s);
-        let make = |settings: &RigConfigs, watched: bool| match (
-            self.reuse,
-            self.watcher.filter(|_| watched),
-        ) {
-            (_, Some(w)) => {
-                let mut watch = w.watch(&key);
-                run_protocol_watched(protocol, specimen, s, settings, Some(watch.as_mut()))
+        if self.ranks.is_some() {
+            let refused = |what| Err(CalibrationError::NotDecomposable { what });
+            if self.watcher.is_some() {
+                return refused("watching runs (VTK frames)");
             }
-            (Some(stores), None) => run_protocol_reusing(protocol, specimen, s, settings, stores),
-            (None, None) => run_protocol(protocol, specimen, s, settings),
+            if self.reuse.is_some() {
+                return refused("trajectory reuse");
+            }
+        }
+        let make = |settings: &RigConfigs, watched: bool| {
+            if let Some(ranks) = self.ranks {
+                return ranks.run(protocol, specimen, s, settings);
+            }
+            match (self.reuse, self.watcher.filter(|_| watched)) {
+                (_, Some(w)) => {
+                    let mut watch = w.watch(&key);
+                    run_protocol_watched(protocol, specimen, s, settings, Some(watch.as_mut()))
+                }
+                (Some(stores), None) => {
+                    run_protocol_reusing(protocol, specimen, s, settings, stores)
+                }
+                (None, None) => run_protocol(protocol, specimen, s, settings),
+            }
         };
         match self.store {
             // a run continued from its checkpoint has no frames before it: it is not
