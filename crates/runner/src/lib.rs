@@ -25,7 +25,7 @@ pub use preflight::{
     PROBE, check_indentation_folder, check_output_folder, preflight, thread_count,
 };
 pub use progress::{Bars, Lines, duration_text, for_stdout};
-pub use resumable::run_mixtures_in;
+pub use resumable::{run_mixtures_decomposed_in, run_mixtures_in};
 pub use run_spec::{FileStrengths, RunSpec, RunSpecOutcome};
 
 // ensembles and runs spread over ranks
@@ -33,9 +33,9 @@ pub use run_spec::{FileStrengths, RunSpec, RunSpecOutcome};
 pub use distribution::MpiWorld;
 pub use distribution::{
     Executor, SingleProcess, ThreadRanks, assemble, distribute, distribute_decomposed,
-    distribute_to_all, jobs_of, owner, run_local, world,
+    distribute_pipelines, distribute_to_all, jobs_of, owner, run_local, world,
 };
-pub use ensemble::{Ensemble, run_ensemble};
+pub use ensemble::{Ensemble, run_ensemble, run_ensemble_decomposed};
 pub use grid_over_ranks::run_pipelines;
 pub use sweep_over_ranks::run_sweep_jobs;
 

@@ -84,8 +84,10 @@ impl Executor for SingleProcess {
     }
 }
 
+mod group_pipelines;
 mod run_groups;
 
+pub use group_pipelines::distribute_pipelines;
 pub use run_groups::distribute_decomposed;
 
 /// The rank that runs job `job` of a set spread over `ranks` ranks (round robin).

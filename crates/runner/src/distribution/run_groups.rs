@@ -35,6 +35,16 @@ where
     T: Serialize + DeserializeOwned + Send,
     F: Fn(usize, &mut dyn RankComm) -> Result<T> + Sync,
 {
+    check_ranks_per_run(exec, ranks_per_run)?;
+    if exec.ranks() == 1 {
+        return in_process(ranks_per_run, labels.len(), run).map(Some);
+    }
+    on_groups(exec, ranks_per_run, labels, Wire::Postcard, run)
+}
+
+/// `Ok` when `ranks_per_run` is at least 1 and, with several ranks, divides them
+/// ([`RunnerError::RanksPerRun`] otherwise).
+pub(super) fn check_ranks_per_run(exec: &dyn Executor, ranks_per_run: usize) -> Result<()> {
     let ranks = exec.ranks();
     if ranks_per_run == 0 || (ranks > 1 && !ranks.is_multiple_of(ranks_per_run)) {
         return Err(RunnerError::RanksPerRun {
@@ -42,10 +52,32 @@ where
             ranks,
         });
     }
-    if ranks == 1 {
-        return in_process(ranks_per_run, labels.len(), run).map(Some);
-    }
-    let groups = ranks / ranks_per_run;
+    Ok(())
+}
+
+/// How the results of a run group travel to rank 0: postcard keeps NaN (which JSON cannot),
+/// JSON keeps the internally tagged enums of the presets (which postcard cannot).
+#[derive(Debug, Clone, Copy)]
+pub(super) enum Wire {
+    Postcard,
+    Json,
+}
+
+/// Several ranks (checked by [`check_ranks_per_run`]): this rank's group steps its jobs
+/// (`run(j, group communicator)`, module doc), its first rank sends them in `wire`, rank 0
+/// assembles them in job order (`Some`; `None` on the others).
+pub(super) fn on_groups<T, F>(
+    exec: &dyn Executor,
+    ranks_per_run: usize,
+    labels: &[String],
+    wire: Wire,
+    run: F,
+) -> Result<Option<Vec<T>>>
+where
+    T: Serialize + DeserializeOwned + Send,
+    F: Fn(usize, &mut dyn RankComm) -> Result<T>,
+{
+    let groups = exec.ranks() / ranks_per_run;
     let group = exec.rank() / ranks_per_run;
     let mut comm = exec.run_group(ranks_per_run)?;
     let leader = comm.rank() == 0;
@@ -57,7 +89,11 @@ where
         // the group's first rank sends the group's results
         outcomes.clear();
     }
-    let payload = postcard::to_stdvec(&outcomes).map_err(|e| RunnerError::Distribution {
+    let encoded = match wire {
+        Wire::Postcard => postcard::to_stdvec(&outcomes).map_err(|e| e.to_string()),
+        Wire::Json => serde_json::to_vec(&outcomes).map_err(|e| e.to_string()),
+    };
+    let payload = encoded.map_err(|e| RunnerError::Distribution {
         rank: exec.rank(),
         message: format!("cannot encode the results: {e}"),
     })?;
@@ -65,7 +101,10 @@ where
         return Ok(None);
     };
     let leader_of = |j: usize| (j % groups) * ranks_per_run;
-    let decode = |b: &[u8]| postcard::from_bytes::<Vec<Outcome<T>>>(b);
+    let decode = |b: &[u8]| match wire {
+        Wire::Postcard => postcard::from_bytes::<Vec<Outcome<T>>>(b).map_err(|e| e.to_string()),
+        Wire::Json => serde_json::from_slice::<Vec<Outcome<T>>>(b).map_err(|e| e.to_string()),
+    };
     assemble_owned(&payloads, labels, leader_of, decode).map(Some)
 }
 
