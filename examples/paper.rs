@@ -7,7 +7,7 @@
 //! [--out DIR] [--seed N] [--threads N] [--indentation DIR] [--family inversion|paper|both]
 //! [--paper-grid] [--hardness reconstruction|limit-analysis]
 //! [--flexural-reading one-punch|total-load] [--mixture FILE]… [--frames N]
-//! [--seeds K] [--quiet] [--resume DIR]` (`--help` for all).
+//! [--seeds K] [--quiet] [--resume DIR] [--ranks-per-run N]` (`--help` for all).
 //!
 //! Inputs, the output folder and the thread count are checked before any DEM work; every
 //! finished stage and run goes into `DIR/resume/` as it completes, and `--resume DIR` (with
@@ -15,6 +15,14 @@
 //! process). Built with `--features mpi`, `mpirun -np N target/release/examples/paper …`
 //! spreads the (mixture, seed) pipelines over N ranks; rank 0 writes the outputs
 //! (docs/guide.md).
+//!
+//! With `--ranks-per-run N` every DEM run of the pipeline (flexure, compression, tension, the
+//! coarse pipeline's too) steps on a scene decomposed over N ranks: under `mpirun -np R` (R a
+//! multiple of N) the ranks form R / N run groups that take the (mixture, seed) pipelines in
+//! turn; in one process each run steps on N in-process ranks. The results are the same bits
+//! for any N and R; they differ from those of plain runs (no option) by rounding. No VTK
+//! series (`--frames` is turned off, with a note), no trajectory reuse; `--lab-tests` is
+//! refused (docs/guide.md, "One run over several ranks").
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -29,7 +37,7 @@ use mesodem_outputs::{
 };
 use mesodem_runner::{
     LedgerFolder, ResumeMode, RunnerError, for_stdout, preflight, read_mixture, run_ensemble,
-    run_mixtures_in, thread_count, world,
+    run_ensemble_decomposed, run_mixtures_decomposed_in, run_mixtures_in, thread_count, world,
 };
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -146,6 +154,13 @@ struct Args {
     /// stages and runs; refused if any input changed.
     #[arg(long, value_name = "DIR", conflicts_with = "out")]
     resume: Option<PathBuf>,
+    /// Each DEM run on a scene decomposed over this many ranks (`mpirun -np R` with R a
+    /// multiple of it: R / N pipelines at a time; without MPI, N in-process ranks a run). The
+    /// results are the same bits for every N and R; without the option the runs are plain
+    /// scenes, whose figures differ from the decomposed ones by rounding. Turns the VTK series
+    /// off; refuses --lab-tests.
+    #[arg(long, value_name = "N", conflicts_with = "lab_tests")]
+    ranks_per_run: Option<usize>,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -184,6 +199,7 @@ fn run() -> Result<(), Error> {
     };
     let mut config = PipelineConfig::paper(scale, args.seed);
     config.lab_tests = args.lab_tests;
+    config.decomposed = args.ranks_per_run.is_some();
     config.coarse = match (args.coarse, scale) {
         (Some(Coarse::Quick), _) => Some(SpecimenScale::Quick),
         (Some(Coarse::Standard), _) => Some(SpecimenScale::Standard),
@@ -242,16 +258,48 @@ fn run() -> Result<(), Error> {
             args.seed
         );
     }
+    // frames of decomposed runs are not recorded yet, and the series' replays are plain runs
+    let frames_per_series = match args.ranks_per_run {
+        Some(_) => 0,
+        None => args.frames,
+    };
+    if let (Some(n), 0) = (args.ranks_per_run, rank) {
+        let groups = if ranks > 1 { ranks / n.max(1) } else { 1 };
+        println!(
+            "--ranks-per-run {n}: every DEM run decomposed over {n} rank(s), {groups} run group(s); no trajectory reuse{}",
+            if args.frames > 0 {
+                "; no VTK series (--frames is off: frames of decomposed runs are not recorded yet)"
+            } else {
+                ""
+            }
+        );
+    }
     let progress = for_stdout(args.quiet || rank != 0);
     let mut files = Vec::new();
     let mut all = Vec::new();
     for (family, dir) in &families {
         config.family = *family;
-        let frames = FrameStore::per_mixture(presets.len(), args.frames);
+        let frames = FrameStore::per_mixture(presets.len(), frames_per_series);
         let (results, summary) = if ledgered {
             let folder = LedgerFolder::open(dir, &presets, &config, mode)?;
-            let r = run_mixtures_in(&presets, &config, progress.as_ref(), &folder, &frames)?;
+            let r = match args.ranks_per_run {
+                Some(n) => run_mixtures_decomposed_in(&presets, &config, &*progress, &folder, n)?,
+                None => run_mixtures_in(&presets, &config, progress.as_ref(), &folder, &frames)?,
+            };
             (r, None)
+        } else if let Some(n) = args.ranks_per_run {
+            let ensemble = run_ensemble_decomposed(
+                &presets,
+                &config,
+                args.seeds,
+                n,
+                world.as_ref(),
+                progress.as_ref(),
+            )?;
+            let Some(ensemble) = ensemble else {
+                continue; // not rank 0: rank 0 writes the outputs
+            };
+            (ensemble.calibrations, ensemble.summary)
         } else {
             let ensemble = run_ensemble(
                 &presets,
@@ -278,12 +326,12 @@ fn run() -> Result<(), Error> {
         for m in e.iter().flat_map(|e| &e.mixtures) {
             println!("{}", m.headline());
         }
-        if args.frames > 0 {
+        if frames_per_series > 0 {
             files.extend(write_series(
                 dir,
                 &results,
                 &frames,
-                args.frames,
+                frames_per_series,
                 progress.as_ref(),
             )?);
         }
