@@ -3,6 +3,7 @@
 //! `cargo test -p mesodem-calibration --test suite <module>::` runs one module.
 
 mod common;
+mod decomposed_stages;
 mod elastic_probe;
 mod lean_state;
 mod stage_reuse;

@@ -3,6 +3,7 @@
 //! `cargo test -p mesodem-runner --test suite <module>::` runs one module.
 
 mod common;
+mod decomposed_pipelines;
 mod fuzz_readers;
 mod kill_and_resume;
 mod multi_fidelity_pipeline;
