@@ -13,7 +13,7 @@
 
 use clap::Parser;
 use mesodem_indentation::elastic_scaling::PorousScheme;
-use mesodem_indentation::grid_report::{GridParams, GridSummary, analyse_folder, write_text};
+use mesodem_indentation::grid_analysis::{GridParams, GridSummary, analyse_folder, write_text};
 use mesodem_indentation::hardness_scaling::HardnessCoefficients;
 use mesodem_indentation::homogenisation::{Scheme, paste_aggregate_3d};
 use mesodem_indentation::inversion::{InversionParams, invert};
@@ -85,11 +85,11 @@ fn run(args: Args) -> Result<(), IndentationError> {
         message: e.to_string(),
     })?;
 
-    let report = analyse_folder(&folder, &*area, &params)?;
-    write_text(&out.join("indents.csv"), &report.to_csv())?;
-    plot_modulus_hardness(&report, &out.join("modulus_hardness.svg"))?;
-    print!("{}", report.text_summary());
-    if let Some(m) = report.statistics.indentation_modulus {
+    let analysis = analyse_folder(&folder, &*area, &params)?;
+    write_text(&out.join("indents.csv"), &analysis.to_csv())?;
+    plot_modulus_hardness(&analysis, &out.join("modulus_hardness.svg"))?;
+    print!("{}", analysis.text_summary());
+    if let Some(m) = analysis.statistics.indentation_modulus {
         let paste = Isotropic::from_young_poisson(0.96 * m.mean, 0.2)?;
         let agg = Isotropic::from_young_poisson(70e9, 0.17)?;
         let mt = paste_aggregate_3d(paste, agg, 0.35, Scheme::MoriTanaka { matrix: 0 })?;
@@ -99,7 +99,7 @@ fn run(args: Args) -> Result<(), IndentationError> {
         );
     }
 
-    let phases = report.phases_by_bic(3)?;
+    let phases = analysis.phases_by_bic(3)?;
     if let Some(g) = &phases {
         println!("Gaussian mixture: {} phase(s) by BIC", g.phases.len());
         for p in &g.phases {
@@ -113,7 +113,7 @@ fn run(args: Args) -> Result<(), IndentationError> {
             );
         }
     }
-    let values = report.accepted_values();
+    let values = analysis.accepted_values();
     let scaling = HardnessCoefficients::reconstruction(PorousScheme::SelfConsistent);
     let inversion = if values.len() >= 4 {
         let inv = invert(&values, &scaling, &InversionParams::default())?;
@@ -131,7 +131,7 @@ fn run(args: Args) -> Result<(), IndentationError> {
     } else {
         None
     };
-    let mut summary = GridSummary::new(&report, inversion);
+    let mut summary = GridSummary::new(&analysis, inversion);
     if let Some(g) = phases {
         summary = summary.with_phases(g);
     }

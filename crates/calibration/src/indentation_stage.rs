@@ -24,7 +24,7 @@ use mesodem_core::{Interval, InvalidValue};
 use mesodem_indentation::IdealBerkovich;
 use mesodem_indentation::elastic_scaling::PorousScheme;
 use mesodem_indentation::friction::FrictionConvention;
-use mesodem_indentation::grid_report::{GridParams, GridReport, analyse_folder};
+use mesodem_indentation::grid_analysis::{GridAnalysis, GridParams, analyse_folder};
 use mesodem_indentation::grid_statistics::MeanStd;
 use mesodem_indentation::hardness_scaling::HardnessCoefficients;
 use mesodem_indentation::inversion::{IndentValue, InversionParams, InversionResult, invert};
@@ -229,9 +229,10 @@ pub fn invert_indentation(
         IndentationSource::Synthetic { seed } => (synthetic_values(stats, *seed)?, 0),
         IndentationSource::Pairs(v) => (v.clone(), 0),
         IndentationSource::Folder(dir) => {
-            let report: GridReport = analyse_folder(dir, &IdealBerkovich, &GridParams::default())?;
-            let v = report.accepted_values();
-            let discarded = report.rows.len() - v.len();
+            let analysis: GridAnalysis =
+                analyse_folder(dir, &IdealBerkovich, &GridParams::default())?;
+            let v = analysis.accepted_values();
+            let discarded = analysis.rows.len() - v.len();
             (v, discarded)
         }
     };

@@ -11,7 +11,7 @@ pub mod elastic_scaling;
 pub mod error;
 pub mod friction;
 pub mod gaussian_mixture;
-pub mod grid_report;
+pub mod grid_analysis;
 pub mod grid_statistics;
 pub mod hardness_scaling;
 pub mod homogenisation;

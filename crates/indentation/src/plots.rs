@@ -1,7 +1,7 @@
 //! SVG plots: the M–H cloud of a grid (paper Fig. 5) and the c–α family of the inversion.
 
 use crate::error::{IndentationError, Result};
-use crate::grid_report::{GridReport, IndentStatus};
+use crate::grid_analysis::{GridAnalysis, IndentStatus};
 use crate::inversion::InversionResult;
 use plotters::prelude::*;
 use std::path::Path;
@@ -23,9 +23,9 @@ fn range(v: impl Iterator<Item = f64> + Clone) -> (f64, f64) {
 }
 
 /// M (GPa) against H (GPa) for accepted (blue) and rejected (red) indents; the SVG is drawn
-/// in memory and written atomically ([`crate::grid_report::write_text`]).
-pub fn plot_modulus_hardness(report: &GridReport, path: &Path) -> Result<()> {
-    let pts: Vec<(f64, f64, bool)> = report
+/// in memory and written atomically ([`crate::grid_analysis::write_text`]).
+pub fn plot_modulus_hardness(analysis: &GridAnalysis, path: &Path) -> Result<()> {
+    let pts: Vec<(f64, f64, bool)> = analysis
         .rows
         .iter()
         .filter_map(|r| {
@@ -71,7 +71,7 @@ pub fn plot_modulus_hardness(report: &GridReport, path: &Path) -> Result<()> {
             .map_err(out)?;
         root.present().map_err(out)?;
     }
-    crate::grid_report::write_text(path, &svg)
+    crate::grid_analysis::write_text(path, &svg)
 }
 
 /// c_s (MPa) against α over the profile, admissible members highlighted; the title carries
@@ -126,5 +126,5 @@ pub fn plot_c_alpha(inv: &InversionResult, path: &Path) -> Result<()> {
             .map_err(out)?;
         root.present().map_err(out)?;
     }
-    crate::grid_report::write_text(path, &svg)
+    crate::grid_analysis::write_text(path, &svg)
 }

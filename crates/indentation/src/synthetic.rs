@@ -286,7 +286,7 @@ pub fn write_synthetic_grid(dir: &std::path::Path, seed: u64) -> Result<usize> {
         };
         let (curve, _) = synthetic_curve(&p, &crate::area_function::IdealBerkovich)?;
         let path = dir.join(format!("indent_{:02}_{:02}.csv", k / 10, k % 10));
-        crate::grid_report::write_text(&path, &curve_to_text(&curve))?;
+        crate::grid_analysis::write_text(&path, &curve_to_text(&curve))?;
     }
     Ok(100)
 }

@@ -8,7 +8,7 @@
 
 use std::path::Path;
 
-use mesodem_indentation::grid_report::curve_files;
+use mesodem_indentation::grid_analysis::curve_files;
 use mesodem_indentation::reader::{ReaderParams, read_curve_bytes};
 use mesodem_protocols::ProtocolConfig;
 

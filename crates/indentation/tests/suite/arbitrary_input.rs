@@ -5,7 +5,7 @@
 use mesodem_indentation::gaussian_mixture::{
     ComponentCount, GaussianMixtureParams, fit_gaussian_mixture,
 };
-use mesodem_indentation::grid_report::{GridParams, analyse_curve};
+use mesodem_indentation::grid_analysis::{GridParams, analyse_curve};
 use mesodem_indentation::inversion::IndentValue;
 use mesodem_indentation::quality::{QualityParams, check_curve};
 use mesodem_indentation::{

@@ -5,7 +5,7 @@
 mod arbitrary_input;
 mod fuzz_readers;
 mod gaussian_mixture;
-mod grid_report;
+mod grid_analysis;
 mod homogenisation;
 mod inversion;
 mod oliver_pharr;

@@ -3,7 +3,7 @@
 //! a new segment at every non-blank label cell, so each row became a one-sample segment and
 //! Oliver–Pharr got a two-sample "unloading". Consecutive equal labels now form one segment.
 
-use mesodem_indentation::grid_report::{GridParams, IndentStatus, analyse_curve};
+use mesodem_indentation::grid_analysis::{GridParams, IndentStatus, analyse_curve};
 use mesodem_indentation::oliver_pharr::reduced_modulus_for;
 use mesodem_indentation::synthetic::{SyntheticCurveParams, synthetic_curve};
 use mesodem_indentation::{

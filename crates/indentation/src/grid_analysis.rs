@@ -107,7 +107,7 @@ impl FitQuality {
 
 /// All rows and the statistics of the accepted ones.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct GridReport {
+pub struct GridAnalysis {
     /// One row per indent, in name order.
     pub rows: Vec<IndentRow>,
     /// Mean ± std of M and H over accepted indents.
@@ -207,7 +207,7 @@ pub fn analyse_folder<A: AreaFunction + ?Sized>(
     dir: &Path,
     area: &A,
     params: &GridParams,
-) -> Result<GridReport> {
+) -> Result<GridAnalysis> {
     let mut rows = Vec::new();
     for f in curve_files(dir)? {
         let name = f
@@ -221,10 +221,10 @@ pub fn analyse_folder<A: AreaFunction + ?Sized>(
             .and_then(|b| read_curve_bytes(&b, &params.reader));
         rows.push(analyse_curve(&name, curve, area, params));
     }
-    Ok(GridReport::from_rows(rows))
+    Ok(GridAnalysis::from_rows(rows))
 }
 
-impl GridReport {
+impl GridAnalysis {
     /// Builds the statistics from rows.
     pub fn from_rows(rows: Vec<IndentRow>) -> Self {
         let acc: Vec<(f64, f64)> = rows
@@ -358,7 +358,7 @@ impl GridReport {
     }
 }
 
-/// The header of [`GridReport::to_csv`].
+/// The header of [`GridAnalysis::to_csv`].
 pub const CSV_HEADER: &str = "name,p_max_N,h_max_m,stiffness_N_per_m,contact_depth_m,\
 contact_area_m2,indentation_modulus_Pa,hardness_Pa,youngs_modulus_Pa,fit_window_lower,\
 fit_window_upper,fit_points,m,r_squared,u_indentation_modulus_Pa,u_hardness_Pa,\
@@ -385,15 +385,15 @@ pub struct GridSummary {
 }
 
 impl GridSummary {
-    /// From a report and an optional inversion.
-    pub fn new(report: &GridReport, inversion: Option<InversionResult>) -> Self {
+    /// From an analysis and an optional inversion.
+    pub fn new(analysis: &GridAnalysis, inversion: Option<InversionResult>) -> Self {
         Self {
-            statistics: report.statistics,
-            discarded_fraction: report.statistics.discarded_fraction(),
+            statistics: analysis.statistics,
+            discarded_fraction: analysis.statistics.discarded_fraction(),
             coefficients_source: inversion.as_ref().map(|i| i.coefficients_source.clone()),
             inversion,
             phases: None,
-            indents: report.rows.clone(),
+            indents: analysis.rows.clone(),
         }
     }
 

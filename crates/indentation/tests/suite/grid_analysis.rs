@@ -5,7 +5,7 @@
 use mesodem_indentation::IdealBerkovich;
 use mesodem_indentation::elastic_scaling::{PorousScheme, pi_m};
 use mesodem_indentation::gaussian_mixture::{ComponentCount, GaussianMixtureParams};
-use mesodem_indentation::grid_report::{
+use mesodem_indentation::grid_analysis::{
     GridParams, GridSummary, IndentStatus, analyse_folder, write_text,
 };
 use mesodem_indentation::hardness_scaling::{HardnessCoefficients, HardnessScaling};
@@ -79,7 +79,7 @@ fn write_grid(dir: &Path, n: usize) -> Vec<(f64, f64)> {
 
 #[test]
 fn folder_analysis_writes_consistent_csv_json_and_svg() {
-    let tmp = TempDir::new("grid_report");
+    let tmp = TempDir::new("grid_analysis");
     let n = 10;
     let truth = write_grid(&tmp.0, n);
     // An unreadable curve file fails with a reason; other extensions and folders are skipped.
@@ -87,9 +87,9 @@ fn folder_analysis_writes_consistent_csv_json_and_svg() {
     std::fs::write(tmp.0.join("notes.json"), "{}").unwrap();
     std::fs::create_dir_all(tmp.0.join("results.csv")).unwrap();
 
-    let report = analyse_folder(&tmp.0, &IdealBerkovich, &GridParams::default()).unwrap();
-    assert_eq!(report.rows.len(), n + 1);
-    let status: Vec<IndentStatus> = report.rows.iter().map(|r| r.status).collect();
+    let analysis = analyse_folder(&tmp.0, &IdealBerkovich, &GridParams::default()).unwrap();
+    assert_eq!(analysis.rows.len(), n + 1);
+    let status: Vec<IndentStatus> = analysis.rows.iter().map(|r| r.status).collect();
     let accepted = n - 2;
     for (k, s) in status.iter().enumerate() {
         let want = match k {
@@ -97,15 +97,15 @@ fn folder_analysis_writes_consistent_csv_json_and_svg() {
             10 => IndentStatus::Failed,
             _ => IndentStatus::Accepted,
         };
-        assert_eq!(*s, want, "row {k} ({})", report.rows[k].name);
+        assert_eq!(*s, want, "row {k} ({})", analysis.rows[k].name);
     }
-    assert_eq!(report.statistics.accepted, accepted);
-    assert_eq!(report.statistics.rejected, 3);
+    assert_eq!(analysis.statistics.accepted, accepted);
+    assert_eq!(analysis.statistics.rejected, 3);
 
     // CSV: the documented header, one row per indent, parseable numbers. Noise-free curves
     // written with 9 decimals in µm and mN are analysed exactly to ~1e-10; the CSV keeps 7
     // significant digits (rounding ≤ 5e-7), so M and H match the truth to 1e-6.
-    let csv = report.to_csv();
+    let csv = analysis.to_csv();
     let out = tmp.0.join("results");
     std::fs::create_dir_all(&out).unwrap();
     write_text(&out.join("indents.csv"), &csv).unwrap();
@@ -116,14 +116,14 @@ fn folder_analysis_writes_consistent_csv_json_and_svg() {
     assert_eq!(rows.len(), n + 1);
     for (k, f) in rows.iter().enumerate() {
         assert_eq!(f.len(), 21, "row {k}: {f:?}");
-        assert_eq!(f[0], report.rows[k].name);
-        assert_eq!(f[19], format!("{:?}", report.rows[k].status));
+        assert_eq!(f[0], analysis.rows[k].name);
+        assert_eq!(f[19], format!("{:?}", analysis.rows[k].status));
         let reason = f[20].trim_matches('"');
         let nums: Vec<Option<f64>> = f[1..8]
             .iter()
             .map(|s| (!s.is_empty()).then(|| s.parse::<f64>().unwrap()))
             .collect();
-        match report.rows[k].status {
+        match analysis.rows[k].status {
             IndentStatus::Failed => {
                 assert!(nums.iter().all(Option::is_none), "row {k}: {f:?}");
                 assert!(!reason.is_empty());
@@ -164,12 +164,12 @@ fn folder_analysis_writes_consistent_csv_json_and_svg() {
     // JSON summary: parses, names the coefficients' provenance, carries the phases.
     let scaling = HardnessCoefficients::reconstruction(PorousScheme::SelfConsistent);
     let inv = invert(
-        &report.accepted_values(),
+        &analysis.accepted_values(),
         &scaling,
         &InversionParams::default(),
     )
     .unwrap();
-    let phases = report
+    let phases = analysis
         .deconvolve_phases(&GaussianMixtureParams {
             components: ComponentCount::Fixed(1),
             ..Default::default()
@@ -181,7 +181,7 @@ fn folder_analysis_writes_consistent_csv_json_and_svg() {
         inv.best.alpha,
         inv.best.cohesion / 1e6
     );
-    let summary = GridSummary::new(&report, Some(inv.clone())).with_phases(phases);
+    let summary = GridSummary::new(&analysis, Some(inv.clone())).with_phases(phases);
     write_text(&out.join("summary.json"), &summary.to_json().unwrap()).unwrap();
     let text = std::fs::read_to_string(out.join("summary.json")).unwrap();
     let json: serde_json::Value = serde_json::from_str(&text).unwrap();
@@ -200,7 +200,7 @@ fn folder_analysis_writes_consistent_csv_json_and_svg() {
     assert!((frac - 3.0 / 11.0).abs() < 1e-15);
     let phase = &json["phases"]["phases"][0];
     assert_eq!(phase["weight"].as_f64(), Some(1.0));
-    let mean_m = report
+    let mean_m = analysis
         .statistics
         .indentation_modulus
         .map_or(0.0, |s| s.mean);
@@ -211,14 +211,14 @@ fn folder_analysis_writes_consistent_csv_json_and_svg() {
     assert_eq!(back.coefficients_source, summary.coefficients_source);
     assert_eq!(back.phases.map(|p| p.phases.len()), Some(1));
     // Per-indent rows with their fit quality, exactly as analysed (float round trip).
-    assert_eq!(back.indents, report.rows);
+    assert_eq!(back.indents, analysis.rows);
     assert!(json["indents"][0]["fit"]["r_squared"].as_f64().is_some());
 
     // SVG: well-formed text, one filled circle per accepted indent in the M–H plot, one per
     // admissible member in the c–α plot.
     let mh = out.join("modulus_hardness.svg");
     let ca = out.join("c_alpha.svg");
-    plot_modulus_hardness(&report, &mh).unwrap();
+    plot_modulus_hardness(&analysis, &mh).unwrap();
     plot_c_alpha(&inv, &ca).unwrap();
     for (path, circles) in [(&mh, accepted), (&ca, admissible)] {
         let svg = std::fs::read_to_string(path).unwrap();
