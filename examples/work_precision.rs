@@ -76,9 +76,9 @@ fn run() -> Result<(), Error> {
         sweeps.push(Sweep::standard(test, level));
         caches.push(Mutex::new(SpecimenCache::new(shape)));
     }
-    let mut reports: Vec<SweepReport> = sweeps
+    let mut results: Vec<SweepResults> = sweeps
         .iter()
-        .map(|s| SweepReport::new(s.test.protocol()))
+        .map(|s| SweepResults::new(s.test.protocol()))
         .collect();
     // every protocol's sweep as one job list (then the recommended settings of each), its
     // specimens made on first use on each rank
@@ -93,23 +93,23 @@ fn run() -> Result<(), Error> {
     };
     let rank = exec.rank();
     let observe = |r: &SweepRow| eprintln!("[rank {rank}] {r}");
-    let run = |sweeps: &[Sweep], reports: &mut [SweepReport], jobs: Vec<(usize, SweepJob)>| {
+    let run = |sweeps: &[Sweep], results: &mut [SweepResults], jobs: Vec<(usize, SweepJob)>| {
         let refs: Vec<&Sweep> = sweeps.iter().collect();
-        run_sweep_jobs(exec.as_ref(), &refs, &jobs, case, observe, reports)
+        run_sweep_jobs(exec.as_ref(), &refs, &jobs, case, observe, results)
     };
     run(
         &sweeps,
-        &mut reports,
+        &mut results,
         plan(sweeps.iter().map(Sweep::jobs).collect()),
     )?;
     let (mut recs, mut stricts) = (Vec::new(), Vec::new());
-    for (sweep, report) in sweeps.iter_mut().zip(&reports) {
-        let strict = recommend(report, Tolerance::default());
+    for (sweep, results) in sweeps.iter_mut().zip(&results) {
+        let strict = recommend(results, Tolerance::default());
         let tolerance = Tolerance {
-            noise_floor: report.noise_floor().unwrap_or(0.0),
+            noise_floor: results.noise_floor().unwrap_or(0.0),
             ..Tolerance::default()
         };
-        let rec = recommend(report, tolerance);
+        let rec = recommend(results, tolerance);
         // damping and N_r are model choices (Table 4; strengths calibrated at N_r = 2): kept
         let paper = KnobValues {
             particle_scale: 2.0,
@@ -120,25 +120,26 @@ fn run() -> Result<(), Error> {
         stricts.push(strict);
     }
     let extras = plan(sweeps.iter().map(|s| extra_jobs(&s.extra)).collect());
-    run(&sweeps, &mut reports, extras)?;
+    run(&sweeps, &mut results, extras)?;
     if exec.rank() != 0 {
         return Ok(());
     }
-    for (((name, report), rec), strict) in names.iter().zip(&mut reports).zip(&recs).zip(&stricts) {
-        report.load_average[1] = load_average();
-        for row in &report.rows {
+    for (((name, results), rec), strict) in names.iter().zip(&mut results).zip(&recs).zip(&stricts)
+    {
+        results.load_average[1] = load_average();
+        for row in &results.rows {
             println!("{row}");
         }
-        for (label, value, why) in &report.skipped {
+        for (label, value, why) in &results.skipped {
             println!("{name}: {label} = {value} skipped: {why}");
         }
         let stem = args.out.join(name);
-        write_csv(&stem.with_extension("csv"), &report.rows)?;
-        write_svg(&stem.with_extension("svg"), report)?;
+        write_csv(&stem.with_extension("csv"), &results.rows)?;
+        write_svg(&stem.with_extension("svg"), results)?;
         println!(
             "{name}: noise floor {:.2e}; load average {:?}",
-            report.noise_floor().unwrap_or(0.0),
-            report.load_average
+            results.noise_floor().unwrap_or(0.0),
+            results.load_average
         );
         for (r, s) in rec.iter().zip(strict) {
             println!(
@@ -157,9 +158,9 @@ fn run() -> Result<(), Error> {
          average {:?}): quick genesis prisms and beam (seed 7, M20L30, paste median doubled, \
          largest joint cluster; beam supports mu = 0.5)",
         exec.ranks(),
-        reports.first().map(|r| r.load_average)
+        results.first().map(|r| r.load_average)
     );
-    let bands = ErrorBands::from_reports(&reports, &source);
+    let bands = ErrorBands::from_results(&results, &source);
     let recs: Vec<Recommendation> = recs.into_iter().flatten().collect();
     let write = |path: &std::path::Path, text: String| {
         mesodem_core::write_atomic(path, text.as_bytes())

@@ -1,7 +1,7 @@
 //! Work–precision studies spread over ranks: the jobs of one or more studies
 //! ([`mesodem_study::Sweep::jobs`], each a pure function of its setting and specimen) run as
 //! the jobs of [`crate::distribution::distribute_to_all`], and every rank adds the outcomes to
-//! the reports in job order ([`SweepReport::add`]), so every rank holds the reports of one
+//! the results in job order ([`SweepResults::add`]), so every rank holds the results of one
 //! process (wall times aside) and can plan a next phase from them (the recommended settings).
 
 use std::borrow::Borrow;
@@ -9,14 +9,14 @@ use std::sync::{Mutex, PoisonError};
 
 use mesodem_protocols::{ProtocolError, SavableLaw};
 use mesodem_study::{
-    Case, JobOutcome, KnobValues, Sweep, SweepJob, SweepReport, SweepRow, run_job,
+    Case, JobOutcome, KnobValues, Sweep, SweepJob, SweepResults, SweepRow, run_job,
 };
 
 use crate::distribution::{Executor, distribute_to_all};
 use crate::error::Result;
 
 /// Runs `jobs` — (study index, job) pairs of the studies `sweeps` — over the ranks of `exec`
-/// and adds their outcomes to `reports` (one per study) in job order, on every rank.
+/// and adds their outcomes to `results` (one per study) in job order, on every rank.
 /// `case(study, setting)` gives the specimen and laws of a setting (called on the rank that
 /// runs the job); `observe` sees each row this rank made, before its errors are known. A
 /// rank runs its jobs one at a time (a lock around each; each run keeps its own
@@ -28,7 +28,7 @@ pub fn run_sweep_jobs<L, WL, P, C>(
     jobs: &[(usize, SweepJob)],
     case: impl Fn(usize, &KnobValues) -> std::result::Result<C, ProtocolError> + Sync,
     observe: impl Fn(&SweepRow) + Sync,
-    reports: &mut [SweepReport],
+    results: &mut [SweepResults],
 ) -> Result<()>
 where
     L: SavableLaw + Clone,
@@ -50,7 +50,7 @@ where
         Ok(outcome)
     })?;
     for ((i, job), outcome) in jobs.iter().zip(outcomes) {
-        reports[*i].add(job, outcome)?;
+        results[*i].add(job, outcome)?;
     }
     Ok(())
 }

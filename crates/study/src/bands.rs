@@ -5,7 +5,7 @@ use std::sync::OnceLock;
 use mesodem_protocols::Protocol;
 use serde::{Deserialize, Serialize};
 
-use crate::{Knob, KnobValues, SweepReport};
+use crate::{Knob, KnobValues, SweepResults};
 
 /// The measured error of one knob value in a study (relative errors against the reference).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -100,13 +100,13 @@ pub struct ErrorBands {
 const STUDY_BANDS: &str = include_str!("../data/quick_study_bands.json");
 
 impl ErrorBands {
-    /// The bands of `reports` (rows with a knob; the reference of each report).
+    /// The bands of `results` (rows with a knob; the reference of each study).
     #[must_use]
-    pub fn from_reports(reports: &[SweepReport], source: &str) -> Self {
+    pub fn from_results(results: &[SweepResults], source: &str) -> Self {
         let mut references = Vec::new();
         let mut bands = Vec::new();
         let mut noise_floors = Vec::new();
-        for rep in reports {
+        for rep in results {
             let Some(reference) = rep.rows.first() else {
                 continue;
             };

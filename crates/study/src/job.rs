@@ -2,8 +2,8 @@
 //! itself ([`run_job`]), a pure function of the job and its specimen.
 //!
 //! A study is planned as a list of jobs ([`crate::Sweep::jobs`]); the jobs may run in any
-//! order, on any thread or in any process, and the report is assembled from their outcomes
-//! in job order ([`crate::SweepReport::add`]). Only the wall time (and the speed derived from
+//! order, on any thread or in any process, and the results are assembled from their outcomes
+//! in job order ([`crate::SweepResults::add`]). Only the wall time (and the speed derived from
 //! it) depends on where and when a job ran.
 
 use std::borrow::Borrow;

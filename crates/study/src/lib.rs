@@ -7,7 +7,7 @@ mod lab_test;
 pub mod output;
 pub mod quick_study;
 mod recommend;
-mod report;
+mod results;
 mod specimen_edit;
 mod sweep;
 
@@ -20,8 +20,8 @@ pub use quick_study::{
     QuickSpecimen, SpecimenCache, quick_specimen, quick_test, recommended_extras, with_recommended,
 };
 pub use recommend::{Recommendation, Tolerance, combine, recommend};
-pub use report::{
-    NOISE_FLOOR_LABEL, SweepReport, SweepRow, absolute_relative_error, energy_balance_error,
+pub use results::{
+    NOISE_FLOOR_LABEL, SweepResults, SweepRow, absolute_relative_error, energy_balance_error,
     load_average,
 };
 pub use specimen_edit::{disordered_lattice, with_flat_joint_elements};

@@ -8,7 +8,7 @@ use plotters::prelude::*;
 
 use mesodem_protocols::ProtocolError;
 
-use crate::{Knob, SweepReport, SweepRow};
+use crate::{Knob, SweepResults, SweepRow};
 
 fn io_error(path: &Path, message: impl std::fmt::Display) -> ProtocolError {
     ProtocolError::Io {
@@ -75,11 +75,11 @@ const ERROR_FLOOR: f64 = 1e-5;
 
 /// A log–log plot of the headline error (the largest of the peak-stress, peak-strain and
 /// modulus errors) against wall time, one polyline per knob, ordered by wall time.
-pub fn write_svg(path: &Path, report: &SweepReport) -> Result<(), ProtocolError> {
+pub fn write_svg(path: &Path, results: &SweepResults) -> Result<(), ProtocolError> {
     let series: Vec<(Knob, Vec<(f64, f64)>)> = Knob::ALL
         .iter()
         .map(|&k| {
-            let mut pts: Vec<(f64, f64)> = report
+            let mut pts: Vec<(f64, f64)> = results
                 .rows
                 .iter()
                 .filter(|r| r.knob == Some(k))
@@ -108,8 +108,8 @@ pub fn write_svg(path: &Path, report: &SweepReport) -> Result<(), ProtocolError>
         root.fill(&WHITE).map_err(|x| e(x.to_string()))?;
         let title = format!(
             "{}: headline error vs wall time (load avg {})",
-            report.protocol.name(),
-            report.load_average[0].map_or("n/a".to_owned(), |l| format!("{l:.1}"))
+            results.protocol.name(),
+            results.load_average[0].map_or("n/a".to_owned(), |l| format!("{l:.1}"))
         );
         let mut chart = ChartBuilder::on(&root)
             .caption(title, ("sans-serif", 18))

@@ -3,7 +3,7 @@
 use mesodem_protocols::{Protocol, StopReason};
 use serde::{Deserialize, Serialize};
 
-use crate::{Knob, KnobValues, SweepReport, SweepRow};
+use crate::{Knob, KnobValues, SweepResults, SweepRow};
 
 /// Error limits of a recommended setting.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -13,7 +13,7 @@ pub struct Tolerance {
     /// Limit of the peak-stress error of the loading velocity (default 1 %).
     pub velocity_peak_stress: f64,
     /// Errors below this are not resolved by the study (default 0): each limit becomes
-    /// max(limit, noise_floor). Set it from [`SweepReport::noise_floor`] to ask which knob
+    /// max(limit, noise_floor). Set it from [`SweepResults::noise_floor`] to ask which knob
     /// values change the result by more than the run-to-run sensitivity of the specimen.
     pub noise_floor: f64,
 }
@@ -45,18 +45,18 @@ pub struct Recommendation {
     pub peak_stress_error: f64,
 }
 
-/// For every knob swept in `report`: the cheapest value (fewest particle-steps, the reference
+/// For every knob swept in `results`: the cheapest value (fewest particle-steps, the reference
 /// included) whose three headline errors are all ≤ `tol.headline`, and whose peak-stress error
 /// is ≤ `tol.velocity_peak_stress` for the loading velocity. Runs that hit the step cap are not
 /// admissible.
 #[must_use]
-pub fn recommend(report: &SweepReport, tol: Tolerance) -> Vec<Recommendation> {
-    let Some(reference) = report.rows.first() else {
+pub fn recommend(results: &SweepResults, tol: Tolerance) -> Vec<Recommendation> {
+    let Some(reference) = results.rows.first() else {
         return Vec::new();
     };
     let mut out = Vec::new();
     for knob in Knob::ALL {
-        let swept: Vec<&SweepRow> = report
+        let swept: Vec<&SweepRow> = results
             .rows
             .iter()
             .filter(|r| r.knob == Some(knob))
@@ -82,7 +82,7 @@ pub fn recommend(report: &SweepReport, tol: Tolerance) -> Vec<Recommendation> {
             .min_by(|a, b| a.particle_steps.total_cmp(&b.particle_steps))
             .unwrap_or(reference);
         out.push(Recommendation {
-            protocol: report.protocol,
+            protocol: results.protocol,
             knob,
             value: best.setting.value(knob),
             work_ratio: best.particle_steps / reference.particle_steps.max(1.0),

@@ -5,14 +5,14 @@
 //!
 //! The study is planned as a list of independent jobs ([`Sweep::jobs`]); [`run_sweep`] runs
 //! them one after another in this process, and a caller with several processes may spread
-//! them ([`crate::run_job`] on each, [`SweepReport::add`] in job order on one): the report is
+//! them ([`crate::run_job`] on each, [`SweepResults::add`] in job order on one): the results are
 //! the same either way.
 
 use mesodem_protocols::{ProtocolError, SavableLaw};
 use serde::{Deserialize, Serialize};
 
 use crate::{
-    Case, JobOutcome, Knob, KnobValues, LabTest, NOISE_FLOOR_LABEL, SweepJob, SweepReport,
+    Case, JobOutcome, Knob, KnobValues, LabTest, NOISE_FLOOR_LABEL, SweepJob, SweepResults,
     load_average, run_job,
 };
 
@@ -186,23 +186,23 @@ pub fn run_sweep<L, WL, P, F>(
     sweep: &Sweep,
     factory: F,
     observe: impl FnMut(&crate::SweepRow),
-) -> Result<SweepReport, ProtocolError>
+) -> Result<SweepResults, ProtocolError>
 where
     L: SavableLaw + Clone,
     WL: SavableLaw + Clone,
     F: FnMut(&KnobValues) -> Result<Case<L, WL, P>, ProtocolError>,
 {
-    let mut report = SweepReport::new(sweep.test.protocol());
-    run_jobs(sweep, &mut report, &sweep.jobs(), factory, observe)?;
-    Ok(report)
+    let mut results = SweepResults::new(sweep.test.protocol());
+    run_jobs(sweep, &mut results, &sweep.jobs(), factory, observe)?;
+    Ok(results)
 }
 
-/// Runs further `settings` of `sweep` (labelled, no knob) and appends them to `report`, their
+/// Runs further `settings` of `sweep` (labelled, no knob) and appends them to `results`, their
 /// errors against its reference row (e.g. the recommended defaults together, once
 /// [`crate::recommend`] has chosen them).
 pub fn extend_sweep<L, WL, P, F>(
     sweep: &Sweep,
-    report: &mut SweepReport,
+    results: &mut SweepResults,
     settings: &[(String, KnobValues)],
     factory: F,
     observe: impl FnMut(&crate::SweepRow),
@@ -212,7 +212,7 @@ where
     WL: SavableLaw + Clone,
     F: FnMut(&KnobValues) -> Result<Case<L, WL, P>, ProtocolError>,
 {
-    run_jobs(sweep, report, &extra_jobs(settings), factory, observe)
+    run_jobs(sweep, results, &extra_jobs(settings), factory, observe)
 }
 
 /// Key of a case: the particle scale's bits and N_r.
@@ -220,7 +220,7 @@ type CaseKey = (u64, usize);
 
 fn run_jobs<L, WL, P, F>(
     sweep: &Sweep,
-    report: &mut SweepReport,
+    results: &mut SweepResults,
     jobs: &[SweepJob],
     mut factory: F,
     mut observe: impl FnMut(&crate::SweepRow),
@@ -245,11 +245,11 @@ where
         };
         let outcome = run_job(sweep, job, |_: &KnobValues| at.map(|i| &cases[i].1))?;
         let made = matches!(outcome, JobOutcome::Row(_));
-        report.add(job, outcome)?;
-        if made && let Some(row) = report.rows.last() {
+        results.add(job, outcome)?;
+        if made && let Some(row) = results.rows.last() {
             observe(row);
         }
     }
-    report.load_average[1] = load_average();
+    results.load_average[1] = load_average();
     Ok(())
 }

@@ -12,7 +12,7 @@ use common::*;
 use mesodem_protocols::*;
 use mesodem_study::*;
 
-fn study(test: LabTest, law: mesodem_contact::FlatJointedMaterial) -> (Sweep, SweepReport) {
+fn study(test: LabTest, law: mesodem_contact::FlatJointedMaterial) -> (Sweep, SweepResults) {
     let base = prism(&law, 6, 12, 1e-4);
     let sweep = Sweep {
         test,
@@ -41,7 +41,7 @@ fn study(test: LabTest, law: mesodem_contact::FlatJointedMaterial) -> (Sweep, Sw
         extra: vec![("paper".to_owned(), KnobValues::PAPER)],
     };
     let mut built = 0;
-    let report = run_sweep(
+    let results = run_sweep(
         &sweep,
         |s: &KnobValues| {
             built += 1;
@@ -71,7 +71,7 @@ fn study(test: LabTest, law: mesodem_contact::FlatJointedMaterial) -> (Sweep, Sw
     .unwrap();
     // one case per distinct N_r (2 and 5), reused by the other runs
     assert_eq!(built, 2);
-    (sweep, report)
+    (sweep, results)
 }
 
 /// Coarser step ⇒ energy-balance error not smaller, on the same test (σt = 20 MPa: the joints
@@ -79,8 +79,8 @@ fn study(test: LabTest, law: mesodem_contact::FlatJointedMaterial) -> (Sweep, Sw
 #[test]
 fn brittle_tension_energy_error_grows_with_the_time_step() {
     let law = material(table(E_STAR, KAPPA), 20e6, 150e6, 0.35);
-    let (_, report) = study(LabTest::Tension(TensionConfig::default()), law);
-    let e: Vec<f64> = report.rows[..3]
+    let (_, results) = study(LabTest::Tension(TensionConfig::default()), law);
+    let e: Vec<f64> = results.rows[..3]
         .iter()
         .map(|r| r.energy_balance_error)
         .collect();
@@ -90,8 +90,8 @@ fn brittle_tension_energy_error_grows_with_the_time_step() {
 #[test]
 fn sweep_errors_reference_energy_and_outputs() {
     let config = elastic_compression(2e-4);
-    let (_, report) = study(LabTest::Compression(config), strong());
-    let rows = &report.rows;
+    let (_, results) = study(LabTest::Compression(config), strong());
+    let rows = &results.rows;
     // reference, safety 0.5 and 0.9 (0.2 is the reference), velocity ×4, N_r = 5, paper
     assert_eq!(rows.len(), 6);
     let reference = &rows[0];
@@ -129,7 +129,7 @@ fn sweep_errors_reference_energy_and_outputs() {
     );
 
     // recommendations: one per swept knob, a swept or the reference value
-    let rec = recommend(&report, Tolerance::default());
+    let rec = recommend(&results, Tolerance::default());
     assert_eq!(rec.len(), 3);
     for r in &rec {
         let ok = rows
@@ -139,7 +139,7 @@ fn sweep_errors_reference_energy_and_outputs() {
     }
 
     // error bands: zero at the reference, the measured error at a studied value, in between
-    let bands = ErrorBands::from_reports(std::slice::from_ref(&report), "test");
+    let bands = ErrorBands::from_results(std::slice::from_ref(&results), "test");
     let at = |s: KnobValues| bands.expected(Protocol::Compression, &s).unwrap();
     let zero = at(reference.setting);
     assert!(zero.headline() <= 0.0 && !zero.extrapolated);
@@ -162,7 +162,7 @@ fn sweep_errors_reference_energy_and_outputs() {
     let dir = std::env::temp_dir().join(format!("mesodem_wp_{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     write_csv(&dir.join("c.csv"), rows).unwrap();
-    write_svg(&dir.join("c.svg"), &report).unwrap();
+    write_svg(&dir.join("c.svg"), &results).unwrap();
     let csv = std::fs::read_to_string(dir.join("c.csv")).unwrap();
     let mut lines = csv.lines();
     assert_eq!(lines.next(), Some(CSV_HEADER));
@@ -283,10 +283,10 @@ fn unpreparable_settings_are_skipped_but_not_the_reference() {
             })
         }
     };
-    let report = run_sweep(&sweep, factory(2.0), |_| {}).unwrap();
-    assert_eq!(report.rows.len(), 1);
+    let results = run_sweep(&sweep, factory(2.0), |_| {}).unwrap();
+    assert_eq!(results.rows.len(), 1);
     assert_eq!(
-        report.skipped,
+        results.skipped,
         vec![("particle_scale".to_owned(), 2.0, "too coarse".to_owned())]
     );
     assert!(matches!(

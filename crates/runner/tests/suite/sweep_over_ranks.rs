@@ -1,7 +1,7 @@
 //! A work–precision study spread over ranks (`mpirun -np N work_precision`): the jobs of two
 //! studies (compression and tension of a small disordered bonded prism) run on 1, 2 and 3
 //! simulated ranks (threads exchanging bytes as MPI processes would) give, on every rank, the
-//! reports of the plain one-process sweep (`run_sweep`, then `extend_sweep`) bit for bit,
+//! results of the plain one-process sweep (`run_sweep`, then `extend_sweep`) bit for bit,
 //! wall times and the speeds derived from them aside.
 
 use mesodem_contact::{
@@ -69,7 +69,7 @@ fn extras() -> Vec<(String, KnobValues)> {
 }
 
 /// The rows without their wall time and speed (JSON text: equal text is equal bits).
-fn timeless(r: &SweepReport) -> String {
+fn timeless(r: &SweepResults) -> String {
     let rows: Vec<SweepRow> = r
         .rows
         .iter()
@@ -83,7 +83,7 @@ fn timeless(r: &SweepReport) -> String {
 }
 
 #[test]
-fn a_study_over_ranks_gives_the_one_process_reports_on_every_rank() {
+fn a_study_over_ranks_gives_the_one_process_results_on_every_rank() {
     let law = law();
     let lattice = HexLattice {
         columns: 6,
@@ -104,7 +104,7 @@ fn a_study_over_ranks_gives_the_one_process_reports_on_every_rank() {
     };
     let sweeps = sweeps();
     // one process, the plain way
-    let plain: Vec<SweepReport> = sweeps
+    let plain: Vec<SweepResults> = sweeps
         .iter()
         .map(|sw| {
             let mut r = run_sweep(sw, |s: &KnobValues| case(0, s), |_| {}).unwrap();
@@ -122,26 +122,26 @@ fn a_study_over_ranks_gives_the_one_process_reports_on_every_rank() {
     // the same two phases as job lists over R ranks
     let over = |exec: &dyn mesodem_runner::Executor| {
         let refs: Vec<&Sweep> = sweeps.iter().collect();
-        let mut reports: Vec<SweepReport> = sweeps
+        let mut results: Vec<SweepResults> = sweeps
             .iter()
-            .map(|s| SweepReport::new(s.test.protocol()))
+            .map(|s| SweepResults::new(s.test.protocol()))
             .collect();
         let jobs = |each: &dyn Fn(&Sweep) -> Vec<SweepJob>| -> Vec<(usize, SweepJob)> {
             let per = sweeps.iter().enumerate().map(|(i, s)| (i, each(s)));
             per.flat_map(|(i, js)| js.into_iter().map(move |j| (i, j)))
                 .collect()
         };
-        run_sweep_jobs(exec, &refs, &jobs(&Sweep::jobs), case, |_| {}, &mut reports).unwrap();
+        run_sweep_jobs(exec, &refs, &jobs(&Sweep::jobs), case, |_| {}, &mut results).unwrap();
         let extra = jobs(&|_| extra_jobs(&extras()));
-        run_sweep_jobs(exec, &refs, &extra, case, |_| {}, &mut reports).unwrap();
-        reports
+        run_sweep_jobs(exec, &refs, &extra, case, |_| {}, &mut results).unwrap();
+        results
     };
     let expected: Vec<String> = plain.iter().map(timeless).collect();
     let single = over(&SingleProcess);
     assert_eq!(single.iter().map(timeless).collect::<Vec<_>>(), expected);
     for ranks in [2, 3] {
-        for (rank, reports) in ThreadRanks::run(ranks, over).iter().enumerate() {
-            let got: Vec<String> = reports.iter().map(timeless).collect();
+        for (rank, results) in ThreadRanks::run(ranks, over).iter().enumerate() {
+            let got: Vec<String> = results.iter().map(timeless).collect();
             assert_eq!(got, expected, "{ranks} ranks, rank {rank}");
         }
     }

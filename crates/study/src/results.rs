@@ -1,9 +1,9 @@
 //! The rows of a study and their errors against the reference row.
 //!
 //! A row's errors are relative errors |x/x_ref − 1| of the peak stress, the strain at peak and
-//! the secant modulus against the study's first row, the reference. The report is assembled
-//! from the runs' outcomes in job order ([`SweepReport::add`]), so a study whose runs were made
-//! in another order, or in other processes, gives the same report bit for bit.
+//! the secant modulus against the study's first row, the reference. The results are assembled
+//! from the runs' outcomes in job order ([`SweepResults::add`]), so a study whose runs were made
+//! in another order, or in other processes, gives the same results bit for bit.
 
 use mesodem_protocols::{EnergySummary, Protocol, ProtocolError, StopReason};
 use serde::{Deserialize, Serialize};
@@ -96,7 +96,7 @@ impl SweepRow {
 
 /// The rows of one study, the reference first, with the machine load around it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct SweepReport {
+pub struct SweepResults {
     /// Protocol.
     pub protocol: Protocol,
     /// Every run, the reference first.
@@ -117,8 +117,8 @@ pub struct SweepReport {
 /// error is not resolved.
 pub const NOISE_FLOOR_LABEL: &str = "noise_floor";
 
-impl SweepReport {
-    /// An empty report of `protocol`, the load average taken now.
+impl SweepResults {
+    /// Empty results of `protocol`, the load average taken now.
     #[must_use]
     pub fn new(protocol: Protocol) -> Self {
         Self {
