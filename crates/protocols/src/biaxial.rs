@@ -500,7 +500,7 @@ fn confine<L: SavableLaw, WL: SavableLaw>(
     };
     if sigma3 > 0.0 {
         loop {
-            let ratio = scene.scene().report().ratio;
+            let ratio = scene.scene().stats().ratio;
             if steps > 0
                 && steps % every == 0
                 && on_target(&r)
@@ -542,7 +542,7 @@ fn confine<L: SavableLaw, WL: SavableLaw>(
     Ok(Confinement {
         steps,
         wall_stresses: r.stress,
-        balanced_ratio: scene.scene().report().ratio,
+        balanced_ratio: scene.scene().stats().ratio,
         height: r.height,
         width: r.width,
     })

@@ -12,7 +12,7 @@
 //! With `control` = [`PlatenControl::LateralStrainRate`] the platens switch from the constant
 //! speed to a servo on the side gauges' lateral strain rate at a stress threshold (the paper's
 //! experiments, 30 MPa) and follow the specimen through its peak into the post-peak (module
-//! [`crate::servo_control`]); the result then holds the servo's report and the energy
+//! [`crate::servo_control`]); the result then holds the servo's tracking and the energy
 //! dissipated after the peak ([`crate::PostPeakEnergy`]).
 
 use mesodem_core::checks::{in_closed, in_open, positive};
@@ -30,7 +30,7 @@ use crate::loading_loop::{Observers, Ramp, StepControl, StopRule, drive};
 use crate::platens::close_platens;
 use crate::post_peak_energy::PostPeakEnergy;
 use crate::servo_control::{PlatenControl, Servo, ServoPoint, ServoRig, check_rig};
-use crate::servo_report::ServoReport;
+use crate::servo_tracking::ServoTracking;
 use crate::trajectory_store::{ReuseRun, ServedRun, StrengthFamily, TrajectoryStore};
 use crate::{
     CurvePoint, Measurements, ProtocolConfig, ProtocolError, RunConfig, StopReason, Tensor2,
@@ -166,7 +166,7 @@ pub struct CompressionResult {
     pub gauge_sizes: [usize; 3],
     /// The lateral-strain servo's gains and set-point error; `None` under axial control or when
     /// the switch stress was not reached.
-    pub servo: Option<ServoReport>,
+    pub servo: Option<ServoTracking>,
     /// Energies after the peak (J); `None` when the curve ends at its peak.
     pub post_peak_energy: Option<PostPeakEnergy>,
 }

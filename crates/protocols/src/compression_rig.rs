@@ -16,7 +16,7 @@ use crate::loading_loop::{Driven, Sample};
 use crate::measurements::secant;
 use crate::post_peak_energy::PostPeakEnergy;
 use crate::servo_control::Servo;
-use crate::servo_report::ServoReport;
+use crate::servo_tracking::ServoTracking;
 use crate::strain_gauge::{Gauge, region_gauge};
 use crate::{
     CompressionConfig, CompressionResult, CompressionSample, ProtocolError, Region, Tensor2,
@@ -168,7 +168,7 @@ impl CompressionRig {
         })
     }
 
-    /// The result: the moduli and Poisson ratios over the modulus window, the servo's report
+    /// The result: the moduli and Poisson ratios over the modulus window, the servo's tracking
     /// and the post-peak energies.
     pub(crate) fn finish(
         &self,
@@ -194,9 +194,9 @@ impl CompressionRig {
                 .map(|c| c.broken_tension + c.broken_shear)
                 .collect();
             let lateral = driven.series(|e| e.lateral_strain_median);
-            let mut report = ServoReport::of(s.gains()?, &time, &lateral, &breaks);
-            report.kicks = s.kicks().to_vec();
-            Some(report)
+            let mut tracking = ServoTracking::of(s.gains()?, &time, &lateral, &breaks);
+            tracking.kicks = s.kicks().to_vec();
+            Some(tracking)
         });
         let post_peak_energy = driven
             .measurements

@@ -91,7 +91,7 @@ pub(crate) trait SeatingScene {
 impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> SeatingScene for Scene<L, W, G, D> {
     fn cycle(&mut self) -> Result<f64, ProtocolError> {
         self.step()?;
-        Ok(self.report().ratio)
+        Ok(self.stats().ratio)
     }
 }
 
@@ -100,7 +100,7 @@ impl<L: RankLaw, W: RankWalls, G: BodyForce + Clone, C: RankComm, D: Loading + C
 {
     fn cycle(&mut self) -> Result<f64, ProtocolError> {
         self.step()?;
-        Ok(self.report().ratio)
+        Ok(self.stats().ratio)
     }
 }
 

@@ -30,7 +30,7 @@ mod saved_scene;
 pub mod servo_control;
 mod servo_gains;
 mod servo_kicks;
-mod servo_report;
+mod servo_tracking;
 mod servo_watch;
 mod specimen_input;
 pub mod strain_gauge;
@@ -84,7 +84,7 @@ pub use post_peak_energy::PostPeakEnergy;
 pub use protocol::Protocol;
 pub use run_config::{ProtocolConfig, RunConfig};
 pub use servo_control::{LateralControl, PlatenControl, ServoGains};
-pub use servo_report::{RateError, RateWindow, ServoReport};
+pub use servo_tracking::{RateError, RateWindow, ServoTracking};
 pub use strain_gauge::Gauge;
 pub use strength_envelope::{
     EnvelopeError, HoekBrownFit, MohrCoulombFit, fit_hoek_brown, fit_mohr_coulomb,

@@ -106,16 +106,16 @@
 //! dilate with the platens at all (the quick prism, seed 4: after its collapse nothing breaks
 //! for 12 ms and the side gauges move in antiphase with the platens over a 60 µs cycle), and the
 //! loop then cycles between ±v₀ without advancing the lateral strain. A watch (module
-//! `servo_watch`) measures the rate over windows of τ as the report does; after ten
+//! `servo_watch`) measures the rate over windows of τ as its tracking record does; after ten
 //! quiet windows in a row off the set-point by more than 10 % the run stops with
 //! [`crate::StopReason::LateralControlLost`].
 
-//! ## Stop and report
+//! ## Stop and tracking record
 //!
 //! A servo run stops when the stress falls below `post_peak_fraction` (default 30 %) of the
 //! peak after the peak, when the axial strain reaches `max_strain`, or when the lateral strain
 //! reaches `max_lateral_strain` ([`crate::StopReason::LateralStrainLimit`]), or when the
-//! lateral strain no longer follows the set-point ([`crate::StopReason::LateralControlLost`]). [`ServoReport`](crate::ServoReport)
+//! lateral strain no longer follows the set-point ([`crate::StopReason::LateralControlLost`]). [`ServoTracking`](crate::ServoTracking)
 //! gives the gains and how closely the set-point was held: the lateral strain rate over
 //! windows of at least one τ (consecutive samples joined until they span τ), from the switch
 //! plus a settle-in of 3τ (a first-order error decays to e⁻³ = 5 % of its initial value, half

@@ -1,10 +1,10 @@
 //! Whether the lateral-strain servo still holds its set-point (module
 //! [`crate::servo_control`], "Losing the set-point").
 //!
-//! The servo's report measures the lateral strain rate over windows of one time constant τ
+//! The servo's tracking record measures the lateral strain rate over windows of one time constant τ
 //! (consecutive samples joined until they span τ) from the switch plus the settle-in 3τ, and
 //! calls a window quiet when no element broke from 3τ before it to its end
-//! ([`crate::ServoReport`]). A servo that holds its set-point keeps the rate of a quiet window
+//! ([`crate::ServoTracking`]). A servo that holds its set-point keeps the rate of a quiet window
 //! within 10 % of r* (the tolerance; the quick prism's quiet windows before the peak
 //! stay within 3 %). The watch counts the quiet windows in a row that miss it by more; a
 //! window with a break, or one within the tolerance, starts the count again. After

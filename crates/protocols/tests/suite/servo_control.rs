@@ -86,7 +86,7 @@ fn quiet_at(curve: &[CurvePoint], i: usize, span: f64) -> bool {
 /// (ii) From the switch through the peak to the end of the post-peak branch the kinetic energy
 /// stays below 1 % of the stored energy (the bound `trends.rs` asserts on the rising branch)
 /// on every sample with no break in the settle-in 3τ before it (the quiet rule of the rate
-/// windows, `ServoReport::quiet`): the servo itself causes no dynamic burst. Fracture bursts
+/// windows, `ServoTracking::quiet`): the servo itself causes no dynamic burst. Fracture bursts
 /// are asserted only by the bound of (ii b): a group of a hundred or more joints breaking
 /// within a few microseconds lifts K/U above 1 % under either control (docs/validation.md: 3
 /// of 8 quick-prism seeds under the unfiltered servo, 5 of 8 under the filtered one, before
@@ -139,7 +139,7 @@ fn servo_reaches_the_post_peak_quasi_statically() {
 }
 
 /// The relative error of the lateral strain rate over windows of `k` time constants on the
-/// run's samples, as `ServoReport` measures it for k = 1 (quiet windows only).
+/// run's samples, as `ServoTracking` measures it for k = 1 (quiet windows only).
 fn quiet_error(r: &CompressionResult, k: f64) -> (usize, f64, f64) {
     let g = r.servo.as_ref().unwrap().gains;
     let (c, x) = (&r.curve, &r.samples);
@@ -163,7 +163,7 @@ fn quiet_error(r: &CompressionResult, k: f64) -> (usize, f64, f64) {
 }
 
 /// (i) The lateral strain rate over windows of one time constant τ, after the settle-in 3τ,
-/// on the windows without a break from 3τ before them (`ServoReport::quiet`), stays within
+/// on the windows without a break from 3τ before them (`ServoTracking::quiet`), stays within
 /// 10 % of the set-point. Longer windows are printed for the trade-off (fewer windows, each
 /// averaging more).
 #[test]

@@ -1,4 +1,4 @@
-//! How closely the lateral-strain-rate servo held its set-point ([`ServoReport`]): the lateral
+//! How closely the lateral-strain-rate servo held its set-point ([`ServoTracking`]): the lateral
 //! strain rate over windows of at least one time constant after the settle-in, and its
 //! relative error over all windows and over the quiet ones (no break nearby).
 
@@ -55,7 +55,7 @@ pub struct RateWindow {
 /// the set-point after one (anti-windup, module docs). `quiet` counts only the windows with no
 /// break from 3τ before them to their end: the controller's own tracking error.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct ServoReport {
+pub struct ServoTracking {
     /// The gains derived at the switch.
     pub gains: ServoGains,
     /// Error over every window after the settle-in.
@@ -69,8 +69,8 @@ pub struct ServoReport {
     pub kicks: Vec<usize>,
 }
 
-impl ServoReport {
-    /// The report of a curve: `time` (s since loading), `lateral` strain and cumulative
+impl ServoTracking {
+    /// The tracking of a curve: `time` (s since loading), `lateral` strain and cumulative
     /// `breaks` per sample.
     pub(crate) fn of(gains: ServoGains, time: &[f64], lateral: &[f64], breaks: &[u64]) -> Self {
         let ts = time[gains.switch_index];
@@ -112,7 +112,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn report_of_an_exact_ramp_has_no_error() {
+    fn tracking_of_an_exact_ramp_has_no_error() {
         // windows start at the first sample 3τ after the switch and span one τ (4 samples)
         let g = ServoGains {
             switch_index: 2,
@@ -121,16 +121,16 @@ mod tests {
         let time: Vec<f64> = (0..200).map(|k| 1e-6 * k as f64).collect();
         let lateral: Vec<f64> = time.iter().map(|t| 0.5 * t).collect();
         let mut breaks = vec![0u64; 200];
-        let r = ServoReport::of(g, &time, &lateral, &breaks);
+        let r = ServoTracking::of(g, &time, &lateral, &breaks);
         assert!(r.all.windows > 30 && r.quiet.windows == r.all.windows);
         assert!(r.all.max < 1e-9, "{}", r.all.max);
         let doubled: Vec<f64> = time.iter().map(|t| 1.0 * t).collect();
-        let r = ServoReport::of(g, &time, &doubled, &breaks);
+        let r = ServoTracking::of(g, &time, &doubled, &breaks);
         assert!((r.all.rms - 1.0).abs() < 1e-9);
         // a break at sample 100 takes out the windows that hold it or start within 3τ = 12
         // samples (12 µs) after it
         breaks[100..].fill(1);
-        let r = ServoReport::of(g, &time, &lateral, &breaks);
+        let r = ServoTracking::of(g, &time, &lateral, &breaks);
         let mut loud = 0;
         for w in &r.windows {
             let holds = w.end >= 100 && w.start < 100 + 12;
