@@ -14,7 +14,7 @@ use serde::{Deserialize, Serialize};
 
 /// What [`bonded_skeleton`] removed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub struct SkeletonReport {
+pub struct SkeletonPruning {
     /// Particles before.
     pub particles_before: usize,
     /// Particles kept (the largest joint-connected cluster).
@@ -28,12 +28,12 @@ pub struct SkeletonReport {
 #[must_use]
 pub fn bonded_skeleton<P: Clone>(
     specimen: &Specimen<MaterialContact, P>,
-) -> (Specimen<MaterialContact, P>, SkeletonReport) {
+) -> (Specimen<MaterialContact, P>, SkeletonPruning) {
     let kept = specimen.largest_joint_cluster();
-    let report = SkeletonReport {
+    let pruning = SkeletonPruning {
         particles_before: specimen.particles.len(),
         particles_kept: kept.particles.len(),
         contacts_kept: kept.contacts.len(),
     };
-    (kept, report)
+    (kept, pruning)
 }

@@ -74,7 +74,7 @@ pub use mesodem_indentation::hardness_scaling::HardnessCoefficients;
 pub use tension_stage::predict_tension;
 
 // the specimens and one DEM run
-pub use bonded_skeleton::{SkeletonReport, bonded_skeleton};
+pub use bonded_skeleton::{SkeletonPruning, bonded_skeleton};
 pub use dem_runs::{
     lean_scene, run_protocol, run_protocol_decomposed, run_protocol_reusing, run_protocol_watched,
 };

@@ -8,7 +8,7 @@ pub(crate) use mesodem_packing::SpecimenScale;
 use mesodem_packing::{GeneratedSpecimen, GenesisParams, Geometry, generate};
 use serde::{Deserialize, Serialize};
 
-use crate::bonded_skeleton::{SkeletonReport, bonded_skeleton};
+use crate::bonded_skeleton::{SkeletonPruning, bonded_skeleton};
 use crate::error::Result;
 use crate::mixture_preset::MixturePreset;
 use crate::strengths::Strengths;
@@ -19,7 +19,7 @@ pub struct TestSpecimen {
     /// The specimen (skeleton).
     pub specimen: GeneratedSpecimen,
     /// What the reduction removed.
-    pub skeleton: SkeletonReport,
+    pub skeleton: SkeletonPruning,
     /// Genesis wall time (s), failed attempts included.
     pub genesis_seconds: f64,
     /// The seed of the genesis that succeeded.

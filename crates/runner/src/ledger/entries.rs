@@ -10,7 +10,7 @@ use super::corrupt;
 use crate::error::Result;
 use mesodem_calibration::DeformabilityCalibration;
 use mesodem_calibration::RunOutcome;
-use mesodem_calibration::SkeletonReport;
+use mesodem_calibration::SkeletonPruning;
 use mesodem_calibration::TestSpecimen;
 
 /// A specimen as the ledger keeps it: the packing crate's binary specimen file (loaded through
@@ -20,7 +20,7 @@ pub struct SpecimenEntry {
     /// `mesodem_packing::Specimen::to_binary_bytes`.
     pub specimen: Vec<u8>,
     /// The skeleton reduction.
-    pub skeleton: SkeletonReport,
+    pub skeleton: SkeletonPruning,
     /// Genesis wall time (s).
     pub genesis_seconds: f64,
     /// Seed of the genesis that succeeded.
