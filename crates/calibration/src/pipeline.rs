@@ -329,8 +329,8 @@ impl MixtureJob<'_> {
                 specimens.prism.genesis_seconds,
             ],
             installation_gap: [
-                specimens.beam.specimen.provenance.report.installation_gap,
-                specimens.prism.specimen.provenance.report.installation_gap,
+                specimens.beam.specimen.provenance.outcome.installation_gap,
+                specimens.prism.specimen.provenance.outcome.installation_gap,
             ],
             joints_per_particle: [
                 joints_per_particle(&specimens.beam.specimen),

@@ -1,4 +1,4 @@
-//! Times the specimen genesis and prints its `GenesisReport` as JSON (the figure of
+//! Times the specimen genesis and prints its `GenesisOutcome` as JSON (the figure of
 //! `docs/performance.md`, "Specimen genesis").
 //!
 //! `genesis_probe [quick|half|prism|beam|qbeam] [threads] [solid fraction] [installation gap]`:
@@ -34,7 +34,7 @@ fn main() -> Result<(), PackingError> {
     }
     let s0 = std::time::Instant::now();
     let s = generate(&p)?;
-    let r = &s.provenance.report;
+    let r = &s.provenance.outcome;
     println!("{}", serde_json::to_string_pretty(r).unwrap());
     eprintln!("total {:.2} s", s0.elapsed().as_secs_f64());
     Ok(())

@@ -6,7 +6,7 @@
 //!
 //! One stage a file: `place` (sizes, placement, separation), `relax` (calming, density and
 //! grain scaling, balanced states), `install` (joints, release, true masses, largest
-//! cluster) and `report` (what was achieved); `params` holds the parameters and
+//! cluster) and `outcome` (what was achieved); `params` holds the parameters and
 //! [`generate`] runs the stages in order.
 
 use std::time::Instant;
@@ -19,17 +19,17 @@ use crate::Specimen;
 use crate::error::PackingError;
 
 mod install;
+mod outcome;
 mod params;
 mod place;
 mod relax;
-mod report;
 
+pub use outcome::{
+    GeneratedSpecimen, GenesisOutcome, GenesisRecord, GenesisStageRecord, joints_per_particle,
+};
 pub use params::{
     DEFAULT_INSTALLATION_GAP, GapReference, GenesisParams, InstallationGap,
     deformability_from_mixture, paste_median_diameter,
-};
-pub use report::{
-    GeneratedSpecimen, GenesisRecord, GenesisReport, StageReport, joints_per_particle,
 };
 
 /// Largest target solid fraction accepted: beyond about 0.9 a random polydisperse disk packing
@@ -48,7 +48,7 @@ pub fn genesis_law(params: &GenesisParams) -> Result<FlatJointedMaterial, Packin
     Ok(FlatJointedMaterial { joint, linear })
 }
 
-/// Runs the genesis: place, relax, install, release, report.
+/// Runs the genesis: place, relax, install, release, measure.
 pub fn generate(params: &GenesisParams) -> Result<GeneratedSpecimen, PackingError> {
     let start = Instant::now();
     params.validate()?;
@@ -72,7 +72,7 @@ pub fn generate(params: &GenesisParams) -> Result<GeneratedSpecimen, PackingErro
     let (particles, contacts) = install::release(params, law, scene, floor, &mut stages)?;
     let (particles, contacts, removed) = install::finish(params, particles, contacts, &masses);
 
-    let mut report = report::measure(
+    let mut outcome = outcome::measure(
         &particles,
         &contacts,
         g,
@@ -82,10 +82,10 @@ pub fn generate(params: &GenesisParams) -> Result<GeneratedSpecimen, PackingErro
         stages,
         start,
     );
-    report.removed_particles = removed;
-    report.pressure = relaxed.pressure;
-    report.installation_gap = gap;
-    report.joints_per_particle = joints_per_particle(&particles, &contacts);
+    outcome.removed_particles = removed;
+    outcome.pressure = relaxed.pressure;
+    outcome.installation_gap = gap;
+    outcome.joints_per_particle = joints_per_particle(&particles, &contacts);
     Ok(Specimen {
         format: crate::SPECIMEN_FORMAT,
         particles,
@@ -94,7 +94,7 @@ pub fn generate(params: &GenesisParams) -> Result<GeneratedSpecimen, PackingErro
         max: Vec2::new(g.width, g.height),
         provenance: GenesisRecord {
             params: params.clone(),
-            report,
+            outcome,
             law,
         },
     })

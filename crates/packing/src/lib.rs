@@ -18,8 +18,8 @@ pub mod spatial_order;
 pub mod specimen;
 
 pub use genesis::{
-    DEFAULT_INSTALLATION_GAP, GapReference, GeneratedSpecimen, GenesisParams, GenesisRecord,
-    GenesisReport, InstallationGap, generate, joints_per_particle, paste_median_diameter,
+    DEFAULT_INSTALLATION_GAP, GapReference, GeneratedSpecimen, GenesisOutcome, GenesisParams,
+    GenesisRecord, InstallationGap, generate, joints_per_particle, paste_median_diameter,
 };
 pub use mixture::{Mixture, PhaseSpec};
 pub use presets::{Geometry, Paste, SpecimenScale, SpecimenShape, paper_mixture};

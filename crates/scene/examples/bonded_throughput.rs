@@ -94,7 +94,7 @@ fn time_law_witnessing<L: InstallBond>(
             wall: t0.elapsed().as_secs_f64(),
             cpu: cpu_seconds() - c0,
         },
-        s.report().contacts,
+        s.stats().contacts,
         s.cracks().len(),
     ))
 }

@@ -296,7 +296,7 @@ fn write_lammps<const N: usize>(
 /// step report, so that two builds (or thread counts) can be checked for bitwise equal results.
 fn state_hash<const N: usize>(s: &Scene<FlatJointedMaterial<N>>) -> u64 {
     let p = s.particles();
-    let r = s.report();
+    let r = s.stats();
     let vectors = p
         .position
         .iter()
@@ -352,14 +352,14 @@ fn time<const N: usize>(args: &Args) -> Result<(), Error> {
         let (t0, c0) = (Instant::now(), cpu_seconds());
         s.run(steps, &mut [])?;
         let (wall, cpu) = (t0.elapsed().as_secs_f64(), cpu_seconds() - c0);
-        let contacts = s.report().contacts as f64;
+        let contacts = s.stats().contacts as f64;
         println!(
             "| {threads} | {n} | {joints} | {steps} | {:.3e} | {wall:.3} | {cpu:.2} | {:.3e} | {:.1} | {:016x} | {} | {} |",
             s.dt(),
             n as f64 * steps as f64 / wall,
             wall * 1e9 / (contacts * steps as f64),
             state_hash(&s),
-            s.report().contacts,
+            s.stats().contacts,
             s.cracks().len(),
         );
         if threads == 1 {

@@ -25,7 +25,7 @@
 //! * **Sums that do not see the partition** ("Sums that stay deterministic"): an owned
 //!   particle sums its contact forces in increasing partner global id, then its wall forces in
 //!   increasing wall id (the rows of `rank_contacts`); wall reactions, the energy ledger's
-//!   terms and the report's sums are fixed-point integers ([`ExactSum`]), exact and
+//!   terms and the step stats' sums are fixed-point integers ([`ExactSum`]), exact and
 //!   associative, reduced with one all-gather per step.
 //!
 //! What follows: 1, 2, 3 … ranks give bitwise the same particles, forces, wall reactions,

@@ -21,8 +21,8 @@ pub use loading::{AppliedLoad, AppliedLoads, Grip, Grips, Loading, PointLoads};
 pub use neighbour_grid::{NeighbourGrid, brute_force_pairs};
 pub use observer::{Every, Observer, ObserverError};
 pub use scene::{
-    BalanceParams, BalanceReport, Crack, PartState, SCENE_STATE_FORMAT, Scene, SceneBuilder,
-    SceneParams, SceneParts, SceneState, SceneStateOf, StepReport,
+    BalanceOutcome, BalanceParams, Crack, PartState, SCENE_STATE_FORMAT, Scene, SceneBuilder,
+    SceneParams, SceneParts, SceneState, SceneStateOf, StepStats,
 };
 pub use spatial_order::morton_order;
 pub use walls::{NoWallLaw, Wall, WallSet, WallShape, Walls, disk_arc, disk_segment};

@@ -25,12 +25,12 @@ mod snapshot;
 pub(crate) mod step;
 mod stiffness;
 
-pub use balance::BalanceReport;
+pub use balance::BalanceOutcome;
 pub use builder::SceneBuilder;
 pub(crate) use params::worker_pool;
 pub use params::{BalanceParams, SceneParams};
 pub use snapshot::{PartState, SCENE_STATE_FORMAT, SceneState, SceneStateOf};
-pub use step::{Crack, StepReport};
+pub use step::{Crack, StepStats};
 
 /// Particles + contact law `L` + contact store + neighbour grid, with optional walls `W`, body
 /// force `G` and loading `D`; `()` means absent and costs nothing.
@@ -80,7 +80,7 @@ pub struct Scene<L: ContactLaw, W: Walls = (), G: BodyForce = (), D: Loading = (
     applied: AppliedLoads,
     applied_before: Vec<(Vec2, Real)>,
     ledger: EnergyLedger,
-    report: StepReport,
+    stats: StepStats,
     cracks: Vec<Crack>,
     rebuilds: u64,
     dirty: bool,
@@ -208,8 +208,8 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> Scene<L, W, G, D> {
     }
 
     /// Figures of the last step (balanced ratio, mean forces, counts).
-    pub fn report(&self) -> &StepReport {
-        &self.report
+    pub fn stats(&self) -> &StepStats {
+        &self.stats
     }
 
     /// Every element broken so far, in the order found (step, then store order).

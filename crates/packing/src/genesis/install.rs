@@ -8,7 +8,7 @@ use mesodem_core::{Particles, Vec2};
 use mesodem_scene::{Scene, WallSet};
 
 use super::relax::{box_walls, build_scene, equalise_masses, full_balance, solve};
-use super::{GenesisParams, StageReport, scene_err};
+use super::{GenesisParams, GenesisStageRecord, scene_err};
 use crate::SpecimenContact;
 use crate::error::PackingError;
 
@@ -25,7 +25,7 @@ pub(super) fn install(
     mut scene: BoxedScene,
     gap: f64,
     floor: f64,
-    stages: &mut Vec<StageReport>,
+    stages: &mut Vec<GenesisStageRecord>,
 ) -> Result<(BoxedScene, usize), PackingError> {
     let g = params.geometry;
     let joints = scene
@@ -57,7 +57,7 @@ pub(super) fn release(
     law: FlatJointedMaterial,
     scene: BoxedScene,
     floor: f64,
-    stages: &mut Vec<StageReport>,
+    stages: &mut Vec<GenesisStageRecord>,
 ) -> Result<(Particles, ContactStates), PackingError> {
     if !params.release {
         return Ok((scene.particles().clone(), scene.contacts().to_states()));

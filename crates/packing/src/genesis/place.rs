@@ -8,7 +8,7 @@ use mesodem_scene::NeighbourGrid;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use super::{GenesisParams, StageReport};
+use super::{GenesisParams, GenesisStageRecord};
 use crate::error::PackingError;
 use crate::{Geometry, Mixture, sample_diameters};
 
@@ -17,11 +17,11 @@ use crate::{Geometry, Mixture, sample_diameters};
 const SEPARATED_OVERLAP: f64 = 0.1;
 
 /// The particles of `mixture` (the capped mixture of `params`) placed in the outline and
-/// separated, in Morton order, with the separation's stage report.
+/// separated, in Morton order, with the separation's stage record.
 pub(super) fn place_mixture(
     params: &GenesisParams,
     mixture: &Mixture,
-) -> Result<(Particles, StageReport), PackingError> {
+) -> Result<(Particles, GenesisStageRecord), PackingError> {
     let g = params.geometry;
     let mut rng = ChaCha8Rng::seed_from_u64(params.seed);
     let solid = params.solid_fraction * g.area();
@@ -50,13 +50,13 @@ pub(super) fn place_mixture(
     for ((r, phase, rho), x) in disks.iter().zip(&positions) {
         particles.push_disk(*x, *r, *rho, *phase)?;
     }
-    let report = StageReport {
+    let record = GenesisStageRecord {
         stage: "geometric separation".into(),
         cycles: sweeps,
         ratio: max_overlap_of(&particles),
         seconds: separate_t.elapsed().as_secs_f64(),
     };
-    Ok((particles, report))
+    Ok((particles, record))
 }
 
 /// Random placement, largest first, fully inside the outline: of `attempts` uniform candidate

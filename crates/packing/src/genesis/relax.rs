@@ -10,7 +10,7 @@ use mesodem_core::{Particles, Vec2};
 use mesodem_integrator::{IntegratorParams, TimeStepParams};
 use mesodem_scene::{BalanceParams, Scene, SceneBuilder, SceneError, WallSet, Walls};
 
-use super::{GenesisParams, StageReport, scene_err};
+use super::{GenesisParams, GenesisStageRecord, scene_err};
 use crate::error::PackingError;
 
 /// Largest overlap over the smaller diameter that the calming stage accepts (fistPkg: 0.25).
@@ -44,12 +44,12 @@ pub(super) struct Relaxed {
 
 /// Relaxes `particles` under `law` in the box of the outline: calming, density scaling, a
 /// coarse balance, then grain scaling to `params.packing_pressure` (when given) and the full
-/// balance. Pushes its stage reports to `stages`.
+/// balance. Pushes its stage records to `stages`.
 pub(super) fn relax(
     params: &GenesisParams,
     law: FlatJointedMaterial,
     particles: Particles,
-    stages: &mut Vec<StageReport>,
+    stages: &mut Vec<GenesisStageRecord>,
 ) -> Result<Relaxed, PackingError> {
     let g = params.geometry;
     let walls = box_walls(Vec2::ZERO, Vec2::new(g.width, g.height), law.linear)?;
@@ -190,14 +190,14 @@ pub(super) fn solve<W: Walls>(
     balance: &BalanceParams,
     force_floor: f64,
     stage: &'static str,
-) -> Result<StageReport, PackingError> {
+) -> Result<GenesisStageRecord, PackingError> {
     let t = Instant::now();
     for cycles in 1..=balance.max_cycles {
         scene.step().map_err(scene_err(stage))?;
-        let r = scene.report();
+        let r = scene.stats();
         let ratio = r.mean_unbalanced / r.mean_contact_force.max(force_floor);
         if ratio < balance.tol {
-            return Ok(StageReport {
+            return Ok(GenesisStageRecord {
                 stage: stage.into(),
                 cycles,
                 ratio,
@@ -205,7 +205,7 @@ pub(super) fn solve<W: Walls>(
             });
         }
     }
-    let r = scene.report();
+    let r = scene.stats();
     Err(PackingError::Scene {
         stage,
         source: SceneError::NotBalanced {
@@ -223,7 +223,7 @@ fn calm<W: Walls>(
     scene: &mut Scene<FlatJointedMaterial, W>,
     limit: f64,
     max_cycles: u64,
-) -> Result<StageReport, PackingError> {
+) -> Result<GenesisStageRecord, PackingError> {
     let t = Instant::now();
     let mut cycles = 0;
     loop {
@@ -253,10 +253,10 @@ fn calm<W: Walls>(
         }
     }
     refresh_time_step(scene)?;
-    Ok(StageReport {
+    Ok(GenesisStageRecord {
         stage: "calm".into(),
         cycles,
-        ratio: scene.report().ratio,
+        ratio: scene.stats().ratio,
         seconds: t.elapsed().as_secs_f64(),
     })
 }
@@ -303,7 +303,7 @@ fn grain_scaling(
     tolerance: f64,
     balance: &BalanceParams,
     force_floor: f64,
-) -> Result<StageReport, PackingError> {
+) -> Result<GenesisStageRecord, PackingError> {
     let t = Instant::now();
     let area = {
         let w = scene.walls().walls();
@@ -323,7 +323,7 @@ fn grain_scaling(
     for _ in 0..200 {
         let p = wall_pressure(scene);
         if (p - target).abs() <= tolerance * target {
-            return Ok(StageReport {
+            return Ok(GenesisStageRecord {
                 stage: "grain scaling".into(),
                 cycles,
                 ratio: p,

@@ -62,7 +62,7 @@ fn specimen() -> GeneratedSpecimen {
             }
         }
     }
-    let report = GenesisReport {
+    let outcome = GenesisOutcome {
         particles: p.len(),
         count_by_phase: (8, 4),
         phase_fractions: (0.65, 0.35),
@@ -87,7 +87,7 @@ fn specimen() -> GeneratedSpecimen {
         max: Vec2::new(8.0 * r, 5.0 * r),
         provenance: GenesisRecord {
             params,
-            report,
+            outcome,
             law,
         },
     };
@@ -186,7 +186,7 @@ fn a_loaded_genesis_record_with_an_out_of_range_setting_is_an_invalid_specimen()
 /// constructor would refuse (negative strength), a friction tangent that disagrees with its
 /// angle, or a negative measured value is `InvalidSpecimen`, naming the field, on both readers.
 #[test]
-fn a_genesis_record_with_a_bad_law_or_report_is_refused() {
+fn a_genesis_record_with_a_bad_law_or_outcome_is_refused() {
     let good: serde_json::Value = serde_json::from_slice(&JSON).unwrap();
     type Edit = fn(&mut serde_json::Value);
     let edits: [(&str, Edit); 3] = [

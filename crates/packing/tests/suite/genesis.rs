@@ -27,7 +27,7 @@ fn small_prism_meets_the_genesis_targets() {
     let mut p = params(11);
     p.release = false; // keep the walls to check containment
     let s = generate(&p).unwrap();
-    let r = &s.provenance.report;
+    let r = &s.provenance.outcome;
     eprintln!("{}", serde_json::to_string(r).unwrap());
     // phase area fractions within 1 % of 65 / 35
     assert!(
@@ -263,7 +263,7 @@ fn aggregate_grading_of_the_prism() {
 
 /// The installation gap g_i is PFC's connectivity knob: on the same packing (same seed, same
 /// balanced state before installation) a wider gap can only add joints, every joint across a
-/// gap is installed with its faces touching (g₀ = 0), and the report states g_i in metres as
+/// gap is installed with its faces touching (g₀ = 0), and the outcome states g_i in metres as
 /// the ratio times the paste's number-median diameter.
 #[test]
 fn joints_per_particle_rise_with_the_installation_gap_and_faces_start_touching() {
@@ -276,7 +276,7 @@ fn joints_per_particle_rise_with_the_installation_gap_and_faces_start_touching()
     };
     let (narrow, p_narrow) = run(0.0);
     let (wide, p_wide) = run(0.25);
-    let (rn, rw) = (&narrow.provenance.report, &wide.provenance.report);
+    let (rn, rw) = (&narrow.provenance.outcome, &wide.provenance.outcome);
     eprintln!(
         "joints per particle: g_i 0 → {:.3}, g_i 0.25 d50 → {:.3}",
         rn.joints_per_particle, rw.joints_per_particle

@@ -6,7 +6,7 @@
 //!
 //! The fingerprint covers what a run depends on: the particles, the contacts with their
 //! states, the outline and the genesis parameters and contact law of the provenance, not the
-//! genesis report (whose wall times differ from one genesis to the next).
+//! genesis outcome (whose wall times differ from one genesis to the next).
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};

@@ -4,7 +4,7 @@
 //! [`DecomposedScene::checkpoint`] gathers the global state in global-id order: the
 //! particles, every stateful disk–disk pair once (its owner of record's copy), the stateful
 //! disk–wall pairs, the replicated DOF constraints with the owners' reactions, the walls' and
-//! the loading's state, time, step, ledger, report and cracks. [`DecomposedScene::restore`]
+//! the loading's state, time, step, ledger, step stats and cracks. [`DecomposedScene::restore`]
 //! cuts it into slabs for the restoring communicator's rank count and starts with a neighbour
 //! rebuild.
 //!
@@ -25,7 +25,7 @@ use serde::{Deserialize, Serialize};
 use super::decomposed_scene::{DecomposedCrack, Global};
 use super::wire::{decode, encode};
 use super::{DecomposedScene, RankComm, RankLaw, RankWalls};
-use crate::{BodyForce, Loading, PartState, Scene, SceneError, StepReport, Walls};
+use crate::{BodyForce, Loading, PartState, Scene, SceneError, StepStats, Walls};
 
 /// Version of the [`DecomposedState`] layout written by this crate.
 pub const DECOMPOSED_STATE_FORMAT: u32 = 1;
@@ -61,7 +61,8 @@ pub struct DecomposedState<S, WS, WP, DP> {
     /// Energy ledger since the decomposition.
     pub ledger: EnergyLedger,
     /// Figures of the last step.
-    pub report: StepReport,
+    #[serde(rename = "report")]
+    pub stats: StepStats,
     /// Every break since the decomposition, in [`DecomposedScene::gather_cracks`] order.
     pub cracks: Vec<DecomposedCrack>,
     /// Neighbour rebuilds so far.
@@ -158,7 +159,7 @@ impl<
             time: self.time,
             step: self.step,
             ledger: self.ledger,
-            report: self.report,
+            stats: self.stats,
             cracks,
             rebuilds: self.rebuilds,
         })
@@ -249,7 +250,7 @@ impl<
         s.time = state.time;
         s.step = state.step;
         s.ledger = state.ledger;
-        s.report = state.report;
+        s.stats = state.stats;
         s.rebuilds = state.rebuilds;
         // the breaks so far are listed by rank 0 (gather_cracks keeps their order)
         if rank == 0 {

@@ -19,7 +19,7 @@ use super::{RankComm, Slabs, ThreadComm};
 use crate::scene::worker_pool;
 use crate::{
     AppliedLoads, BodyForce, Crack, Loading, NeighbourGrid, Scene, SceneError, SceneParams,
-    StepReport, Walls,
+    StepStats, Walls,
 };
 
 /// A contact law a decomposed scene can run: cloned onto every rank, its contact states sent
@@ -70,7 +70,7 @@ pub(super) struct Global<'a, S, WS> {
 ///
 /// Every rank builds it from the same [`Scene`] ([`DecomposedScene::new`]) and steps it in
 /// lock-step with the others ([`DecomposedScene::step`] is collective). The walls, the energy
-/// ledger and the step report are the same bits on every rank; particle results are gathered
+/// ledger and the step stats are the same bits on every rank; particle results are gathered
 /// with [`DecomposedScene::gather_particles`]. For any rank count the particles, forces, wall
 /// reactions, ledger and cracks are bitwise those of one rank.
 pub struct DecomposedScene<
@@ -131,7 +131,7 @@ pub struct DecomposedScene<
     pub(super) wall_prev_velocity: Vec<Vec2>,
     pub(super) rebuild_pending: bool,
     pub(super) ledger: EnergyLedger,
-    pub(super) report: StepReport,
+    pub(super) stats: StepStats,
     /// The breaks this rank is owner of record of.
     pub(super) cracks: Vec<DecomposedCrack>,
     pub(super) rebuilds: u64,
@@ -287,7 +287,7 @@ impl<L: RankLaw, W: RankWalls, G: BodyForce + Clone, C: RankComm, D: Loading + C
             wall_prev_velocity: g.wall_prev_velocity,
             rebuild_pending: true,
             ledger: EnergyLedger::new(),
-            report: StepReport::default(),
+            stats: StepStats::default(),
             cracks: Vec::new(),
             rebuilds: 0,
             arrivals: 0,
@@ -510,8 +510,8 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, C: RankComm, D: Loading>
     }
 
     /// Figures of the last step (the same on every rank).
-    pub fn report(&self) -> &StepReport {
-        &self.report
+    pub fn stats(&self) -> &StepStats {
+        &self.stats
     }
 
     /// The breaks this rank is owner of record of, in the order found

@@ -19,7 +19,7 @@
 //!    keeps its reaction; the reactions' work goes to exact sums too.
 //! 5. One all-gather of the exact sums, counts, the largest displacement since the last
 //!    rebuild and the lowest diverged particle: every rank then applies the same wall
-//!    reactions, ledger entry, report, guard and rebuild decision.
+//!    reactions, ledger entry, step stats, guard and rebuild decision.
 
 use mesodem_core::{ParticleId, Real, Vec2, WallId};
 use mesodem_integrator::{
@@ -33,7 +33,7 @@ use super::wire::{GHOST_STATE_BYTES, pack_ghost_state, unpack_ghost_state};
 use super::{DecomposedScene, RankComm, RankLaw, RankWalls};
 use crate::force_pass::max_displacement2;
 use crate::scene::step::kinetic_runaway;
-use crate::{BodyForce, Loading, SceneError, StepReport};
+use crate::{BodyForce, Loading, SceneError, StepStats};
 
 /// One integration task's sums, its first diverged particle and its constrained particles'
 /// reactions.
@@ -154,7 +154,7 @@ impl<L: RankLaw, W: RankWalls, G: BodyForce + Clone, C: RankComm, D: Loading + C
             boundary,
         );
         self.ledger.record(&entry);
-        self.report = StepReport::from_sums(
+        self.stats = StepStats::from_sums(
             &step_sums,
             total.contact_force.value(),
             total.disk_active,

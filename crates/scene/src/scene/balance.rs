@@ -11,7 +11,7 @@ use crate::{BodyForce, Loading, Observer, SceneError, Walls};
 
 /// Outcome of a balanced-state solve.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct BalanceReport {
+pub struct BalanceOutcome {
     /// Cycles run.
     pub cycles: u64,
     /// Final balanced ratio.
@@ -45,27 +45,27 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> Scene<L, W, G, D> {
         Ok(())
     }
 
-    /// Cycles until the balanced ratio (see [`StepReport::ratio`](super::StepReport::ratio))
+    /// Cycles until the balanced ratio (see [`StepStats::ratio`](super::StepStats::ratio))
     /// is below `params.tol`, or fails with [`SceneError::NotBalanced`] at the cycle cap.
     pub fn solve_balanced(
         &mut self,
         params: &BalanceParams,
         observers: &mut [&mut dyn Observer<Self>],
-    ) -> Result<BalanceReport, SceneError> {
+    ) -> Result<BalanceOutcome, SceneError> {
         let params = BalanceParams::new(params.tol, params.max_cycles)?;
         for cycles in 1..=params.max_cycles {
             self.step()?;
             self.notify(observers)?;
-            if self.report.ratio < params.tol {
-                return Ok(BalanceReport {
+            if self.stats.ratio < params.tol {
+                return Ok(BalanceOutcome {
                     cycles,
-                    ratio: self.report.ratio,
+                    ratio: self.stats.ratio,
                 });
             }
         }
         Err(SceneError::NotBalanced {
             cycles: params.max_cycles,
-            ratio: self.report.ratio,
+            ratio: self.stats.ratio,
             tol: params.tol,
         })
     }

@@ -6,7 +6,7 @@ use mesodem_core::checks::{in_closed, non_negative};
 use mesodem_core::{Interval, InvalidValue, Particles, Real, Vec2};
 use mesodem_integrator::{Constraints, EnergyLedger, Integrator, IntegratorParams, TimeStepParams};
 
-use super::{Scene, SceneParams, StepReport};
+use super::{Scene, SceneParams, StepStats};
 use crate::contact_store::ContactStore;
 use crate::particle_order::ParticleOrder;
 use crate::{AppliedLoads, BodyForce, Loading, NeighbourGrid, SceneError, Walls};
@@ -242,7 +242,7 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> SceneBuilder<L, W, G, D>
             applied: AppliedLoads::default(),
             applied_before: Vec::new(),
             ledger: EnergyLedger::new(),
-            report: StepReport::default(),
+            stats: StepStats::default(),
             cracks: Vec::new(),
             rebuilds: 0,
             dirty: true,

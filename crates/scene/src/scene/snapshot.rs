@@ -5,7 +5,7 @@
 //! pairs without a state included: the order fixes every floating-point sum) with the slots of
 //! the last force pass, the walls' and the loading's own state, the neighbour-list bookkeeping
 //! (reference positions, wall travel since the last rebuild, the rebuild flag and count), the
-//! time step, time and step count, the energy ledger, the last step report and the crack list.
+//! time step, time and step count, the energy ledger, the last step's stats and the crack list.
 //!
 //! It leaves out what the construction fixes (the contact laws, the body force, the integrator
 //! and scene parameters, which it only compares) and what is rebuilt from what it holds (the
@@ -19,7 +19,7 @@ use mesodem_integrator::{Constraints, EnergyLedger};
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
-use super::{Crack, Scene, SceneParams, StepReport};
+use super::{Crack, Scene, SceneParams, StepStats};
 use crate::contact_store::StoreState;
 use crate::particle_order::ParticleOrder;
 use crate::{BodyForce, Loading, SceneError, Walls};
@@ -101,7 +101,8 @@ pub struct SceneState<S, WS, WP, DP> {
     /// Energy ledger.
     pub ledger: EnergyLedger,
     /// Figures of the last step.
-    pub report: StepReport,
+    #[serde(rename = "report")]
+    pub stats: StepStats,
     /// Every element broken so far.
     pub cracks: Vec<Crack>,
     /// Neighbour-list rebuilds so far.
@@ -174,7 +175,7 @@ where
             wall_travel: self.wall_travel.clone(),
             wall_prev_velocity: self.wall_prev_velocity.clone(),
             ledger: self.ledger,
-            report: self.report,
+            stats: self.stats,
             cracks: self.cracks.clone(),
             rebuilds: self.rebuilds,
             rebuild_pending: self.dirty,
@@ -206,7 +207,7 @@ where
             wall_travel,
             wall_prev_velocity,
             ledger,
-            report,
+            stats,
             cracks,
             rebuilds,
             rebuild_pending,
@@ -252,7 +253,7 @@ where
         self.wall_travel = wall_travel;
         self.wall_prev_velocity = wall_prev_velocity;
         self.ledger = ledger;
-        self.report = report;
+        self.stats = stats;
         self.cracks = cracks;
         self.rebuilds = rebuilds;
         self.dirty = rebuild_pending;

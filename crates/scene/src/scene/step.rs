@@ -21,7 +21,7 @@ use crate::{BodyForce, Loading, SceneError, SceneParams, Walls};
 
 /// Figures of the last step.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
-pub struct StepReport {
+pub struct StepStats {
     /// Balanced ratio r = ⟨|F_unbal|⟩ over particles without constrained DOFs / ⟨|F_c|⟩ over
     /// active contacts (disk–disk and disk–wall); 0 when both are 0, ∞ when only the first is
     /// (the criterion of Yang et al. 2026, §4.3.2; `docs/theory.md §"Balanced state"`).
@@ -40,8 +40,8 @@ pub struct StepReport {
     pub kinetic_energy: Real,
 }
 
-impl StepReport {
-    /// The report of a step from its integration sums, the sum of its active contacts' force
+impl StepStats {
+    /// The stats of a step from its integration sums, the sum of its active contacts' force
     /// magnitudes and its contact counts (the plain and the decomposed step alike).
     pub(crate) fn from_sums(
         step_sums: &StepSums,
@@ -225,7 +225,7 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> Scene<L, W, G, D> {
         }
         let entry = step_sums.energy(sums.stored, sums.friction, sums.breakage, boundary);
         self.ledger.record(&entry);
-        self.report = StepReport::from_sums(
+        self.stats = StepStats::from_sums(
             &step_sums,
             sums.force,
             disk_contacts,

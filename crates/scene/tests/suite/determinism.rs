@@ -31,13 +31,13 @@ fn one_and_two_threads_are_bitwise_equal() {
     let a = run(1);
     let b = run(2);
     assert_same_run(&a, &b);
-    assert_eq!(a.report().ratio.to_bits(), b.report().ratio.to_bits());
+    assert_eq!(a.stats().ratio.to_bits(), b.stats().ratio.to_bits());
     assert_eq!(a.rebuilds(), b.rebuilds());
     println!(
         "cracks {}, rebuilds {}, active contacts {}, relative balance error {:.2e}",
         a.cracks().len(),
         a.rebuilds(),
-        a.report().contacts,
+        a.stats().contacts,
         a.ledger().relative_balance_error()
     );
     assert!(!a.cracks().is_empty(), "the test should break joints");
@@ -145,5 +145,5 @@ fn all_parts_one_and_two_threads_are_bitwise_equal() {
     let b = run(2);
     assert_same_run(&a, &b);
     assert_eq!(a.walls().walls(), b.walls().walls());
-    assert!(a.report().wall_contacts > 0 && !a.cracks().is_empty());
+    assert!(a.stats().wall_contacts > 0 && !a.cracks().is_empty());
 }

@@ -79,7 +79,7 @@ fn disk_rests_on_a_segment() {
     let overlap = R - (s.particles().position[0].y - s.dt() * s.particles().velocity[0].y);
     println!("overlap {overlap:e} vs mg/K {:e}", m * g / KW);
     assert!((overlap - m * g / KW).abs() <= tol / KW + 1e-12 * R);
-    assert_eq!(s.report().wall_contacts, 1);
+    assert_eq!(s.stats().wall_contacts, 1);
 }
 
 /// A disk released on the side of a circular bowl (lower half arc) ends at its bottom.

@@ -85,7 +85,7 @@ fn a_restored_scene_continues_bitwise_for_any_thread_count() {
             whole.ledger().balance_error().to_bits(),
             resumed.ledger().balance_error().to_bits()
         );
-        assert_eq!(whole.report(), resumed.report());
+        assert_eq!(whole.stats(), resumed.stats());
         assert_eq!(whole.walls(), resumed.walls());
         assert_eq!(whole.constraints(), resumed.constraints());
         // everything else, slots and candidate pairs included (the thread count is not state)

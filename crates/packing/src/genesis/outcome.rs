@@ -1,4 +1,4 @@
-//! What a genesis achieved: the stage reports, the measured packing (phase fractions, solid
+//! What a genesis achieved: the stage records, the measured packing (phase fractions, solid
 //! and net area fraction, coordination, joints per particle) and the provenance record a
 //! specimen keeps.
 
@@ -14,7 +14,7 @@ use crate::{Geometry, Specimen, SpecimenContact};
 
 /// Cycles and wall time of one genesis stage.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct StageReport {
+pub struct GenesisStageRecord {
     /// Stage name.
     pub stage: String,
     /// Cycles run.
@@ -27,7 +27,7 @@ pub struct StageReport {
 
 /// What the genesis achieved.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct GenesisReport {
+pub struct GenesisOutcome {
     /// Particles generated.
     pub particles: usize,
     /// Particles per phase (paste, aggregate).
@@ -61,7 +61,7 @@ pub struct GenesisReport {
     /// Size cap (m).
     pub cap: f64,
     /// The stages.
-    pub stages: Vec<StageReport>,
+    pub stages: Vec<GenesisStageRecord>,
     /// Total wall time (s).
     pub seconds: f64,
 }
@@ -71,8 +71,9 @@ pub struct GenesisReport {
 pub struct GenesisRecord {
     /// The parameters (with the joint's E*, κ* as installed).
     pub params: GenesisParams,
-    /// The outcome.
-    pub report: GenesisReport,
+    /// What it achieved (serialised as `report`, the key of every specimen file).
+    #[serde(rename = "report")]
+    pub outcome: GenesisOutcome,
     /// The law the specimen's states belong to.
     pub law: FlatJointedMaterial,
 }
@@ -80,8 +81,8 @@ pub struct GenesisRecord {
 /// Checked on every load: the parameters ([`GenesisParams::validate`]); the law, rebuilt
 /// from its parameters through the validating constructors and required to equal the stored
 /// one (a deserialised law bypasses [`FlatJoint::new`], so a file could carry a negative
-/// strength or a friction tangent that does not match its angle); and the report's measured
-/// values finite and non-negative.
+/// strength or a friction tangent that does not match its angle); and the outcome's measured
+/// values finite and non-negative (named by their keys in the file, `report.…`).
 impl crate::specimen::Provenance for GenesisRecord {
     fn validate(&self) -> Result<(), PackingError> {
         let bad = |m: String| PackingError::InvalidSpecimen(format!("provenance: {m}"));
@@ -98,7 +99,7 @@ impl crate::specimen::Provenance for GenesisRecord {
         if linear != self.law.linear {
             return Err(bad("law.linear does not rebuild to itself".into()));
         }
-        let r = &self.report;
+        let r = &self.outcome;
         for (name, v) in [
             ("report.solid_fraction", r.solid_fraction),
             ("report.area_fraction", r.area_fraction),
@@ -137,9 +138,9 @@ pub(super) fn measure<S>(
     joints: usize,
     capped_volume: (f64, f64),
     cap: f64,
-    stages: Vec<StageReport>,
+    stages: Vec<GenesisStageRecord>,
     start: Instant,
-) -> GenesisReport {
+) -> GenesisOutcome {
     let pi = std::f64::consts::PI;
     let (mut paste, mut agg, mut np, mut na) = (0.0, 0.0, 0, 0);
     for k in 0..p.len() {
@@ -167,7 +168,7 @@ pub(super) fn measure<S>(
             lens += lens_area(r1, r2, d);
         }
     }
-    GenesisReport {
+    GenesisOutcome {
         particles: p.len(),
         count_by_phase: (np, na),
         phase_fractions: (paste / total, agg / total),
