@@ -230,7 +230,7 @@ pub enum IndentationError {
         /// The value.
         value: f64,
     },
-    /// The (M, H) cloud does not vary along one axis, so no mixture can be fitted.
+    /// The (M, H) cloud does not vary along one axis, so no Gaussian mixture can be fitted.
     #[error(
         "the (M, H) cloud has no spread in {quantity}: std {std} is not above the round-off \
          level {resolution}"
@@ -248,7 +248,7 @@ pub enum IndentationError {
         "Gaussian-mixture phase {component} has no points left at EM iteration {iteration}; \
          fit fewer phases"
     )]
-    EmptyMixtureComponent {
+    EmptyGaussianComponent {
         /// Index of the phase (in the fit's internal order).
         component: usize,
         /// EM iteration (0: the k-means start).

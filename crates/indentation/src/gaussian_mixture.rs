@@ -90,9 +90,9 @@ impl GaussianMixtureParams {
     }
 }
 
-/// One phase of the mixture (SI units).
+/// One phase of the Gaussian mixture (SI units).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct MixturePhase {
+pub struct GaussianMixturePhase {
     /// Weight w_k: the phase's surface (volume) fraction.
     pub weight: f64,
     /// Mean indentation modulus (Pa).
@@ -107,7 +107,7 @@ pub struct MixturePhase {
     pub correlation: f64,
 }
 
-impl MixturePhase {
+impl GaussianMixturePhase {
     /// ln of the phase's bivariate normal density at `v` (ln Pa⁻²).
     pub fn log_density(&self, v: IndentValue) -> f64 {
         let u = (v.modulus - self.modulus_mean) / self.modulus_std;
@@ -132,11 +132,11 @@ pub struct BicCandidate {
     pub iterations: usize,
 }
 
-/// A fitted mixture; phases sorted by increasing mean modulus.
+/// A fitted Gaussian mixture; phases sorted by increasing mean modulus.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct GaussianMixtureFit {
     /// The phases, softest (lowest mean M) first.
-    pub phases: Vec<MixturePhase>,
+    pub phases: Vec<GaussianMixturePhase>,
     /// ln L of the fit (SI: density in Pa⁻²).
     pub log_likelihood: f64,
     /// Bayesian information criterion −2 ln L + p ln N (lower is better).
@@ -166,7 +166,7 @@ impl GaussianMixtureFit {
     }
 }
 
-/// Free parameters of a k-phase 2-D mixture with full covariances.
+/// Free parameters of a k-phase 2-D Gaussian mixture with full covariances.
 pub fn free_parameters(k: usize) -> usize {
     6 * k - 1
 }
@@ -177,7 +177,7 @@ pub fn free_parameters(k: usize) -> usize {
 /// positive and finite; `TooFewPoints` when N ≤ 6k − 1 (the free parameters) or fewer
 /// distinct points than phases; `DegenerateCloud` when M or H does not vary;
 /// `NoConvergence` past the iteration cap (in any start, for any k tried);
-/// `EmptyMixtureComponent` when a phase loses all its points.
+/// `EmptyGaussianComponent` when a phase loses all its points.
 pub fn fit_gaussian_mixture(
     values: &[IndentValue],
     params: &GaussianMixtureParams,
@@ -208,12 +208,13 @@ pub fn fit_gaussian_mixture(
     }
     let cloud = Standardised::new(values)?;
     let mut rng = ChaCha8Rng::seed_from_u64(params.seed);
-    let mut best: Option<(Mixture, f64, usize, f64)> = None;
+    let mut best: Option<(GaussianMixture, f64, usize, f64)> = None;
     let mut candidates = Vec::new();
     for k in k_lo..=k_hi {
-        let mut best_k: Option<(Mixture, f64, usize)> = None;
+        let mut best_k: Option<(GaussianMixture, f64, usize)> = None;
         for _ in 0..params.starts {
-            let init = initial_mixture(&cloud.points, k, params.covariance_floor, &mut rng)?;
+            let init =
+                initial_gaussian_mixture(&cloud.points, k, params.covariance_floor, &mut rng)?;
             let fit = expectation_maximisation(&cloud.points, init, params)?;
             if best_k.as_ref().is_none_or(|b| fit.1 > b.1) {
                 best_k = Some(fit);
@@ -243,7 +244,7 @@ pub fn fit_gaussian_mixture(
         .into());
     };
     let k = mix.weights.len();
-    let mut phases: Vec<MixturePhase> = (0..k).map(|j| cloud.phase(&mix, j)).collect();
+    let mut phases: Vec<GaussianMixturePhase> = (0..k).map(|j| cloud.phase(&mix, j)).collect();
     phases.sort_by(|a, b| a.modulus_mean.total_cmp(&b.modulus_mean));
     Ok(GaussianMixtureFit {
         phases,
@@ -297,10 +298,10 @@ impl Standardised {
         })
     }
 
-    /// Phase j of a standardised mixture, in SI.
-    fn phase(&self, mix: &Mixture, j: usize) -> MixturePhase {
+    /// Phase j of a standardised Gaussian mixture, in SI.
+    fn phase(&self, mix: &GaussianMixture, j: usize) -> GaussianMixturePhase {
         let c = mix.covariances[j];
-        MixturePhase {
+        GaussianMixturePhase {
             weight: mix.weights[j],
             modulus_mean: self.mean[0] + self.scale[0] * mix.means[j][0],
             hardness_mean: self.mean[1] + self.scale[1] * mix.means[j][1],
@@ -313,7 +314,7 @@ impl Standardised {
 
 /// Weights, means and covariances [σ_xx, σ_xy, σ_yy] in standardised coordinates.
 #[derive(Debug, Clone)]
-struct Mixture {
+struct GaussianMixture {
     weights: Vec<f64>,
     means: Vec<[f64; 2]>,
     covariances: Vec<[f64; 3]>,
@@ -325,13 +326,13 @@ fn dist2(a: [f64; 2], b: [f64; 2]) -> f64 {
 }
 
 /// k-means++ seeds (Arthur & Vassilvitskii 2007), Lloyd iterations (Lloyd 1982), and the
-/// mixture of the hard assignment.
-fn initial_mixture(
+/// Gaussian mixture of the hard assignment.
+fn initial_gaussian_mixture(
     points: &[[f64; 2]],
     k: usize,
     floor: f64,
     rng: &mut ChaCha8Rng,
-) -> Result<Mixture> {
+) -> Result<GaussianMixture> {
     let n = points.len();
     let mut centres = vec![points[rng.gen_range(0..n)]];
     let mut d2: Vec<f64> = points.iter().map(|p| dist2(*p, centres[0])).collect();
@@ -398,7 +399,7 @@ fn initial_mixture(
     for (i, l) in label.iter().enumerate() {
         resp[i * k + l] = 1.0;
     }
-    let mut mix = Mixture {
+    let mut mix = GaussianMixture {
         weights: vec![0.0; k],
         means: vec![[0.0; 2]; k],
         covariances: vec![[0.0; 3]; k],
@@ -424,7 +425,7 @@ fn initial_mixture(
 
 /// E-step: responsibilities into `resp` (row-major n × k); returns ln L.
 /// Per phase once: ln w − ln 2π − ½ ln det Σ and Σ⁻¹; per point: one exp per phase, one ln.
-fn expectation(points: &[[f64; 2]], mix: &Mixture, resp: &mut [f64]) -> f64 {
+fn expectation(points: &[[f64; 2]], mix: &GaussianMixture, resp: &mut [f64]) -> f64 {
     let k = mix.weights.len();
     let pre: Vec<(f64, [f64; 3])> = (0..k)
         .map(|j| {
@@ -460,7 +461,7 @@ fn expectation(points: &[[f64; 2]], mix: &Mixture, resp: &mut [f64]) -> f64 {
 fn maximisation(
     points: &[[f64; 2]],
     resp: &[f64],
-    mix: &mut Mixture,
+    mix: &mut GaussianMixture,
     iteration: usize,
 ) -> Result<()> {
     let k = mix.weights.len();
@@ -476,7 +477,7 @@ fn maximisation(
     }
     for j in 0..k {
         if !(nk[j] > n * f64::EPSILON) {
-            return Err(IndentationError::EmptyMixtureComponent {
+            return Err(IndentationError::EmptyGaussianComponent {
                 component: j,
                 iteration,
             });
@@ -508,12 +509,12 @@ fn maximisation(
     Ok(())
 }
 
-/// EM from `mix` until ln L changes by less than tolerance · N; returns (mixture, ln L, steps).
+/// EM from `mix` until ln L changes by less than tolerance · N; returns (Gaussian mixture, ln L, steps).
 fn expectation_maximisation(
     points: &[[f64; 2]],
-    mut mix: Mixture,
+    mut mix: GaussianMixture,
     params: &GaussianMixtureParams,
-) -> Result<(Mixture, f64, usize)> {
+) -> Result<(GaussianMixture, f64, usize)> {
     let n = points.len();
     let mut resp = vec![0.0; n * mix.weights.len()];
     let mut ll = expectation(points, &mix, &mut resp);

@@ -30,7 +30,8 @@ pub use area_function::{AreaFunction, CalibratedSeries, IdealBerkovich};
 pub use curve::{IndentationCurve, PEAK_TOLERANCE};
 pub use error::{IndentationError, Result};
 pub use gaussian_mixture::{
-    ComponentCount, GaussianMixtureFit, GaussianMixtureParams, MixturePhase, fit_gaussian_mixture,
+    ComponentCount, GaussianMixtureFit, GaussianMixtureParams, GaussianMixturePhase,
+    fit_gaussian_mixture,
 };
 pub use oliver_pharr::{
     IndenterElasticity, OliverPharrParams, OliverPharrResult, StiffnessAt, ThermalDrift,

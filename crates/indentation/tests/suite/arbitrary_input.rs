@@ -1,5 +1,5 @@
 //! Arbitrary short curves (random values, random caller-given segments) through quality
-//! control, Oliver–Pharr, the grid row and the mixture never panic: they fail with a typed
+//! control, Oliver–Pharr, the grid row and the Gaussian mixture never panic: they fail with a typed
 //! error or succeed.
 
 use mesodem_indentation::gaussian_mixture::{

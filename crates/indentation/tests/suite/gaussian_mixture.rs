@@ -3,7 +3,8 @@
 
 use mesodem_indentation::IndentationError;
 use mesodem_indentation::gaussian_mixture::{
-    ComponentCount, GaussianMixtureFit, GaussianMixtureParams, MixturePhase, fit_gaussian_mixture,
+    ComponentCount, GaussianMixtureFit, GaussianMixtureParams, GaussianMixturePhase,
+    fit_gaussian_mixture,
 };
 use mesodem_indentation::inversion::IndentValue;
 use rand::{Rng, SeedableRng};
@@ -11,8 +12,8 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
 
 /// A true phase: weight, means (Pa), standard deviations (Pa), correlation.
-fn phase(w: f64, m: f64, h: f64, sm: f64, sh: f64, rho: f64) -> MixturePhase {
-    MixturePhase {
+fn phase(w: f64, m: f64, h: f64, sm: f64, sh: f64, rho: f64) -> GaussianMixturePhase {
+    GaussianMixturePhase {
         weight: w,
         modulus_mean: m,
         hardness_mean: h,
@@ -41,7 +42,7 @@ fn fit_by_bic(values: &[IndentValue], max: usize) -> (GaussianMixtureFit, Vec<(f
 }
 
 /// Draws `n` indents: phase by its weight, then (M, H) = μ + L z with L the Cholesky factor.
-fn draw(truth: &[MixturePhase], n: usize, seed: u64) -> Vec<IndentValue> {
+fn draw(truth: &[GaussianMixturePhase], n: usize, seed: u64) -> Vec<IndentValue> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     (0..n)
         .map(|_| {
@@ -67,7 +68,7 @@ fn draw(truth: &[MixturePhase], n: usize, seed: u64) -> Vec<IndentValue> {
 
 /// Two well-separated phases (≥ 6 σ apart in M and in H), C-S-H-like and denser:
 /// misclassification is negligible, so the complete-data standard errors apply.
-fn two_phases() -> [MixturePhase; 2] {
+fn two_phases() -> [GaussianMixturePhase; 2] {
     [
         phase(0.6, 20e9, 0.50e9, 2.0e9, 0.06e9, 0.6),
         phase(0.4, 38e9, 1.40e9, 3.0e9, 0.15e9, 0.4),
