@@ -36,7 +36,7 @@ use crate::multi_fidelity::{CoarseSolution, find_root_from_coarse, reaches_targe
 use crate::root_finding::{Evaluation, Response, RootFinderParams, RootResult, RootStop};
 use crate::run_context::RunContext;
 use crate::run_record::{RunOutcome, RunRecord};
-use crate::strengths::CohesionFriction;
+use crate::strengths::FamilyMember;
 use mesodem_protocols::Protocol;
 
 /// Settings of stage (c).
@@ -80,7 +80,7 @@ pub struct CompressionMatch {
     /// σ_t used (from stage (b), Pa).
     pub tensile_strength: f64,
     /// The chosen (c, φ).
-    pub chosen: CohesionFriction,
+    pub chosen: FamilyMember,
     /// Family parameter of the choice.
     pub parameter: f64,
     /// `true` when the family's ends bracket the target.
@@ -95,19 +95,19 @@ pub struct CompressionMatch {
 
 /// The family member at parameter `s` ∈ [0, 1] (module doc); `family` non-empty.
 #[must_use]
-pub fn family_at(family: &[CohesionFriction], s: f64) -> CohesionFriction {
+pub fn family_at(family: &[FamilyMember], s: f64) -> FamilyMember {
     let n = family.len();
     if n < 2 {
         return family[0];
     }
     let x = s.clamp(0.0, 1.0) * (n - 1) as f64;
     let k = (x.floor() as usize).min(n - 2);
-    CohesionFriction::lerp(&family[k], &family[k + 1], x - k as f64)
+    FamilyMember::lerp(&family[k], &family[k + 1], x - k as f64)
 }
 
 struct CompressionResponse<'a> {
     prism: &'a GeneratedSpecimen,
-    family: &'a [CohesionFriction],
+    family: &'a [FamilyMember],
     tensile_strength: f64,
     ctx: &'a RunContext<'a>,
     stage: &'a str,
@@ -215,7 +215,7 @@ fn choose(
 /// The family parameter s ∈ [0, 1] of cohesion `c` on `family` (increasing cohesion): the
 /// inverse of [`family_at`] in c, clamped to the family's ends.
 #[must_use]
-pub fn family_parameter(family: &[CohesionFriction], c: f64) -> f64 {
+pub fn family_parameter(family: &[FamilyMember], c: f64) -> f64 {
     let n = family.len();
     if n < 2 || c <= family[0].cohesion {
         return 0.0;
@@ -235,7 +235,7 @@ pub fn family_parameter(family: &[CohesionFriction], c: f64) -> f64 {
 /// [`family_parameter`].
 #[must_use]
 pub fn coarse_compression(
-    family: &[CohesionFriction],
+    family: &[FamilyMember],
     root: Option<&RootResult>,
     chosen_cohesion: f64,
     runs: &[RunRecord],
@@ -264,7 +264,7 @@ pub fn coarse_compression(
 #[allow(clippy::too_many_arguments)]
 pub fn match_cohesion(
     prism: &GeneratedSpecimen,
-    family: &[CohesionFriction],
+    family: &[FamilyMember],
     tensile_strength: f64,
     target: f64,
     params: &CompressionStageParams,
@@ -338,7 +338,7 @@ mod tests {
 
     #[test]
     fn family_parameter_walks_the_members_in_order() {
-        let m = |c: f64, phi: f64| CohesionFriction {
+        let m = |c: f64, phi: f64| FamilyMember {
             cohesion: c,
             friction_angle: phi,
             alpha: 0.0,

@@ -28,7 +28,7 @@ use crate::root_finding::{Response, RootFinderParams, RootResult};
 use crate::run_context::RunContext;
 use crate::run_record::{RunOutcome, RunRecord};
 use crate::specimens::MixtureSpecimens;
-use crate::strengths::CohesionFriction;
+use crate::strengths::FamilyMember;
 use crate::strengths::Strengths;
 use mesodem_protocols::Protocol;
 
@@ -105,7 +105,7 @@ impl FlexureStageParams {
 
 /// The grid's runs: each pair × each σ_t, pair-major in input order.
 #[must_use]
-pub fn grid_strengths(pairs: &[CohesionFriction], tensile_strengths: &[f64]) -> Vec<Strengths> {
+pub fn grid_strengths(pairs: &[FamilyMember], tensile_strengths: &[f64]) -> Vec<Strengths> {
     pairs
         .iter()
         .flat_map(|p| {
@@ -123,7 +123,7 @@ pub fn grid_strengths(pairs: &[CohesionFriction], tensile_strengths: &[f64]) -> 
 /// (`mesodem-runner`'s `run_ensemble`).
 pub fn flexure_grid(
     beam: &GeneratedSpecimen,
-    pairs: &[CohesionFriction],
+    pairs: &[FamilyMember],
     tensile_strengths: &[f64],
     ctx: &RunContext<'_>,
     stage: &str,
@@ -174,7 +174,7 @@ pub fn describe(r: &RunRecord) -> String {
 #[derive(Debug, Clone)]
 pub struct FlexureMatch {
     /// The pair σ_t was matched at.
-    pub pair: CohesionFriction,
+    pub pair: FamilyMember,
     /// The root finder's result (σ_t in Pa against the flexural strength in Pa).
     pub root: RootResult,
     /// The bracket the root finder started from (Pa).
@@ -188,7 +188,7 @@ pub struct FlexureMatch {
 /// Flexural strength as a function of σ_t at one pair, with every run kept.
 struct FlexureResponse<'a> {
     beam: &'a GeneratedSpecimen,
-    pair: CohesionFriction,
+    pair: FamilyMember,
     ctx: &'a RunContext<'a>,
     known: Vec<(f64, f64)>,
     runs: Vec<RunOutcome>,
@@ -265,7 +265,7 @@ impl Response for FlexureResponse<'_> {
 #[allow(clippy::too_many_arguments)]
 pub fn calibrate_flexure(
     specimens: &MixtureSpecimens,
-    pairs: &[CohesionFriction],
+    pairs: &[FamilyMember],
     target: f64,
     params: &FlexureStageParams,
     ctx: &RunContext<'_>,
@@ -314,7 +314,7 @@ pub fn calibrate_flexure(
 #[allow(clippy::too_many_arguments)]
 pub fn match_tensile_strength(
     beam: &GeneratedSpecimen,
-    pair: CohesionFriction,
+    pair: FamilyMember,
     target: f64,
     grid: &[RunRecord],
     params: &FlexureStageParams,
@@ -381,7 +381,7 @@ pub fn match_tensile_strength(
 /// grid point) and every run of the stage.
 fn finish_match(
     beam: &GeneratedSpecimen,
-    pair: CohesionFriction,
+    pair: FamilyMember,
     root: RootResult,
     bracket: [f64; 2],
     mut runs: Vec<RunOutcome>,

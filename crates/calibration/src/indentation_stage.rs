@@ -35,7 +35,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{CalibrationError, Result};
 use crate::mixture_preset::IndentationStatistics;
-use crate::strengths::CohesionFriction;
+use crate::strengths::FamilyMember;
 
 /// Where the indentation data come from.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -91,7 +91,7 @@ pub enum FamilySource {
 pub fn paper_family(
     paper: &crate::mixture_preset::PaperCalibration,
     members: usize,
-) -> Vec<CohesionFriction> {
+) -> Vec<FamilyMember> {
     let [c0, c1] = paper.cohesion_range;
     let [f0, f1] = paper.friction_angle_range;
     let n = members.max(2);
@@ -99,7 +99,7 @@ pub fn paper_family(
         .map(|k| {
             let t = k as f64 / (n - 1) as f64;
             let cohesion = c0 + t * (c1 - c0);
-            CohesionFriction {
+            FamilyMember {
                 cohesion,
                 friction_angle: f1 + t * (f0 - f1),
                 alpha: 0.0,
@@ -154,9 +154,9 @@ pub struct IndentationStage {
     /// The full inversion result (profile, admissible set, provenance of the coefficients).
     pub inversion: InversionResult,
     /// The admissible family as (c, φ), in increasing cohesion.
-    pub family: Vec<CohesionFriction>,
+    pub family: Vec<FamilyMember>,
     /// The pairs chosen for the flexure sweep, in increasing cohesion.
-    pub selected: Vec<CohesionFriction>,
+    pub selected: Vec<FamilyMember>,
 }
 
 /// Draws the synthetic grid: `round(indents·(1 − discarded))` (M, H) pairs from independent
@@ -192,7 +192,7 @@ pub fn synthetic_values(stats: &IndentationStatistics, seed: u64) -> Result<Vec<
 /// cohesion levels from the smallest to the largest, the member nearest to it (each member at
 /// most once). `family` must be in increasing cohesion.
 #[must_use]
-pub fn spanning_pairs(family: &[CohesionFriction], k: usize) -> Vec<CohesionFriction> {
+pub fn spanning_pairs(family: &[FamilyMember], k: usize) -> Vec<FamilyMember> {
     if family.len() <= k || k == 0 {
         return family.to_vec();
     }
@@ -243,7 +243,7 @@ pub fn invert_indentation(
         });
     }
     let inversion = invert(&values, &params.coefficients, &params.inversion)?;
-    let mut family: Vec<CohesionFriction> = inversion
+    let mut family: Vec<FamilyMember> = inversion
         .admissible
         .iter()
         .filter_map(|p| {
@@ -253,7 +253,7 @@ pub fn invert_indentation(
                 && c > 0.0
                 && phi.is_finite()
                 && (0.0..std::f64::consts::FRAC_PI_2).contains(&phi))
-            .then_some(CohesionFriction {
+            .then_some(FamilyMember {
                 cohesion: c,
                 friction_angle: phi,
                 alpha: p.alpha,
@@ -309,8 +309,8 @@ mod tests {
 
     #[test]
     fn spanning_pairs_cover_the_range_evenly() {
-        let fam: Vec<CohesionFriction> = (0..21)
-            .map(|k| CohesionFriction {
+        let fam: Vec<FamilyMember> = (0..21)
+            .map(|k| FamilyMember {
                 cohesion: 100e6 + 5e6 * k as f64,
                 friction_angle: 0.2,
                 alpha: 0.1,

@@ -47,7 +47,7 @@ pub use mixture_summary::{LAB_CONFINING_STRESSES, MixtureCalibration, MixtureSum
 pub use pipeline::{MixtureJob, PAPER_FAMILY_MEMBERS, PreparedMixture, run_mixture, run_mixtures};
 pub use pipeline_config::PipelineConfig;
 pub use progress::{NoProgress, Progress};
-pub use strengths::{CohesionFriction, Strengths};
+pub use strengths::{FamilyMember, Strengths};
 pub use targets::{Targets, concrete_poisson, signed_relative_error};
 
 // the stages

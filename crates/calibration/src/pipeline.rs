@@ -31,7 +31,7 @@ use crate::run_store::RunStore;
 use crate::run_watch::RunWatcher;
 use crate::specimens::{MixtureSpecimens, beam_specimen, mixture_specimens, prism_specimen};
 use crate::stage_reuse::StageStores;
-use crate::strengths::{CohesionFriction, Strengths};
+use crate::strengths::{FamilyMember, Strengths};
 use crate::tension_stage::predict_tension;
 
 /// Records the wall time of `stage` since `*t` in `times`, and restarts `*t`.
@@ -413,7 +413,7 @@ fn stage_a(preset: &MixturePreset, config: &PipelineConfig) -> Result<Indentatio
 pub const PAPER_FAMILY_MEMBERS: usize = 11;
 
 /// `[[c_min, c_max], [φ_min, φ_max]]` of a family (Pa, rad), `None` when empty.
-fn family_range(family: &[CohesionFriction]) -> Option<[[f64; 2]; 2]> {
+fn family_range(family: &[FamilyMember]) -> Option<[[f64; 2]; 2]> {
     let c = family.iter().map(|p| p.cohesion);
     let f = family.iter().map(|p| p.friction_angle);
     let lo_hi = |it: &mut dyn Iterator<Item = f64>| {

@@ -1,7 +1,9 @@
 //! The bond strengths of the flat joints: [`Strengths`], the three values (σ_t, c, φ) one DEM
-//! run is made with, and [`CohesionFriction`], one (c, φ) member of the admissible family of
-//! the indentation inversion with its Drucker–Prager origin, which becomes the strengths of a
-//! run once σ_t is chosen ([`CohesionFriction::at_tensile_strength`]).
+//! run is made with (and the only type that carries them above the contact law: a run's key
+//! and record, the pipeline's calibrated values, the paper's in
+//! [`PaperCalibration`](crate::PaperCalibration)), and [`FamilyMember`], one (c, φ) member of
+//! the admissible family of the indentation inversion with its Drucker–Prager origin, which
+//! becomes the strengths of a run once σ_t is chosen ([`FamilyMember::at_tensile_strength`]).
 
 use serde::{Deserialize, Serialize};
 
@@ -16,9 +18,10 @@ pub struct Strengths {
     pub friction_angle: f64,
 }
 
-/// One (c, φ) member of the family, in the flat joint's terms, with its Drucker–Prager origin.
+/// One (c, φ) member of the admissible family of the indentation inversion, in the flat joint's
+/// terms, with its Drucker–Prager origin (not a run's strengths: it has no σ_t).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct CohesionFriction {
+pub struct FamilyMember {
     /// Mohr–Coulomb cohesion c (Pa): the flat joint's cohesion.
     pub cohesion: f64,
     /// Mohr–Coulomb friction angle φ (rad): the flat joint's friction angle.
@@ -31,7 +34,7 @@ pub struct CohesionFriction {
     pub objective: f64,
 }
 
-impl CohesionFriction {
+impl FamilyMember {
     /// The pair interpolated linearly between `a` and `b` at `t` ∈ [0, 1].
     #[must_use]
     pub fn lerp(a: &Self, b: &Self, t: f64) -> Self {

@@ -6,8 +6,8 @@
 use crate::common::test_meta;
 use mesodem_calibration::*;
 use mesodem_calibration::{
-    CohesionFriction, NoProgress, PipelineConfig, RigConfigs, RunContext, SpecimenScale,
-    flexure_grid, mixture_specimens, run_mixture,
+    FamilyMember, NoProgress, PipelineConfig, RigConfigs, RunContext, SpecimenScale, flexure_grid,
+    mixture_specimens, run_mixture,
 };
 use mesodem_outputs::{Summary, write_outputs};
 
@@ -223,9 +223,9 @@ fn grid_results_do_not_depend_on_the_thread_count() {
     let sp = mixture_specimens(&preset, SpecimenScale::Quick, 5).unwrap();
     let settings = RigConfigs::paper(SpecimenScale::Quick, 0.1, 0.0);
     let ctx = RunContext::new(&settings, &NoProgress);
-    let pairs: Vec<CohesionFriction> = [(100e6, 0.1), (150e6, 0.2)]
+    let pairs: Vec<FamilyMember> = [(100e6, 0.1), (150e6, 0.2)]
         .iter()
-        .map(|&(c, phi)| CohesionFriction {
+        .map(|&(c, phi)| FamilyMember {
             cohesion: c,
             friction_angle: phi,
             alpha: 0.0,
