@@ -109,11 +109,9 @@ pub fn grid_strengths(pairs: &[FamilyMember], tensile_strengths: &[f64]) -> Vec<
     pairs
         .iter()
         .flat_map(|p| {
-            tensile_strengths.iter().map(move |&t| Strengths {
-                tensile_strength: t,
-                cohesion: p.cohesion,
-                friction_angle: p.friction_angle,
-            })
+            tensile_strengths
+                .iter()
+                .map(move |&t| p.at_tensile_strength(t))
         })
         .collect()
 }

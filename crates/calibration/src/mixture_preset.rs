@@ -164,12 +164,11 @@ impl DemInputs {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PaperCalibration {
-    /// Bond tensile strength σ_t matching the flexural strength (Pa; 15 / 16.5 MPa).
-    pub tensile_strength: f64,
-    /// Bond cohesion c chosen from compression (Pa; 180 / 170 MPa).
-    pub cohesion: f64,
-    /// Friction angle of that pair (rad; 11.35° / 24.39°).
-    pub friction_angle: f64,
+    /// The calibrated bond strengths: σ_t matching the flexural strength (15 / 16.5 MPa), c
+    /// chosen from compression (180 / 170 MPa) and that pair's φ (11.35° / 24.39°). Flattened:
+    /// a preset file keeps its keys `tensile_strength`, `cohesion`, `friction_angle` (Pa, rad).
+    #[serde(flatten)]
+    pub strengths: Strengths,
     /// Cohesion range of the indentation inversion (Pa; 100–200 MPa).
     pub cohesion_range: [f64; 2],
     /// Friction-angle range of the inversion (rad; 10–20° / 23–27°).
@@ -178,18 +177,6 @@ pub struct PaperCalibration {
     pub tensile_prediction: f64,
     /// Strain at that peak (fraction; 0.0186 % / 0.0199 %).
     pub tensile_prediction_strain: f64,
-}
-
-impl PaperCalibration {
-    /// The bond strengths of a run at the paper's calibrated values (σ_t, c, φ).
-    #[must_use]
-    pub fn strengths(&self) -> Strengths {
-        Strengths {
-            tensile_strength: self.tensile_strength,
-            cohesion: self.cohesion,
-            friction_angle: self.friction_angle,
-        }
-    }
 }
 
 /// One mixture: proportions, indentation statistics, DEM inputs, targets, the paper's values.
@@ -254,9 +241,11 @@ impl MixturePreset {
                 poisson_ratio: 0.22,
             },
             paper: Some(PaperCalibration {
-                tensile_strength: 15e6,
-                cohesion: 180e6,
-                friction_angle: deg(11.35),
+                strengths: Strengths {
+                    tensile_strength: 15e6,
+                    cohesion: 180e6,
+                    friction_angle: deg(11.35),
+                },
                 cohesion_range: [100e6, 200e6],
                 friction_angle_range: [deg(10.0), deg(20.0)],
                 tensile_prediction: 8.56e6,
@@ -298,9 +287,11 @@ impl MixturePreset {
                 poisson_ratio: 0.22,
             },
             paper: Some(PaperCalibration {
-                tensile_strength: 16.5e6,
-                cohesion: 170e6,
-                friction_angle: deg(24.39),
+                strengths: Strengths {
+                    tensile_strength: 16.5e6,
+                    cohesion: 170e6,
+                    friction_angle: deg(24.39),
+                },
                 cohesion_range: [100e6, 200e6],
                 friction_angle_range: [deg(23.0), deg(27.0)],
                 tensile_prediction: 9.19e6,
@@ -374,7 +365,7 @@ impl MixturePreset {
             stage,
             what: "one of the paper's mixtures (its calibrated strengths)",
         })?;
-        Ok(paper.strengths())
+        Ok(paper.strengths)
     }
 
     /// The two-phase packing mixture: the gradings of [`Self::grading`] with the paste of
@@ -427,7 +418,7 @@ mod tests {
         assert!((f.proportions.fly_ash / f.proportions.cement - 0.175).abs() < 0.003);
         assert_eq!(f.slug(), "F17_5M7_5L5");
         let paper = f.paper.unwrap();
-        assert!((paper.friction_angle.to_degrees() - 24.39).abs() < 1e-12);
+        assert!((paper.strengths.friction_angle.to_degrees() - 24.39).abs() < 1e-12);
         assert!((paper.tensile_prediction_strain - 1.99e-4).abs() < 1e-18);
     }
 
@@ -436,10 +427,11 @@ mod tests {
         let m = MixturePreset::m20l30();
         let paper = m.paper.unwrap();
         let expected = Strengths {
-            tensile_strength: paper.tensile_strength,
-            cohesion: paper.cohesion,
-            friction_angle: paper.friction_angle,
+            tensile_strength: 15e6,
+            cohesion: 180e6,
+            friction_angle: 11.35_f64.to_radians(),
         };
+        assert_eq!(paper.strengths, expected);
         assert_eq!(m.paper_strengths("test").unwrap(), expected);
         let own = MixturePreset { paper: None, ..m };
         assert!(matches!(

@@ -269,11 +269,7 @@ impl MixtureJob<'_> {
             compression_prior.as_ref(),
         )?;
         lap(&mut times, "compression", &mut t);
-        let calibrated = Strengths {
-            tensile_strength: sigma_t,
-            cohesion: comp.chosen.cohesion,
-            friction_angle: comp.chosen.friction_angle,
-        };
+        let calibrated = comp.chosen.at_tensile_strength(sigma_t);
         let tension = predict_tension(
             &specimens.prism.specimen,
             &calibrated,

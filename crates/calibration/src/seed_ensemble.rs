@@ -138,7 +138,7 @@ pub const QUANTITIES: [Quantity; 14] = [
         "σt (MPa)",
         |s| Some(s.calibrated.tensile_strength),
         none,
-        |p| p.paper.map(|x| x.tensile_strength),
+        |p| p.paper.map(|x| x.strengths.tensile_strength),
     ),
     q(
         "cohesion",
@@ -146,7 +146,7 @@ pub const QUANTITIES: [Quantity; 14] = [
         "c (MPa)",
         |s| Some(s.calibrated.cohesion),
         none,
-        |p| p.paper.map(|x| x.cohesion),
+        |p| p.paper.map(|x| x.strengths.cohesion),
     ),
     q(
         "friction_angle",
@@ -154,7 +154,7 @@ pub const QUANTITIES: [Quantity; 14] = [
         "φ (°)",
         |s| Some(s.calibrated.friction_angle),
         none,
-        |p| p.paper.map(|x| x.friction_angle),
+        |p| p.paper.map(|x| x.strengths.friction_angle),
     ),
     q(
         "modulus_factor",

@@ -54,4 +54,32 @@ mod tests {
             Err(RunnerError::Input { .. })
         ));
     }
+
+    /// The paper's calibrated strengths are one `Strengths` value flattened into `paper`: a
+    /// preset file keeps the keys `tensile_strength`, `cohesion`, `friction_angle` there, in
+    /// that order, and an unknown or missing key in `paper` is still refused.
+    #[test]
+    fn paper_strengths_keep_their_file_keys() {
+        let file = include_str!("../../../.ci/m20l30.json");
+        let p = parse_mixture(file, true, "m20l30.json").unwrap();
+        assert_eq!(p, MixturePreset::m20l30());
+        let j = serde_json::to_string(&p).unwrap();
+        assert!(j.contains(
+            "\"paper\":{\"tensile_strength\":15000000.0,\"cohesion\":180000000.0,\
+             \"friction_angle\":0.1980948701013564,\"cohesion_range\":"
+        ));
+        let t = toml::to_string(&p).unwrap();
+        assert!(t.contains("[paper]\ntensile_strength = 15000000.0\ncohesion = 180000000.0\n"));
+        assert_eq!(parse_mixture(&t, false, "t").unwrap(), p);
+        let unknown = file.replace("\"tensile_prediction\":", "\"tensile_predicted\":");
+        assert!(matches!(
+            parse_mixture(&unknown, true, "j"),
+            Err(RunnerError::Input { .. })
+        ));
+        let missing = t.replace("cohesion = 180000000.0\n", "");
+        assert!(matches!(
+            parse_mixture(&missing, false, "t"),
+            Err(RunnerError::Input { .. })
+        ));
+    }
 }

@@ -51,6 +51,18 @@ pub struct FileStrengths {
     pub friction_angle_deg: f64,
 }
 
+impl FileStrengths {
+    /// The strengths of the run (φ in radians).
+    #[must_use]
+    pub fn strengths(&self) -> Strengths {
+        Strengths {
+            tensile_strength: self.tensile_strength,
+            cohesion: self.cohesion,
+            friction_angle: self.friction_angle_deg.to_radians(),
+        }
+    }
+}
+
 /// The description of one run, as its TOML file gives it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -152,11 +164,7 @@ impl RunSpec {
         } else {
             prism_specimen(&preset, self.scale, self.seed)?
         };
-        let s = Strengths {
-            tensile_strength: self.strengths.tensile_strength,
-            cohesion: self.strengths.cohesion,
-            friction_angle: self.strengths.friction_angle_deg.to_radians(),
-        };
+        let s = self.strengths.strengths();
         let outcome = run_protocol(self.protocol, &specimen.specimen, &s, &settings)?;
         Ok(RunSpecOutcome {
             specimen,

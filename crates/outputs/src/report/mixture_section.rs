@@ -178,7 +178,8 @@ pub(super) fn mixture_section(s: &mut String, m: &MixtureSummary) {
     s.push_str("### Calibrated parameters\n\n| parameter | this run | paper | difference |\n|---|---|---|---|\n");
     let c = &m.calibrated;
     let (ps, pc, pf) = p.paper.map_or((f64::NAN, f64::NAN, f64::NAN), |q| {
-        (q.tensile_strength, q.cohesion, q.friction_angle)
+        let s = q.strengths;
+        (s.tensile_strength, s.cohesion, s.friction_angle)
     });
     for (label, this, paper) in [
         ("σt (MPa)", c.tensile_strength, ps),
@@ -492,7 +493,7 @@ fn confined_section(s: &mut String, m: &MixtureSummary) {
     let paper = m
         .preset
         .paper
-        .map_or(f64::NAN, |q| q.friction_angle.to_degrees());
+        .map_or(f64::NAN, |q| q.strengths.friction_angle.to_degrees());
     match fit_mohr_coulomb(&points, 0.95) {
         Ok(f) => {
             let deg = |i: Option<[f64; 2]>| {
