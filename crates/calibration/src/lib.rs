@@ -48,7 +48,7 @@ pub use mixture_summary::{LAB_CONFINING_STRESSES, MixtureCalibration, MixtureSum
 pub use pipeline::{MixtureJob, PAPER_FAMILY_MEMBERS, PreparedMixture, run_mixture, run_mixtures};
 pub use pipeline_config::PipelineConfig;
 pub use progress::{NoProgress, Progress};
-pub use strengths::{CohesionFriction, Strengths};
+pub use strengths::{FamilyMember, Strengths};
 pub use targets::{Targets, concrete_poisson, signed_relative_error};
 
 // the stages
@@ -75,7 +75,7 @@ pub use mesodem_indentation::hardness_scaling::HardnessCoefficients;
 pub use tension_stage::predict_tension;
 
 // the specimens and one DEM run
-pub use bonded_skeleton::{SkeletonReport, bonded_skeleton};
+pub use bonded_skeleton::{SkeletonPruning, bonded_skeleton};
 pub use dem_runs::{
     lean_scene, run_protocol, run_protocol_decomposed, run_protocol_reusing, run_protocol_watched,
 };

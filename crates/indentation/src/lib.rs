@@ -11,7 +11,7 @@ pub mod elastic_scaling;
 pub mod error;
 pub mod friction;
 pub mod gaussian_mixture;
-pub mod grid_report;
+pub mod grid_analysis;
 pub mod grid_statistics;
 pub mod hardness_scaling;
 pub mod homogenisation;
@@ -30,7 +30,8 @@ pub use area_function::{AreaFunction, CalibratedSeries, IdealBerkovich};
 pub use curve::{IndentationCurve, PEAK_TOLERANCE};
 pub use error::{IndentationError, Result};
 pub use gaussian_mixture::{
-    ComponentCount, GaussianMixtureFit, GaussianMixtureParams, MixturePhase, fit_gaussian_mixture,
+    ComponentCount, GaussianMixtureFit, GaussianMixtureParams, GaussianMixturePhase,
+    fit_gaussian_mixture,
 };
 pub use oliver_pharr::{
     IndenterElasticity, OliverPharrParams, OliverPharrResult, StiffnessAt, ThermalDrift,

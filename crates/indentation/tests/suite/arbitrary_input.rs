@@ -1,11 +1,11 @@
 //! Arbitrary short curves (random values, random caller-given segments) through quality
-//! control, Oliver–Pharr, the grid row and the mixture never panic: they fail with a typed
+//! control, Oliver–Pharr, the grid row and the Gaussian mixture never panic: they fail with a typed
 //! error or succeed.
 
 use mesodem_indentation::gaussian_mixture::{
     ComponentCount, GaussianMixtureParams, fit_gaussian_mixture,
 };
-use mesodem_indentation::grid_report::{GridParams, analyse_curve};
+use mesodem_indentation::grid_analysis::{GridParams, analyse_curve};
 use mesodem_indentation::inversion::IndentValue;
 use mesodem_indentation::quality::{QualityParams, check_curve};
 use mesodem_indentation::{
