@@ -6,7 +6,7 @@
 use crate::common::quick_prism;
 use mesodem_calibration::testing::trimmed_quick;
 use mesodem_calibration::{
-    CalibrationError, CohesionFriction, CompressionMatch, CompressionStageParams, InProcessRanks,
+    CalibrationError, CompressionMatch, CompressionStageParams, FamilyMember, InProcessRanks,
     MixtureJob, MixturePreset, NoProgress, ReuseSettings, RigConfigs, RunContext, RunKey,
     RunOutcome, RunRanks, RunWatch, RunWatcher, SpecimenScale, StageStores, Strengths,
     match_cohesion,
@@ -42,10 +42,10 @@ fn settings() -> RigConfigs {
 }
 
 /// Three members of a (c, φ) family about the quick prism's strength.
-fn family() -> Vec<CohesionFriction> {
+fn family() -> Vec<FamilyMember> {
     [(60e6, 0.40), (80e6, 0.47), (100e6, 0.55)]
         .into_iter()
-        .map(|(cohesion, friction_angle)| CohesionFriction {
+        .map(|(cohesion, friction_angle)| FamilyMember {
             cohesion,
             friction_angle,
         })
