@@ -287,28 +287,25 @@ fn run() -> Result<(), Error> {
                 None => run_mixtures_in(&presets, &config, progress.as_ref(), &folder, &frames)?,
             };
             (r, None)
-        } else if let Some(n) = args.ranks_per_run {
-            let ensemble = run_ensemble_decomposed(
-                &presets,
-                &config,
-                args.seeds,
-                n,
-                world.as_ref(),
-                progress.as_ref(),
-            )?;
-            let Some(ensemble) = ensemble else {
-                continue; // not rank 0: rank 0 writes the outputs
-            };
-            (ensemble.calibrations, ensemble.summary)
         } else {
-            let ensemble = run_ensemble(
-                &presets,
-                &config,
-                args.seeds,
-                &frames,
-                world.as_ref(),
-                progress.as_ref(),
-            )?;
+            let ensemble = match args.ranks_per_run {
+                Some(n) => run_ensemble_decomposed(
+                    &presets,
+                    &config,
+                    args.seeds,
+                    n,
+                    world.as_ref(),
+                    progress.as_ref(),
+                )?,
+                None => run_ensemble(
+                    &presets,
+                    &config,
+                    args.seeds,
+                    &frames,
+                    world.as_ref(),
+                    progress.as_ref(),
+                )?,
+            };
             let Some(ensemble) = ensemble else {
                 continue; // not rank 0: rank 0 writes the outputs
             };

@@ -48,6 +48,9 @@ fn family() -> Vec<FamilyMember> {
         .map(|(cohesion, friction_angle)| FamilyMember {
             cohesion,
             friction_angle,
+            alpha: 0.0,
+            dp_cohesion: cohesion,
+            objective: 0.0,
         })
         .collect()
 }

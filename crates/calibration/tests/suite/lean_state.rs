@@ -28,7 +28,7 @@ fn capacity_two_runs_compression_and_tension_bitwise_as_capacity_eight() {
     let base = &prism.provenance.law;
     assert_eq!(base.joint.params().elements, 2, "the paper's N_r");
     let law8 = material(base, &S, 0.0).unwrap();
-    let (law2, prism2) = lean_scene(&prism, &law8).expect("every joint has N_r = 2");
+    let (law2, prism2) = lean_scene(prism, &law8).expect("every joint has N_r = 2");
     let joints = prism
         .contacts
         .iter()
@@ -47,7 +47,7 @@ fn capacity_two_runs_compression_and_tension_bitwise_as_capacity_eight() {
 
     let settings = RigConfigs::paper(SpecimenScale::Quick, 0.1, 0.0);
     let walls = wall_law(base, settings.platen_friction).unwrap();
-    let c8 = run_compression(&prism, law8, walls, &settings.compression).unwrap();
+    let c8 = run_compression(prism, law8, walls, &settings.compression).unwrap();
     let c2 = run_compression(&prism2, law2, walls, &settings.compression).unwrap();
     breaks_joints("compression", &c8.measurements);
     assert_eq!(
@@ -58,7 +58,7 @@ fn capacity_two_runs_compression_and_tension_bitwise_as_capacity_eight() {
     // tension, the capacity-2 run on 2 threads against the capacity-8 run on 1
     let mut two_threads = settings.tension.clone();
     two_threads.run.threads = 2;
-    let t8 = run_tension(&prism, law8, &settings.tension).unwrap();
+    let t8 = run_tension(prism, law8, &settings.tension).unwrap();
     let t2 = run_tension(&prism2, law2, &two_threads).unwrap();
     breaks_joints("tension", &t8.measurements);
     assert_eq!(
@@ -72,7 +72,7 @@ fn capacity_two_runs_compression_and_tension_bitwise_as_capacity_eight() {
 
     // run_protocol, which takes the capacity-2 route here (lean_scene is Some above), gives
     // the capacity-8 curve
-    let o = run_protocol(Protocol::Tension, &prism, &S, &settings).unwrap();
+    let o = run_protocol(Protocol::Tension, prism, &S, &settings).unwrap();
     let curve8: Vec<[u64; 2]> = t8
         .curve
         .iter()
@@ -91,11 +91,11 @@ fn capacity_two_runs_compression_and_tension_bitwise_as_capacity_eight() {
 fn joints_of_more_elements_keep_the_default_capacity() {
     let prism = prism();
     let law = material(&prism.provenance.law, &S, 0.0).unwrap();
-    assert!(lean_scene(&prism, &law).is_some());
+    assert!(lean_scene(prism, &law).is_some());
     let mut wide = law;
     wide.joint =
         mesodem_contact::FlatJoint::new(law.joint.params().with_elements(4).unwrap()).unwrap();
-    assert!(lean_scene(&prism, &wide).is_none());
+    assert!(lean_scene(prism, &wide).is_none());
     let mut odd = prism.clone();
     let joint = odd
         .contacts

@@ -46,8 +46,8 @@ fn served_runs_are_the_runs_from_scratch_and_reuse_steps() {
         (Protocol::Tension, at(7e6, 80e6, 0.5)),
     ];
     for (protocol, s) in runs {
-        let plain = run_protocol(protocol, &prism, &s, &settings).unwrap();
-        let served = run_protocol_reusing(protocol, &prism, &s, &settings, &stores).unwrap();
+        let plain = run_protocol(protocol, prism, &s, &settings).unwrap();
+        let served = run_protocol_reusing(protocol, prism, &s, &settings, &stores).unwrap();
         assert!(bits(&served) == bits(&plain), "{protocol:?} at {s:?}");
     }
     let r = stores.stages();

@@ -108,11 +108,11 @@ fn same_final_state<S: serde::Serialize, W, X, Y>(
 fn quick_prism_compression_is_bitwise_equal_on_one_two_and_three_ranks() {
     let (prism, law) = quick_prism();
     let cfg = quick_compression();
-    let run = |comm: ThreadComm| run_compression_decomposed(&prism, law, law.linear, &cfg, comm);
+    let run = |comm: ThreadComm| run_compression_decomposed(prism, law, law.linear, &cfg, comm);
     let one = on(1, run);
     let m = &one.result.measurements;
     report_broken(m);
-    same_on_two_and_three(&prism, &one, m, run);
+    same_on_two_and_three(prism, &one, m, run);
 }
 
 #[test]
@@ -124,7 +124,7 @@ fn quick_prism_tension_is_bitwise_equal_on_one_two_and_three_ranks() {
         run: quick_run(25),
         ..TensionConfig::default()
     };
-    let run = |comm: ThreadComm| run_tension_decomposed(&prism, law, &cfg, comm);
+    let run = |comm: ThreadComm| run_tension_decomposed(prism, law, &cfg, comm);
     let run_one = on(1, run);
     let (one, m) = (&run_one.result, &run_one.result.measurements);
     report_broken(m);
@@ -133,7 +133,7 @@ fn quick_prism_tension_is_bitwise_equal_on_one_two_and_three_ranks() {
     // the plain run's bits; the stresses differ by the summation order (gathered forces,
     // exact grip sums)
     let mut last = Last::new();
-    let plain = run_tension_observed(&prism, law, &cfg, &mut [&mut last]).unwrap();
+    let plain = run_tension_observed(prism, law, &cfg, &mut [&mut last]).unwrap();
     same_final_state(&last, &run_one.state);
     assert_eq!(bits(&plain.measurements.cracks), bits(&m.cracks));
     let peak = m.peak.unwrap().stress;
@@ -142,7 +142,7 @@ fn quick_prism_tension_is_bitwise_equal_on_one_two_and_three_ranks() {
         assert!((a.grip_stress - b.grip_stress).abs() <= 1e-9 * peak);
     }
     assert!(one.samples.iter().any(|s| s.grip_stress > 0.5 * peak));
-    same_on_two_and_three(&prism, &run_one, m, run);
+    same_on_two_and_three(prism, &run_one, m, run);
 }
 
 /// Asserts that the curves of a plain run and of a decomposed one have the same length and

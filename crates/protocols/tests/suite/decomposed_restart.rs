@@ -42,7 +42,7 @@ fn compression_checkpointed_on_two_ranks_resumes_bitwise_on_one_and_three() {
     let run = |comm: ThreadComm, checkpoint: Option<CheckpointConfig>| {
         let mut c = cfg.clone();
         c.run.checkpoint = checkpoint;
-        run_compression_decomposed(&prism, law, law.linear, &c, comm)
+        run_compression_decomposed(prism, law, law.linear, &c, comm)
     };
     let one = on(1, |comm| run(comm, None));
     let m = &one.result.measurements;
@@ -136,10 +136,10 @@ fn plain_and_decomposed_checkpoints_do_not_stand_in_for_each_other() {
     let mut cfg = quick_compression();
     cfg.run.max_steps = 400;
     cfg.run.checkpoint = checkpointing(&path, 150, false);
-    run_compression(&prism, law, law.linear, &cfg).unwrap();
+    run_compression(prism, law, law.linear, &cfg).unwrap();
     cfg.run.checkpoint = checkpointing(&path, 150, true);
     let decomposed = ThreadComm::run(2, |comm| {
-        run_compression_decomposed(&prism, law, law.linear, &cfg, comm)
+        run_compression_decomposed(prism, law, law.linear, &cfg, comm)
     })
     .unwrap();
     for r in decomposed {
@@ -149,10 +149,10 @@ fn plain_and_decomposed_checkpoints_do_not_stand_in_for_each_other() {
     }
     cfg.run.checkpoint = checkpointing(&path, 150, false);
     on(2, |comm| {
-        run_compression_decomposed(&prism, law, law.linear, &cfg, comm)
+        run_compression_decomposed(prism, law, law.linear, &cfg, comm)
     });
     cfg.run.checkpoint = checkpointing(&path, 150, true);
-    let e = run_compression(&prism, law, law.linear, &cfg).unwrap_err();
+    let e = run_compression(prism, law, law.linear, &cfg).unwrap_err();
     eprintln!("plain run on a decomposed checkpoint: {e}");
     assert!(matches!(e, ProtocolError::Checkpoint { .. }));
     std::fs::remove_dir_all(&dir).unwrap();
