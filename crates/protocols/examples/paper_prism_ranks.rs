@@ -1,12 +1,16 @@
-//! One job, one ratio (docs/scale-out.md, "Measured"): the Paper-scale genesis prism of
+//! One job, two ratios (docs/scale-out.md, "Measured"): the Paper-scale genesis prism of
 //! M20L30 (20 × 40 mm at the paper's resolution, about 25,000 disks) in compression, decomposed
-//! on 1 and then on 2 in-process ranks of this process, `--steps` loading steps each (default
-//! 2,000; sampled at the start and at the end only), the two runs checked bitwise equal.
+//! on 1 and then on 2 in-process ranks of this process, then as one plain scene on 1 and then
+//! on 2 threads, `--steps` loading steps each (default 2,000; sampled at the start and at the
+//! end only); the two decomposed runs are checked bitwise equal, and so are the two plain ones
+//! (a plain run differs from a decomposed one by rounding: the sums' order).
 //!
 //! ```text
 //! cargo run --release -p mesodem-protocols --example paper_prism_ranks -- \
 //!     [--steps N] [--seed S] [--specimen FILE]
 //! ```
+//!
+//! The plain runs' rows give the whole process's CPU time only.
 //!
 //! `--specimen FILE` keeps the generated prism (binary specimen file) and reads it back on
 //! the next call. Printed: the genesis time, then per rank count the wall and CPU time of the
@@ -21,7 +25,9 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use mesodem_packing::{GeneratedSpecimen, GenesisParams, Geometry, Paste, paper_mixture, presets};
-use mesodem_protocols::{CompressionConfig, RunConfig, run_compression_decomposed};
+use mesodem_protocols::{
+    CompressionConfig, RunConfig, run_compression, run_compression_decomposed,
+};
 use mesodem_scene::ThreadComm;
 use mesodem_scene::decomposition::launch::each_flag;
 use shared::{cpu_seconds, load_average, thread_cpu_seconds};
@@ -97,7 +103,27 @@ fn run() -> Result<(), Error> {
             load_average()
         );
     }
-    println!("\n1 and 2 ranks: bitwise the same result and final state");
+    let mut plain = None;
+    for threads in [1, 2] {
+        let before = load_average();
+        let (t0, c0) = (Instant::now(), cpu_seconds());
+        let mut on_threads = cfg.clone();
+        on_threads.run.threads = threads;
+        let r = run_compression(&prism, law, law.linear, &on_threads)?;
+        let (wall, cpu) = (t0.elapsed().as_secs_f64(), cpu_seconds() - c0);
+        let b = postcard::to_stdvec(&r)?;
+        if plain.as_ref().is_some_and(|p| *p != b) {
+            return Err("the plain runs on 1 and 2 threads differ".into());
+        }
+        plain.get_or_insert(b);
+        println!(
+            "| plain, {threads} thread(s) | {wall:.2} | {cpu:.2} | – | {before} → {} |",
+            load_average()
+        );
+    }
+    println!(
+        "\n1 and 2 ranks: bitwise the same result and final state; 1 and 2 threads: bitwise the same result"
+    );
     Ok(())
 }
 
