@@ -68,6 +68,27 @@ pub enum PackingError {
         /// Bonds among them.
         bonds: usize,
     },
+    /// A tiling ([`crate::tiling::tile`]) needs at least one column and one row.
+    #[error("a tiling needs at least one column and one row, got {columns} × {rows}")]
+    EmptyTiling {
+        /// Copies along x.
+        columns: usize,
+        /// Copies along y.
+        rows: usize,
+    },
+    /// A tiled assembly would hold more particles than the 32-bit particle ids count.
+    #[error(
+        "{columns} × {rows} copies of {particles} particles exceed the {} particle ids",
+        u32::MAX
+    )]
+    TilingTooLarge {
+        /// Copies along x.
+        columns: usize,
+        /// Copies along y.
+        rows: usize,
+        /// Particles of one copy.
+        particles: usize,
+    },
     /// A specimen file is malformed or inconsistent.
     #[error("invalid specimen: {0}")]
     InvalidSpecimen(String),

@@ -24,6 +24,8 @@ mod params;
 mod place;
 mod relax;
 
+pub(crate) use install::install_joints;
+pub(crate) use outcome::measure;
 pub use outcome::{
     GeneratedSpecimen, GenesisOutcome, GenesisRecord, GenesisStageRecord, joints_per_particle,
 };

@@ -16,6 +16,7 @@ pub mod mixture;
 pub mod presets;
 pub mod spatial_order;
 pub mod specimen;
+pub mod tiling;
 
 pub use genesis::{
     DEFAULT_INSTALLATION_GAP, GapReference, GeneratedSpecimen, GenesisOutcome, GenesisParams,
@@ -27,3 +28,4 @@ pub use specimen::{
     Provenance, SPECIMEN_BINARY_FORMAT, SPECIMEN_FORMAT, SPECIMEN_MAGIC, Specimen, SpecimenContact,
     largest_joint_cluster,
 };
+pub use tiling::{Tiling, tile};

@@ -28,9 +28,7 @@ pub(super) fn install(
     stages: &mut Vec<GenesisStageRecord>,
 ) -> Result<(BoxedScene, usize), PackingError> {
     let g = params.geometry;
-    let joints = scene
-        .install_bonds_within(gap)
-        .map_err(scene_err("install"))?;
+    let joints = install_joints(&mut scene, gap, "install")?;
     // The joints start force-free (Installation::Touching), so the grain–wall overlaps would be
     // the only load left and would crush the boundary layer of the fresh bonds. As fistPkg's
     // ft_SmoothGrainWallInterface (`docs/theory.md §"Linear law"`), remove them: each wall moves
@@ -48,6 +46,17 @@ pub(super) fn install(
     let balance = full_balance(params)?;
     stages.push(solve(&mut scene, &balance, floor, "balance with joints")?);
     Ok((scene, joints))
+}
+
+/// The installation rule: a bonded flat joint on every disk–disk pair of `scene` whose gap is
+/// at most `gap` (m), replacing any state the pair had ([`Scene::install_bonds_within`]);
+/// returns the pairs bonded. The genesis and [`crate::tiling::tile`] both install through it.
+pub(crate) fn install_joints<W: mesodem_scene::Walls>(
+    scene: &mut Scene<FlatJointedMaterial, W>,
+    gap: f64,
+    stage: &'static str,
+) -> Result<usize, PackingError> {
+    scene.install_bonds_within(gap).map_err(scene_err(stage))
 }
 
 /// The particles and contacts of the bonded `scene`; with `params.release` after removing the

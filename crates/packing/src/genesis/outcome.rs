@@ -130,8 +130,10 @@ pub fn joints_per_particle(p: &Particles, contacts: &[SpecimenContact<MaterialCo
     2.0 * joints as f64 / p.len().max(1) as f64
 }
 
+/// The measured packing of `p` and its `contacts` on the outline `g`; the gap, joints per
+/// particle, pressure and removed particles are left at zero for the caller to set.
 #[allow(clippy::too_many_arguments)]
-pub(super) fn measure<S>(
+pub(crate) fn measure<S>(
     p: &Particles,
     contacts: &[SpecimenContact<S>],
     g: Geometry,

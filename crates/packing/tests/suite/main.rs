@@ -6,3 +6,4 @@ mod binary_specimen_format;
 mod corrupt_joint_states;
 mod fuzz_readers;
 mod genesis;
+mod tiling;
