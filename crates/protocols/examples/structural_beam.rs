@@ -249,9 +249,10 @@ fn run() -> Result<(), Error> {
     // flat-joint states of capacity 2 (N_r = 2): 128 bytes a contact instead of 176, the
     // same bits (the calibration's `lean_scene`)
     let law = beam.provenance.law.resized::<2>()?;
+    let (size, joints) = (beam.max, beam.provenance.outcome.joints);
     let contacts = beam
         .contacts
-        .iter()
+        .into_iter()
         .map(|c| Ok((c.i, c.j, c.state.resized::<2>()?)))
         .collect::<Result<_, mesodem_contact::ContactError>>()?;
     let mut particles = beam.particles;
@@ -271,10 +272,10 @@ fn run() -> Result<(), Error> {
         "beam {}x{} prisms turned a quarter: {:.1} × {:.1} mm, {} particles, {} joints; tiling {tiling:.2} s, scene {build:.2} s, dt {dt:.3e} s, speed {} m/s",
         a.columns,
         a.rows,
-        1e3 * beam.max.x,
-        1e3 * beam.max.y,
+        1e3 * size.x,
+        1e3 * size.y,
         scene.particles().len(),
-        beam.provenance.outcome.joints,
+        joints,
         a.speed
     );
     let program = Beam {
