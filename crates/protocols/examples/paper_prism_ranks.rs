@@ -18,13 +18,13 @@
 //! own CPU time (its thread's: what its wall time would be on a core of its own) and the load
 //! average before and after. On a loaded machine only the CPU times compare.
 
+mod paper_prism;
 #[path = "../../scene/examples/shared/mod.rs"]
 mod shared;
 
 use std::path::PathBuf;
 use std::time::Instant;
 
-use mesodem_packing::{GeneratedSpecimen, GenesisParams, Geometry, Paste, paper_mixture, presets};
 use mesodem_protocols::{
     CompressionConfig, RunConfig, run_compression, run_compression_decomposed,
 };
@@ -33,22 +33,6 @@ use mesodem_scene::decomposition::launch::each_flag;
 use shared::{cpu_seconds, load_average, thread_cpu_seconds};
 
 type Error = Box<dyn std::error::Error>;
-
-/// The Paper-scale prism of seed `seed`, read from `file` when it is there, else generated
-/// (and written to `file` when given).
-fn prism(seed: u64, file: Option<&PathBuf>) -> Result<GeneratedSpecimen, Error> {
-    if let Some(f) = file.filter(|f| f.exists()) {
-        return Ok(GeneratedSpecimen::load_binary(f)?);
-    }
-    let t0 = Instant::now();
-    let mix = paper_mixture(Paste::M20L30, presets::PASTE_MEDIAN)?;
-    let p = mesodem_packing::generate(&GenesisParams::paper(Geometry::PRISM, mix, seed)?)?;
-    println!("genesis: {:.0} s", t0.elapsed().as_secs_f64());
-    if let Some(f) = file {
-        p.save_binary(f)?;
-    }
-    Ok(p)
-}
 
 fn run() -> Result<(), Error> {
     let (mut steps, mut seed, mut file) = (2_000u64, 5u64, None);
@@ -61,7 +45,7 @@ fn run() -> Result<(), Error> {
         }
         Ok(())
     })?;
-    let prism = prism(seed, file.as_ref())?;
+    let prism = paper_prism::prism(seed, file.as_ref())?;
     let law = prism.provenance.law;
     let cfg = CompressionConfig {
         run: RunConfig {

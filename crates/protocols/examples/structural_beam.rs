@@ -37,6 +37,7 @@
 //! whole process's (each rank reads it at its own moment). Either way it includes the
 //! construction (the tiling and the whole scene on every rank), not only the stepping.
 
+mod paper_prism;
 #[path = "../../scene/examples/shared/mod.rs"]
 mod shared;
 
@@ -46,9 +47,7 @@ use std::time::Instant;
 use mesodem_contact::FlatJointedMaterial;
 use mesodem_core::Vec2;
 use mesodem_integrator::{IntegratorParams, TimeStepParams};
-use mesodem_packing::{
-    GeneratedSpecimen, GenesisParams, Geometry, Paste, Tiling, paper_mixture, presets, tile,
-};
+use mesodem_packing::{Tiling, tile};
 use mesodem_scene::decomposition::launch::{LaunchError, RankProgram, each_flag, fnv1a};
 use mesodem_scene::{DecomposedScene, RankComm, Scene, ThreadComm};
 use shared::{cpu_seconds, load_average, thread_cpu_seconds};
@@ -110,22 +109,6 @@ fn args() -> Result<Args, Error> {
         );
     }
     Ok(a)
-}
-
-/// The Paper-scale prism of seed `seed`, read from `file` when it is there, else generated
-/// (and written to `file` when given).
-fn prism(seed: u64, file: Option<&PathBuf>) -> Result<GeneratedSpecimen, Error> {
-    if let Some(f) = file.filter(|f| f.exists()) {
-        return Ok(GeneratedSpecimen::load_binary(f)?);
-    }
-    let t0 = Instant::now();
-    let mix = paper_mixture(Paste::M20L30, presets::PASTE_MEDIAN)?;
-    let p = mesodem_packing::generate(&GenesisParams::paper(Geometry::PRISM, mix, seed)?)?;
-    println!("genesis: {:.0} s", t0.elapsed().as_secs_f64());
-    if let Some(f) = file {
-        p.save_binary(f)?;
-    }
-    Ok(p)
 }
 
 /// SplitMix64 (Steele et al. 2014) of `x`.
@@ -234,7 +217,7 @@ impl RankProgram for Beam {
 
 fn run() -> Result<(), Error> {
     let a = args()?;
-    let prism = prism(a.seed, a.specimen.as_ref())?;
+    let prism = paper_prism::prism(a.seed, a.specimen.as_ref())?;
     let t0 = Instant::now();
     let beam = tile(
         &prism,
