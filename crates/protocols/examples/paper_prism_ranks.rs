@@ -93,8 +93,9 @@ fn run() -> Result<(), Error> {
         let (t0, c0) = (Instant::now(), cpu_seconds());
         let mut on_threads = cfg.clone();
         on_threads.run.threads = threads;
-        let r = run_compression(&prism, law, law.linear, &on_threads)?;
+        let mut r = run_compression(&prism, law, law.linear, &on_threads)?;
         let (wall, cpu) = (t0.elapsed().as_secs_f64(), cpu_seconds() - c0);
+        r.config.run.threads = 1; // the result echoes its configuration: compare the rest
         let b = postcard::to_stdvec(&r)?;
         if plain.as_ref().is_some_and(|p| *p != b) {
             return Err("the plain runs on 1 and 2 threads differ".into());
