@@ -8,6 +8,7 @@ pub mod force_pass;
 pub mod loading;
 pub mod neighbour_grid;
 pub mod observer;
+pub mod part_state;
 pub mod particle_order;
 pub mod scene;
 pub mod spatial_order;
@@ -20,9 +21,10 @@ pub use error::SceneError;
 pub use loading::{AppliedLoad, AppliedLoads, Grip, Grips, Loading, PointLoads};
 pub use neighbour_grid::{NeighbourGrid, brute_force_pairs};
 pub use observer::{Every, Observer, ObserverError};
+pub use part_state::PartState;
 pub use scene::{
-    BalanceOutcome, BalanceParams, Crack, PartState, SCENE_STATE_FORMAT, Scene, SceneBuilder,
-    SceneParams, SceneParts, SceneState, SceneStateOf, StepStats,
+    BalanceOutcome, BalanceParams, Crack, SCENE_STATE_FORMAT, Scene, SceneBuilder, SceneParams,
+    SceneParts, SceneState, SceneStateOf, StepStats,
 };
 pub use spatial_order::morton_order;
 pub use walls::{NoWallLaw, Wall, WallSet, WallShape, Walls, disk_arc, disk_segment};

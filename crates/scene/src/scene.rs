@@ -29,7 +29,7 @@ pub use balance::BalanceOutcome;
 pub use builder::SceneBuilder;
 pub(crate) use params::worker_pool;
 pub use params::{BalanceParams, SceneParams};
-pub use snapshot::{PartState, SCENE_STATE_FORMAT, SceneState, SceneStateOf};
+pub use snapshot::{SCENE_STATE_FORMAT, SceneState, SceneStateOf};
 pub use step::{Crack, StepStats};
 
 /// Particles + contact law `L` + contact store + neighbour grid, with optional walls `W`, body

@@ -16,54 +16,15 @@
 use mesodem_contact::ContactLaw;
 use mesodem_core::{Particles, Real, Vec2};
 use mesodem_integrator::{Constraints, EnergyLedger};
-use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
 use super::{Crack, Scene, SceneParams, StepStats};
 use crate::contact_store::StoreState;
 use crate::particle_order::ParticleOrder;
-use crate::{BodyForce, Loading, SceneError, Walls};
+use crate::{BodyForce, Loading, PartState, SceneError, Walls};
 
 /// Version of the [`SceneState`] layout written by this crate.
 pub const SCENE_STATE_FORMAT: u32 = 1;
-
-/// A scene part (walls, loading) whose run-time state can be saved and restored. Construction
-/// parameters (shapes' sizes, grip members, the wall law) are not part of the state: they come
-/// from the scene the state is restored into.
-pub trait PartState {
-    /// The saved state (`()` for a part with none).
-    type State: Clone + std::fmt::Debug + PartialEq + Serialize + DeserializeOwned + Send + Sync;
-    /// The current state.
-    fn state(&self) -> Self::State;
-    /// Replaces the current state by `state` after checking that it fits this part (counts,
-    /// shapes, finite values); on error the part is unchanged.
-    fn restore_state(&mut self, state: Self::State) -> Result<(), SceneError>;
-}
-
-impl PartState for () {
-    type State = ();
-    fn state(&self) {}
-    fn restore_state(&mut self, (): ()) -> Result<(), SceneError> {
-        Ok(())
-    }
-}
-
-impl<A: PartState, B: PartState> PartState for (A, B) {
-    type State = (A::State, B::State);
-    fn state(&self) -> Self::State {
-        (self.0.state(), self.1.state())
-    }
-    fn restore_state(&mut self, (a, b): Self::State) -> Result<(), SceneError> {
-        let old = self.0.state();
-        self.0.restore_state(a)?;
-        if let Err(e) = self.1.restore_state(b) {
-            // `old` was taken from this part, so it fits
-            let _ = self.0.restore_state(old);
-            return Err(e);
-        }
-        Ok(())
-    }
-}
 
 /// The run-time state of a scene with disk–disk contact states `S`, disk–wall states `WS`,
 /// wall state `WP` and loading state `DP` (see the module docs for what it holds). Usually
