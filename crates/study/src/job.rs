@@ -1,5 +1,6 @@
-//! One run of a study as an independent job: its description ([`SweepJob`]), and the run
-//! itself ([`run_job`]), a pure function of the job and its specimen.
+//! Running a study's jobs: one job ([`run_job`]), a pure function of the job and its
+//! specimen, and a whole study or its extra settings in this process ([`run_sweep`],
+//! [`extend_sweep`]).
 //!
 //! A study is planned as a list of jobs ([`crate::Sweep::jobs`]); the jobs may run in any
 //! order, on any thread or in any process, and the results are assembled from their outcomes
@@ -10,45 +11,11 @@ use std::borrow::Borrow;
 use std::time::Instant;
 
 use mesodem_protocols::{ProtocolError, SavableLaw};
-use serde::{Deserialize, Serialize};
 
-use crate::{Case, Knob, KnobValues, Sweep, SweepRow, energy_balance_error};
-
-/// One run of a study: the knob moved away from the reference (`None` for the reference and
-/// the extra runs), the row's label and value, and the setting.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct SweepJob {
-    /// The knob moved; `None` for the reference and the extra runs.
-    pub knob: Option<Knob>,
-    /// `reference`, the knob's name, or the extra run's label.
-    pub label: String,
-    /// The knob's value (the reference and extra runs: 0).
-    pub value: f64,
-    /// Every knob of the run.
-    pub setting: KnobValues,
-}
-
-impl SweepJob {
-    /// A name for the run in messages: `reference`, `damping = 0.3`, `noise_floor`.
-    #[must_use]
-    pub fn name(&self) -> String {
-        match self.knob {
-            Some(_) => format!("{} = {}", self.label, self.value),
-            None => self.label.clone(),
-        }
-    }
-}
-
-/// What a job gives: its row (errors not yet filled in: they need the reference row), or the
-/// reason its specimen could not be prepared.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub enum JobOutcome {
-    /// The run's row, errors `None`.
-    Row(Box<SweepRow>),
-    /// The specimen factory's [`ProtocolError::InvalidSpecimen`] message (or its
-    /// [`ProtocolError::Packing`] error's text).
-    Skipped(String),
-}
+use crate::{
+    Case, JobOutcome, KnobValues, Sweep, SweepJob, SweepResults, SweepRow, energy_balance_error,
+    extra_jobs, load_average,
+};
 
 /// Runs `job` of `sweep`: validates its setting, asks `case` for the specimen and laws of the
 /// setting (an [`ProtocolError::InvalidSpecimen`] or [`ProtocolError::Packing`] from it makes
@@ -103,4 +70,80 @@ where
         energy_balance_error: energy_balance_error(&m.energy),
         kinetic_to_stored: peak.map(|p| p.kinetic_to_stored),
     })))
+}
+
+/// Runs the study `sweep` in this process: its [`Sweep::jobs`] one after another.
+/// `factory(setting)` gives the specimen and laws for a setting; it is called once per distinct
+/// (particle scale, N_r) pair and the case is reused. `observe` sees every row as it is made
+/// (progress printing). Parallelism is `run.threads` of the base config.
+pub fn run_sweep<L, WL, P, F>(
+    sweep: &Sweep,
+    factory: F,
+    observe: impl FnMut(&crate::SweepRow),
+) -> Result<SweepResults, ProtocolError>
+where
+    L: SavableLaw + Clone,
+    WL: SavableLaw + Clone,
+    F: FnMut(&KnobValues) -> Result<Case<L, WL, P>, ProtocolError>,
+{
+    let mut results = SweepResults::new(sweep.test.protocol());
+    run_jobs(sweep, &mut results, &sweep.jobs(), factory, observe)?;
+    Ok(results)
+}
+
+/// Runs further `settings` of `sweep` (labelled, no knob) and appends them to `results`, their
+/// errors against its reference row (e.g. the recommended defaults together, once
+/// [`crate::recommend`] has chosen them).
+pub fn extend_sweep<L, WL, P, F>(
+    sweep: &Sweep,
+    results: &mut SweepResults,
+    settings: &[(String, KnobValues)],
+    factory: F,
+    observe: impl FnMut(&crate::SweepRow),
+) -> Result<(), ProtocolError>
+where
+    L: SavableLaw + Clone,
+    WL: SavableLaw + Clone,
+    F: FnMut(&KnobValues) -> Result<Case<L, WL, P>, ProtocolError>,
+{
+    run_jobs(sweep, results, &extra_jobs(settings), factory, observe)
+}
+
+/// Key of a case: the particle scale's bits and N_r.
+type CaseKey = (u64, usize);
+
+fn run_jobs<L, WL, P, F>(
+    sweep: &Sweep,
+    results: &mut SweepResults,
+    jobs: &[SweepJob],
+    mut factory: F,
+    mut observe: impl FnMut(&crate::SweepRow),
+) -> Result<(), ProtocolError>
+where
+    L: SavableLaw + Clone,
+    WL: SavableLaw + Clone,
+    F: FnMut(&KnobValues) -> Result<Case<L, WL, P>, ProtocolError>,
+{
+    let mut cases: Vec<(CaseKey, Case<L, WL, P>)> = Vec::new();
+    for job in jobs {
+        // a setting is checked before its specimen is asked for (as `run_job` does)
+        let s = &job.setting;
+        s.validate()?;
+        let key = (s.particle_scale.to_bits(), s.elements);
+        let at = match cases.iter().position(|(k, _)| *k == key) {
+            Some(i) => Ok(i),
+            None => factory(s).map(|case| {
+                cases.push((key, case));
+                cases.len() - 1
+            }),
+        };
+        let outcome = run_job(sweep, job, |_: &KnobValues| at.map(|i| &cases[i].1))?;
+        let made = matches!(outcome, JobOutcome::Row(_));
+        results.add(job, outcome)?;
+        if made && let Some(row) = results.rows.last() {
+            observe(row);
+        }
+    }
+    results.load_average[1] = load_average();
+    Ok(())
 }

@@ -10,9 +10,10 @@ mod recommend;
 mod results;
 mod specimen_edit;
 mod sweep;
+mod sweep_job;
 
 pub use bands::{ErrorBand, ErrorBands, ExpectedError, NoiseFloor};
-pub use job::{JobOutcome, SweepJob, run_job};
+pub use job::{extend_sweep, run_job, run_sweep};
 pub use knob::{Knob, KnobValues};
 pub use lab_test::{Case, LabTest};
 pub use output::{CSV_HEADER, write_csv, write_svg};
@@ -21,8 +22,9 @@ pub use quick_study::{
 };
 pub use recommend::{Recommendation, Tolerance, combine, recommend};
 pub use results::{
-    NOISE_FLOOR_LABEL, SweepResults, SweepRow, absolute_relative_error, energy_balance_error,
-    load_average,
+    JobOutcome, NOISE_FLOOR_LABEL, SweepResults, SweepRow, absolute_relative_error,
+    energy_balance_error, load_average,
 };
 pub use specimen_edit::{disordered_lattice, with_flat_joint_elements};
-pub use sweep::{KnobSweep, StudyLevel, Sweep, extend_sweep, extra_jobs, run_sweep};
+pub use sweep::{KnobSweep, StudyLevel, Sweep, extra_jobs};
+pub use sweep_job::SweepJob;

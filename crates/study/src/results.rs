@@ -8,7 +8,7 @@
 use mesodem_protocols::{EnergySummary, Protocol, ProtocolError, StopReason};
 use serde::{Deserialize, Serialize};
 
-use crate::{JobOutcome, Knob, KnobValues, SweepJob};
+use crate::{Knob, KnobValues, SweepJob};
 
 /// One run of a study.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -92,6 +92,17 @@ impl SweepRow {
                 .max(self.modulus_error?),
         )
     }
+}
+
+/// What a job gives: its row (errors not yet filled in: they need the reference row), or the
+/// reason its specimen could not be prepared.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum JobOutcome {
+    /// The run's row, errors `None`.
+    Row(Box<SweepRow>),
+    /// The specimen factory's [`ProtocolError::InvalidSpecimen`] message (or its
+    /// [`ProtocolError::Packing`] error's text).
+    Skipped(String),
 }
 
 /// The rows of one study, the reference first, with the machine load around it.

@@ -3,18 +3,14 @@
 //! swept away from it, the other knobs held at the reference, then any extra settings
 //! (work–precision diagrams in the manner of Hairer, Nørsett & Wanner 1993).
 //!
-//! The study is planned as a list of independent jobs ([`Sweep::jobs`]); [`run_sweep`] runs
+//! The study is planned as a list of independent jobs ([`Sweep::jobs`]); [`crate::run_sweep`] runs
 //! them one after another in this process, and a caller with several processes may spread
-//! them ([`crate::run_job`] on each, [`SweepResults::add`] in job order on one): the results are
-//! the same either way.
+//! them ([`crate::run_job`] on each, [`crate::SweepResults::add`] in job order on one): the
+//! results are the same either way.
 
-use mesodem_protocols::{ProtocolError, SavableLaw};
 use serde::{Deserialize, Serialize};
 
-use crate::{
-    Case, JobOutcome, Knob, KnobValues, LabTest, NOISE_FLOOR_LABEL, SweepJob, SweepResults,
-    load_average, run_job,
-};
+use crate::{Knob, KnobValues, LabTest, NOISE_FLOOR_LABEL, SweepJob};
 
 /// The values swept for one knob.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -176,80 +172,4 @@ pub fn extra_jobs(settings: &[(String, KnobValues)]) -> Vec<SweepJob> {
             setting: *s,
         })
         .collect()
-}
-
-/// Runs the study `sweep` in this process: its [`Sweep::jobs`] one after another.
-/// `factory(setting)` gives the specimen and laws for a setting; it is called once per distinct
-/// (particle scale, N_r) pair and the case is reused. `observe` sees every row as it is made
-/// (progress printing). Parallelism is `run.threads` of the base config.
-pub fn run_sweep<L, WL, P, F>(
-    sweep: &Sweep,
-    factory: F,
-    observe: impl FnMut(&crate::SweepRow),
-) -> Result<SweepResults, ProtocolError>
-where
-    L: SavableLaw + Clone,
-    WL: SavableLaw + Clone,
-    F: FnMut(&KnobValues) -> Result<Case<L, WL, P>, ProtocolError>,
-{
-    let mut results = SweepResults::new(sweep.test.protocol());
-    run_jobs(sweep, &mut results, &sweep.jobs(), factory, observe)?;
-    Ok(results)
-}
-
-/// Runs further `settings` of `sweep` (labelled, no knob) and appends them to `results`, their
-/// errors against its reference row (e.g. the recommended defaults together, once
-/// [`crate::recommend`] has chosen them).
-pub fn extend_sweep<L, WL, P, F>(
-    sweep: &Sweep,
-    results: &mut SweepResults,
-    settings: &[(String, KnobValues)],
-    factory: F,
-    observe: impl FnMut(&crate::SweepRow),
-) -> Result<(), ProtocolError>
-where
-    L: SavableLaw + Clone,
-    WL: SavableLaw + Clone,
-    F: FnMut(&KnobValues) -> Result<Case<L, WL, P>, ProtocolError>,
-{
-    run_jobs(sweep, results, &extra_jobs(settings), factory, observe)
-}
-
-/// Key of a case: the particle scale's bits and N_r.
-type CaseKey = (u64, usize);
-
-fn run_jobs<L, WL, P, F>(
-    sweep: &Sweep,
-    results: &mut SweepResults,
-    jobs: &[SweepJob],
-    mut factory: F,
-    mut observe: impl FnMut(&crate::SweepRow),
-) -> Result<(), ProtocolError>
-where
-    L: SavableLaw + Clone,
-    WL: SavableLaw + Clone,
-    F: FnMut(&KnobValues) -> Result<Case<L, WL, P>, ProtocolError>,
-{
-    let mut cases: Vec<(CaseKey, Case<L, WL, P>)> = Vec::new();
-    for job in jobs {
-        // a setting is checked before its specimen is asked for (as `run_job` does)
-        let s = &job.setting;
-        s.validate()?;
-        let key = (s.particle_scale.to_bits(), s.elements);
-        let at = match cases.iter().position(|(k, _)| *k == key) {
-            Some(i) => Ok(i),
-            None => factory(s).map(|case| {
-                cases.push((key, case));
-                cases.len() - 1
-            }),
-        };
-        let outcome = run_job(sweep, job, |_: &KnobValues| at.map(|i| &cases[i].1))?;
-        let made = matches!(outcome, JobOutcome::Row(_));
-        results.add(job, outcome)?;
-        if made && let Some(row) = results.rows.last() {
-            observe(row);
-        }
-    }
-    results.load_average[1] = load_average();
-    Ok(())
 }
