@@ -24,6 +24,11 @@
 //! ([`crate::SavedSample`]: the median taken as the mean), so a run resumes from it.
 //! A compression run resumed from a format-2 checkpoint is the uninterrupted run's curve and
 //! measurements bitwise; its samples before the checkpoint carry the mean as their median.
+//! A format-2 checkpoint of a compression under the lateral-strain servo is refused with
+//! [`CheckpointError::Superseded`]: that servo read the side gauges' mean, the present one
+//! reads their median (and kicks at a running crack), so the resumed run would be neither
+//! uninterrupted run. (Such a file's fingerprint differs as well, since the servo settings
+//! gained `crack_arrest` after layout 2, but the refusal does not rest on that.)
 //!
 //! Files are written to a temporary name and renamed ([`mesodem_core::write_atomic`]), so a
 //! run killed while writing leaves the previous checkpoint intact. Reading checks the
@@ -189,6 +194,17 @@ pub enum CheckpointError {
     Decode {
         /// The decoder's message.
         message: String,
+    },
+    /// A checkpoint in an older layout that this run cannot continue exactly: layout 2 of a
+    /// compression under [`crate::PlatenControl::LateralStrainRate`], whose servo read the side
+    /// gauges' mean lateral strain where the present one reads their median (and had no
+    /// crack-arrest kicks), so no resumed run would be either uninterrupted run.
+    #[error("a format-{found} checkpoint cannot resume this run: {why}; start the run again")]
+    Superseded {
+        /// Layout version in the file.
+        found: u32,
+        /// What the layout lacks for this run.
+        why: &'static str,
     },
     /// The checkpoint was written by another run (protocol, specimen or configuration).
     #[error(
@@ -397,6 +413,11 @@ impl<X> LoadingProgress<X> {
             network_at_peak: self.network_at_peak,
         }
     }
+}
+
+/// The layout version in the header of checkpoint `bytes` (`None` when too short to hold one).
+pub(crate) fn layout_of(bytes: &[u8]) -> Option<u32> {
+    (bytes.len() >= HEADER).then(|| u32::from_le_bytes(word(bytes, 8)))
 }
 
 /// The payload decoded as `T`, trailing bytes refused.

@@ -5,7 +5,9 @@
 //! Postcard is not self-describing: a struct with one field less does not decode as the
 //! struct with it (the fields of every later sample shift). A layout-2 checkpoint is therefore
 //! decoded with each sample type's layout-2 form ([`SavedSample::Format2`]) and then brought
-//! to the present one ([`SavedSample::from_format2`]).
+//! to the present one ([`SavedSample::from_format2`]). A run for which that is not the same
+//! run refuses the layout ([`crate::CheckpointError::Superseded`]: a compression under the
+//! lateral-strain servo).
 
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
@@ -65,8 +67,11 @@ impl SavedSample for CompressionSample {
     type Format2 = CompressionSampleFormat2;
 
     /// The median lateral strain of a layout-2 sample is its mean lateral strain: the past
-    /// gauges' member positions are not in the checkpoint, and the mean is the reading the
-    /// servo of layout 2 took (a servo resumed from one rebuilds its state from it).
+    /// gauges' member positions are not in the checkpoint. Only runs that do not read the
+    /// median resume from such samples (axial control: the median is only reported); a
+    /// layout-2 checkpoint of a servo-controlled run, whose servo read the mean where the
+    /// present one reads the median, is refused before its samples are used
+    /// ([`crate::CheckpointError::Superseded`]).
     fn from_format2(old: CompressionSampleFormat2) -> Self {
         Self {
             lateral_strain: old.lateral_strain,

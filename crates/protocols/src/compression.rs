@@ -106,6 +106,18 @@ impl HarnessConfig for CompressionConfig {
     fn run_mut(&mut self) -> &mut RunConfig {
         &mut self.run
     }
+
+    /// The servo's state is rebuilt from the samples' median lateral strain, which layout 2
+    /// did not hold (its servo read the mean): a resumed run would be neither uninterrupted
+    /// run.
+    fn refuses_format_2(&self) -> Option<&'static str> {
+        match self.control {
+            PlatenControl::Axial => None,
+            PlatenControl::LateralStrainRate(_) => Some(
+                "layout 2's lateral-strain servo read the side gauges' mean, this build's reads their median",
+            ),
+        }
+    }
 }
 
 pub(crate) fn validate_window(field: &'static str, w: [f64; 2]) -> Result<(), ProtocolError> {

@@ -11,8 +11,8 @@ use serde::Serialize;
 use serde::de::DeserializeOwned;
 
 use crate::checkpoint::{
-    Checkpoint, CheckpointConfig, CheckpointError, CheckpointRef, LoadingProgress, encode, fnv1a64,
-    write_file,
+    CHECKPOINT_FORMAT_2, Checkpoint, CheckpointConfig, CheckpointError, CheckpointRef,
+    LoadingProgress, encode, fnv1a64, layout_of, write_file,
 };
 use crate::checkpoint_layouts::SavedSample;
 use crate::loading_loop::{Driven, Observers, Ramp, Sample, Saver, StopRule, drive};
@@ -25,6 +25,13 @@ use crate::{ProtocolConfig, ProtocolError, RunConfig};
 pub(crate) trait HarnessConfig: ProtocolConfig + Clone {
     /// The run settings.
     fn run_mut(&mut self) -> &mut RunConfig;
+
+    /// Why a layout-2 checkpoint ([`crate::checkpoint::CHECKPOINT_FORMAT_2`]) cannot resume a run of this
+    /// configuration; `None` (the default) where its samples, brought to the present layout,
+    /// continue the run exactly.
+    fn refuses_format_2(&self) -> Option<&'static str> {
+        None
+    }
 }
 
 /// The checkpointing of one protocol run (`None` inside: the run writes none).
@@ -60,7 +67,11 @@ impl Harness {
             checkpoint.as_ref(),
             protocol,
             &(identity, specimen_identity(specimen), laws),
-        )?;
+        )?
+        .map(|ck| Checkpointer {
+            format_2_refused: config.refuses_format_2(),
+            ..ck
+        });
         let prep = prepare(specimen)?;
         Ok((Self { checkpointer }, prep))
     }
@@ -205,6 +216,8 @@ pub(crate) struct Checkpointer {
     config: CheckpointConfig,
     protocol: &'static str,
     fingerprint: u64,
+    /// Why a layout-2 checkpoint cannot resume this run, if it cannot.
+    format_2_refused: Option<&'static str>,
 }
 
 impl Checkpointer {
@@ -230,6 +243,7 @@ impl Checkpointer {
             config: config.clone(),
             protocol,
             fingerprint: fnv1a64(&bytes),
+            format_2_refused: None,
         }))
     }
 
@@ -253,7 +267,10 @@ impl Checkpointer {
         self_error(&self.config, source)
     }
 
-    /// The checkpoint to resume from: `None` unless `resume` is set and the file exists.
+    /// The checkpoint to resume from: `None` unless `resume` is set and the file exists. It
+    /// must be this run's: its protocol, its layout (a layout-2 file is refused where the
+    /// run's configuration refuses it, [`HarnessConfig::refuses_format_2`]) and its
+    /// fingerprint.
     pub fn load<St, X, U>(&self) -> Result<Option<Checkpoint<St, X, U>>, ProtocolError>
     where
         St: Serialize + DeserializeOwned,
@@ -280,6 +297,12 @@ impl Checkpointer {
                 what: "protocol",
                 found: c.protocol,
                 expected: self.protocol.to_string(),
+            }));
+        }
+        if let (Some(CHECKPOINT_FORMAT_2), Some(why)) = (layout_of(&bytes), self.format_2_refused) {
+            return Err(self.error(CheckpointError::Superseded {
+                found: CHECKPOINT_FORMAT_2,
+                why,
             }));
         }
         if c.fingerprint != self.fingerprint {

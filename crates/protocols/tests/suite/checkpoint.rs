@@ -1,7 +1,8 @@
 //! Checkpoint and restart: a run resumed from its last checkpoint (compression, tension;
 //! flexure from seating and from loading) gives bitwise the result of the uninterrupted run;
 //! writing checkpoints does not change the result; a corrupt, truncated, foreign (other
-//! configuration, protocol or contact laws) or inconsistent checkpoint is a typed error.
+//! configuration, protocol or contact laws) or inconsistent checkpoint is a typed error; a
+//! layout-2 checkpoint resumes an axial compression bitwise and is refused for a servo run.
 
 use std::path::{Path, PathBuf};
 
@@ -132,35 +133,7 @@ fn resumes_from_format_2(
     run: impl FnOnce(&Path) -> Result<CompressionResult, ProtocolError>,
 ) {
     let p = ck.progress.as_ref().unwrap();
-    let old = Checkpoint {
-        protocol: ck.protocol.clone(),
-        fingerprint: ck.fingerprint,
-        scene: &ck.scene,
-        stage: (),
-        progress: Some(LoadingProgress {
-            samples: p
-                .samples
-                .iter()
-                .map(|x| CompressionSampleV2 {
-                    lateral_strain: x.lateral_strain,
-                    platen_forces: x.platen_forces,
-                    region_stress: x.region_stress,
-                    region_strain: x.region_strain,
-                })
-                .collect(),
-            steps: p.steps,
-            start_step: p.start_step,
-            start_time: p.start_time,
-            start_cracks: p.start_cracks,
-            counted_cracks: p.counted_cracks,
-            counts: p.counts,
-            curve: p.curve.clone(),
-            peak: p.peak,
-            network_at_peak: p.network_at_peak.clone(),
-        }),
-    };
-    let payload = postcard::to_stdvec(&old).unwrap();
-    let v2 = checkpoint::frame(CHECKPOINT_MAGIC, 2, &payload);
+    let (v2, payload) = format_2_bytes(ck, ck.fingerprint);
     assert!(matches!(
         CompressionCk::from_bytes(&checkpoint::frame(CHECKPOINT_MAGIC, 3, &payload)),
         Err(CheckpointError::Decode { .. })
@@ -194,6 +167,122 @@ fn resumes_from_format_2(
         &bits(&resumed.samples[n..]),
         &bits(&plain.samples[n..]),
         "format 2: samples after the checkpoint",
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// The checkpoint `ck` as layout 2 wrote it, under `fingerprint`: the file bytes (format 2 in
+/// the header) and their payload.
+fn format_2_bytes(ck: &CompressionCk, fingerprint: u64) -> (Vec<u8>, Vec<u8>) {
+    let p = ck.progress.as_ref().unwrap();
+    let old = Checkpoint {
+        protocol: ck.protocol.clone(),
+        fingerprint,
+        scene: &ck.scene,
+        stage: (),
+        progress: Some(LoadingProgress {
+            samples: p
+                .samples
+                .iter()
+                .map(|x| CompressionSampleV2 {
+                    lateral_strain: x.lateral_strain,
+                    platen_forces: x.platen_forces,
+                    region_stress: x.region_stress,
+                    region_strain: x.region_strain,
+                })
+                .collect(),
+            steps: p.steps,
+            start_step: p.start_step,
+            start_time: p.start_time,
+            start_cracks: p.start_cracks,
+            counted_cracks: p.counted_cracks,
+            counts: p.counts,
+            curve: p.curve.clone(),
+            peak: p.peak,
+            network_at_peak: p.network_at_peak.clone(),
+        }),
+    };
+    let payload = postcard::to_stdvec(&old).unwrap();
+    (checkpoint::frame(CHECKPOINT_MAGIC, 2, &payload), payload)
+}
+
+/// A layout-2 checkpoint of a compression under the lateral-strain servo is refused with a
+/// typed error (issue 28): that layout held no median lateral strain, the reading the servo's
+/// state is rebuilt from, so the resumed run would be neither the layout-2 run (whose servo
+/// read the mean) nor the present one. The checkpoint is taken after the switch, where the
+/// median and the mean differ; it is refused under this run's fingerprint and under another
+/// one (a real layout-2 file's: the servo settings gained `crack_arrest` since), the file is
+/// left as it was, and the same checkpoint in layout 3 resumes bitwise.
+#[test]
+fn a_format_2_checkpoint_of_a_servo_run_is_refused() {
+    let law = brittle();
+    let sp = jittered(&law, 12, 24, 1e-4, false, 21);
+    let control = LateralControl {
+        max_lateral_strain: Some(1e-3),
+        ..LateralControl::default()
+    };
+    let dir = scratch("format2_servo");
+    let path = dir.join("run.ckpt");
+    let mut cfg = CompressionConfig {
+        control: PlatenControl::LateralStrainRate(control),
+        ..fast_compression(60_000)
+    };
+    let t0 = std::time::Instant::now();
+    let plain = run_compression(&sp, law, law.linear, &cfg).unwrap();
+    let m = &plain.measurements;
+    let g = plain.servo.as_ref().unwrap().gains;
+    let switch_step = plain.curve[g.switch_index].step;
+    eprintln!(
+        "servo compression: {} steps, stop {:?}, switch at step {switch_step}, {:.2} s",
+        m.steps,
+        m.stop,
+        t0.elapsed().as_secs_f64()
+    );
+    // one checkpoint, half-way between the switch and the end
+    let every = (switch_step + m.steps) / 2;
+    cfg.run.checkpoint = checkpointing(&path, every, false);
+    let written = run_compression(&sp, law, law.linear, &cfg).unwrap();
+    assert_same(
+        &compression_bits(&written),
+        &compression_bits(&plain),
+        "writing checkpoints changed the result",
+    );
+    let ck = CompressionCk::read(&path).unwrap();
+    let p = ck.progress.as_ref().unwrap();
+    assert!(
+        g.switch_index < p.curve.len() && p.steps < m.steps,
+        "the checkpoint (loading step {}) lies after the switch (sample {}) and before the end",
+        p.steps,
+        g.switch_index
+    );
+    assert!(
+        p.samples
+            .iter()
+            .any(|x| x.lateral_strain_median.to_bits() != x.lateral_strain.to_bits()),
+        "the servo's reading (the median) differs from the mean layout 2 held"
+    );
+    let layout_3 = std::fs::read(&path).unwrap();
+    cfg.run.checkpoint = checkpointing(&path, every, true);
+    for fingerprint in [ck.fingerprint, ck.fingerprint ^ 1] {
+        let (v2, _) = format_2_bytes(&ck, fingerprint);
+        std::fs::write(&path, &v2).unwrap();
+        let e = checkpoint_error(run_compression(&sp, law, law.linear, &cfg));
+        assert!(
+            matches!(e, CheckpointError::Superseded { found: 2, .. }),
+            "fingerprint {fingerprint:#x}: {e:?}"
+        );
+        assert_eq!(
+            std::fs::read(&path).unwrap(),
+            v2,
+            "the refused file is kept"
+        );
+    }
+    std::fs::write(&path, &layout_3).unwrap();
+    let resumed = run_compression(&sp, law, law.linear, &cfg).unwrap();
+    assert_same(
+        &compression_bits(&resumed),
+        &compression_bits(&plain),
+        "the layout-3 checkpoint resumed",
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
