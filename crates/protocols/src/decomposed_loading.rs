@@ -27,10 +27,7 @@ use mesodem_scene::{DecomposedScene, Gravity, Grips, RankComm, SceneError, WallS
 use crate::average_stress::average_stress_of;
 use crate::checkpoint::{LoadingProgress, SavableLaw};
 use crate::compression_rig::CompressionRig;
-use crate::decomposed_drive::{
-    DecomposedRun, RankCheckpoints, check_progress, decompose, drive_decomposed, load, pairs,
-    restore,
-};
+use crate::decomposed_drive::{DecomposedRun, Rank, RankCheckpoints, load, pairs};
 use crate::flexure_rig::{FlexureGauges, FlexureRig, split_resume};
 use crate::loading_loop::{Ramp, StopRule};
 use crate::servo_control::PlatenControl;
@@ -74,14 +71,14 @@ where
     }
     let (harness, rig, scene) = CompressionRig::open(specimen, law, wall_law, config)?;
     let (mut d, resume) =
-        decompose::<_, _, _, _, _, CompressionSample>(&harness, scene, comm, config.run.max_steps)?;
+        Rank::decompose::<CompressionSample>(&harness, scene, comm, config.run.max_steps)?;
     let rule = StopRule::axial(config.post_peak_fraction, config.max_strain);
     let mut speed = |d: &mut DecomposedScene<L, WallSet<WL>, (), C>, f: f64| {
         rig.set_speed(f, |id, v| d.set_wall_velocity(id, v))
     };
     let ramp = Ramp::speeds(config.ramp_time, &mut speed);
     let save = RankCheckpoints::of(&harness).map(|c| (c, &()));
-    let driven = drive_decomposed(&mut d, &config.run, rule, resume, save, ramp, |d, p, f| {
+    let driven = Rank::drive(&mut d, &config.run, rule, resume, save, ramp, |d, p, f| {
         let (region_stress, _) = average_stress_of(p, pairs(f), &rig.region);
         rig.sample(d.walls(), p, region_stress)
     })?;
@@ -109,7 +106,7 @@ where
 {
     let (harness, rig, scene) = TensionRig::open(specimen, law, config)?;
     let (mut d, resume) =
-        decompose::<_, _, _, _, _, TensionSample>(&harness, scene, comm, config.run.max_steps)?;
+        Rank::decompose::<TensionSample>(&harness, scene, comm, config.run.max_steps)?;
     let rule = StopRule::axial(config.post_peak_fraction, config.max_strain);
     let [bottom, top] = &rig.grip_members;
     let mut speed = |d: &mut DecomposedScene<L, (), (), C, Grips>, f: f64| {
@@ -117,7 +114,7 @@ where
     };
     let ramp = Ramp::speeds(config.ramp_time, &mut speed);
     let save = RankCheckpoints::of(&harness).map(|c| (c, &()));
-    let driven = drive_decomposed(&mut d, &config.run, rule, resume, save, ramp, |d, p, f| {
+    let driven = Rank::drive(&mut d, &config.run, rule, resume, save, ramp, |d, p, f| {
         let (sigma, _) = average_stress_of(p, pairs(f), &rig.section);
         let rt = d.total_reaction(top)?.force.y;
         let rb = d.total_reaction(bottom)?.force.y;
@@ -158,17 +155,17 @@ where
     let (mut d, seating, gauges, resume) = match loading_resume {
         Some((ck, state, seating, gauges, progress)) => {
             let scene = rig.build(particles, contacts, walls, rig.loading_damping)?;
-            let mut d = restore(ck, &scene, state, comm)?;
+            let mut d = Rank::restore(ck, &scene, state, comm)?;
             let gauges =
                 FlexureGauges::restore(gauges, scene.particles().len()).map_err(|e| ck.error(e))?;
-            let progress = check_progress(ck, progress, &mut d, run.max_steps)?;
+            let progress = Rank::check_progress(ck, progress, &mut d, run.max_steps)?;
             (d, seating, gauges, Some(progress))
         }
         None => {
             let scene = rig.build(particles, contacts, walls, rig.seat_damping)?;
             let (mut d, done) = match seating_resume {
                 Some((ck, state, cycles)) => {
-                    let d = restore(ck, &scene, state, comm)?;
+                    let d = Rank::restore(ck, &scene, state, comm)?;
                     let done = rig
                         .seated_cycles(cycles, d.step_count())
                         .map_err(|e| ck.error(e))?;
@@ -181,10 +178,10 @@ where
             let mut ck = RankCheckpoints::of(&harness);
             let (cycles, ratio) = rig.seat(&mut d, done, |d, cycles| {
                 if let Some(ck) = ck.as_mut()
-                    && ck.due(d, cycles)?
+                    && Rank::due(ck, d, cycles)?
                 {
                     let stage = FlexureStage::Seating { cycles };
-                    ck.save(d, &stage, None::<&LoadingProgress<FlexureSample>>)?;
+                    Rank::save(ck, d, &stage, None::<&LoadingProgress<FlexureSample>>)?;
                 }
                 Ok(())
             })?;
@@ -216,7 +213,7 @@ where
     };
     let ramp = Ramp::speeds(config.ramp_time, &mut speed);
     let save = RankCheckpoints::of(&harness).map(|c| (c, &stage));
-    let driven = drive_decomposed(&mut d, run, rule, resume, save, ramp, |d, p, _| {
+    let driven = Rank::drive(&mut d, run, rule, resume, save, ramp, |d, p, _| {
         Ok(rig.sample(d.walls(), p, &gauges))
     })?;
     Ok(DecomposedRun {
