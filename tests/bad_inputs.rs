@@ -12,8 +12,8 @@ use mesodem::core::{CoreError, InvalidValue, Particles, Phase, Vec2};
 use mesodem::indentation::{self as ind, ReaderParams};
 use mesodem::integrator::{IntegratorError, IntegratorParams, TimeStepParams};
 use mesodem_packing::{
-    GeneratedSpecimen, GenesisParams, Geometry, Mixture, PackingError, Paste, SieveCurve,
-    SizeDistribution, generate, paper_mixture,
+    DEFAULT_INSTALLATION_GAP, GeneratedSpecimen, GenesisParams, Geometry, Mixture, PackingError,
+    Paste, SieveCurve, SizeDistribution, generate, paper_mixture,
 };
 use mesodem_scene::{BalanceParams, SceneError};
 
@@ -247,7 +247,13 @@ fn distributions_mixtures_and_genesis() {
     let mix = paper_mixture(Paste::M20L30, 0.162e-3).unwrap();
     let dense = GenesisParams {
         solid_fraction: 0.97,
-        ..GenesisParams::paper(Geometry::QUICK_PRISM, mix.clone(), 1).unwrap()
+        ..GenesisParams::paper(
+            Geometry::QUICK_PRISM,
+            mix.clone(),
+            1,
+            DEFAULT_INSTALLATION_GAP,
+        )
+        .unwrap()
     };
     assert!(
         matches!(generate(&dense), Err(PackingError::UnreachableSolidFraction { max, .. }) if max > 0.85 && max < 0.95)
@@ -259,6 +265,7 @@ fn distributions_mixtures_and_genesis() {
         },
         mix,
         1,
+        DEFAULT_INSTALLATION_GAP,
     )
     .unwrap();
     assert!(matches!(

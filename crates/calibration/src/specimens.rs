@@ -58,8 +58,8 @@ fn make(
     let mut attempt = 1;
     loop {
         let s = seed.wrapping_add(RESEED_STRIDE * u64::from(attempt - 1));
-        let params = GenesisParams::paper(geometry, mixture.clone(), s)?
-            .with_installation_gap(preset.dem.installation_gap)?;
+        let params =
+            GenesisParams::paper(geometry, mixture.clone(), s, preset.dem.installation_gap)?;
         match generate(&params) {
             Ok(raw) => {
                 let (specimen, skeleton) = bonded_skeleton(&raw);

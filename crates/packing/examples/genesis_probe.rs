@@ -21,13 +21,14 @@ fn main() -> Result<(), PackingError> {
     };
     let threads = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(1);
     let mix = paper_mixture(Paste::M20L30, presets::PASTE_MEDIAN)?;
-    let mut p = GenesisParams::paper(g, mix, 7)?;
+    let gap = args
+        .get(4)
+        .and_then(|s| s.parse::<f64>().ok())
+        .map_or(DEFAULT_INSTALLATION_GAP, InstallationGap::of_paste_median);
+    let mut p = GenesisParams::paper(g, mix, 7, gap)?;
     p.threads = threads;
     if let Some(phi) = args.get(3).and_then(|s| s.parse().ok()) {
         p.solid_fraction = phi;
-    }
-    if let Some(g) = args.get(4).and_then(|s| s.parse::<f64>().ok()) {
-        p = p.with_installation_gap(mesodem_packing::InstallationGap::of_paste_median(g))?;
     }
     if let Some(pm) = std::env::var("MESO_P").ok().and_then(|s| s.parse().ok()) {
         p.packing_pressure = Some(pm);

@@ -248,7 +248,7 @@ impl SpecimenScale {
     }
 
     /// Genesis parameters of the specimen of `shape` for `paste`, seed `seed` (the procedure
-    /// of [`crate::GenesisParams::paper`]).
+    /// of [`crate::GenesisParams::paper`], installation gap [`crate::DEFAULT_INSTALLATION_GAP`]).
     pub fn genesis(
         self,
         shape: SpecimenShape,
@@ -259,6 +259,7 @@ impl SpecimenScale {
             self.outline(shape),
             paper_mixture(paste, self.paste_median())?,
             seed,
+            crate::DEFAULT_INSTALLATION_GAP,
         )
     }
 }

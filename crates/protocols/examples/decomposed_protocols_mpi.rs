@@ -40,7 +40,12 @@ fn specimen(
     cohesion: f64,
 ) -> Result<(GeneratedSpecimen, FlatJointedMaterial), Error> {
     let mix = paper_mixture(Paste::M20L30, 2.0 * presets::PASTE_MEDIAN)?;
-    let s = mesodem_packing::generate(&GenesisParams::paper(geometry, mix, seed)?)?;
+    let s = mesodem_packing::generate(&GenesisParams::paper(
+        geometry,
+        mix,
+        seed,
+        mesodem_packing::DEFAULT_INSTALLATION_GAP,
+    )?)?;
     let base = s.provenance.law;
     let joint = FlatJoint::new(FlatJointParams {
         tensile_strength: sigma_t,

@@ -65,8 +65,16 @@ pub struct GenesisParams {
 
 impl GenesisParams {
     /// The paper's procedure for `geometry` and `mixture`, joint strengths of M20L30
-    /// (σ_t = 15 MPa, c = 180 MPa, φ = 11.35°, μ = 0; N_r = 2), seed `seed`.
-    pub fn paper(geometry: Geometry, mixture: Mixture, seed: u64) -> Result<Self, PackingError> {
+    /// (σ_t = 15 MPa, c = 180 MPa, φ = 11.35°, μ = 0; N_r = 2), seed `seed`, flat joints
+    /// installed on pairs closer than `installation_gap` ([`InstallationGap`]; the paper
+    /// preset's is [`DEFAULT_INSTALLATION_GAP`]): the one way a caller sets the gap. The gap is
+    /// checked with the rest by [`GenesisParams::validate`], which [`crate::generate`] calls.
+    pub fn paper(
+        geometry: Geometry,
+        mixture: Mixture,
+        seed: u64,
+        installation_gap: InstallationGap,
+    ) -> Result<Self, PackingError> {
         let placeholder = PhaseTable::uniform(ElasticProps::new(1.0, 1.0)?);
         Ok(Self {
             geometry,
@@ -80,21 +88,13 @@ impl GenesisParams {
             pressure_tolerance: 0.1,
             balance_tol: 1e-5,
             max_cycles: 500_000,
-            installation_gap: InstallationGap::default(),
+            installation_gap,
             joint: FlatJointParams::new(placeholder, 15e6, 180e6, 11.35f64.to_radians(), 0.0)?,
             release: true,
             keep_largest_cluster: true,
             threads: 1,
             placement_attempts: 40,
         })
-    }
-
-    /// The same procedure with flat joints installed on pairs closer than `gap`
-    /// ([`InstallationGap`]), validated: the one way a caller sets the gap.
-    pub fn with_installation_gap(mut self, gap: InstallationGap) -> Result<Self, PackingError> {
-        gap.validate()?;
-        self.installation_gap = gap;
-        Ok(self)
     }
 
     /// Checks every field.
@@ -225,9 +225,10 @@ impl InstallationGap {
         Ok(())
     }
 
-    /// The gap g_i for `mixture` (m).
+    /// The gap g_i = `ratio` × the reference length of `mixture` (m). The ratio is taken as
+    /// it is: [`InstallationGap::validate`] checks it, once for a genesis, in
+    /// [`GenesisParams::validate`] before [`crate::generate`] calls this.
     pub fn length(&self, mixture: &Mixture) -> Result<f64, PackingError> {
-        self.validate()?;
         let reference = match self.reference {
             GapReference::Metre => 1.0,
             GapReference::PasteMedianDiameter => paste_median_diameter(mixture)?,

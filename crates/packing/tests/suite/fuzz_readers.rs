@@ -20,7 +20,7 @@ fn specimen() -> GeneratedSpecimen {
         width: 2.5e-3,
         height: 5e-3,
     };
-    let params = GenesisParams::paper(geometry, mix, 3).unwrap();
+    let params = GenesisParams::paper(geometry, mix, 3, DEFAULT_INSTALLATION_GAP).unwrap();
     let law = genesis_law(&params).unwrap();
     let r = 1e-4;
     let mut p = Particles::new(1.0);

@@ -10,8 +10,12 @@ const SMALL: Geometry = Geometry {
 };
 
 fn params(seed: u64) -> GenesisParams {
+    params_with_gap(seed, DEFAULT_INSTALLATION_GAP)
+}
+
+fn params_with_gap(seed: u64, gap: InstallationGap) -> GenesisParams {
     let mix = paper_mixture(Paste::M20L30, presets::PASTE_MEDIAN).unwrap();
-    GenesisParams::paper(SMALL, mix, seed).unwrap()
+    GenesisParams::paper(SMALL, mix, seed, gap).unwrap()
 }
 
 fn sizes(s: &GeneratedSpecimen, phase: Phase) -> Vec<f64> {
@@ -269,9 +273,7 @@ fn aggregate_grading_of_the_prism() {
 fn joints_per_particle_rise_with_the_installation_gap_and_faces_start_touching() {
     use mesodem_contact::MaterialContact;
     let run = |ratio: f64| {
-        let p = params(5)
-            .with_installation_gap(InstallationGap::of_paste_median(ratio))
-            .unwrap();
+        let p = params_with_gap(5, InstallationGap::of_paste_median(ratio));
         (generate(&p).unwrap(), p)
     };
     let (narrow, p_narrow) = run(0.0);

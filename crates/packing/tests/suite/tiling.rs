@@ -11,7 +11,10 @@ use mesodem_packing::*;
 /// The quick genesis prism of M20L30 (4 × 8 mm, paste median doubled, a few hundred disks).
 fn quick_prism() -> GeneratedSpecimen {
     let mix = paper_mixture(Paste::M20L30, 2.0 * presets::PASTE_MEDIAN).unwrap();
-    generate(&GenesisParams::paper(Geometry::QUICK_PRISM, mix, 5).unwrap()).unwrap()
+    generate(
+        &GenesisParams::paper(Geometry::QUICK_PRISM, mix, 5, DEFAULT_INSTALLATION_GAP).unwrap(),
+    )
+    .unwrap()
 }
 
 /// The gap |x_j − x_i| − R_i − R_j of the pair (i, j) (m).

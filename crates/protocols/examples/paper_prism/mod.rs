@@ -17,7 +17,12 @@ pub fn prism(
     }
     let t0 = Instant::now();
     let mix = paper_mixture(Paste::M20L30, presets::PASTE_MEDIAN)?;
-    let p = mesodem_packing::generate(&GenesisParams::paper(Geometry::PRISM, mix, seed)?)?;
+    let p = mesodem_packing::generate(&GenesisParams::paper(
+        Geometry::PRISM,
+        mix,
+        seed,
+        mesodem_packing::DEFAULT_INSTALLATION_GAP,
+    )?)?;
     println!("genesis: {:.0} s", t0.elapsed().as_secs_f64());
     if let Some(f) = file {
         p.save_binary(f)?;

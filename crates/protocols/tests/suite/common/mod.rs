@@ -125,11 +125,15 @@ pub fn jittered(
 }
 
 /// The genesis parameters of the paper's mixture (M20L30, paste median doubled as the
-/// calibration's quick scale) on `geometry`, seed `seed`.
-fn paper_genesis(geometry: mesodem_packing::Geometry, seed: u64) -> mesodem_packing::GenesisParams {
+/// calibration's quick scale) on `geometry`, seed `seed`, installation gap `gap`.
+fn paper_genesis(
+    geometry: mesodem_packing::Geometry,
+    seed: u64,
+    gap: mesodem_packing::InstallationGap,
+) -> mesodem_packing::GenesisParams {
     use mesodem_packing::{GenesisParams, Paste, paper_mixture, presets};
     let mix = paper_mixture(Paste::M20L30, 2.0 * presets::PASTE_MEDIAN).unwrap();
-    GenesisParams::paper(geometry, mix, seed).unwrap()
+    GenesisParams::paper(geometry, mix, seed, gap).unwrap()
 }
 
 /// A genesis specimen of the paper's mixture ([`paper_genesis`]): the packing crate's
@@ -138,7 +142,12 @@ pub fn genesis(
     geometry: mesodem_packing::Geometry,
     seed: u64,
 ) -> mesodem_packing::GeneratedSpecimen {
-    mesodem_packing::generate(&paper_genesis(geometry, seed)).unwrap()
+    mesodem_packing::generate(&paper_genesis(
+        geometry,
+        seed,
+        mesodem_packing::DEFAULT_INSTALLATION_GAP,
+    ))
+    .unwrap()
 }
 
 /// As [`genesis`] with the installation gap `ratio` × the paste's number-median diameter.
@@ -147,9 +156,11 @@ pub fn genesis_with_gap(
     seed: u64,
     ratio: f64,
 ) -> mesodem_packing::GeneratedSpecimen {
-    let p = paper_genesis(geometry, seed)
-        .with_installation_gap(mesodem_packing::InstallationGap::of_paste_median(ratio))
-        .unwrap();
+    let p = paper_genesis(
+        geometry,
+        seed,
+        mesodem_packing::InstallationGap::of_paste_median(ratio),
+    );
     mesodem_packing::generate(&p).unwrap()
 }
 
