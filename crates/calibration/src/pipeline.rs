@@ -286,7 +286,9 @@ impl MixtureJob<'_> {
             compression_prior.as_ref(),
         )?;
         lap(&mut times, "compression", &mut t);
-        let calibrated = comp.chosen.at_tensile_strength(sigma_t);
+        // the chosen run's strengths: `comp.chosen` at σ_t, bit for bit (the run was keyed
+        // by them), not built a second time
+        let calibrated = comp.best.record.strengths;
         let tension = predict_tension(
             &specimens.prism.specimen,
             &calibrated,

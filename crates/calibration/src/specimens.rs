@@ -3,7 +3,7 @@
 //! by `mesodem_packing::generate` and reduced to their bonded skeleton
 //! ([`crate::bonded_skeleton`]); and the flat-jointed material with given strengths.
 
-use mesodem_contact::{FlatJoint, FlatJointedMaterial, LinearLaw};
+use mesodem_contact::{FlatJoint, FlatJointParams, FlatJointedMaterial, LinearLaw};
 pub(crate) use mesodem_packing::SpecimenScale;
 use mesodem_packing::{GeneratedSpecimen, GenesisParams, Geometry, generate};
 use serde::{Deserialize, Serialize};
@@ -114,20 +114,24 @@ pub fn prism_specimen(
 }
 
 /// The specimen's flat-jointed material with strengths `s` and residual friction `friction`:
-/// stiffnesses unchanged (the joint states carry k_n, k_s from the installation).
+/// the bond strength set (σ_t, c, φ, μ) of the flat joint (Potyondy 2012) replaced whole, the
+/// rest of `base`'s law kept (E*, κ*, N_r, λ, the installation and breakage rules, the linear
+/// law: the joint states carry k_n, k_s from the installation). The parameters are validated
+/// once, by [`FlatJoint::new`].
 pub fn material(
     base: &FlatJointedMaterial,
     s: &Strengths,
     friction: f64,
 ) -> Result<FlatJointedMaterial> {
-    let p = base.joint.params().with_bond(
-        s.tensile_strength,
-        s.cohesion,
-        s.friction_angle,
+    let joint = FlatJoint::new(FlatJointParams {
+        tensile_strength: s.tensile_strength,
+        cohesion: s.cohesion,
+        friction_angle: s.friction_angle,
         friction,
-    )?;
+        ..*base.joint.params()
+    })?;
     Ok(FlatJointedMaterial {
-        joint: FlatJoint::new(p)?,
+        joint,
         linear: base.linear,
     })
 }
