@@ -317,3 +317,34 @@ fn joints_per_particle_rise_with_the_installation_gap_and_faces_start_touching()
     }
     assert!(across_gap > 0, "some joints were installed across a gap");
 }
+
+/// The joint strengths of a genesis (`GenesisParams::paper`: M20L30's σ_t, c, φ, written into
+/// every mixture's genesis law) act on the quick specimens of the paper pipeline, but barely:
+/// the joints are installed force-free (faces touching) with the wall overlaps removed, and the
+/// two balances after installation damage at most one joint in two hundred (MEASURED, printed:
+/// one element of one of M20L30's 510 beam joints, none of F17.5M7.5L5's). The calibration replaces the strengths whole before any run
+/// (`mesodem_calibration::material`); a joint broken in the genesis stays broken.
+#[test]
+fn quick_specimens_leave_the_genesis_with_few_joints_damaged() {
+    use mesodem_contact::MaterialContact;
+    for paste in [Paste::M20L30, Paste::F17_5M7_5L5] {
+        for (shape, seed) in [(SpecimenShape::Beam, 2026), (SpecimenShape::Prism, 2027)] {
+            let p = SpecimenScale::Quick.genesis(shape, paste, seed).unwrap();
+            let s = generate(&p).unwrap();
+            let n_r = p.joint.elements as u32;
+            let (mut joints, mut damaged) = (0usize, 0usize);
+            for c in &s.contacts {
+                if let MaterialContact::Joint(st) = c.state {
+                    joints += 1;
+                    damaged += usize::from(st.bonded_count() < n_r);
+                }
+            }
+            eprintln!("{paste:?} {shape:?}: {joints} joints, {damaged} with a broken element");
+            assert!(joints > 0);
+            assert!(
+                200 * damaged <= joints,
+                "{paste:?} {shape:?}: {damaged} of {joints} joints damaged in the genesis"
+            );
+        }
+    }
+}
