@@ -10,8 +10,12 @@ const SMALL: Geometry = Geometry {
 };
 
 fn params(seed: u64) -> GenesisParams {
+    params_with_gap(seed, DEFAULT_INSTALLATION_GAP)
+}
+
+fn params_with_gap(seed: u64, gap: InstallationGap) -> GenesisParams {
     let mix = paper_mixture(Paste::M20L30, presets::PASTE_MEDIAN).unwrap();
-    GenesisParams::paper(SMALL, mix, seed).unwrap()
+    GenesisParams::paper(SMALL, mix, seed, gap).unwrap()
 }
 
 fn sizes(s: &GeneratedSpecimen, phase: Phase) -> Vec<f64> {
@@ -269,9 +273,7 @@ fn aggregate_grading_of_the_prism() {
 fn joints_per_particle_rise_with_the_installation_gap_and_faces_start_touching() {
     use mesodem_contact::MaterialContact;
     let run = |ratio: f64| {
-        let p = params(5)
-            .with_installation_gap(InstallationGap::of_paste_median(ratio))
-            .unwrap();
+        let p = params_with_gap(5, InstallationGap::of_paste_median(ratio));
         (generate(&p).unwrap(), p)
     };
     let (narrow, p_narrow) = run(0.0);
@@ -314,4 +316,35 @@ fn joints_per_particle_rise_with_the_installation_gap_and_faces_start_touching()
         }
     }
     assert!(across_gap > 0, "some joints were installed across a gap");
+}
+
+/// The joint strengths of a genesis (`GenesisParams::paper`: M20L30's σ_t, c, φ, written into
+/// every mixture's genesis law) act on the quick specimens of the paper pipeline, but barely:
+/// the joints are installed force-free (faces touching) with the wall overlaps removed, and the
+/// two balances after installation damage at most one joint in two hundred (MEASURED, printed:
+/// one element of one of M20L30's 510 beam joints, none of F17.5M7.5L5's). The calibration replaces the strengths whole before any run
+/// (`mesodem_calibration::material`); a joint broken in the genesis stays broken.
+#[test]
+fn quick_specimens_leave_the_genesis_with_few_joints_damaged() {
+    use mesodem_contact::MaterialContact;
+    for paste in [Paste::M20L30, Paste::F17_5M7_5L5] {
+        for (shape, seed) in [(SpecimenShape::Beam, 2026), (SpecimenShape::Prism, 2027)] {
+            let p = SpecimenScale::Quick.genesis(shape, paste, seed).unwrap();
+            let s = generate(&p).unwrap();
+            let n_r = p.joint.elements as u32;
+            let (mut joints, mut damaged) = (0usize, 0usize);
+            for c in &s.contacts {
+                if let MaterialContact::Joint(st) = c.state {
+                    joints += 1;
+                    damaged += usize::from(st.bonded_count() < n_r);
+                }
+            }
+            eprintln!("{paste:?} {shape:?}: {joints} joints, {damaged} with a broken element");
+            assert!(joints > 0);
+            assert!(
+                200 * damaged <= joints,
+                "{paste:?} {shape:?}: {damaged} of {joints} joints damaged in the genesis"
+            );
+        }
+    }
 }
