@@ -1,5 +1,5 @@
 //! The run-time state of a scene part (walls, loading): what a checkpoint saves of it and
-//! restores into it ([`crate::scene::snapshot`]).
+//! restores into it ([`crate::SceneState`]).
 
 use serde::Serialize;
 use serde::de::DeserializeOwned;
