@@ -5,8 +5,10 @@
 //! Usage: `cargo run --release --example forward_check -- [--scale quick|standard|paper]
 //! [--seeds 5,7,11] [--mixture M20L30|F17.5M7.5L5|both] [--protocols flexure,compression,tension]
 //! [--no-deformability] [--out FILE] [--checkpoint-dir DIR [--checkpoint-every STEPS]]
-//! [--installation-gap RATIO] [--residual-friction MU] [--ranks-per-run N]`. The last two are probes of modelling
-//! choices (docs/validation.md, "Modelling choices"); a checkpoint folder is per probe.
+//! [--installation-gap RATIO] [--residual-friction MU] [--elements N] [--support-friction MU]
+//! [--ranks-per-run N]`. The gap, the residual friction, N_r and the supports' friction are
+//! probes of modelling choices (docs/validation.md, "Modelling choices"); a checkpoint folder
+//! is per probe.
 //!
 //! With `--ranks-per-run N` every DEM run steps on a scene decomposed over N ranks: under
 //! `mpirun -np R` (feature `mpi`, R a multiple of N) the ranks form R / N run groups that take
@@ -22,8 +24,8 @@ use std::path::PathBuf;
 
 use clap::{Parser, ValueEnum};
 use mesodem_calibration::{
-    CalibrationError, Checkpoints, DeformabilityParams, MixturePreset, SpecimenScale, forward_run,
-    forward_table,
+    CalibrationError, Checkpoints, DeformabilityParams, ForwardOptions, MixturePreset,
+    SpecimenScale, forward_run, forward_table,
 };
 use mesodem_packing::InstallationGap;
 use mesodem_protocols::Protocol;
@@ -84,6 +86,12 @@ struct Args {
     /// Probe: residual friction coefficient μ of unbonded elements (default: the preset's, 0).
     #[arg(long)]
     residual_friction: Option<f64>,
+    /// Probe: elements N_r along each flat joint, 1 to 8 (default: PFC2D's 2).
+    #[arg(long)]
+    elements: Option<usize>,
+    /// Probe: Coulomb friction of the flexure supports and punches (default: 0.5).
+    #[arg(long)]
+    support_friction: Option<f64>,
     /// Each DEM run on a scene decomposed over this many ranks (`mpirun -np R` with R a
     /// multiple of it: R / N runs at a time; without MPI, N in-process ranks). The rows are the
     /// same bits for every N and R, wall times aside; without the option the runs are plain
@@ -108,6 +116,9 @@ fn run() -> Result<(), RunnerError> {
             }
             if let Some(mu) = a.residual_friction {
                 p = p.with_residual_friction(mu)?;
+            }
+            if let Some(n) = a.elements {
+                p = p.with_joint_elements(n)?;
             }
             p.validate()?;
             Ok(p)
@@ -134,9 +145,14 @@ fn run() -> Result<(), RunnerError> {
         dir: dir.clone(),
         every_steps: a.checkpoint_every,
     });
+    let options = ForwardOptions {
+        deformability: deform.as_ref(),
+        protocols: &protocols,
+        checkpoints: checkpoints.as_ref(),
+        support_friction: a.support_friction,
+    };
     let run = |(p, s): (&MixturePreset, u64), comm: Option<&mut dyn RankComm>| {
-        let (deform, checkpoints) = (deform.as_ref(), checkpoints.as_ref());
-        forward_run(p, scale, s, deform, &protocols, checkpoints, comm)
+        forward_run(p, scale, s, &options, comm)
     };
     let rows = match a.ranks_per_run {
         None => jobs

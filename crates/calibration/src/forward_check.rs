@@ -3,6 +3,7 @@
 //! several genesis seeds. What the strengths give is compared with the paper's numbers: it
 //! judges the specimens and the contact law apart from any calibration.
 
+use mesodem_core::checks::non_negative;
 use mesodem_protocols::CheckpointConfig;
 use serde::{Deserialize, Serialize};
 
@@ -62,11 +63,25 @@ pub struct Checkpoints {
     pub every_steps: u64,
 }
 
+/// What a forward run does besides the paper's strengths: the deformability stage, the tests,
+/// the checkpoints, and the probes of the rigs' modelling choices.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct ForwardOptions<'a> {
+    /// The deformability stage's settings (`None`: the affine estimate of the contact moduli).
+    pub deformability: Option<&'a DeformabilityParams>,
+    /// The tests to run (any subset, run in the order flexure, compression, tension).
+    pub protocols: &'a [Protocol],
+    /// Where the loading stages keep their checkpoints (`None`: no checkpoints).
+    pub checkpoints: Option<&'a Checkpoints>,
+    /// Probe: Coulomb friction of the flexure beam's supports and punches (`None`: the rigs'
+    /// [`mesodem_protocols::SUPPORT_FRICTION`], 0.5).
+    pub support_friction: Option<f64>,
+}
+
 /// Runs the forward check of `preset` (one of the paper's mixtures) at `scale` for `seed`:
-/// the tests in `protocols` (any subset, in the order flexure, compression, tension); the
-/// values of a test not run are NaN (`null` in JSON, "—" in the table). The Paper-scale
-/// compression is most of a Paper-scale row's cost (docs/validation.md), so the cheaper tests
-/// can be run alone.
+/// the tests in `options.protocols`; the values of a test not run are NaN (`null` in JSON,
+/// "—" in the table). The Paper-scale compression is most of a Paper-scale row's cost
+/// (docs/validation.md), so the cheaper tests can be run alone.
 ///
 /// With `comm` the DEM runs step on decomposed scenes over its ranks (collective: every rank
 /// of `comm` calls it with the same arguments and gets the same row;
@@ -77,21 +92,22 @@ pub fn forward_run(
     preset: &MixturePreset,
     scale: SpecimenScale,
     seed: u64,
-    deformability: Option<&DeformabilityParams>,
-    protocols: &[Protocol],
-    checkpoints: Option<&Checkpoints>,
+    options: &ForwardOptions<'_>,
     mut comm: Option<&mut dyn RankComm>,
 ) -> Result<ForwardRow> {
     let t = std::time::Instant::now();
     let s = preset.paper_strengths("forward check")?;
     let mut sp = mixture_specimens(preset, scale, seed)?;
     let mut deform = [f64::NAN; 2];
-    if let Some(params) = deformability {
+    if let Some(params) = options.deformability {
         let d = calibrate_mixture_specimens(preset, &mut sp, params)?;
         deform = [d.modulus_factor, d.stiffness_ratio];
     }
     let mut settings = RigConfigs::paper(scale, preset.dem.damping, preset.dem.friction);
-    if let Some(ck) = checkpoints {
+    if let Some(mu) = options.support_friction {
+        settings.support_friction = non_negative("support_friction", mu)?;
+    }
+    if let Some(ck) = options.checkpoints {
         let file = |test: &str| CheckpointConfig {
             path: ck
                 .dir
@@ -108,7 +124,7 @@ pub fn forward_run(
         Some(c) => run_protocol_decomposed(p, specimen, &s, &settings, c),
         None => run_protocol(p, specimen, &s, &settings),
     };
-    let wanted = |p: Protocol| protocols.contains(&p);
+    let wanted = |p: Protocol| options.protocols.contains(&p);
     let flex = wanted(Protocol::Flexure)
         .then(|| run(Protocol::Flexure, &sp.beam.specimen))
         .transpose()?;

@@ -95,7 +95,9 @@ pub use stage_reuse::{ReuseSettings, StageReuse, StageStores};
 
 // root finding, multi-fidelity, ensembles, the forward check
 pub use brent_root::find_root;
-pub use forward_check::{Checkpoints, ForwardRow, forward_run, forward_table, mean_sd};
+pub use forward_check::{
+    Checkpoints, ForwardOptions, ForwardRow, forward_run, forward_table, mean_sd,
+};
 pub use multi_fidelity::{
     CoarseSolution, coarse_at, corrected_prior_root, find_root_from_coarse, reaches_target,
 };

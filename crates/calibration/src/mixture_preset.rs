@@ -6,7 +6,7 @@
 //! calibrated values and predictions ([`PaperCalibration`]), so that a report can put ours next
 //! to theirs. SI units throughout: Pa, kg/m³, radians, strains as fractions.
 
-use mesodem_core::checks::{in_open, in_range, non_negative, positive};
+use mesodem_core::checks::{in_closed, in_open, in_range, non_negative, positive};
 use mesodem_packing::{
     DEFAULT_INSTALLATION_GAP, InstallationGap, Mixture, Paste, PhaseSpec, paper_mixture,
 };
@@ -142,6 +142,10 @@ pub struct DemInputs {
     /// default 0.2 of the paste's number-median diameter, [`DEFAULT_INSTALLATION_GAP`]).
     #[serde(default)]
     pub installation_gap: InstallationGap,
+    /// Elements N_r along each flat joint (not stated by the paper; `None`: PFC2D's default of
+    /// 2, which the genesis installs). Written to a file only when set.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub elements: Option<usize>,
 }
 
 impl DemInputs {
@@ -156,6 +160,10 @@ impl DemInputs {
         in_open("dem.aggregate_fraction", self.aggregate_fraction, 0.0, 1.0)?;
         non_negative("dem.friction", self.friction)?;
         in_range("dem.damping", self.damping, 0.0, 1.0)?;
+        if let Some(n) = self.elements {
+            let limit = mesodem_contact::MAX_ELEMENTS;
+            in_closed("dem.elements", n as f64, 1.0, limit as f64)?;
+        }
         Ok(())
     }
 }
@@ -319,6 +327,7 @@ impl MixturePreset {
             friction: 0.0,
             damping: 0.1,
             installation_gap: DEFAULT_INSTALLATION_GAP,
+            elements: None,
         }
     }
 
@@ -345,6 +354,14 @@ impl MixturePreset {
     /// its DEM inputs validated.
     pub fn with_residual_friction(mut self, friction: f64) -> Result<Self> {
         self.dem.friction = friction;
+        self.dem.validate()?;
+        Ok(self)
+    }
+
+    /// The same preset with `elements` elements N_r along each flat joint (a probe of the
+    /// joints' resolution), its DEM inputs validated.
+    pub fn with_joint_elements(mut self, elements: usize) -> Result<Self> {
+        self.dem.elements = Some(elements);
         self.dem.validate()?;
         Ok(self)
     }
@@ -420,6 +437,28 @@ mod tests {
         let paper = f.paper.unwrap();
         assert!((paper.strengths.friction_angle.to_degrees() - 24.39).abs() < 1e-12);
         assert!((paper.tensile_prediction_strain - 1.99e-4).abs() < 1e-18);
+    }
+
+    #[test]
+    fn joint_elements_are_checked_and_absent_from_files_unless_set() {
+        let m = MixturePreset::m20l30();
+        for bad in [0, mesodem_contact::MAX_ELEMENTS + 1] {
+            let e = m.clone().with_joint_elements(bad).unwrap_err();
+            assert!(
+                matches!(&e, CalibrationError::Invalid(v) if v.to_string().contains("dem.elements")),
+                "{e}"
+            );
+        }
+        let four = m.clone().with_joint_elements(4).unwrap();
+        assert_eq!(four.dem.elements, Some(4));
+        // the default writes no `elements` key, so files and hashes of earlier runs are unchanged
+        let json = serde_json::to_string(&m).unwrap();
+        assert!(!json.contains("elements"), "{json}");
+        let back: MixturePreset = serde_json::from_str(&json).unwrap();
+        assert_eq!(back, m);
+        let json4 = serde_json::to_string(&four).unwrap();
+        assert!(json4.contains("\"elements\":4"), "{json4}");
+        assert_eq!(serde_json::from_str::<MixturePreset>(&json4).unwrap(), four);
     }
 
     #[test]

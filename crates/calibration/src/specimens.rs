@@ -58,8 +58,11 @@ fn make(
     let mut attempt = 1;
     loop {
         let s = seed.wrapping_add(RESEED_STRIDE * u64::from(attempt - 1));
-        let params =
+        let mut params =
             GenesisParams::paper(geometry, mixture.clone(), s, preset.dem.installation_gap)?;
+        if let Some(n) = preset.dem.elements {
+            params.joint = params.joint.with_elements(n)?;
+        }
         match generate(&params) {
             Ok(raw) => {
                 let (specimen, skeleton) = bonded_skeleton(&raw);
@@ -143,4 +146,32 @@ pub fn wall_law(base: &FlatJointedMaterial, friction: f64) -> Result<LinearLaw> 
         base.joint.params().materials,
         friction,
     )?)
+}
+
+#[cfg(test)]
+mod tests {
+    use mesodem_contact::MaterialContact;
+
+    use super::*;
+
+    /// The N_r probe reaches the genesis: every joint of the quick beam has the preset's
+    /// element count, and so has the law its provenance records.
+    #[test]
+    fn a_preset_with_four_elements_makes_joints_of_four_elements() {
+        let preset = MixturePreset::m20l30().with_joint_elements(4).unwrap();
+        let beam = beam_specimen(&preset, SpecimenScale::Quick, 5)
+            .unwrap()
+            .specimen;
+        assert_eq!(beam.provenance.law.joint.params().elements, 4);
+        let joints: Vec<u8> = beam
+            .contacts
+            .iter()
+            .filter_map(|c| match &c.state {
+                MaterialContact::Joint(st) => Some(st.elements),
+                MaterialContact::Linear(_) => None,
+            })
+            .collect();
+        assert!(joints.len() > 100, "{} joints", joints.len());
+        assert!(joints.iter().all(|&n| n == 4));
+    }
 }

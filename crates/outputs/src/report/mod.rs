@@ -96,7 +96,7 @@ pub fn report_markdown(summary: &Summary) -> String {
         .iter()
         .any(|x| x.scale != mesodem_calibration::SpecimenScale::Paper)
     {
-        s.push_str("- Below the `Paper` scale the compressive and flexural strengths are not converged in specimen size: at the paper's strengths, Quick → Standard lowers the UCS by 11–22 % and the flexural strength by 20–22 % (`docs/validation.md`, convergence in specimen scale). The calibrated c and σt carry that bias.\n");
+        s.push_str("- Below the `Paper` scale the flexural strength is not converged in specimen size: at the paper's strengths (three seeds per mixture), Quick → Standard lowers the UCS by 11–22 % and the flexural strength by 20–22 %, and Standard → Paper lowers the flexural strength by 11–14 % more, the direct tension by 1–8 % and the UCS by 0–3 % (`docs/validation.md`, convergence in specimen scale). The calibrated σt carries the flexure's bias.\n");
     }
     s.push('\n');
     if let Some(e) = &summary.ensemble {
