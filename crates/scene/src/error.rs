@@ -135,9 +135,55 @@ pub enum SceneError {
         /// The reach it must exceed (m).
         needed: f64,
     },
-    /// A particle moved past a whole slab between two neighbour rebuilds.
+    /// A cell grid of a shape a decomposition cannot use (docs/scale-out.md,
+    /// "Decomposition").
+    #[error("a {columns} × {rows} cell grid refused: {reason} (limit {limit})")]
+    CellGrid {
+        /// Its columns.
+        columns: usize,
+        /// Its rows.
+        rows: usize,
+        /// The limit it breaks.
+        limit: usize,
+        /// Which limit: at least one column and one row, one cell per rank of the
+        /// communicator.
+        reason: &'static str,
+    },
+    /// A cell of the decomposition would own no particle.
     #[error(
-        "particle {particle} would migrate from rank {from} to rank {to}: only to a face neighbour"
+        "cell {rank} (column {column}, row {row}) of the {columns} × {rows} grid holds no particle (each needs at least 1)"
+    )]
+    EmptyCell {
+        /// The cell (its rank).
+        rank: usize,
+        /// Its column.
+        column: usize,
+        /// Its row.
+        row: usize,
+        /// Columns of the grid.
+        columns: usize,
+        /// Rows of the grid.
+        rows: usize,
+    },
+    /// An interior column of cells is narrower, or an interior row lower, than the farthest a
+    /// contact can reach across it, so a ghost would have to come from beyond the
+    /// neighbouring cells.
+    #[error(
+        "{line} {index} of the cell grid is {width} m across, narrower than the contact reach {needed} m (2 R_max + range + skin)"
+    )]
+    CellTooNarrow {
+        /// `"column"` (its width along x) or `"row"` (its height along y).
+        line: &'static str,
+        /// The column or row.
+        index: usize,
+        /// Its width or height (m).
+        width: f64,
+        /// The reach it must exceed (m).
+        needed: f64,
+    },
+    /// A particle moved past a whole slab or cell between two neighbour rebuilds.
+    #[error(
+        "particle {particle} would migrate from rank {from} to rank {to}: only to a neighbour (face or corner)"
     )]
     MigrationTooFar {
         /// Its global id.

@@ -12,10 +12,15 @@
 //!   them in rank order: the step's exact sums and rebuild flag (one call per step), and the
 //!   gathering of results.
 //!
+//! A communicator also names the grid its ranks form ([`RankComm::grid`]: slabs along x
+//! unless it says otherwise, as [`super::GridComm`] does), as an MPI Cartesian communicator
+//! carries its dimensions; the decomposition cuts the specimen to that grid.
+//!
 //! Both are collective in the MPI sense: every rank makes the same sequence of calls, and an
 //! `exchange` naming peer q on rank p is matched by an `exchange` naming p on rank q. Messages
 //! are bytes; the decomposition encodes them (`wire`).
 
+use super::CellGrid;
 use crate::SceneError;
 
 /// Point-to-point and collective communication among the ranks of one decomposed run (see the
@@ -37,6 +42,12 @@ pub trait RankComm {
 
     /// Every rank's `bytes`, in rank order (this rank's included). Every rank must call it.
     fn all_gather(&mut self, bytes: &[u8]) -> Result<Vec<Vec<u8>>, SceneError>;
+
+    /// The grid of cells the ranks form (docs/scale-out.md, "Decomposition"): `ranks()`
+    /// slabs along x unless the communicator says otherwise ([`super::GridComm`]).
+    fn grid(&self) -> CellGrid {
+        CellGrid::slabs(self.ranks())
+    }
 }
 
 /// A borrowed communicator is one: several decomposed runs in turn on the same ranks.
@@ -59,6 +70,10 @@ impl<C: RankComm + ?Sized> RankComm for &mut C {
 
     fn all_gather(&mut self, bytes: &[u8]) -> Result<Vec<Vec<u8>>, SceneError> {
         (**self).all_gather(bytes)
+    }
+
+    fn grid(&self) -> CellGrid {
+        (**self).grid()
     }
 }
 

@@ -19,7 +19,38 @@ pub struct Slabs {
     faces: Vec<Real>,
 }
 
+/// The `parts − 1` faces that cut the coordinates `values` into runs of equal counts (the
+/// module doc): sorted by (value, index), cut after every ⌊k N / parts⌋-th, each face the
+/// midpoint of the two centres it separates (the upper one when the midpoint rounds down onto
+/// the lower). Needs `1 ≤ parts ≤ N`.
+pub(super) fn equal_count_faces(values: impl Iterator<Item = Real>, parts: usize) -> Vec<Real> {
+    let mut xs: Vec<(Real, usize)> = values.enumerate().map(|(i, x)| (x, i)).collect();
+    xs.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    let n = xs.len();
+    (1..parts)
+        .map(|k| {
+            let cut = k * n / parts;
+            let (lo, hi) = (xs[cut - 1].0, xs[cut].0);
+            // the midpoint, kept above `lo` so that `lo` stays below the face
+            let mid = 0.5 * (lo + hi);
+            if mid > lo { mid } else { hi }
+        })
+        .collect()
+}
+
 impl Slabs {
+    /// The one slab of a single rank (no face).
+    #[must_use]
+    pub fn single() -> Self {
+        Self { faces: Vec::new() }
+    }
+
+    /// The slabs of the increasing `faces` along one coordinate (a partition of y serves as
+    /// the rows of [`super::Cells`]).
+    pub(super) fn from_faces(faces: Vec<Real>) -> Self {
+        Self { faces }
+    }
+
     /// Slabs of equal particle counts over the centres `positions` (see the module doc).
     ///
     /// Errors: [`SceneError::RankCount`] for no rank or more ranks than particles,
@@ -40,22 +71,9 @@ impl Slabs {
                 reason: "at most one rank per particle",
             });
         }
-        let mut xs: Vec<(Real, usize)> = positions
-            .iter()
-            .enumerate()
-            .map(|(i, x)| (x.x, i))
-            .collect();
-        xs.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        let faces = (1..ranks)
-            .map(|k| {
-                let cut = k * n / ranks;
-                let (lo, hi) = (xs[cut - 1].0, xs[cut].0);
-                // the midpoint, kept above `lo` so that `lo` stays below the face
-                let mid = 0.5 * (lo + hi);
-                if mid > lo { mid } else { hi }
-            })
-            .collect();
-        let slabs = Self { faces };
+        let slabs = Self {
+            faces: equal_count_faces(positions.iter().map(|x| x.x), ranks),
+        };
         let mut counts = vec![0usize; ranks];
         for x in positions {
             counts[slabs.owner(x.x)] += 1;
