@@ -5,16 +5,16 @@
 //! particles, every stateful disk–disk pair once (its owner of record's copy), the stateful
 //! disk–wall pairs, the replicated DOF constraints with the owners' reactions, the walls' and
 //! the loading's state, time, step, ledger, step stats and cracks. [`DecomposedScene::restore`]
-//! cuts it into slabs for the restoring communicator's rank count and starts with a neighbour
-//! rebuild.
+//! cuts it into the restoring communicator's slabs or cells (its rank count and grid, which
+//! need not be the writer's) and starts with a neighbour rebuild.
 //!
 //! Why the rebuild at restore changes no bit: the neighbour lists are a superset of the
 //! contacts that can act before the next rebuild (the skin rule), a candidate pair out of reach
 //! writes an exact zero slot, and an owned particle's sum starts from +0, so adding or leaving
 //! out such a slot leaves its force unchanged; the partition changes nothing either (module
-//! doc of [`crate::decomposition`]). So a run checkpointed on P ranks and resumed on Q gives
-//! bitwise the uninterrupted run's particles, forces, wall reactions, ledger and cracks; only
-//! the rebuild count (bookkeeping) may differ.
+//! doc of [`crate::decomposition`]). So a run checkpointed on P ranks and resumed on Q, slabs
+//! or cells on either side, gives bitwise the uninterrupted run's particles, forces, wall
+//! reactions, ledger and cracks; only the rebuild count (bookkeeping) may differ.
 
 use mesodem_contact::ContactLaw;
 use mesodem_core::{Particles, Real, Vec2};
@@ -165,7 +165,7 @@ impl<
         })
     }
 
-    /// This rank's part of `state` on `comm` (any rank count), with the laws, walls' shapes,
+    /// This rank's part of `state` on `comm` (any rank count and grid), with the laws, walls' shapes,
     /// body force, loading's members and parameters of `scene`, the scene the checkpointed
     /// run was decomposed from, built the same way (collective only in its first step).
     ///
@@ -239,12 +239,12 @@ impl<
         )?;
         s.walls.restore_state(state.walls)?;
         s.loading.restore_state(state.loading)?;
-        let slabs = &s.slabs;
+        let cells = &s.cells;
         let (rank, positions) = (s.rank, &state.particles.position);
         s.reactions = state
             .reactions
             .into_iter()
-            .filter(|r| slabs.owner(positions[r.0 as usize].x) == rank)
+            .filter(|r| cells.owner(positions[r.0 as usize]) == rank)
             .collect();
         s.dt = state.dt;
         s.time = state.time;

@@ -5,18 +5,21 @@
 //! since the last rebuild, the plain scene's rule, so every rank rebuilds at the same step.
 //! The ghosts' states have just been exchanged, so every rank sees the current centres.
 //!
-//! 1. **Migration.** Each owned particle whose centre left the slab goes to the face
-//!    neighbour that now holds it, with every disk–disk contact holding a state it is a member
-//!    of and its disk–wall contacts. A rank keeps the pairs with at least one owned member;
-//!    a pair it already holds (the replica of an interface contact) keeps its own, equal,
-//!    state.
+//! 1. **Migration.** Each owned particle whose centre left its slab or cell goes to the
+//!    neighbour, face or corner, that now holds it ([`super::Cells::owner`]), with every
+//!    disk–disk contact holding a state it is a member of and its disk–wall contacts. A rank
+//!    keeps the pairs with at least one owned member; a pair it already holds (the replica of
+//!    an interface contact) keeps its own, equal, state.
 //! 2. **Face radii.** Each rank sends each neighbour the face radius of its owned particles
-//!    ([`GhostRule::face_radius`]).
+//!    ([`GhostRule::face_radius`]), each particle's distance to that neighbour's domain
+//!    being [`super::Cells::distance`]: perpendicular to a face neighbour's, Euclidean to the
+//!    corner of a corner neighbour's (|x − face| for slabs).
 //! 3. **Ghosts.** Each rank sends each neighbour its owned particles within the per-particle
-//!    width ([`GhostRule::sends`]), plus every owned member of a stateful pair whose other
-//!    member that neighbour owns (a stretched bond whatever its length). Owners of the other
-//!    members come from their centres (for particles on this rank before the rebuild) or from
-//!    the rank that sent the pair.
+//!    width of that neighbour's domain ([`GhostRule::sends`], the same distance), plus every
+//!    owned member of a stateful pair whose other member that neighbour owns (a stretched
+//!    bond whatever its length). The owners of the other members come from their centres:
+//!    this rank's own view for the particles on it before the rebuild, the sender's view
+//!    (sent with the pair) for those a migrant's pair names.
 //! 4. **Candidates.** The neighbour grid over owned particles and ghosts; the pairs with an
 //!    owned member, keyed by global ids, merged with the stateful pairs; wall candidates of
 //!    the owned particles; the rows of the sum pass.
@@ -50,7 +53,7 @@ impl<L: RankLaw, W: RankWalls, G: BodyForce + Clone, C: RankComm, D: Loading + C
         Ok(())
     }
 
-    /// The neighbour index of rank `r`, if it is a face neighbour.
+    /// The neighbour index of rank `r`, if it is a neighbour (face or corner).
     fn neighbour_index(&self, r: usize) -> Option<usize> {
         self.neighbours.iter().position(|&q| q == r)
     }
@@ -65,7 +68,7 @@ impl<L: RankLaw, W: RankWalls, G: BodyForce + Clone, C: RankComm, D: Loading + C
             .local
             .position
             .iter()
-            .map(|x| self.slabs.owner(x.x))
+            .map(|&x| self.cells.owner(x))
             .collect();
         for (i, &d) in dest.iter().enumerate() {
             if d != me {
@@ -104,6 +107,7 @@ impl<L: RankLaw, W: RankWalls, G: BodyForce + Clone, C: RankComm, D: Loading + C
             .map(|_| Migrants {
                 particles: Vec::new(),
                 contacts: Vec::new(),
+                owners: Vec::new(),
                 wall_contacts: Vec::new(),
             })
             .collect();
@@ -128,9 +132,16 @@ impl<L: RankLaw, W: RankWalls, G: BodyForce + Clone, C: RankComm, D: Loading + C
         let leaving = |l: u32| leaves.get(l as usize).copied().flatten();
         let disk = &self.contacts.disk;
         for (k, gid, state) in disk.stateful() {
-            let (a, b) = (leaving(disk.local[k].0), leaving(disk.local[k].1));
+            let (la, lb) = disk.local[k];
+            let (a, b) = (leaving(la), leaving(lb));
             for to in [a, b.filter(|&to| Some(to) != a)].into_iter().flatten() {
                 out[to].contacts.push((gid.0, gid.1, state.clone()));
+                // the members' new owners, from their centres on this rank
+                for (g, l) in [(gid.0, la), (gid.1, lb)] {
+                    if let Some(&o) = dest.get(l as usize) {
+                        out[to].owners.push((g, o as u32));
+                    }
+                }
             }
         }
         for pair in &self.contacts.wall {
@@ -189,13 +200,18 @@ impl<L: RankLaw, W: RankWalls, G: BodyForce + Clone, C: RankComm, D: Loading + C
             .retain(|p| p.state.is_some() && owned(p.gid));
         let mut disk_in = Vec::new();
         let mut wall_in = Vec::new();
-        for (k, m) in arrived.into_iter().enumerate() {
+        for (k, mut m) in arrived.into_iter().enumerate() {
             let sender = self.neighbours[k] as u32;
+            m.owners.sort_unstable();
+            let owner_of = |g: u32| match m.owners.binary_search_by_key(&g, |o| o.0) {
+                Ok(i) => m.owners[i].1,
+                // a member the sender could not place stays with the sender
+                Err(_) => sender,
+            };
             for (a, b, state) in m.contacts {
                 for g in [a, b] {
                     if !owned(g) {
-                        // a member this rank does not own stays with the sender
-                        foreign.push((g, sender));
+                        foreign.push((g, owner_of(g)));
                     }
                 }
                 disk_in.push(((a, b), state));
@@ -220,13 +236,11 @@ impl<L: RankLaw, W: RankWalls, G: BodyForce + Clone, C: RankComm, D: Loading + C
         Ok(count)
     }
 
-    /// The face this rank shares with its `k`-th neighbour.
-    fn face(&self, k: usize) -> Real {
-        if self.neighbours[k] < self.rank {
-            self.slabs.lower(self.rank)
-        } else {
-            self.slabs.upper(self.rank)
-        }
+    /// The distance from owned particle `i`'s centre to the domain of the `k`-th neighbour
+    /// ([`super::Cells::distance`]).
+    fn distance(&self, k: usize, i: usize) -> Real {
+        self.cells
+            .distance(self.neighbours[k], self.local.position[i])
     }
 
     /// Step 2: this rank's face radius for each neighbour, sent; theirs, returned.
@@ -235,8 +249,7 @@ impl<L: RankLaw, W: RankWalls, G: BodyForce + Clone, C: RankComm, D: Loading + C
         let p = &self.local;
         let send: Vec<Vec<u8>> = (0..self.neighbours.len())
             .map(|k| {
-                let face = self.face(k);
-                let near = (0..self.n_own).map(|i| ((p.position[i].x - face).abs(), p.radius[i]));
+                let near = (0..self.n_own).map(|i| (self.distance(k, i), p.radius[i]));
                 rule.face_radius(near).to_le_bytes().to_vec()
             })
             .collect();
@@ -264,12 +277,11 @@ impl<L: RankLaw, W: RankWalls, G: BodyForce + Clone, C: RankComm, D: Loading + C
         let p = &self.local;
         let mut lists: Vec<Vec<u32>> = (0..self.neighbours.len())
             .map(|k| {
-                let face = self.face(k);
                 (0..self.n_own as u32)
                     .filter(|&i| {
                         let i = i as usize;
                         self.rule
-                            .sends((p.position[i].x - face).abs(), p.radius[i], their_face[k])
+                            .sends(self.distance(k, i), p.radius[i], their_face[k])
                     })
                     .collect()
             })

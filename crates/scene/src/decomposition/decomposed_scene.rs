@@ -1,4 +1,4 @@
-//! [`DecomposedScene`]: one rank's part of a scene split into slabs, built from a plain
+//! [`DecomposedScene`]: one rank's part of a scene split into slabs or cells, built from a plain
 //! [`Scene`], with its accessors and the collective gathers of the results. The step is in
 //! `decomposed_step`, the neighbour rebuild (migration, ghost lists) in `decomposed_rebuild`.
 
@@ -13,9 +13,10 @@ use serde::{Deserialize, Serialize};
 
 use super::exact_sum::ExactSum;
 use super::ghost_layer::GhostRule;
+use super::grid_comm::check_grid;
 use super::rank_contacts::{ABSENT, RankContacts, WallPair};
 use super::wire::{ParticleRecord, decode, encode};
-use super::{RankComm, Slabs, ThreadComm};
+use super::{Cells, RankComm, Slabs, ThreadComm};
 use crate::scene::worker_pool;
 use crate::{
     AppliedLoads, BodyForce, Crack, Loading, NeighbourGrid, Scene, SceneError, SceneParams,
@@ -64,9 +65,9 @@ pub(super) struct Global<'a, S, WS> {
     pub wall_prev_velocity: Vec<Vec2>,
 }
 
-/// One rank's part of a scene decomposed into slabs along x (module doc of
-/// [`crate::decomposition`]): the particles it owns, the ghosts it holds of its face
-/// neighbours', their contacts, and a replica of the walls and the body force.
+/// One rank's part of a scene decomposed into slabs along x or a grid of cells (module doc of
+/// [`crate::decomposition`]): the particles it owns, the ghosts it holds of its neighbours',
+/// their contacts, and a replica of the walls and the body force.
 ///
 /// Every rank builds it from the same [`Scene`] ([`DecomposedScene::new`]) and steps it in
 /// lock-step with the others ([`DecomposedScene::step`] is collective). The walls, the energy
@@ -82,7 +83,8 @@ pub struct DecomposedScene<
 > {
     pub(super) comm: C,
     pub(super) rank: usize,
-    pub(super) slabs: Slabs,
+    /// The domains of the ranks.
+    pub(super) cells: Cells,
     pub(super) rule: GhostRule,
     pub(super) law: L,
     pub(super) walls: W,
@@ -104,7 +106,7 @@ pub struct DecomposedScene<
     /// Particles of the whole specimen.
     pub(super) global_count: usize,
     /// Owned particles (local 0..n_own, in increasing global id), then the ghosts of each
-    /// neighbour in turn (lower neighbour first), in the order the neighbour sends them.
+    /// neighbour in turn (in increasing rank), in the order the neighbour sends them.
     pub(super) local: Particles,
     /// Global id of each local particle.
     pub(super) gid: Vec<u32>,
@@ -113,7 +115,7 @@ pub struct DecomposedScene<
     pub(super) n_own: usize,
     /// Global id → local index ([`ABSENT`] when not on this rank).
     pub(super) local_of: Vec<u32>,
-    /// Face neighbours, lower first.
+    /// Neighbours, face and corner, in increasing rank ([`Cells::neighbours`]).
     pub(super) neighbours: Vec<usize>,
     /// Per neighbour: the owned particles (local indices) it holds as ghosts.
     pub(super) send_lists: Vec<Vec<u32>>,
@@ -142,14 +144,19 @@ pub struct DecomposedScene<
 impl<L: RankLaw, W: RankWalls, G: BodyForce + Clone, C: RankComm, D: Loading + Clone>
     DecomposedScene<L, W, G, C, D>
 {
-    /// This rank's part of `scene`, split into `comm.ranks()` slabs of equal particle counts
-    /// ([`Slabs::equal_counts`]); every rank must call it with the same scene. The particles'
+    /// This rank's part of `scene`, split into the grid of `comm` ([`RankComm::grid`]):
+    /// `comm.ranks()` slabs of equal particle counts ([`Slabs::equal_counts`]) for a plain
+    /// communicator, Pₓ × P_y cells ([`Cells::equal_counts`]) for a [`super::GridComm`];
+    /// every rank must call it with the same scene. The particles'
     /// ids in `scene` are their global ids. The decomposed run takes over the scene's
     /// particles, contact states, DOF constraints, walls, body force, loading, parameters,
     /// time step, time and step count; it starts a fresh energy ledger and crack list.
     ///
     /// Errors: [`SceneError::RankCount`], [`SceneError::EmptySlab`],
-    /// [`SceneError::SlabTooNarrow`] (an interior slab narrower than 2 R_max + range + skin).
+    /// [`SceneError::SlabTooNarrow`] (an interior slab narrower than 2 R_max + range + skin);
+    /// for cells [`SceneError::CellGrid`] (a grid that is not one cell per rank),
+    /// [`SceneError::EmptyCell`], [`SceneError::CellTooNarrow`] (an interior column or row
+    /// narrower than the same reach).
     pub fn new(scene: &Scene<L, W, G, D>, comm: C) -> Result<Self, SceneError> {
         Self::assemble(
             scene,
@@ -189,15 +196,17 @@ impl<L: RankLaw, W: RankWalls, G: BodyForce + Clone, C: RankComm, D: Loading + C
                 count: n,
             });
         }
-        let slabs = Slabs::equal_counts(&all.position, ranks)?;
+        let grid = comm.grid();
+        check_grid(grid, ranks)?;
+        let cells = Cells::equal_counts(&all.position, grid)?;
         let params = *scene.params();
         let r_max = all.radius.iter().fold(0.0, |m: Real, &r| m.max(r));
         let rule = GhostRule {
             r_max,
             margin: params.skin + params.contact_range,
         };
-        slabs.check_width(rule.reach())?;
-        let owner = |g: u32| slabs.owner(all.position[g as usize].x);
+        cells.check_width(rule.reach())?;
+        let owner = |g: u32| cells.owner(all.position[g as usize]);
         let mut local = Particles::new(all.thickness);
         let mut gid = Vec::new();
         for g in 0..n as u32 {
@@ -235,10 +244,7 @@ impl<L: RankLaw, W: RankWalls, G: BodyForce + Clone, C: RankComm, D: Loading + C
             }
         }
         contacts.wall.sort_by_key(|p| (p.gid, p.wall));
-        let neighbours: Vec<usize> = [rank.checked_sub(1), (rank + 1 < ranks).then_some(rank + 1)]
-            .into_iter()
-            .flatten()
-            .collect();
+        let neighbours = cells.neighbours(rank);
         let walls = scene.walls().clone();
         let nw = walls.count();
         let mut local_of = vec![ABSENT; n];
@@ -254,7 +260,7 @@ impl<L: RankLaw, W: RankWalls, G: BodyForce + Clone, C: RankComm, D: Loading + C
         let mut s = Self {
             comm,
             rank,
-            slabs,
+            cells,
             rule,
             law: scene.law().clone(),
             walls,
@@ -409,12 +415,22 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, C: RankComm, D: Loading>
 
     /// Number of ranks.
     pub fn ranks(&self) -> usize {
-        self.slabs.ranks()
+        self.cells.ranks()
     }
 
-    /// The slabs.
+    /// The columns of the grid: the slabs along x when it has one row.
     pub fn slabs(&self) -> &Slabs {
-        &self.slabs
+        self.cells.columns()
+    }
+
+    /// The domains of the ranks (slabs are the grid of one row).
+    pub fn cells(&self) -> &Cells {
+        &self.cells
+    }
+
+    /// This rank's neighbours, face and corner, in increasing rank.
+    pub fn neighbours(&self) -> &[usize] {
+        &self.neighbours
     }
 
     /// Particles of the whole specimen.
@@ -449,6 +465,16 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, C: RankComm, D: Loading>
     /// Ghosts this rank holds.
     pub fn ghost_count(&self) -> usize {
         self.local.len() - self.n_own
+    }
+
+    /// The ghosts this rank holds of each neighbour since the last rebuild: `(neighbour,
+    /// ghosts)`, in increasing rank (empty before the first step).
+    pub fn ghost_counts(&self) -> Vec<(usize, usize)> {
+        self.neighbours
+            .iter()
+            .zip(&self.ghost_ranges)
+            .map(|(&q, r)| (q, r.len()))
+            .collect()
     }
 
     /// Particles this rank has received from its neighbours at rebuilds so far.

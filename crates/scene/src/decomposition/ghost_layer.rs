@@ -1,17 +1,19 @@
 //! The per-particle ghost width of docs/scale-out.md, "Ghost layers and their width".
 //!
 //! A pair (i, j) is a contact candidate when |xᵢ − xⱼ| ≤ Rᵢ + Rⱼ + m, m = range + skin (the
-//! scene's rule). For i owned by rank B and j by its face neighbour A, the distances dᵢ, dⱼ of
-//! the centres to the face are each at most |xᵢ − xⱼ|. So:
+//! scene's rule). For i owned by rank B and j by its neighbour A (a face or a corner
+//! neighbour, `cells`), let dᵢ be the distance from xᵢ to A's domain and dⱼ the distance from
+//! xⱼ to B's (perpendicular to the face for a face neighbour, Euclidean to the corner for a
+//! corner neighbour). As xⱼ lies in A's domain and xᵢ in B's, each is at most |xᵢ − xⱼ|. So:
 //!
-//! * B computes its *face radius* R_face = max Rᵢ over its owned i with dᵢ ≤ Rᵢ + R_max + m
-//!   (R_max the largest radius of the specimen): every owned particle that can be a candidate
-//!   of anything across the face is among them. −∞ when there is none.
+//! * B computes its *face radius* for A, R_face = max Rᵢ over its owned i with
+//!   dᵢ ≤ Rᵢ + R_max + m (R_max the largest radius of the specimen): every owned particle
+//!   that can be a candidate of anything in A's domain is among them. −∞ when there is none.
 //! * A sends B, as ghosts, its owned j with dⱼ ≤ R_face + Rⱼ + m.
 //!
-//! Every candidate pair across the face then has its other member on each side: a coarse
-//! aggregate at the face widens the layer only where it sits, and a face that holds only
-//! paste gets a layer of about 2 R_paste + m. Both comparisons carry a relative slack of
+//! Every candidate pair across a face or corner then has its other member on each side: a
+//! coarse aggregate at the face widens the layer only where it sits, and a face that holds
+//! only paste gets a layer of about 2 R_paste + m. Both comparisons carry a relative slack of
 //! [`SLACK`], so that a rounding in dᵢ or dⱼ can never drop a pair the grid finds.
 //!
 //! Bonded joints that have been stretched past the candidate distance keep their state; their
@@ -31,22 +33,22 @@ pub(crate) struct GhostRule {
 }
 
 impl GhostRule {
-    /// The face radius over owned particles `(distance to the face, radius)`: −∞ when none
-    /// qualifies.
+    /// The face radius over owned particles `(distance to the neighbour's domain, radius)`: −∞
+    /// when none qualifies.
     pub fn face_radius(&self, owned: impl Iterator<Item = (Real, Real)>) -> Real {
         owned
             .filter(|&(d, r)| d <= (r + self.r_max + self.margin) * (1.0 + SLACK))
             .fold(Real::NEG_INFINITY, |m, (_, r)| m.max(r))
     }
 
-    /// `true` when an owned particle of radius `r` at distance `d` from a face is a ghost of
-    /// the neighbour across it, whose face radius is `r_face`.
+    /// `true` when an owned particle of radius `r` at distance `d` from a neighbour's domain is
+    /// a ghost of that neighbour, whose face radius for this rank is `r_face`.
     pub fn sends(&self, d: Real, r: Real, r_face: Real) -> bool {
         d <= (r_face + r + self.margin) * (1.0 + SLACK)
     }
 
     /// The farthest two centres can be and still be candidates: 2 R_max + margin (the least
-    /// width of an interior slab).
+    /// width of an interior slab, column or row).
     pub fn reach(&self) -> Real {
         2.0 * self.r_max + self.margin
     }

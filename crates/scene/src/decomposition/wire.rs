@@ -65,14 +65,16 @@ impl ParticleRecord {
     }
 }
 
-/// What a rank sends a face neighbour at a rebuild: the particles whose centres moved into the
-/// neighbour's slab, every disk–disk contact holding a state that involves one of them
-/// (`(body 1, body 2, state)`, global ids, body 1 the smaller) and their disk–wall contacts
-/// (`(particle, wall, state)`).
+/// What a rank sends a neighbour at a rebuild: the particles whose centres moved into the
+/// neighbour's slab or cell, every disk–disk contact holding a state that involves one of
+/// them (`(body 1, body 2, state)`, global ids, body 1 the smaller), the new owners of those
+/// contacts' members as the sender places them (`(global id, rank)`, from their centres) and
+/// the particles' disk–wall contacts (`(particle, wall, state)`).
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub(crate) struct Migrants<S, WS> {
     pub particles: Vec<ParticleRecord>,
     pub contacts: Vec<(u32, u32, S)>,
+    pub owners: Vec<(u32, u32)>,
     pub wall_contacts: Vec<(u32, u32, WS)>,
 }
 
