@@ -4,6 +4,7 @@
 
 mod chain_wave;
 mod common;
+mod decomposed_cells;
 mod decomposed_loading;
 mod decomposition;
 mod determinism;

@@ -1,0 +1,387 @@
+//! Cells (Pₓ × P_y, docs/scale-out.md, "Decomposition"): a bonded prism between closing
+//! platens on 2 × 2, 3 × 2, 2 × 3 and 3 × 3 in-process cells is bitwise the one-rank run
+//! (particles, forces, platen reactions at every step, ledger, cracks), with bonds breaking
+//! across cell faces and corners and ghosts taken from corner neighbours; particles migrate
+//! across faces and, a disk on the diagonal, across a corner; grids that do not fit are typed
+//! errors.
+
+use crate::common::{assert_bitwise_equal, jittered, material, platen_prism, shake};
+use mesodem_contact::LinearLaw;
+use mesodem_core::{Particles, Phase, Vec2, WallId};
+use mesodem_integrator::EnergyLedger;
+use mesodem_scene::decomposition::{CellGrid, DecomposedCrack, GridComm, RankWalls};
+use mesodem_scene::{DecomposedScene, Scene, SceneError, ThreadComm, WallSet};
+
+const R: f64 = 1e-3;
+
+/// What a run on a grid leaves, from rank 0 (the per-step figures checked equal on every
+/// rank), with what the ranks saw of the partition.
+struct Outcome {
+    particles: Particles,
+    /// Per step: both platens' reaction force x, y and moment, as bits.
+    platens: Vec<[u64; 6]>,
+    cracks: Vec<DecomposedCrack>,
+    ledger: EnergyLedger,
+    rebuilds: u64,
+    /// Per rank, after each step: the global ids it owns.
+    owned: Vec<Vec<Vec<u32>>>,
+    /// Per rank: the most ghosts it held of each neighbour at once, `(neighbour, ghosts)`.
+    ghosts: Vec<Vec<(usize, usize)>>,
+}
+
+/// The platens' reactions of a wall part (none for `()`).
+trait Platens {
+    fn reactions(&self) -> [u64; 6];
+}
+
+impl Platens for WallSet<LinearLaw> {
+    fn reactions(&self) -> [u64; 6] {
+        let (a, ma) = self.reaction(WallId(0)).unwrap();
+        let (b, mb) = self.reaction(WallId(1)).unwrap();
+        [a.x, a.y, ma, b.x, b.y, mb].map(f64::to_bits)
+    }
+}
+
+impl Platens for () {
+    fn reactions(&self) -> [u64; 6] {
+        [0; 6]
+    }
+}
+
+/// `steps` steps of `scene` on the in-process ranks of `grid`.
+fn on_grid<W: RankWalls + Platens>(
+    scene: &Scene<mesodem_contact::FlatJointedMaterial, W>,
+    grid: CellGrid,
+    steps: u64,
+) -> Outcome {
+    let t0 = std::time::Instant::now();
+    let per_rank = ThreadComm::run(grid.ranks().unwrap(), |comm| {
+        let comm = GridComm::new(comm, grid).unwrap();
+        let mut d = DecomposedScene::new(scene, comm).unwrap();
+        let (mut platens, mut owned) = (Vec::new(), Vec::new());
+        let mut ghosts: Vec<(usize, usize)> = d.neighbours().iter().map(|&q| (q, 0)).collect();
+        for _ in 0..steps {
+            d.step().unwrap();
+            platens.push(d.walls().reactions());
+            owned.push(d.local_ids()[..d.owned_count()].to_vec());
+            for (most, (_, now)) in ghosts.iter_mut().zip(d.ghost_counts()) {
+                most.1 = most.1.max(now);
+            }
+        }
+        let particles = d.gather_particles().unwrap();
+        let cracks = d.gather_cracks().unwrap();
+        let ledger = *d.ledger();
+        (
+            particles,
+            platens,
+            cracks,
+            ledger,
+            d.rebuilds(),
+            owned,
+            ghosts,
+        )
+    })
+    .unwrap();
+    for r in &per_rank[1..] {
+        assert_eq!(r.1, per_rank[0].1, "every rank holds the same reactions");
+        assert_eq!(r.3, per_rank[0].3, "every rank holds the same ledger");
+    }
+    let owned = per_rank.iter().map(|r| r.5.clone()).collect();
+    let ghosts = per_rank.iter().map(|r| r.6.clone()).collect();
+    let (particles, platens, cracks, ledger, rebuilds, _, _) = per_rank.into_iter().next().unwrap();
+    eprintln!(
+        "{} × {} cells: {:.1} s",
+        grid.columns,
+        grid.rows,
+        t0.elapsed().as_secs_f64()
+    );
+    Outcome {
+        particles,
+        platens,
+        cracks,
+        ledger,
+        rebuilds,
+        owned,
+        ghosts,
+    }
+}
+
+fn assert_same(a: &Outcome, b: &Outcome) {
+    assert_bitwise_equal(&a.particles, &b.particles);
+    assert_eq!(a.platens, b.platens);
+    assert_eq!(a.cracks.len(), b.cracks.len());
+    for (x, y) in a.cracks.iter().zip(&b.cracks) {
+        assert_eq!(x.crack, y.crack);
+    }
+    assert_eq!(a.ledger, b.ledger);
+    assert_eq!(a.rebuilds, b.rebuilds);
+}
+
+/// Breaks between particles owned by different cells: `(across a face or a corner, across a
+/// corner only)`, a corner pair being one whose cells differ in both column and row.
+fn across_cells(o: &Outcome, grid: CellGrid) -> (usize, usize) {
+    let cell = |r: u32| grid.cell(r as usize);
+    let corner = |(a, b): (u32, u32)| {
+        let ((ca, ra), (cb, rb)) = (cell(a), cell(b));
+        ca != cb && ra != rb
+    };
+    let across = o.cracks.iter().filter(|c| c.ranks.0 != c.ranks.1).count();
+    let corners = o.cracks.iter().filter(|c| corner(c.ranks)).count();
+    (across, corners)
+}
+
+/// Migrations seen between consecutive steps: `(all, across a corner)`.
+fn migrations(o: &Outcome, grid: CellGrid, n: usize) -> (usize, usize) {
+    let steps = o.owned[0].len();
+    let owner_at = |k: usize| {
+        let mut owner = vec![usize::MAX; n];
+        for (rank, per_step) in o.owned.iter().enumerate() {
+            for &g in &per_step[k] {
+                owner[g as usize] = rank;
+            }
+        }
+        assert!(
+            owner.iter().all(|&r| r != usize::MAX),
+            "every particle owned"
+        );
+        owner
+    };
+    let (mut all, mut corners) = (0, 0);
+    let mut before = owner_at(0);
+    for k in 1..steps {
+        let now = owner_at(k);
+        for (&a, &b) in before.iter().zip(&now) {
+            if a != b {
+                all += 1;
+                let ((ca, ra), (cb, rb)) = (grid.cell(a), grid.cell(b));
+                if ca != cb && ra != rb {
+                    corners += 1;
+                }
+            }
+        }
+        before = now;
+    }
+    (all, corners)
+}
+
+#[test]
+fn cells_are_bitwise_one_rank_and_break_bonds_across_faces_and_corners() {
+    let scene = platen_prism(R);
+    let one = on_grid(&scene, CellGrid::slabs(1), 700);
+    assert!(one.cracks.len() > 20, "the prism should crack");
+    for grid in [
+        CellGrid::cells(2, 2),
+        CellGrid::cells(3, 2),
+        CellGrid::cells(2, 3),
+        CellGrid::cells(3, 3),
+    ] {
+        let cells = on_grid(&scene, grid, 700);
+        assert_same(&one, &cells);
+        let (across, corners) = across_cells(&cells, grid);
+        // the most ghosts any rank held of a corner neighbour
+        let corner_ghosts = cells
+            .ghosts
+            .iter()
+            .enumerate()
+            .flat_map(|(rank, g)| g.iter().map(move |&(q, k)| (rank, q, k)))
+            .filter(|&(rank, q, _)| {
+                let ((ca, ra), (cb, rb)) = (grid.cell(rank), grid.cell(q));
+                ca != cb && ra != rb
+            })
+            .map(|(_, _, k)| k)
+            .max()
+            .unwrap_or(0);
+        eprintln!(
+            "{} × {}: {} breaks, {across} across cells, {corners} of them across a corner; \
+             up to {corner_ghosts} ghosts of a corner neighbour; neighbours of rank 0: {:?}",
+            grid.columns,
+            grid.rows,
+            cells.cracks.len(),
+            cells.ghosts[0]
+        );
+        assert!(across > 0, "bonds break across cells");
+        assert!(corner_ghosts > 0, "corner neighbours send ghosts");
+    }
+    // the centre of 3 × 3 has all 8 neighbours
+    let grid = CellGrid::cells(3, 3);
+    let centre = on_grid(&scene, grid, 1);
+    assert_eq!(centre.ghosts[4].len(), 8);
+}
+
+#[test]
+fn a_bonded_bar_flying_diagonally_migrates_across_cells_and_stays_bitwise() {
+    // a bonded bar flying along (1, 1) at 20 m/s a component: 5 mm each way in 1,500 steps
+    let mut p = jittered(40, 5, R, 3);
+    shake(&mut p, 0.3, 9);
+    for v in &mut p.velocity {
+        *v += Vec2::splat(20.0);
+    }
+    let n = p.len();
+    let mut s = Scene::builder(p, material())
+        .skin(0.05 * R)
+        .time_step(1.5e-7)
+        .build()
+        .unwrap();
+    s.install_bonds_within(0.1 * R).unwrap();
+    let one = on_grid(&s, CellGrid::slabs(1), 1500);
+    for grid in [CellGrid::cells(2, 2), CellGrid::cells(3, 2)] {
+        let cells = on_grid(&s, grid, 1500);
+        assert_same(&one, &cells);
+        let (all, corners) = migrations(&cells, grid, n);
+        eprintln!(
+            "{} × {}: {all} migrations, {corners} across a corner",
+            grid.columns, grid.rows
+        );
+        assert!(all >= 10);
+    }
+}
+
+#[test]
+fn a_disk_on_the_diagonal_migrates_across_the_corner() {
+    // resting disks at ((i + ½) s, (j + ½) s), i ≠ j, s = 4 R: the x and y centres are the
+    // same multiset, so the x and y faces are the same numbers; a free disk on the empty
+    // diagonal, flying along (1, 1), keeps x = y bit for bit and crosses both faces at once
+    let s = 4.0 * R;
+    let mut p = Particles::new(1.0);
+    for i in 0..6 {
+        for j in (0..6).filter(|&j| j != i) {
+            let c = Vec2::new((f64::from(i) + 0.5) * s, (f64::from(j) + 0.5) * s);
+            p.push_disk(c, R, 2500.0, Phase::Paste).unwrap();
+        }
+    }
+    let mover = p
+        .push_disk(Vec2::splat(0.25 * s), R, 2500.0, Phase::Paste)
+        .unwrap();
+    p.velocity[mover.index()] = Vec2::splat(90.0);
+    let n = p.len();
+    let scene = Scene::builder(p, material())
+        .skin(0.05 * R)
+        .time_step(1e-7)
+        .build()
+        .unwrap();
+    let grid = CellGrid::cells(2, 2);
+    let one = on_grid(&scene, CellGrid::slabs(1), 1200);
+    let cells = on_grid(&scene, grid, 1200);
+    assert_same(&one, &cells);
+    let x = one.particles.position[mover.index()];
+    assert_eq!(x.x.to_bits(), x.y.to_bits());
+    // from cell (0, 0), rank 0, straight to cell (1, 1), rank 3
+    let owner = |k: usize| (0..4).find(|&r| cells.owned[r][k].contains(&mover.0));
+    assert_eq!(owner(0), Some(0));
+    assert_eq!(owner(1199), Some(3));
+    assert!((0..1200).all(|k| matches!(owner(k), Some(0) | Some(3))));
+    assert_eq!(migrations(&cells, grid, n), (1, 1));
+}
+
+#[test]
+fn cell_grids_that_do_not_fit_are_typed_errors() {
+    let first_error = |s: &Scene<mesodem_contact::FlatJointedMaterial>,
+                       ranks: usize,
+                       grid: CellGrid|
+     -> SceneError {
+        ThreadComm::run(ranks, |comm| match GridComm::new(comm, grid) {
+            Ok(comm) => DecomposedScene::new(s, comm).err(),
+            Err(e) => Some(e),
+        })
+        .unwrap()
+        .into_iter()
+        .next()
+        .unwrap()
+        .expect("refused")
+    };
+    let small = |positions: &[(f64, f64)]| {
+        let mut p = Particles::new(1.0);
+        for &(x, y) in positions {
+            p.push_disk(Vec2::new(x, y), R, 2500.0, Phase::Paste)
+                .unwrap();
+        }
+        Scene::builder(p, material())
+            .time_step(1e-7)
+            .build()
+            .unwrap()
+    };
+    // a 3 × 3 lattice of touching disks: its middle row and column are one diameter across
+    let lattice: Vec<(f64, f64)> = (0..9)
+        .map(|k| (f64::from(k % 3) * 2.0 * R, f64::from(k / 3) * 2.0 * R))
+        .collect();
+    let square = small(&lattice);
+    let e = first_error(&square, 9, CellGrid::cells(3, 3));
+    assert!(
+        matches!(
+            e,
+            SceneError::CellTooNarrow {
+                line: "column",
+                index: 1,
+                ..
+            }
+        ),
+        "{e}"
+    );
+    eprintln!("{e}");
+    let e = first_error(&square, 3, CellGrid::cells(1, 3));
+    assert!(
+        matches!(
+            e,
+            SceneError::CellTooNarrow {
+                line: "row",
+                index: 1,
+                ..
+            }
+        ),
+        "{e}"
+    );
+    let e = first_error(&square, 4, CellGrid::cells(3, 2));
+    assert!(
+        matches!(
+            e,
+            SceneError::CellGrid {
+                columns: 3,
+                rows: 2,
+                limit: 4,
+                ..
+            }
+        ),
+        "{e}"
+    );
+    let e = first_error(&square, 1, CellGrid::cells(1, 0));
+    assert!(matches!(e, SceneError::CellGrid { limit: 1, .. }), "{e}");
+    let e = first_error(&square, 10, CellGrid::cells(5, 2));
+    assert!(
+        matches!(
+            e,
+            SceneError::RankCount {
+                ranks: 10,
+                limit: 9,
+                ..
+            }
+        ),
+        "{e}"
+    );
+    let diagonal = small(&[
+        (0.0, 0.0),
+        (2.0 * R, 2.0 * R),
+        (10.0 * R, 10.0 * R),
+        (12.0 * R, 12.0 * R),
+    ]);
+    let e = first_error(&diagonal, 4, CellGrid::cells(2, 2));
+    assert!(
+        matches!(
+            e,
+            SceneError::EmptyCell {
+                rank: 1,
+                column: 0,
+                row: 1,
+                ..
+            }
+        ),
+        "{e}"
+    );
+    // a 2 × 2 grid has no interior column or row: the same lattice fits
+    let ok = ThreadComm::run(4, |comm| {
+        let comm = GridComm::new(comm, CellGrid::cells(2, 2)).unwrap();
+        DecomposedScene::new(&square, comm).map(|d| d.owned_count())
+    })
+    .unwrap();
+    let owned: Vec<usize> = ok.into_iter().map(Result::unwrap).collect();
+    assert_eq!(owned.iter().sum::<usize>(), 9);
+}
