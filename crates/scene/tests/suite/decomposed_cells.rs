@@ -2,14 +2,16 @@
 //! platens on 2 × 2, 3 × 2, 2 × 3 and 3 × 3 in-process cells is bitwise the one-rank run
 //! (particles, forces, platen reactions at every step, ledger, cracks), with bonds breaking
 //! across cell faces and corners and ghosts taken from corner neighbours; particles migrate
-//! across faces and, a disk on the diagonal, across a corner; grids that do not fit are typed
-//! errors.
+//! across faces and, a disk on the diagonal, across a corner; a checkpoint written on cells
+//! resumes bitwise on slabs and on other cells; grids that do not fit are typed errors.
 
 use crate::common::{assert_bitwise_equal, jittered, material, platen_prism, shake};
 use mesodem_contact::LinearLaw;
 use mesodem_core::{Particles, Phase, Vec2, WallId};
 use mesodem_integrator::EnergyLedger;
-use mesodem_scene::decomposition::{CellGrid, DecomposedCrack, GridComm, RankWalls};
+use mesodem_scene::decomposition::{
+    CellGrid, DecomposedCrack, DecomposedStateOf, GridComm, RankWalls,
+};
 use mesodem_scene::{DecomposedScene, Scene, SceneError, ThreadComm, WallSet};
 
 const R: f64 = 1e-3;
@@ -271,6 +273,80 @@ fn a_disk_on_the_diagonal_migrates_across_the_corner() {
     assert_eq!(owner(1199), Some(3));
     assert!((0..1200).all(|k| matches!(owner(k), Some(0) | Some(3))));
     assert_eq!(migrations(&cells, grid, n), (1, 1));
+}
+
+/// The prism's particles, platen reactions per step, ledger and cracks after `before` steps
+/// on `writer`'s cells, a checkpoint through bytes, and `after` steps on `reader`'s.
+fn resumed(
+    scene: &Scene<mesodem_contact::FlatJointedMaterial, WallSet<LinearLaw>>,
+    (before, after): (u64, u64),
+    writer: CellGrid,
+    reader: CellGrid,
+) -> Outcome {
+    type State = DecomposedStateOf<mesodem_contact::FlatJointedMaterial, WallSet<LinearLaw>, ()>;
+    let saved = ThreadComm::run(writer.ranks().unwrap(), |comm| {
+        let mut d = DecomposedScene::new(scene, GridComm::new(comm, writer).unwrap()).unwrap();
+        let mut platens = Vec::new();
+        for _ in 0..before {
+            d.step().unwrap();
+            platens.push(d.walls().reactions());
+        }
+        (
+            platens,
+            postcard::to_allocvec(&d.checkpoint().unwrap()).unwrap(),
+        )
+    })
+    .unwrap();
+    let (history, bytes) = saved.into_iter().next().unwrap();
+    let mut per_rank = ThreadComm::run(reader.ranks().unwrap(), |comm| {
+        let state: State = postcard::from_bytes(&bytes).unwrap();
+        let comm = GridComm::new(comm, reader).unwrap();
+        let mut d = DecomposedScene::restore(scene, state, comm).unwrap();
+        let mut platens = history.clone();
+        for _ in 0..after {
+            d.step().unwrap();
+            platens.push(d.walls().reactions());
+        }
+        let particles = d.gather_particles().unwrap();
+        let cracks = d.gather_cracks().unwrap();
+        (particles, platens, cracks, *d.ledger(), d.rebuilds())
+    })
+    .unwrap();
+    let (particles, platens, cracks, ledger, rebuilds) = per_rank.remove(0);
+    Outcome {
+        particles,
+        platens,
+        cracks,
+        ledger,
+        rebuilds,
+        owned: Vec::new(),
+        ghosts: Vec::new(),
+    }
+}
+
+#[test]
+fn a_checkpoint_on_cells_resumes_bitwise_on_slabs_and_on_other_cells() {
+    let scene = platen_prism(R);
+    let (before, after) = (300, 400);
+    let whole = on_grid(&scene, CellGrid::slabs(1), before + after);
+    assert!(
+        whole.cracks.iter().any(|c| c.crack.step < before)
+            && whole.cracks.iter().any(|c| c.crack.step >= before),
+        "breaks on both sides of the restart"
+    );
+    for reader in [
+        CellGrid::slabs(1),
+        CellGrid::slabs(3),
+        CellGrid::cells(3, 2),
+    ] {
+        let r = resumed(&scene, (before, after), CellGrid::cells(2, 2), reader);
+        // the ledger restarts with the decomposition, the rebuild count is bookkeeping
+        assert_bitwise_equal(&whole.particles, &r.particles);
+        assert_eq!(whole.platens, r.platens);
+        assert_eq!(whole.ledger, r.ledger);
+        let keys = |o: &Outcome| o.cracks.iter().map(|c| c.crack).collect::<Vec<_>>();
+        assert_eq!(keys(&whole), keys(&r));
+    }
 }
 
 #[test]
