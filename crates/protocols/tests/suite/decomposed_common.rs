@@ -9,7 +9,7 @@ use mesodem_protocols::{
     ProtocolError, RunConfig, TensionResult,
 };
 use mesodem_scene::ThreadComm;
-use mesodem_scene::decomposition::DecomposedState;
+use mesodem_scene::decomposition::{CellGrid, DecomposedState, GridComm};
 
 use crate::common::{genesis, genesis_material, genesis_support_law};
 
@@ -35,6 +35,19 @@ where
     }
     eprintln!("{ranks} rank(s): {:.1} s", t0.elapsed().as_secs_f64());
     all.remove(0)
+}
+
+/// The run of `run` on the in-process ranks of `grid`'s cells (slabs for one row), after
+/// checking every rank got the same bits.
+pub fn on_grid<R, F>(grid: CellGrid, run: F) -> R
+where
+    R: serde::Serialize + Send,
+    F: Fn(GridComm<ThreadComm>) -> Result<R, ProtocolError> + Sync,
+{
+    eprint!("{} × {} cells, ", grid.columns, grid.rows);
+    on(grid.ranks().unwrap(), |comm| {
+        run(GridComm::new(comm, grid)?)
+    })
 }
 
 /// A decomposed run's state.

@@ -1,14 +1,14 @@
-//! Protocols on a decomposed scene (`decomposed_loading`): 1, 2 and 3 in-process ranks give
-//! bitwise the same compression, tension and flexure results and final states (particles,
-//! joint states, walls, ledger, breaks), with bonds breaking across the slab faces; below the
-//! plain scene's reorder threshold the particles, joint states, breaks and strains are the
-//! plain run's bits.
+//! Protocols on a decomposed scene (`decomposed_loading`): 1, 2 and 3 in-process ranks, and
+//! 2 × 2 and 3 × 2 cells, give bitwise the same compression, tension and flexure results and
+//! final states (particles, joint states, walls, ledger, breaks), with bonds breaking across
+//! the slab faces and the cells' faces; below the plain scene's reorder threshold the
+//! particles, joint states, breaks and strains are the plain run's bits.
 
 use crate::common::quick_prism;
 use crate::decomposed_common::*;
 use mesodem_packing::GeneratedSpecimen;
 use mesodem_protocols::*;
-use mesodem_scene::decomposition::Slabs;
+use mesodem_scene::decomposition::{CellGrid, Cells, GridComm, Slabs};
 use mesodem_scene::{Observer, ObserverError, SceneParts, ThreadComm};
 
 /// Breaks between particles whose centres started in different slabs of `ranks`.
@@ -19,6 +19,48 @@ fn across_faces(prism: &GeneratedSpecimen, m: &Measurements, ranks: usize) -> us
         .iter()
         .filter(|c| slab(c.particles.0) != slab(c.particles.1))
         .count()
+}
+
+/// Breaks between particles whose centres started in different cells of `grid`: `(all,
+/// those whose cells differ in both column and row)`.
+fn across_cells(prism: &GeneratedSpecimen, m: &Measurements, grid: CellGrid) -> (usize, usize) {
+    let p = &prism.particles.position;
+    let cells = Cells::equal_counts(p, grid).unwrap();
+    let cell = |i: mesodem_core::ParticleId| grid.cell(cells.owner(p[i.index()]));
+    let pairs = m
+        .cracks
+        .iter()
+        .map(|c| (cell(c.particles.0), cell(c.particles.1)));
+    let across = pairs.clone().filter(|(a, b)| a != b).count();
+    let corners = pairs.filter(|(a, b)| a.0 != b.0 && a.1 != b.1).count();
+    (across, corners)
+}
+
+/// Checks that `run` on the cells of each of `grids` gives bitwise `one` (its 1-rank run,
+/// measurements `m`), with breaks across the cells' faces.
+fn same_on_cells<R: WithRun, S, WS, WP, DP, F>(
+    specimen: &GeneratedSpecimen,
+    one: &DecomposedRun<R, State<S, WS, WP, DP>>,
+    m: &Measurements,
+    grids: &[CellGrid],
+    run: F,
+) where
+    DecomposedRun<R, State<S, WS, WP, DP>>: serde::Serialize + Send,
+    State<S, WS, WP, DP>: serde::Serialize + Clone,
+    F: Fn(GridComm<ThreadComm>) -> Result<DecomposedRun<R, State<S, WS, WP, DP>>, ProtocolError>
+        + Sync
+        + Copy,
+{
+    for &grid in grids {
+        let r = on_grid(grid, run);
+        assert!(run_bits(&r) == run_bits(one), "{grid:?}");
+        let (across, corners) = across_cells(specimen, m, grid);
+        eprintln!(
+            "{} × {} cells: {across} breaks across cells, {corners} of them across a corner",
+            grid.columns, grid.rows
+        );
+        assert!(across > 0);
+    }
 }
 
 /// Prints the one-rank run's figures and checks that the prism broke.
@@ -113,6 +155,19 @@ fn quick_prism_compression_is_bitwise_equal_on_one_two_and_three_ranks() {
     let m = &one.result.measurements;
     report_broken(m);
     same_on_two_and_three(prism, &one, m, run);
+}
+
+#[test]
+fn quick_prism_compression_is_bitwise_equal_on_one_rank_and_on_cells() {
+    let (prism, law) = quick_prism();
+    let cfg = quick_compression();
+    let run =
+        |comm: GridComm<ThreadComm>| run_compression_decomposed(prism, law, law.linear, &cfg, comm);
+    let one = on_grid(CellGrid::slabs(1), run);
+    let m = &one.result.measurements;
+    report_broken(m);
+    let grids = [CellGrid::cells(2, 2), CellGrid::cells(3, 2)];
+    same_on_cells(prism, &one, m, &grids, run);
 }
 
 #[test]
@@ -216,6 +271,18 @@ fn quick_beam_flexure_is_bitwise_equal_on_one_two_and_three_ranks() {
     assert!(m.peak.is_some_and(|p| p.index > 0), "a rising branch");
     flexure_is_the_plain_run(&quick, &cfg, &one);
     same_on_two_and_three(beam, &one, m, run);
+}
+
+#[test]
+fn quick_beam_flexure_is_bitwise_equal_on_one_rank_and_on_two_by_two_cells() {
+    let (beam, law, supports) = &quick_beam();
+    let cfg = quick_flexure(3000);
+    let run =
+        |comm: GridComm<ThreadComm>| run_flexure_decomposed(beam, *law, *supports, &cfg, comm);
+    let one = on_grid(CellGrid::slabs(1), run);
+    let m = &one.result.measurements;
+    report_broken(m);
+    same_on_cells(beam, &one, m, &[CellGrid::cells(2, 2)], run);
 }
 
 /// Seated with the loading's own damping, the beam is not rebuilt after seating: the ledger

@@ -1,8 +1,10 @@
 //! Checkpoint and restart of decomposed protocol runs across rank counts (issue 30, point 3):
 //! a compression and a flexure run checkpointed on 2 in-process ranks resume on 1 and on 3
 //! ranks with the result and final state (particles, joint states, walls, ledger, breaks)
-//! bitwise those of the uninterrupted run, with breaks on both sides of the restart; a plain
-//! run's checkpoint and a decomposed run's do not stand in for each other (typed errors).
+//! bitwise those of the uninterrupted run, with breaks on both sides of the restart; a
+//! compression checkpointed on 2 × 2 cells resumes the same way on slabs of 1 and 3 ranks
+//! (the checkpoint holds the global state: no format change); a plain run's checkpoint and a
+//! decomposed run's do not stand in for each other (typed errors).
 
 use std::path::Path;
 
@@ -11,6 +13,7 @@ use crate::decomposed_common::*;
 use mesodem_contact::{FlatJointedMaterial, LinearLaw};
 use mesodem_protocols::*;
 use mesodem_scene::ThreadComm;
+use mesodem_scene::decomposition::{CellGrid, GridComm};
 
 /// Runs `run` with checkpoints every `every` steps at `path`: written on 2 ranks (the same
 /// run as `uninterrupted`), then resumed from the file on 1 and on 3 ranks; each bitwise
@@ -74,6 +77,47 @@ fn compression_checkpointed_on_two_ranks_resumes_bitwise_on_one_and_three() {
     marked.write(&path).unwrap();
     let resumed = on(3, |comm| run(comm, checkpointing(&path, every, true)));
     assert_eq!(resumed.result.curve[0].stress.to_bits(), mark.to_bits());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn compression_checkpointed_on_two_by_two_cells_resumes_bitwise_on_one_and_three_slabs() {
+    let (prism, law) = quick_prism();
+    let cfg = quick_compression();
+    let run = |comm: GridComm<ThreadComm>, checkpoint: Option<CheckpointConfig>| {
+        let mut c = cfg.clone();
+        c.run.checkpoint = checkpoint;
+        run_compression_decomposed(prism, law, law.linear, &c, comm)
+    };
+    let one = on_grid(CellGrid::slabs(1), |comm| run(comm, None));
+    let dir = scratch_dir("decomposed_restart", "cells");
+    let path = dir.join("run.ckpt");
+    let every = 1907;
+    let written = on_grid(CellGrid::cells(2, 2), |comm| {
+        run(comm, checkpointing(&path, every, false))
+    });
+    assert!(
+        run_bits(&written) == run_bits(&one),
+        "cells and checkpoints"
+    );
+    for ranks in [1, 3] {
+        let resumed = on_grid(CellGrid::slabs(ranks), |comm| {
+            run(comm, checkpointing(&path, every, true))
+        });
+        assert!(
+            run_bits(&resumed) == run_bits(&one),
+            "resumed on {ranks} slabs"
+        );
+    }
+    let ck =
+        Checkpoint::<WalledState<FlatJointedMaterial, LinearLaw>, CompressionSample, ()>::read(
+            &path,
+        )
+        .unwrap();
+    let progress = ck.progress.unwrap();
+    let m = &one.result.measurements;
+    assert_eq!(progress.steps, every);
+    assert!(progress.counted_cracks > 0 && (progress.counted_cracks as usize) < m.cracks.len());
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
