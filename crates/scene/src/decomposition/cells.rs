@@ -336,7 +336,7 @@ mod tests {
     fn distances_are_perpendicular_to_faces_and_euclidean_to_corners() {
         let c = Cells::equal_counts(&lattice(), CellGrid::cells(3, 2)).unwrap();
         let p = Vec2::new(1.0, 0.5); // in cell (0, 0), rank 0
-        assert_eq!(c.distance(0, p), 0.0);
+        assert_eq!(c.distance(0, p).to_bits(), 0.0f64.to_bits());
         // face neighbours: (1, 0) across x = 1.5, (0, 1) across y = 1.5
         assert_eq!(c.distance(2, p).to_bits(), 0.5f64.to_bits());
         assert_eq!(c.distance(1, p).to_bits(), 1.0f64.to_bits());
