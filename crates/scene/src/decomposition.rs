@@ -52,6 +52,7 @@
 mod cells;
 mod decomposed_checkpoint;
 mod decomposed_forces;
+mod decomposed_gathers;
 mod decomposed_rebuild;
 mod decomposed_scene;
 mod decomposed_step;
