@@ -5,6 +5,7 @@ pub mod beam_theory;
 pub mod biaxial;
 pub mod brazilian;
 pub mod checkpoint;
+mod checkpoint_error;
 mod checkpoint_layouts;
 pub mod compression;
 mod compression_rig;
@@ -53,9 +54,10 @@ pub use brazilian::{
 };
 pub use checkpoint::{
     BiaxialCheckpoint, BrazilianCheckpoint, CHECKPOINT_FORMAT, CHECKPOINT_MAGIC, Checkpoint,
-    CheckpointConfig, CheckpointError, CompressionCheckpoint, FlexureCheckpoint, FlexureStage,
+    CheckpointConfig, CompressionCheckpoint, FlexureCheckpoint, FlexureStage,
     GaugeState, LoadingProgress, SavableLaw, TensionCheckpoint,
 };
+pub use checkpoint_error::CheckpointError;
 pub use checkpoint_layouts::{CompressionSampleFormat2, SavedSample};
 pub use compression::{
     CompressionConfig, CompressionResult, CompressionSample, run_compression,
