@@ -119,5 +119,5 @@ pub enum ProtocolError {
     Packing(#[from] PackingError),
     /// A trajectory store was used for a run it cannot serve.
     #[error(transparent)]
-    Reuse(#[from] crate::trajectory_store::ReuseError),
+    Reuse(#[from] crate::reuse_error::ReuseError),
 }

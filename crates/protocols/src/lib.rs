@@ -26,6 +26,7 @@ pub mod measurements;
 mod platens;
 pub mod post_peak_energy;
 pub mod protocol;
+mod reuse_error;
 pub mod run_config;
 mod saved_scene;
 pub mod servo_control;
@@ -54,8 +55,8 @@ pub use brazilian::{
 };
 pub use checkpoint::{
     BiaxialCheckpoint, BrazilianCheckpoint, CHECKPOINT_FORMAT, CHECKPOINT_MAGIC, Checkpoint,
-    CheckpointConfig, CompressionCheckpoint, FlexureCheckpoint, FlexureStage,
-    GaugeState, LoadingProgress, SavableLaw, TensionCheckpoint,
+    CheckpointConfig, CompressionCheckpoint, FlexureCheckpoint, FlexureStage, GaugeState,
+    LoadingProgress, SavableLaw, TensionCheckpoint,
 };
 pub use checkpoint_error::CheckpointError;
 pub use checkpoint_layouts::{CompressionSampleFormat2, SavedSample};
@@ -84,6 +85,7 @@ pub use measurements::{
 };
 pub use post_peak_energy::PostPeakEnergy;
 pub use protocol::Protocol;
+pub use reuse_error::ReuseError;
 pub use run_config::{ProtocolConfig, RunConfig};
 pub use servo_control::{LateralControl, PlatenControl, ServoGains};
 pub use servo_tracking::{RateError, RateWindow, ServoTracking};
@@ -95,4 +97,4 @@ pub use tension::{
     TensionConfig, TensionResult, TensionSample, run_tension, run_tension_observed,
     run_tension_reusing,
 };
-pub use trajectory_store::{ReuseError, ReuseTotals, RunReuse, StrengthFamily, TrajectoryStore};
+pub use trajectory_store::{ReuseTotals, RunReuse, StrengthFamily, TrajectoryStore};

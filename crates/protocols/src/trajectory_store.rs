@@ -34,6 +34,7 @@ use crate::ProtocolError;
 use crate::checkpoint::{LoadingProgress, SavableLaw, fnv1a64};
 use crate::loading_loop::Observers;
 use crate::loading_recorder::Recorder;
+pub use crate::reuse_error::ReuseError;
 use crate::saved_scene::SavedScene;
 
 /// A contact law whose runs a [`TrajectoryStore`] can reuse: its strengths, and the law
@@ -63,40 +64,6 @@ impl<const N: usize> StrengthFamily for FlatJointedMaterial<N> {
     fn without_strengths(&self) -> Self {
         FlatJointedMaterial::without_strengths(self)
     }
-}
-
-/// Invalid use of a [`TrajectoryStore`].
-#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[non_exhaustive]
-pub enum ReuseError {
-    /// The run is not of the family the store serves.
-    #[error(
-        "the trajectory store serves another run family (fingerprint {expected:#018x}, this run {found:#018x}): only the strengths may differ"
-    )]
-    OtherFamily {
-        /// The store's family.
-        expected: u64,
-        /// This run's.
-        found: u64,
-    },
-    /// A snapshot cadence of zero steps, or a store of no trajectories.
-    #[error("trajectory store: {what} must be at least 1")]
-    Empty {
-        /// `"every_steps"` or `"trajectories"`.
-        what: &'static str,
-    },
-    /// The run's family could not be serialised for its fingerprint.
-    #[error("cannot fingerprint the run family: {message}")]
-    Fingerprint {
-        /// The serialiser's message.
-        message: String,
-    },
-    /// The store changed between the check for a restart and the restart.
-    #[error("the trajectory store lost the restart it offered")]
-    LostRestart,
-    /// The scene was not witnessing its decisions when the run asked for them.
-    #[error("the scene does not witness its strength-dependent decisions")]
-    NotWitnessed,
 }
 
 /// The decisions of one interval of a run and the strengths they were taken under.
