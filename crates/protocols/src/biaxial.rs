@@ -52,10 +52,10 @@ use mesodem_scene::{CompressionScene, SceneParts, WallSet};
 use serde::{Deserialize, Serialize};
 
 use crate::checkpoint::SavableLaw;
-use crate::compression::validate_window;
 use crate::harness::{Harness, HarnessConfig};
 use crate::loading_loop::{Observers, Ramp, Sample, StepControl, StopRule, drive};
 use crate::measurements::secant;
+use crate::measurements::validate_window;
 use crate::platens::close_platens;
 use crate::wall_servo::servo_speed;
 use crate::{CurvePoint, Measurements, ProtocolConfig, ProtocolError, RunConfig};

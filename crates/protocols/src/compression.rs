@@ -16,7 +16,6 @@
 //! dissipated after the peak ([`crate::PostPeakEnergy`]).
 
 use mesodem_core::checks::{in_closed, in_open, positive};
-use mesodem_core::{Interval, InvalidValue};
 use mesodem_packing::Specimen;
 use mesodem_scene::CompressionScene;
 use serde::{Deserialize, Serialize};
@@ -27,6 +26,7 @@ use crate::checkpoint::SavableLaw;
 use crate::compression_rig::CompressionRig;
 use crate::harness::{Harness, HarnessConfig};
 use crate::loading_loop::{Observers, Ramp, StepControl, StopRule, drive};
+use crate::measurements::validate_window;
 use crate::platens::close_platens;
 use crate::post_peak_energy::PostPeakEnergy;
 use crate::servo_control::{PlatenControl, Servo, ServoPoint, ServoRig, check_rig};
@@ -118,21 +118,6 @@ impl HarnessConfig for CompressionConfig {
             ),
         }
     }
-}
-
-pub(crate) fn validate_window(field: &'static str, w: [f64; 2]) -> Result<(), ProtocolError> {
-    in_open(field, w[0], 0.0, 1.0)?;
-    in_open(field, w[1], 0.0, 1.0)?;
-    if w[1] <= w[0] {
-        // the second entry lies above the first, both in (0, 1)
-        return Err(InvalidValue {
-            name: field,
-            value: w[1],
-            range: Interval::open(w[0], 1.0),
-        }
-        .into());
-    }
-    Ok(())
 }
 
 /// Compression-specific values of one curve point.

@@ -17,11 +17,11 @@ use mesodem_scene::FlexureScene;
 use serde::{Deserialize, Serialize};
 
 use crate::checkpoint::{LoadingProgress, SavableLaw};
-use crate::compression::validate_window;
 pub use crate::flexure_config::{DeflectionReference, FlexureConfig, SUPPORT_FRICTION};
 use crate::flexure_rig::{FlexureGauges, FlexureRig, FlexureStart, split_resume};
 use crate::harness::{Harness, HarnessConfig};
 use crate::loading_loop::{Observers, Ramp, StopRule, drive};
+use crate::measurements::validate_window;
 use crate::trajectory_store::{ReuseError, ReuseRun, ServedRun, StrengthFamily, TrajectoryStore};
 use crate::{CurvePoint, FlexureStage, Measurements, ProtocolConfig, ProtocolError, RunConfig};
 

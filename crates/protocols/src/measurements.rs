@@ -3,7 +3,8 @@
 //! ledger. All plain serde structs.
 
 use mesodem_contact::BreakMode;
-use mesodem_core::{Particles, Vec2};
+use mesodem_core::checks::in_open;
+use mesodem_core::{Interval, InvalidValue, Particles, Vec2};
 use mesodem_integrator::EnergyLedger;
 use mesodem_scene::{ContactStore, Crack};
 use serde::{Deserialize, Serialize};
@@ -273,6 +274,23 @@ pub fn secant_window(stress: &[f64], low: f64, high: f64) -> Option<(f64, f64)> 
     let a = first_crossing(stress, low * peak)?;
     let b = first_crossing(stress, high * peak)?;
     (b > a).then_some((a, b))
+}
+
+/// Checks a secant-modulus window `w` (fractions of the peak): both entries in (0, 1), the
+/// second above the first; the error names `field`.
+pub(crate) fn validate_window(field: &'static str, w: [f64; 2]) -> Result<(), ProtocolError> {
+    in_open(field, w[0], 0.0, 1.0)?;
+    in_open(field, w[1], 0.0, 1.0)?;
+    if w[1] <= w[0] {
+        // the second entry lies above the first, both in (0, 1)
+        return Err(InvalidValue {
+            name: field,
+            value: w[1],
+            range: Interval::open(w[0], 1.0),
+        }
+        .into());
+    }
+    Ok(())
 }
 
 /// Secant slope Δy/Δx of two curves between the fractional indices of `window`.

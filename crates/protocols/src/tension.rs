@@ -22,10 +22,10 @@ use mesodem_scene::TensionScene;
 use serde::{Deserialize, Serialize};
 
 use crate::checkpoint::SavableLaw;
-use crate::compression::validate_window;
 use crate::crack_opening::CrackOpening;
 use crate::harness::{Harness, HarnessConfig};
 use crate::loading_loop::{Observers, Ramp, StopRule};
+use crate::measurements::validate_window;
 use crate::tension_rig::TensionRig;
 use crate::trajectory_store::{ReuseRun, ServedRun, StrengthFamily, TrajectoryStore};
 use crate::{
