@@ -57,6 +57,7 @@ use crate::loading_loop::{Observers, Ramp, Sample, StepControl, StopRule, drive}
 use crate::measurements::secant;
 use crate::measurements::validate_window;
 use crate::platens::close_platens;
+pub use crate::samples::BiaxialSample;
 use crate::wall_servo::servo_speed;
 use crate::{CurvePoint, Measurements, ProtocolConfig, ProtocolError, RunConfig};
 
@@ -148,23 +149,6 @@ impl HarnessConfig for BiaxialConfig {
     fn run_mut(&mut self) -> &mut RunConfig {
         &mut self.run
     }
-}
-
-/// Biaxial-test values of one curve point.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
-pub struct BiaxialSample {
-    /// Axial stress σ₁ on the platens (Pa, compression positive).
-    pub axial_stress: f64,
-    /// Confining stress σ₃,m: the mean of the side walls' stresses (Pa).
-    pub confining_stress: f64,
-    /// Stresses on the `[left, right]` side walls (Pa).
-    pub wall_stresses: [f64; 2],
-    /// Lateral strain (W − W₀)/W₀, positive when the specimen widens (-).
-    pub lateral_strain: f64,
-    /// Platen separation H (m).
-    pub height: f64,
-    /// Side-wall separation W (m).
-    pub width: f64,
 }
 
 /// The confinement stage's figures (also the stage a checkpoint carries).

@@ -38,10 +38,10 @@ use crate::checkpoint::SavableLaw;
 use crate::harness::{Harness, HarnessConfig};
 use crate::loading_loop::{Observers, Ramp, Sample, StopRule};
 use crate::platens::close_platens;
+pub use crate::samples::BrazilianSample;
 use crate::strain_gauge::region_gauge;
 use crate::{
-    CurvePoint, Measurements, ProtocolConfig, ProtocolError, Region, RunConfig, Tensor2,
-    average_stress,
+    CurvePoint, Measurements, ProtocolConfig, ProtocolError, Region, RunConfig, average_stress,
 };
 
 /// The platens of the Brazilian test.
@@ -138,22 +138,6 @@ impl HarnessConfig for BrazilianConfig {
     fn run_mut(&mut self) -> &mut RunConfig {
         &mut self.run
     }
-}
-
-/// Brazilian-test values of one curve point.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
-pub struct BrazilianSample {
-    /// Platen load P = ½(F_top − F_bottom) (N, compression positive).
-    pub load: f64,
-    /// Platen approach δ (m).
-    pub displacement: f64,
-    /// y components of the forces the particles exert on the `[bottom, top]` platens (N).
-    pub platen_forces: [f64; 2],
-    /// Equivalent half-angle α_eq of the loaded arc at the `[bottom, top]` platens (rad; 0
-    /// without contact; see the module docs).
-    pub contact_arc: [f64; 2],
-    /// Average stress tensor of the central square (Pa, tension positive).
-    pub centre_stress: Tensor2,
 }
 
 /// Result of a Brazilian test.

@@ -29,12 +29,12 @@ use crate::loading_loop::{Observers, Ramp, StepControl, StopRule, drive};
 use crate::measurements::validate_window;
 use crate::platens::close_platens;
 use crate::post_peak_energy::PostPeakEnergy;
+pub use crate::samples::CompressionSample;
 use crate::servo_control::{PlatenControl, Servo, ServoPoint, ServoRig, check_rig};
 use crate::servo_tracking::ServoTracking;
 use crate::trajectory_store::{ReuseRun, ServedRun, StrengthFamily, TrajectoryStore};
 use crate::{
-    CurvePoint, Measurements, ProtocolConfig, ProtocolError, RunConfig, StopReason, Tensor2,
-    average_stress,
+    CurvePoint, Measurements, ProtocolConfig, ProtocolError, RunConfig, StopReason, average_stress,
 };
 
 /// Configuration of the compression test; defaults are the paper's values.
@@ -118,23 +118,6 @@ impl HarnessConfig for CompressionConfig {
             ),
         }
     }
-}
-
-/// Compression-specific values of one curve point.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
-pub struct CompressionSample {
-    /// Lateral strain from the side gauges, positive when the specimen widens (-).
-    pub lateral_strain: f64,
-    /// The same from the medians of the side gauges' displacements, which a particle ejected
-    /// from the specimen does not move: what the lateral-strain servo reads (-).
-    pub lateral_strain_median: f64,
-    /// y components of the forces the particles exert on the `[bottom, top]` platens (N).
-    pub platen_forces: [f64; 2],
-    /// Average stress tensor of the measurement region (Pa, tension positive).
-    pub region_stress: Tensor2,
-    /// Displacement-gradient strain of the measurement region (symmetric part, tension
-    /// positive).
-    pub region_strain: Tensor2,
 }
 
 /// Result of a compression test.

@@ -22,6 +22,7 @@ use crate::flexure_rig::{FlexureGauges, FlexureRig, FlexureStart, split_resume};
 use crate::harness::{Harness, HarnessConfig};
 use crate::loading_loop::{Observers, Ramp, StopRule, drive};
 use crate::measurements::validate_window;
+pub use crate::samples::FlexureSample;
 use crate::trajectory_store::{ReuseError, ReuseRun, ServedRun, StrengthFamily, TrajectoryStore};
 use crate::{CurvePoint, FlexureStage, Measurements, ProtocolConfig, ProtocolError, RunConfig};
 
@@ -57,19 +58,6 @@ impl HarnessConfig for FlexureConfig {
     fn run_mut(&mut self) -> &mut RunConfig {
         &mut self.run
     }
-}
-
-/// Flexure-specific values of one curve point.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
-pub struct FlexureSample {
-    /// Total punch force P (N), positive pressing down on the beam.
-    pub load: f64,
-    /// Downward displacement of the mid-span gauge (m).
-    pub deflection: f64,
-    /// Mid-span deflection relative to the bottom particles above the supports (m).
-    pub relative_deflection: f64,
-    /// Upward reactions of the `[left, right]` supports on the beam (N).
-    pub support_reactions: [f64; 2],
 }
 
 /// Seating stage figures.

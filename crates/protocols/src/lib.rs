@@ -28,6 +28,7 @@ pub mod post_peak_energy;
 pub mod protocol;
 mod reuse_error;
 pub mod run_config;
+mod samples;
 mod saved_scene;
 pub mod servo_control;
 mod servo_gains;
@@ -47,11 +48,9 @@ pub use average_stress::{Region, Tensor2, average_stress, average_stress_of};
 pub use beam_theory::{
     SHEAR_COEFFICIENT_RECTANGLE, flexural_strain, flexural_stress, four_point_compliance,
 };
-pub use biaxial::{
-    BiaxialConfig, BiaxialResult, BiaxialSample, Confinement, run_biaxial, run_biaxial_observed,
-};
+pub use biaxial::{BiaxialConfig, BiaxialResult, Confinement, run_biaxial, run_biaxial_observed};
 pub use brazilian::{
-    BrazilianConfig, BrazilianResult, BrazilianSample, Jaws, run_brazilian, run_brazilian_observed,
+    BrazilianConfig, BrazilianResult, Jaws, run_brazilian, run_brazilian_observed,
 };
 pub use checkpoint::{
     BiaxialCheckpoint, BrazilianCheckpoint, CHECKPOINT_FORMAT, CHECKPOINT_MAGIC, Checkpoint,
@@ -61,8 +60,8 @@ pub use checkpoint::{
 pub use checkpoint_error::CheckpointError;
 pub use checkpoint_layouts::{CompressionSampleFormat2, SavedSample};
 pub use compression::{
-    CompressionConfig, CompressionResult, CompressionSample, run_compression,
-    run_compression_observed, run_compression_reusing,
+    CompressionConfig, CompressionResult, run_compression, run_compression_observed,
+    run_compression_reusing,
 };
 pub use crack_opening::CrackOpening;
 pub use decomposed_drive::DecomposedRun;
@@ -72,8 +71,8 @@ pub use decomposed_loading::{
 };
 pub use error::ProtocolError;
 pub use flexure::{
-    DeflectionReference, FlexureConfig, FlexureResult, FlexureSample, SUPPORT_FRICTION, Seating,
-    run_flexure, run_flexure_observed, run_flexure_reusing,
+    DeflectionReference, FlexureConfig, FlexureResult, SUPPORT_FRICTION, Seating, run_flexure,
+    run_flexure_observed, run_flexure_reusing,
 };
 pub use fracture_energy::{FractureEnergy, integrate_stress_opening};
 pub use hondros::{hondros_diameter_stress, hondros_stress};
@@ -87,6 +86,9 @@ pub use post_peak_energy::PostPeakEnergy;
 pub use protocol::Protocol;
 pub use reuse_error::ReuseError;
 pub use run_config::{ProtocolConfig, RunConfig};
+pub use samples::{
+    BiaxialSample, BrazilianSample, CompressionSample, FlexureSample, TensionSample,
+};
 pub use servo_control::{LateralControl, PlatenControl, ServoGains};
 pub use servo_tracking::{RateError, RateWindow, ServoTracking};
 pub use strain_gauge::Gauge;
@@ -94,7 +96,6 @@ pub use strength_envelope::{
     EnvelopeError, HoekBrownFit, MohrCoulombFit, fit_hoek_brown, fit_mohr_coulomb,
 };
 pub use tension::{
-    TensionConfig, TensionResult, TensionSample, run_tension, run_tension_observed,
-    run_tension_reusing,
+    TensionConfig, TensionResult, run_tension, run_tension_observed, run_tension_reusing,
 };
 pub use trajectory_store::{ReuseTotals, RunReuse, StrengthFamily, TrajectoryStore};

@@ -26,11 +26,10 @@ use crate::crack_opening::CrackOpening;
 use crate::harness::{Harness, HarnessConfig};
 use crate::loading_loop::{Observers, Ramp, StopRule};
 use crate::measurements::validate_window;
+pub use crate::samples::TensionSample;
 use crate::tension_rig::TensionRig;
 use crate::trajectory_store::{ReuseRun, ServedRun, StrengthFamily, TrajectoryStore};
-use crate::{
-    CurvePoint, Measurements, ProtocolConfig, ProtocolError, RunConfig, Tensor2, average_stress,
-};
+use crate::{CurvePoint, Measurements, ProtocolConfig, ProtocolError, RunConfig, average_stress};
 
 /// Configuration of the direct tension test; defaults are the paper's values where it gives
 /// them.
@@ -111,20 +110,6 @@ impl HarnessConfig for TensionConfig {
     fn run_mut(&mut self) -> &mut RunConfig {
         &mut self.run
     }
-}
-
-/// Tension-specific values of one curve point.
-#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
-pub struct TensionSample {
-    /// Load-based stress from the grip reactions, ½(R_top − R_bottom)/(W·t) (Pa).
-    pub grip_stress: f64,
-    /// Average stress tensor of the central section (Pa, tension positive).
-    pub section_stress: Tensor2,
-    /// Displacement-gradient strain of the central section's particles (tension positive).
-    pub section_strain: Tensor2,
-    /// Mean y displacement of each layer between the grips, bottom to top (m;
-    /// [`crate::crack_opening`]).
-    pub layer_displacement: Vec<f64>,
 }
 
 /// Result of a direct tension test.
