@@ -58,6 +58,7 @@ use crate::measurements::secant;
 use crate::measurements::validate_window;
 use crate::platens::close_platens;
 pub use crate::samples::BiaxialSample;
+pub use crate::stage_figures::Confinement;
 use crate::wall_servo::servo_speed;
 use crate::{CurvePoint, Measurements, ProtocolConfig, ProtocolError, RunConfig};
 
@@ -149,21 +150,6 @@ impl HarnessConfig for BiaxialConfig {
     fn run_mut(&mut self) -> &mut RunConfig {
         &mut self.run
     }
-}
-
-/// The confinement stage's figures (also the stage a checkpoint carries).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct Confinement {
-    /// Steps the stage took (0 at σ₃ = 0).
-    pub steps: u64,
-    /// Stresses on the `[bottom, top, left, right]` walls at its end (Pa).
-    pub wall_stresses: [f64; 4],
-    /// Balanced ratio at its end.
-    pub balanced_ratio: f64,
-    /// Platen separation H₀ at the start of loading (m).
-    pub height: f64,
-    /// Side-wall separation W₀ at the start of loading (m).
-    pub width: f64,
 }
 
 /// Result of a biaxial test.

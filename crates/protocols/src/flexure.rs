@@ -23,6 +23,7 @@ use crate::harness::{Harness, HarnessConfig};
 use crate::loading_loop::{Observers, Ramp, StopRule, drive};
 use crate::measurements::validate_window;
 pub use crate::samples::FlexureSample;
+pub use crate::stage_figures::Seating;
 use crate::trajectory_store::{ReuseError, ReuseRun, ServedRun, StrengthFamily, TrajectoryStore};
 use crate::{CurvePoint, FlexureStage, Measurements, ProtocolConfig, ProtocolError, RunConfig};
 
@@ -58,17 +59,6 @@ impl HarnessConfig for FlexureConfig {
     fn run_mut(&mut self) -> &mut RunConfig {
         &mut self.run
     }
-}
-
-/// Seating stage figures.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct Seating {
-    /// Cycles run.
-    pub cycles: u64,
-    /// Final balanced ratio.
-    pub ratio: f64,
-    /// Support reactions after seating (N), which carry the beam's weight.
-    pub support_reactions: [f64; 2],
 }
 
 /// Result of a four-point flexure test.

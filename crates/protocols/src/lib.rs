@@ -36,6 +36,7 @@ mod servo_kicks;
 mod servo_tracking;
 mod servo_watch;
 mod specimen_input;
+mod stage_figures;
 pub mod strain_gauge;
 pub mod strength_envelope;
 mod student_t;
@@ -48,7 +49,7 @@ pub use average_stress::{Region, Tensor2, average_stress, average_stress_of};
 pub use beam_theory::{
     SHEAR_COEFFICIENT_RECTANGLE, flexural_strain, flexural_stress, four_point_compliance,
 };
-pub use biaxial::{BiaxialConfig, BiaxialResult, Confinement, run_biaxial, run_biaxial_observed};
+pub use biaxial::{BiaxialConfig, BiaxialResult, run_biaxial, run_biaxial_observed};
 pub use brazilian::{
     BrazilianConfig, BrazilianResult, Jaws, run_brazilian, run_brazilian_observed,
 };
@@ -71,7 +72,7 @@ pub use decomposed_loading::{
 };
 pub use error::ProtocolError;
 pub use flexure::{
-    DeflectionReference, FlexureConfig, FlexureResult, SUPPORT_FRICTION, Seating, run_flexure,
+    DeflectionReference, FlexureConfig, FlexureResult, SUPPORT_FRICTION, run_flexure,
     run_flexure_observed, run_flexure_reusing,
 };
 pub use fracture_energy::{FractureEnergy, integrate_stress_opening};
@@ -91,6 +92,7 @@ pub use samples::{
 };
 pub use servo_control::{LateralControl, PlatenControl, ServoGains};
 pub use servo_tracking::{RateError, RateWindow, ServoTracking};
+pub use stage_figures::{Confinement, Seating};
 pub use strain_gauge::Gauge;
 pub use strength_envelope::{
     EnvelopeError, HoekBrownFit, MohrCoulombFit, fit_hoek_brown, fit_mohr_coulomb,
