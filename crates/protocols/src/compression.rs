@@ -18,71 +18,21 @@
 use mesodem_core::checks::{in_closed, in_open, positive};
 use mesodem_packing::Specimen;
 use mesodem_scene::CompressionScene;
-use serde::{Deserialize, Serialize};
 
 use std::cell::RefCell;
 
 use crate::checkpoint::SavableLaw;
+pub use crate::compression_config::CompressionConfig;
 use crate::compression_rig::CompressionRig;
 use crate::harness::{Harness, HarnessConfig};
 use crate::loading_loop::{Observers, Ramp, StepControl, StopRule, drive};
 use crate::measurements::validate_window;
 use crate::platens::close_platens;
-use crate::post_peak_energy::PostPeakEnergy;
+pub use crate::results::CompressionResult;
 pub use crate::samples::CompressionSample;
 use crate::servo_control::{PlatenControl, Servo, ServoPoint, ServoRig, check_rig};
-use crate::servo_tracking::ServoTracking;
 use crate::trajectory_store::{ReuseRun, ServedRun, StrengthFamily, TrajectoryStore};
-use crate::{
-    CurvePoint, Measurements, ProtocolConfig, ProtocolError, RunConfig, StopReason, average_stress,
-};
-
-/// Configuration of the compression test; defaults are the paper's values.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct CompressionConfig {
-    /// Speed of each platen toward the centre (m/s; paper 10 mm/s).
-    pub platen_velocity: f64,
-    /// Stop when the stress falls below this fraction of the peak after the peak (paper 0.7;
-    /// under [`PlatenControl::LateralStrainRate`] its own fraction applies).
-    pub post_peak_fraction: f64,
-    /// Duration of the smooth start of the platens (s, ≥ 0; a half-cosine ramp from rest to
-    /// full speed). Default 4e-5 s, about four P-wave transits of the 40 mm prism (c ≈ 4 km/s).
-    pub ramp_time: f64,
-    /// Optional axial-strain limit (-) that also ends the test (elastic-only runs).
-    pub max_strain: Option<f64>,
-    /// Secant-modulus window as fractions of the peak stress (default 10 % and 40 %).
-    pub modulus_window: [f64; 2],
-    /// Central measurement region as fractions of the outline (width, height); default
-    /// (1.0, 0.6): the whole width, away from the platens.
-    pub region: [f64; 2],
-    /// Height fraction (centred) of the side gauges for the lateral strain (default 0.5).
-    pub side_gauge_height: f64,
-    /// Platen overhang beyond each side, as a fraction of the width (default 0.5).
-    pub platen_overhang: f64,
-    /// How the platens are driven (default [`PlatenControl::Axial`], the constant speed;
-    /// [`PlatenControl::LateralStrainRate`] for the post-peak, [`crate::servo_control`]).
-    pub control: PlatenControl,
-    /// Integration and bookkeeping.
-    pub run: RunConfig,
-}
-
-impl Default for CompressionConfig {
-    fn default() -> Self {
-        Self {
-            platen_velocity: 10e-3,
-            ramp_time: 4e-5,
-            post_peak_fraction: 0.7,
-            max_strain: None,
-            modulus_window: [0.1, 0.4],
-            region: [1.0, 0.6],
-            side_gauge_height: 0.5,
-            platen_overhang: 0.5,
-            control: PlatenControl::Axial,
-            run: RunConfig::default(),
-        }
-    }
-}
+use crate::{ProtocolConfig, ProtocolError, RunConfig, StopReason, average_stress};
 
 impl ProtocolConfig for CompressionConfig {
     fn validate(&self) -> Result<(), ProtocolError> {
@@ -118,37 +68,6 @@ impl HarnessConfig for CompressionConfig {
             ),
         }
     }
-}
-
-/// Result of a compression test.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct CompressionResult {
-    /// The configuration used.
-    pub config: CompressionConfig,
-    /// Stress–strain curve (compression positive).
-    pub curve: Vec<CurvePoint>,
-    /// Compression-specific values, one per curve point.
-    pub samples: Vec<CompressionSample>,
-    /// Peak, modulus (platen force and separation), cracks, networks, energies.
-    pub measurements: Measurements,
-    /// Poisson ratio from the side gauges over the modulus window (2-D).
-    pub poisson_ratio: Option<f64>,
-    /// Modulus from the region's average stress and strain tensors, −Δσ_yy/−Δε_yy over the
-    /// same window (Pa).
-    pub region_modulus: Option<f64>,
-    /// Poisson ratio from the region's strain tensor, Δε_xx/(−Δε_yy).
-    pub region_poisson_ratio: Option<f64>,
-    /// Initial platen separation H₀ (m).
-    pub initial_height: f64,
-    /// Width W used for the stress (the specimen outline, m).
-    pub width: f64,
-    /// Particles in the measurement region and in the two side gauges.
-    pub gauge_sizes: [usize; 3],
-    /// The lateral-strain servo's gains and set-point error; `None` under axial control or when
-    /// the switch stress was not reached.
-    pub servo: Option<ServoTracking>,
-    /// Energies after the peak (J); `None` when the curve ends at its peak.
-    pub post_peak_energy: Option<PostPeakEnergy>,
 }
 
 /// Runs the compression test on `specimen` under `law`; platen contacts follow `wall_law`

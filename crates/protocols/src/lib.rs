@@ -8,6 +8,7 @@ pub mod checkpoint;
 mod checkpoint_error;
 mod checkpoint_layouts;
 pub mod compression;
+mod compression_config;
 mod compression_rig;
 pub mod crack_opening;
 mod decomposed_drive;
@@ -26,6 +27,7 @@ pub mod measurements;
 mod platens;
 pub mod post_peak_energy;
 pub mod protocol;
+mod results;
 mod reuse_error;
 pub mod run_config;
 mod samples;
@@ -60,10 +62,8 @@ pub use checkpoint::{
 };
 pub use checkpoint_error::CheckpointError;
 pub use checkpoint_layouts::{CompressionSampleFormat2, SavedSample};
-pub use compression::{
-    CompressionConfig, CompressionResult, run_compression, run_compression_observed,
-    run_compression_reusing,
-};
+pub use compression::{run_compression, run_compression_observed, run_compression_reusing};
+pub use compression_config::CompressionConfig;
 pub use crack_opening::CrackOpening;
 pub use decomposed_drive::DecomposedRun;
 pub use decomposed_loading::{
@@ -85,6 +85,7 @@ pub use measurements::{
 };
 pub use post_peak_energy::PostPeakEnergy;
 pub use protocol::Protocol;
+pub use results::CompressionResult;
 pub use reuse_error::ReuseError;
 pub use run_config::{ProtocolConfig, RunConfig};
 pub use samples::{

@@ -1,0 +1,42 @@
+//! The result of the compression test, which its rig fills in ([`crate::compression`]; the
+//! rig is shared by the plain and the decomposed run): the curve, the samples, the
+//! measurements and the figures the rig derives from them.
+
+use serde::{Deserialize, Serialize};
+
+use crate::compression_config::CompressionConfig;
+use crate::measurements::{CurvePoint, Measurements};
+use crate::post_peak_energy::PostPeakEnergy;
+use crate::samples::CompressionSample;
+use crate::servo_tracking::ServoTracking;
+
+/// Result of a compression test.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CompressionResult {
+    /// The configuration used.
+    pub config: CompressionConfig,
+    /// Stress–strain curve (compression positive).
+    pub curve: Vec<CurvePoint>,
+    /// Compression-specific values, one per curve point.
+    pub samples: Vec<CompressionSample>,
+    /// Peak, modulus (platen force and separation), cracks, networks, energies.
+    pub measurements: Measurements,
+    /// Poisson ratio from the side gauges over the modulus window (2-D).
+    pub poisson_ratio: Option<f64>,
+    /// Modulus from the region's average stress and strain tensors, −Δσ_yy/−Δε_yy over the
+    /// same window (Pa).
+    pub region_modulus: Option<f64>,
+    /// Poisson ratio from the region's strain tensor, Δε_xx/(−Δε_yy).
+    pub region_poisson_ratio: Option<f64>,
+    /// Initial platen separation H₀ (m).
+    pub initial_height: f64,
+    /// Width W used for the stress (the specimen outline, m).
+    pub width: f64,
+    /// Particles in the measurement region and in the two side gauges.
+    pub gauge_sizes: [usize; 3],
+    /// The lateral-strain servo's gains and set-point error; `None` under axial control or when
+    /// the switch stress was not reached.
+    pub servo: Option<ServoTracking>,
+    /// Energies after the peak (J); `None` when the curve ends at its peak.
+    pub post_peak_energy: Option<PostPeakEnergy>,
+}
