@@ -43,6 +43,7 @@ pub mod strain_gauge;
 pub mod strength_envelope;
 mod student_t;
 pub mod tension;
+mod tension_config;
 mod tension_rig;
 pub mod trajectory_store;
 pub mod wall_servo;
@@ -85,7 +86,7 @@ pub use measurements::{
 };
 pub use post_peak_energy::PostPeakEnergy;
 pub use protocol::Protocol;
-pub use results::CompressionResult;
+pub use results::{CompressionResult, TensionResult};
 pub use reuse_error::ReuseError;
 pub use run_config::{ProtocolConfig, RunConfig};
 pub use samples::{
@@ -98,7 +99,6 @@ pub use strain_gauge::Gauge;
 pub use strength_envelope::{
     EnvelopeError, HoekBrownFit, MohrCoulombFit, fit_hoek_brown, fit_mohr_coulomb,
 };
-pub use tension::{
-    TensionConfig, TensionResult, run_tension, run_tension_observed, run_tension_reusing,
-};
+pub use tension::{run_tension, run_tension_observed, run_tension_reusing};
+pub use tension_config::TensionConfig;
 pub use trajectory_store::{ReuseTotals, RunReuse, StrengthFamily, TrajectoryStore};

@@ -1,14 +1,16 @@
-//! The result of the compression test, which its rig fills in ([`crate::compression`]; the
-//! rig is shared by the plain and the decomposed run): the curve, the samples, the
-//! measurements and the figures the rig derives from them.
+//! The results of the compression and tension tests, which their rigs fill in (each rig is
+//! shared by the plain and the decomposed run): the curve, the samples, the measurements and
+//! the figures the rig derives from them.
 
 use serde::{Deserialize, Serialize};
 
 use crate::compression_config::CompressionConfig;
+use crate::crack_opening::CrackOpening;
 use crate::measurements::{CurvePoint, Measurements};
 use crate::post_peak_energy::PostPeakEnergy;
-use crate::samples::CompressionSample;
+use crate::samples::{CompressionSample, TensionSample};
 use crate::servo_tracking::ServoTracking;
+use crate::tension_config::TensionConfig;
 
 /// Result of a compression test.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -39,4 +41,28 @@ pub struct CompressionResult {
     pub servo: Option<ServoTracking>,
     /// Energies after the peak (J); `None` when the curve ends at its peak.
     pub post_peak_energy: Option<PostPeakEnergy>,
+}
+
+/// Result of a direct tension test.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TensionResult {
+    /// The configuration used.
+    pub config: TensionConfig,
+    /// Stress–strain curve (tension positive).
+    pub curve: Vec<CurvePoint>,
+    /// Tension-specific values, one per curve point.
+    pub samples: Vec<TensionSample>,
+    /// Peak, modulus (section stress and edge-gauge strain), cracks, networks, energies.
+    pub measurements: Measurements,
+    /// Poisson ratio of the section, −Δε_xx/Δε_yy over the modulus window (2-D).
+    pub poisson_ratio: Option<f64>,
+    /// Gauge length: initial distance between the edge gauges (m).
+    pub gauge_length: f64,
+    /// Particles in the bottom grip, top grip, bottom and top edge gauges.
+    pub gauge_sizes: [usize; 4],
+    /// Reference heights of the layers of [`TensionSample::layer_displacement`] (m).
+    pub layer_heights: Vec<f64>,
+    /// Crack opening across the most damaged section and the fracture energy; `None` without
+    /// a modulus window (no peak, no rising branch).
+    pub crack_opening: Option<CrackOpening>,
 }
