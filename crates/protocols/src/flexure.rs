@@ -14,7 +14,6 @@
 use mesodem_core::checks::{at_least, in_closed, in_open, positive};
 use mesodem_packing::Specimen;
 use mesodem_scene::FlexureScene;
-use serde::{Deserialize, Serialize};
 
 use crate::checkpoint::{LoadingProgress, SavableLaw};
 pub use crate::flexure_config::{DeflectionReference, FlexureConfig, SUPPORT_FRICTION};
@@ -22,10 +21,11 @@ use crate::flexure_rig::{FlexureGauges, FlexureRig, FlexureStart, split_resume};
 use crate::harness::{Harness, HarnessConfig};
 use crate::loading_loop::{Observers, Ramp, StopRule, drive};
 use crate::measurements::validate_window;
+pub use crate::results::FlexureResult;
 pub use crate::samples::FlexureSample;
 pub use crate::stage_figures::Seating;
 use crate::trajectory_store::{ReuseError, ReuseRun, ServedRun, StrengthFamily, TrajectoryStore};
-use crate::{CurvePoint, FlexureStage, Measurements, ProtocolConfig, ProtocolError, RunConfig};
+use crate::{FlexureStage, ProtocolConfig, ProtocolError, RunConfig};
 
 impl ProtocolConfig for FlexureConfig {
     fn validate(&self) -> Result<(), ProtocolError> {
@@ -59,34 +59,6 @@ impl HarnessConfig for FlexureConfig {
     fn run_mut(&mut self) -> &mut RunConfig {
         &mut self.run
     }
-}
-
-/// Result of a four-point flexure test.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct FlexureResult {
-    /// The configuration used.
-    pub config: FlexureConfig,
-    /// Flexural stress–equivalent strain curve.
-    pub curve: Vec<CurvePoint>,
-    /// Load, deflections and reactions, one per curve point.
-    pub samples: Vec<FlexureSample>,
-    /// Peak (the flexural strength), flexural modulus, cracks, networks, energies.
-    pub measurements: Measurements,
-    /// Elastic load–deflection slope P/δ over the modulus window (N/m), with δ per
-    /// `deflection_reference`.
-    pub stiffness: Option<f64>,
-    /// Elastic slope P/δ_rel with the deflection relative to the supports (N/m).
-    pub relative_stiffness: Option<f64>,
-    /// Support span L (m).
-    pub span: f64,
-    /// Punch spacing s (m).
-    pub load_span: f64,
-    /// Beam depth d (the outline height, m).
-    pub depth: f64,
-    /// Seating stage.
-    pub seating: Seating,
-    /// Particles in the mid-span, left and right support gauges.
-    pub gauge_sizes: [usize; 3],
 }
 
 /// Runs the four-point flexure test on the beam `specimen` under `law`; supports and punches

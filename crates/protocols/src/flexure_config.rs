@@ -1,7 +1,7 @@
 //! The four-point flexure rig ([`FlexureConfig`], Yang et al. 2026, §4.3.2; ASTM C1609
 //! third-point loading): supports, punches, gauges, seating and stop rule, their defaults
-//! (the paper's beam) and their scaling to another beam. What a rig admits, the run and its
-//! result are `crate::flexure`'s.
+//! (the paper's beam) and their scaling to another beam. What a rig admits and the run are
+//! `crate::flexure`'s, the result [`crate::FlexureResult`].
 
 use serde::{Deserialize, Serialize};
 

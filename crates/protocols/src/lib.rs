@@ -72,10 +72,8 @@ pub use decomposed_loading::{
     run_tension_decomposed,
 };
 pub use error::ProtocolError;
-pub use flexure::{
-    DeflectionReference, FlexureConfig, FlexureResult, SUPPORT_FRICTION, run_flexure,
-    run_flexure_observed, run_flexure_reusing,
-};
+pub use flexure::{run_flexure, run_flexure_observed, run_flexure_reusing};
+pub use flexure_config::{DeflectionReference, FlexureConfig, SUPPORT_FRICTION};
 pub use fracture_energy::{FractureEnergy, integrate_stress_opening};
 pub use hondros::{hondros_diameter_stress, hondros_stress};
 pub use lattice::{HexLattice, hex_lattice_moduli};
@@ -86,7 +84,7 @@ pub use measurements::{
 };
 pub use post_peak_energy::PostPeakEnergy;
 pub use protocol::Protocol;
-pub use results::{CompressionResult, TensionResult};
+pub use results::{CompressionResult, FlexureResult, TensionResult};
 pub use reuse_error::ReuseError;
 pub use run_config::{ProtocolConfig, RunConfig};
 pub use samples::{

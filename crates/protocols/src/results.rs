@@ -1,15 +1,18 @@
-//! The results of the compression and tension tests, which their rigs fill in (each rig is
-//! shared by the plain and the decomposed run): the curve, the samples, the measurements and
-//! the figures the rig derives from them.
+//! The results of the compression, tension and flexure tests, which their rigs fill in (each
+//! rig is shared by the plain and the decomposed run): the curve, the samples, the
+//! measurements and the figures the rig derives from them. The Brazilian and biaxial tests,
+//! with no rig of their own, keep their results beside their runs.
 
 use serde::{Deserialize, Serialize};
 
 use crate::compression_config::CompressionConfig;
 use crate::crack_opening::CrackOpening;
+use crate::flexure_config::FlexureConfig;
 use crate::measurements::{CurvePoint, Measurements};
 use crate::post_peak_energy::PostPeakEnergy;
-use crate::samples::{CompressionSample, TensionSample};
+use crate::samples::{CompressionSample, FlexureSample, TensionSample};
 use crate::servo_tracking::ServoTracking;
+use crate::stage_figures::Seating;
 use crate::tension_config::TensionConfig;
 
 /// Result of a compression test.
@@ -65,4 +68,32 @@ pub struct TensionResult {
     /// Crack opening across the most damaged section and the fracture energy; `None` without
     /// a modulus window (no peak, no rising branch).
     pub crack_opening: Option<CrackOpening>,
+}
+
+/// Result of a four-point flexure test.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FlexureResult {
+    /// The configuration used.
+    pub config: FlexureConfig,
+    /// Flexural stress–equivalent strain curve.
+    pub curve: Vec<CurvePoint>,
+    /// Load, deflections and reactions, one per curve point.
+    pub samples: Vec<FlexureSample>,
+    /// Peak (the flexural strength), flexural modulus, cracks, networks, energies.
+    pub measurements: Measurements,
+    /// Elastic load–deflection slope P/δ over the modulus window (N/m), with δ per
+    /// `deflection_reference`.
+    pub stiffness: Option<f64>,
+    /// Elastic slope P/δ_rel with the deflection relative to the supports (N/m).
+    pub relative_stiffness: Option<f64>,
+    /// Support span L (m).
+    pub span: f64,
+    /// Punch spacing s (m).
+    pub load_span: f64,
+    /// Beam depth d (the outline height, m).
+    pub depth: f64,
+    /// Seating stage.
+    pub seating: Seating,
+    /// Particles in the mid-span, left and right support gauges.
+    pub gauge_sizes: [usize; 3],
 }
