@@ -67,11 +67,8 @@ impl Harness {
             checkpoint.as_ref(),
             protocol,
             &(identity, specimen_identity(specimen), laws),
-        )?
-        .map(|ck| Checkpointer {
-            format_2_refused: config.refuses_format_2(),
-            ..ck
-        });
+            config.refuses_format_2(),
+        )?;
         let prep = prepare(specimen)?;
         Ok((Self { checkpointer }, prep))
     }
@@ -222,11 +219,14 @@ pub(crate) struct Checkpointer {
 
 impl Checkpointer {
     /// `None` when `checkpoint` is `None`. `identity` is everything the fingerprint covers,
-    /// serialized by the caller (configuration without checkpoint and threads, specimen).
+    /// serialized by the caller (configuration without checkpoint and threads, specimen);
+    /// `format_2_refused` is why a layout-2 checkpoint cannot resume the run, if it cannot
+    /// ([`HarnessConfig::refuses_format_2`]).
     pub fn new<I: Serialize>(
         checkpoint: Option<&CheckpointConfig>,
         protocol: &'static str,
         identity: &I,
+        format_2_refused: Option<&'static str>,
     ) -> Result<Option<Self>, ProtocolError> {
         let Some(config) = checkpoint else {
             return Ok(None);
@@ -243,7 +243,7 @@ impl Checkpointer {
             config: config.clone(),
             protocol,
             fingerprint: fnv1a64(&bytes),
-            format_2_refused: None,
+            format_2_refused,
         }))
     }
 
