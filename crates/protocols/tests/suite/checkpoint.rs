@@ -51,6 +51,27 @@ fn assert_same(a: &[u8], b: &[u8], what: &str) {
     }
 }
 
+/// Runs the compression `cfg` on `sp` writing checkpoints to `path` every `every` steps (it
+/// sets `cfg.run.checkpoint` so, without resume), checks that writing them leaves the result
+/// bitwise the uninterrupted run's `plain`, and reads the last checkpoint written.
+fn write_one_checkpoint(
+    sp: &TestSpecimen,
+    law: FlatJointedMaterial,
+    cfg: &mut CompressionConfig,
+    path: &Path,
+    every: u64,
+    plain: &CompressionResult,
+) -> CompressionCk {
+    cfg.run.checkpoint = checkpointing(path, every, false);
+    let written = run_compression(sp, law, law.linear, cfg).unwrap();
+    assert_same(
+        &compression_bits(&written),
+        &compression_bits(plain),
+        "writing checkpoints changed the result",
+    );
+    CompressionCk::read(path).unwrap()
+}
+
 #[test]
 fn compression_resumed_from_its_last_checkpoint_is_bitwise_the_uninterrupted_run() {
     let law = brittle();
@@ -74,14 +95,7 @@ fn compression_resumed_from_its_last_checkpoint_is_bitwise_the_uninterrupted_run
     // one checkpoint, at mid-run: half the run is then continued from it
     let every = m.steps / 2 + 7;
     let mut with = cfg.clone();
-    with.run.checkpoint = checkpointing(&path, every, false);
-    let written = run_compression(&sp, law, law.linear, &with).unwrap();
-    assert_same(
-        &compression_bits(&written),
-        &compression_bits(&plain),
-        "writing checkpoints changed the result",
-    );
-    let ck = CompressionCk::read(&path).unwrap();
+    let ck = write_one_checkpoint(&sp, law, &mut with, &path, every, &plain);
     let progress = ck.progress.as_ref().unwrap();
     assert_eq!(progress.steps, every, "the only checkpoint is at mid-run");
     assert!(progress.steps < m.steps && !progress.curve.is_empty());
@@ -240,14 +254,7 @@ fn a_format_2_checkpoint_of_a_servo_run_is_refused() {
     );
     // one checkpoint, half-way between the switch and the end
     let every = (switch_step + m.steps) / 2;
-    cfg.run.checkpoint = checkpointing(&path, every, false);
-    let written = run_compression(&sp, law, law.linear, &cfg).unwrap();
-    assert_same(
-        &compression_bits(&written),
-        &compression_bits(&plain),
-        "writing checkpoints changed the result",
-    );
-    let ck = CompressionCk::read(&path).unwrap();
+    let ck = write_one_checkpoint(&sp, law, &mut cfg, &path, every, &plain);
     let p = ck.progress.as_ref().unwrap();
     assert!(
         g.switch_index < p.curve.len() && p.steps < m.steps,
