@@ -5,53 +5,27 @@
 //! across faces and, a disk on the diagonal, across a corner; a checkpoint written on cells
 //! resumes bitwise on slabs and on other cells; grids that do not fit are typed errors.
 
-use crate::common::{assert_bitwise_equal, jittered, material, platen_prism, shake};
-use mesodem_contact::LinearLaw;
-use mesodem_core::{Particles, Phase, Vec2, WallId};
-use mesodem_integrator::EnergyLedger;
-use mesodem_scene::decomposition::{
-    CellGrid, DecomposedCrack, DecomposedStateOf, GridComm, RankWalls,
+use crate::common::{
+    PlatenReactions, RunFigures, assert_bitwise_equal, jittered, material, platen_prism, shake,
 };
+use mesodem_contact::LinearLaw;
+use mesodem_core::{Particles, Phase, Vec2};
+use mesodem_scene::decomposition::{CellGrid, DecomposedStateOf, GridComm, RankWalls};
 use mesodem_scene::{DecomposedScene, Scene, SceneError, ThreadComm, WallSet};
 
 const R: f64 = 1e-3;
 
-/// What a run on a grid leaves, from rank 0 (the per-step figures checked equal on every
-/// rank), with what the ranks saw of the partition.
+/// What a run on a grid leaves, from rank 0, with what the ranks saw of the partition.
 struct Outcome {
-    particles: Particles,
-    /// Per step: both platens' reaction force x, y and moment, as bits.
-    platens: Vec<[u64; 6]>,
-    cracks: Vec<DecomposedCrack>,
-    ledger: EnergyLedger,
-    rebuilds: u64,
+    run: RunFigures,
     /// Per rank, after each step: the global ids it owns.
     owned: Vec<Vec<Vec<u32>>>,
     /// Per rank: the most ghosts it held of each neighbour at once, `(neighbour, ghosts)`.
     ghosts: Vec<Vec<(usize, usize)>>,
 }
 
-/// The platens' reactions of a wall part (none for `()`).
-trait Platens {
-    fn reactions(&self) -> [u64; 6];
-}
-
-impl Platens for WallSet<LinearLaw> {
-    fn reactions(&self) -> [u64; 6] {
-        let (a, ma) = self.reaction(WallId(0)).unwrap();
-        let (b, mb) = self.reaction(WallId(1)).unwrap();
-        [a.x, a.y, ma, b.x, b.y, mb].map(f64::to_bits)
-    }
-}
-
-impl Platens for () {
-    fn reactions(&self) -> [u64; 6] {
-        [0; 6]
-    }
-}
-
 /// `steps` steps of `scene` on the in-process ranks of `grid`.
-fn on_grid<W: RankWalls + Platens>(
+fn on_grid<W: RankWalls + PlatenReactions>(
     scene: &Scene<mesodem_contact::FlatJointedMaterial, W>,
     grid: CellGrid,
     steps: u64,
@@ -98,25 +72,16 @@ fn on_grid<W: RankWalls + Platens>(
         t0.elapsed().as_secs_f64()
     );
     Outcome {
-        particles,
-        platens,
-        cracks,
-        ledger,
-        rebuilds,
+        run: RunFigures {
+            particles,
+            platens,
+            cracks,
+            ledger,
+            rebuilds,
+        },
         owned,
         ghosts,
     }
-}
-
-fn assert_same(a: &Outcome, b: &Outcome) {
-    assert_bitwise_equal(&a.particles, &b.particles);
-    assert_eq!(a.platens, b.platens);
-    assert_eq!(a.cracks.len(), b.cracks.len());
-    for (x, y) in a.cracks.iter().zip(&b.cracks) {
-        assert_eq!(x.crack, y.crack);
-    }
-    assert_eq!(a.ledger, b.ledger);
-    assert_eq!(a.rebuilds, b.rebuilds);
 }
 
 /// Breaks between particles owned by different cells: `(across a face or a corner, across a
@@ -127,8 +92,13 @@ fn across_cells(o: &Outcome, grid: CellGrid) -> (usize, usize) {
         let ((ca, ra), (cb, rb)) = (cell(a), cell(b));
         ca != cb && ra != rb
     };
-    let across = o.cracks.iter().filter(|c| c.ranks.0 != c.ranks.1).count();
-    let corners = o.cracks.iter().filter(|c| corner(c.ranks)).count();
+    let across = o
+        .run
+        .cracks
+        .iter()
+        .filter(|c| c.ranks.0 != c.ranks.1)
+        .count();
+    let corners = o.run.cracks.iter().filter(|c| corner(c.ranks)).count();
     (across, corners)
 }
 
@@ -170,7 +140,7 @@ fn migrations(o: &Outcome, grid: CellGrid, n: usize) -> (usize, usize) {
 fn cells_are_bitwise_one_rank_and_break_bonds_across_faces_and_corners() {
     let scene = platen_prism(R);
     let one = on_grid(&scene, CellGrid::slabs(1), 700);
-    assert!(one.cracks.len() > 20, "the prism should crack");
+    assert!(one.run.cracks.len() > 20, "the prism should crack");
     for grid in [
         CellGrid::cells(2, 2),
         CellGrid::cells(3, 2),
@@ -178,7 +148,7 @@ fn cells_are_bitwise_one_rank_and_break_bonds_across_faces_and_corners() {
         CellGrid::cells(3, 3),
     ] {
         let cells = on_grid(&scene, grid, 700);
-        assert_same(&one, &cells);
+        one.run.assert_same(&cells.run);
         let (across, corners) = across_cells(&cells, grid);
         // the most ghosts any rank held of a corner neighbour
         let corner_ghosts = cells
@@ -198,7 +168,7 @@ fn cells_are_bitwise_one_rank_and_break_bonds_across_faces_and_corners() {
              up to {corner_ghosts} ghosts of a corner neighbour; neighbours of rank 0: {:?}",
             grid.columns,
             grid.rows,
-            cells.cracks.len(),
+            cells.run.cracks.len(),
             cells.ghosts[0]
         );
         assert!(across > 0, "bonds break across cells");
@@ -228,7 +198,7 @@ fn a_bonded_bar_flying_diagonally_migrates_across_cells_and_stays_bitwise() {
     let one = on_grid(&s, CellGrid::slabs(1), 1500);
     for grid in [CellGrid::cells(2, 2), CellGrid::cells(3, 2)] {
         let cells = on_grid(&s, grid, 1500);
-        assert_same(&one, &cells);
+        one.run.assert_same(&cells.run);
         let (all, corners) = migrations(&cells, grid, n);
         eprintln!(
             "{} × {}: {all} migrations, {corners} across a corner",
@@ -264,8 +234,8 @@ fn a_disk_on_the_diagonal_migrates_across_the_corner() {
     let grid = CellGrid::cells(2, 2);
     let one = on_grid(&scene, CellGrid::slabs(1), 1200);
     let cells = on_grid(&scene, grid, 1200);
-    assert_same(&one, &cells);
-    let x = one.particles.position[mover.index()];
+    one.run.assert_same(&cells.run);
+    let x = one.run.particles.position[mover.index()];
     assert_eq!(x.x.to_bits(), x.y.to_bits());
     // from cell (0, 0), rank 0, straight to cell (1, 1), rank 3
     let owner = |k: usize| (0..4).find(|&r| cells.owned[r][k].contains(&mover.0));
@@ -314,11 +284,13 @@ fn resumed(
     .unwrap();
     let (particles, platens, cracks, ledger, rebuilds) = per_rank.remove(0);
     Outcome {
-        particles,
-        platens,
-        cracks,
-        ledger,
-        rebuilds,
+        run: RunFigures {
+            particles,
+            platens,
+            cracks,
+            ledger,
+            rebuilds,
+        },
         owned: Vec::new(),
         ghosts: Vec::new(),
     }
@@ -330,8 +302,8 @@ fn a_checkpoint_on_cells_resumes_bitwise_on_slabs_and_on_other_cells() {
     let (before, after) = (300, 400);
     let whole = on_grid(&scene, CellGrid::slabs(1), before + after);
     assert!(
-        whole.cracks.iter().any(|c| c.crack.step < before)
-            && whole.cracks.iter().any(|c| c.crack.step >= before),
+        whole.run.cracks.iter().any(|c| c.crack.step < before)
+            && whole.run.cracks.iter().any(|c| c.crack.step >= before),
         "breaks on both sides of the restart"
     );
     for reader in [
@@ -341,10 +313,10 @@ fn a_checkpoint_on_cells_resumes_bitwise_on_slabs_and_on_other_cells() {
     ] {
         let r = resumed(&scene, (before, after), CellGrid::cells(2, 2), reader);
         // the ledger restarts with the decomposition, the rebuild count is bookkeeping
-        assert_bitwise_equal(&whole.particles, &r.particles);
-        assert_eq!(whole.platens, r.platens);
-        assert_eq!(whole.ledger, r.ledger);
-        let keys = |o: &Outcome| o.cracks.iter().map(|c| c.crack).collect::<Vec<_>>();
+        assert_bitwise_equal(&whole.run.particles, &r.run.particles);
+        assert_eq!(whole.run.platens, r.run.platens);
+        assert_eq!(whole.run.ledger, r.run.ledger);
+        let keys = |o: &Outcome| o.run.cracks.iter().map(|c| c.crack).collect::<Vec<_>>();
         assert_eq!(keys(&whole), keys(&r));
     }
 }

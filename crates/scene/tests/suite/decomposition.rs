@@ -4,11 +4,14 @@
 //! rank equals the plain `Scene::step`; bad rank counts and slabs are typed errors.
 
 use crate::common;
-use crate::common::{assert_bitwise_equal, jittered, material, platen_law, platen_prism, shake};
+use crate::common::{
+    PlatenReactions, RunFigures, assert_bitwise_equal, jittered, material, platen_law,
+    platen_prism, shake,
+};
 use mesodem_contact::{FlatJointedMaterial, LinearLaw};
-use mesodem_core::{ParticleId, Particles, Vec2, WallId};
-use mesodem_integrator::{Constraints, DofSet, EnergyLedger};
-use mesodem_scene::decomposition::{DecomposedCrack, RankWalls};
+use mesodem_core::{ParticleId, Particles, Vec2};
+use mesodem_integrator::{Constraints, DofSet};
+use mesodem_scene::decomposition::RankWalls;
 use mesodem_scene::{DecomposedScene, Scene, SceneError, ThreadComm, WallSet};
 
 const R: f64 = 1e-3;
@@ -20,30 +23,18 @@ fn prism() -> Prism {
     platen_prism(R)
 }
 
-/// What a decomposed run leaves, from rank 0 (the per-step figures checked equal on every
-/// rank).
+/// What a decomposed run leaves, from rank 0, with what the ranks saw of the migration.
 #[derive(Debug)]
 struct Outcome {
-    particles: Particles,
-    /// Per step: both platens' reaction force x, y and moment, as bits.
-    platens: Vec<[u64; 6]>,
-    cracks: Vec<DecomposedCrack>,
-    ledger: EnergyLedger,
-    rebuilds: u64,
+    run: RunFigures,
     /// Particles received at rebuilds, over all ranks.
     arrivals: u64,
     /// Owned particles per rank at the end.
     owned: Vec<usize>,
 }
 
-fn reactions(walls: &WallSet<LinearLaw>) -> [u64; 6] {
-    let (a, ma) = walls.reaction(WallId(0)).unwrap();
-    let (b, mb) = walls.reaction(WallId(1)).unwrap();
-    [a.x, a.y, ma, b.x, b.y, mb].map(f64::to_bits)
-}
-
 /// `steps` steps of `scene` on `ranks` in-process ranks of `threads` workers each.
-fn decomposed<W: RankWalls + AsWallSet>(
+fn decomposed<W: RankWalls + PlatenReactions>(
     scene: &Scene<FlatJointedMaterial, W>,
     ranks: usize,
     threads: usize,
@@ -78,47 +69,25 @@ fn decomposed<W: RankWalls + AsWallSet>(
     let owned = per_rank.iter().map(|r| r.6).collect();
     let (particles, platens, cracks, ledger, rebuilds, _, _) = per_rank.into_iter().next().unwrap();
     Outcome {
-        particles,
-        platens,
-        cracks,
-        ledger,
-        rebuilds,
+        run: RunFigures {
+            particles,
+            platens,
+            cracks,
+            ledger,
+            rebuilds,
+        },
         arrivals,
         owned,
     }
 }
 
-/// The platens' reactions of a wall part (none for `()`).
-trait AsWallSet {
-    fn reactions(&self) -> [u64; 6];
-}
-
-impl AsWallSet for WallSet<LinearLaw> {
-    fn reactions(&self) -> [u64; 6] {
-        reactions(self)
-    }
-}
-
-impl AsWallSet for () {
-    fn reactions(&self) -> [u64; 6] {
-        [0; 6]
-    }
-}
-
-fn assert_same(a: &Outcome, b: &Outcome) {
-    assert_bitwise_equal(&a.particles, &b.particles);
-    assert_eq!(a.platens, b.platens);
-    assert_eq!(a.cracks.len(), b.cracks.len());
-    for (x, y) in a.cracks.iter().zip(&b.cracks) {
-        assert_eq!(x.crack, y.crack);
-    }
-    assert_eq!(a.ledger, b.ledger);
-    assert_eq!(a.rebuilds, b.rebuilds);
-}
-
 /// Breaks between particles owned by different ranks.
 fn across_faces(o: &Outcome) -> usize {
-    o.cracks.iter().filter(|c| c.ranks.0 != c.ranks.1).count()
+    o.run
+        .cracks
+        .iter()
+        .filter(|c| c.ranks.0 != c.ranks.1)
+        .count()
 }
 
 const STEPS: u64 = 700;
@@ -129,24 +98,24 @@ fn one_two_and_three_ranks_are_bitwise_equal_and_break_bonds_across_faces() {
     let one = decomposed(&scene, 1, 1, STEPS);
     let two = decomposed(&scene, 2, 1, STEPS);
     let three = decomposed(&scene, 3, 1, STEPS);
-    assert_same(&one, &two);
-    assert_same(&one, &three);
+    one.run.assert_same(&two.run);
+    one.run.assert_same(&three.run);
     println!(
         "{} breaks ({} across faces on 2 ranks, {} on 3), {} rebuilds, {} / {} arrivals, owned {:?}",
-        one.cracks.len(),
+        one.run.cracks.len(),
         across_faces(&two),
         across_faces(&three),
-        one.rebuilds,
+        one.run.rebuilds,
         two.arrivals,
         three.arrivals,
         three.owned
     );
-    assert!(one.cracks.len() > 20, "the prism should crack");
+    assert!(one.run.cracks.len() > 20, "the prism should crack");
     assert!(across_faces(&two) > 0 && across_faces(&three) > 0);
     assert_eq!(across_faces(&one), 0);
-    let f = f64::from_bits(one.platens.last().unwrap()[1]);
+    let f = f64::from_bits(one.run.platens.last().unwrap()[1]);
     assert!(f < -1e4, "the bottom platen is pushed down: {f} N");
-    assert!(one.rebuilds > 1);
+    assert!(one.run.rebuilds > 1);
 }
 
 #[test]
@@ -157,20 +126,23 @@ fn one_rank_equals_the_plain_scene_below_the_reorder_threshold() {
     let mut platens = Vec::new();
     for _ in 0..STEPS {
         plain.step().unwrap();
-        platens.push(reactions(plain.walls()));
+        platens.push(plain.walls().reactions());
     }
     assert_eq!(plain.storage_order()[..5], [0, 1, 2, 3, 4]);
-    assert_bitwise_equal(plain.particles(), &one.particles);
-    let cracks: Vec<_> = one.cracks.iter().map(|c| c.crack).collect();
+    assert_bitwise_equal(plain.particles(), &one.run.particles);
+    let cracks: Vec<_> = one.run.cracks.iter().map(|c| c.crack).collect();
     assert_eq!(plain.cracks(), &cracks[..]);
     // reactions: exact fixed-point sums against floating-point ones, equal to rounding
-    for (a, b) in platens.iter().zip(&one.platens) {
+    for (a, b) in platens.iter().zip(&one.run.platens) {
         for k in 0..6 {
             let (x, y) = (f64::from_bits(a[k]), f64::from_bits(b[k]));
             assert!((x - y).abs() <= 1e-12 * x.abs().max(1.0), "{x} vs {y}");
         }
     }
-    let (x, y) = (plain.ledger().boundary_work(), one.ledger.boundary_work());
+    let (x, y) = (
+        plain.ledger().boundary_work(),
+        one.run.ledger.boundary_work(),
+    );
     assert!((x - y).abs() <= 1e-9 * x.abs(), "{x} vs {y}");
 }
 
@@ -191,8 +163,8 @@ fn particles_migrate_across_slab_faces_and_the_run_stays_bitwise() {
     let one = decomposed(&s, 1, 1, 1500);
     let two = decomposed(&s, 2, 1, 1500);
     let three = decomposed(&s, 3, 1, 1500);
-    assert_same(&one, &two);
-    assert_same(&one, &three);
+    one.run.assert_same(&two.run);
+    one.run.assert_same(&three.run);
     println!(
         "arrivals: {} on 2 ranks, {} on 3; owned at the end {:?}, {:?}",
         two.arrivals, three.arrivals, two.owned, three.owned
@@ -261,8 +233,8 @@ fn the_thread_count_per_rank_changes_nothing() {
     let a = decomposed(&scene, 2, 1, 300);
     let b = decomposed(&scene, 2, 3, 300);
     let c = decomposed(&scene, 1, 2, 300);
-    assert_same(&a, &b);
-    assert_same(&a, &c);
+    a.run.assert_same(&b.run);
+    a.run.assert_same(&c.run);
 }
 
 #[test]

@@ -6,7 +6,7 @@ use mesodem_contact::{
     FlatJointParams, FlatJointedMaterial, InstallBond, LinearLaw, PhaseTable,
 };
 use mesodem_contact::{LinearParams, LinearStiffness};
-use mesodem_core::{Particles, Phase, Vec2};
+use mesodem_core::{Particles, Phase, Vec2, WallId};
 use mesodem_integrator::{EnergyLedger, IntegratorParams};
 use mesodem_scene::{BodyForce, Loading, Scene, SceneBuilder, WallSet, Walls};
 use rand::{Rng, SeedableRng};
@@ -243,4 +243,56 @@ pub fn platen_prism(r: f64) -> Scene<FlatJointedMaterial, WallSet<LinearLaw>> {
     let dt = s.stable_time_step(&Default::default()).unwrap();
     s.set_time_step(dt).unwrap();
     s
+}
+
+/// What a decomposed run leaves on rank 0 that a bitwise comparison of two runs checks (the
+/// per-step figures are checked equal on every rank by the runner).
+#[derive(Debug)]
+pub struct RunFigures {
+    /// The particles, gathered.
+    pub particles: Particles,
+    /// Per step: both platens' reaction force x, y and moment, as bits.
+    pub platens: Vec<[u64; 6]>,
+    /// The breaks, gathered.
+    pub cracks: Vec<mesodem_scene::decomposition::DecomposedCrack>,
+    /// The energy ledger.
+    pub ledger: EnergyLedger,
+    /// Neighbour rebuilds.
+    pub rebuilds: u64,
+}
+
+impl RunFigures {
+    /// Asserts that `other` is this run bit for bit: particles, platen reactions at every
+    /// step, breaks, ledger and rebuilds.
+    pub fn assert_same(&self, other: &RunFigures) {
+        assert_bitwise_equal(&self.particles, &other.particles);
+        assert_eq!(self.platens, other.platens);
+        assert_eq!(self.cracks.len(), other.cracks.len());
+        for (x, y) in self.cracks.iter().zip(&other.cracks) {
+            assert_eq!(x.crack, y.crack);
+        }
+        assert_eq!(self.ledger, other.ledger);
+        assert_eq!(self.rebuilds, other.rebuilds);
+    }
+}
+
+/// The platens' reactions of a wall part as bits: force x, y and moment of walls 0 and 1
+/// (none for `()`).
+pub trait PlatenReactions {
+    /// The six reactions' bits.
+    fn reactions(&self) -> [u64; 6];
+}
+
+impl PlatenReactions for WallSet<LinearLaw> {
+    fn reactions(&self) -> [u64; 6] {
+        let (a, ma) = self.reaction(WallId(0)).unwrap();
+        let (b, mb) = self.reaction(WallId(1)).unwrap();
+        [a.x, a.y, ma, b.x, b.y, mb].map(f64::to_bits)
+    }
+}
+
+impl PlatenReactions for () {
+    fn reactions(&self) -> [u64; 6] {
+        [0; 6]
+    }
 }
