@@ -6,7 +6,8 @@
 //! resumes bitwise on slabs and on other cells; grids that do not fit are typed errors.
 
 use crate::common::{
-    PlatenReactions, RunFigures, assert_bitwise_equal, jittered, material, platen_prism, shake,
+    PlatenReactions, RunFigures, assert_bitwise_equal, jittered, material, platen_prism, rank_zero,
+    shake,
 };
 use mesodem_contact::LinearLaw;
 use mesodem_core::{Particles, Phase, Vec2};
@@ -44,44 +45,18 @@ fn on_grid<W: RankWalls + PlatenReactions>(
                 most.1 = most.1.max(now);
             }
         }
-        let particles = d.gather_particles().unwrap();
-        let cracks = d.gather_cracks().unwrap();
-        let ledger = *d.ledger();
-        (
-            particles,
-            platens,
-            cracks,
-            ledger,
-            d.rebuilds(),
-            owned,
-            ghosts,
-        )
+        (RunFigures::gathered(&mut d, platens), (owned, ghosts))
     })
     .unwrap();
-    for r in &per_rank[1..] {
-        assert_eq!(r.1, per_rank[0].1, "every rank holds the same reactions");
-        assert_eq!(r.3, per_rank[0].3, "every rank holds the same ledger");
-    }
-    let owned = per_rank.iter().map(|r| r.5.clone()).collect();
-    let ghosts = per_rank.iter().map(|r| r.6.clone()).collect();
-    let (particles, platens, cracks, ledger, rebuilds, _, _) = per_rank.into_iter().next().unwrap();
+    let (run, seen) = rank_zero(per_rank);
+    let (owned, ghosts) = seen.into_iter().unzip();
     eprintln!(
         "{} × {} cells: {:.1} s",
         grid.columns,
         grid.rows,
         t0.elapsed().as_secs_f64()
     );
-    Outcome {
-        run: RunFigures {
-            particles,
-            platens,
-            cracks,
-            ledger,
-            rebuilds,
-        },
-        owned,
-        ghosts,
-    }
+    Outcome { run, owned, ghosts }
 }
 
 /// Breaks between particles owned by different cells: `(across a face or a corner, across a
@@ -183,18 +158,8 @@ fn cells_are_bitwise_one_rank_and_break_bonds_across_faces_and_corners() {
 #[test]
 fn a_bonded_bar_flying_diagonally_migrates_across_cells_and_stays_bitwise() {
     // a bonded bar flying along (1, 1) at 20 m/s a component: 5 mm each way in 1,500 steps
-    let mut p = jittered(40, 5, R, 3);
-    shake(&mut p, 0.3, 9);
-    for v in &mut p.velocity {
-        *v += Vec2::splat(20.0);
-    }
-    let n = p.len();
-    let mut s = Scene::builder(p, material())
-        .skin(0.05 * R)
-        .time_step(1.5e-7)
-        .build()
-        .unwrap();
-    s.install_bonds_within(0.1 * R).unwrap();
+    let s = flying_bar(R, Vec2::splat(20.0));
+    let n = s.particles().len();
     let one = on_grid(&s, CellGrid::slabs(1), 1500);
     for grid in [CellGrid::cells(2, 2), CellGrid::cells(3, 2)] {
         let cells = on_grid(&s, grid, 1500);
@@ -277,20 +242,11 @@ fn resumed(
             d.step().unwrap();
             platens.push(d.walls().reactions());
         }
-        let particles = d.gather_particles().unwrap();
-        let cracks = d.gather_cracks().unwrap();
-        (particles, platens, cracks, *d.ledger(), d.rebuilds())
+        RunFigures::gathered(&mut d, platens)
     })
     .unwrap();
-    let (particles, platens, cracks, ledger, rebuilds) = per_rank.remove(0);
     Outcome {
-        run: RunFigures {
-            particles,
-            platens,
-            cracks,
-            ledger,
-            rebuilds,
-        },
+        run: per_rank.remove(0),
         owned: Vec::new(),
         ghosts: Vec::new(),
     }
@@ -353,77 +309,85 @@ fn cell_grids_that_do_not_fit_are_typed_errors() {
         .map(|k| (f64::from(k % 3) * 2.0 * R, f64::from(k / 3) * 2.0 * R))
         .collect();
     let square = small(&lattice);
-    let e = first_error(&square, 9, CellGrid::cells(3, 3));
-    assert!(
-        matches!(
-            e,
-            SceneError::CellTooNarrow {
-                line: "column",
-                index: 1,
-                ..
-            }
-        ),
-        "{e}"
-    );
-    eprintln!("{e}");
-    let e = first_error(&square, 3, CellGrid::cells(1, 3));
-    assert!(
-        matches!(
-            e,
-            SceneError::CellTooNarrow {
-                line: "row",
-                index: 1,
-                ..
-            }
-        ),
-        "{e}"
-    );
-    let e = first_error(&square, 4, CellGrid::cells(3, 2));
-    assert!(
-        matches!(
-            e,
-            SceneError::CellGrid {
-                columns: 3,
-                rows: 2,
-                limit: 4,
-                ..
-            }
-        ),
-        "{e}"
-    );
-    let e = first_error(&square, 1, CellGrid::cells(1, 0));
-    assert!(matches!(e, SceneError::CellGrid { limit: 1, .. }), "{e}");
-    let e = first_error(&square, 10, CellGrid::cells(5, 2));
-    assert!(
-        matches!(
-            e,
-            SceneError::RankCount {
-                ranks: 10,
-                limit: 9,
-                ..
-            }
-        ),
-        "{e}"
-    );
     let diagonal = small(&[
         (0.0, 0.0),
         (2.0 * R, 2.0 * R),
         (10.0 * R, 10.0 * R),
         (12.0 * R, 12.0 * R),
     ]);
-    let e = first_error(&diagonal, 4, CellGrid::cells(2, 2));
-    assert!(
-        matches!(
-            e,
-            SceneError::EmptyCell {
-                rank: 1,
-                column: 0,
-                row: 1,
-                ..
-            }
-        ),
-        "{e}"
-    );
+    type Refused = fn(&SceneError) -> bool;
+    let cases: [(
+        &Scene<mesodem_contact::FlatJointedMaterial>,
+        usize,
+        CellGrid,
+        Refused,
+    ); 6] = [
+        (&square, 9, CellGrid::cells(3, 3), |e| {
+            matches!(
+                e,
+                SceneError::CellTooNarrow {
+                    line: "column",
+                    index: 1,
+                    ..
+                }
+            )
+        }),
+        (&square, 3, CellGrid::cells(1, 3), |e| {
+            matches!(
+                e,
+                SceneError::CellTooNarrow {
+                    line: "row",
+                    index: 1,
+                    ..
+                }
+            )
+        }),
+        (&square, 4, CellGrid::cells(3, 2), |e| {
+            matches!(
+                e,
+                SceneError::CellGrid {
+                    columns: 3,
+                    rows: 2,
+                    limit: 4,
+                    ..
+                }
+            )
+        }),
+        (&square, 1, CellGrid::cells(1, 0), |e| {
+            matches!(e, SceneError::CellGrid { limit: 1, .. })
+        }),
+        (&square, 10, CellGrid::cells(5, 2), |e| {
+            matches!(
+                e,
+                SceneError::RankCount {
+                    ranks: 10,
+                    limit: 9,
+                    ..
+                }
+            )
+        }),
+        (&diagonal, 4, CellGrid::cells(2, 2), |e| {
+            matches!(
+                e,
+                SceneError::EmptyCell {
+                    rank: 1,
+                    column: 0,
+                    row: 1,
+                    ..
+                }
+            )
+        }),
+    ];
+    for (scene, ranks, grid, refused) in cases {
+        let e = first_error(scene, ranks, grid);
+        assert!(
+            refused(&e),
+            "{} × {} on {ranks} ranks: {e}",
+            grid.columns,
+            grid.rows
+        );
+        eprintln!("{e}");
+    }
     // a 2 × 2 grid has no interior column or row: the same lattice fits
     let ok = ThreadComm::run(4, |comm| {
         let comm = GridComm::new(comm, CellGrid::cells(2, 2)).unwrap();

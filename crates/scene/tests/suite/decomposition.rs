@@ -6,7 +6,7 @@
 use crate::common;
 use crate::common::{
     PlatenReactions, RunFigures, assert_bitwise_equal, jittered, material, platen_law,
-    platen_prism, shake,
+    platen_prism, rank_zero, shake,
 };
 use mesodem_contact::{FlatJointedMaterial, LinearLaw};
 use mesodem_core::{ParticleId, Particles, Vec2};
@@ -48,34 +48,15 @@ fn decomposed<W: RankWalls + PlatenReactions>(
             d.step().unwrap();
             platens.push(d.walls().reactions());
         }
-        let particles = d.gather_particles().unwrap();
-        let cracks = d.gather_cracks().unwrap();
-        (
-            particles,
-            platens,
-            cracks,
-            *d.ledger(),
-            d.rebuilds(),
-            d.arrivals(),
-            d.owned_count(),
-        )
+        let seen = (d.arrivals(), d.owned_count());
+        (RunFigures::gathered(&mut d, platens), seen)
     })
     .unwrap();
-    for r in &per_rank[1..] {
-        assert_eq!(r.1, per_rank[0].1, "every rank holds the same reactions");
-        assert_eq!(r.3, per_rank[0].3, "every rank holds the same ledger");
-    }
-    let arrivals = per_rank.iter().map(|r| r.5).sum();
-    let owned = per_rank.iter().map(|r| r.6).collect();
-    let (particles, platens, cracks, ledger, rebuilds, _, _) = per_rank.into_iter().next().unwrap();
+    let (run, seen) = rank_zero(per_rank);
+    let arrivals = seen.iter().map(|s| s.0).sum();
+    let owned = seen.iter().map(|s| s.1).collect();
     Outcome {
-        run: RunFigures {
-            particles,
-            platens,
-            cracks,
-            ledger,
-            rebuilds,
-        },
+        run,
         arrivals,
         owned,
     }
@@ -149,17 +130,7 @@ fn one_rank_equals_the_plain_scene_below_the_reorder_threshold() {
 #[test]
 fn particles_migrate_across_slab_faces_and_the_run_stays_bitwise() {
     // a bonded bar flying along +x at 20 m/s: 5 mm (two and a half diameters) in 1,500 steps
-    let mut p = jittered(40, 5, R, 3);
-    shake(&mut p, 0.3, 9);
-    for v in &mut p.velocity {
-        v.x += 20.0;
-    }
-    let mut s = Scene::builder(p, material())
-        .skin(0.05 * R)
-        .time_step(1.5e-7)
-        .build()
-        .unwrap();
-    s.install_bonds_within(0.1 * R).unwrap();
+    let s = common::flying_bar(R, Vec2::new(20.0, 0.0));
     let one = decomposed(&s, 1, 1, 1500);
     let two = decomposed(&s, 2, 1, 1500);
     let three = decomposed(&s, 3, 1, 1500);

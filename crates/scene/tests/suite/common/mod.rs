@@ -262,6 +262,28 @@ pub struct RunFigures {
 }
 
 impl RunFigures {
+    /// The figures of `d` after its run (collective: every rank gathers), with the platen
+    /// reactions `platens` recorded at each step.
+    pub fn gathered<L, W, G, C, D>(
+        d: &mut mesodem_scene::DecomposedScene<L, W, G, C, D>,
+        platens: Vec<[u64; 6]>,
+    ) -> Self
+    where
+        L: mesodem_scene::decomposition::RankLaw,
+        W: mesodem_scene::decomposition::RankWalls,
+        G: BodyForce + Clone,
+        C: mesodem_scene::RankComm,
+        D: Loading + Clone,
+    {
+        Self {
+            particles: d.gather_particles().unwrap(),
+            platens,
+            cracks: d.gather_cracks().unwrap(),
+            ledger: *d.ledger(),
+            rebuilds: d.rebuilds(),
+        }
+    }
+
     /// Asserts that `other` is this run bit for bit: particles, platen reactions at every
     /// step, breaks, ledger and rebuilds.
     pub fn assert_same(&self, other: &RunFigures) {
@@ -274,6 +296,21 @@ impl RunFigures {
         assert_eq!(self.ledger, other.ledger);
         assert_eq!(self.rebuilds, other.rebuilds);
     }
+}
+
+/// Rank 0's figures of a run, after checking that every rank holds the same platen reactions
+/// and ledger, with what each rank saw besides (`extra`, in rank order).
+pub fn rank_zero<X>(per_rank: Vec<(RunFigures, X)>) -> (RunFigures, Vec<X>) {
+    for r in &per_rank[1..] {
+        let first = &per_rank[0].0;
+        assert_eq!(
+            r.0.platens, first.platens,
+            "every rank holds the same reactions"
+        );
+        assert_eq!(r.0.ledger, first.ledger, "every rank holds the same ledger");
+    }
+    let (mut runs, extra): (Vec<RunFigures>, Vec<X>) = per_rank.into_iter().unzip();
+    (runs.swap_remove(0), extra)
 }
 
 /// The platens' reactions of a wall part as bits: force x, y and moment of walls 0 and 1
@@ -295,4 +332,21 @@ impl PlatenReactions for () {
     fn reactions(&self) -> [u64; 6] {
         [0; 6]
     }
+}
+
+/// A bonded bar of 40 × 5 shaken disks of radius `r` (seeds 3 and 9) flying at `velocity`:
+/// the migration tests' mover, bonds installed within 0.1 r, time step 1.5e-7 s.
+pub fn flying_bar(r: f64, velocity: Vec2) -> Scene<FlatJointedMaterial> {
+    let mut p = jittered(40, 5, r, 3);
+    shake(&mut p, 0.3, 9);
+    for v in &mut p.velocity {
+        *v += velocity;
+    }
+    let mut s = Scene::builder(p, material())
+        .skin(0.05 * r)
+        .time_step(1.5e-7)
+        .build()
+        .unwrap();
+    s.install_bonds_within(0.1 * r).unwrap();
+    s
 }
