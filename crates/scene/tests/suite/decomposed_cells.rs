@@ -6,8 +6,8 @@
 //! resumes bitwise on slabs and on other cells; grids that do not fit are typed errors.
 
 use crate::common::{
-    PlatenReactions, RunFigures, assert_bitwise_equal, jittered, material, platen_prism, rank_zero,
-    shake,
+    PlatenReactions, RunFigures, assert_bitwise_equal, flying_bar, material, platen_prism,
+    rank_zero,
 };
 use mesodem_contact::LinearLaw;
 use mesodem_core::{Particles, Phase, Vec2};

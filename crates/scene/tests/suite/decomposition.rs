@@ -5,8 +5,8 @@
 
 use crate::common;
 use crate::common::{
-    PlatenReactions, RunFigures, assert_bitwise_equal, jittered, material, platen_law,
-    platen_prism, rank_zero, shake,
+    PlatenReactions, RunFigures, assert_bitwise_equal, material, platen_law, platen_prism,
+    rank_zero,
 };
 use mesodem_contact::{FlatJointedMaterial, LinearLaw};
 use mesodem_core::{ParticleId, Particles, Vec2};
