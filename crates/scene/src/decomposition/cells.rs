@@ -33,7 +33,7 @@ use mesodem_core::{Real, Vec2};
 use serde::{Deserialize, Serialize};
 
 use super::Slabs;
-use super::slabs::equal_count_faces;
+use super::slabs::{at_most_one_rank_per_particle, equal_count_faces};
 use crate::SceneError;
 
 /// The shape of a cell grid: Pₓ columns along x by P_y rows along y (module doc).
@@ -123,15 +123,8 @@ impl Cells {
                 reason: "a cell grid needs at least one column and one row",
             });
         }
-        let n = positions.len();
         let ranks = grid.ranks().unwrap_or(usize::MAX);
-        if ranks > n {
-            return Err(SceneError::RankCount {
-                ranks,
-                limit: n,
-                reason: "at most one rank per particle",
-            });
-        }
+        at_most_one_rank_per_particle(ranks, positions.len())?;
         let cells = Self {
             columns: Slabs::from_faces(equal_count_faces(
                 positions.iter().map(|p| p.x),

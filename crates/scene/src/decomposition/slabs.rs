@@ -38,6 +38,22 @@ pub(super) fn equal_count_faces(values: impl Iterator<Item = Real>, parts: usize
         .collect()
 }
 
+/// [`SceneError::RankCount`] when `ranks` domains would outnumber the `particles` centres
+/// (every domain must own at least one centre).
+pub(super) fn at_most_one_rank_per_particle(
+    ranks: usize,
+    particles: usize,
+) -> Result<(), SceneError> {
+    if ranks > particles {
+        return Err(SceneError::RankCount {
+            ranks,
+            limit: particles,
+            reason: "at most one rank per particle",
+        });
+    }
+    Ok(())
+}
+
 impl Slabs {
     /// The one slab of a single rank (no face).
     #[must_use]
@@ -63,14 +79,7 @@ impl Slabs {
                 reason: "a decomposition needs at least one rank",
             });
         }
-        let n = positions.len();
-        if ranks > n {
-            return Err(SceneError::RankCount {
-                ranks,
-                limit: n,
-                reason: "at most one rank per particle",
-            });
-        }
+        at_most_one_rank_per_particle(ranks, positions.len())?;
         let slabs = Self {
             faces: equal_count_faces(positions.iter().map(|x| x.x), ranks),
         };
