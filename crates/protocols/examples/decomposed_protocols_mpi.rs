@@ -6,13 +6,15 @@
 //! summarised by a digest of its result and its final global state without the partition's
 //! bookkeeping (postcard bytes of the `DecomposedRun`'s result and
 //! `state.partition_free()`: particles, joint states, walls, ledger, breaks). The digests are
-//! the same for any rank count, and the same as the in-process ranks' (`--thread-ranks R`,
-//! no MPI).
+//! the same for any rank count, on slabs (the default) or on Pₓ × P_y cells (`--cells PxXPy`,
+//! Pₓ · P_y ranks), and the same as the in-process ranks' (`--thread-ranks R`, no MPI).
 //!
 //! ```text
 //! cargo build --release -p mesodem-protocols --features mpi --example decomposed_protocols_mpi
 //! mpirun --allow-run-as-root -np 3 target/release/examples/decomposed_protocols_mpi [--steps N]
+//! mpirun --allow-run-as-root -np 4 target/release/examples/decomposed_protocols_mpi --cells 2x2
 //! target/release/examples/decomposed_protocols_mpi --thread-ranks 2 [--steps N]
+//! target/release/examples/decomposed_protocols_mpi --thread-ranks 4 --cells 2x2
 //! ```
 //!
 //! (`--allow-run-as-root` only as root.) Rank 0 prints one line per test: the rank count, the
@@ -123,13 +125,13 @@ impl RankProgram for Run {
 }
 
 fn run() -> Result<(), Error> {
-    let (steps, thread_ranks) = rank_args(3000)?;
+    let args = rank_args(3000)?;
     let run = Run {
         prism: specimen(Geometry::QUICK_PRISM, 5, 15e6, 100e6)?,
         beam: specimen(Geometry::QUICK_FLEXURE, 2, 5e6, 100e6)?,
-        steps,
+        steps: args.steps,
     };
-    launch(&run, thread_ranks)
+    launch(&run, args.thread_ranks, args.cells)
 }
 
 fn main() {

@@ -269,7 +269,7 @@ fn run() -> Result<(), Error> {
     };
     if a.mpi {
         #[cfg(feature = "mpi")]
-        return mesodem_scene::decomposition::launch::launch(&program, None);
+        return mesodem_scene::decomposition::launch::launch(&program, None, None);
         #[cfg(not(feature = "mpi"))]
         return Err("--mpi needs the feature mpi (cargo build --features mpi)".into());
     }

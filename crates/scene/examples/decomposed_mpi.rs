@@ -1,12 +1,15 @@
 //! The decomposed scene over MPI ranks (feature `mpi`): a bonded lattice compressed between two
 //! platens, stepped on the ranks `mpirun` starts, summarised by a digest of every particle's
 //! bits and of the platen reactions of every step. The digest is the same for any rank count,
-//! and the same as the in-process ranks' (`--thread-ranks R`, no MPI).
+//! on slabs (the default) or on Pₓ × P_y cells (`--cells PxXPy`, Pₓ · P_y ranks), and the same
+//! as the in-process ranks' (`--thread-ranks R`, no MPI).
 //!
 //! ```text
 //! cargo build --release -p mesodem-scene --features mpi --example decomposed_mpi
 //! mpirun --allow-run-as-root -np 3 target/release/examples/decomposed_mpi [--steps N]
+//! mpirun --allow-run-as-root -np 4 target/release/examples/decomposed_mpi --cells 2x2
 //! target/release/examples/decomposed_mpi --thread-ranks 2 [--steps N]
+//! target/release/examples/decomposed_mpi --thread-ranks 4 --cells 2x2
 //! ```
 //!
 //! (`--allow-run-as-root` only as root.) Rank 0 prints the rank count, the breaks and the
@@ -97,13 +100,14 @@ impl RankProgram for Run {
 }
 
 fn run() -> Result<(), Error> {
-    let (steps, thread_ranks) = rank_args(600)?;
+    let args = rank_args(600)?;
     launch(
         &Run {
             prism: prism()?,
-            steps,
+            steps: args.steps,
         },
-        thread_ranks,
+        args.thread_ranks,
+        args.cells,
     )
 }
 

@@ -149,6 +149,13 @@ pub enum SceneError {
         /// communicator.
         reason: &'static str,
     },
+    /// A cell grid written in another form than `PxXPy` (two whole numbers joined by `x`,
+    /// e.g. `2x2`: [`crate::decomposition::CellGrid`]'s `FromStr`).
+    #[error("cell grid {text:?} refused: write it PxXPy, columns by rows, e.g. 2x2")]
+    CellGridSyntax {
+        /// The text given.
+        text: String,
+    },
     /// A cell of the decomposition would own no particle.
     #[error(
         "cell {rank} (column {column}, row {row}) of the {columns} × {rows} grid holds no particle (each needs at least 1)"

@@ -81,6 +81,34 @@ impl CellGrid {
     }
 }
 
+impl std::str::FromStr for CellGrid {
+    type Err = SceneError;
+
+    /// The grid written `PxXPy`, columns by rows (`2x2`, `3x2`; `X` too): `Pₓ × P_y` cells.
+    ///
+    /// Errors: [`SceneError::CellGridSyntax`] for another form (`3`, `2x`, `2x2x2`, `-1x2`),
+    /// [`SceneError::CellGrid`] for no column or no row (`0x2`; limit 1).
+    fn from_str(text: &str) -> Result<Self, SceneError> {
+        let syntax = || SceneError::CellGridSyntax {
+            text: text.to_owned(),
+        };
+        let (columns, rows) = text.split_once(['x', 'X']).ok_or_else(syntax)?;
+        let (columns, rows) = (
+            columns.parse().map_err(|_| syntax())?,
+            rows.parse().map_err(|_| syntax())?,
+        );
+        if columns == 0 || rows == 0 {
+            return Err(SceneError::CellGrid {
+                columns,
+                rows,
+                limit: 1,
+                reason: "a cell grid needs at least one column and one row",
+            });
+        }
+        Ok(Self::cells(columns, rows))
+    }
+}
+
 /// The faces of a cell decomposition: a partition of x into columns and one of y into rows
 /// (module doc).
 #[derive(Debug, Clone, PartialEq)]
@@ -430,6 +458,35 @@ mod tests {
                 index: 1,
                 ..
             })
+        ));
+    }
+
+    #[test]
+    fn grids_are_read_as_columns_by_rows() {
+        assert_eq!("2x2".parse::<CellGrid>(), Ok(CellGrid::cells(2, 2)));
+        assert_eq!("3X2".parse::<CellGrid>(), Ok(CellGrid::cells(3, 2)));
+        assert_eq!("4x1".parse::<CellGrid>(), Ok(CellGrid::slabs(4)));
+        for text in ["3", "2x", "x2", "2x2x2", "-1x2", "2 x 2", ""] {
+            assert_eq!(
+                text.parse::<CellGrid>(),
+                Err(SceneError::CellGridSyntax {
+                    text: text.to_owned()
+                }),
+                "{text:?}"
+            );
+        }
+        assert!(matches!(
+            "0x2".parse::<CellGrid>(),
+            Err(SceneError::CellGrid {
+                columns: 0,
+                rows: 2,
+                limit: 1,
+                ..
+            })
+        ));
+        assert!(matches!(
+            "3x0".parse::<CellGrid>(),
+            Err(SceneError::CellGrid { limit: 1, .. })
         ));
     }
 }

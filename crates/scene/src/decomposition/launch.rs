@@ -1,15 +1,16 @@
 //! The start of a program that steps a decomposed run on the ranks `mpirun` starts, or on
-//! in-process ranks (`--thread-ranks R`, no MPI), and prints rank 0's summary line: the
-//! shared body of the `decomposed_mpi` (mesodem-scene) and `decomposed_protocols_mpi`
-//! (mesodem-protocols) examples (`launch`, with feature `mpi`), and their command-line walk
-//! ([`each_flag`], which the in-process `decomposed_throughput` example uses too).
+//! in-process ranks (`--thread-ranks R`, no MPI), over slabs or over Pₓ × P_y cells
+//! (`--cells PxXPy`), and prints rank 0's summary line: the shared body of the
+//! `decomposed_mpi` (mesodem-scene) and `decomposed_protocols_mpi` (mesodem-protocols)
+//! examples (`launch`, with feature `mpi`), and their command-line walk ([`each_flag`], which
+//! the in-process `decomposed_throughput` example uses too).
 
 #[cfg(feature = "mpi")]
 use mpi::topology::Communicator;
 
-use super::RankComm;
+use super::{CellGrid, RankComm};
 #[cfg(feature = "mpi")]
-use super::{MpiComm, ThreadComm};
+use super::{GridComm, MpiComm, ThreadComm, grid_comm::check_grid};
 
 /// An error of a launched program.
 pub type LaunchError = Box<dyn std::error::Error>;
@@ -39,20 +40,39 @@ pub fn each_flag(
     Ok(())
 }
 
-/// The command line `[--steps N] [--thread-ranks R]`: the steps (`default_steps` without
-/// `--steps`) and the in-process rank count (`None`: the MPI ranks).
-pub fn rank_args(default_steps: u64) -> Result<(u64, Option<usize>), LaunchError> {
-    let mut steps = default_steps;
-    let mut thread_ranks = None;
+/// The command line of a launched program: `[--steps N] [--thread-ranks R] [--cells PxXPy]`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct RankArgs {
+    /// The steps (`--steps`; the program's default without it).
+    pub steps: u64,
+    /// The in-process rank count (`--thread-ranks`; `None`: the MPI ranks).
+    pub thread_ranks: Option<usize>,
+    /// The ranks as Pₓ × P_y cells (`--cells PxXPy`, e.g. `2x2`; `None`: slabs along x).
+    pub cells: Option<CellGrid>,
+}
+
+/// Reads the command line `[--steps N] [--thread-ranks R] [--cells PxXPy]` ([`RankArgs`]),
+/// `default_steps` without `--steps`.
+///
+/// Errors: an unknown flag, a flag without its value, a value that is not a whole number;
+/// for `--cells`, [`crate::SceneError::CellGridSyntax`] or [`crate::SceneError::CellGrid`]
+/// (no column or no row). Whether the grid has one cell per rank is [`launch`]'s check.
+pub fn rank_args(default_steps: u64) -> Result<RankArgs, LaunchError> {
+    let mut args = RankArgs {
+        steps: default_steps,
+        thread_ranks: None,
+        cells: None,
+    };
     each_flag(|flag, value| {
         match flag {
-            "--steps" => steps = value()?.parse()?,
-            "--thread-ranks" => thread_ranks = Some(value()?.parse::<usize>()?),
+            "--steps" => args.steps = value()?.parse()?,
+            "--thread-ranks" => args.thread_ranks = Some(value()?.parse::<usize>()?),
+            "--cells" => args.cells = Some(value()?.parse::<CellGrid>()?),
             other => return Err(format!("unknown argument {other}").into()),
         }
         Ok(())
     })?;
-    Ok((steps, thread_ranks))
+    Ok(args)
 }
 
 /// FNV-1a, 64 bits, over bytes.
@@ -64,18 +84,33 @@ pub fn fnv1a(bytes: impl IntoIterator<Item = u8>) -> u64 {
     h
 }
 
-/// Runs `program` on `thread_ranks` in-process ranks, or on the MPI world when `None`, and
-/// prints rank 0's line, marked `(in-process ranks)` or `(MPI)`. An error on an MPI rank is
-/// printed with its rank and aborts the world.
+/// Runs `program` on `thread_ranks` in-process ranks, or on the MPI world when `None`, the
+/// ranks as `cells` when given ([`GridComm`]) and as slabs along x otherwise, and prints
+/// rank 0's line, marked `(in-process ranks)` or `(MPI)`, with `, Pₓ × P_y cells` on cells.
+/// An error of the program on an MPI rank is printed with its rank and aborts the world.
+///
+/// Errors: [`crate::SceneError::CellGrid`] when `cells` has not one cell per rank (limit: the
+/// rank count), before any rank runs; the in-process ranks' errors.
 #[cfg(feature = "mpi")]
-pub fn launch<P: RankProgram>(program: &P, thread_ranks: Option<usize>) -> Result<(), LaunchError> {
+pub fn launch<P: RankProgram>(
+    program: &P,
+    thread_ranks: Option<usize>,
+    cells: Option<CellGrid>,
+) -> Result<(), LaunchError> {
+    let on = |how: &str| match cells {
+        Some(g) => format!("({how}, {} × {} cells)", g.columns, g.rows),
+        None => format!("({how})"),
+    };
     if let Some(ranks) = thread_ranks {
+        if let Some(grid) = cells {
+            check_grid(grid, ranks)?;
+        }
         let lines = ThreadComm::run(ranks, |comm| {
-            program.run_on(comm).map_err(|e| e.to_string())
+            run_on_grid(program, comm, cells).map_err(|e| e.to_string())
         })?;
         for line in lines {
             if let Some(l) = line? {
-                println!("{l} (in-process ranks)");
+                println!("{l} {}", on("in-process ranks"));
             }
         }
         return Ok(());
@@ -83,8 +118,13 @@ pub fn launch<P: RankProgram>(program: &P, thread_ranks: Option<usize>) -> Resul
     let (universe, _) = mpi::initialize_with_threading(mpi::Threading::Funneled)
         .ok_or("MPI is already initialised")?;
     let world = universe.world();
-    match program.run_on(MpiComm::new(&world)) {
-        Ok(Some(line)) => println!("{line} (MPI)"),
+    let comm = MpiComm::new(&world);
+    if let Some(grid) = cells {
+        // every rank refuses the same grid, so none waits for another
+        check_grid(grid, comm.ranks())?;
+    }
+    match run_on_grid(program, comm, cells) {
+        Ok(Some(line)) => println!("{line} {}", on("MPI")),
         Ok(None) => {}
         Err(e) => {
             eprintln!("rank {}: error: {e}", world.rank());
@@ -92,4 +132,18 @@ pub fn launch<P: RankProgram>(program: &P, thread_ranks: Option<usize>) -> Resul
         }
     }
     Ok(())
+}
+
+/// Runs `program` on `comm`, its ranks as `cells` when given ([`GridComm`]), as slabs along x
+/// otherwise.
+#[cfg(feature = "mpi")]
+fn run_on_grid<P: RankProgram, C: RankComm>(
+    program: &P,
+    comm: C,
+    cells: Option<CellGrid>,
+) -> Result<Option<String>, LaunchError> {
+    match cells {
+        Some(grid) => program.run_on(GridComm::new(comm, grid)?),
+        None => program.run_on(comm),
+    }
 }
