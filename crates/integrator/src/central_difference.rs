@@ -256,7 +256,10 @@ impl Integrator {
         let half = 0.5 * dt;
         let s = &mut acc.sums;
         let mut bad = false;
-        for i in a..b {
+        // the range cut out of every array: all of one length, so the loop's index needs no
+        // bounds checks
+        let p = &mut p.range(a, b);
+        for i in 0..b - a {
             let (m, inertia, f, tq, v0, w0) = start_of_step::<GRAV>(p, i, g);
             // two divisions instead of four: half = ½Δt exactly, so ½Δt/m = ½·(Δt/m) bit for
             // bit (halving a double is exact unless it lands below 2⁻¹⁰²², which Δt/m, of
@@ -391,7 +394,7 @@ impl Integrator {
 
 /// What one particle's update starts from: mass, moment of inertia, resultant force (with the
 /// body force m·g when `GRAV`), torque, half-step velocity and spin.
-#[inline]
+#[inline(always)]
 fn start_of_step<const GRAV: bool>(
     p: &ParticleChunk<'_>,
     i: usize,
@@ -408,7 +411,7 @@ fn start_of_step<const GRAV: bool>(
 /// Stores particle `i`'s new half-step velocity `v1` and spin `w1`, advances its position and
 /// rotation by Δt, and adds its kinetic energies to `s`: synchronous ½(m·v0·v1 + I·w0·w1) and
 /// half-step ½(m·|v1|² + I·w1²). Returns the new position.
-#[inline]
+#[inline(always)]
 fn advance(
     p: &mut ParticleChunk<'_>,
     i: usize,
@@ -431,7 +434,7 @@ fn advance(
 /// Adds the half-step power terms of a force and torque `(f, t)` on a body going from
 /// velocity and spin `(v0, w0)` to `(v1, w1)`: Q += ½Δt·(f·v0 + t·w0), P += ½Δt·(f·v1 + t·w1)
 /// (`half` = ½Δt; [`WorkSums`]).
-#[inline]
+#[inline(always)]
 fn add_work(
     w: &mut WorkSums,
     half: Real,
@@ -444,7 +447,7 @@ fn add_work(
 }
 
 /// `a <= b`, false when either is NaN.
-#[inline]
+#[inline(always)]
 fn within(a: Real, b: Real) -> bool {
     a <= b
 }

@@ -79,6 +79,24 @@ impl<'a> ParticleChunk<'a> {
         ParticleChunks { rest: self, size }
     }
 
+    /// Particles `a..b` of this chunk (a ≤ b ≤ len) as a chunk of their own, every array cut
+    /// to the same length b − a.
+    #[inline(always)]
+    pub(crate) fn range(&mut self, a: usize, b: usize) -> ParticleChunk<'_> {
+        ParticleChunk {
+            offset: self.offset + a,
+            position: &mut self.position[a..b],
+            velocity: &mut self.velocity[a..b],
+            rotation: &mut self.rotation[a..b],
+            spin: &mut self.spin[a..b],
+            force: &self.force[a..b],
+            torque: &self.torque[a..b],
+            mass: &self.mass[a..b],
+            inertia: &self.inertia[a..b],
+            radius: &self.radius[a..b],
+        }
+    }
+
     /// Cuts off the first `k` particles (k ≤ len) as a chunk; `self` keeps the rest.
     fn split_off_front(&mut self, k: usize) -> Self {
         let (position, x) = std::mem::take(&mut self.position).split_at_mut(k);
