@@ -88,9 +88,16 @@ impl<const N: usize> FlatJoint<N> {
         let t = kin.thickness;
         let full_area = 2.0 * r * t;
         let full_inertia = full_area * r * r * (1.0 / 3.0);
-        // F_s of each element, −k_s A_e δ_s, as the element loop writes it
+        // F_s of each element, −k_s A_e δ_s, as the element loop writes it; a joint that fills
+        // its state (N_r = N) is one whole-array store, the compiler's loop for a run of
+        // N_r ≤ N entries costing some thirty instructions
         let element_area = st.element_length() * t;
-        st.shear[..n].fill(-(ks * element_area) * shear_total);
+        let fs = -(ks * element_area) * shear_total;
+        if n == N {
+            st.shear = [fs; N];
+        } else {
+            st.shear[..n].fill(fs);
+        }
         st.slipping = 0;
         Some(ContactResponse {
             normal_force: kn * full_area * gs,
