@@ -253,8 +253,9 @@ fn contact_chunk<L: ContactLaw, const WITNESS: bool>(
             }
         }
         let kin = ContactKinematics::disk_disk(&disks.disk(i), &disks.disk(j), t, dt);
-        // from the store itself: a closure holding `disks` would keep the slices in memory
-        let again = || ContactKinematics::disk_disk(&disk(p, i), &disk(p, j), t, dt);
+        // capturing by value, and from the store itself: a closure that borrowed `i`, `j` or
+        // `disks` would keep them in memory on every pair, not only where a state is created
+        let again = move || ContactKinematics::disk_disk(&disk(p, i), &disk(p, j), t, dt);
         let active = *flag == PairFlag::ACTIVE;
         let dense = DenseSlot {
             states: &mut *states,
