@@ -392,9 +392,10 @@ impl<'a> SlotRows<'a> {
 }
 
 fn sum_chunk(rows: SlotRows<'_>, base: usize, force: &mut [Vec2], torque: &mut [Real]) {
-    for (k, (f, t)) in force.iter_mut().zip(torque.iter_mut()).enumerate() {
-        let i = base + k;
-        let (a, b) = (rows.csr_start[i] as usize, rows.csr_start[i + 1] as usize);
+    // row i runs from csr_start[i] to csr_start[i + 1]: the chunk's bounds, cut out once
+    let starts = &rows.csr_start[base..=base + force.len()];
+    for ((f, t), w) in force.iter_mut().zip(torque.iter_mut()).zip(starts.windows(2)) {
+        let (a, b) = (w[0] as usize, w[1] as usize);
         let mut fi = Vec2::ZERO;
         let mut ti = 0.0;
         for &e in &rows.csr[a..b] {
@@ -409,7 +410,11 @@ fn sum_chunk(rows: SlotRows<'_>, base: usize, force: &mut [Vec2], torque: &mut [
                 Real::from_bits(slot.force.y.to_bits() ^ flip),
             );
             fi += f;
-            ti += [slot.torque1, slot.torque2][side as usize];
+            ti += *if side == 1 {
+                &slot.torque2
+            } else {
+                &slot.torque1
+            };
         }
         *f = fi;
         *t = ti;
