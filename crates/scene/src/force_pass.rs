@@ -394,7 +394,8 @@ impl<'a> SlotRows<'a> {
 fn sum_chunk(rows: SlotRows<'_>, base: usize, force: &mut [Vec2], torque: &mut [Real]) {
     // row i runs from csr_start[i] to csr_start[i + 1]: the chunk's bounds, cut out once
     let starts = &rows.csr_start[base..=base + force.len()];
-    for ((f, t), w) in force.iter_mut().zip(torque.iter_mut()).zip(starts.windows(2)) {
+    let particles = force.iter_mut().zip(torque.iter_mut());
+    for ((f, t), w) in particles.zip(starts.windows(2)) {
         let (a, b) = (w[0] as usize, w[1] as usize);
         let mut fi = Vec2::ZERO;
         let mut ti = 0.0;
