@@ -88,15 +88,16 @@ impl<const N: usize> FlatJoint<N> {
         let t = kin.thickness;
         let full_area = 2.0 * r * t;
         let full_inertia = full_area * r * r * (1.0 / 3.0);
-        // F_s of each element, −k_s A_e δ_s, as the element loop writes it; a joint that fills
-        // its state (N_r = N) is one whole-array store, the compiler's loop for a run of
-        // N_r ≤ N entries costing some thirty instructions
+        // F_s of each element, −k_s A_e δ_s, as the element loop writes it (entries past N_r
+        // stay zero). The loop runs over the whole capacity N, which the compiler unrolls into
+        // N tests and stores, rather than over the first N_r entries, which it turns into a
+        // masked vector loop of 30–55 instructions for N_r = 2
         let element_area = st.element_length() * t;
         let fs = -(ks * element_area) * shear_total;
-        if n == N {
-            st.shear = [fs; N];
-        } else {
-            st.shear[..n].fill(fs);
+        for (e, s) in st.shear.iter_mut().enumerate() {
+            if e < n {
+                *s = fs;
+            }
         }
         st.slipping = 0;
         Some(ContactResponse {
