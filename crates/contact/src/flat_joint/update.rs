@@ -91,7 +91,7 @@ impl<const N: usize> FlatJoint<N> {
         // F_s of each element, −k_s A_e δ_s, as the element loop writes it (entries past N_r
         // stay zero). The loop runs over the whole capacity N, which the compiler unrolls into
         // N tests and stores, rather than over the first N_r entries, which it turns into a
-        // masked vector loop of 30–55 instructions for N_r = 2
+        // masked vector loop of 40–55 instructions for N_r = 2
         let element_area = st.element_length() * t;
         let fs = -(ks * element_area) * shear_total;
         for (e, s) in st.shear.iter_mut().enumerate() {
