@@ -402,8 +402,9 @@ fn sum_chunk(rows: SlotRows<'_>, base: usize, force: &mut [Vec2], torque: &mut [
         for &e in &rows.csr[a..b] {
             let slot = &rows.slots[(e >> 1) as usize];
             // without a branch (the side alternates unpredictably): body 2 gets +F and τ₂,
-            // body 1 gets −F, by flipping the sign bits, and τ₁; x + (−y) is x − y exactly
-            // (IEEE 754), so the sums are bitwise those of `fi -= F`
+            // body 1 gets −F, by flipping the sign bits, and τ₁, whose address the side picks
+            // (the choice of a reference compiles to an indexed load); x + (−y) is x − y
+            // exactly (IEEE 754), so the sums are bitwise those of `fi -= F`
             let side = e & 1;
             let flip = u64::from(side ^ 1) << 63;
             let f = Vec2::new(
