@@ -9,14 +9,17 @@
 //! bottom particles above the supports), the support reactions. Flexural stress
 //! σ = 3P(L − s)/(2bd²) = PL/(bd²) (ASTM C1609, Eq. 1) and equivalent strain
 //! ε = 12dδ/(3L² − 4a²) = 108dδ/(23L²) (Euler–Bernoulli; DERIVED).
-//! The test stops after a post-peak drop or at the deflection limit.
+//! The test stops after a post-peak drop or at the deflection limit. The supports hold the
+//! beam horizontally by their friction, or as a pin and a roller ([`SupportKind`]).
 
 use mesodem_core::checks::{at_least, in_closed, in_open, positive};
 use mesodem_packing::Specimen;
 use mesodem_scene::FlexureScene;
 
 use crate::checkpoint::{LoadingProgress, SavableLaw};
-pub use crate::flexure_config::{DeflectionReference, FlexureConfig, SUPPORT_FRICTION};
+pub use crate::flexure_config::{
+    DeflectionReference, FlexureConfig, SUPPORT_FRICTION, SupportKind,
+};
 use crate::flexure_rig::{FlexureGauges, FlexureRig, FlexureStart, split_resume};
 use crate::harness::{Harness, HarnessConfig};
 use crate::loading_loop::{Observers, Ramp, StopRule, drive};

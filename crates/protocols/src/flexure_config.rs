@@ -8,9 +8,46 @@ use serde::{Deserialize, Serialize};
 use crate::RunConfig;
 
 /// Coulomb friction coefficient of the flexure supports and punches against the beam's disks:
-/// frictionless circles let a random beam drift sideways and its seating never balance. The
-/// value of the calibration and of the work–precision studies (no value in the paper).
+/// frictionless circles let a random beam drift sideways and its seating never balance, unless
+/// it is pinned ([`SupportKind::PinAndRoller`]). The value of the calibration and of the
+/// work–precision studies (no value in the paper).
 pub const SUPPORT_FRICTION: f64 = 0.5;
+
+/// How the supports restrain the beam horizontally.
+///
+/// Beam theory's simply supported beam sits on a pin and a roller: the statically
+/// determinate seating, one support holding the beam horizontally, the other letting it
+/// slide, so that the bottom fibre elongates freely under the load. The test standards
+/// (ASTM C1609, EN 14651) support the beam on rollers for the same reason. Two rigid circles
+/// with Coulomb friction instead hold the beam horizontally at both ends, up to the friction
+/// limit: the bottom fibre's elongation is restrained, an arch action that stiffens the beam
+/// and raises its flexural strength.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum SupportKind {
+    /// Both supports and both punches hold the beam only through the Coulomb friction of the
+    /// wall law (the calibration's [`SUPPORT_FRICTION`]); frictionless walls leave a random
+    /// beam free to drift and its seating unbalanced.
+    #[default]
+    Frictional,
+    /// Pin and roller: the disk the left support rests on has its horizontal velocity held at
+    /// zero (a fixed x degree of freedom, `mesodem_integrator::Dof::Fixed`; its vertical motion
+    /// and rotation stay free), a pin at the bottom fibre above the left support. Each
+    /// support and punch is moved horizontally (by less than a grain, typically) onto the
+    /// centre of the disk it touches, so that its contact normal is vertical: on the bumpy
+    /// boundary of a disk beam a fixed circle touching a disk off its centre line pushes
+    /// sideways along the tilted normal, which no roller does. The span and the load span
+    /// are then those of the moved circles. With frictionless walls the right support is a
+    /// roller and the punches push vertically; the walls may have any friction, 0 included.
+    PinAndRoller,
+}
+
+impl SupportKind {
+    /// `true` for [`SupportKind::Frictional`] (the default, left out when serialized).
+    #[must_use]
+    pub fn is_frictional(&self) -> bool {
+        matches!(self, SupportKind::Frictional)
+    }
+}
 
 /// Which deflection enters the flexural strain and the stop rule.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -41,6 +78,13 @@ pub struct FlexureConfig {
     pub support_radius: f64,
     /// Punch radius (m; default 1 mm, not given by the paper).
     pub punch_radius: f64,
+    /// How the supports restrain the beam horizontally (default
+    /// [`SupportKind::Frictional`], every run before the option). Left out when frictional,
+    /// so that the configuration's JSON and TOML, the checkpoint and trajectory-store
+    /// fingerprints (postcard) and the results of those runs keep their bytes; postcard
+    /// bytes are only ever hashed, never read back, so the skipped field costs no reader.
+    #[serde(skip_serializing_if = "SupportKind::is_frictional")]
+    pub supports: SupportKind,
     /// Punch spacing s as a fraction of the span L (1/3: third points, ASTM C1609).
     pub load_span_fraction: f64,
     /// Width of the deflection gauges along the beam (m; default 2 mm).
@@ -78,6 +122,7 @@ impl Default for FlexureConfig {
             support_inset: 2.5e-3,
             support_radius: 1e-3,
             punch_radius: 1e-3,
+            supports: SupportKind::Frictional,
             load_span_fraction: 1.0 / 3.0,
             gauge_width: 2e-3,
             gauge_depth_radii: 1.0,

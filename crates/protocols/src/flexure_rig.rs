@@ -5,7 +5,8 @@
 //! order.
 
 use mesodem_contact::ContactLaw;
-use mesodem_core::{Interval, InvalidValue, Particles, Vec2, WallId};
+use mesodem_core::{Interval, InvalidValue, ParticleId, Particles, Vec2, WallId};
+use mesodem_integrator::{Constraints, Dof, DofSet};
 use mesodem_packing::Specimen;
 use mesodem_scene::decomposition::{RankLaw, RankWalls};
 use mesodem_scene::{
@@ -15,7 +16,7 @@ use mesodem_scene::{
 
 use crate::beam_theory::{flexural_strain, flexural_stress};
 use crate::checkpoint::{LoadingProgress, SavableLaw};
-use crate::flexure_config::{DeflectionReference, FlexureConfig};
+use crate::flexure_config::{DeflectionReference, FlexureConfig, SupportKind};
 use crate::harness::{Checkpointer, Harness};
 use crate::loading_loop::{Driven, Sample};
 use crate::measurements::secant;
@@ -114,6 +115,9 @@ pub(crate) struct FlexureRig<'c, L> {
     pub supports: [WallId; 2],
     /// Left and right punch.
     pub punches: [WallId; 2],
+    /// The disk held horizontally at the left support ([`SupportKind::PinAndRoller`]; `None`
+    /// with frictional supports).
+    pub pin: Option<ParticleId>,
     /// Support span L, punch spacing s and beam depth d (m).
     pub span: f64,
     pub load_span: f64,
@@ -200,28 +204,27 @@ impl<'c, L: SavableLaw + Clone> FlexureRig<'c, L> {
 
         let mut walls = WallSet::new(wall_law);
         let (rs, rp) = (config.support_radius, config.punch_radius);
-        let xs = [
-            prep.min.x + config.support_inset,
-            prep.max.x - config.support_inset,
-        ];
         let pp = &prep.particles;
-        let ys = [
-            touching_centre(pp, xs[0], rs, -1.0)?,
-            touching_centre(pp, xs[1], rs, -1.0)?,
+        // pin and roller: every circle on the centre of the disk it rests on
+        let centred = config.supports == SupportKind::PinAndRoller;
+        let place = |x, rc, side| resting_on(pp, x, rc, side, centred);
+        let s = [
+            place(prep.min.x + config.support_inset, rs, -1.0)?,
+            place(prep.max.x - config.support_inset, rs, -1.0)?,
         ];
-        let xp = [xm - 0.5 * load_span, xm + 0.5 * load_span];
-        let yp = [
-            touching_centre(pp, xp[0], rp, 1.0)?,
-            touching_centre(pp, xp[1], rp, 1.0)?,
+        let p = [
+            place(xm - 0.5 * load_span, rp, 1.0)?,
+            place(xm + 0.5 * load_span, rp, 1.0)?,
         ];
-        let supports = [
-            walls.add_circle(Vec2::new(xs[0], ys[0]), rs)?,
-            walls.add_circle(Vec2::new(xs[1], ys[1]), rs)?,
-        ];
-        let punches = [
-            walls.add_circle(Vec2::new(xp[0], yp[0]), rp)?,
-            walls.add_circle(Vec2::new(xp[1], yp[1]), rp)?,
-        ];
+        let xs = [s[0].0.x, s[1].0.x];
+        let (span, load_span) = if centred {
+            (xs[1] - xs[0], p[1].0.x - p[0].0.x)
+        } else {
+            (span, load_span)
+        };
+        let pin = centred.then_some(s[0].1);
+        let supports = [walls.add_circle(s[0].0, rs)?, walls.add_circle(s[1].0, rs)?];
+        let punches = [walls.add_circle(p[0].0, rp)?, walls.add_circle(p[1].0, rp)?];
         let gravity = Gravity::new(Vec2::new(0.0, -config.gravity))?;
         let seat_damping = config.seat_damping.unwrap_or(run.damping);
         // a different seating damping rebuilds the scene after seating
@@ -237,6 +240,7 @@ impl<'c, L: SavableLaw + Clone> FlexureRig<'c, L> {
             mean_radius: prep.mean_radius,
             supports,
             punches,
+            pin,
             span,
             load_span,
             depth,
@@ -257,7 +261,7 @@ impl<'c, L: SavableLaw + Clone> FlexureRig<'c, L> {
     }
 
     /// The beam's scene with `particles`, `contacts` and `walls` under gravity and local
-    /// damping `damping`.
+    /// damping `damping`, its pin held horizontally ([`FlexureRig::pin_constraint`]).
     pub(crate) fn build<WL: SavableLaw>(
         &self,
         particles: Particles,
@@ -265,15 +269,33 @@ impl<'c, L: SavableLaw + Clone> FlexureRig<'c, L> {
         walls: WallSet<WL>,
         damping: f64,
     ) -> Result<FlexureScene<L, WL>, ProtocolError> {
+        let constraints = self.pin_constraint(particles.len())?;
         let b = Scene::builder(particles, self.law.clone())
             .walls(walls)
             .gravity(self.gravity)
+            .constraints(constraints)
             .contacts(contacts);
         Ok(self
             .config
             .run
             .configure(b, self.mean_radius, damping)?
             .build()?)
+    }
+
+    /// The DOF constraints of the beam's `count` disks: the pin's horizontal velocity held at
+    /// zero, v_x = 0, its vertical motion and rotation free ([`SupportKind::PinAndRoller`]);
+    /// none with frictional supports. Its reaction R_x balances the horizontal forces of the
+    /// walls on the beam at rest, ΣF_x = R_x + Σ_walls F_x = 0.
+    pub(crate) fn pin_constraint(&self, count: usize) -> Result<Constraints, ProtocolError> {
+        let mut c = Constraints::new();
+        if let Some(id) = self.pin {
+            let dofs = DofSet {
+                x: Dof::Fixed,
+                ..DofSet::default()
+            };
+            c.set(id, dofs, count).map_err(SceneError::from)?;
+        }
+        Ok(c)
     }
 
     /// The seating stage after `done` cycles of `scene` (0 for a fresh start, else a
@@ -444,21 +466,60 @@ impl<'c, L: SavableLaw + Clone> FlexureRig<'c, L> {
     }
 }
 
+/// The centre of a circle of radius `rc` near the abscissa `x0` that touches the particles
+/// from below (`side` = −1) or above (`side` = +1) without overlapping any of them, and the
+/// particle it rests on. Not `centred`: at `x0` ([`touching_centre`]). `centred`: moved
+/// horizontally onto the centre of the disk it rests on, so that the contact normal is
+/// vertical. A fixed frictionless circle that touches a disk a distance Δx off the disk's
+/// centre line pushes along the tilted normal, F_x/F_y = Δx/√((r_c + r)² − Δx²), a thrust
+/// no roller has. The circle moves to the abscissa of the disk it rests on, then to that of
+/// the disk it rests on there, until the two agree; each move lowers (raises) the circle
+/// strictly, so the walk ends within as many moves as there are particles.
+fn resting_on(
+    p: &Particles,
+    x0: f64,
+    rc: f64,
+    side: f64,
+    centred: bool,
+) -> Result<(Vec2, ParticleId), ProtocolError> {
+    let (mut x, (mut y, mut k)) = (x0, touching_centre(p, x0, rc, side)?);
+    if centred {
+        for _ in 0..p.len() {
+            let xk = p.position[k.index()].x;
+            if xk == x {
+                break;
+            }
+            x = xk;
+            (y, k) = touching_centre(p, x, rc, side)?;
+        }
+    }
+    Ok((Vec2::new(x, y), k))
+}
+
 /// Height of the centre of a circle of radius `rc` at abscissa `xc` that touches the particles
-/// from below (`side` = −1) or above (`side` = +1) without overlapping any of them: the circle
-/// rests on the particle that first meets it.
-fn touching_centre(p: &Particles, xc: f64, rc: f64, side: f64) -> Result<f64, ProtocolError> {
-    let mut best: Option<f64> = None;
-    for (x, &r) in p.position.iter().zip(&p.radius) {
+/// from below (`side` = −1) or above (`side` = +1) without overlapping any of them, and the
+/// particle it rests on: the one that first meets it (the first in id order on a tie).
+fn touching_centre(
+    p: &Particles,
+    xc: f64,
+    rc: f64,
+    side: f64,
+) -> Result<(f64, ParticleId), ProtocolError> {
+    let mut best: Option<(f64, usize)> = None;
+    for (k, (x, &r)) in p.position.iter().zip(&p.radius).enumerate() {
         let reach = rc + r;
         let dx = x.x - xc;
         if dx.abs() >= reach {
             continue;
         }
         let y = x.y + side * (reach * reach - dx * dx).sqrt();
-        best = Some(best.map_or(y, |b| if side > 0.0 { b.max(y) } else { b.min(y) }));
+        let further = |b: f64| if side > 0.0 { y > b } else { y < b };
+        if best.is_none_or(|(b, _)| further(b)) {
+            best = Some((y, k));
+        }
     }
-    best.ok_or(ProtocolError::EmptyGauge {
-        gauge: "support or punch: no particle beneath or above it",
-    })
+    best.map(|(y, k)| (y, ParticleId(k as u32)))
+        .ok_or(ProtocolError::EmptyGauge {
+            gauge: "support or punch: no particle beneath or above it",
+        })
 }

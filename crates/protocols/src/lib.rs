@@ -73,7 +73,7 @@ pub use decomposed_loading::{
 };
 pub use error::ProtocolError;
 pub use flexure::{run_flexure, run_flexure_observed, run_flexure_reusing};
-pub use flexure_config::{DeflectionReference, FlexureConfig, SUPPORT_FRICTION};
+pub use flexure_config::{DeflectionReference, FlexureConfig, SUPPORT_FRICTION, SupportKind};
 pub use fracture_energy::{FractureEnergy, integrate_stress_opening};
 pub use hondros::{hondros_diameter_stress, hondros_stress};
 pub use lattice::{HexLattice, hex_lattice_moduli};

@@ -1,8 +1,11 @@
 //! Four-point flexure on a bonded hexagonal lattice beam: elastic slope vs Timoshenko theory
-//! with E and ν measured in compression on the same packing; equal support reactions.
+//! with E and ν measured in compression on the same packing; equal support reactions; the
+//! slope on a pin and roller against frictional supports.
 
 use crate::common::*;
+use mesodem_contact::LinearLaw;
 use mesodem_protocols::*;
+use std::sync::OnceLock;
 use std::time::Instant;
 
 const R: f64 = 0.05e-3;
@@ -15,28 +18,54 @@ fn quick_beam_config(max_deflection_over_span: f64) -> FlexureConfig {
     }
 }
 
+/// E, ν of the lattice beam's packing (same lattice, same law) from compression tensors,
+/// measured once per test binary.
+fn lattice_moduli() -> (f64, f64) {
+    static MODULI: OnceLock<(f64, f64)> = OnceLock::new();
+    *MODULI.get_or_init(|| {
+        let law = strong();
+        let prism = prism(&law, 20, 46, R);
+        let rc = run_compression(
+            &prism,
+            law,
+            law.linear,
+            &CompressionConfig {
+                region: [0.6, 0.6],
+                ..elastic_compression(3e-4)
+            },
+        )
+        .unwrap();
+        (rc.region_modulus.unwrap(), rc.region_poisson_ratio.unwrap())
+    })
+}
+
+/// The elastic four-point flexure of the 90 × 23 lattice beam with `supports` and walls
+/// `walls`, and its wall time (s).
+fn lattice_flexure(supports: SupportKind, walls: LinearLaw) -> (FlexureResult, f64) {
+    let law = strong();
+    let sp = beam(&law, 90, 23, R);
+    let t0 = Instant::now();
+    let cfg = FlexureConfig {
+        supports,
+        ..quick_beam_config(1.5e-4)
+    };
+    let r = run_flexure(&sp, law, walls, &cfg).unwrap();
+    (r, t0.elapsed().as_secs_f64())
+}
+
+/// Timoshenko's mid-span stiffness P/δ of the run's beam (N/m) in the packing's E, ν.
+fn timoshenko_stiffness(r: &FlexureResult) -> f64 {
+    let (e, nu) = lattice_moduli();
+    1.0 / four_point_compliance(r.span, 0.5 * (r.span - r.load_span), r.depth, 1.0, e, nu)
+}
+
 #[test]
 fn elastic_slope_agrees_with_timoshenko_and_reactions_are_equal() {
     let law = strong();
     let sp = beam(&law, 90, 23, R);
-    let t0 = Instant::now();
-    let r = run_flexure(&sp, law, law.linear, &quick_beam_config(1.5e-4)).unwrap();
-    let wall = t0.elapsed().as_secs_f64();
-    // E, ν of the same packing (same lattice, same law) from compression tensors
-    let prism = prism(&law, 20, 46, R);
-    let rc = run_compression(
-        &prism,
-        law,
-        law.linear,
-        &CompressionConfig {
-            region: [0.6, 0.6],
-            ..elastic_compression(3e-4)
-        },
-    )
-    .unwrap();
-    let (e, nu) = (rc.region_modulus.unwrap(), rc.region_poisson_ratio.unwrap());
-    let c = four_point_compliance(r.span, 0.5 * (r.span - r.load_span), r.depth, 1.0, e, nu);
-    let k_th = 1.0 / c;
+    let (r, wall) = lattice_flexure(SupportKind::Frictional, law.linear);
+    let (e, nu) = lattice_moduli();
+    let k_th = timoshenko_stiffness(&r);
     let k_rel = r.relative_stiffness.unwrap();
     let k_abs = r.stiffness.unwrap();
     let m = &r.measurements;
@@ -77,4 +106,34 @@ fn elastic_slope_agrees_with_timoshenko_and_reactions_are_equal() {
     assert!((k_rel / k_th - 1.0).abs() < 0.10);
     assert!((react[0] - react[1]).abs() < 0.01 * 0.5 * (react[0] + react[1]));
     assert!(((react[0] + react[1]) / last.load - 1.0).abs() < 0.05);
+}
+
+/// The pin and roller (frictionless walls) against frictional supports (μ = 0.5, the
+/// calibration's) on the elastic lattice beam: the relative mid-span slope agrees with
+/// Timoshenko's at least as well; friction on both supports stiffens the beam (arch action).
+#[test]
+fn pin_and_roller_slope_agrees_with_timoshenko_at_least_as_well_as_frictional_supports() {
+    let frictional = LinearLaw::deformability(table(E_STAR, KAPPA), 0.5).unwrap();
+    let frictionless = strong().linear;
+    let (pinned, wp) = lattice_flexure(SupportKind::PinAndRoller, frictionless);
+    let (held, wh) = lattice_flexure(SupportKind::Frictional, frictional);
+    let error = |r: &FlexureResult| r.relative_stiffness.unwrap() / timoshenko_stiffness(r) - 1.0;
+    let (ep, eh) = (error(&pinned), error(&held));
+    eprintln!(
+        "relative slope vs Timoshenko: pin and roller, μ 0: {:+.2} % (span {:.4e}, load span \
+         {:.4e}, {wp:.1} s); frictional, μ 0.5: {:+.2} % (span {:.4e}, {wh:.1} s); absolute: \
+         {:.4e} / {:.4e} N/m",
+        100.0 * ep,
+        pinned.span,
+        pinned.load_span,
+        100.0 * eh,
+        held.span,
+        pinned.stiffness.unwrap(),
+        held.stiffness.unwrap()
+    );
+    assert!(ep.abs() < 0.10);
+    assert!(
+        ep.abs() <= eh.abs(),
+        "pin and roller {ep:+.4}, frictional {eh:+.4}"
+    );
 }

@@ -14,6 +14,7 @@ mod decomposed_protocols;
 mod decomposed_restart;
 mod divergence;
 mod flexure;
+mod flexure_supports;
 mod fracture_energy;
 mod fuzz_readers;
 mod observers;
