@@ -6,9 +6,9 @@
 //! [--seeds 5,7,11] [--mixture M20L30|F17.5M7.5L5|both] [--protocols flexure,compression,tension]
 //! [--no-deformability] [--out FILE] [--checkpoint-dir DIR [--checkpoint-every STEPS]]
 //! [--installation-gap RATIO] [--residual-friction MU] [--elements N] [--support-friction MU]
-//! [--ranks-per-run N]`. The gap, the residual friction, N_r and the supports' friction are
-//! probes of modelling choices (docs/validation.md, "Modelling choices"); a checkpoint folder
-//! is per probe.
+//! [--pin-and-roller] [--ranks-per-run N]`. The gap, the residual friction, N_r, the supports'
+//! friction and the pin-and-roller seating are probes of modelling choices (docs/validation.md,
+//! "Modelling choices"); a checkpoint folder is per probe.
 //!
 //! With `--ranks-per-run N` every DEM run steps on a scene decomposed over N ranks: under
 //! `mpirun -np R` (feature `mpi`, R a multiple of N) the ranks form R / N run groups that take
@@ -92,6 +92,11 @@ struct Args {
     /// Probe: Coulomb friction of the flexure supports and punches (default: 0.5).
     #[arg(long)]
     support_friction: Option<f64>,
+    /// Probe: seat the flexure beam on a pin and a roller (the left support's disk held
+    /// horizontally) instead of two frictional supports; `--support-friction` sets the walls'
+    /// μ (0: a frictionless roller).
+    #[arg(long)]
+    pin_and_roller: bool,
     /// Each DEM run on a scene decomposed over this many ranks (`mpirun -np R` with R a
     /// multiple of it: R / N runs at a time; without MPI, N in-process ranks). The rows are the
     /// same bits for every N and R, wall times aside; without the option the runs are plain
@@ -150,6 +155,7 @@ fn run() -> Result<(), RunnerError> {
         protocols: &protocols,
         checkpoints: checkpoints.as_ref(),
         support_friction: a.support_friction,
+        pin_and_roller: a.pin_and_roller,
     };
     let run = |(p, s): (&MixturePreset, u64), comm: Option<&mut dyn RankComm>| {
         forward_run(p, scale, s, &options, comm)

@@ -4,7 +4,7 @@
 //! judges the specimens and the contact law apart from any calibration.
 
 use mesodem_core::checks::non_negative;
-use mesodem_protocols::CheckpointConfig;
+use mesodem_protocols::{CheckpointConfig, SupportKind};
 use serde::{Deserialize, Serialize};
 
 use crate::deformability_stage::{DeformabilityParams, calibrate_mixture_specimens};
@@ -76,6 +76,10 @@ pub struct ForwardOptions<'a> {
     /// Probe: Coulomb friction of the flexure beam's supports and punches (`None`: the rigs'
     /// [`mesodem_protocols::SUPPORT_FRICTION`], 0.5).
     pub support_friction: Option<f64>,
+    /// Probe: seat the flexure beam on a pin and a roller
+    /// ([`mesodem_protocols::SupportKind::PinAndRoller`]) instead of two frictional supports;
+    /// the walls keep `support_friction` (0 makes the roller frictionless).
+    pub pin_and_roller: bool,
 }
 
 /// Runs the forward check of `preset` (one of the paper's mixtures) at `scale` for `seed`:
@@ -106,6 +110,9 @@ pub fn forward_run(
     let mut settings = RigConfigs::paper(scale, preset.dem.damping, preset.dem.friction);
     if let Some(mu) = options.support_friction {
         settings.support_friction = non_negative("support_friction", mu)?;
+    }
+    if options.pin_and_roller {
+        settings.flexure.supports = SupportKind::PinAndRoller;
     }
     if let Some(ck) = options.checkpoints {
         let file = |test: &str| CheckpointConfig {

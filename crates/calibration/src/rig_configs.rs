@@ -14,7 +14,10 @@ use serde::{Deserialize, Serialize};
 /// The rig configurations of the pipeline: one per protocol, plus the frictions.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RigConfigs {
-    /// Flexure rig (lengths scaled to the beam).
+    /// Flexure rig (lengths scaled to the beam). Its `supports`
+    /// ([`mesodem_protocols::SupportKind`]) is frictional unless set: the pin-and-roller
+    /// seating is a probe (`examples/forward_check.rs --pin-and-roller`), absent from the
+    /// files of frictional rigs, which therefore keep their bytes.
     pub flexure: FlexureConfig,
     /// Compression rig.
     pub compression: CompressionConfig,
@@ -31,8 +34,9 @@ pub struct RigConfigs {
     pub biaxial: BiaxialConfig,
     /// Coulomb friction of the flexure supports and punches, and of the Brazilian platens.
     /// The paper does not give it; frictionless circular supports leave a random beam free to
-    /// drift sideways, so its seating never balances, and a disk between frictionless flat
-    /// platens turns and slides out (default 0.5).
+    /// drift sideways, so its seating never balances (unless the beam is pinned,
+    /// `flexure.supports`), and a disk between frictionless flat platens turns and slides out
+    /// (default 0.5).
     pub support_friction: f64,
     /// Coulomb friction of the compression platens (paper: frictionless, 0).
     pub platen_friction: f64,
@@ -134,5 +138,31 @@ impl RigConfigs {
     #[must_use]
     pub fn expected_error(&self, protocol: Protocol, elements: usize) -> Option<ExpectedError> {
         ErrorBands::study().expected(protocol, &self.study_knob_values(protocol, elements))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use mesodem_protocols::SupportKind;
+
+    /// The pin-and-roller option is absent from a frictional rig's JSON (the summaries' and
+    /// the ledger manifest's bytes stay those of the files before it), files without it read
+    /// as frictional, and a pinned rig reads back pinned.
+    #[test]
+    fn the_pin_and_roller_option_leaves_frictional_rigs_files_unchanged() {
+        let rigs = RigConfigs::paper(SpecimenScale::Standard, 0.1, 0.0);
+        assert_eq!(rigs.flexure.supports, SupportKind::Frictional);
+        let json = serde_json::to_string(&rigs).unwrap();
+        assert!(!json.contains("supports"), "{json}");
+        let back: RigConfigs = serde_json::from_str(&json).unwrap();
+        assert_eq!(back, rigs);
+        let mut pinned = rigs.clone();
+        pinned.flexure.supports = SupportKind::PinAndRoller;
+        pinned.support_friction = 0.0;
+        let json = serde_json::to_string(&pinned).unwrap();
+        assert!(json.contains("\"supports\":\"PinAndRoller\""), "{json}");
+        let back: RigConfigs = serde_json::from_str(&json).unwrap();
+        assert_eq!(back, pinned);
     }
 }
