@@ -473,8 +473,9 @@ impl<'c, L: SavableLaw + Clone> FlexureRig<'c, L> {
 /// vertical. A fixed frictionless circle that touches a disk a distance Δx off the disk's
 /// centre line pushes along the tilted normal, F_x/F_y = Δx/√((r_c + r)² − Δx²), a thrust
 /// no roller has. The circle moves to the abscissa of the disk it rests on, then to that of
-/// the disk it rests on there, until the two agree; each move lowers (raises) the circle
-/// strictly, so the walk ends within as many moves as there are particles.
+/// the disk it rests on there, until it rests on the same disk twice; each move lowers
+/// (raises) the circle strictly, so the walk ends within as many moves as there are
+/// particles.
 fn resting_on(
     p: &Particles,
     x0: f64,
@@ -485,12 +486,13 @@ fn resting_on(
     let (mut x, (mut y, mut k)) = (x0, touching_centre(p, x0, rc, side)?);
     if centred {
         for _ in 0..p.len() {
-            let xk = p.position[k.index()].x;
-            if xk == x {
+            x = p.position[k.index()].x;
+            let (y_there, met) = touching_centre(p, x, rc, side)?;
+            y = y_there;
+            if met == k {
                 break;
             }
-            x = xk;
-            (y, k) = touching_centre(p, x, rc, side)?;
+            k = met;
         }
     }
     Ok((Vec2::new(x, y), k))

@@ -108,7 +108,6 @@ fn run(
     let mut seen = Vec::new();
     let mut look = Every::new(cfg.run.sample_every, |s: &Beam| seen.push(Forces::of(s)));
     let r = run_flexure_observed(beam, *law, walls(beam, mu), cfg, &mut [&mut look])?;
-    drop(look);
     Ok((r, seen))
 }
 
