@@ -82,13 +82,64 @@ impl DiskState {
     #[inline(always)]
     #[must_use]
     pub fn of_particle(p: &Particles, k: usize) -> Self {
+        DiskArrays::of(p).disk(k)
+    }
+}
+
+/// The particle arrays a disk's [`DiskState`] is read from, all cut to the store's length:
+/// an index checked once against that length is in bounds in every array, so a contact pass
+/// that reads two disks a pair makes two bounds checks instead of twelve.
+#[derive(Debug, Clone, Copy)]
+pub struct DiskArrays<'a> {
+    position: &'a [Vec2],
+    velocity: &'a [Vec2],
+    spin: &'a [Real],
+    radius: &'a [Real],
+    mass: &'a [Real],
+    phase: &'a [Phase],
+}
+
+impl<'a> DiskArrays<'a> {
+    /// The arrays of the store `p`, each cut to `p.len()`.
+    #[inline(always)]
+    #[must_use]
+    pub fn of(p: &'a Particles) -> Self {
+        let n = p.len();
         Self {
-            position: p.position[k],
-            velocity: p.velocity[k],
-            spin: p.spin[k],
-            radius: p.radius[k],
-            mass: p.mass[k],
-            phase: p.phase[k],
+            position: &p.position[..n],
+            velocity: &p.velocity[..n],
+            spin: &p.spin[..n],
+            radius: &p.radius[..n],
+            mass: &p.mass[..n],
+            phase: &p.phase[..n],
+        }
+    }
+
+    /// Disk `k`'s centre (m).
+    #[inline(always)]
+    #[must_use]
+    pub fn position(&self, k: usize) -> Vec2 {
+        self.position[k]
+    }
+
+    /// Disk `k`'s radius (m).
+    #[inline(always)]
+    #[must_use]
+    pub fn radius(&self, k: usize) -> Real {
+        self.radius[k]
+    }
+
+    /// Disk `k`'s state.
+    #[inline(always)]
+    #[must_use]
+    pub fn disk(&self, k: usize) -> DiskState {
+        DiskState {
+            position: self.position[k],
+            velocity: self.velocity[k],
+            spin: self.spin[k],
+            radius: self.radius[k],
+            mass: self.mass[k],
+            phase: self.phase[k],
         }
     }
 }

@@ -21,7 +21,7 @@ pub use flat_joint::{
     Bonding, ElementForce, FlatJoint, FlatJointParams, FlatJointState, Installation, MAX_ELEMENTS,
     ShearAfterBreak, faces_engaged,
 };
-pub use kinematics::{ContactKinematics, DiskState, FALLBACK_NORMAL, SecondBody};
+pub use kinematics::{ContactKinematics, DiskArrays, DiskState, FALLBACK_NORMAL, SecondBody};
 pub use law::{ContactLaw, InstallBond};
 pub use linear::{LinearLaw, LinearParams, LinearState, LinearStiffness};
 pub use material::{FlatJointedMaterial, MaterialContact};

@@ -10,8 +10,8 @@
 //! so 1 and N threads give bitwise identical results. With one thread the same chunk loop runs
 //! on the calling thread, without rayon.
 
-use mesodem_contact::{ContactKinematics, ContactLaw, DiskState, StrengthWitness};
-use mesodem_core::{Particles, Phase, Real, Vec2, WallId};
+use mesodem_contact::{ContactKinematics, ContactLaw, DiskArrays, DiskState, StrengthWitness};
+use mesodem_core::{Particles, Real, Vec2, WallId};
 use rayon::prelude::*;
 
 use crate::Walls;
@@ -53,47 +53,6 @@ impl ContactSums {
 #[inline(always)]
 pub(crate) fn disk(p: &Particles, i: usize) -> DiskState {
     DiskState::of_particle(p, i)
-}
-
-/// The particle arrays that the disk–disk contact pass reads, all cut to the store's length:
-/// an index checked once against that length is in bounds in every array, so a pair costs
-/// two bounds checks instead of twelve.
-#[derive(Clone, Copy)]
-struct Disks<'a> {
-    position: &'a [Vec2],
-    velocity: &'a [Vec2],
-    spin: &'a [Real],
-    radius: &'a [Real],
-    mass: &'a [Real],
-    phase: &'a [Phase],
-}
-
-impl<'a> Disks<'a> {
-    #[inline(always)]
-    fn of(p: &'a Particles) -> Self {
-        let n = p.len();
-        Self {
-            position: &p.position[..n],
-            velocity: &p.velocity[..n],
-            spin: &p.spin[..n],
-            radius: &p.radius[..n],
-            mass: &p.mass[..n],
-            phase: &p.phase[..n],
-        }
-    }
-
-    /// Disk `i`: the values of [`DiskState::of_particle`].
-    #[inline(always)]
-    fn disk(&self, i: usize) -> DiskState {
-        DiskState {
-            position: self.position[i],
-            velocity: self.velocity[i],
-            spin: self.spin[i],
-            radius: self.radius[i],
-            mass: self.mass[i],
-            phase: self.phase[i],
-        }
-    }
 }
 
 /// Kinematics of disk `i` against wall `w` at `x`, the wall's closest point to it (a wall
@@ -234,7 +193,7 @@ fn contact_chunk<L: ContactLaw, const WITNESS: bool>(
     let mut s = ContactSums::default();
     let mut w = StrengthWitness::default();
     let t = p.thickness;
-    let disks = Disks::of(p);
+    let disks = DiskArrays::of(p);
     // the chunk's states are those of its ACTIVE pairs, in order: `d` walks them
     let mut d = 0;
     let mut changed = false;
@@ -243,8 +202,8 @@ fn contact_chunk<L: ContactLaw, const WITNESS: bool>(
         if *flag != PairFlag::ACTIVE {
             // cheap rejection of candidate pairs that are not touching, without reading the
             // state; the slot is rewritten only when it still holds a force
-            let reach = disks.radius[i] + disks.radius[j] + range;
-            if (disks.position[j] - disks.position[i]).length_squared() > reach * reach {
+            let reach = disks.radius(i) + disks.radius(j) + range;
+            if (disks.position(j) - disks.position(i)).length_squared() > reach * reach {
                 if *flag == PairFlag::DIRTY {
                     *slot = ContactSlot::default();
                     *flag = PairFlag::CLEAN;
