@@ -56,7 +56,8 @@ pub struct RankArgs {
 ///
 /// Errors: an unknown flag, a flag without its value, a value that is not a whole number;
 /// for `--cells`, [`crate::SceneError::CellGridSyntax`] or [`crate::SceneError::CellGrid`]
-/// (no column or no row). Whether the grid has one cell per rank is [`launch`]'s check.
+/// (no column or no row). Whether the grid has one cell per rank is `launch`'s check
+/// (feature `mpi`).
 pub fn rank_args(default_steps: u64) -> Result<RankArgs, LaunchError> {
     let mut args = RankArgs {
         steps: default_steps,
