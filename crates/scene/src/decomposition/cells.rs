@@ -73,6 +73,20 @@ impl CellGrid {
         column * self.rows + row
     }
 
+    /// The grid itself when it has at least one column and one row; else
+    /// [`SceneError::CellGrid`] with limit 1.
+    pub fn with_cells(self) -> Result<Self, SceneError> {
+        if self.columns == 0 || self.rows == 0 {
+            return Err(SceneError::CellGrid {
+                columns: self.columns,
+                rows: self.rows,
+                limit: 1,
+                reason: "a cell grid needs at least one column and one row",
+            });
+        }
+        Ok(self)
+    }
+
     /// The (column, row) of `rank` (the inverse of [`CellGrid::rank`]; rows ≥ 1).
     #[must_use]
     pub fn cell(&self, rank: usize) -> (usize, usize) {
@@ -97,15 +111,7 @@ impl std::str::FromStr for CellGrid {
             columns.parse().map_err(|_| syntax())?,
             rows.parse().map_err(|_| syntax())?,
         );
-        if columns == 0 || rows == 0 {
-            return Err(SceneError::CellGrid {
-                columns,
-                rows,
-                limit: 1,
-                reason: "a cell grid needs at least one column and one row",
-            });
-        }
-        Ok(Self::cells(columns, rows))
+        Self::cells(columns, rows).with_cells()
     }
 }
 
@@ -143,14 +149,7 @@ impl Cells {
                 grid.columns,
             )?));
         }
-        if grid.columns == 0 || grid.rows == 0 {
-            return Err(SceneError::CellGrid {
-                columns: grid.columns,
-                rows: grid.rows,
-                limit: 1,
-                reason: "a cell grid needs at least one column and one row",
-            });
-        }
+        grid.with_cells()?;
         let ranks = grid.ranks().unwrap_or(usize::MAX);
         at_most_one_rank_per_particle(ranks, positions.len())?;
         let cells = Self {
