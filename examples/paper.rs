@@ -30,7 +30,7 @@ use std::time::Instant;
 use clap::{Parser, ValueEnum};
 use mesodem_calibration::{
     FamilySource, FlexuralReading, HardnessCoefficients, IndentationSource, MixturePreset,
-    PAPER_GRID, PipelineConfig, PorousScheme, SpecimenScale,
+    PAPER_GRID, PipelineConfig, PorousScheme, SpecimenScale, SupportKind,
 };
 use mesodem_outputs::{
     FrameStore, OutputError, RunMeta, write_ensemble_outputs, write_family_comparison, write_series,
@@ -150,6 +150,16 @@ struct Args {
     /// Hoek–Brown envelopes.
     #[arg(long)]
     lab_tests: bool,
+    /// Seat the flexure beam on a pin and a roller, the lab's rig, instead of two frictional
+    /// circles (docs/validation.md, "The flexure rig"); with --support-friction 0 the roller
+    /// and the punches are frictionless.
+    #[arg(long)]
+    pin_and_roller: bool,
+    /// Coulomb friction of the flexure supports and punches and of the Brazilian platens
+    /// (default 0.5; below 0.5 a beam on frictional circles may not balance without
+    /// --pin-and-roller).
+    #[arg(long, value_name = "MU")]
+    support_friction: Option<f64>,
     /// Continue the run whose output folder is DIR (instead of --out) from its finished
     /// stages and runs; refused if any input changed.
     #[arg(long, value_name = "DIR", conflicts_with = "out")]
@@ -199,6 +209,10 @@ fn run() -> Result<(), Error> {
     };
     let mut config = PipelineConfig::paper(scale, args.seed);
     config.lab_tests = args.lab_tests;
+    if args.pin_and_roller {
+        config.supports = SupportKind::PinAndRoller;
+    }
+    config.support_friction = args.support_friction;
     config.decomposed = args.ranks_per_run.is_some();
     config.coarse = match (args.coarse, scale) {
         (Some(Coarse::Quick), _) => Some(SpecimenScale::Quick),

@@ -107,13 +107,17 @@ pub fn forward_run(
         let d = calibrate_mixture_specimens(preset, &mut sp, params)?;
         deform = [d.modulus_factor, d.stiffness_ratio];
     }
-    let mut settings = RigConfigs::paper(scale, preset.dem.damping, preset.dem.friction);
-    if let Some(mu) = options.support_friction {
-        settings.support_friction = non_negative("support_friction", mu)?;
-    }
-    if options.pin_and_roller {
-        settings.flexure.supports = SupportKind::PinAndRoller;
-    }
+    let supports = if options.pin_and_roller {
+        SupportKind::PinAndRoller
+    } else {
+        SupportKind::Frictional
+    };
+    let friction = options
+        .support_friction
+        .map(|mu| non_negative("support_friction", mu))
+        .transpose()?;
+    let mut settings = RigConfigs::paper(scale, preset.dem.damping, preset.dem.friction)
+        .with_supports(supports, friction);
     if let Some(ck) = options.checkpoints {
         let file = |test: &str| CheckpointConfig {
             path: ck

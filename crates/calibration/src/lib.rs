@@ -41,6 +41,7 @@ pub mod testing;
 // the pipeline and what a user starts from
 pub use error::{CalibrationError, Result};
 pub use mesodem_packing::SpecimenScale;
+pub use mesodem_protocols::SupportKind;
 pub use mixture_preset::{
     DemInputs, IndentationStatistics, MixturePreset, PaperCalibration, Proportions,
 };

@@ -196,9 +196,7 @@ impl MixtureJob<'_> {
         };
         lap(&mut times, "deformability", &mut t);
 
-        let settings = config.protocols.clone().unwrap_or_else(|| {
-            RigConfigs::paper(config.scale, preset.dem.damping, preset.dem.friction)
-        });
+        let settings = config.rig(preset);
         Ok(PreparedMixture {
             indentation: ind,
             inversion_family_range,

@@ -2,6 +2,7 @@
 //! indentation data, each stage's settings, the rig, the (c, φ) family walked, the flexural
 //! reading, multi-fidelity, the lab tests and trajectory reuse.
 
+use mesodem_protocols::SupportKind;
 use serde::{Deserialize, Serialize};
 
 use crate::compression_stage::CompressionStageParams;
@@ -9,6 +10,7 @@ use crate::deformability_stage::DeformabilityParams;
 use crate::flexural_reading::FlexuralReading;
 use crate::flexure_stage::FlexureStageParams;
 use crate::indentation_stage::{FamilySource, IndentationSource, IndentationStageParams};
+use crate::mixture_preset::MixturePreset;
 use crate::rig_configs::RigConfigs;
 use crate::specimens::SpecimenScale;
 use crate::stage_reuse::ReuseSettings;
@@ -29,7 +31,18 @@ pub struct PipelineConfig {
     /// Stage (c) settings.
     pub compression: CompressionStageParams,
     /// Rig settings; `None`: [`RigConfigs::paper`] at `scale` with the preset's damping.
+    /// [`Self::supports`] and [`Self::support_friction`] apply on top ([`Self::rig`]).
     pub protocols: Option<RigConfigs>,
+    /// How the flexure beam is seated: on two frictional circles (the default, the rig the
+    /// paper's calibrated σt are reproduced with) or on a pin and a roller, the lab's rig
+    /// ([`SupportKind`]; `docs/validation.md`, "The flexure rig"). Not serialised at the
+    /// default, so the fingerprints of earlier runs stay valid.
+    #[serde(default, skip_serializing_if = "SupportKind::is_frictional")]
+    pub supports: SupportKind,
+    /// Coulomb friction of the flexure supports and punches (and of the Brazilian platens);
+    /// `None`: the rig's ([`RigConfigs::support_friction`], 0.5). Not serialised when `None`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub support_friction: Option<f64>,
     /// Which (c, φ) family stages (b) and (c) walk: the inversion's, or the paper's published
     /// ranges (judges the DEM stages apart from the hardness scaling).
     #[serde(default)]
@@ -87,6 +100,8 @@ impl PipelineConfig {
             flexure: FlexureStageParams::default(),
             compression: CompressionStageParams::default(),
             protocols: None,
+            supports: SupportKind::Frictional,
+            support_friction: None,
             family: FamilySource::Inversion,
             deformability: default_deformability(),
             flexural_reading: FlexuralReading::OnePunch,
@@ -95,6 +110,17 @@ impl PipelineConfig {
             trajectory_reuse: ReuseSettings::default(),
             decomposed: false,
         }
+    }
+
+    /// The rig of `preset`'s runs: [`Self::protocols`], or [`RigConfigs::paper`] at the scale
+    /// with the preset's damping and joint friction, seated as [`Self::supports`] says at
+    /// [`Self::support_friction`].
+    #[must_use]
+    pub fn rig(&self, preset: &MixturePreset) -> RigConfigs {
+        let rig = self.protocols.clone().unwrap_or_else(|| {
+            RigConfigs::paper(self.scale, preset.dem.damping, preset.dem.friction)
+        });
+        rig.with_supports(self.supports, self.support_friction)
     }
 
     /// The configuration of the coarse pipeline of a multi-fidelity run (`None` without
@@ -108,5 +134,59 @@ impl PipelineConfig {
             lab_tests: false,
             ..self.clone()
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The default pipeline's JSON (the ledger manifest's "pipeline settings") has neither
+    /// seating field, so the fingerprints of runs before them stay valid; a pipeline on a
+    /// frictionless pin and roller gives every mixture's rig that seating and friction, keeps
+    /// the rest of the paper's rig, and carries both into its coarse pipeline.
+    #[test]
+    fn the_seating_reaches_every_rig_and_leaves_default_files_unchanged() {
+        let preset = MixturePreset::m20l30();
+        let default = PipelineConfig::paper(SpecimenScale::Standard, 2026);
+        let json = serde_json::to_string(&default).unwrap();
+        assert!(
+            !json.contains("supports") && !json.contains("support_friction"),
+            "{json}"
+        );
+        let paper_rig = RigConfigs::paper(
+            SpecimenScale::Standard,
+            preset.dem.damping,
+            preset.dem.friction,
+        );
+        assert_eq!(default.rig(&preset), paper_rig);
+
+        let mut pinned = PipelineConfig::paper(SpecimenScale::Paper, 2026);
+        pinned.supports = SupportKind::PinAndRoller;
+        pinned.support_friction = Some(0.0);
+        pinned.coarse = Some(SpecimenScale::Standard);
+        let rig = pinned.rig(&preset);
+        assert_eq!(rig.flexure.supports, SupportKind::PinAndRoller);
+        assert_eq!(rig.support_friction, 0.0);
+        let mut expected = RigConfigs::paper(
+            SpecimenScale::Paper,
+            preset.dem.damping,
+            preset.dem.friction,
+        );
+        expected.flexure.supports = SupportKind::PinAndRoller;
+        expected.support_friction = 0.0;
+        assert_eq!(rig, expected);
+        let coarse = pinned.coarse_config().unwrap().rig(&preset);
+        assert_eq!(coarse.flexure.supports, SupportKind::PinAndRoller);
+        assert_eq!(coarse.support_friction, 0.0);
+        assert_eq!(
+            coarse.flexure.support_inset,
+            RigConfigs::paper(SpecimenScale::Standard, 0.1, 0.0)
+                .flexure
+                .support_inset
+        );
+        let json = serde_json::to_string(&pinned).unwrap();
+        let back: PipelineConfig = serde_json::from_str(&json).unwrap();
+        assert_eq!(back, pinned);
     }
 }

@@ -6,7 +6,7 @@ use mesodem_packing::SpecimenScale;
 use mesodem_packing::presets::PASTE_MEDIAN;
 use mesodem_protocols::{
     BiaxialConfig, BrazilianConfig, CheckpointConfig, CompressionConfig, FlexureConfig, Protocol,
-    RunConfig, TensionConfig,
+    RunConfig, SupportKind, TensionConfig,
 };
 use mesodem_study::{ErrorBands, ExpectedError, KnobValues};
 use serde::{Deserialize, Serialize};
@@ -96,6 +96,21 @@ impl RigConfigs {
         }
     }
 
+    /// These settings with the flexure beam seated on `supports` and, where given, every
+    /// support, punch and Brazilian platen at Coulomb friction `support_friction` (the
+    /// pipeline's [`PipelineConfig::supports`](crate::PipelineConfig::supports) and the
+    /// forward check's probes). A negative or non-finite friction is refused by the wall law
+    /// when the first flexure run is built.
+    #[must_use]
+    pub fn with_supports(&self, supports: SupportKind, support_friction: Option<f64>) -> Self {
+        let mut s = self.clone();
+        s.flexure.supports = supports;
+        if let Some(mu) = support_friction {
+            s.support_friction = mu;
+        }
+        s
+    }
+
     /// These settings with `protocol`'s loading loop checkpointed by `checkpoint` (a run
     /// store's checkpoint file, [`crate::RunStore::run`]).
     #[must_use]
@@ -144,7 +159,6 @@ impl RigConfigs {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use mesodem_protocols::SupportKind;
 
     /// The pin-and-roller option is absent from a frictional rig's JSON (the summaries' and
     /// the ledger manifest's bytes stay those of the files before it), files without it read

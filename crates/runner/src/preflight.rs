@@ -81,15 +81,14 @@ pub fn preflight(presets: &[MixturePreset], config: &PipelineConfig, out: &Path)
     }
     for preset in presets {
         preset.validate()?;
-        let settings = config.protocols.clone().unwrap_or_else(|| {
-            RigConfigs::paper(config.scale, preset.dem.damping, preset.dem.friction)
-        });
+        let settings = config.rig(preset);
         check_settings(&settings)?;
     }
     Ok(())
 }
 
 fn check_settings(s: &RigConfigs) -> Result<()> {
+    mesodem_core::checks::non_negative("support_friction", s.support_friction)?;
     s.flexure.validate()?;
     s.compression.validate()?;
     s.tension.validate()?;

@@ -10,7 +10,6 @@ use super::{LEDGER_FORMAT, LedgerError, corrupt};
 use crate::error::{Result, RunnerError};
 use mesodem_calibration::MixturePreset;
 use mesodem_calibration::PipelineConfig;
-use mesodem_calibration::RigConfigs;
 
 /// One named part of the inputs a resume must match.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -43,9 +42,7 @@ impl Manifest {
         let laws: Vec<Value> = presets
             .iter()
             .map(|p| {
-                let settings = config.protocols.clone().unwrap_or_else(|| {
-                    RigConfigs::paper(config.scale, p.dem.damping, p.dem.friction)
-                });
+                let settings = config.rig(p);
                 serde_json::json!({
                     "mixture": p.name,
                     "dem": json(&p.dem),
