@@ -121,8 +121,7 @@ where
     L: StrengthFamily,
     WL: SavableLaw + 'static,
 {
-    type State<L, WL> = <CompressionScene<L, WL> as crate::saved_scene::SavedScene>::State;
-    let mut reuse = Harness::served_run::<_, _, _, _, _, State<L, WL>, CompressionSample>(
+    let mut reuse = Harness::served_run::<CompressionScene<L, WL>, CompressionSample>(
         store,
         "compression",
         config,

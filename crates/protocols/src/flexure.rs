@@ -116,8 +116,7 @@ where
     L: StrengthFamily + Clone,
     WL: SavableLaw + Clone + 'static,
 {
-    type State<L, WL> = <FlexureScene<L, WL> as crate::saved_scene::SavedScene>::State;
-    let mut reuse = Harness::served_run::<_, _, _, _, _, State<L, WL>, FlexureSample>(
+    let mut reuse = Harness::served_run::<FlexureScene<L, WL>, FlexureSample>(
         store, "flexure", config, specimen, &law, &wall_law,
     )?;
     flexure(specimen, law, wall_law, config, observers, Some(&mut reuse))

@@ -158,22 +158,17 @@ impl Harness {
 
     /// The run of `law` served by `store`, opened on the run family of `config` on
     /// `specimen`: the configuration without checkpoint and threads, the specimen, `law`
-    /// without its strengths, the wall law and the snapshot type `St` with its samples `X`
-    /// ([`crate::trajectory_store`]). A store that holds another family is refused.
-    pub fn served_run<'s, C, S, P, L, WL, St, X>(
+    /// without its strengths, the wall law and the snapshot type of the scene `Sc` with its
+    /// samples `X` ([`crate::trajectory_store`]). A store that holds another family is
+    /// refused.
+    pub fn served_run<'s, Sc: SavedScene, X>(
         store: &'s mut TrajectoryStore,
         protocol: &'static str,
-        config: &C,
-        specimen: &Specimen<S, P>,
-        law: &L,
-        wall_law: &WL,
-    ) -> Result<ReuseRun<'s>, ProtocolError>
-    where
-        C: HarnessConfig + Serialize,
-        S: Serialize,
-        L: StrengthFamily,
-        WL: Serialize,
-    {
+        config: &(impl HarnessConfig + Serialize),
+        specimen: &Specimen<impl Serialize, impl Sized>,
+        law: &impl StrengthFamily,
+        wall_law: &impl Serialize,
+    ) -> Result<ReuseRun<'s>, ProtocolError> {
         let mut identity = config.clone();
         let run = identity.run_mut();
         *run = run.identity();
@@ -184,7 +179,7 @@ impl Harness {
                 specimen_identity(specimen),
                 law.without_strengths(),
                 wall_law,
-                std::any::type_name::<(St, X)>(),
+                std::any::type_name::<(Sc::State, X)>(),
             ),
         )?;
         ReuseRun::open(store, key, law.strengths())

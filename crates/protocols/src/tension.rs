@@ -108,7 +108,7 @@ pub fn run_tension_reusing<L, P>(
 where
     L: StrengthFamily,
 {
-    let mut reuse = Harness::served_run::<_, _, _, _, _, TensionState<L>, TensionSample>(
+    let mut reuse = Harness::served_run::<TensionScene<L>, TensionSample>(
         store,
         "tension",
         config,
@@ -118,9 +118,6 @@ where
     )?;
     tension(specimen, law, config, observers, Some(&mut reuse))
 }
-
-/// The scene state a tension run snapshots.
-type TensionState<L> = <TensionScene<L> as crate::saved_scene::SavedScene>::State;
 
 /// The body of the tension runs, served by `reuse` when given.
 fn tension<L, P>(
