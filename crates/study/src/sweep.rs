@@ -21,6 +21,16 @@ pub struct KnobSweep {
     pub values: Vec<f64>,
 }
 
+impl KnobSweep {
+    /// One sweep a row of `rows`, `(knob, its values)`, in the rows' order.
+    #[must_use]
+    pub fn table(rows: Vec<(Knob, Vec<f64>)>) -> Vec<Self> {
+        rows.into_iter()
+            .map(|(knob, values)| Self { knob, values })
+            .collect()
+    }
+}
+
 /// A work–precision study of one protocol.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Sweep {
@@ -112,10 +122,7 @@ impl Sweep {
         Self {
             test,
             reference,
-            knobs: knobs
-                .into_iter()
-                .map(|(knob, values)| KnobSweep { knob, values })
-                .collect(),
+            knobs: KnobSweep::table(knobs),
             sample_every: 10,
             extra: vec![(
                 NOISE_FLOOR_LABEL.to_owned(),

@@ -23,20 +23,11 @@ fn study(test: LabTest, law: mesodem_contact::FlatJointedMaterial) -> (Sweep, Sw
             elements: 2,
             particle_scale: 1.0,
         },
-        knobs: vec![
-            KnobSweep {
-                knob: Knob::TimeStepSafety,
-                values: vec![0.2, 0.5, 0.9],
-            },
-            KnobSweep {
-                knob: Knob::LoadingVelocity,
-                values: vec![4.0],
-            },
-            KnobSweep {
-                knob: Knob::FlatJointElements,
-                values: vec![5.0],
-            },
-        ],
+        knobs: KnobSweep::table(vec![
+            (Knob::TimeStepSafety, vec![0.2, 0.5, 0.9]),
+            (Knob::LoadingVelocity, vec![4.0]),
+            (Knob::FlatJointElements, vec![5.0]),
+        ]),
         sample_every: 10,
         extra: vec![("paper".to_owned(), KnobValues::PAPER)],
     };
@@ -260,10 +251,7 @@ fn unpreparable_settings_are_skipped_but_not_the_reference() {
     let sweep = Sweep {
         test: LabTest::Compression(config),
         reference,
-        knobs: vec![KnobSweep {
-            knob: Knob::Resolution,
-            values: vec![2.0],
-        }],
+        knobs: KnobSweep::table(vec![(Knob::Resolution, vec![2.0])]),
         sample_every: 10,
         extra: vec![],
     };
