@@ -15,18 +15,20 @@ use crate::dem_runs::ProtocolRun;
 use crate::error::Result;
 use crate::last_particles::LastParticles;
 use crate::run_record::RunOutcome;
+use crate::servo_reading::ServoReading;
 use crate::specimens::wall_law;
 
 impl ProtocolRun<'_> {
     /// The protocol call on `body` with `law` over the ranks of `comm` (collective), its
-    /// outcome without the expected error; the gathered final particles go to `ends`.
+    /// outcome without the expected error and the servo's reading of a compression run
+    /// ([`ServoReading::of`]); the gathered final particles go to `ends`.
     pub(crate) fn on_decomposed<const N: usize>(
         &self,
         body: &Specimen<MaterialContact<N>, GenesisRecord>,
         law: FlatJointedMaterial<N>,
         comm: &mut dyn RankComm,
         ends: &mut LastParticles,
-    ) -> Result<RunOutcome> {
+    ) -> Result<(RunOutcome, Option<ServoReading>)> {
         let (settings, base) = (self.settings, self.base);
         let n = body.particles.len();
         match self.protocol {
@@ -36,16 +38,18 @@ impl ProtocolRun<'_> {
                 ends.last = Some(r.state.particles);
                 let r = r.result;
                 self.finish(n, r.measurements, &r.curve, r.seating.cycles)
+                    .map(|o| (o, None))
             }
             Protocol::Compression => {
                 let walls = wall_law(base, settings.platen_friction)?;
                 let r = run_compression_decomposed(body, law, walls, &settings.compression, comm)?;
                 ends.last = Some(r.state.particles);
                 let r = r.result;
+                let servo = ServoReading::of(&r);
                 self.finish(n, r.measurements, &r.curve, 0).map(|mut o| {
                     o.record.region_modulus = r.region_modulus;
                     o.record.poisson_ratio = r.poisson_ratio;
-                    o
+                    (o, servo)
                 })
             }
             Protocol::Tension => {
@@ -53,6 +57,7 @@ impl ProtocolRun<'_> {
                 ends.last = Some(r.state.particles);
                 let r = r.result;
                 self.finish(n, r.measurements, &r.curve, 0)
+                    .map(|o| (o, None))
             }
             Protocol::Brazilian | Protocol::Biaxial => {
                 Err(ProtocolError::Scene(SceneError::Unsupported {

@@ -19,6 +19,7 @@ use crate::last_particles::LastParticles;
 use crate::rig_configs::RigConfigs;
 use crate::run_record::{ConfinedReading, RunOutcome, RunRecord};
 use crate::run_watch::{RunWatch, Watching};
+use crate::servo_reading::ServoReading;
 use crate::specimens::{material, wall_law};
 use crate::stage_reuse::StageStores;
 use crate::strengths::Strengths;
@@ -112,7 +113,20 @@ pub fn run_protocol_watched(
     settings: &RigConfigs,
     watch: Option<&mut dyn RunWatch>,
 ) -> Result<RunOutcome> {
-    run_protocol_in(protocol, specimen, s, settings, watch, None, None)
+    run_protocol_in(protocol, specimen, s, settings, watch, None, None).map(|(o, _)| o)
+}
+
+/// [`run_protocol`] with what a compression run under the lateral-strain-rate servo reports
+/// beyond its outcome ([`ServoReading`]: set-point tracking, post-peak energy, K/U); `None`
+/// for every other run (axial control, other protocols). The outcome is [`run_protocol`]'s,
+/// bit for bit.
+pub fn run_protocol_with_servo(
+    protocol: Protocol,
+    specimen: &GeneratedSpecimen,
+    s: &Strengths,
+    settings: &RigConfigs,
+) -> Result<(RunOutcome, Option<ServoReading>)> {
+    run_protocol_in(protocol, specimen, s, settings, None, None, None)
 }
 
 /// [`run_protocol`] on a decomposed scene over the ranks of `comm` (collective: every rank of
@@ -131,7 +145,7 @@ pub fn run_protocol_decomposed(
     settings: &RigConfigs,
     comm: &mut dyn RankComm,
 ) -> Result<RunOutcome> {
-    run_protocol_in(protocol, specimen, s, settings, None, None, Some(comm))
+    run_protocol_in(protocol, specimen, s, settings, None, None, Some(comm)).map(|(o, _)| o)
 }
 
 /// [`run_protocol`] served by the store of `protocol` in `stores` ([`StageStores`](crate::StageStores)):
@@ -145,7 +159,10 @@ pub fn run_protocol_reusing(
     stores: &StageStores,
 ) -> Result<RunOutcome> {
     let mut store = stores.take(protocol);
-    let mut o = run_protocol_in(protocol, specimen, s, settings, None, store.as_mut(), None);
+    let run = |store: Option<&mut TrajectoryStore>| {
+        run_protocol_in(protocol, specimen, s, settings, None, store, None).map(|(o, _)| o)
+    };
+    let mut o = run(store.as_mut());
     if let (
         Err(CalibrationError::Protocol(ProtocolError::Reuse(ReuseError::OtherFamily { .. }))),
         Some(st),
@@ -153,7 +170,7 @@ pub fn run_protocol_reusing(
     {
         // another specimen or rig for this protocol (refused before any step): start over
         st.clear();
-        o = run_protocol_in(protocol, specimen, s, settings, None, Some(st), None);
+        o = run(Some(st));
     }
     let reused = store
         .as_mut()
@@ -167,7 +184,8 @@ pub fn run_protocol_reusing(
 }
 
 /// The body of the protocol runs: `watch` on the loading stage, served by `store`; on a
-/// decomposed scene over `comm` when given (then without watch or store).
+/// decomposed scene over `comm` when given (then without watch or store). With the outcome,
+/// the servo's reading of a compression run under lateral-strain-rate control.
 fn run_protocol_in(
     protocol: Protocol,
     specimen: &GeneratedSpecimen,
@@ -176,7 +194,7 @@ fn run_protocol_in(
     watch: Option<&mut dyn RunWatch>,
     store: Option<&mut TrajectoryStore>,
     comm: Option<&mut dyn RankComm>,
-) -> Result<RunOutcome> {
+) -> Result<(RunOutcome, Option<ServoReading>)> {
     let mut ends = LastParticles::default();
     let base: &FlatJointedMaterial = &specimen.provenance.law;
     let law = material(base, s, settings.joint_friction)?;
@@ -200,7 +218,7 @@ fn run_protocol_in(
         base,
         started: t,
     };
-    let mut o = match (lean_scene(body, &law), comm) {
+    let (mut o, servo) = match (lean_scene(body, &law), comm) {
         (Some((law, body)), None) => run.on(&body, law, &mut ends, watch, store),
         (None, None) => run.on(body, law, &mut ends, watch, store),
         (Some((law, body)), Some(comm)) => run.on_decomposed(&body, law, comm, &mut ends),
@@ -209,7 +227,7 @@ fn run_protocol_in(
     o.record.expected_error = expected;
     o.particles_final = ends.last.unwrap_or_else(|| specimen.particles.clone());
     o.reference_positions = ends.reference;
-    Ok(o)
+    Ok((o, servo))
 }
 
 /// `specimen` and `law` on flat-joint states of capacity 2, or `None` when a joint of either
@@ -272,7 +290,8 @@ impl ProtocolRun<'_> {
     }
 
     /// The protocol call on `body` (the specimen, or the Brazilian disk) with `law`, its
-    /// outcome without the expected error and the final particles.
+    /// outcome without the expected error and the final particles, and the servo's reading
+    /// of a compression run ([`ServoReading::of`]).
     fn on<const N: usize>(
         &self,
         body: &Specimen<MaterialContact<N>, GenesisRecord>,
@@ -280,12 +299,13 @@ impl ProtocolRun<'_> {
         ends: &mut LastParticles,
         watch: Option<&mut dyn RunWatch>,
         store: Option<&mut TrajectoryStore>,
-    ) -> Result<RunOutcome> {
+    ) -> Result<(RunOutcome, Option<ServoReading>)> {
         let mut watching = watch.map(Watching);
         let (protocol, settings, base) = (self.protocol, self.settings, self.base);
         let n = body.particles.len();
-        let finish =
-            |m: Measurements, curve: &[CurvePoint], cycles: u64| self.finish(n, m, curve, cycles);
+        let finish = |m: Measurements, curve: &[CurvePoint], cycles: u64| {
+            self.finish(n, m, curve, cycles).map(|o| (o, None))
+        };
         match protocol {
             Protocol::Flexure => {
                 let walls = wall_law(base, settings.support_friction)?;
@@ -305,10 +325,11 @@ impl ProtocolRun<'_> {
                     Some(st) => run_compression_reusing(body, law, walls, cfg, st, &mut obs)?,
                     None => run_compression_observed(body, law, walls, cfg, &mut obs)?,
                 };
-                finish(r.measurements, &r.curve, 0).map(|mut o| {
+                let servo = ServoReading::of(&r);
+                finish(r.measurements, &r.curve, 0).map(|(mut o, _)| {
                     o.record.region_modulus = r.region_modulus;
                     o.record.poisson_ratio = r.poisson_ratio;
-                    o
+                    (o, servo)
                 })
             }
             Protocol::Tension => {
@@ -338,10 +359,10 @@ impl ProtocolRun<'_> {
                     confinement_error: r.confinement_error,
                     steady_confinement_error: r.steady_confinement_error,
                 };
-                finish(r.measurements, &r.curve, r.confinement.steps).map(|mut o| {
+                finish(r.measurements, &r.curve, r.confinement.steps).map(|(mut o, servo)| {
                     o.record.poisson_ratio = r.poisson_ratio;
                     o.record.confined = Some(confined);
-                    o
+                    (o, servo)
                 })
             }
         }

@@ -30,6 +30,7 @@ mod run_record;
 mod run_store;
 mod run_watch;
 mod seed_ensemble;
+mod servo_reading;
 mod specimens;
 mod stage_reuse;
 mod strengths;
@@ -78,6 +79,7 @@ pub use tension_stage::predict_tension;
 pub use bonded_skeleton::{SkeletonPruning, bonded_skeleton};
 pub use dem_runs::{
     lean_scene, run_protocol, run_protocol_decomposed, run_protocol_reusing, run_protocol_watched,
+    run_protocol_with_servo,
 };
 pub use last_particles::LastParticles;
 pub use rig_configs::{RigConfigs, TENSION_VELOCITY_FACTOR};
@@ -87,6 +89,7 @@ pub use run_ranks::{InProcessRanks, RunRanks};
 pub use run_record::{ConfinedReading, RunOutcome, RunRecord};
 pub use run_store::{Deform, MakeRun, RunStore};
 pub use run_watch::{LoadingView, RunWatch, RunWatcher, SceneView, Watching};
+pub use servo_reading::{KineticRatios, RatioAt, ServoReading};
 pub use specimens::{
     GENESIS_ATTEMPTS, MixtureSpecimens, RESEED_STRIDE, TestSpecimen, beam_specimen, material,
     mixture_specimens, prism_specimen, wall_law,

@@ -1,0 +1,107 @@
+//! What a compression run under the lateral-strain-rate servo leaves beyond its record
+//! ([`ServoReading`]): how closely the servo held its set-point, the energy dissipated after
+//! the peak and the kinetic-to-stored energy ratio K/U through the post-peak, from the
+//! protocol's [`CompressionResult`]. Not part of the [`RunOutcome`](crate::RunOutcome): that
+//! is the ledger's entry, whose postcard layout stays as it is.
+
+use mesodem_protocols::{
+    CompressionResult, CurvePoint, PlatenControl, PostPeakEnergy, ServoTracking,
+};
+use serde::{Deserialize, Serialize};
+
+/// The kinetic-to-stored energy ratio K/U of a compression curve after its peak (-), the
+/// quasi-static indicator: K the kinetic energy, U the elastic energy stored in the contacts,
+/// at each sample ([`CurvePoint`]); a sample with U = 0 counts `f64::MAX` if K > 0, else 0
+/// (as [`mesodem_protocols::Peak::kinetic_to_stored`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct KineticRatios {
+    /// K/U at the peak sample.
+    pub at_peak: f64,
+    /// Largest K/U over the samples after the peak; `None` when the curve ends at its peak.
+    pub max_after_peak: Option<RatioAt>,
+    /// Largest K/U over the quiet samples after the peak (no element broken from the
+    /// servo's settle-in 3τ before the sample to it, the rule of [`ServoTracking`]'s quiet
+    /// windows): the servo's own dynamics, without the fracture bursts. `None` when no sample
+    /// after the peak is quiet, or without a switch to the servo (no τ).
+    pub max_quiet_after_peak: Option<f64>,
+}
+
+/// A K/U value and the sample it was read at.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct RatioAt {
+    /// K/U (-).
+    pub ratio: f64,
+    /// Curve index of the sample.
+    pub index: usize,
+}
+
+/// What a compression run under [`PlatenControl::LateralStrainRate`] reports beyond its
+/// record.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ServoReading {
+    /// The servo's gains and how closely it held the set-point after the switch (the lateral
+    /// strain rate's relative error over windows of one time constant); `None` when the
+    /// switch stress was not reached.
+    pub tracking: Option<ServoTracking>,
+    /// Energies after the peak (J): platen work, stored and kinetic energy changes and the
+    /// dissipated D = W − ΔU − ΔK; `None` when the curve ends at its peak.
+    pub post_peak_energy: Option<PostPeakEnergy>,
+    /// K/U at and after the peak.
+    pub kinetic_ratio: KineticRatios,
+}
+
+/// K/U of one sample.
+fn ratio(c: &CurvePoint) -> f64 {
+    if c.stored_energy > 0.0 {
+        c.kinetic_energy / c.stored_energy
+    } else if c.kinetic_energy > 0.0 {
+        f64::MAX
+    } else {
+        0.0
+    }
+}
+
+impl ServoReading {
+    /// The reading of `r`; `None` under axial control or without a peak.
+    #[must_use]
+    pub fn of(r: &CompressionResult) -> Option<Self> {
+        if !matches!(r.config.control, PlatenControl::LateralStrainRate(_)) {
+            return None;
+        }
+        let peak = r.measurements.peak?;
+        let after = r.curve.get(peak.index + 1..).unwrap_or_default();
+        let max_after_peak = after
+            .iter()
+            .enumerate()
+            .map(|(k, c)| RatioAt {
+                ratio: ratio(c),
+                index: peak.index + 1 + k,
+            })
+            .reduce(|a, b| if b.ratio > a.ratio { b } else { a });
+        let max_quiet_after_peak = r.servo.as_ref().and_then(|s| {
+            let span = s.gains.settle_time;
+            let broken = |c: &CurvePoint| c.broken_tension + c.broken_shear;
+            after
+                .iter()
+                .filter(|c| {
+                    let from = r
+                        .curve
+                        .iter()
+                        .find(|p| p.time >= c.time - span)
+                        .unwrap_or(c);
+                    broken(from) == broken(c)
+                })
+                .map(ratio)
+                .reduce(f64::max)
+        });
+        Some(Self {
+            tracking: r.servo.clone(),
+            post_peak_energy: r.post_peak_energy,
+            kinetic_ratio: KineticRatios {
+                at_peak: peak.kinetic_to_stored,
+                max_after_peak,
+                max_quiet_after_peak,
+            },
+        })
+    }
+}
