@@ -34,7 +34,8 @@ use crate::error::{Result, RunnerError};
 use mesodem_calibration::MixturePreset;
 use mesodem_calibration::RigConfigs;
 use mesodem_calibration::RunOutcome;
-use mesodem_calibration::run_protocol;
+use mesodem_calibration::ServoReading;
+use mesodem_calibration::run_protocol_with_servo;
 use mesodem_calibration::{Strengths, TestSpecimen, beam_specimen, prism_specimen};
 use mesodem_packing::SpecimenScale;
 use mesodem_protocols::Protocol;
@@ -98,6 +99,10 @@ pub struct RunSpecOutcome {
     pub outcome: RunOutcome,
     /// The rig settings used.
     pub settings: RigConfigs,
+    /// A compression run under `[compression.control.LateralStrainRate]`: the servo's
+    /// set-point tracking, the energy dissipated after the peak and K/U after it
+    /// ([`ServoReading`]); `None` for every other run.
+    pub servo: Option<ServoReading>,
 }
 
 impl RunSpec {
@@ -138,7 +143,8 @@ impl RunSpec {
         }
     }
 
-    /// Generates the specimen and runs the test.
+    /// Generates the specimen and runs the test (with the servo's reading of a compression run
+    /// under lateral-strain-rate control, [`RunSpecOutcome::servo`]).
     pub fn run(&self) -> Result<RunSpecOutcome> {
         let preset = self.preset()?;
         let mut settings = RigConfigs::paper(self.scale, preset.dem.damping, preset.dem.friction);
@@ -165,11 +171,13 @@ impl RunSpec {
             prism_specimen(&preset, self.scale, self.seed)?
         };
         let s = self.strengths.strengths();
-        let outcome = run_protocol(self.protocol, &specimen.specimen, &s, &settings)?;
+        let (outcome, servo) =
+            run_protocol_with_servo(self.protocol, &specimen.specimen, &s, &settings)?;
         Ok(RunSpecOutcome {
             specimen,
             outcome,
             settings,
+            servo,
         })
     }
 }
@@ -224,6 +232,10 @@ mod tests {
                 Protocol::Compression,
             ),
             (
+                include_str!("../scenes/compression_servo_quick.toml"),
+                Protocol::Compression,
+            ),
+            (
                 include_str!("../scenes/brazilian_quick.toml"),
                 Protocol::Brazilian,
             ),
@@ -237,5 +249,12 @@ mod tests {
                 protocol
             );
         }
+        // the servo scene is under lateral-strain-rate control
+        let servo = include_str!("../scenes/compression_servo_quick.toml");
+        let servo = RunSpec::from_toml_str(servo, "scene").unwrap().compression;
+        assert!(matches!(
+            servo.map(|c| c.control),
+            Some(mesodem_protocols::PlatenControl::LateralStrainRate(_))
+        ));
     }
 }

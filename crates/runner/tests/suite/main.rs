@@ -10,4 +10,5 @@ mod multi_fidelity_pipeline;
 mod paper_grid_over_ranks;
 mod quick_pipeline;
 mod seed_ensemble;
+mod servo_figures_from_toml;
 mod sweep_over_ranks;
