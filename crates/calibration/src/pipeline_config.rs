@@ -167,7 +167,7 @@ mod tests {
         pinned.coarse = Some(SpecimenScale::Standard);
         let rig = pinned.rig(&preset);
         assert_eq!(rig.flexure.supports, SupportKind::PinAndRoller);
-        assert_eq!(rig.support_friction, 0.0);
+        assert_eq!(rig.support_friction.to_bits(), 0.0f64.to_bits());
         let mut expected = RigConfigs::paper(
             SpecimenScale::Paper,
             preset.dem.damping,
@@ -178,12 +178,11 @@ mod tests {
         assert_eq!(rig, expected);
         let coarse = pinned.coarse_config().unwrap().rig(&preset);
         assert_eq!(coarse.flexure.supports, SupportKind::PinAndRoller);
-        assert_eq!(coarse.support_friction, 0.0);
+        assert_eq!(coarse.support_friction.to_bits(), 0.0f64.to_bits());
+        let standard = RigConfigs::paper(SpecimenScale::Standard, 0.1, 0.0);
         assert_eq!(
-            coarse.flexure.support_inset,
-            RigConfigs::paper(SpecimenScale::Standard, 0.1, 0.0)
-                .flexure
-                .support_inset
+            coarse.flexure.support_inset.to_bits(),
+            standard.flexure.support_inset.to_bits()
         );
         let json = serde_json::to_string(&pinned).unwrap();
         let back: PipelineConfig = serde_json::from_str(&json).unwrap();
