@@ -11,8 +11,9 @@ use serde::{Deserialize, Serialize};
 
 /// The kinetic-to-stored energy ratio K/U of a compression curve after its peak (-), the
 /// quasi-static indicator: K the kinetic energy, U the elastic energy stored in the contacts,
-/// at each sample ([`CurvePoint`]); a sample with U = 0 counts `f64::MAX` if K > 0, else 0
-/// (as [`mesodem_protocols::Peak::kinetic_to_stored`]).
+/// at each sample ([`CurvePoint::kinetic_to_stored`], as the peak's
+/// [`mesodem_protocols::Peak::kinetic_to_stored`]): a sample with U = 0 counts `f64::MAX` if
+/// K > 0, else 0.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct KineticRatios {
     /// K/U at the peak sample.
@@ -50,17 +51,6 @@ pub struct ServoReading {
     pub kinetic_ratio: KineticRatios,
 }
 
-/// K/U of one sample.
-fn ratio(c: &CurvePoint) -> f64 {
-    if c.stored_energy > 0.0 {
-        c.kinetic_energy / c.stored_energy
-    } else if c.kinetic_energy > 0.0 {
-        f64::MAX
-    } else {
-        0.0
-    }
-}
-
 impl ServoReading {
     /// The reading of `r`; `None` under axial control or without a peak.
     #[must_use]
@@ -74,7 +64,7 @@ impl ServoReading {
             .iter()
             .enumerate()
             .map(|(k, c)| RatioAt {
-                ratio: ratio(c),
+                ratio: c.kinetic_to_stored(),
                 index: peak.index + 1 + k,
             })
             .reduce(|a, b| if b.ratio > a.ratio { b } else { a });
@@ -91,7 +81,7 @@ impl ServoReading {
                         .unwrap_or(c);
                     broken(from) == broken(c)
                 })
-                .map(ratio)
+                .map(CurvePoint::kinetic_to_stored)
                 .reduce(f64::max)
         });
         Some(Self {

@@ -261,7 +261,7 @@ impl<X> LoadingProgress<X> {
                 index: self.curve.len(),
                 stress: point.stress,
                 strain: point.strain,
-                kinetic_to_stored: energy_ratio(point.kinetic_energy, point.stored_energy),
+                kinetic_to_stored: point.kinetic_to_stored(),
             });
             self.network_at_peak = network();
         }
@@ -406,15 +406,4 @@ pub(crate) fn drive<S: SceneParts, X>(
         network_final,
         s.ledger(),
     ))
-}
-
-/// K/U, 0 when both vanish, `f64::MAX` when only U does (JSON has no infinity).
-pub(crate) fn energy_ratio(kinetic: f64, stored: f64) -> f64 {
-    if stored > 0.0 {
-        kinetic / stored
-    } else if kinetic > 0.0 {
-        f64::MAX
-    } else {
-        0.0
-    }
 }

@@ -34,6 +34,21 @@ pub struct CurvePoint {
     pub stored_energy: f64,
 }
 
+impl CurvePoint {
+    /// K/U, the kinetic over the stored elastic energy (-): 0 when both vanish, `f64::MAX`
+    /// when only U does (JSON has no infinity).
+    #[must_use]
+    pub fn kinetic_to_stored(&self) -> f64 {
+        if self.stored_energy > 0.0 {
+            self.kinetic_energy / self.stored_energy
+        } else if self.kinetic_energy > 0.0 {
+            f64::MAX
+        } else {
+            0.0
+        }
+    }
+}
+
 /// Broken elements by mode.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 pub struct BreakCounts {

@@ -28,17 +28,6 @@ fn small_servo_scene() -> String {
         .replace("switch_stress = 30e6", "switch_stress = 10e6")
 }
 
-/// K/U of a sample, U = 0 counted as the protocols count it.
-fn ku(c: &CurvePoint) -> f64 {
-    if c.stored_energy > 0.0 {
-        c.kinetic_energy / c.stored_energy
-    } else if c.kinetic_energy > 0.0 {
-        f64::MAX
-    } else {
-        0.0
-    }
-}
-
 #[test]
 fn servo_figures_by_toml_are_the_rust_apis_and_their_json_reads_back() {
     let t0 = std::time::Instant::now();
@@ -100,8 +89,8 @@ fn servo_figures_by_toml_are_the_rust_apis_and_their_json_reads_back() {
     assert_eq!(k.at_peak.to_bits(), peak.kinetic_to_stored.to_bits());
     let (mut max, mut at) = (f64::NEG_INFINITY, 0);
     for (i, c) in r.curve.iter().enumerate().skip(peak.index + 1) {
-        if ku(c) > max {
-            (max, at) = (ku(c), i);
+        if c.kinetic_to_stored() > max {
+            (max, at) = (c.kinetic_to_stored(), i);
         }
     }
     let m = k.max_after_peak.expect("samples after the peak");
@@ -117,7 +106,7 @@ fn servo_figures_by_toml_are_the_rust_apis_and_their_json_reads_back() {
                 .find(|p| p.time >= c.time - tracking.gains.settle_time);
             from.is_none_or(|p| broken(p) == broken(c))
         })
-        .map(ku)
+        .map(CurvePoint::kinetic_to_stored)
         .reduce(f64::max);
     assert_eq!(
         k.max_quiet_after_peak.map(f64::to_bits),
