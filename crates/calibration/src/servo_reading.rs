@@ -5,13 +5,13 @@
 //! is the ledger's entry, whose postcard layout stays as it is.
 
 use mesodem_protocols::{
-    CompressionResult, CurvePoint, PlatenControl, PostPeakEnergy, ServoTracking,
+    CompressionResult, PlatenControl, PostPeakEnergy, ServoTracking, no_break_since,
 };
 use serde::{Deserialize, Serialize};
 
 /// The kinetic-to-stored energy ratio K/U of a compression curve after its peak (-), the
 /// quasi-static indicator: K the kinetic energy, U the elastic energy stored in the contacts,
-/// at each sample ([`CurvePoint::kinetic_to_stored`], as the peak's
+/// at each sample ([`mesodem_protocols::CurvePoint::kinetic_to_stored`], as the peak's
 /// [`mesodem_protocols::Peak::kinetic_to_stored`]): a sample with U = 0 counts `f64::MAX` if
 /// K > 0, else 0.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -21,8 +21,9 @@ pub struct KineticRatios {
     /// Largest K/U over the samples after the peak; `None` when the curve ends at its peak.
     pub max_after_peak: Option<RatioAt>,
     /// Largest K/U over the quiet samples after the peak (no element broken from the
-    /// servo's settle-in 3τ before the sample to it, the rule of [`ServoTracking`]'s quiet
-    /// windows): the servo's own dynamics, without the fracture bursts. `None` when no sample
+    /// servo's settle-in 3τ before the sample to it: [`no_break_since`], the rule of
+    /// [`ServoTracking`]'s quiet windows): the servo's own dynamics, without the fracture
+    /// bursts. `None` when no sample
     /// after the peak is quiet, or without a switch to the servo (no τ).
     pub max_quiet_after_peak: Option<f64>,
 }
@@ -69,19 +70,15 @@ impl ServoReading {
             })
             .reduce(|a, b| if b.ratio > a.ratio { b } else { a });
         let max_quiet_after_peak = r.servo.as_ref().and_then(|s| {
-            let span = s.gains.settle_time;
-            let broken = |c: &CurvePoint| c.broken_tension + c.broken_shear;
-            after
+            let time: Vec<f64> = r.curve.iter().map(|c| c.time).collect();
+            let breaks: Vec<u64> = r
+                .curve
                 .iter()
-                .filter(|c| {
-                    let from = r
-                        .curve
-                        .iter()
-                        .find(|p| p.time >= c.time - span)
-                        .unwrap_or(c);
-                    broken(from) == broken(c)
-                })
-                .map(CurvePoint::kinetic_to_stored)
+                .map(|c| c.broken_tension + c.broken_shear)
+                .collect();
+            (peak.index + 1..r.curve.len())
+                .filter(|&k| no_break_since(&time, &breaks, k, k, s.gains.settle_time))
+                .map(|k| r.curve[k].kinetic_to_stored())
                 .reduce(f64::max)
         });
         Some(Self {

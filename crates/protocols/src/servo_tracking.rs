@@ -69,6 +69,19 @@ pub struct ServoTracking {
     pub kicks: Vec<usize>,
 }
 
+/// The quiet rule of the tracking's windows: no element broke from `settle` (the servo's
+/// settle-in 3τ, s) before sample `start` to sample `end`, i.e. the cumulative break count
+/// `breaks` at `end` equals the count at the first sample whose `time` is at or after
+/// `time[start] − settle`.
+#[must_use]
+pub fn no_break_since(time: &[f64], breaks: &[u64], start: usize, end: usize, settle: f64) -> bool {
+    let from = time
+        .iter()
+        .position(|&t| t >= time[start] - settle)
+        .unwrap_or(start);
+    breaks[end] == breaks[from]
+}
+
 impl ServoTracking {
     /// The tracking of a curve: `time` (s since loading), `lateral` strain and cumulative
     /// `breaks` per sample.
@@ -83,15 +96,11 @@ impl ServoTracking {
         for j in start + 1..time.len() {
             if time[j] - time[i] >= gains.time_constant {
                 let rate = (lateral[j] - lateral[i]) / (time[j] - time[i]);
-                let from = time
-                    .iter()
-                    .position(|&t| t >= time[i] - gains.settle_time)
-                    .unwrap_or(i);
                 windows.push(RateWindow {
                     start: i,
                     end: j,
                     rate,
-                    quiet: breaks[j] == breaks[from],
+                    quiet: no_break_since(time, breaks, i, j, gains.settle_time),
                 });
                 i = j;
             }
