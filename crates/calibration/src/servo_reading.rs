@@ -5,7 +5,7 @@
 //! is the ledger's entry, whose postcard layout stays as it is.
 
 use mesodem_protocols::{
-    CompressionResult, PlatenControl, PostPeakEnergy, ServoTracking, no_break_since,
+    CompressionResult, PlatenControl, PostPeakEnergy, ServoTracking, break_series, no_break_since,
 };
 use serde::{Deserialize, Serialize};
 
@@ -70,12 +70,7 @@ impl ServoReading {
             })
             .reduce(|a, b| if b.ratio > a.ratio { b } else { a });
         let max_quiet_after_peak = r.servo.as_ref().and_then(|s| {
-            let time: Vec<f64> = r.curve.iter().map(|c| c.time).collect();
-            let breaks: Vec<u64> = r
-                .curve
-                .iter()
-                .map(|c| c.broken_tension + c.broken_shear)
-                .collect();
+            let (time, breaks) = break_series(&r.curve);
             (peak.index + 1..r.curve.len())
                 .filter(|&k| no_break_since(&time, &breaks, k, k, s.gains.settle_time))
                 .map(|k| r.curve[k].kinetic_to_stored())

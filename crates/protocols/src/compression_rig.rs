@@ -16,7 +16,7 @@ use crate::loading_loop::{Driven, Sample};
 use crate::measurements::secant;
 use crate::post_peak_energy::PostPeakEnergy;
 use crate::servo_control::Servo;
-use crate::servo_tracking::ServoTracking;
+use crate::servo_tracking::{ServoTracking, break_series};
 use crate::strain_gauge::{Gauge, region_gauge};
 use crate::{
     CompressionConfig, CompressionResult, CompressionSample, ProtocolError, Region, Tensor2,
@@ -187,12 +187,7 @@ impl CompressionRig {
             region_poisson = secant(&ryy, &rxx, w);
         }
         let servo = servo.map(RefCell::into_inner).and_then(|s| {
-            let time: Vec<f64> = driven.curve.iter().map(|c| c.time).collect();
-            let breaks: Vec<u64> = driven
-                .curve
-                .iter()
-                .map(|c| c.broken_tension + c.broken_shear)
-                .collect();
+            let (time, breaks) = break_series(&driven.curve);
             let lateral = driven.series(|e| e.lateral_strain_median);
             let mut tracking = ServoTracking::of(s.gains()?, &time, &lateral, &breaks);
             tracking.kicks = s.kicks().to_vec();

@@ -4,6 +4,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::measurements::CurvePoint;
 use crate::servo_gains::ServoGains;
 
 /// Relative errors of the lateral strain rate over a set of windows.
@@ -67,6 +68,16 @@ pub struct ServoTracking {
     /// Curve indices of the samples that started a crack-arrest kick
     /// ([`crate::servo_control`], "Crack-arrest kicks").
     pub kicks: Vec<usize>,
+}
+
+/// The series the quiet rule reads from a curve: each sample's time (s) and cumulative count
+/// of broken elements (tension and shear).
+#[must_use]
+pub fn break_series(curve: &[CurvePoint]) -> (Vec<f64>, Vec<u64>) {
+    curve
+        .iter()
+        .map(|c| (c.time, c.broken_tension + c.broken_shear))
+        .unzip()
 }
 
 /// The quiet rule of the tracking's windows: no element broke from `settle` (the servo's
