@@ -5,7 +5,8 @@
 //! is the ledger's entry, whose postcard layout stays as it is.
 
 use mesodem_protocols::{
-    CompressionResult, PlatenControl, PostPeakEnergy, ServoTracking, break_series, no_break_since,
+    AroundPeak, CompressionResult, PlatenControl, PostPeakEnergy, ServoTracking, break_series,
+    no_break_since,
 };
 use serde::{Deserialize, Serialize};
 
@@ -45,6 +46,10 @@ pub struct ServoReading {
     /// strain rate's relative error over windows of one time constant); `None` when the
     /// switch stress was not reached.
     pub tracking: Option<ServoTracking>,
+    /// The tracking's quiet windows before and after the peak ([`ServoTracking::around`]):
+    /// the set-point held on the ascending branch and on the descending one; `None` when the
+    /// switch stress was not reached.
+    pub tracking_around_peak: Option<AroundPeak>,
     /// Energies after the peak (J): platen work, stored and kinetic energy changes and the
     /// dissipated D = W − ΔU − ΔK; `None` when the curve ends at its peak.
     pub post_peak_energy: Option<PostPeakEnergy>,
@@ -78,6 +83,7 @@ impl ServoReading {
         });
         Some(Self {
             tracking: r.servo.clone(),
+            tracking_around_peak: r.servo.as_ref().map(|s| s.around(peak.index)),
             post_peak_energy: r.post_peak_energy,
             kinetic_ratio: KineticRatios {
                 at_peak: peak.kinetic_to_stored,

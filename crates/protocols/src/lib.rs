@@ -91,7 +91,9 @@ pub use samples::{
     BiaxialSample, BrazilianSample, CompressionSample, FlexureSample, TensionSample,
 };
 pub use servo_control::{LateralControl, PlatenControl, ServoGains};
-pub use servo_tracking::{RateError, RateWindow, ServoTracking, break_series, no_break_since};
+pub use servo_tracking::{
+    AroundPeak, RateError, RateWindow, ServoTracking, break_series, no_break_since,
+};
 pub use stage_figures::{Confinement, Seating};
 pub use strain_gauge::Gauge;
 pub use strength_envelope::{

@@ -127,6 +127,34 @@ impl ServoTracking {
     }
 }
 
+/// The windows' error on either side of the compressive peak ([`ServoTracking::around`]).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct AroundPeak {
+    /// Quiet windows that end at or before the peak sample.
+    pub quiet_before: RateError,
+    /// Quiet windows that start at or after the peak sample.
+    pub quiet_after: RateError,
+    /// Every window that starts at or after the peak sample, fracture bursts included.
+    pub all_after: RateError,
+}
+
+impl ServoTracking {
+    /// The windows' relative error before and after the curve sample `peak`: how the servo
+    /// held its set-point on the ascending branch and on the descending one. A window that
+    /// holds the peak inside it (start < peak < end) counts on neither side.
+    #[must_use]
+    pub fn around(&self, peak: usize) -> AroundPeak {
+        let err = |w: &RateWindow| w.rate / self.gains.set_point - 1.0;
+        let before = || self.windows.iter().filter(|w| w.end <= peak);
+        let after = || self.windows.iter().filter(|w| w.start >= peak);
+        AroundPeak {
+            quiet_before: RateError::of(before().filter(|w| w.quiet).map(err)),
+            quiet_after: RateError::of(after().filter(|w| w.quiet).map(err)),
+            all_after: RateError::of(after().map(err)),
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -158,5 +186,45 @@ mod tests {
             loud += usize::from(holds);
         }
         assert!(loud >= 3, "{loud}");
+    }
+
+    #[test]
+    fn the_peak_splits_the_windows_by_their_ends() {
+        // a ramp at the set-point up to sample 100, at 1.5 × it after: the windows before
+        // the peak have no error, those after it +50 %, and the one across it neither side
+        let g = ServoGains {
+            switch_index: 2,
+            ..ServoGains::example(1e-6, 3, 1e-6, 4e-6)
+        };
+        let time: Vec<f64> = (0..200).map(|k| 1e-6 * k as f64).collect();
+        let lateral: Vec<f64> = time
+            .iter()
+            .map(|&t| 0.5 * t.min(1e-4) + 0.75 * (t - 1e-4).max(0.0))
+            .collect();
+        let r = ServoTracking::of(g, &time, &lateral, &[0; 200]);
+        let peak = 100;
+        let split = r.around(peak);
+        let across = r
+            .windows
+            .iter()
+            .filter(|w| w.start < peak && w.end > peak)
+            .count();
+        let (before, after) = (split.quiet_before, split.quiet_after);
+        assert_eq!(before.windows + after.windows + across, r.all.windows);
+        assert!(before.windows > 10 && after.windows > 10);
+        assert!(before.max < 1e-9, "{before:?}");
+        assert!(
+            (after.rms - 0.5).abs() < 1e-9 && (after.max - 0.5).abs() < 1e-9,
+            "{after:?}"
+        );
+        assert_eq!(split.all_after, after);
+        // a break just after the peak: the windows after it within 3τ (12 samples) are
+        // loud and count in all_after only; the ascending branch keeps its windows
+        let mut breaks = vec![0u64; 200];
+        breaks[peak + 1..].fill(1);
+        let loud = ServoTracking::of(g, &time, &lateral, &breaks).around(peak);
+        assert_eq!(loud.quiet_before, before);
+        assert_eq!(loud.all_after, after);
+        assert!(loud.quiet_after.windows < after.windows, "{loud:?}");
     }
 }

@@ -179,6 +179,12 @@ fn servo_holds_the_lateral_strain_rate_within_10_percent() {
     assert!((rms - s.quiet.rms).abs() < 1e-12 && (max - s.quiet.max).abs() < 1e-12);
     assert!(s.quiet.windows >= 20, "{:?}", s.quiet);
     assert!(s.quiet.max < 0.10, "{:?}", s.quiet);
+    let split = s.around(r.measurements.peak.unwrap().index);
+    eprintln!(
+        "windows of 1 τ around the peak: quiet before {:?}, quiet after {:?}, all after {:?}",
+        split.quiet_before, split.quiet_after, split.all_after
+    );
+    assert!(split.quiet_before.windows + split.quiet_after.windows <= s.quiet.windows);
 }
 
 /// (ii b) The same run reaches the stop, 30 % of the peak, by the post-peak rule, and

@@ -6,7 +6,8 @@
 
 use mesodem_calibration::{ServoReading, material, wall_law};
 use mesodem_protocols::{
-    CompressionConfig, CurvePoint, LateralControl, PlatenControl, RunConfig, run_compression,
+    CompressionConfig, CurvePoint, LateralControl, PlatenControl, RateError, RateWindow, RunConfig,
+    run_compression,
 };
 use mesodem_runner::RunSpec;
 
@@ -85,6 +86,28 @@ fn servo_figures_by_toml_are_the_rust_apis_and_their_json_reads_back() {
     // the TOML route's figures are the result's, bit for bit
     assert_eq!(bits(&servo.tracking), bits(&r.servo));
     assert_eq!(bits(&servo.post_peak_energy), bits(&r.post_peak_energy));
+    // the windows on either side of the peak (ending at or before it, starting at or after
+    // it): their count and largest relative error, recomputed from the windows
+    let split = servo
+        .tracking_around_peak
+        .expect("the switch stress is reached");
+    let errors = |keep: &dyn Fn(&RateWindow) -> bool| {
+        let e: Vec<f64> = tracking
+            .windows
+            .iter()
+            .filter(|w| keep(w))
+            .map(|w| (w.rate / tracking.gains.set_point - 1.0).abs())
+            .collect();
+        (e.len(), e.iter().copied().fold(0.0, f64::max).to_bits())
+    };
+    let before = errors(&|w| w.quiet && w.end <= peak.index);
+    let after = errors(&|w| w.quiet && w.start >= peak.index);
+    let all_after = errors(&|w| w.start >= peak.index);
+    let read = |e: RateError| (e.windows, e.max.to_bits());
+    assert_eq!(read(split.quiet_before), before);
+    assert_eq!(read(split.quiet_after), after);
+    assert_eq!(read(split.all_after), all_after);
+    eprintln!("windows around the peak: {split:?}");
     let k = &servo.kinetic_ratio;
     assert_eq!(k.at_peak.to_bits(), peak.kinetic_to_stored.to_bits());
     let (mut max, mut at) = (f64::NEG_INFINITY, 0);
