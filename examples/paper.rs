@@ -152,9 +152,8 @@ struct Args {
     lab_tests: bool,
     /// Seat the flexure beam on a pin and a roller, the lab's rig, instead of two frictional
     /// circles (docs/validation.md, "The flexure rig"); with --support-friction 0 the roller
-    /// and the punches are frictionless. Not with --ranks-per-run (the pin has not been run on
-    /// a decomposed scene yet).
-    #[arg(long, conflicts_with = "ranks_per_run")]
+    /// and the punches are frictionless.
+    #[arg(long)]
     pin_and_roller: bool,
     /// Coulomb friction of the flexure supports and punches and of the Brazilian platens
     /// (default 0.5; below 0.5 a beam on frictional circles may not balance without

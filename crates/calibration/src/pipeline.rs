@@ -384,9 +384,9 @@ impl MixtureJob<'_> {
 
 impl MixtureJob<'_> {
     /// `Ok` unless the job's ranks and [`PipelineConfig::decomposed`] disagree, or its
-    /// decomposed runs would be watched, include the lab tests (Brazilian and biaxial runs
-    /// are not decomposed yet) or seat the beam on a pin and a roller (never run on a
-    /// decomposed scene): [`CalibrationError::NotDecomposable`].
+    /// decomposed runs would be watched or include the lab tests (Brazilian and biaxial runs
+    /// are not decomposed yet): [`CalibrationError::NotDecomposable`]. The pin-and-roller rig
+    /// is a replicated DOF constraint, decomposed as the grips are.
     ///
     /// [`CalibrationError::NotDecomposable`]: crate::CalibrationError::NotDecomposable
     fn check_decomposition(&self) -> Result<()> {
@@ -398,9 +398,6 @@ impl MixtureJob<'_> {
             (true, true) if self.watcher.is_some() => refused("watching runs (VTK frames)"),
             (true, true) if self.config.lab_tests => {
                 refused("the lab tests (Brazilian and biaxial runs)")
-            }
-            (true, true) if !self.config.supports.is_frictional() => {
-                refused("the pin-and-roller flexure rig (PipelineConfig::supports)")
             }
             (true, true) => Ok(()),
         }

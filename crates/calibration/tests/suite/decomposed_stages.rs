@@ -130,15 +130,14 @@ fn what_decomposed_runs_cannot_do_yet_is_refused_before_any_run() {
         InProcessRanks::new(0),
         Err(CalibrationError::Invalid(_))
     ));
-    // a pipeline: its settings and its ranks must agree, no lab tests and no pinned beam
+    // a pipeline: its settings and its ranks must agree, no lab tests (the pinned beam is
+    // decomposed: protocols' `a_pinned_beam_on_frictionless_supports_is_the_plain_run_…`)
     let preset = MixturePreset::m20l30();
     let plain = trimmed_quick(1, 1, 1);
     let mut on = plain.clone();
     on.decomposed = true;
     let mut lab = on.clone();
     lab.lab_tests = true;
-    let mut pinned = on.clone();
-    pinned.supports = mesodem_calibration::SupportKind::PinAndRoller;
     let job = |config, ranks| MixtureJob {
         ranks,
         ..MixtureJob::new(&preset, config, &NoProgress)
@@ -147,7 +146,6 @@ fn what_decomposed_runs_cannot_do_yet_is_refused_before_any_run() {
         (&plain, Some(&ranks as &dyn RunRanks)),
         (&on, None),
         (&lab, Some(&ranks)),
-        (&pinned, Some(&ranks)),
     ] {
         let e = job(config, ranks).prepare().unwrap_err();
         assert!(matches!(e, CalibrationError::NotDecomposable { .. }), "{e}");

@@ -285,6 +285,40 @@ fn quick_beam_flexure_is_bitwise_equal_on_one_rank_and_on_two_by_two_cells() {
     same_on_cells(beam, &one, m, &[CellGrid::cells(2, 2)], run);
 }
 
+/// The lab's rig on a decomposed scene: the beam on a pin and a roller with frictionless
+/// supports and punches. The pin's v_x = 0 is a replicated DOF constraint in global ids, so
+/// the run is the plain run (as the frictional rig's above) and the same bits on 2 and 3
+/// ranks.
+#[test]
+fn a_pinned_beam_on_frictionless_supports_is_the_plain_run_and_the_same_on_two_and_three_ranks() {
+    let (beam, law, _) = quick_beam();
+    let frictionless = mesodem_contact::LinearLaw::deformability(
+        beam.provenance.law.joint.params().materials,
+        0.0,
+    )
+    .unwrap();
+    let quick = (beam, law, frictionless);
+    let (beam, law, supports) = &quick;
+    let cfg = FlexureConfig {
+        supports: SupportKind::PinAndRoller,
+        ..quick_flexure(3000)
+    };
+    let run = |comm: ThreadComm| run_flexure_decomposed(beam, *law, *supports, &cfg, comm);
+    let one = on(1, run);
+    let m = &one.result.measurements;
+    report_broken(m);
+    assert!(m.peak.is_some_and(|p| p.index > 0), "a rising branch");
+    assert_eq!(one.result.config.supports, SupportKind::PinAndRoller);
+    flexure_is_the_plain_run(&quick, &cfg, &one);
+    // the pinned beam's crack crosses the 2-rank slab face, not the 3-rank ones
+    let mut across = 0;
+    for ranks in [2, 3] {
+        assert!(run_bits(&on(ranks, run)) == run_bits(&one), "{ranks} ranks");
+        across += across_faces(beam, m, ranks);
+    }
+    assert!(across > 0, "no break across a slab face");
+}
+
 /// Seated with the loading's own damping, the beam is not rebuilt after seating: the ledger
 /// and the break count start again at the loading, as in the plain run.
 #[test]
