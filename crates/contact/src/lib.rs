@@ -27,4 +27,6 @@ pub use linear::{LinearLaw, LinearParams, LinearState, LinearStiffness};
 pub use material::{FlatJointedMaterial, MaterialContact};
 pub use response::{BreakEvents, BreakMode, ContactResponse, ContactStiffness};
 pub use rig::{MotionStep, PairRig};
-pub use strength_witness::{DecisionRange, JointStrengths, StrengthWitness, WITNESS_MARGIN};
+pub use strength_witness::{
+    DecisionRange, Decisions, JointStrengths, StrengthWitness, WITNESS_MARGIN,
+};

@@ -44,6 +44,7 @@ pub fn flat_joint_params() -> impl Strategy<Value = FlatJointParams> {
                 radius_multiplier: lambda,
                 installation: Default::default(),
                 shear_after_break: Default::default(),
+                interface_strength_factor: 1.0,
             },
         )
 }

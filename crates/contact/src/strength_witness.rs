@@ -23,6 +23,13 @@
 //!
 //! The check is sound, never the reverse: it may refuse a B that would in fact agree (then a
 //! run recomputes steps it could have reused), but it never admits one that would not.
+//!
+//! With an interface strength factor β ≠ 1 the joints between particles of different phases
+//! compare with β·σ_t and β·c (`FlatJointParams::interface_strength_factor`): their decisions
+//! are kept apart ([`StrengthWitness::interface`]) and checked against B's β·σ_t, β·c, the
+//! same products the law compares with. With β = 1 every decision is the bulk's, as before.
+//! Two laws of different β are never compared decision by decision: the check admits only a
+//! witness without decisions.
 
 use mesodem_core::Real;
 use serde::{Deserialize, Serialize};
@@ -42,9 +49,22 @@ pub struct JointStrengths {
     pub cohesion: Real,
     /// Friction tangent tan φ (-).
     pub tan_friction: Real,
+    /// Interface strength factor β (-) of the joints between particles of different phases.
+    pub interface_factor: Real,
 }
 
 impl JointStrengths {
+    /// The strengths the joints between particles of different phases compare with: β·σ_t,
+    /// β·c (the law's own products, bit for bit) and tan φ.
+    #[must_use]
+    pub fn at_interface(&self) -> Self {
+        Self {
+            tensile: self.tensile * self.interface_factor,
+            cohesion: self.cohesion * self.interface_factor,
+            ..*self
+        }
+    }
+
     /// Whether both shear strengths (c, tan φ) are the same bits as `o`'s.
     fn same_shear(&self, o: &Self) -> bool {
         self.cohesion.to_bits() == o.cohesion.to_bits()
@@ -119,10 +139,72 @@ impl DecisionRange {
     }
 }
 
-/// The strength-dependent decisions of the joint updates of an interval of a run, each kind
-/// with the range of what it compared ([`DecisionRange`]; the module docs give the check).
+/// The strength-dependent decisions of the joint updates of an interval of a run: those
+/// compared with the bulk strengths σ_t, c and, kept apart, those of joints between different
+/// phases compared with β·σ_t, β·c when β ≠ 1 (the module docs give the check).
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct StrengthWitness {
+    /// Decisions against σ_t and c (every decision when β = 1).
+    pub bulk: Decisions,
+    /// Decisions of joints between particles of different phases against β·σ_t and β·c
+    /// (β ≠ 1 only; empty otherwise).
+    pub interface: Decisions,
+}
+
+impl StrengthWitness {
+    /// Adds the decisions of `o` (exact and order-independent).
+    pub fn merge(&mut self, o: &Self) {
+        self.bulk.merge(&o.bulk);
+        self.interface.merge(&o.interface);
+    }
+
+    /// Whether no decision was recorded.
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        *self == Self::default()
+    }
+
+    /// One screen evaluation (of an interface joint's when `interface`): `x` its tension
+    /// argument, `y` its shear side, and whether each side held.
+    #[inline(always)]
+    pub(crate) fn screen(&mut self, interface: bool, x: Real, y: Real, tension: bool, held: bool) {
+        self.part(interface).screen(x, y, tension, held);
+    }
+
+    /// One break test of a bonded element (of an interface joint's when `interface`): σ,
+    /// τ + σ tan φ_A, and its outcome.
+    #[inline(always)]
+    pub(crate) fn element(&mut self, interface: bool, sigma: Real, y: Real, broke: bool, t: bool) {
+        self.part(interface).element(sigma, y, broke, t);
+    }
+
+    #[inline(always)]
+    fn part(&mut self, interface: bool) -> &mut Decisions {
+        if interface {
+            &mut self.interface
+        } else {
+            &mut self.bulk
+        }
+    }
+
+    /// Whether every decision recorded under strengths `a` comes out the same under `b`.
+    /// Sound: `true` only when each comparison provably agrees. Under different interface
+    /// factors only a witness without decisions is admitted.
+    #[must_use]
+    pub fn admits(&self, a: &JointStrengths, b: &JointStrengths) -> bool {
+        if a.interface_factor.to_bits() != b.interface_factor.to_bits() {
+            return self.is_empty();
+        }
+        self.bulk.admits(a, b)
+            && (self.interface.is_empty()
+                || self.interface.admits(&a.at_interface(), &b.at_interface()))
+    }
+}
+
+/// One set of strength-dependent decisions, each kind with the range of what it compared
+/// ([`DecisionRange`]).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Decisions {
     /// Screens that held (closed form): x = σ_end + margin, y = the screen's shear side.
     pub screen_held: DecisionRange,
     /// Screens whose tension side failed (x ≥ σ_t).
@@ -137,7 +219,7 @@ pub struct StrengthWitness {
     pub element_broke_shear: DecisionRange,
 }
 
-impl StrengthWitness {
+impl Decisions {
     /// Adds the decisions of `o` (exact and order-independent).
     pub fn merge(&mut self, o: &Self) {
         self.screen_held.merge(&o.screen_held);
@@ -177,7 +259,8 @@ impl StrengthWitness {
         }
     }
 
-    /// Whether every decision recorded under strengths `a` comes out the same under `b`.
+    /// Whether every decision recorded under strengths `a` comes out the same under `b`
+    /// (σ_t, c and tan φ as compared; the interface factor is not read here).
     /// Sound: `true` only when each comparison provably agrees.
     #[must_use]
     pub fn admits(&self, a: &JointStrengths, b: &JointStrengths) -> bool {
@@ -229,33 +312,33 @@ impl StrengthWitness {
 const SCREEN_MARGIN: Real = crate::flat_joint::params::SCREEN_MARGIN;
 
 /// What a law's update notes of its strength-dependent decisions: nothing (`()`, every run
-/// that does not record) or a [`StrengthWitness`].
+/// that does not record) or a [`StrengthWitness`]; `interface` says which part.
 pub(crate) trait Tally {
     /// Whether decisions are noted (a constant: the `()` path compiles to the plain update).
     const ON: bool;
     /// See [`StrengthWitness::screen`].
-    fn screen(&mut self, x: Real, y: Real, tension_held: bool, held: bool);
+    fn screen(&mut self, interface: bool, x: Real, y: Real, tension_held: bool, held: bool);
     /// See [`StrengthWitness::element`].
-    fn element(&mut self, sigma: Real, y: Real, broke: bool, tension: bool);
+    fn element(&mut self, interface: bool, sigma: Real, y: Real, broke: bool, tension: bool);
 }
 
 impl Tally for () {
     const ON: bool = false;
     #[inline(always)]
-    fn screen(&mut self, _: Real, _: Real, _: bool, _: bool) {}
+    fn screen(&mut self, _: bool, _: Real, _: Real, _: bool, _: bool) {}
     #[inline(always)]
-    fn element(&mut self, _: Real, _: Real, _: bool, _: bool) {}
+    fn element(&mut self, _: bool, _: Real, _: Real, _: bool, _: bool) {}
 }
 
 impl Tally for StrengthWitness {
     const ON: bool = true;
     #[inline(always)]
-    fn screen(&mut self, x: Real, y: Real, tension_held: bool, held: bool) {
-        StrengthWitness::screen(self, x, y, tension_held, held);
+    fn screen(&mut self, interface: bool, x: Real, y: Real, tension_held: bool, held: bool) {
+        StrengthWitness::screen(self, interface, x, y, tension_held, held);
     }
     #[inline(always)]
-    fn element(&mut self, sigma: Real, y: Real, broke: bool, tension: bool) {
-        StrengthWitness::element(self, sigma, y, broke, tension);
+    fn element(&mut self, interface: bool, sigma: Real, y: Real, broke: bool, tension: bool) {
+        StrengthWitness::element(self, interface, sigma, y, broke, tension);
     }
 }
 
@@ -267,17 +350,18 @@ mod tests {
         tensile: 10e6,
         cohesion: 20e6,
         tan_friction: 0.5,
+        interface_factor: 1.0,
     };
 
     /// The tension checks are exact: a held element at σ admits σ_t ≥ σ and nothing below.
     #[test]
     fn tension_checks_are_exact() {
         let mut w = StrengthWitness::default();
-        w.element(9e6, 1e6 + 9e6 * 0.5, false, false);
+        w.element(false, 9e6, 1e6 + 9e6 * 0.5, false, false);
         let at = |t| JointStrengths { tensile: t, ..A };
         assert!(w.admits(&A, &at(9e6)));
         assert!(!w.admits(&A, &at(9e6 - 1e-9)));
-        w.element(11e6, 0.0, true, true);
+        w.element(false, 11e6, 0.0, true, true);
         assert!(w.admits(&A, &at(10.5e6)));
         assert!(!w.admits(&A, &at(11e6)));
     }
@@ -288,7 +372,7 @@ mod tests {
     fn shear_checks_keep_the_margin() {
         let mut w = StrengthWitness::default();
         let (sigma, tau) = (-1e6, A.cohesion + 1e6 * A.tan_friction);
-        w.element(sigma, tau + sigma * A.tan_friction, false, false);
+        w.element(false, sigma, tau + sigma * A.tan_friction, false, false);
         assert!(w.admits(&A, &A));
         let weaker = JointStrengths {
             cohesion: A.cohesion * (1.0 - 1e-12),

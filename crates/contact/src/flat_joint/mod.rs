@@ -51,6 +51,36 @@ pub enum Bonding {
 pub struct FlatJoint<const N: usize = MAX_ELEMENTS> {
     params: FlatJointParams,
     tan_friction_angle: Real,
+    /// The bonded strengths of a joint within one phase (index 0: σ_t, c) and across two
+    /// (index 1: β·σ_t, β·c), indexed by `phase1 != phase2` (an indexed load, not a branch:
+    /// phase pairs come in no predictable order along the contact list); derived from
+    /// `params`, not stored.
+    #[serde(skip_serializing)]
+    bond: [BondStrength; 2],
+}
+
+/// The bonded strengths an element's break test compares with: σ_t and c (Pa) of the joint's
+/// phase pair ([`FlatJointParams::interface_strength_factor`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct BondStrength {
+    /// Tensile strength (Pa).
+    pub(crate) tensile: Real,
+    /// Cohesion (Pa).
+    pub(crate) cohesion: Real,
+}
+
+impl BondStrength {
+    /// Within one phase and across two: `[(σ_t, c), (β·σ_t, β·c)]`.
+    fn of(params: &FlatJointParams) -> [Self; 2] {
+        let (tensile, cohesion) = params.interface_strengths();
+        [
+            Self {
+                tensile: params.tensile_strength,
+                cohesion: params.cohesion,
+            },
+            Self { tensile, cohesion },
+        ]
+    }
 }
 
 /// The fields of a [`FlatJoint`] as stored (the derived form of the law before it had a
@@ -102,6 +132,7 @@ impl<const N: usize> FlatJoint<N> {
         Ok(Self {
             params,
             tan_friction_angle,
+            bond: BondStrength::of(&params),
         })
     }
 
@@ -117,18 +148,21 @@ impl<const N: usize> FlatJoint<N> {
         &self.params
     }
 
-    /// The strengths as the update compares them (σ_t, c and the stored tan φ).
+    /// The strengths as the update compares them (σ_t, c, the stored tan φ and the interface
+    /// factor β).
     #[must_use]
     pub fn strengths(&self) -> JointStrengths {
         JointStrengths {
             tensile: self.params.tensile_strength,
             cohesion: self.params.cohesion,
             tan_friction: self.tan_friction_angle,
+            interface_factor: self.params.interface_strength_factor,
         }
     }
 
     /// The same law with σ_t = c = φ = 0: what every member of its family of strengths
-    /// shares (a key for comparing laws that differ only in their strengths).
+    /// shares (a key for comparing laws that differ only in their strengths). The interface
+    /// factor β is kept: laws of different β are different families.
     #[must_use]
     pub fn without_strengths(&self) -> Self {
         let mut params = self.params;
@@ -138,6 +172,7 @@ impl<const N: usize> FlatJoint<N> {
         Self {
             params,
             tan_friction_angle: 0.0,
+            bond: BondStrength::of(&params),
         }
     }
 
@@ -487,6 +522,8 @@ mod tests {
                         gs,
                         total,
                         d_shear,
+                        joint.bond[1],
+                        false,
                         &mut (),
                     );
                     if was_intact && r.events.is_empty() {

@@ -3,7 +3,7 @@
 
 use mesodem_core::Real;
 use mesodem_core::checks::{in_range, non_negative, positive};
-use serde::{Deserialize, Serialize};
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
 use crate::deformability::{ElasticProps, PhaseTable};
 use crate::error::ContactError;
@@ -50,7 +50,13 @@ pub enum ShearAfterBreak {
 }
 
 /// Parameters of the 2-D flat joint (Potyondy 2012; Itasca PFC flat-joint model).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+///
+/// Stored form: the fields below in order, [`Self::interface_strength_factor`] only when it is
+/// not 1, so that every file, checkpoint fingerprint and hash of a law without an interface
+/// factor keeps its bytes. In a text format (JSON, TOML) it is an optional key; in the binary
+/// form (postcard, which cannot skip a field) it rides on the breakage rule, whose variant
+/// index 0 or 1 is written as before and 2 or 3 (the same rules) is followed by the factor.
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FlatJointParams {
     /// Effective modulus E* (Pa) and stiffness ratio κ* of each phase (deformability method).
     pub materials: PhaseTable<ElasticProps>,
@@ -70,11 +76,26 @@ pub struct FlatJointParams {
     pub installation: Installation,
     /// Shear force of an element on the update it breaks.
     pub shear_after_break: ShearAfterBreak,
+    /// Interface (ITZ) strength factor β > 0 (-): the bonded strengths of a joint between
+    /// particles of different phases (paste–aggregate) are β·σ_t and β·c; those of a joint
+    /// between particles of one phase (paste–paste, aggregate–aggregate) are σ_t and c. The
+    /// friction angle φ and the residual friction μ are the same for every joint: β scales
+    /// the strengths, not the slope of the envelope.
+    ///
+    /// Default 1, Yang et al. 2026 (§ contact law): all phase pairs share (σ_t, c, φ, μ), only
+    /// the stiffnesses differ by phase pair. β < 1 is the weaker interfacial transition zone
+    /// of many concrete meso-models, where the paste–aggregate bonds are given a fraction of
+    /// the mortar's strengths (a DEM example: Zhao, Wu, Liu & Zhang 2022, Theor. Appl. Fract.
+    /// Mech. 120, 103415; Sinaie, Ngo & Nguyen 2018, Comput. Struct. 196, 173–185). Finite
+    /// and > 0: β = 0 would leave a bond that breaks at the first tension or shear, which is
+    /// the unbonded ("slit") joint of [`crate::Bonding::Unbonded`], not a strength.
+    pub interface_strength_factor: Real,
 }
 
 impl FlatJointParams {
     /// Validated parameters with PFC2D defaults for the rest: N_r = 2, λ = 1, faces touching
-    /// at installation, shear dropping to zero at breakage.
+    /// at installation, shear dropping to zero at breakage, the paper's equal strengths at
+    /// every phase pair (interface factor 1).
     pub fn new(
         materials: PhaseTable<ElasticProps>,
         tensile_strength: Real,
@@ -92,6 +113,7 @@ impl FlatJointParams {
             radius_multiplier: 1.0,
             installation: Installation::default(),
             shear_after_break: ShearAfterBreak::default(),
+            interface_strength_factor: 1.0,
         };
         p.validate()?;
         Ok(p)
@@ -123,6 +145,22 @@ impl FlatJointParams {
     pub fn with_shear_after_break(mut self, rule: ShearAfterBreak) -> Self {
         self.shear_after_break = rule;
         self
+    }
+
+    /// The same parameters with interface (ITZ) strength factor `factor`
+    /// ([`Self::interface_strength_factor`]), validated.
+    pub fn with_interface_strength_factor(mut self, factor: Real) -> Result<Self, ContactError> {
+        self.interface_strength_factor = factor;
+        self.validate()?;
+        Ok(self)
+    }
+
+    /// The bonded strengths (σ_t, c) of a joint between particles of different phases:
+    /// β·σ_t and β·c (bit for bit σ_t and c when β = 1).
+    #[must_use]
+    pub fn interface_strengths(&self) -> (Real, Real) {
+        let beta = self.interface_strength_factor;
+        (self.tensile_strength * beta, self.cohesion * beta)
     }
 
     /// The same parameters with other strengths (σ_t, c in Pa), validated.
@@ -174,6 +212,145 @@ impl FlatJointParams {
             });
         }
         positive("radius_multiplier", self.radius_multiplier)?;
+        positive("interface_strength_factor", self.interface_strength_factor)?;
         Ok(())
+    }
+}
+
+/// Whether `factor` is the paper's interface factor, 1 (then it is not written).
+fn is_unit(factor: &Real) -> bool {
+    *factor == 1.0
+}
+
+fn unit() -> Real {
+    1.0
+}
+
+/// [`FlatJointParams`] in a text format: the interface factor an optional key.
+#[derive(Serialize, Deserialize)]
+#[serde(rename = "FlatJointParams")]
+struct TextParams {
+    materials: PhaseTable<ElasticProps>,
+    tensile_strength: Real,
+    cohesion: Real,
+    friction_angle: Real,
+    friction: Real,
+    elements: usize,
+    radius_multiplier: Real,
+    installation: Installation,
+    shear_after_break: ShearAfterBreak,
+    #[serde(default = "unit", skip_serializing_if = "is_unit")]
+    interface_strength_factor: Real,
+}
+
+/// [`FlatJointParams`] in the binary form: the interface factor carried by the breakage rule.
+#[derive(Serialize, Deserialize)]
+#[serde(rename = "FlatJointParams")]
+struct BinaryParams {
+    materials: PhaseTable<ElasticProps>,
+    tensile_strength: Real,
+    cohesion: Real,
+    friction_angle: Real,
+    friction: Real,
+    elements: usize,
+    radius_multiplier: Real,
+    installation: Installation,
+    shear_after_break: StoredBreakRule,
+}
+
+/// The breakage rule of the binary form: [`ShearAfterBreak`]'s two variants (indices 0 and
+/// 1, the bytes written before the interface factor existed) and the same two with an
+/// interface factor ≠ 1.
+#[derive(Serialize, Deserialize)]
+#[serde(rename = "ShearAfterBreak")]
+enum StoredBreakRule {
+    Zero,
+    CoulombLimit,
+    ZeroWithInterfaceFactor(Real),
+    CoulombLimitWithInterfaceFactor(Real),
+}
+
+impl Serialize for FlatJointParams {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let p = *self;
+        if s.is_human_readable() {
+            TextParams {
+                materials: p.materials,
+                tensile_strength: p.tensile_strength,
+                cohesion: p.cohesion,
+                friction_angle: p.friction_angle,
+                friction: p.friction,
+                elements: p.elements,
+                radius_multiplier: p.radius_multiplier,
+                installation: p.installation,
+                shear_after_break: p.shear_after_break,
+                interface_strength_factor: p.interface_strength_factor,
+            }
+            .serialize(s)
+        } else {
+            let beta = p.interface_strength_factor;
+            let rule = match (p.shear_after_break, is_unit(&beta)) {
+                (ShearAfterBreak::Zero, true) => StoredBreakRule::Zero,
+                (ShearAfterBreak::CoulombLimit, true) => StoredBreakRule::CoulombLimit,
+                (ShearAfterBreak::Zero, false) => StoredBreakRule::ZeroWithInterfaceFactor(beta),
+                (ShearAfterBreak::CoulombLimit, false) => {
+                    StoredBreakRule::CoulombLimitWithInterfaceFactor(beta)
+                }
+            };
+            BinaryParams {
+                materials: p.materials,
+                tensile_strength: p.tensile_strength,
+                cohesion: p.cohesion,
+                friction_angle: p.friction_angle,
+                friction: p.friction,
+                elements: p.elements,
+                radius_multiplier: p.radius_multiplier,
+                installation: p.installation,
+                shear_after_break: rule,
+            }
+            .serialize(s)
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for FlatJointParams {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        if d.is_human_readable() {
+            let t = TextParams::deserialize(d)?;
+            Ok(Self {
+                materials: t.materials,
+                tensile_strength: t.tensile_strength,
+                cohesion: t.cohesion,
+                friction_angle: t.friction_angle,
+                friction: t.friction,
+                elements: t.elements,
+                radius_multiplier: t.radius_multiplier,
+                installation: t.installation,
+                shear_after_break: t.shear_after_break,
+                interface_strength_factor: t.interface_strength_factor,
+            })
+        } else {
+            let b = BinaryParams::deserialize(d)?;
+            let (shear_after_break, interface_strength_factor) = match b.shear_after_break {
+                StoredBreakRule::Zero => (ShearAfterBreak::Zero, 1.0),
+                StoredBreakRule::CoulombLimit => (ShearAfterBreak::CoulombLimit, 1.0),
+                StoredBreakRule::ZeroWithInterfaceFactor(f) => (ShearAfterBreak::Zero, f),
+                StoredBreakRule::CoulombLimitWithInterfaceFactor(f) => {
+                    (ShearAfterBreak::CoulombLimit, f)
+                }
+            };
+            Ok(Self {
+                materials: b.materials,
+                tensile_strength: b.tensile_strength,
+                cohesion: b.cohesion,
+                friction_angle: b.friction_angle,
+                friction: b.friction,
+                elements: b.elements,
+                radius_multiplier: b.radius_multiplier,
+                installation: b.installation,
+                shear_after_break,
+                interface_strength_factor,
+            })
+        }
     }
 }

@@ -8,7 +8,7 @@ use mesodem_core::Real;
 
 use super::params::{SCREEN_MARGIN, ShearAfterBreak};
 use super::state::STORED_ELEMENTS;
-use super::{FlatJoint, FlatJointState, element, shear_displacement};
+use super::{BondStrength, FlatJoint, FlatJointState, element, shear_displacement};
 use crate::strength_witness::Tally;
 use crate::{ContactKinematics, ContactResponse};
 
@@ -26,11 +26,11 @@ const END_CENTROID: [Real; STORED_ELEMENTS + 1] = {
 
 impl<const N: usize> FlatJoint<N> {
     /// `true` when a bonded element with centroid stress `sigma` and shear stress `tau` breaks
-    /// (in tension if σ > σ_t, else in shear if τ > c − σ tan φ).
+    /// (in tension if σ > σ_t, else in shear if τ > c − σ tan φ), σ_t and c those of the
+    /// joint's phase pair (`bond`).
     #[inline(always)]
-    pub(super) fn breaks(&self, sigma: Real, tau: Real) -> bool {
-        sigma > self.params.tensile_strength
-            || tau > self.params.cohesion - sigma * self.tan_friction_angle
+    pub(super) fn breaks(&self, bond: BondStrength, sigma: Real, tau: Real) -> bool {
+        sigma > bond.tensile || tau > bond.cohesion - sigma * self.tan_friction_angle
     }
 
     /// Steps 2–5 of [`ContactLaw::respond`] for a joint whose elements are all bonded and all
@@ -49,15 +49,21 @@ impl<const N: usize> FlatJoint<N> {
     /// Potyondy & Cundall 2004): F_n = k_n A g_s, M = −k_n I θ_b, F_s = −k_s A δ_s and
     /// U = ½k_n(A g_s² + I θ_b²) + ½k_s A δ_s², independent of N_r.
     ///
+    /// The strengths compared are those of the joint's phase pair, `bond`.
+    ///
     /// With a recording `tally` each evaluation of the screen notes its two arguments and
-    /// outcome ([`StrengthWitness`]); the comparisons themselves are the same.
+    /// outcome ([`StrengthWitness`]; with the interface's decisions when `interface`); the
+    /// comparisons themselves are the same.
     #[inline(always)]
+    #[allow(clippy::too_many_arguments)] // scalars kept in registers, as in respond_elements
     pub(super) fn intact<W: Tally>(
         &self,
         kin: &ContactKinematics,
         st: &mut FlatJointState<N>,
         gs: Real,
         shear_total: Real,
+        bond: BondStrength,
+        interface: bool,
         tally: &mut W,
     ) -> Option<ContactResponse> {
         let n = usize::from(st.elements);
@@ -72,15 +78,15 @@ impl<const N: usize> FlatJoint<N> {
         let tau = ks * shear_total.abs();
         let tan_phi = self.tan_friction_angle;
         let scale = kn * gs.abs() + bending;
-        let p = &self.params;
-        let holds = sigma + SCREEN_MARGIN * scale < p.tensile_strength
-            && tau + tan_phi * sigma + SCREEN_MARGIN * (tau + tan_phi * scale + p.cohesion)
-                < p.cohesion;
+        let (tensile, cohesion) = (bond.tensile, bond.cohesion);
+        let holds = sigma + SCREEN_MARGIN * scale < tensile
+            && tau + tan_phi * sigma + SCREEN_MARGIN * (tau + tan_phi * scale + cohesion)
+                < cohesion;
         if W::ON {
             // the very expressions compared above
             let x = sigma + SCREEN_MARGIN * scale;
-            let y = tau + tan_phi * sigma + SCREEN_MARGIN * (tau + tan_phi * scale + p.cohesion);
-            tally.screen(x, y, x < p.tensile_strength, holds);
+            let y = tau + tan_phi * sigma + SCREEN_MARGIN * (tau + tan_phi * scale + cohesion);
+            tally.screen(interface, x, y, x < tensile, holds);
         }
         if !holds {
             return None;
@@ -117,8 +123,11 @@ impl<const N: usize> FlatJoint<N> {
     /// in registers (a reference passed to an out-of-line function makes the compiler build
     /// the whole struct in memory on every update).
     ///
-    /// With a recording `tally` each break test notes σ, τ + σ tan φ and its outcome.
+    /// Each bonded element is tested against the strengths of the joint's phase pair, `bond`.
+    /// With a recording `tally` each break test notes σ, τ + σ tan φ and its outcome (with the
+    /// interface's decisions when `interface`).
     #[inline(never)]
+    #[allow(clippy::too_many_arguments)] // scalars in registers (see above)
     pub(super) fn respond_elements<W: Tally>(
         &self,
         t: Real,
@@ -126,6 +135,8 @@ impl<const N: usize> FlatJoint<N> {
         gs: Real,
         shear_total: Real,
         d_shear: Real,
+        bond: BondStrength,
+        interface: bool,
         tally: &mut W,
     ) -> ContactResponse {
         let p = &self.params;
@@ -146,13 +157,14 @@ impl<const N: usize> FlatJoint<N> {
                 normal = element::bonded(ge, theta, xi, h, t);
                 let sigma = kn * normal.force / area;
                 let tau = shear.abs() / area;
-                let broke = self.breaks(sigma, tau);
+                let broke = self.breaks(bond, sigma, tau);
                 if W::ON {
-                    let tension = sigma > p.tensile_strength;
-                    tally.element(sigma, tau + sigma * self.tan_friction_angle, broke, tension);
+                    let tension = sigma > bond.tensile;
+                    let y = tau + sigma * self.tan_friction_angle;
+                    tally.element(interface, sigma, y, broke, tension);
                 }
                 if broke {
-                    if sigma > p.tensile_strength {
+                    if sigma > bond.tensile {
                         out.events.tension |= bit;
                     } else {
                         out.events.shear |= bit;
@@ -211,9 +223,22 @@ impl<const N: usize> FlatJoint<N> {
         let shear_total = shear_displacement(kin, st);
         let d_shear = shear_total - st.shear_displacement;
         st.shear_displacement = shear_total;
-        let mut out = match self.intact(kin, st, gs, shear_total, tally) {
+        let across = kin.phase1 != kin.phase2;
+        let bond = self.bond[usize::from(across)];
+        // decisions at strengths other than the bulk's are noted apart (β ≠ 1 only)
+        let interface = W::ON && across && self.params.interface_strength_factor != 1.0;
+        let mut out = match self.intact(kin, st, gs, shear_total, bond, interface, tally) {
             Some(out) => out,
-            None => self.respond_elements(kin.thickness, st, gs, shear_total, d_shear, tally),
+            None => self.respond_elements(
+                kin.thickness,
+                st,
+                gs,
+                shear_total,
+                d_shear,
+                bond,
+                interface,
+                tally,
+            ),
         };
         out.force = -out.normal_force * kin.normal + out.shear_force * kin.tangent();
         out

@@ -6,6 +6,7 @@ mod analytic;
 mod broken_joint_persistence;
 mod capacity;
 mod extreme;
+mod interface_strength;
 mod linear;
 mod parameters;
 mod properties;
