@@ -5,10 +5,11 @@
 //! Usage: `cargo run --release --example forward_check -- [--scale quick|standard|paper]
 //! [--seeds 5,7,11] [--mixture M20L30|F17.5M7.5L5|both] [--protocols flexure,compression,tension]
 //! [--no-deformability] [--out FILE] [--checkpoint-dir DIR [--checkpoint-every STEPS]]
-//! [--installation-gap RATIO] [--residual-friction MU] [--elements N] [--support-friction MU]
-//! [--pin-and-roller] [--ranks-per-run N]`. The gap, the residual friction, N_r, the supports'
-//! friction and the pin-and-roller seating are probes of modelling choices (docs/validation.md,
-//! "Modelling choices"); a checkpoint folder is per probe.
+//! [--installation-gap RATIO] [--residual-friction MU] [--elements N] [--interface-strength F]
+//! [--support-friction MU] [--pin-and-roller] [--ranks-per-run N]`. The gap, the residual
+//! friction, N_r, the paste–aggregate (ITZ) strength factor, the supports' friction and the
+//! pin-and-roller seating are probes of modelling choices (docs/validation.md, "Modelling
+//! choices"); a checkpoint folder is per probe.
 //!
 //! With `--ranks-per-run N` every DEM run steps on a scene decomposed over N ranks: under
 //! `mpirun -np R` (feature `mpi`, R a multiple of N) the ranks form R / N run groups that take
@@ -89,6 +90,10 @@ struct Args {
     /// Probe: elements N_r along each flat joint, 1 to 8 (default: PFC2D's 2).
     #[arg(long)]
     elements: Option<usize>,
+    /// Probe: interface (ITZ) strength factor β of the paste–aggregate joints, their σ_t and c
+    /// β times the paper's (default: the paper's 1, every phase pair the same strengths).
+    #[arg(long)]
+    interface_strength: Option<f64>,
     /// Probe: Coulomb friction of the flexure supports and punches (default: 0.5).
     #[arg(long)]
     support_friction: Option<f64>,
@@ -124,6 +129,9 @@ fn run() -> Result<(), RunnerError> {
             }
             if let Some(n) = a.elements {
                 p = p.with_joint_elements(n)?;
+            }
+            if let Some(beta) = a.interface_strength {
+                p = p.with_interface_strength(beta)?;
             }
             p.validate()?;
             Ok(p)

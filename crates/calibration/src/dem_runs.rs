@@ -197,7 +197,12 @@ fn run_protocol_in(
 ) -> Result<(RunOutcome, Option<ServoReading>)> {
     let mut ends = LastParticles::default();
     let base: &FlatJointedMaterial = &specimen.provenance.law;
-    let law = material(base, s, settings.joint_friction)?;
+    let law = material(
+        base,
+        s,
+        settings.joint_friction,
+        settings.interface_strength_factor,
+    )?;
     let expected = settings.expected_error(protocol, law.joint.params().elements);
     let t = Instant::now();
     let carved;

@@ -117,6 +117,7 @@ pub fn forward_run(
         .map(|mu| non_negative("support_friction", mu))
         .transpose()?;
     let mut settings = RigConfigs::paper(scale, preset.dem.damping, preset.dem.friction)
+        .with_interface_strength(preset.dem.interface_strength_factor)
         .with_supports(supports, friction);
     if let Some(ck) = options.checkpoints {
         let file = |test: &str| CheckpointConfig {

@@ -146,6 +146,21 @@ pub struct DemInputs {
     /// 2, which the genesis installs). Written to a file only when set.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub elements: Option<usize>,
+    /// Interface (ITZ) strength factor β of the paste–aggregate joints: their σ_t and c are
+    /// β times the run's (`mesodem_contact::FlatJointParams::interface_strength_factor`).
+    /// The paper gives every phase pair the same strengths: 1, the default, written to a
+    /// file only when it differs (so files and hashes of earlier runs are unchanged).
+    #[serde(default = "unit_factor", skip_serializing_if = "is_unit_factor")]
+    pub interface_strength_factor: f64,
+}
+
+fn unit_factor() -> f64 {
+    1.0
+}
+
+#[allow(clippy::trivially_copy_pass_by_ref)] // serde's skip_serializing_if passes a reference
+fn is_unit_factor(factor: &f64) -> bool {
+    *factor == 1.0
 }
 
 impl DemInputs {
@@ -164,6 +179,10 @@ impl DemInputs {
             let limit = mesodem_contact::MAX_ELEMENTS;
             in_closed("dem.elements", n as f64, 1.0, limit as f64)?;
         }
+        positive(
+            "dem.interface_strength_factor",
+            self.interface_strength_factor,
+        )?;
         Ok(())
     }
 }
@@ -328,6 +347,7 @@ impl MixturePreset {
             damping: 0.1,
             installation_gap: DEFAULT_INSTALLATION_GAP,
             elements: None,
+            interface_strength_factor: 1.0,
         }
     }
 
@@ -362,6 +382,15 @@ impl MixturePreset {
     /// joints' resolution), its DEM inputs validated.
     pub fn with_joint_elements(mut self, elements: usize) -> Result<Self> {
         self.dem.elements = Some(elements);
+        self.dem.validate()?;
+        Ok(self)
+    }
+
+    /// The same preset with interface (ITZ) strength factor `factor` on the paste–aggregate
+    /// joints of its DEM runs (a probe of the paper's equal strengths for every phase pair),
+    /// its DEM inputs validated.
+    pub fn with_interface_strength(mut self, factor: f64) -> Result<Self> {
+        self.dem.interface_strength_factor = factor;
         self.dem.validate()?;
         Ok(self)
     }
@@ -459,6 +488,65 @@ mod tests {
         let json4 = serde_json::to_string(&four).unwrap();
         assert!(json4.contains("\"elements\":4"), "{json4}");
         assert_eq!(serde_json::from_str::<MixturePreset>(&json4).unwrap(), four);
+    }
+
+    /// The interface factor is checked, absent from the preset's and the rig's files at the
+    /// paper's 1 (so their bytes and hashes are unchanged), and reaches the rig of the
+    /// pipeline and the law of a run: β·σ_t and β·c on joints across phases.
+    #[test]
+    fn interface_strength_is_checked_absent_from_files_unless_set_and_reaches_the_law() {
+        let m = MixturePreset::m20l30();
+        for bad in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+            let e = m.clone().with_interface_strength(bad).unwrap_err();
+            assert!(
+                matches!(&e, CalibrationError::Invalid(v) if v.name == "dem.interface_strength_factor"),
+                "{e}"
+            );
+        }
+        let json = serde_json::to_string(&m).unwrap();
+        assert!(!json.contains("interface"), "{json}");
+        let half = m.clone().with_interface_strength(0.5).unwrap();
+        let json = serde_json::to_string(&half).unwrap();
+        assert!(json.contains("\"interface_strength_factor\":0.5"), "{json}");
+        assert_eq!(serde_json::from_str::<MixturePreset>(&json).unwrap(), half);
+
+        use mesodem_packing::SpecimenScale;
+        let config = crate::PipelineConfig::paper(SpecimenScale::Quick, 2026);
+        let paper_rig = config.rig(&m);
+        assert_eq!(paper_rig.interface_strength_factor, 1.0);
+        let rig_json = serde_json::to_string(&paper_rig).unwrap();
+        assert!(!rig_json.contains("interface"), "{rig_json}");
+        let rig = config.rig(&half);
+        assert_eq!(rig.interface_strength_factor, 0.5);
+        let back: crate::RigConfigs =
+            serde_json::from_str(&serde_json::to_string(&rig).unwrap()).unwrap();
+        assert_eq!(back, rig);
+
+        let base = mesodem_packing::genesis::genesis_law(
+            &mesodem_packing::GenesisParams::paper(
+                SpecimenScale::Quick.beam(),
+                m.packing_mixture(SpecimenScale::Quick.paste_median())
+                    .unwrap(),
+                5,
+                m.dem.installation_gap,
+            )
+            .unwrap(),
+        )
+        .unwrap();
+        let s = m.paper_strengths("test").unwrap();
+        let law = crate::material(&base, &s, 0.0, rig.interface_strength_factor).unwrap();
+        let p = law.joint.params();
+        assert_eq!(p.interface_strength_factor, 0.5);
+        assert_eq!(
+            p.interface_strengths(),
+            (0.5 * s.tensile_strength, 0.5 * s.cohesion)
+        );
+        assert_eq!(p.friction_angle.to_bits(), s.friction_angle.to_bits());
+        let one = crate::material(&base, &s, 0.0, 1.0).unwrap();
+        assert_eq!(
+            one.joint.params().interface_strengths(),
+            (s.tensile_strength, s.cohesion)
+        );
     }
 
     #[test]

@@ -119,6 +119,7 @@ impl PipelineConfig {
     pub fn rig(&self, preset: &MixturePreset) -> RigConfigs {
         let rig = self.protocols.clone().unwrap_or_else(|| {
             RigConfigs::paper(self.scale, preset.dem.damping, preset.dem.friction)
+                .with_interface_strength(preset.dem.interface_strength_factor)
         });
         rig.with_supports(self.supports, self.support_friction)
     }

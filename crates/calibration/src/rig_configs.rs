@@ -42,6 +42,12 @@ pub struct RigConfigs {
     pub platen_friction: f64,
     /// Residual friction μ of unbonded elements (paper Table 4: 0).
     pub joint_friction: f64,
+    /// Interface (ITZ) strength factor β of the paste–aggregate joints (σ_t, c scaled by β;
+    /// `mesodem_contact::FlatJointParams::interface_strength_factor`). The paper: 1, every
+    /// phase pair the same strengths; left out of files at 1, which therefore keep their
+    /// bytes (these settings are read back from JSON and TOML only).
+    #[serde(default = "unit_scale", skip_serializing_if = "is_unit")]
+    pub interface_strength_factor: f64,
     /// Paste volume median of the specimens over the paper's
     /// (`mesodem_packing::presets::PASTE_MEDIAN`): the work–precision study's particle scale,
     /// used only to look up the expected error of each run (default 1).
@@ -51,6 +57,11 @@ pub struct RigConfigs {
 
 fn unit_scale() -> f64 {
     1.0
+}
+
+#[allow(clippy::trivially_copy_pass_by_ref)] // serde's skip_serializing_if passes a reference
+fn is_unit(x: &f64) -> bool {
+    *x == 1.0
 }
 
 /// Grip speed of the pipeline's tension runs over the paper's 10 mm/s: the fastest of the
@@ -92,8 +103,19 @@ impl RigConfigs {
             support_friction: mesodem_protocols::SUPPORT_FRICTION,
             platen_friction: 0.0,
             joint_friction,
+            interface_strength_factor: 1.0,
             particle_scale: scale.paste_median() / PASTE_MEDIAN,
         }
+    }
+
+    /// These settings with interface strength factor `factor` on the paste–aggregate joints
+    /// (a preset's [`crate::DemInputs::interface_strength_factor`]); an invalid one is
+    /// refused by the contact law when the first run is built.
+    #[must_use]
+    pub fn with_interface_strength(&self, factor: f64) -> Self {
+        let mut s = self.clone();
+        s.interface_strength_factor = factor;
+        s
     }
 
     /// These settings with the flexure beam seated on `supports` and, where given, every

@@ -116,21 +116,24 @@ pub fn prism_specimen(
     )
 }
 
-/// The specimen's flat-jointed material with strengths `s` and residual friction `friction`:
-/// the bond strength set (σ_t, c, φ, μ) of the flat joint (Potyondy 2012) replaced whole, the
-/// rest of `base`'s law kept (E*, κ*, N_r, λ, the installation and breakage rules, the linear
-/// law: the joint states carry k_n, k_s from the installation). The parameters are validated
-/// once, by [`FlatJoint::new`].
+/// The specimen's flat-jointed material with strengths `s`, residual friction `friction` and
+/// interface strength factor `interface_strength_factor` (β; 1: the paper's equal strengths
+/// for every phase pair): the bond strength set (σ_t, c, φ, μ, β) of the flat joint (Potyondy
+/// 2012) replaced whole, the rest of `base`'s law kept (E*, κ*, N_r, λ, the installation and
+/// breakage rules, the linear law: the joint states carry k_n, k_s from the installation).
+/// The parameters are validated once, by [`FlatJoint::new`].
 pub fn material(
     base: &FlatJointedMaterial,
     s: &Strengths,
     friction: f64,
+    interface_strength_factor: f64,
 ) -> Result<FlatJointedMaterial> {
     let joint = FlatJoint::new(FlatJointParams {
         tensile_strength: s.tensile_strength,
         cohesion: s.cohesion,
         friction_angle: s.friction_angle,
         friction,
+        interface_strength_factor,
         ..*base.joint.params()
     })?;
     Ok(FlatJointedMaterial {

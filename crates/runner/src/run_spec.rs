@@ -147,7 +147,8 @@ impl RunSpec {
     /// under lateral-strain-rate control, [`RunSpecOutcome::servo`]).
     pub fn run(&self) -> Result<RunSpecOutcome> {
         let preset = self.preset()?;
-        let mut settings = RigConfigs::paper(self.scale, preset.dem.damping, preset.dem.friction);
+        let mut settings = RigConfigs::paper(self.scale, preset.dem.damping, preset.dem.friction)
+            .with_interface_strength(preset.dem.interface_strength_factor);
         if let Some(c) = &self.flexure {
             settings.flexure = c.clone();
         }

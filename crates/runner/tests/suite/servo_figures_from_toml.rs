@@ -59,6 +59,7 @@ fn servo_figures_by_toml_are_the_rust_apis_and_their_json_reads_back() {
         base,
         &spec.strengths.strengths(),
         out.settings.joint_friction,
+        out.settings.interface_strength_factor,
     )
     .unwrap();
     let walls = wall_law(base, out.settings.platen_friction).unwrap();
