@@ -106,7 +106,12 @@ fn one(
     let mut sp = mixture_specimens(preset, scale, seed)?;
     calibrate_mixture_specimens(preset, &mut sp, &DeformabilityParams::default())?;
     let prism = &sp.prism.specimen;
-    let law = material(&prism.provenance.law, &s, preset.dem.friction)?;
+    let law = material(
+        &prism.provenance.law,
+        &s,
+        preset.dem.friction,
+        preset.dem.interface_strength_factor,
+    )?;
     let settings = RigConfigs::paper(scale, preset.dem.damping, preset.dem.friction);
     let cfg = TensionConfig {
         post_peak_fraction,

@@ -160,7 +160,7 @@ fn unit_factor() -> f64 {
 
 #[allow(clippy::trivially_copy_pass_by_ref)] // serde's skip_serializing_if passes a reference
 fn is_unit_factor(factor: &f64) -> bool {
-    *factor == 1.0
+    factor.to_bits() == 1.0f64.to_bits()
 }
 
 impl DemInputs {
@@ -494,6 +494,7 @@ mod tests {
     /// paper's 1 (so their bytes and hashes are unchanged), and reaches the rig of the
     /// pipeline and the law of a run: β·σ_t and β·c on joints across phases.
     #[test]
+    #[allow(clippy::float_cmp)] // the factors are set and read back bit for bit
     fn interface_strength_is_checked_absent_from_files_unless_set_and_reaches_the_law() {
         let m = MixturePreset::m20l30();
         for bad in [0.0, -1.0, f64::NAN, f64::INFINITY] {

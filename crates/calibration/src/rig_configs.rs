@@ -61,7 +61,7 @@ fn unit_scale() -> f64 {
 
 #[allow(clippy::trivially_copy_pass_by_ref)] // serde's skip_serializing_if passes a reference
 fn is_unit(x: &f64) -> bool {
-    *x == 1.0
+    x.to_bits() == 1.0f64.to_bits()
 }
 
 /// Grip speed of the pipeline's tension runs over the paper's 10 mm/s: the fastest of the

@@ -25,7 +25,7 @@ fn elastic_dem_compression(
     let base = &prism.provenance.law;
     run_compression(
         prism,
-        material(base, &s, 0.0).unwrap(),
+        material(base, &s, 0.0, 1.0).unwrap(),
         wall_law(base, 0.0).unwrap(),
         &settings.compression,
     )

@@ -27,7 +27,7 @@ fn capacity_two_runs_compression_and_tension_bitwise_as_capacity_eight() {
     let prism = prism();
     let base = &prism.provenance.law;
     assert_eq!(base.joint.params().elements, 2, "the paper's N_r");
-    let law8 = material(base, &S, 0.0).unwrap();
+    let law8 = material(base, &S, 0.0, 1.0).unwrap();
     let (law2, prism2) = lean_scene(prism, &law8).expect("every joint has N_r = 2");
     let joints = prism
         .contacts
@@ -90,7 +90,7 @@ fn capacity_two_runs_compression_and_tension_bitwise_as_capacity_eight() {
 #[test]
 fn joints_of_more_elements_keep_the_default_capacity() {
     let prism = prism();
-    let law = material(&prism.provenance.law, &S, 0.0).unwrap();
+    let law = material(&prism.provenance.law, &S, 0.0, 1.0).unwrap();
     assert!(lean_scene(prism, &law).is_some());
     let mut wide = law;
     wide.joint =

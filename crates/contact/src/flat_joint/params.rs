@@ -217,9 +217,10 @@ impl FlatJointParams {
     }
 }
 
-/// Whether `factor` is the paper's interface factor, 1 (then it is not written).
-fn is_unit(factor: &Real) -> bool {
-    *factor == 1.0
+/// Whether `factor` is the paper's interface factor, 1 (then it is not written), bit for bit.
+#[inline(always)]
+pub(crate) fn is_unit(factor: &Real) -> bool {
+    factor.to_bits() == 1.0f64.to_bits()
 }
 
 fn unit() -> Real {
