@@ -7,6 +7,40 @@
 //! number of elements.
 
 use mesodem_core::Real;
+use serde::{Deserialize, Serialize};
+
+/// Resultants of one interface element (tension positive).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ElementForce {
+    /// Centroid coordinate ξ_e along t̂ from the interface centre (m).
+    pub centroid: Real,
+    /// Gap at the centroid g_e (m).
+    pub gap: Real,
+    /// Normal force, tension positive (N).
+    pub normal_force: Real,
+    /// First moment of the normal stress about the interface centre (N·m).
+    pub first_moment: Real,
+    /// Shear force on body 2 along t̂ (N).
+    pub shear_force: Real,
+    /// Element area A_e = 2Rt/N_r (m²).
+    pub area: Real,
+    /// Whether the element is bonded.
+    pub bonded: bool,
+}
+
+impl ElementForce {
+    /// Centroid normal stress σ = F_n/A_e (Pa, tension positive).
+    #[must_use]
+    pub fn normal_stress(&self) -> Real {
+        self.normal_force / self.area
+    }
+
+    /// Centroid shear stress τ = |F_s|/A_e (Pa).
+    #[must_use]
+    pub fn shear_stress(&self) -> Real {
+        self.shear_force.abs() / self.area
+    }
+}
 
 /// Normal resultants of one element per unit stiffness: `force = t∫g ds`, `first_moment =
 /// t∫g·(ξ_e + s) ds` (about the interface centre) and `energy = ½t∫g² ds`, over the part of the

@@ -7,16 +7,20 @@
 //! only, Coulomb friction). Relative rotation makes the gap vary along the interface, so the
 //! elements carry different stresses and the joint carries a moment, before and after damage.
 
+mod bond_strength;
 mod element;
 pub(crate) mod params;
 mod state;
 mod update;
 
 pub use element::{
-    ElementIntegrals, bonded as bonded_integrals, closed_part, unbonded as unbonded_integrals,
+    ElementForce, ElementIntegrals, bonded as bonded_integrals, closed_part,
+    unbonded as unbonded_integrals,
 };
 pub use params::{FlatJointParams, Installation, MAX_ELEMENTS, ShearAfterBreak};
 pub use state::FlatJointState;
+
+use bond_strength::BondStrength;
 
 use mesodem_core::{Real, cross};
 use serde::{Deserialize, Serialize};
@@ -57,30 +61,6 @@ pub struct FlatJoint<const N: usize = MAX_ELEMENTS> {
     /// `params`, not stored.
     #[serde(skip_serializing)]
     bond: [BondStrength; 2],
-}
-
-/// The bonded strengths an element's break test compares with: σ_t and c (Pa) of the joint's
-/// phase pair ([`FlatJointParams::interface_strength_factor`]).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct BondStrength {
-    /// Tensile strength (Pa).
-    pub(crate) tensile: Real,
-    /// Cohesion (Pa).
-    pub(crate) cohesion: Real,
-}
-
-impl BondStrength {
-    /// Within one phase and across two: `[(σ_t, c), (β·σ_t, β·c)]`.
-    fn of(params: &FlatJointParams) -> [Self; 2] {
-        let (tensile, cohesion) = params.interface_strengths();
-        [
-            Self {
-                tensile: params.tensile_strength,
-                cohesion: params.cohesion,
-            },
-            Self { tensile, cohesion },
-        ]
-    }
 }
 
 /// The fields of a [`FlatJoint`] as stored (the derived form of the law before it had a
@@ -263,39 +243,6 @@ impl<const N: usize> FlatJoint<N> {
             u += st.kn * i.energy;
         }
         (f, m, u)
-    }
-}
-
-/// Resultants of one interface element (tension positive).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct ElementForce {
-    /// Centroid coordinate ξ_e along t̂ from the interface centre (m).
-    pub centroid: Real,
-    /// Gap at the centroid g_e (m).
-    pub gap: Real,
-    /// Normal force, tension positive (N).
-    pub normal_force: Real,
-    /// First moment of the normal stress about the interface centre (N·m).
-    pub first_moment: Real,
-    /// Shear force on body 2 along t̂ (N).
-    pub shear_force: Real,
-    /// Element area A_e = 2Rt/N_r (m²).
-    pub area: Real,
-    /// Whether the element is bonded.
-    pub bonded: bool,
-}
-
-impl ElementForce {
-    /// Centroid normal stress σ = F_n/A_e (Pa, tension positive).
-    #[must_use]
-    pub fn normal_stress(&self) -> Real {
-        self.normal_force / self.area
-    }
-
-    /// Centroid shear stress τ = |F_s|/A_e (Pa).
-    #[must_use]
-    pub fn shear_stress(&self) -> Real {
-        self.shear_force.abs() / self.area
     }
 }
 
