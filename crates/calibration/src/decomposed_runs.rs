@@ -13,6 +13,7 @@ use mesodem_scene::{RankComm, SceneError};
 
 use crate::dem_runs::ProtocolRun;
 use crate::error::Result;
+use crate::lab_runs::{RunReading, SofteningReading};
 use crate::last_particles::LastParticles;
 use crate::run_record::RunOutcome;
 use crate::servo_reading::ServoReading;
@@ -20,15 +21,16 @@ use crate::specimens::wall_law;
 
 impl ProtocolRun<'_> {
     /// The protocol call on `body` with `law` over the ranks of `comm` (collective), its
-    /// outcome without the expected error and the servo's reading of a compression run
-    /// ([`ServoReading::of`]); the gathered final particles go to `ends`.
+    /// outcome without the expected error and its reading (the servo's of a compression run,
+    /// [`ServoReading::of`]; the softening reading of a tension run,
+    /// [`SofteningReading::of`]); the gathered final particles go to `ends`.
     pub(crate) fn on_decomposed<const N: usize>(
         &self,
         body: &Specimen<MaterialContact<N>, GenesisRecord>,
         law: FlatJointedMaterial<N>,
         comm: &mut dyn RankComm,
         ends: &mut LastParticles,
-    ) -> Result<(RunOutcome, Option<ServoReading>)> {
+    ) -> Result<(RunOutcome, Option<RunReading>)> {
         let (settings, base) = (self.settings, self.base);
         let n = body.particles.len();
         match self.protocol {
@@ -45,7 +47,7 @@ impl ProtocolRun<'_> {
                 let r = run_compression_decomposed(body, law, walls, &settings.compression, comm)?;
                 ends.last = Some(r.state.particles);
                 let r = r.result;
-                let servo = ServoReading::of(&r);
+                let servo = ServoReading::of(&r).map(RunReading::Servo);
                 self.finish(n, r.measurements, &r.curve, 0).map(|mut o| {
                     o.record.region_modulus = r.region_modulus;
                     o.record.poisson_ratio = r.poisson_ratio;
@@ -56,8 +58,9 @@ impl ProtocolRun<'_> {
                 let r = run_tension_decomposed(body, law, &settings.tension, comm)?;
                 ends.last = Some(r.state.particles);
                 let r = r.result;
+                let reading = RunReading::Softening(SofteningReading::of(&r));
                 self.finish(n, r.measurements, &r.curve, 0)
-                    .map(|o| (o, None))
+                    .map(|o| (o, Some(reading)))
             }
             Protocol::Brazilian | Protocol::Biaxial => {
                 Err(ProtocolError::Scene(SceneError::Unsupported {

@@ -15,6 +15,7 @@ use mesodem_protocols::{
 use mesodem_scene::{Observer, RankComm};
 
 use crate::error::{CalibrationError, Result};
+use crate::lab_runs::{RunReading, SofteningReading};
 use crate::last_particles::LastParticles;
 use crate::rig_configs::RigConfigs;
 use crate::run_record::{ConfinedReading, RunOutcome, RunRecord};
@@ -126,6 +127,24 @@ pub fn run_protocol_with_servo(
     s: &Strengths,
     settings: &RigConfigs,
 ) -> Result<(RunOutcome, Option<ServoReading>)> {
+    let (o, reading) = run_protocol_with_reading(protocol, specimen, s, settings)?;
+    let servo = match reading {
+        Some(RunReading::Servo(r)) => Some(r),
+        _ => None,
+    };
+    Ok((o, servo))
+}
+
+/// [`run_protocol`] with what the run reports beyond its outcome ([`RunReading`]): the
+/// servo's reading of a compression run under lateral-strain-rate control, the crack opening
+/// and fracture energy of a tension run ([`SofteningReading`]); `None` for every other run.
+/// The outcome is [`run_protocol`]'s, bit for bit.
+pub fn run_protocol_with_reading(
+    protocol: Protocol,
+    specimen: &GeneratedSpecimen,
+    s: &Strengths,
+    settings: &RigConfigs,
+) -> Result<(RunOutcome, Option<RunReading>)> {
     run_protocol_in(protocol, specimen, s, settings, None, None, None)
 }
 
@@ -185,7 +204,7 @@ pub fn run_protocol_reusing(
 
 /// The body of the protocol runs: `watch` on the loading stage, served by `store`; on a
 /// decomposed scene over `comm` when given (then without watch or store). With the outcome,
-/// the servo's reading of a compression run under lateral-strain-rate control.
+/// its reading ([`run_protocol_with_reading`]).
 fn run_protocol_in(
     protocol: Protocol,
     specimen: &GeneratedSpecimen,
@@ -194,7 +213,7 @@ fn run_protocol_in(
     watch: Option<&mut dyn RunWatch>,
     store: Option<&mut TrajectoryStore>,
     comm: Option<&mut dyn RankComm>,
-) -> Result<(RunOutcome, Option<ServoReading>)> {
+) -> Result<(RunOutcome, Option<RunReading>)> {
     let mut ends = LastParticles::default();
     let base: &FlatJointedMaterial = &specimen.provenance.law;
     let law = material(base, s, settings.joint_friction)?;
@@ -290,8 +309,9 @@ impl ProtocolRun<'_> {
     }
 
     /// The protocol call on `body` (the specimen, or the Brazilian disk) with `law`, its
-    /// outcome without the expected error and the final particles, and the servo's reading
-    /// of a compression run ([`ServoReading::of`]).
+    /// outcome without the expected error and the final particles, and its reading: the
+    /// servo's of a compression run ([`ServoReading::of`]), the softening reading of a
+    /// tension run ([`SofteningReading::of`]).
     fn on<const N: usize>(
         &self,
         body: &Specimen<MaterialContact<N>, GenesisRecord>,
@@ -299,7 +319,7 @@ impl ProtocolRun<'_> {
         ends: &mut LastParticles,
         watch: Option<&mut dyn RunWatch>,
         store: Option<&mut TrajectoryStore>,
-    ) -> Result<(RunOutcome, Option<ServoReading>)> {
+    ) -> Result<(RunOutcome, Option<RunReading>)> {
         let mut watching = watch.map(Watching);
         let (protocol, settings, base) = (self.protocol, self.settings, self.base);
         let n = body.particles.len();
@@ -325,7 +345,7 @@ impl ProtocolRun<'_> {
                     Some(st) => run_compression_reusing(body, law, walls, cfg, st, &mut obs)?,
                     None => run_compression_observed(body, law, walls, cfg, &mut obs)?,
                 };
-                let servo = ServoReading::of(&r);
+                let servo = ServoReading::of(&r).map(RunReading::Servo);
                 finish(r.measurements, &r.curve, 0).map(|(mut o, _)| {
                     o.record.region_modulus = r.region_modulus;
                     o.record.poisson_ratio = r.poisson_ratio;
@@ -339,7 +359,8 @@ impl ProtocolRun<'_> {
                     Some(st) => run_tension_reusing(body, law, cfg, st, &mut obs)?,
                     None => run_tension_observed(body, law, cfg, &mut obs)?,
                 };
-                finish(r.measurements, &r.curve, 0)
+                let reading = RunReading::Softening(SofteningReading::of(&r));
+                finish(r.measurements, &r.curve, 0).map(|(o, _)| (o, Some(reading)))
             }
             Protocol::Brazilian => {
                 let walls = wall_law(base, settings.support_friction)?;

@@ -14,6 +14,7 @@ mod flexural_reading;
 mod flexure_stage;
 mod forward_check;
 mod indentation_stage;
+mod lab_runs;
 mod last_particles;
 mod mixture_preset;
 mod mixture_summary;
@@ -80,7 +81,11 @@ pub use tension_stage::predict_tension;
 pub use bonded_skeleton::{SkeletonPruning, bonded_skeleton};
 pub use dem_runs::{
     lean_scene, run_protocol, run_protocol_decomposed, run_protocol_reusing, run_protocol_watched,
-    run_protocol_with_servo,
+    run_protocol_with_reading, run_protocol_with_servo,
+};
+pub use lab_runs::{
+    LAB_SOFTENING_FRACTION, LabOutcome, LabRig, RunReading, ServoPostPeak, ServoRun,
+    SofteningReading, SofteningRun,
 };
 pub use last_particles::LastParticles;
 pub use rig_configs::{RigConfigs, TENSION_VELOCITY_FACTOR};
@@ -88,7 +93,7 @@ pub use run_context::RunContext;
 pub use run_key::RunKey;
 pub use run_ranks::{InProcessRanks, RunRanks};
 pub use run_record::{ConfinedReading, RunOutcome, RunRecord};
-pub use run_store::{Deform, MakeRun, RunStore};
+pub use run_store::{Deform, MakeLabRun, MakeRun, RunStore};
 pub use run_watch::{LoadingView, RunWatch, RunWatcher, SceneView, Watching};
 pub use servo_reading::{KineticRatios, RatioAt, ServoReading};
 pub use specimens::{

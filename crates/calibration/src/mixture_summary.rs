@@ -7,6 +7,7 @@ use serde::{Deserialize, Serialize};
 use crate::deformability_stage::DeformabilityCalibration;
 use crate::flexural_reading::FlexuralReading;
 use crate::indentation_stage::{FamilySource, IndentationStage};
+use crate::lab_runs::{ServoRun, SofteningRun};
 use crate::mixture_preset::MixturePreset;
 use crate::rig_configs::RigConfigs;
 use crate::root_finding::RootResult;
@@ -111,6 +112,20 @@ pub struct MixtureSummary {
     /// strength point (σ₃, σ₁).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub confined: Vec<RunRecord>,
+    /// The direct tension at the calibrated strengths continued into the softening branch
+    /// down to 5 % of the peak ([`PipelineConfig::lab_tests`](crate::PipelineConfig::lab_tests),
+    /// [`LabRig::Softening`](crate::LabRig::Softening)), with its fracture energy
+    /// G_F = ∫σ dw over the crack opening (Hillerborg, Modéer & Petersson 1976), the opening
+    /// at the end, the final stress over the peak and the gauge length (SI).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub softening: Option<SofteningRun>,
+    /// The compression at the calibrated strengths under the lateral-strain-rate servo into
+    /// the post-peak ([`PipelineConfig::lab_tests`](crate::PipelineConfig::lab_tests),
+    /// [`LabRig::ServoCompression`](crate::LabRig::ServoCompression)): whether the post-peak
+    /// stop was reached, the lowest stress over the peak, the energy dissipated after the
+    /// peak, the set-point error and K/U after the peak (SI).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub servo_compression: Option<ServoRun>,
 }
 
 /// The confining stresses of the lab tests' biaxial series (Pa; issue 28: 0, 10, 20, 40 MPa).

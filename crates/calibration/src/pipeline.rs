@@ -17,6 +17,7 @@ use crate::indentation_stage::{
     FamilySource, IndentationSource, IndentationStage, invert_indentation, paper_family,
     spanning_pairs,
 };
+use crate::lab_runs::LabRig;
 use crate::mixture_preset::MixturePreset;
 use crate::mixture_summary::{
     LAB_CONFINING_STRESSES, MixtureCalibration, MixtureSummary, StageTime,
@@ -294,7 +295,7 @@ impl MixtureJob<'_> {
             &format!("{name} tension"),
         )?;
         lap(&mut times, "tension", &mut t);
-        let (splitting, confined) = if config.lab_tests {
+        let (splitting, confined, softening, servo_compression) = if config.lab_tests {
             let o = ctx.run(Protocol::Brazilian, &specimens.prism.specimen, &calibrated)?;
             // the lab tests have no VTK series
             ctx.forget(&o.record);
@@ -314,10 +315,24 @@ impl MixtureJob<'_> {
                 at.forget(&record);
                 confined.push(record);
             }
+            // the rigs of the pipeline's tension and compression, changed (keys of their own)
+            let prism = &specimens.prism.specimen;
+            let unexpected = || crate::CalibrationError::MissingInput {
+                stage: "lab tests",
+                what: "the reading of its own rig's run",
+            };
+            let softening = ctx
+                .lab_run(LabRig::Softening, prism, &calibrated)?
+                .softening()
+                .ok_or_else(unexpected)?;
+            let servo = ctx
+                .lab_run(LabRig::ServoCompression, prism, &calibrated)?
+                .servo()
+                .ok_or_else(unexpected)?;
             lap(&mut times, "lab tests", &mut t);
-            (Some(o.record), confined)
+            (Some(o.record), confined, Some(softening), Some(servo))
         } else {
-            (None, Vec::new())
+            (None, Vec::new(), None, None)
         };
 
         let summary = MixtureSummary {
@@ -371,6 +386,8 @@ impl MixtureJob<'_> {
             splitting,
             trajectory_reuse: stores.as_ref().map(StageStores::stages).unwrap_or_default(),
             confined,
+            softening,
+            servo_compression,
         };
         Ok(MixtureCalibration {
             summary,
@@ -385,7 +402,7 @@ impl MixtureJob<'_> {
 impl MixtureJob<'_> {
     /// `Ok` unless the job's ranks and [`PipelineConfig::decomposed`] disagree, or its
     /// decomposed runs would be watched, include the lab tests (Brazilian and biaxial runs
-    /// are not decomposed yet) or seat the beam on a pin and a roller (never run on a
+    /// are not decomposed yet, nor the lab rigs' tension and compression) or seat the beam on a pin and a roller (never run on a
     /// decomposed scene): [`CalibrationError::NotDecomposable`].
     ///
     /// [`CalibrationError::NotDecomposable`]: crate::CalibrationError::NotDecomposable
@@ -397,7 +414,7 @@ impl MixtureJob<'_> {
             (false, true) => refused("a job without ranks (MixtureJob::ranks)"),
             (true, true) if self.watcher.is_some() => refused("watching runs (VTK frames)"),
             (true, true) if self.config.lab_tests => {
-                refused("the lab tests (Brazilian and biaxial runs)")
+                refused("the lab tests (Brazilian, biaxial, softening and servo runs)")
             }
             (true, true) if !self.config.supports.is_frictional() => {
                 refused("the pin-and-roller flexure rig (PipelineConfig::supports)")

@@ -65,7 +65,11 @@ pub struct PipelineConfig {
     /// of the largest disk of the prism ([`Protocol::Brazilian`](mesodem_protocols::Protocol::Brazilian)), reported beside the direct
     /// tension, and the confined (biaxial) compression of the prism at the confining stresses
     /// [`LAB_CONFINING_STRESSES`](crate::LAB_CONFINING_STRESSES) ([`Protocol::Biaxial`](mesodem_protocols::Protocol::Biaxial)), with its Mohr–Coulomb and
-    /// Hoek–Brown envelopes in the report. Default `false`.
+    /// Hoek–Brown envelopes in the report; the direct tension continued into the softening
+    /// branch to 5 % of the peak, with its fracture energy G_F = ∫σ dw
+    /// ([`LabRig::Softening`](crate::LabRig::Softening), [`MixtureSummary::softening`](crate::MixtureSummary::softening)), and the compression
+    /// under the lateral-strain-rate servo into the post-peak
+    /// ([`LabRig::ServoCompression`](crate::LabRig::ServoCompression), [`MixtureSummary::servo_compression`](crate::MixtureSummary::servo_compression)). Default `false`.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub lab_tests: bool,
     /// Exact trajectory reuse across the runs of a stage ([`StageStores`](crate::StageStores); default a

@@ -1,14 +1,18 @@
 //! What every stage's runs share ([`RunContext`]): the rig settings, where progress goes, the
 //! store that keeps finished runs (a resumable pipeline), the watcher of the runs' loading
 //! stages (the VTK frames), the stages' trajectory stores and the ranks of decomposed runs;
-//! the one call that makes a run in it ([`RunContext::run`]) and the one that makes several
-//! ([`RunContext::map_runs`]).
+//! the one call that makes a run in it ([`RunContext::run`]), the one that makes several
+//! ([`RunContext::map_runs`]) and the one that makes a lab test's run on its own rig
+//! ([`RunContext::lab_run`]).
 
 use mesodem_packing::GeneratedSpecimen;
 use mesodem_protocols::Protocol;
 
-use crate::dem_runs::{run_protocol, run_protocol_reusing, run_protocol_watched};
+use crate::dem_runs::{
+    run_protocol, run_protocol_reusing, run_protocol_watched, run_protocol_with_reading,
+};
 use crate::error::{CalibrationError, Result};
+use crate::lab_runs::{LabOutcome, LabRig};
 use crate::progress::Progress;
 use crate::rig_configs::RigConfigs;
 use crate::run_key::RunKey;
@@ -141,6 +145,46 @@ impl<'a> RunContext<'a> {
                 make(&settings, !continued)
             }),
             None => make(self.settings, true),
+        }
+    }
+
+    /// Runs `rig`'s protocol on `specimen` at `s` on the lab rig `rig` (this context's rig
+    /// changed by [`LabRig::rig`]) with its reading ([`run_protocol_with_reading`]), or takes
+    /// both from the store ([`RunStore::lab_run`] under this run's key on `rig`,
+    /// [`RunKey::with_lab_rig`]: the same outcome and reading, bit for bit). The run is
+    /// neither watched (the lab tests have no VTK series) nor served by the trajectory
+    /// stores. A context with ranks is [`CalibrationError::NotDecomposable`] (the lab tests
+    /// are not decomposed yet).
+    pub fn lab_run(
+        &self,
+        rig: LabRig,
+        specimen: &GeneratedSpecimen,
+        s: &Strengths,
+    ) -> Result<LabOutcome> {
+        if self.ranks.is_some() {
+            return Err(CalibrationError::NotDecomposable {
+                what: "the lab tests' runs on their own rigs",
+            });
+        }
+        let protocol = rig.protocol();
+        let settings = rig.rig(self.settings);
+        let key = self.key(protocol, s).with_lab_rig(rig);
+        let make = |settings: &RigConfigs| {
+            let (outcome, reading) = run_protocol_with_reading(protocol, specimen, s, settings)?;
+            match reading {
+                Some(reading) if reading.rig() == rig => Ok(LabOutcome { outcome, reading }),
+                _ => Err(CalibrationError::MissingInput {
+                    stage: "lab tests",
+                    what: "the reading of its run (a tension run, a compression run under the servo)",
+                }),
+            }
+        };
+        match self.store {
+            Some(store) => store.lab_run(&key, &mut |checkpoint, _continued| match checkpoint {
+                Some(ck) => make(&settings.with_checkpoint(protocol, ck)),
+                None => make(&settings),
+            }),
+            None => make(&settings),
         }
     }
 

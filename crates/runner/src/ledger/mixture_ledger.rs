@@ -4,8 +4,8 @@
 use std::path::{Path, PathBuf};
 
 use mesodem_calibration::{
-    CalibrationError, Deform, DeformabilityCalibration, IndentationStage, MakeRun,
-    MixtureSpecimens, RunKey, RunOutcome, RunStore, Strengths, TestSpecimen,
+    CalibrationError, Deform, DeformabilityCalibration, IndentationStage, LabOutcome, MakeLabRun,
+    MakeRun, MixtureSpecimens, RunKey, RunOutcome, RunStore, Strengths, TestSpecimen,
 };
 use mesodem_protocols::{CheckpointConfig, Protocol};
 use serde::Serialize;
@@ -55,6 +55,41 @@ impl MixtureLedger {
         let v = compute()?;
         write_entry(&path, &v)?;
         Ok(v)
+    }
+
+    /// The run `key`: its entry (of type `T`, checked by `validate`) when finished; otherwise
+    /// made by `make` with a checkpoint beside the entry (written every
+    /// [`CheckpointCadence`] and continued from when it exists), its entry written and its
+    /// checkpoint removed when it ends.
+    fn kept_run<T>(
+        &self,
+        key: &RunKey,
+        validate: &dyn Fn(&T) -> std::result::Result<(), String>,
+        make: &mut dyn FnMut(Option<CheckpointConfig>, bool) -> Result<T, CalibrationError>,
+    ) -> Result<T>
+    where
+        T: Serialize + DeserializeOwned,
+    {
+        let stem = key.stem();
+        let runs = self.dir.join("runs");
+        let entry = runs.join(format!("{stem}.entry"));
+        let checkpoint = runs.join(format!("{stem}.ckpt"));
+        if let Some(e) = read_entry::<T>(&entry)? {
+            validate(&e).map_err(|m| corrupt(&entry, m))?;
+            // a kill between the entry and the removal leaves the checkpoint
+            remove_if_present(&checkpoint)?;
+            return Ok(e);
+        }
+        let ck = CheckpointConfig {
+            path: checkpoint.clone(),
+            every_steps: self.cadence.every_steps,
+            resume: true,
+            every_seconds: self.cadence.every_seconds,
+        };
+        let o = make(Some(ck), checkpoint.exists())?;
+        write_entry(&entry, &o)?;
+        remove_if_present(&checkpoint)?;
+        Ok(o)
     }
 
     /// File stem of the run of `protocol` at `s` ([`RunKey::stem`] of a run that is not
@@ -130,30 +165,25 @@ impl RunStore for MixtureLedger {
     /// entry (written every [`CheckpointCadence`] and continued from when it exists), its
     /// entry written and its checkpoint removed when it ends.
     fn run(&self, key: &RunKey, make: &mut MakeRun<'_>) -> Result<RunOutcome, CalibrationError> {
-        let stem = key.stem();
-        let runs = self.dir.join("runs");
-        let entry = runs.join(format!("{stem}.entry"));
-        let checkpoint = runs.join(format!("{stem}.ckpt"));
-        let mut kept = || -> Result<RunOutcome> {
-            if let Some(e) = read_entry::<RunEntry>(&entry)? {
-                e.validate(key.protocol(), &key.strengths())
-                    .map_err(|m| corrupt(&entry, m))?;
-                // a kill between the entry and the removal leaves the checkpoint
-                remove_if_present(&checkpoint)?;
-                return Ok(e);
-            }
-            let ck = CheckpointConfig {
-                path: checkpoint.clone(),
-                every_steps: self.cadence.every_steps,
-                resume: true,
-                every_seconds: self.cadence.every_seconds,
-            };
-            let o = make(Some(ck), checkpoint.exists())?;
-            write_entry(&entry, &o)?;
-            remove_if_present(&checkpoint)?;
-            Ok(o)
-        };
-        kept().map_err(RunnerError::into_store_error)
+        let validate = |e: &RunEntry| e.validate(key.protocol(), &key.strengths());
+        self.kept_run(key, &validate, make)
+            .map_err(RunnerError::into_store_error)
+    }
+
+    /// As [`RunStore::run`], the entry the outcome and its reading
+    /// ([`LabOutcome::validate`]: a reading of the key's rig).
+    fn lab_run(
+        &self,
+        key: &RunKey,
+        make: &mut MakeLabRun<'_>,
+    ) -> Result<LabOutcome, CalibrationError> {
+        let rig = key.lab_rig().ok_or(CalibrationError::MissingInput {
+            stage: "ledger",
+            what: "the lab rig of a lab test's run key (RunKey::with_lab_rig)",
+        })?;
+        let validate = |e: &LabOutcome| e.validate(rig, &key.strengths());
+        self.kept_run(key, &validate, make)
+            .map_err(RunnerError::into_store_error)
     }
 
     fn sub(&self, name: &str) -> Result<Box<dyn RunStore>, CalibrationError> {
