@@ -4,7 +4,9 @@
 
 use std::fmt::Write as _;
 
-use mesodem_calibration::{FlexuralReading, MixtureSummary, RootResult, RunRecord};
+use mesodem_calibration::{
+    FlexuralReading, MixtureSummary, RootResult, RunRecord, ServoRun, SofteningRun,
+};
 use mesodem_protocols::Protocol;
 
 use super::{mpa, rel};
@@ -434,6 +436,12 @@ pub(super) fn mixture_section(s: &mut String, m: &MixtureSummary) {
     if !m.confined.is_empty() {
         confined_section(s, m);
     }
+    if let Some(r) = &m.softening {
+        softening_section(s, m, r);
+    }
+    if let Some(r) = &m.servo_compression {
+        servo_section(s, m, r);
+    }
     if let Some(c) = &m.coarse {
         multi_fidelity_rows(s, m, c);
     }
@@ -546,6 +554,90 @@ fn confined_section(s: &mut String, m: &MixtureSummary) {
         }
     }
     runs_table(s, &m.confined, None);
+}
+
+/// The lab tests' tension into the softening branch: G_F = ∫σ dw (Hillerborg, Modéer &
+/// Petersson 1976; `mesodem_protocols::fracture_energy`), the opening and the stress at the
+/// end, the gauge; µm and mm here, SI in `summary.json`.
+fn softening_section(s: &mut String, m: &MixtureSummary, r: &SofteningRun) {
+    let g = r.reading.fracture_energy;
+    let opt = |x: Option<f64>, k: f64, digits: usize| {
+        x.map_or_else(|| "–".into(), |v| format!("{:.*}", digits, k * v))
+    };
+    let _ = writeln!(
+        s,
+        "
+### (g) Beyond the paper: direct tension into the softening branch, fracture energy
+
+The tension rig of (d) at the calibrated strengths, continued after the peak until the stress falls below {:.0} % of it (the prediction stops at {:.0} %). G_F = ∫σ dw from the peak to the last sample, w the crack opening across the most damaged section (the relative displacement of two gauge lines L_g apart, less its elastic part σL_g/E_g; `mesodem_protocols::crack_opening`; the fictitious crack model of Hillerborg, Modéer & Petersson 1976). σ end/peak: the stress at the last sample over the peak, the truncation of the tail (G_F is a lower bound missing at most that fraction of σt times the rest of the opening). w at the peak should be ≈ 0 (the gauge's elastic part removed).
+
+| G_F (J/m²) | σ end/peak | w end (µm) | w at the peak (µm) | L_g (mm) | peak (MPa) | stop | steps |
+|---|---|---|---|---|---|---|---|
+| {} | {} | {} | {} | {} | {} | {:?} | {} |
+",
+        100.0 * r.reading.post_peak_fraction,
+        100.0 * m.protocols.tension.post_peak_fraction,
+        opt(g.map(|g| g.value), 1.0, 1),
+        opt(g.map(|g| g.final_stress_fraction), 1.0, 3),
+        opt(g.map(|g| g.final_opening), 1e6, 2),
+        opt(g.map(|g| g.opening_at_peak), 1e6, 3),
+        opt(r.reading.gauge_length, 1e3, 2),
+        mpa(r.record.peak_stress),
+        r.record.stop,
+        r.record.steps
+    );
+    runs_table(s, std::slice::from_ref(&r.record), None);
+}
+
+/// The lab tests' servo-controlled compression into the post-peak: how far past the peak it
+/// went, the energy dissipated there, the set-point error and K/U after the peak.
+fn servo_section(s: &mut String, m: &MixtureSummary, r: &ServoRun) {
+    let reading = &r.reading;
+    let frac = |x: Option<f64>| x.map_or_else(|| "–".into(), |v| format!("{v:.3}"));
+    let dissipated = reading
+        .post_peak_energy
+        .map_or_else(|| "–".into(), |e| format!("{:.3e}", e.dissipated));
+    let error = reading.tracking.as_ref().map_or_else(
+        || "– (switch stress not reached)".into(),
+        |t| {
+            format!(
+                "{:.1} % / {:.1} % ({} windows); quiet {:.1} % / {:.1} % ({})",
+                100.0 * t.all.rms,
+                100.0 * t.all.max,
+                t.all.windows,
+                100.0 * t.quiet.rms,
+                100.0 * t.quiet.max,
+                t.quiet.windows
+            )
+        },
+    );
+    let ku = &reading.kinetic_ratio;
+    let _ = writeln!(
+        s,
+        "
+### (h) Beyond the paper: servo-controlled compression into the post-peak
+
+The compression rig of (c) at the calibrated strengths, the platens under axial control up to 30 MPa and then under the lateral-strain-rate servo (`mesodem_protocols::servo_control`: gains from the specimen, crack-arrest kicks), stopped when the stress falls below 30 % of the peak after it. Post-peak reached: the run ended on that stop. Lowest σ/peak: the lowest stress after the peak over the peak. D: the energy dissipated after the peak, W − ΔU − ΔK (platen work less the changes of stored and kinetic energy, J, over the specimen's thickness t; Hudson, Crouch & Fairhurst 1972). Set-point error: the lateral strain rate's relative error over windows of one time constant after the settle-in, rms / max, over every window and over the quiet ones (no element broken). K/U: kinetic over stored energy, the quasi-static indicator (axial control's prediction, (c): {} MPa).
+
+| post-peak reached | lowest σ/peak | peak (MPa) | D after the peak (J) | set-point error, rms / max | K/U at the peak | K/U max after the peak (all / quiet) | stop | steps |
+|---|---|---|---|---|---|---|---|---|
+| {} | {} | {} | {} | {} | {:.2e} | {} / {} | {:?} | {} |
+",
+        mpa(m.compression.peak_stress),
+        if r.post_peak.reached { "yes" } else { "no" },
+        frac(r.post_peak.lowest_stress_fraction),
+        mpa(r.record.peak_stress),
+        dissipated,
+        error,
+        ku.at_peak,
+        ku.max_after_peak
+            .map_or_else(|| "–".into(), |k| format!("{:.2e}", k.ratio)),
+        ku.max_quiet_after_peak
+            .map_or_else(|| "–".into(), |k| format!("{k:.2e}")),
+        r.record.stop,
+        r.record.steps
+    );
+    runs_table(s, std::slice::from_ref(&r.record), None);
 }
 
 /// The multi-fidelity block: the coarse calibration beside this one, and the DEM runs each
