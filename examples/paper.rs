@@ -147,7 +147,9 @@ struct Args {
     /// Also run the tests beyond the paper at the calibrated strengths: the Brazilian splitting
     /// of the prism's largest disk, reported beside the direct tension, and the confined
     /// (biaxial) compression of the prism at σ3 = 0, 10, 20, 40 MPa with its Mohr–Coulomb and
-    /// Hoek–Brown envelopes.
+    /// Hoek–Brown envelopes, the direct tension into the softening branch (to 5 % of the peak)
+    /// with its fracture energy G_F, and the compression under the lateral-strain-rate servo
+    /// into the post-peak.
     #[arg(long)]
     lab_tests: bool,
     /// Seat the flexure beam on a pin and a roller, the lab's rig, instead of two frictional

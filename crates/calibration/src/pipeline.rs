@@ -402,8 +402,9 @@ impl MixtureJob<'_> {
 impl MixtureJob<'_> {
     /// `Ok` unless the job's ranks and [`PipelineConfig::decomposed`] disagree, or its
     /// decomposed runs would be watched, include the lab tests (Brazilian and biaxial runs
-    /// are not decomposed yet, nor the lab rigs' tension and compression) or seat the beam on a pin and a roller (never run on a
-    /// decomposed scene): [`CalibrationError::NotDecomposable`].
+    /// are not decomposed yet, nor the lab rigs' tension and compression) or seat the beam on
+    /// a pin and a roller (never run on a decomposed scene):
+    /// [`CalibrationError::NotDecomposable`].
     ///
     /// [`CalibrationError::NotDecomposable`]: crate::CalibrationError::NotDecomposable
     fn check_decomposition(&self) -> Result<()> {

@@ -8,13 +8,19 @@
 //! ledgers: manifest, stage and run entries, `specimens.json`): the specimens are regenerated
 //! from their seeds, match their recorded fingerprints, and the summary is the same with no
 //! run made again; a fingerprint that does not match is refused by name. With `lab_tests` the
-//! fine pipeline also splits the prism's largest disk at the calibrated strengths.
+//! fine pipeline also splits the prism's largest disk at the calibrated strengths, compresses
+//! the prism at four confining stresses, pulls it into the softening branch (its G_F bit for
+//! bit that of a direct `run_tension` to 5 % of the peak) and compresses it under the
+//! lateral-strain-rate servo into the post-peak; the coarse pipeline, without lab tests, has
+//! none of these.
 
 use std::path::{Path, PathBuf};
 use std::time::SystemTime;
 
 use mesodem_calibration::testing::{trimmed_quick, without_timings};
-use mesodem_calibration::{MixturePreset, NoProgress, PipelineConfig, SpecimenScale};
+use mesodem_calibration::{
+    MixturePreset, MixtureSummary, NoProgress, PipelineConfig, SpecimenScale, material,
+};
 use mesodem_runner::{
     LedgerError, LedgerFolder, ResumeMode, RunnerError, SPECIMEN_RECORD, run_mixtures_in,
 };
@@ -129,6 +135,7 @@ fn fine_stages_start_at_the_coarse_answer_and_the_ledger_resumes_without_its_spe
     );
     eprintln!("confined (σ3, σ1) at the peaks: {sigma:?}");
     assert!(sigma.iter().all(|p| p[1].is_finite() && p[1] > p[0]));
+    lab_rigs(&r[0], c);
     // resumed: everything from the ledger, the same summary
     let t = std::time::Instant::now();
     let again = run(ResumeMode::Continue).unwrap();
@@ -175,6 +182,144 @@ fn fine_stages_start_at_the_coarse_answer_and_the_ledger_resumes_without_its_spe
     }
     assert!(err.to_string().contains("prism"), "{err}");
     std::fs::remove_dir_all(&dir).ok();
+}
+
+/// The lab tests on their own rigs: the tension into the softening branch, whose G_F is bit
+/// for bit that of `run_tension` (not the pipeline's route: no lean scene, no store) to 5 % of
+/// the peak at the calibrated strengths on the calibrated prism, and the servo compression;
+/// the coarse pipeline `c`, run without lab tests, has neither (nor in its JSON).
+fn lab_rigs(fine: &mesodem_calibration::MixtureCalibration, c: &MixtureSummary) {
+    use mesodem_protocols::{Protocol, StopReason, TensionConfig, run_tension};
+    let s = &fine.summary;
+    assert!(c.softening.is_none() && c.servo_compression.is_none());
+    let json = serde_json::to_string(c).unwrap();
+    assert!(!json.contains("softening") && !json.contains("servo_compression"));
+    let soft = s
+        .softening
+        .as_ref()
+        .expect("--lab-tests runs the tension into the softening branch");
+    assert_eq!(soft.record.protocol, Protocol::Tension);
+    assert_eq!(soft.reading.post_peak_fraction.to_bits(), 0.05f64.to_bits());
+    let g = soft
+        .reading
+        .fracture_energy
+        .expect("the run has a softening branch");
+    assert!(g.value.is_finite() && g.value > 0.0, "{g:?}");
+    let prism = &fine.specimens.prism.specimen;
+    let law = material(
+        &prism.provenance.law,
+        &s.calibrated,
+        s.protocols.joint_friction,
+    )
+    .unwrap();
+    let cfg = TensionConfig {
+        post_peak_fraction: 0.05,
+        ..s.protocols.tension.clone()
+    };
+    let direct = run_tension(prism, law, &cfg).unwrap();
+    let opening = direct.crack_opening.as_ref().unwrap();
+    let dg = opening.fracture_energy.unwrap();
+    let bits = |g: &mesodem_protocols::FractureEnergy| {
+        [
+            g.value,
+            g.opening_at_peak,
+            g.final_opening,
+            g.final_stress_fraction,
+        ]
+        .map(f64::to_bits)
+    };
+    assert_eq!(bits(&g), bits(&dg));
+    assert_eq!(
+        soft.reading.gauge_length.map(f64::to_bits),
+        Some(opening.gauge_length.to_bits())
+    );
+    assert_eq!(soft.record.steps, direct.measurements.steps);
+    // the prediction is the same run stopped at 50 %: the same peak
+    assert_eq!(
+        soft.record.peak_stress.to_bits(),
+        s.tension.peak_stress.to_bits()
+    );
+    if soft.record.stop == StopReason::PostPeakDrop {
+        assert!(g.final_stress_fraction < 0.05, "{g:?}");
+    }
+    eprintln!(
+        "softening: G_F {:.3} J/m², σ end/peak {:.4}, w end {:.3} µm, w at the peak {:.4} µm, L_g {:.3} mm, stop {:?}, {} steps",
+        g.value,
+        g.final_stress_fraction,
+        1e6 * g.final_opening,
+        1e6 * g.opening_at_peak,
+        1e3 * opening.gauge_length,
+        soft.record.stop,
+        soft.record.steps
+    );
+    let servo = s
+        .servo_compression
+        .as_ref()
+        .expect("--lab-tests runs the servo compression");
+    assert_eq!(servo.record.protocol, Protocol::Compression);
+    assert_eq!(
+        servo.record.strengths.cohesion.to_bits(),
+        s.calibrated.cohesion.to_bits()
+    );
+    let reading = &servo.reading;
+    let tracking = reading
+        .tracking
+        .as_ref()
+        .expect("the servo took over at 30 MPa");
+    let energy = reading
+        .post_peak_energy
+        .expect("the curve goes past its peak");
+    let lowest = servo.post_peak.lowest_stress_fraction.unwrap();
+    assert!(lowest < 1.0 && energy.dissipated.is_finite());
+    assert_eq!(
+        servo.post_peak.reached,
+        servo.record.stop == StopReason::PostPeakDrop
+    );
+    eprintln!(
+        "servo: peak {:.2} MPa (axial control {:.2} MPa), post-peak reached {} (stop {:?}), lowest σ/peak {:.3}, D after the peak {:.4e} J, set-point error rms {:.3} / max {:.3} ({} windows; quiet {:.3} / {:.3}, {}), K/U at the peak {:.2e}, max after {:?} (quiet {:?}), {} steps",
+        servo.record.peak_stress / 1e6,
+        s.compression.peak_stress / 1e6,
+        servo.post_peak.reached,
+        servo.record.stop,
+        lowest,
+        energy.dissipated,
+        tracking.all.rms,
+        tracking.all.max,
+        tracking.all.windows,
+        tracking.quiet.rms,
+        tracking.quiet.max,
+        tracking.quiet.windows,
+        reading.kinetic_ratio.at_peak,
+        reading.kinetic_ratio.max_after_peak.map(|k| k.ratio),
+        reading.kinetic_ratio.max_quiet_after_peak,
+        servo.record.steps
+    );
+    // the report's sections (g) and (h), in MPa and µm
+    let report = mesodem_outputs::report_markdown(&mesodem_outputs::Summary {
+        meta: mesodem_outputs::RunMeta {
+            command: "test".into(),
+            threads: 1,
+            ranks: 1,
+            wall_seconds: 0.0,
+            version: String::new(),
+        },
+        mixtures: vec![s.clone()],
+        ensemble: None,
+    });
+    let row = format!(
+        "| {:.1} | {:.3} | {:.2} |",
+        g.value,
+        g.final_stress_fraction,
+        1e6 * g.final_opening
+    );
+    assert!(report.contains("### (g) Beyond the paper: direct tension into the softening branch"));
+    assert!(report.contains(&row), "{row} not in the report");
+    assert!(report.contains("### (h) Beyond the paper: servo-controlled compression"));
+    assert!(report.contains(&format!(
+        "| {} | {:.3} |",
+        if servo.post_peak.reached { "yes" } else { "no" },
+        lowest
+    )));
 }
 
 /// Every run entry of a mixture folder and its sub-folders with its modification time.
