@@ -47,7 +47,7 @@ impl ProtocolRun<'_> {
                 let r = run_compression_decomposed(body, law, walls, &settings.compression, comm)?;
                 ends.last = Some(r.state.particles);
                 let r = r.result;
-                let servo = ServoReading::of(&r).map(RunReading::Servo);
+                let servo = ServoReading::of(&r).map(|s| RunReading::Servo(Box::new(s)));
                 self.finish(n, r.measurements, &r.curve, 0).map(|mut o| {
                     o.record.region_modulus = r.region_modulus;
                     o.record.poisson_ratio = r.poisson_ratio;

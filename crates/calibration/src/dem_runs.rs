@@ -129,7 +129,7 @@ pub fn run_protocol_with_servo(
 ) -> Result<(RunOutcome, Option<ServoReading>)> {
     let (o, reading) = run_protocol_with_reading(protocol, specimen, s, settings)?;
     let servo = match reading {
-        Some(RunReading::Servo(r)) => Some(r),
+        Some(RunReading::Servo(r)) => Some(*r),
         _ => None,
     };
     Ok((o, servo))
@@ -345,7 +345,7 @@ impl ProtocolRun<'_> {
                     Some(st) => run_compression_reusing(body, law, walls, cfg, st, &mut obs)?,
                     None => run_compression_observed(body, law, walls, cfg, &mut obs)?,
                 };
-                let servo = ServoReading::of(&r).map(RunReading::Servo);
+                let servo = ServoReading::of(&r).map(|s| RunReading::Servo(Box::new(s)));
                 finish(r.measurements, &r.curve, 0).map(|(mut o, _)| {
                     o.record.region_modulus = r.region_modulus;
                     o.record.poisson_ratio = r.poisson_ratio;

@@ -106,8 +106,9 @@ impl SofteningReading {
 /// under lateral-strain-rate control, or the softening reading of a tension run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub enum RunReading {
-    /// A compression run under [`PlatenControl::LateralStrainRate`].
-    Servo(ServoReading),
+    /// A compression run under [`PlatenControl::LateralStrainRate`] (boxed: the tracking's
+    /// gains and errors are most of the enum's size).
+    Servo(Box<ServoReading>),
     /// A tension run.
     Softening(SofteningReading),
 }
@@ -168,7 +169,7 @@ impl LabOutcome {
                 Some(ServoRun {
                     post_peak: ServoPostPeak::of(&record),
                     record,
-                    reading,
+                    reading: *reading,
                 })
             }
             RunReading::Softening(_) => None,
