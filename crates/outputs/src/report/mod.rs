@@ -10,6 +10,7 @@ use mesodem_calibration::{EnsembleSummary, MixtureSummary, signed_relative_error
 
 use crate::ensemble_markdown::ensemble_markdown;
 
+mod lab_tests_section;
 mod mixture_section;
 
 use mixture_section::mixture_section;
