@@ -2,7 +2,7 @@
 """Compares two summary.json files record for record, apart from what a run's placement and
 timing change: the run metadata (command line, threads, ranks, total wall time) and every
 wall-time field (`wall_seconds`, `seconds`, `genesis_seconds`, `particle_steps_per_second`)
-and the trajectory-reuse counts (`trajectory_reuse`).
+and the trajectory-reuse and ledger counts (`trajectory_reuse`, `from_ledger`).
 
 Numbers are compared as the exact decimal text that serde_json wrote (shortest round-trip
 form, so equal text is equal bits). Exit status 0 when they match, 1 with the first
@@ -21,6 +21,8 @@ TIMING_KEYS = {
     "particle_steps_per_second",
     # which runs a process made and reused, not a result
     "trajectory_reuse",
+    # which runs a resumed process read back from its ledger
+    "from_ledger",
 }
 
 

@@ -46,7 +46,9 @@ pub use mesodem_protocols::SupportKind;
 pub use mixture_preset::{
     DemInputs, IndentationStatistics, MixturePreset, PaperCalibration, Proportions,
 };
-pub use mixture_summary::{LAB_CONFINING_STRESSES, MixtureCalibration, MixtureSummary, StageTime};
+pub use mixture_summary::{
+    LAB_CONFINING_STRESSES, LedgerRuns, MixtureCalibration, MixtureSummary, StageCost, StageTime,
+};
 pub use pipeline::{MixtureJob, PAPER_FAMILY_MEMBERS, PreparedMixture, run_mixture, run_mixtures};
 pub use pipeline_config::PipelineConfig;
 pub use progress::{NoProgress, Progress};

@@ -24,6 +24,51 @@ pub struct StageTime {
     pub seconds: f64,
 }
 
+/// The DEM runs of a resumed pipeline that an earlier stretch had made, per stage: the
+/// pipeline read them back from its ledger ([`crate::RunStore::finished_before`]), so its
+/// stage times hold only the reading. Distinct runs, counted as [`MixtureSummary::stage_costs`]
+/// counts them; the coarse pipeline's are in its own summary.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(default)]
+pub struct LedgerRuns {
+    /// Flexure runs (grid and root finder).
+    pub flexure: usize,
+    /// Compression runs.
+    pub compression: usize,
+    /// The tension prediction (0 or 1).
+    pub tension: usize,
+    /// The lab tests' runs (Brazilian and biaxial).
+    pub lab_tests: usize,
+}
+
+impl LedgerRuns {
+    /// Runs of every stage.
+    #[must_use]
+    pub fn total(&self) -> usize {
+        self.flexure + self.compression + self.tension + self.lab_tests
+    }
+}
+
+/// One row of the report's stage table ([`MixtureSummary::stage_costs`]): what this stretch
+/// of the pipeline spent on a stage, and what the stage's pieces cost when they were made.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StageCost {
+    /// Stage name (as in [`MixtureSummary::stage_times`]).
+    pub stage: String,
+    /// This stretch's wall time of the stage (s): near 0 for pieces read back from a ledger.
+    pub seconds: f64,
+    /// The wall seconds the stage's pieces recorded when they were made, summed: the genesis
+    /// of the two specimens, the deformability stage, each distinct DEM run's protocol call
+    /// (each run is one thread, so its wall seconds are core-seconds; runs made in parallel
+    /// overlap). The same whichever stretch made each piece; `None` for a stage that records
+    /// none (indentation).
+    pub recorded_seconds: Option<f64>,
+    /// Distinct DEM runs of the stage; `None` for a stage without DEM runs.
+    pub runs: Option<usize>,
+    /// Of them, taken from the ledger (made by an earlier stretch, [`LedgerRuns`]).
+    pub from_ledger: usize,
+}
+
 /// The calibrated parameters and predictions of one mixture (serde; the JSON summary).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct MixtureSummary {
@@ -111,6 +156,10 @@ pub struct MixtureSummary {
     /// strength point (σ₃, σ₁).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub confined: Vec<RunRecord>,
+    /// A resumed pipeline: its runs that an earlier stretch had made ([`LedgerRuns`]);
+    /// `None` (and absent from the JSON) when every run was made in this stretch.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub from_ledger: Option<LedgerRuns>,
 }
 
 /// The confining stresses of the lab tests' biaxial series (Pa; issue 28: 0, 10, 20, 40 MPa).
@@ -126,6 +175,80 @@ impl MixtureSummary {
             self.compression_runs.len(),
             1,
         ]
+    }
+
+    /// The distinct DEM runs of each stage that makes them, as their records are kept here:
+    /// flexure (grid and root finder; a grid run made again at the answer is one run),
+    /// compression, tension and the lab tests. The coarse pipeline's are in its summary.
+    #[must_use]
+    pub fn stage_runs(&self) -> [(&'static str, Vec<&RunRecord>); 4] {
+        fn distinct<'r>(runs: impl IntoIterator<Item = &'r RunRecord>) -> Vec<&'r RunRecord> {
+            let mut seen = std::collections::HashSet::new();
+            runs.into_iter().filter(|r| seen.insert(r.key())).collect()
+        }
+        [
+            (
+                "flexure",
+                distinct(self.flexure_grid.iter().chain(&self.flexure_runs)),
+            ),
+            ("compression", distinct(&self.compression_runs)),
+            ("tension", distinct([&self.tension])),
+            (
+                "lab tests",
+                distinct(self.splitting.iter().chain(&self.confined)),
+            ),
+        ]
+    }
+
+    /// The stage table of the report: one row per entry of [`Self::stage_times`] (this
+    /// stretch's laps) with what the stage's pieces recorded ([`StageCost`]). For a pipeline
+    /// run in one stretch the recorded seconds are a part of the laps; for a resumed one the
+    /// laps of stages read back from the ledger are near 0 and the recorded seconds are what
+    /// the calibration cost.
+    #[must_use]
+    pub fn stage_costs(&self) -> Vec<StageCost> {
+        let ledger = self.from_ledger.unwrap_or_default();
+        let runs = self.stage_runs();
+        self.stage_times
+            .iter()
+            .map(|t| {
+                let (recorded_seconds, runs, from_ledger) = match t.stage.as_str() {
+                    "genesis" => (Some(self.genesis_seconds.iter().sum()), None, 0),
+                    "deformability" => (self.deformability.as_ref().map(|d| d.seconds), None, 0),
+                    "coarse pipeline" => match &self.coarse {
+                        Some(c) => {
+                            let rows = c.stage_costs();
+                            (
+                                Some(rows.iter().filter_map(|r| r.recorded_seconds).sum()),
+                                Some(rows.iter().filter_map(|r| r.runs).sum()),
+                                rows.iter().map(|r| r.from_ledger).sum(),
+                            )
+                        }
+                        None => (None, None, 0),
+                    },
+                    stage => match runs.iter().find(|(name, _)| *name == stage) {
+                        Some((name, records)) => (
+                            Some(records.iter().map(|r| r.wall_seconds).sum()),
+                            Some(records.len()),
+                            match *name {
+                                "flexure" => ledger.flexure,
+                                "compression" => ledger.compression,
+                                "tension" => ledger.tension,
+                                _ => ledger.lab_tests,
+                            },
+                        ),
+                        None => (None, None, 0),
+                    },
+                };
+                StageCost {
+                    stage: t.stage.clone(),
+                    seconds: t.seconds,
+                    recorded_seconds,
+                    runs,
+                    from_ledger,
+                }
+            })
+            .collect()
     }
 }
 

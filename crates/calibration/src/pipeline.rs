@@ -19,7 +19,7 @@ use crate::indentation_stage::{
 };
 use crate::mixture_preset::MixturePreset;
 use crate::mixture_summary::{
-    LAB_CONFINING_STRESSES, MixtureCalibration, MixtureSummary, StageTime,
+    LAB_CONFINING_STRESSES, LedgerRuns, MixtureCalibration, MixtureSummary, StageTime,
 };
 use crate::multi_fidelity::CoarseSolution;
 use crate::pipeline_config::PipelineConfig;
@@ -320,7 +320,7 @@ impl MixtureJob<'_> {
             (None, Vec::new())
         };
 
-        let summary = MixtureSummary {
+        let mut summary = MixtureSummary {
             preset: preset.clone(),
             scale: config.scale,
             seed: config.seed,
@@ -371,7 +371,9 @@ impl MixtureJob<'_> {
             splitting,
             trajectory_reuse: stores.as_ref().map(StageStores::stages).unwrap_or_default(),
             confined,
+            from_ledger: None,
         };
+        summary.from_ledger = self.store.and_then(|store| ledger_runs(&summary, store));
         Ok(MixtureCalibration {
             summary,
             specimens,
@@ -443,6 +445,24 @@ fn stage_a(preset: &MixturePreset, config: &PipelineConfig) -> Result<Indentatio
         .clone()
         .unwrap_or(IndentationSource::Synthetic { seed: config.seed });
     invert_indentation(&source, &preset.indentation, &config.indentation_params)
+}
+
+/// The runs of `summary`'s stages that `store` held before this stretch
+/// ([`RunStore::finished_before`]); `None` when there are none.
+fn ledger_runs(summary: &MixtureSummary, store: &dyn RunStore) -> Option<LedgerRuns> {
+    let [f, c, t, l] = summary.stage_runs().map(|(_, records)| {
+        records
+            .iter()
+            .filter(|r| store.finished_before(&r.key()))
+            .count()
+    });
+    let runs = LedgerRuns {
+        flexure: f,
+        compression: c,
+        tension: t,
+        lab_tests: l,
+    };
+    (runs.total() > 0).then_some(runs)
 }
 
 /// Members of the paper's (c, φ) family line ([`paper_family`]).

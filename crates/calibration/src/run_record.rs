@@ -7,6 +7,7 @@ use mesodem_scene::Crack;
 use mesodem_study::ExpectedError;
 use serde::{Deserialize, Serialize};
 
+use crate::run_key::RunKey;
 use crate::strengths::Strengths;
 
 /// The compact record of one run.
@@ -56,6 +57,19 @@ pub struct RunRecord {
     /// written: the ledger's entries are postcard, which has no field names to skip by.
     #[serde(default)]
     pub confined: Option<ConfinedReading>,
+}
+
+impl RunRecord {
+    /// The key of the run this is the record of ([`RunKey`]: its protocol, strengths and, for
+    /// a biaxial run, the confining stress of its [`ConfinedReading`]).
+    #[must_use]
+    pub fn key(&self) -> RunKey {
+        RunKey::new(
+            self.protocol,
+            &self.strengths,
+            self.confined.map_or(0.0, |c| c.confining_stress),
+        )
+    }
 }
 
 /// What a biaxial run adds to its record (its curve is q = σ₁ − σ₃ against the axial strain):

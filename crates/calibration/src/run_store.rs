@@ -57,6 +57,15 @@ pub trait RunStore: Sync {
     /// checkpoint the store may give it) and stored.
     fn run(&self, key: &RunKey, make: &mut MakeRun<'_>) -> Result<RunOutcome>;
 
+    /// Whether the run `key` had finished before this store was opened: an earlier stretch of
+    /// a resumed pipeline made it, so its record's wall time is that stretch's and this one
+    /// only reads it back ([`crate::MixtureSummary::from_ledger`]). A store that keeps
+    /// nothing across processes answers `false` (the default).
+    fn finished_before(&self, key: &RunKey) -> bool {
+        let _ = key;
+        false
+    }
+
     /// The store of a sub-pipeline of this mixture (the coarse pipeline of a multi-fidelity
     /// run), named `name`.
     fn sub(&self, name: &str) -> Result<Box<dyn RunStore>>;

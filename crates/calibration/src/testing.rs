@@ -5,8 +5,8 @@ use crate::pipeline_config::PipelineConfig;
 use crate::specimens::SpecimenScale;
 
 /// The JSON text of `value` without the fields that a run's timing changes, and the
-/// trajectory-reuse counts (which depend on which runs a process made, not on any result;
-/// as `.ci/compare_summaries.py` strips them): equal text is equal bits.
+/// trajectory-reuse and ledger counts (which depend on which runs a process made, not on any
+/// result; as `.ci/compare_summaries.py` strips them): equal text is equal bits.
 ///
 /// # Panics
 /// If `value` has no JSON form (a map with non-string keys): a test's own type, never user
@@ -21,6 +21,8 @@ pub fn without_timings<T: serde::Serialize>(value: &T) -> String {
                     "genesis_seconds",
                     "particle_steps_per_second",
                     "trajectory_reuse",
+                    // which runs a resumed process read back from its ledger
+                    "from_ledger",
                 ] {
                     m.remove(k);
                 }

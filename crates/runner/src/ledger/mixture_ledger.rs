@@ -1,7 +1,9 @@
 //! The ledger of one mixture: its stage entries, specimens and runs (the layout in the
 //! module doc of `ledger`), the calibration's [`RunStore`] of a resumable pipeline.
 
+use std::collections::HashSet;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 use mesodem_calibration::{
     CalibrationError, Deform, DeformabilityCalibration, IndentationStage, MakeRun,
@@ -22,9 +24,35 @@ use crate::error::{Result, RunnerError};
 pub struct MixtureLedger {
     pub(super) dir: PathBuf,
     pub(super) cadence: CheckpointCadence,
+    /// The stems of the run entries in `runs/` when this ledger was opened: the runs an
+    /// earlier stretch had finished ([`RunStore::finished_before`]).
+    pub(super) finished: Arc<HashSet<String>>,
 }
 
 impl MixtureLedger {
+    /// The ledger of the folder `dir` (its `runs/` created), its runs checkpointed at
+    /// `cadence`; the run entries already there are the ones finished before.
+    pub(super) fn open(dir: PathBuf, cadence: CheckpointCadence) -> Result<Self> {
+        let runs = dir.join("runs");
+        super::create_dir(&runs)?;
+        let entries =
+            std::fs::read_dir(&runs).map_err(|e| RunnerError::input(runs.display(), e))?;
+        let mut finished = HashSet::new();
+        for e in entries {
+            let name = e
+                .map_err(|e| RunnerError::input(runs.display(), e))?
+                .file_name();
+            if let Some(stem) = name.to_str().and_then(|n| n.strip_suffix(".entry")) {
+                finished.insert(stem.to_owned());
+            }
+        }
+        Ok(Self {
+            dir,
+            cadence,
+            finished: Arc::new(finished),
+        })
+    }
+
     /// The mixture's folder.
     #[must_use]
     pub fn path(&self) -> &Path {
@@ -34,12 +62,7 @@ impl MixtureLedger {
     /// The ledger of a sub-pipeline of this mixture (the coarse pipeline of a multi-fidelity
     /// run), in the folder `name` inside this one.
     pub fn sub(&self, name: &str) -> Result<MixtureLedger> {
-        let dir = self.dir.join(name);
-        super::create_dir(&dir.join("runs"))?;
-        Ok(MixtureLedger {
-            dir,
-            cadence: self.cadence,
-        })
+        MixtureLedger::open(self.dir.join(name), self.cadence)
     }
 
     /// The value stored as `name`, or `compute`d and stored.
@@ -154,6 +177,11 @@ impl RunStore for MixtureLedger {
             Ok(o)
         };
         kept().map_err(RunnerError::into_store_error)
+    }
+
+    /// Whether the run's entry was there when this ledger was opened.
+    fn finished_before(&self, key: &RunKey) -> bool {
+        self.finished.contains(&key.stem())
     }
 
     fn sub(&self, name: &str) -> Result<Box<dyn RunStore>, CalibrationError> {

@@ -202,12 +202,10 @@ impl LedgerFolder {
     /// The ledger of mixture `index` (its folder created), its runs checkpointed at the
     /// folder's [`CheckpointCadence`] ([`LedgerFolder::with_cadence`]).
     pub fn mixture(&self, index: usize, preset: &MixturePreset) -> Result<MixtureLedger> {
-        let dir = self.root.join(format!("m{index}_{}", preset.slug()));
-        create_dir(&dir.join("runs"))?;
-        Ok(MixtureLedger {
-            dir,
-            cadence: self.cadence,
-        })
+        MixtureLedger::open(
+            self.root.join(format!("m{index}_{}", preset.slug())),
+            self.cadence,
+        )
     }
 
     /// The ledger folder.
