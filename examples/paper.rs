@@ -7,14 +7,17 @@
 //! [--out DIR] [--seed N] [--threads N] [--indentation DIR] [--family inversion|paper|both]
 //! [--paper-grid] [--hardness reconstruction|limit-analysis]
 //! [--flexural-reading one-punch|total-load] [--mixture FILE]… [--frames N]
-//! [--seeds K] [--quiet] [--resume DIR] [--ranks-per-run N]` (`--help` for all).
+//! [--seeds K] [--quiet] [--resume DIR] [--replay-series] [--ranks-per-run N]` (`--help` for
+//! all).
 //!
 //! Inputs, the output folder and the thread count are checked before any DEM work; every
 //! finished stage and run goes into `DIR/resume/` as it completes, and `--resume DIR` (with
 //! the same other flags) continues a run that was cut off (`docs/robustness.md`; one seed, one
-//! process). Built with `--features mpi`, `mpirun -np N target/release/examples/paper …`
-//! spreads the (mixture, seed) pipelines over N ranks; rank 0 writes the outputs
-//! (docs/guide.md).
+//! process). At `--scale paper` the VTK series of calibrated runs taken from the ledger are
+//! not replayed (each replay is a Paper run of up to ~2 core-hours) unless
+//! `--replay-series`; the log and the report name the series skipped. Built with
+//! `--features mpi`, `mpirun -np N target/release/examples/paper …` spreads the (mixture,
+//! seed) pipelines over N ranks; rank 0 writes the outputs (docs/guide.md).
 //!
 //! With `--ranks-per-run N` every DEM run of the pipeline (flexure, compression, tension, the
 //! coarse pipeline's too) steps on a scene decomposed over N ranks: under `mpirun -np R` (R a
@@ -33,7 +36,8 @@ use mesodem_calibration::{
     PAPER_GRID, PipelineConfig, PorousScheme, SpecimenScale, SupportKind,
 };
 use mesodem_outputs::{
-    FrameStore, OutputError, RunMeta, write_ensemble_outputs, write_family_comparison, write_series,
+    FrameStore, OutputError, RunMeta, SeriesReplay, plan_series, write_ensemble_outputs,
+    write_family_comparison, write_series,
 };
 use mesodem_runner::{
     LedgerFolder, ResumeMode, RunnerError, for_stdout, preflight, read_mixture, run_ensemble,
@@ -126,9 +130,16 @@ struct Args {
     mixtures: Vec<PathBuf>,
     /// Frames of each VTK time series (vtk/*.pvd) of the calibrated flexure, compression and
     /// tension runs: every run keeps N to 2N frames in memory and the accepted ones are
-    /// written (runs taken from a ledger are replayed with about N); 0: no series.
+    /// written; runs taken from a ledger (a resumed pipeline) are replayed with about N,
+    /// except at --scale paper (see --replay-series); 0: no series.
     #[arg(long, default_value_t = 30)]
     frames: u64,
+    /// With --scale paper: replay the calibrated runs taken from the ledger (or continued from
+    /// a checkpoint) to write their VTK series, each a Paper-scale run of up to about 2
+    /// core-hours. Without it their series are skipped, with a notice in the log and the
+    /// report naming them; below the Paper scale they are always replayed.
+    #[arg(long)]
+    replay_series: bool,
     /// Genesis seeds of the ensemble (seed, seed + 2, …): mean ± sd of every calibrated
     /// quantity and prediction in report.md and summary.json; 1: the single-seed run.
     #[arg(long, default_value_t = 1)]
@@ -326,12 +337,22 @@ fn run() -> Result<(), Error> {
             };
             (ensemble.calibrations, ensemble.summary)
         };
+        // at Paper scale the series of runs read back from the ledger are not replayed unless
+        // asked: say which, in the log and the report, before the report is written
+        let replay = SeriesReplay::for_scale(scale, args.replay_series);
+        let notice = (frames_per_series > 0)
+            .then(|| plan_series(&results, &frames, replay).notice())
+            .flatten();
+        if let Some(n) = &notice {
+            println!("{n}");
+        }
         let meta = RunMeta {
             command: std::env::args().collect::<Vec<_>>().join(" "),
             threads,
             ranks,
             wall_seconds: start.elapsed().as_secs_f64(),
             version: env!("CARGO_PKG_VERSION").to_string(),
+            notes: notice.into_iter().collect(),
         };
         let e = summary.as_ref();
         files.extend(write_ensemble_outputs(dir, &results, e, &meta)?);
@@ -344,6 +365,7 @@ fn run() -> Result<(), Error> {
                 &results,
                 &frames,
                 frames_per_series,
+                replay,
                 progress.as_ref(),
             )?);
         }

@@ -54,6 +54,15 @@ impl FrameStore {
             .cloned()
     }
 
+    /// Whether the store holds the frames of run `key` ([`Self::get`] without the copy).
+    #[must_use]
+    pub fn contains(&self, key: &RunKey) -> bool {
+        self.kept
+            .lock()
+            .unwrap_or_else(PoisonError::into_inner)
+            .contains_key(key)
+    }
+
     fn put(&self, key: RunKey, frames: RecordedFrames) {
         self.kept
             .lock()

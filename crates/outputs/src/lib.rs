@@ -14,7 +14,8 @@ mod vtu;
 // the output folder and its report
 pub use error::{OutputError, Result};
 pub use output_folder::{
-    curves_csv, write_ensemble_outputs, write_family_comparison, write_outputs, write_series,
+    SeriesPlan, SeriesReplay, curves_csv, plan_series, write_ensemble_outputs,
+    write_family_comparison, write_outputs, write_series,
 };
 pub use report::{RunMeta, Summary, family_comparison_markdown, report_markdown};
 

@@ -437,15 +437,15 @@ pub(super) fn mixture_section(s: &mut String, m: &MixtureSummary) {
     if let Some(c) = &m.coarse {
         multi_fidelity_rows(s, m, c);
     }
-    s.push_str("\n### Stage wall times\n\n| stage | wall (s) |\n|---|---|\n");
-    for st in &m.stage_times {
-        let _ = writeln!(s, "| {} | {:.1} |", st.stage, st.seconds);
-    }
-    let _ = writeln!(s, "| total | {:.1} |\n", m.wall_seconds);
+    stage_table(s, m);
     let r = &m.trajectory_reuse;
     s.push_str(
-        "### Trajectory reuse\n\nLoading steps a stage's runs took, bit for bit, from its earlier runs instead of recomputing them (exact trajectory reuse; no number above depends on it).\n\n| stage | runs | loading steps | reused | saved |\n|---|---|---|---|---|\n",
+        "### Trajectory reuse\n\nLoading steps a stage's runs took, bit for bit, from its earlier runs instead of recomputing them (exact trajectory reuse; no number above depends on it).",
     );
+    if m.from_ledger.is_some() {
+        s.push_str(" Only the runs made in this stretch are counted: the runs read back from the ledger are not, and a run made after a resume starts with empty trajectory stores.");
+    }
+    s.push_str("\n\n| stage | runs | loading steps | reused | saved |\n|---|---|---|---|---|\n");
     for (stage, t) in [
         ("flexure", &r.flexure),
         ("compression", &r.compression),
@@ -461,6 +461,47 @@ pub(super) fn mixture_section(s: &mut String, m: &MixtureSummary) {
         );
     }
     s.push('\n');
+}
+
+/// The stage table: this stretch's wall time of each stage beside what its pieces recorded
+/// when they were made ([`MixtureSummary::stage_costs`]), and, for a resumed pipeline, how
+/// many of its runs were read back from the ledger.
+pub(super) fn stage_table(s: &mut String, m: &MixtureSummary) {
+    let rows = m.stage_costs();
+    let seconds = |x: Option<f64>| x.map_or_else(|| "–".into(), |x| format!("{x:.1}"));
+    let count = |x: Option<usize>| x.map_or_else(|| "–".into(), |x| x.to_string());
+    s.push_str("\n### Stage wall times\n\n| stage | this stretch (s) | recorded (s) | DEM runs | from the ledger |\n|---|---|---|---|---|\n");
+    for r in &rows {
+        let _ = writeln!(
+            s,
+            "| {} | {:.1} | {} | {} | {} |",
+            r.stage,
+            r.seconds,
+            seconds(r.recorded_seconds),
+            count(r.runs),
+            if r.runs.is_some() {
+                r.from_ledger.to_string()
+            } else {
+                "–".into()
+            }
+        );
+    }
+    let recorded: f64 = rows.iter().filter_map(|r| r.recorded_seconds).sum();
+    let runs: usize = rows.iter().filter_map(|r| r.runs).sum();
+    let taken: usize = rows.iter().map(|r| r.from_ledger).sum();
+    let _ = writeln!(
+        s,
+        "| total | {:.1} | {recorded:.1} | {runs} | {taken} |\n",
+        m.wall_seconds
+    );
+    s.push_str("*This stretch*: the wall time this process spent on the stage. *Recorded*: the wall seconds the stage's pieces recorded when they were made, summed (the two specimens' genesis, the deformability solves, each distinct DEM run; a DEM run is one thread, so its seconds are core-seconds, and runs made in parallel overlap), the same whichever process made them.\n\n");
+    if taken > 0 {
+        let _ = writeln!(
+            s,
+            "**Resumed pipeline**: {taken} of its {runs} DEM runs were read back from the ledger, made by an earlier stretch (`--resume`), so the stage times of this stretch hold only their reading; the recorded column ({recorded:.1} s, {:.2} core-h) is what the calibration cost. A run continued from a checkpoint records only its last stretch.\n",
+            recorded / 3600.0
+        );
+    }
 }
 
 /// The lab tests' confined series: one row per confining stress, the Mohr–Coulomb envelope

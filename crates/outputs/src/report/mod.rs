@@ -28,6 +28,11 @@ pub struct RunMeta {
     pub wall_seconds: f64,
     /// Crate version.
     pub version: String,
+    /// Notices for the reader of the report, one line each ("Read this first"): what the
+    /// run left out and how to get it (the VTK series not replayed at Paper scale,
+    /// [`crate::SeriesPlan::notice`]); absent from the JSON when there are none.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub notes: Vec<String>,
 }
 
 fn one_rank() -> usize {
@@ -97,6 +102,24 @@ pub fn report_markdown(summary: &Summary) -> String {
         .any(|x| x.scale != mesodem_calibration::SpecimenScale::Paper)
     {
         s.push_str("- Below the `Paper` scale the flexural strength is not converged in specimen size: at the paper's strengths (three seeds per mixture), Quick → Standard lowers the UCS by 11–22 % and the flexural strength by 20–22 %, and Standard → Paper lowers the flexural strength by 11–14 % more, the direct tension by 1–8 % and the UCS by 0–3 % (`docs/validation.md`, convergence in specimen scale). The calibrated σt carries the flexure's bias.\n");
+    }
+    let resumed: Vec<&MixtureSummary> = summary
+        .mixtures
+        .iter()
+        .filter(|x| {
+            x.from_ledger.is_some() || x.coarse.as_ref().is_some_and(|c| c.from_ledger.is_some())
+        })
+        .collect();
+    if !resumed.is_empty() {
+        let names: Vec<&str> = resumed.iter().map(|x| x.preset.name.as_str()).collect();
+        let _ = writeln!(
+            s,
+            "- This pipeline was resumed (`--resume`): runs of {} were read back from the ledger, made by an earlier stretch. The total wall time above and each stage's \"this stretch\" time are this process's only; the \"recorded\" column of each stage table is what the calibration cost.",
+            names.join(", ")
+        );
+    }
+    for note in &m.notes {
+        let _ = writeln!(s, "- {note}");
     }
     s.push('\n');
     if let Some(e) = &summary.ensemble {

@@ -44,6 +44,7 @@ fn meta() -> RunMeta {
         ranks: 1,
         wall_seconds: 0.0,
         version: env!("CARGO_PKG_VERSION").into(),
+        notes: Vec::new(),
     }
 }
 
@@ -159,6 +160,8 @@ fn without_wall_times(v: &mut Value) {
                 "seconds",
                 // which runs each process made and reused, not a result
                 "trajectory_reuse",
+                // which runs this process read back from the ledger
+                "from_ledger",
             ] {
                 m.remove(key);
             }

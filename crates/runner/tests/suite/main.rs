@@ -9,6 +9,7 @@ mod kill_and_resume;
 mod multi_fidelity_pipeline;
 mod paper_grid_over_ranks;
 mod quick_pipeline;
+mod resumed_report;
 mod seed_ensemble;
 mod servo_figures_from_toml;
 mod sweep_over_ranks;

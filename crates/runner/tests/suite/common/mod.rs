@@ -11,5 +11,6 @@ pub fn test_meta() -> RunMeta {
         ranks: 1,
         wall_seconds: 1.0,
         version: "test".into(),
+        notes: Vec::new(),
     }
 }
