@@ -498,7 +498,7 @@ pub(super) fn stage_table(s: &mut String, m: &MixtureSummary) {
     if taken > 0 {
         let _ = writeln!(
             s,
-            "**Resumed pipeline**: {taken} of its {runs} DEM runs were read back from the ledger, made by an earlier stretch (`--resume`), so the stage times of this stretch hold only their reading; the recorded column ({recorded:.1} s, {:.2} core-h) is what the calibration cost. A run continued from a checkpoint records only its last stretch.\n",
+            "**Resumed pipeline**: {taken} of its {runs} DEM runs were read back from the ledger, made by an earlier stretch (`--resume`), so the stage times of this stretch hold only their reading; the recorded column ({recorded:.1} s, {:.2} h) is what the calibration cost. A run continued from a checkpoint records only its last stretch.\n",
             recorded / 3600.0
         );
     }
