@@ -66,6 +66,14 @@ pub trait RunStore: Sync {
     /// The lab test's run `key` (a key with a [`RunKey::lab_rig`]) with its reading: as
     /// [`Self::run`], the outcome and the reading kept together.
     fn lab_run(&self, key: &RunKey, make: &mut MakeLabRun<'_>) -> Result<LabOutcome>;
+    /// Whether the run `key` had finished before this store was opened: an earlier stretch of
+    /// a resumed pipeline made it, so its record's wall time is that stretch's and this one
+    /// only reads it back ([`crate::MixtureSummary::from_ledger`]). A store that keeps
+    /// nothing across processes answers `false` (the default).
+    fn finished_before(&self, key: &RunKey) -> bool {
+        let _ = key;
+        false
+    }
 
     /// The store of a sub-pipeline of this mixture (the coarse pipeline of a multi-fidelity
     /// run), named `name`.

@@ -210,6 +210,7 @@ fn lab_rigs(fine: &mesodem_calibration::MixtureCalibration, c: &MixtureSummary) 
         &prism.provenance.law,
         &s.calibrated,
         s.protocols.joint_friction,
+        s.protocols.interface_strength_factor,
     )
     .unwrap();
     let cfg = TensionConfig {
@@ -302,6 +303,7 @@ fn lab_rigs(fine: &mesodem_calibration::MixtureCalibration, c: &MixtureSummary) 
             ranks: 1,
             wall_seconds: 0.0,
             version: String::new(),
+            notes: Vec::new(),
         },
         mixtures: vec![s.clone()],
         ensemble: None,
