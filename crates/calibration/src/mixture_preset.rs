@@ -150,17 +150,11 @@ pub struct DemInputs {
     /// β times the run's (`mesodem_contact::FlatJointParams::interface_strength_factor`).
     /// The paper gives every phase pair the same strengths: 1, the default, written to a
     /// file only when it differs (so files and hashes of earlier runs are unchanged).
-    #[serde(default = "unit_factor", skip_serializing_if = "is_unit_factor")]
+    #[serde(
+        default = "mesodem_core::unit_factor::one",
+        skip_serializing_if = "mesodem_core::unit_factor::is_one"
+    )]
     pub interface_strength_factor: f64,
-}
-
-fn unit_factor() -> f64 {
-    1.0
-}
-
-#[allow(clippy::trivially_copy_pass_by_ref)] // serde's skip_serializing_if passes a reference
-fn is_unit_factor(factor: &f64) -> bool {
-    factor.to_bits() == 1.0f64.to_bits()
 }
 
 impl DemInputs {

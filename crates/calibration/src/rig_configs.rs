@@ -46,22 +46,16 @@ pub struct RigConfigs {
     /// `mesodem_contact::FlatJointParams::interface_strength_factor`). The paper: 1, every
     /// phase pair the same strengths; left out of files at 1, which therefore keep their
     /// bytes (these settings are read back from JSON and TOML only).
-    #[serde(default = "unit_scale", skip_serializing_if = "is_unit")]
+    #[serde(
+        default = "mesodem_core::unit_factor::one",
+        skip_serializing_if = "mesodem_core::unit_factor::is_one"
+    )]
     pub interface_strength_factor: f64,
     /// Paste volume median of the specimens over the paper's
     /// (`mesodem_packing::presets::PASTE_MEDIAN`): the work–precision study's particle scale,
     /// used only to look up the expected error of each run (default 1).
-    #[serde(default = "unit_scale")]
+    #[serde(default = "mesodem_core::unit_factor::one")]
     pub particle_scale: f64,
-}
-
-fn unit_scale() -> f64 {
-    1.0
-}
-
-#[allow(clippy::trivially_copy_pass_by_ref)] // serde's skip_serializing_if passes a reference
-fn is_unit(x: &f64) -> bool {
-    x.to_bits() == 1.0f64.to_bits()
 }
 
 /// Grip speed of the pipeline's tension runs over the paper's 10 mm/s: the fastest of the

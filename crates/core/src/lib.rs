@@ -12,6 +12,7 @@ pub mod invalid_value;
 pub mod math;
 pub mod particles;
 pub mod phase;
+pub mod unit_factor;
 
 pub use atomic_write::{sync_folder, write_atomic, write_atomic_with};
 pub use error::CoreError;

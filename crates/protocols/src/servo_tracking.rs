@@ -159,14 +159,20 @@ impl ServoTracking {
 mod tests {
     use super::*;
 
-    #[test]
-    fn tracking_of_an_exact_ramp_has_no_error() {
-        // windows start at the first sample 3τ after the switch and span one τ (4 samples)
+    /// Gains switched at sample 2 with τ = 4 µs (windows of 4 samples from 3τ after the
+    /// switch), and 200 sample times 1 µs apart.
+    fn gains_and_times() -> (ServoGains, Vec<f64>) {
         let g = ServoGains {
             switch_index: 2,
             ..ServoGains::example(1e-6, 3, 1e-6, 4e-6)
         };
-        let time: Vec<f64> = (0..200).map(|k| 1e-6 * k as f64).collect();
+        (g, (0..200).map(|k| 1e-6 * k as f64).collect())
+    }
+
+    #[test]
+    fn tracking_of_an_exact_ramp_has_no_error() {
+        // windows start at the first sample 3τ after the switch and span one τ (4 samples)
+        let (g, time) = gains_and_times();
         let lateral: Vec<f64> = time.iter().map(|t| 0.5 * t).collect();
         let mut breaks = vec![0u64; 200];
         let r = ServoTracking::of(g, &time, &lateral, &breaks);
@@ -192,11 +198,7 @@ mod tests {
     fn the_peak_splits_the_windows_by_their_ends() {
         // a ramp at the set-point up to sample 100, at 1.5 × it after: the windows before
         // the peak have no error, those after it +50 %, and the one across it neither side
-        let g = ServoGains {
-            switch_index: 2,
-            ..ServoGains::example(1e-6, 3, 1e-6, 4e-6)
-        };
-        let time: Vec<f64> = (0..200).map(|k| 1e-6 * k as f64).collect();
+        let (g, time) = gains_and_times();
         let lateral: Vec<f64> = time
             .iter()
             .map(|&t| 0.5 * t.min(1e-4) + 0.75 * (t - 1e-4).max(0.0))

@@ -504,19 +504,25 @@ mod tests {
         assert!(fast_taken > 1000, "closed form taken {fast_taken} times");
     }
 
-    /// The witness is sound: whenever the decisions of an update under strengths A admit B,
-    /// B's update from the same state is bitwise A's (response and state), across the
-    /// envelope, for neighbours in σ_t and along (c, φ); and it admits often enough to serve.
-    #[test]
-    fn an_admitted_neighbour_updates_bitwise_alike() {
-        let props = PhaseTable::uniform(ElasticProps::new(30e9, 2.5).unwrap());
+    /// Checks the witness on joints of `phases` under strengths A along a family of `steps`
+    /// members (moduli `props`, interface factor `beta`), each driven through 60 updates:
+    /// whenever the decisions of an update admit a neighbour B, B's update from the same state
+    /// is bitwise A's (response and state). Returns (admitted, tried).
+    fn admitted_neighbours_update_alike(
+        props: PhaseTable<ElasticProps>,
+        beta: Real,
+        phases: (Phase, Phase),
+        steps: u32,
+    ) -> (usize, usize) {
         let (mut admitted, mut total) = (0, 0);
         for n in [1usize, 2, 5, MAX_ELEMENTS] {
-            for k in 0..120 {
-                let f = f64::from(k) / 120.0;
+            for k in 0..steps {
+                let f = f64::from(k) / f64::from(steps);
                 let p = FlatJointParams::new(props, 5e6 + 2e7 * f, 3e7 * (1.0 - f) + 1e6, 0.6, 0.4)
                     .unwrap()
                     .with_elements(n)
+                    .unwrap()
+                    .with_interface_strength_factor(beta)
                     .unwrap();
                 let a = FlatJoint::new(p).unwrap();
                 let neighbours = [
@@ -527,7 +533,7 @@ mod tests {
                     (1.0, 1.02, 1.05),
                     (1.0, 1.0 + 1e-13, 1.0),
                 ];
-                let mut rig = PairRig::new(1e-3, 1.5e-3, 0.0, (Phase::Paste, Phase::Aggregate));
+                let mut rig = PairRig::new(1e-3, 1.5e-3, 0.0, phases);
                 let mut st = a.install(&rig.kinematics());
                 let phase = 7.0 * f;
                 for step in 0..60 {
@@ -561,10 +567,34 @@ mod tests {
                 }
             }
         }
-        // most are admitted, and not all: the far side of the envelope is refused
-        assert!(
-            admitted > total / 2 && admitted < total,
-            "{admitted} of {total} admitted"
+        (admitted, total)
+    }
+
+    /// The witness is sound across the envelope, for neighbours in σ_t and along (c, φ), and
+    /// it admits often enough to serve: at the paper's equal strengths, and with β ≠ 1 for
+    /// joints within a phase and across two (the interface part of the witness).
+    #[test]
+    fn an_admitted_neighbour_updates_bitwise_alike() {
+        let uniform = PhaseTable::uniform(ElasticProps::new(30e9, 2.5).unwrap());
+        let two = PhaseTable {
+            paste: ElasticProps::new(30e9, 2.5).unwrap(),
+            aggregate: ElasticProps::new(70e9, 1.8).unwrap(),
+        };
+        let (pp, pa) = (
+            (Phase::Paste, Phase::Paste),
+            (Phase::Paste, Phase::Aggregate),
         );
+        for (props, beta, phases, steps) in [
+            (uniform, 1.0, pa, 120),
+            (two, 0.6, pp, 40),
+            (two, 0.6, pa, 40),
+        ] {
+            let (admitted, total) = admitted_neighbours_update_alike(props, beta, phases, steps);
+            // most are admitted, and not all: the far side of the envelope is refused
+            assert!(
+                admitted > total / 2 && admitted < total,
+                "β {beta}, {phases:?}: {admitted} of {total} admitted"
+            );
+        }
     }
 }

@@ -3,6 +3,7 @@
 
 use mesodem_core::Real;
 use mesodem_core::checks::{in_range, non_negative, positive};
+use mesodem_core::unit_factor::{is_one, one};
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
 use crate::deformability::{ElasticProps, PhaseTable};
@@ -217,16 +218,6 @@ impl FlatJointParams {
     }
 }
 
-/// Whether `factor` is the paper's interface factor, 1 (then it is not written), bit for bit.
-#[inline(always)]
-pub(crate) fn is_unit(factor: &Real) -> bool {
-    factor.to_bits() == 1.0f64.to_bits()
-}
-
-fn unit() -> Real {
-    1.0
-}
-
 /// [`FlatJointParams`] in a text format: the interface factor an optional key.
 #[derive(Serialize, Deserialize)]
 #[serde(rename = "FlatJointParams")]
@@ -240,7 +231,7 @@ struct TextParams {
     radius_multiplier: Real,
     installation: Installation,
     shear_after_break: ShearAfterBreak,
-    #[serde(default = "unit", skip_serializing_if = "is_unit")]
+    #[serde(default = "one", skip_serializing_if = "is_one")]
     interface_strength_factor: Real,
 }
 
@@ -290,7 +281,7 @@ impl Serialize for FlatJointParams {
             .serialize(s)
         } else {
             let beta = p.interface_strength_factor;
-            let rule = match (p.shear_after_break, is_unit(&beta)) {
+            let rule = match (p.shear_after_break, is_one(&beta)) {
                 (ShearAfterBreak::Zero, true) => StoredBreakRule::Zero,
                 (ShearAfterBreak::CoulombLimit, true) => StoredBreakRule::CoulombLimit,
                 (ShearAfterBreak::Zero, false) => StoredBreakRule::ZeroWithInterfaceFactor(beta),

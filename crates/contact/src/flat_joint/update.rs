@@ -226,8 +226,9 @@ impl<const N: usize> FlatJoint<N> {
         let across = kin.phase1 != kin.phase2;
         let bond = self.bond[usize::from(across)];
         // decisions at strengths other than the bulk's are noted apart (β ≠ 1 only)
-        let interface =
-            W::ON && across && !super::params::is_unit(&self.params.interface_strength_factor);
+        let interface = W::ON
+            && across
+            && !mesodem_core::unit_factor::is_one(&self.params.interface_strength_factor);
         let mut out = match self.intact(kin, st, gs, shear_total, bond, interface, tally) {
             Some(out) => out,
             None => self.respond_elements(
