@@ -7,10 +7,12 @@ use serde::{Deserialize, Serialize};
 use crate::deformability_stage::DeformabilityCalibration;
 use crate::flexural_reading::FlexuralReading;
 use crate::indentation_stage::{FamilySource, IndentationStage};
+use crate::lab_runs::LabRig;
 use crate::lab_runs::{ServoRun, SofteningRun};
 use crate::mixture_preset::MixturePreset;
 use crate::rig_configs::RigConfigs;
 use crate::root_finding::RootResult;
+use crate::run_key::RunKey;
 use crate::run_record::{RunOutcome, RunRecord};
 use crate::specimens::{MixtureSpecimens, SpecimenScale};
 use crate::stage_reuse::StageReuse;
@@ -192,25 +194,59 @@ impl MixtureSummary {
         ]
     }
 
-    /// The distinct DEM runs of each stage that makes them, as their records are kept here:
-    /// flexure (grid and root finder; a grid run made again at the answer is one run),
-    /// compression, tension and the lab tests. The coarse pipeline's are in its summary.
+    /// The distinct DEM runs of each stage that makes them, as their records are kept here,
+    /// each with the key it was run and stored under: flexure (grid and root finder; a grid
+    /// run made again at the answer is one run), compression, tension and the lab tests (the
+    /// splitting and confined runs, and the softening tension and servo compression keyed by
+    /// their lab rig: they share protocol and strengths with the pipeline's own runs). The
+    /// coarse pipeline's are in its summary.
     #[must_use]
-    pub fn stage_runs(&self) -> [(&'static str, Vec<&RunRecord>); 4] {
-        fn distinct<'r>(runs: impl IntoIterator<Item = &'r RunRecord>) -> Vec<&'r RunRecord> {
+    pub fn stage_runs(&self) -> [(&'static str, Vec<(RunKey, &RunRecord)>); 4] {
+        fn keyed(r: &RunRecord) -> (RunKey, &RunRecord) {
+            (r.key(), r)
+        }
+        fn lab(rig: LabRig, r: &RunRecord) -> (RunKey, &RunRecord) {
+            (r.key().with_lab_rig(rig), r)
+        }
+        fn distinct<'r>(
+            runs: impl IntoIterator<Item = (RunKey, &'r RunRecord)>,
+        ) -> Vec<(RunKey, &'r RunRecord)> {
             let mut seen = std::collections::HashSet::new();
-            runs.into_iter().filter(|r| seen.insert(r.key())).collect()
+            runs.into_iter().filter(|(k, _)| seen.insert(*k)).collect()
         }
         [
             (
                 "flexure",
-                distinct(self.flexure_grid.iter().chain(&self.flexure_runs)),
+                distinct(
+                    self.flexure_grid
+                        .iter()
+                        .chain(&self.flexure_runs)
+                        .map(keyed),
+                ),
             ),
-            ("compression", distinct(&self.compression_runs)),
-            ("tension", distinct([&self.tension])),
+            (
+                "compression",
+                distinct(self.compression_runs.iter().map(keyed)),
+            ),
+            ("tension", distinct([keyed(&self.tension)])),
             (
                 "lab tests",
-                distinct(self.splitting.iter().chain(&self.confined)),
+                distinct(
+                    self.splitting
+                        .iter()
+                        .chain(&self.confined)
+                        .map(keyed)
+                        .chain(
+                            self.softening
+                                .iter()
+                                .map(|r| lab(LabRig::Softening, &r.record)),
+                        )
+                        .chain(
+                            self.servo_compression
+                                .iter()
+                                .map(|r| lab(LabRig::ServoCompression, &r.record)),
+                        ),
+                ),
             ),
         ]
     }
@@ -243,7 +279,7 @@ impl MixtureSummary {
                     },
                     stage => match runs.iter().find(|(name, _)| *name == stage) {
                         Some((name, records)) => (
-                            Some(records.iter().map(|r| r.wall_seconds).sum()),
+                            Some(records.iter().map(|(_, r)| r.wall_seconds).sum()),
                             Some(records.len()),
                             match *name {
                                 "flexure" => ledger.flexure,

@@ -468,7 +468,7 @@ fn ledger_runs(summary: &MixtureSummary, store: &dyn RunStore) -> Option<LedgerR
     let [f, c, t, l] = summary.stage_runs().map(|(_, records)| {
         records
             .iter()
-            .filter(|r| store.finished_before(&r.key()))
+            .filter(|(key, _)| store.finished_before(key))
             .count()
     });
     let runs = LedgerRuns {

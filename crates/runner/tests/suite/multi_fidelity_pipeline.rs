@@ -295,6 +295,21 @@ fn lab_rigs(fine: &mesodem_calibration::MixtureCalibration, c: &MixtureSummary) 
         reading.kinetic_ratio.max_quiet_after_peak,
         servo.record.steps
     );
+    // the stage table counts the two lab-rig runs with the lab tests, each under its own key
+    // (they share protocol and strengths with the tension and compression stages' runs)
+    let [.., (stage, lab)] = s.stage_runs();
+    assert_eq!(stage, "lab tests");
+    assert_eq!(lab.len(), 1 + s.confined.len() + 2);
+    let seconds: f64 = lab.iter().map(|(_, r)| r.wall_seconds).sum();
+    let expected = s
+        .splitting
+        .iter()
+        .chain(&s.confined)
+        .map(|r| r.wall_seconds)
+        .sum::<f64>()
+        + soft.record.wall_seconds
+        + servo.record.wall_seconds;
+    assert_eq!(seconds.to_bits(), expected.to_bits());
     // the report's sections (g) and (h), in MPa and µm
     let report = mesodem_outputs::report_markdown(&mesodem_outputs::Summary {
         meta: mesodem_outputs::RunMeta {

@@ -47,8 +47,8 @@ fn a_resumed_report_counts_the_runs_read_back_and_their_recorded_seconds() {
     for r in &full_rows {
         assert_eq!(r.from_ledger, 0, "{r:?}");
     }
-    let record_sum = |records: &[&mesodem_calibration::RunRecord]| -> f64 {
-        records.iter().map(|r| r.wall_seconds).sum()
+    let record_sum = |records: &[(_, &mesodem_calibration::RunRecord)]| -> f64 {
+        records.iter().map(|(_, r)| r.wall_seconds).sum()
     };
     assert_eq!(
         row(&full_rows, "flexure").recorded_seconds,
