@@ -350,6 +350,14 @@ impl<'a> SlotRows<'a> {
     }
 }
 
+/// The sign bits that [`sum_chunk`] flips in a slot's force, by side (0: body 1, which gets
+/// −F; 1: body 2, which gets +F), one 16-byte mask for both components: loaded whole, it
+/// replaces building the mask from the side bit on every entry.
+#[repr(align(16))]
+struct SideSign([[u64; 2]; 2]);
+
+static SIDE_SIGN: SideSign = SideSign([[1 << 63, 1 << 63], [0, 0]]);
+
 fn sum_chunk(rows: SlotRows<'_>, base: usize, force: &mut [Vec2], torque: &mut [Real]) {
     // row i runs from csr_start[i] to csr_start[i + 1]: the chunk's bounds, cut out once
     let starts = &rows.csr_start[base..=base + force.len()];
@@ -365,10 +373,10 @@ fn sum_chunk(rows: SlotRows<'_>, base: usize, force: &mut [Vec2], torque: &mut [
             // (the choice of a reference compiles to an indexed load); x + (−y) is x − y
             // exactly (IEEE 754), so the sums are bitwise those of `fi -= F`
             let side = e & 1;
-            let flip = u64::from(side ^ 1) << 63;
+            let flip = SIDE_SIGN.0[side as usize];
             let f = Vec2::new(
-                Real::from_bits(slot.force.x.to_bits() ^ flip),
-                Real::from_bits(slot.force.y.to_bits() ^ flip),
+                Real::from_bits(slot.force.x.to_bits() ^ flip[0]),
+                Real::from_bits(slot.force.y.to_bits() ^ flip[1]),
             );
             fi += f;
             ti += *if side == 1 {
