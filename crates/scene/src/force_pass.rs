@@ -423,8 +423,17 @@ pub(crate) fn max_displacement2(
     let chunk = |(a, b): (&[Vec2], &[Vec2])| {
         a.iter().zip(b).fold(0.0, |m: Real, (x, r)| {
             let d = (*x - *r).length_squared();
-            // NaN counts as infinitely far, so a broken state forces a rebuild, not a skip
-            if d.is_nan() { Real::INFINITY } else { m.max(d) }
+            // NaN counts as infinitely far, so a broken state forces a rebuild, not a skip.
+            // Neither d nor m is NaN at the comparison (m starts at 0 and only takes such
+            // values) and neither is −0 (a sum of squares), so the larger one is `m.max(d)`
+            // exactly, without the NaN case that `max` compiles to five extra instructions for
+            if d.is_nan() {
+                Real::INFINITY
+            } else if d > m {
+                d
+            } else {
+                m
+            }
         })
     };
     match pool {
