@@ -384,8 +384,18 @@ fn angle_between(c: Real, s: Real) -> Real {
         let p = (1.0 / 6.0 + 3.0 / 40.0 * s2) + (s2 * s2) * (5.0 / 112.0);
         s + s * s2 * p
     } else {
-        s.atan2(c)
+        wide_angle(c, s)
     }
+}
+
+/// `atan2(s, c)` for [`angle_between`]'s large angles, out of line and marked cold: the libm
+/// call clobbers every vector register, and as a cold path it takes the saves and restores
+/// that the call needs with it instead of leaving them on every joint update (8 instructions
+/// a contact fewer on the bonded packing; the operations are the same).
+#[cold]
+#[inline(never)]
+fn wide_angle(c: Real, s: Real) -> Real {
+    s.atan2(c)
 }
 
 #[cfg(test)]
