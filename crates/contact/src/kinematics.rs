@@ -150,15 +150,25 @@ pub const FALLBACK_NORMAL: Vec2 = Vec2::X;
 
 /// Unit vector along `d` and its length: [`FALLBACK_NORMAL`] when the length is not a finite
 /// positive number, and the length 0 when it is not finite.
+///
+/// The degenerate case is out of line and cold: coincident or non-finite centres are rare,
+/// and choosing between the two normals without a branch costs every pair a dozen mask
+/// instructions (the values are the same either way).
 #[inline]
 fn normal_and_distance(d: Vec2) -> (Vec2, Real) {
     let dist = d.length();
-    let normal = if dist.is_finite() && dist > 0.0 {
-        d / dist
+    if dist.is_finite() && dist > 0.0 {
+        (d / dist, dist)
     } else {
-        FALLBACK_NORMAL
-    };
-    (normal, if dist.is_finite() { dist } else { 0.0 })
+        degenerate_normal(dist)
+    }
+}
+
+/// [`normal_and_distance`] for a length `dist` that is not a finite positive number.
+#[cold]
+#[inline(never)]
+fn degenerate_normal(dist: Real) -> (Vec2, Real) {
+    (FALLBACK_NORMAL, if dist.is_finite() { dist } else { 0.0 })
 }
 
 impl ContactKinematics {
