@@ -289,8 +289,9 @@ impl Integrator {
             s.unbalanced += f.length();
             let lim = ratio * p.radius[i];
             bad |= !within(v1.length_squared() * dt * dt, lim * lim)
-                | !w1.is_finite()
-                | !x1.is_finite();
+                | !finite(w1)
+                | !finite(x1.x)
+                | !finite(x1.y);
         }
         s.free += b - a;
         acc.diverged |= bad;
@@ -450,6 +451,14 @@ fn add_work(
 #[inline(always)]
 fn within(a: Real, b: Real) -> bool {
     a <= b
+}
+
+/// `x.is_finite()` as one comparison, |x| ≤ the largest finite value (false for ±∞ and NaN),
+/// which the compiler keeps in the vector registers instead of moving `x` out to test its
+/// exponent bits.
+#[inline(always)]
+fn finite(x: Real) -> bool {
+    x.abs() <= Real::MAX
 }
 
 fn check_lengths(p: &Particles) -> Result<(), IntegratorError> {
