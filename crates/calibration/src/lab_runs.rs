@@ -7,68 +7,12 @@
 //! [`RunStore::lab_run`](crate::RunStore::lab_run) keeps under the run's key, which names the
 //! rig: [`RunKey::with_lab_rig`](crate::RunKey::with_lab_rig)).
 
-use mesodem_protocols::{
-    FractureEnergy, LateralControl, PlatenControl, Protocol, StopReason, TensionResult,
-};
+use mesodem_protocols::{FractureEnergy, StopReason, TensionResult};
 use serde::{Deserialize, Serialize};
 
-use crate::rig_configs::RigConfigs;
+use crate::lab_rig::LabRig;
 use crate::run_record::{RunOutcome, RunRecord};
 use crate::servo_reading::ServoReading;
-
-/// Stop fraction of the softening run: the tension test goes on until the stress after the
-/// peak falls below 5 % of the peak (the pipeline's prediction stops at 50 %,
-/// [`mesodem_protocols::TensionConfig::post_peak_fraction`]), so that G_F misses at most
-/// 0.05·σ_t times the rest of the opening (module doc of [`mesodem_protocols::fracture_energy`]).
-pub const LAB_SOFTENING_FRACTION: f64 = 0.05;
-
-/// A lab test's rig, as a change of the pipeline's rig ([`LabRig::rig`]).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
-pub enum LabRig {
-    /// Direct tension on the pipeline's tension rig, continued into the softening branch
-    /// down to [`LAB_SOFTENING_FRACTION`] of the peak.
-    Softening,
-    /// Compression on the pipeline's compression rig with the platens under the
-    /// lateral-strain-rate servo after 30 MPa ([`LateralControl::default`]: gains derived
-    /// from the specimen, crack-arrest kicks, stop at 30 % of the peak after the peak;
-    /// `mesodem_protocols::servo_control`).
-    ServoCompression,
-}
-
-impl LabRig {
-    /// The protocol the rig runs.
-    #[must_use]
-    pub fn protocol(self) -> Protocol {
-        match self {
-            Self::Softening => Protocol::Tension,
-            Self::ServoCompression => Protocol::Compression,
-        }
-    }
-
-    /// `base` with this rig: the tension's stop fraction at [`LAB_SOFTENING_FRACTION`], or
-    /// the compression platens under [`PlatenControl::LateralStrainRate`]; every other setting
-    /// is `base`'s.
-    #[must_use]
-    pub fn rig(self, base: &RigConfigs) -> RigConfigs {
-        let mut s = base.clone();
-        match self {
-            Self::Softening => s.tension.post_peak_fraction = LAB_SOFTENING_FRACTION,
-            Self::ServoCompression => {
-                s.compression.control = PlatenControl::LateralStrainRate(LateralControl::default());
-            }
-        }
-        s
-    }
-
-    /// The rig's name in a run's file stem ([`RunKey::stem`](crate::RunKey::stem)).
-    #[must_use]
-    pub fn tag(self) -> &'static str {
-        match self {
-            Self::Softening => "softening",
-            Self::ServoCompression => "servo",
-        }
-    }
-}
 
 /// What a tension run reports beyond its record: the crack opening's gauge and the fracture
 /// energy of its softening branch (`mesodem_protocols::crack_opening`).
@@ -106,7 +50,7 @@ impl SofteningReading {
 /// under lateral-strain-rate control, or the softening reading of a tension run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub enum RunReading {
-    /// A compression run under [`PlatenControl::LateralStrainRate`] (boxed: the tracking's
+    /// A compression run under [`PlatenControl::LateralStrainRate`](mesodem_protocols::PlatenControl::LateralStrainRate) (boxed: the tracking's
     /// gains and errors are most of the enum's size).
     Servo(Box<ServoReading>),
     /// A tension run.
@@ -180,7 +124,7 @@ impl LabOutcome {
 /// The lab tests' tension run into the softening branch ([`LabRig::Softening`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SofteningRun {
-    /// The run's record (its curve down to [`LAB_SOFTENING_FRACTION`] of the peak).
+    /// The run's record (its curve down to [`LAB_SOFTENING_FRACTION`](crate::LAB_SOFTENING_FRACTION) of the peak).
     pub record: RunRecord,
     /// Its crack opening and fracture energy.
     pub reading: SofteningReading,
@@ -229,34 +173,5 @@ impl ServoPostPeak {
             reached: record.stop == StopReason::PostPeakDrop,
             lowest_stress_fraction,
         }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// Each rig changes only its own setting of the pipeline's rig.
-    #[test]
-    fn each_lab_rig_changes_its_one_setting() {
-        let base = RigConfigs::paper(crate::SpecimenScale::Quick, 0.1, 0.0);
-        let soft = LabRig::Softening.rig(&base);
-        assert_eq!(
-            soft.tension.post_peak_fraction.to_bits(),
-            LAB_SOFTENING_FRACTION.to_bits()
-        );
-        let mut back = soft.clone();
-        back.tension.post_peak_fraction = base.tension.post_peak_fraction;
-        assert_eq!(back, base);
-        let servo = LabRig::ServoCompression.rig(&base);
-        assert!(matches!(
-            servo.compression.control,
-            PlatenControl::LateralStrainRate(_)
-        ));
-        let mut back = servo;
-        back.compression.control = base.compression.control;
-        assert_eq!(back, base);
-        assert_eq!(LabRig::Softening.protocol(), Protocol::Tension);
-        assert_eq!(LabRig::ServoCompression.protocol(), Protocol::Compression);
     }
 }

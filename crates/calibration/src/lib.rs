@@ -14,6 +14,7 @@ mod flexural_reading;
 mod flexure_stage;
 mod forward_check;
 mod indentation_stage;
+mod lab_rig;
 mod lab_runs;
 mod last_particles;
 mod mixture_preset;
@@ -85,9 +86,9 @@ pub use dem_runs::{
     lean_scene, run_protocol, run_protocol_decomposed, run_protocol_reusing, run_protocol_watched,
     run_protocol_with_reading, run_protocol_with_servo,
 };
+pub use lab_rig::{LAB_SOFTENING_FRACTION, LabRig};
 pub use lab_runs::{
-    LAB_SOFTENING_FRACTION, LabOutcome, LabRig, RunReading, ServoPostPeak, ServoRun,
-    SofteningReading, SofteningRun,
+    LabOutcome, RunReading, ServoPostPeak, ServoRun, SofteningReading, SofteningRun,
 };
 pub use last_particles::LastParticles;
 pub use rig_configs::{RigConfigs, TENSION_VELOCITY_FACTOR};

@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 use crate::deformability_stage::DeformabilityCalibration;
 use crate::flexural_reading::FlexuralReading;
 use crate::indentation_stage::{FamilySource, IndentationStage};
-use crate::lab_runs::LabRig;
+use crate::lab_rig::LabRig;
 use crate::lab_runs::{ServoRun, SofteningRun};
 use crate::mixture_preset::MixturePreset;
 use crate::rig_configs::RigConfigs;

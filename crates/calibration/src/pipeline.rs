@@ -17,7 +17,7 @@ use crate::indentation_stage::{
     FamilySource, IndentationSource, IndentationStage, invert_indentation, paper_family,
     spanning_pairs,
 };
-use crate::lab_runs::LabRig;
+use crate::lab_rig::LabRig;
 use crate::mixture_preset::MixturePreset;
 use crate::mixture_summary::{
     LAB_CONFINING_STRESSES, LedgerRuns, MixtureCalibration, MixtureSummary, StageTime,

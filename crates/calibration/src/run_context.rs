@@ -12,7 +12,8 @@ use crate::dem_runs::{
     run_protocol, run_protocol_reusing, run_protocol_watched, run_protocol_with_reading,
 };
 use crate::error::{CalibrationError, Result};
-use crate::lab_runs::{LabOutcome, LabRig};
+use crate::lab_rig::LabRig;
+use crate::lab_runs::LabOutcome;
 use crate::progress::Progress;
 use crate::rig_configs::RigConfigs;
 use crate::run_key::RunKey;

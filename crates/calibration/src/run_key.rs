@@ -6,7 +6,7 @@
 use mesodem_protocols::Protocol;
 use mesodem_protocols::checkpoint::fnv1a64;
 
-use crate::lab_runs::LabRig;
+use crate::lab_rig::LabRig;
 use crate::strengths::Strengths;
 
 /// Which run of a mixture's pipeline (module doc). Two runs of one specimen and rig with the

@@ -6,8 +6,8 @@ use std::fmt::Write as _;
 
 use mesodem_calibration::{MixtureSummary, ServoRun, SofteningRun};
 
-use super::mixture_section::runs_table;
 use super::mpa;
+use super::runs_table::runs_table;
 
 /// The lab tests' confined series: one row per confining stress, the Mohr–Coulomb envelope
 /// with its 95 % intervals and the Hoek–Brown one ([`mesodem_protocols::strength_envelope`]),

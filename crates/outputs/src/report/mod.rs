@@ -12,6 +12,7 @@ use crate::ensemble_markdown::ensemble_markdown;
 
 mod lab_tests_section;
 mod mixture_section;
+mod runs_table;
 
 use mixture_section::mixture_section;
 
@@ -204,7 +205,8 @@ pub fn family_comparison_markdown(
 
 #[cfg(test)]
 mod tests {
-    use super::mixture_section::{flexure_reasons, runs_table};
+    use super::mixture_section::flexure_reasons;
+    use super::runs_table::runs_table;
     use mesodem_calibration::{
         Evaluation, RootFinderParams, RootResult, RootStop, RunRecord, Strengths,
     };
