@@ -83,7 +83,9 @@ impl<const N: usize> ContactLaw for FlatJointedMaterial<N> {
         MaterialContact::Linear(self.linear.new_state(kin))
     }
 
-    #[inline]
+    /// Always inlined into the contact pass: the compiler's own choice left it out of line in
+    /// some builds, at +20 % of a run's CPU time (`docs/performance.md`).
+    #[inline(always)]
     fn respond(&self, kin: &ContactKinematics, state: &mut MaterialContact<N>) -> ContactResponse {
         match state {
             MaterialContact::Linear(s) => self.linear.respond(kin, s),
