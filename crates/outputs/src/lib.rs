@@ -9,15 +9,16 @@ mod plots;
 mod recorder;
 mod report;
 mod vtk;
+mod vtk_series;
 mod vtu;
 
 // the output folder and its report
 pub use error::{OutputError, Result};
 pub use output_folder::{
-    SeriesPlan, SeriesReplay, curves_csv, plan_series, write_ensemble_outputs,
-    write_family_comparison, write_outputs, write_series,
+    curves_csv, write_ensemble_outputs, write_family_comparison, write_outputs,
 };
 pub use report::{RunMeta, Summary, family_comparison_markdown, report_markdown};
+pub use vtk_series::{SeriesPlan, SeriesReplay, plan_series, write_series};
 
 // the frames of the runs
 pub use frame_store::FrameStore;

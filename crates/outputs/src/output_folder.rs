@@ -1,6 +1,6 @@
 //! Writes a pipeline's output folder: `report.md`, `summary.json`, `curves/*.csv`, the SVG
 //! figures, and `vtk/*.vtk` (the final particles, force networks and crack patterns, one
-//! configuration per run); [`write_series`] adds `vtk/<run>.pvd` time series of `.vtu`
+//! configuration per run); [`write_series`](crate::write_series) adds `vtk/<run>.pvd` time series of `.vtu`
 //! frames. Every file is written to a temporary name and renamed into place, so an
 //! interrupted run never leaves a truncated file. Layout and columns: `docs/guide.md`.
 
@@ -10,14 +10,11 @@ use std::path::{Path, PathBuf};
 use mesodem_indentation::plots::plot_c_alpha;
 
 use mesodem_calibration::{
-    EnsembleSummary, MixtureCalibration, MixtureSummary, Progress, RunKey, RunOutcome, RunRecord,
-    SpecimenScale, TestSpecimen, run_protocol_watched,
+    EnsembleSummary, MixtureCalibration, MixtureSummary, RunOutcome, RunRecord,
 };
 
 use crate::error::{OutputError, Result};
-use crate::frame_store::FrameStore;
 use crate::plots::{Reference, Series, chart, percent_mpa};
-use crate::recorder::FrameRecorder;
 use crate::report::{RunMeta, Summary, family_comparison_markdown, report_markdown};
 use crate::vtk::{crack_damage, cracks_vtk, network_vtk, particles_vtk_with};
 
@@ -409,192 +406,6 @@ pub fn write_ensemble_outputs(
     Ok(w)
 }
 
-/// Whether [`write_series`] replays the calibrated runs whose frames no frame store kept (runs
-/// taken from a ledger, or continued from a checkpoint, [`plan_series`]).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum SeriesReplay {
-    /// Replay them: each is its run once more, recorded.
-    Replay,
-    /// Skip their series ([`SeriesPlan::notice`] names them).
-    Skip,
-}
-
-impl SeriesReplay {
-    /// The `paper` example's choice: below the Paper scale, replay (a replay takes seconds to
-    /// minutes); at the Paper scale, where each replay is a run of up to about 2 core-hours,
-    /// only when `asked` (`--replay-series`).
-    #[must_use]
-    pub fn for_scale(scale: SpecimenScale, asked: bool) -> Self {
-        if asked || scale != SpecimenScale::Paper {
-            Self::Replay
-        } else {
-            Self::Skip
-        }
-    }
-}
-
-/// What [`write_series`] does with each series (`<slug>_<test>`, in the order it writes them):
-/// written from the frames a store kept, replayed, or skipped ([`plan_series`]).
-#[derive(Debug, Clone, Default, PartialEq, Eq)]
-pub struct SeriesPlan {
-    /// Written from the frames the mixture's frame store kept: no replay.
-    pub kept: Vec<String>,
-    /// Replayed with a recorder.
-    pub replayed: Vec<String>,
-    /// Not written: a replay was needed and [`SeriesReplay::Skip`] was asked.
-    pub skipped: Vec<String>,
-}
-
-impl SeriesPlan {
-    /// One line for the log and the report naming the skipped series and how to get them;
-    /// `None` when none is skipped.
-    #[must_use]
-    pub fn notice(&self) -> Option<String> {
-        if self.skipped.is_empty() {
-            return None;
-        }
-        Some(format!(
-            "VTK series not written: {} (their runs were read back from the ledger or continued from a checkpoint, so this process kept no frames of them, and a replay at the Paper scale is a run of up to about 2 core-hours); to write them, run the command again with `--replay-series` (and `--resume DIR` in place of `--out DIR`): every run is read back from the ledger and these are replayed.",
-            self.skipped.join(", ")
-        ))
-    }
-}
-
-/// One series of [`write_series`]: its stem, the specimen and accepted run, the calibration
-/// and the mixture's frame store.
-struct SeriesJob<'a> {
-    stem: String,
-    specimen: &'a TestSpecimen,
-    outcome: &'a RunOutcome,
-    calibration: &'a MixtureCalibration,
-    store: Option<&'a FrameStore>,
-}
-
-impl SeriesJob<'_> {
-    fn key(&self) -> RunKey {
-        let rec = &self.outcome.record;
-        RunKey::new(
-            rec.protocol,
-            &rec.strengths,
-            self.calibration.summary.protocols.biaxial.confining_stress,
-        )
-    }
-}
-
-/// The series of `results`: flexure, compression and tension of every mixture, in order.
-fn series_jobs<'a>(
-    results: &'a [MixtureCalibration],
-    stores: &'a [FrameStore],
-) -> Vec<SeriesJob<'a>> {
-    let mut jobs = Vec::new();
-    for (k, r) in results.iter().enumerate() {
-        let slug = r.summary.preset.slug();
-        let (beam, prism) = (&r.specimens.beam, &r.specimens.prism);
-        for (test, specimen, outcome) in [
-            ("flexure", beam, &r.flexure),
-            ("compression", prism, &r.compression),
-            ("tension", prism, &r.tension),
-        ] {
-            jobs.push(SeriesJob {
-                stem: format!("{slug}_{test}"),
-                specimen,
-                outcome,
-                calibration: r,
-                store: stores.get(k),
-            });
-        }
-    }
-    jobs
-}
-
-/// What [`write_series`] with these arguments does with each series ([`SeriesPlan`]): known
-/// before it runs, so the report can say which series a [`SeriesReplay::Skip`] leaves out.
-#[must_use]
-pub fn plan_series(
-    results: &[MixtureCalibration],
-    stores: &[FrameStore],
-    replay: SeriesReplay,
-) -> SeriesPlan {
-    let mut plan = SeriesPlan::default();
-    for job in series_jobs(results, stores) {
-        let list = if job.store.is_some_and(|s| s.contains(&job.key())) {
-            &mut plan.kept
-        } else if replay == SeriesReplay::Replay {
-            &mut plan.replayed
-        } else {
-            &mut plan.skipped
-        };
-        list.push(job.stem);
-    }
-    plan
-}
-
-/// Writes `vtk/<slug>_<test>.pvd` and its `.vtu` frames under `vtk/<slug>_<test>/` for the
-/// calibrated flexure, compression and tension runs of every mixture. A run whose frames the
-/// mixture's frame store kept (`stores[k]` for `results[k]`, [`FrameStore::per_mixture`])
-/// writes them; any other (taken from a ledger, or made without a store) is replayed with a
-/// [`FrameRecorder`] of about `frames` frames (the runs are deterministic, so a replay is the
-/// run the report shows: its peak is checked against the recorded one), or, with
-/// [`SeriesReplay::Skip`], not written ([`plan_series`] says which). Runs are written and
-/// replayed in parallel (rayon); `progress` gets one stage, `"VTK series"`. Returns the files
-/// written.
-pub fn write_series(
-    dir: &Path,
-    results: &[MixtureCalibration],
-    stores: &[FrameStore],
-    frames: u64,
-    replay: SeriesReplay,
-    progress: &dyn Progress,
-) -> Result<Vec<PathBuf>> {
-    use rayon::prelude::*;
-    let vtk = dir.join("vtk");
-    std::fs::create_dir_all(&vtk).map_err(|e| OutputError::write(&vtk, e))?;
-    let jobs: Vec<SeriesJob<'_>> = series_jobs(results, stores)
-        .into_iter()
-        .filter(|j| replay == SeriesReplay::Replay || j.store.is_some_and(|s| s.contains(&j.key())))
-        .collect();
-    let stage = "VTK series";
-    progress.begin(stage, jobs.len() as u64);
-    let out: Result<Vec<Vec<PathBuf>>> = jobs
-        .par_iter()
-        .map(|job| {
-            let (stem, rec, r) = (&job.stem, &job.outcome.record, job.calibration);
-            if let Some(kept) = job.store.and_then(|s| s.get(&job.key())) {
-                // the accepted run kept its frames: no replay
-                let files = kept.write(&vtk, stem).map_err(|e| OutputError::write(&vtk, e))?;
-                progress.advance(stage, &format!("{stem}: {} frames", kept.frames.len()));
-                return Ok(files);
-            }
-            let mut recorder = FrameRecorder::with_frame_count(&vtk, stem, rec.steps, frames);
-            let again = run_protocol_watched(
-                rec.protocol,
-                &job.specimen.specimen,
-                &rec.strengths,
-                &r.summary.protocols,
-                Some(&mut recorder),
-            )?;
-            if again.record.peak_stress.to_bits() != rec.peak_stress.to_bits()
-                || again.record.steps != rec.steps
-            {
-                return Err(OutputError::write(
-                    &recorder.collection_path(),
-                    format!(
-                        "the replay differs from the recorded run: peak {} vs {} Pa, {} vs {} steps",
-                        again.record.peak_stress, rec.peak_stress, again.record.steps, rec.steps
-                    ),
-                ));
-            }
-            progress.advance(
-                stage,
-                &format!("{stem}: {} frames", recorder.frame_count()),
-            );
-            Ok(recorder.written().to_vec())
-        })
-        .collect();
-    progress.end(stage);
-    Ok(out?.into_iter().flatten().collect())
-}
-
 /// Writes `families.md` into `dir`: the calibrations of the two families (`paper --family
 /// both`) side by side ([`family_comparison_markdown`]); returns the file written.
 pub fn write_family_comparison(
@@ -606,42 +417,4 @@ pub fn write_family_comparison(
     let text = family_comparison_markdown(inversion, paper);
     mesodem_core::write_atomic(&path, text.as_bytes()).map_err(|e| OutputError::write(&path, e))?;
     Ok(path)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::{SeriesPlan, SeriesReplay};
-    use mesodem_calibration::SpecimenScale;
-
-    #[test]
-    fn runs_read_back_are_replayed_below_the_paper_scale_or_when_asked() {
-        for scale in [SpecimenScale::Quick, SpecimenScale::Standard] {
-            for asked in [false, true] {
-                assert_eq!(SeriesReplay::for_scale(scale, asked), SeriesReplay::Replay);
-            }
-        }
-        assert_eq!(
-            SeriesReplay::for_scale(SpecimenScale::Paper, false),
-            SeriesReplay::Skip
-        );
-        assert_eq!(
-            SeriesReplay::for_scale(SpecimenScale::Paper, true),
-            SeriesReplay::Replay
-        );
-    }
-
-    #[test]
-    fn the_notice_names_the_skipped_series_and_the_flag() {
-        let mut plan = SeriesPlan {
-            kept: vec!["M20L30_tension".into()],
-            replayed: vec![],
-            skipped: vec![],
-        };
-        assert_eq!(plan.notice(), None);
-        plan.skipped = vec!["M20L30_flexure".into(), "M20L30_compression".into()];
-        let n = plan.notice().unwrap();
-        assert!(n.starts_with("VTK series not written: M20L30_flexure, M20L30_compression ("));
-        assert!(n.contains("`--replay-series`") && n.contains("`--resume DIR`"));
-        assert!(!n.contains('\n'), "one line");
-    }
 }
