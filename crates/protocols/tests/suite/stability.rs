@@ -291,3 +291,141 @@ fn biaxial_extreme_cases_end_by_their_stop_rule() {
         }
     }
 }
+
+/// Compression under the lateral-strain-rate servo (`LateralControl::default`: the switch at
+/// 30 MPa, gains derived from the specimen) on a jittered lattice prism of 200 particles,
+/// stopped at 30 % of the peak after it, under the same extreme cases: 100× aggregate/paste
+/// contrast, 10× the default platen speed, σt = c → 0 (the switch stress is never reached:
+/// the run stays under axial control and has no servo reading) and zero damping. Each ends by
+/// a stop rule of the servo run (post-peak drop, a strain cap, the step cap, or the servo's
+/// `LateralControlLost`) with a finite curve and finite servo and post-peak figures, or with a
+/// typed error; never NaN or a hang.
+#[test]
+fn servo_compression_extreme_cases_end_by_their_stop_rule() {
+    for (k, (name, law, velocity, damping)) in extreme_cases().into_iter().enumerate() {
+        let sp = jittered(&law, 10, 20, 1e-4, false, 51 + k as u64);
+        let cfg = CompressionConfig {
+            control: PlatenControl::LateralStrainRate(LateralControl::default()),
+            platen_velocity: velocity,
+            post_peak_fraction: 0.3,
+            run: extreme_run(damping),
+            ..CompressionConfig::default()
+        };
+        match run_compression(&sp, law, law.linear, &cfg) {
+            Ok(r) => {
+                let m = &r.measurements;
+                eprintln!(
+                    "servo {name}: stop {:?} after {} steps, peak {:?} Pa, servo {}, set-point \
+                     error (quiet) {:?}, post-peak {:?}",
+                    m.stop,
+                    m.steps,
+                    m.peak.map(|p| p.stress),
+                    r.servo.is_some(),
+                    r.servo.as_ref().map(|s| s.quiet),
+                    r.post_peak_energy
+                );
+                assert!(finite_curve(&r.curve), "{name}");
+                assert!(
+                    matches!(
+                        m.stop,
+                        StopReason::PostPeakDrop
+                            | StopReason::StrainLimit
+                            | StopReason::LateralStrainLimit
+                            | StopReason::MaxSteps
+                            | StopReason::LateralControlLost
+                    ),
+                    "{name}: {:?}",
+                    m.stop
+                );
+                let reached = m.peak.is_some_and(|p| p.stress >= 30e6);
+                assert_eq!(
+                    r.servo.is_some(),
+                    reached,
+                    "{name}: the servo acts past 30 MPa"
+                );
+                if let Some(s) = &r.servo {
+                    let g = serde_json::to_value(s).unwrap();
+                    assert!(all_finite(&g), "{name}: {g}");
+                }
+                if let Some(e) = &r.post_peak_energy {
+                    assert!(
+                        [
+                            e.platen_work,
+                            e.stored_change,
+                            e.kinetic_change,
+                            e.dissipated
+                        ]
+                        .iter()
+                        .all(|x| x.is_finite()),
+                        "{name}: {e:?}"
+                    );
+                }
+                assert!(serde_json::to_string(&r).is_ok());
+            }
+            Err(e) => eprintln!("servo {name}: typed error: {e}"),
+        }
+    }
+}
+
+/// Direct tension continued into the softening branch (stopped at 5 % of the peak, as the lab
+/// tests' softening rig) on a jittered lattice prism of 200 particles, under the same extreme
+/// cases. Each ends by its stop rule with a finite curve, and where a peak was passed its
+/// crack opening and fracture energy are finite and G_F ≥ 0; or it ends with a typed error;
+/// never NaN or a hang.
+#[test]
+fn softening_tension_extreme_cases_end_by_their_stop_rule() {
+    for (k, (name, law, velocity, damping)) in extreme_cases().into_iter().enumerate() {
+        let sp = jittered(&law, 10, 20, 1e-4, false, 61 + k as u64);
+        let cfg = TensionConfig {
+            post_peak_fraction: 0.05,
+            grip_velocity: velocity,
+            run: extreme_run(damping),
+            ..TensionConfig::default()
+        };
+        match run_tension(&sp, law, &cfg) {
+            Ok(r) => {
+                let m = &r.measurements;
+                let g = r.crack_opening.as_ref().and_then(|c| c.fracture_energy);
+                eprintln!(
+                    "softening {name}: stop {:?} after {} steps, peak {:?} Pa, G_F {:?}",
+                    m.stop,
+                    m.steps,
+                    m.peak.map(|p| p.stress),
+                    g
+                );
+                assert!(finite_curve(&r.curve), "{name}");
+                assert!(
+                    matches!(
+                        m.stop,
+                        StopReason::PostPeakDrop | StopReason::StrainLimit | StopReason::MaxSteps
+                    ),
+                    "{name}: {:?}",
+                    m.stop
+                );
+                if let Some(g) = g {
+                    assert!(
+                        g.value.is_finite() && g.value >= 0.0,
+                        "{name}: G_F {:?}",
+                        g.value
+                    );
+                    assert!(g.opening_at_peak.is_finite() && g.final_opening.is_finite());
+                    assert!(g.final_stress_fraction.is_finite());
+                }
+                assert!(serde_json::to_string(&r).is_ok());
+            }
+            Err(e) => eprintln!("softening {name}: typed error: {e}"),
+        }
+    }
+}
+
+/// Every number in a JSON value is finite (serde_json writes a non-finite float as null, so
+/// a null counts as not finite).
+fn all_finite(v: &serde_json::Value) -> bool {
+    match v {
+        serde_json::Value::Null => false,
+        serde_json::Value::Number(n) => n.as_f64().is_some_and(f64::is_finite),
+        serde_json::Value::Array(a) => a.iter().all(all_finite),
+        serde_json::Value::Object(o) => o.values().all(all_finite),
+        _ => true,
+    }
+}
