@@ -190,6 +190,22 @@ impl FrameRecorder {
         Self::new(dir, stem, steps.div_ceil(frames.max(1)).max(1))
     }
 
+    /// The period that [`Self::in_memory`]`(frames)` ends with over a test of `steps` loading
+    /// steps: the least power of two P whose frames at steps 0, P, 2P, … ≤ `steps` number at
+    /// most 2·`frames` (the count at which it halves them), so that `Self::new(dir, stem, P)`
+    /// writes, frame for frame, what the in-memory recorder keeps of the same run (a replay
+    /// writes the series of the uninterrupted run).
+    #[must_use]
+    pub fn in_memory_period(steps: u64, frames: u64) -> u64 {
+        let most = frames.max(1).saturating_mul(2);
+        let mut period = 1u64;
+        // frames on the period: steps / P + 1, at most `most`
+        while steps / period >= most {
+            period *= 2;
+        }
+        period
+    }
+
     /// The files written so far (frames, then the collection once the test ended).
     #[must_use]
     pub fn written(&self) -> &[PathBuf] {
@@ -284,5 +300,24 @@ impl<S: SceneParts> Observer<S> for FrameRecorder {
 
     fn finish(&mut self, scene: &S) -> Result<(), ObserverError> {
         RunWatch::finish(self, &SceneView(scene))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::FrameRecorder;
+
+    /// The period stays 1 while the frames at steps 0 … n number at most 2·frames, doubles at
+    /// the first step past that, and never overflows.
+    #[test]
+    fn in_memory_period_halves_at_twice_the_frames() {
+        assert_eq!(FrameRecorder::in_memory_period(0, 4), 1);
+        assert_eq!(FrameRecorder::in_memory_period(7, 4), 1); // 8 frames
+        assert_eq!(FrameRecorder::in_memory_period(8, 4), 2); // 9 on period 1: halved
+        assert_eq!(FrameRecorder::in_memory_period(15, 4), 2);
+        assert_eq!(FrameRecorder::in_memory_period(16, 4), 4);
+        assert_eq!(FrameRecorder::in_memory_period(10, 0), 8); // 0 frames taken as 1
+        assert_eq!(FrameRecorder::in_memory_period(u64::MAX, u64::MAX), 2);
+        assert_eq!(FrameRecorder::in_memory_period(u64::MAX, 1), 1 << 63);
     }
 }

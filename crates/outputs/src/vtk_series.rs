@@ -137,8 +137,10 @@ pub fn plan_series(
 /// calibrated flexure, compression and tension runs of every mixture. A run whose frames the
 /// mixture's frame store kept (`stores[k]` for `results[k]`, [`FrameStore::per_mixture`])
 /// writes them; any other (taken from a ledger, or made without a store) is replayed with a
-/// [`FrameRecorder`] of about `frames` frames (the runs are deterministic, so a replay is the
-/// run the report shows: its peak is checked against the recorded one), or, with
+/// [`FrameRecorder`] on the period an in-memory recorder of `frames` frames ends with
+/// ([`FrameRecorder::in_memory_period`]: the runs are deterministic, so a replay is the run
+/// the report shows, its peak checked against the recorded one, and writes the frames an
+/// uninterrupted pipeline writes), or, with
 /// [`SeriesReplay::Skip`], not written ([`plan_series`] says which). Runs are written and
 /// replayed in parallel (rayon); `progress` gets one stage, `"VTK series"`. Returns the files
 /// written.
@@ -169,7 +171,10 @@ pub fn write_series(
                 progress.advance(stage, &format!("{stem}: {} frames", kept.frames.len()));
                 return Ok(files);
             }
-            let mut recorder = FrameRecorder::with_frame_count(&vtk, stem, rec.steps, frames);
+            // the frames the run's in-memory recorder would have kept: the series of the
+            // uninterrupted pipeline, file for file
+            let period = FrameRecorder::in_memory_period(rec.steps, frames);
+            let mut recorder = FrameRecorder::new(&vtk, stem, period);
             let again = run_protocol_watched(
                 rec.protocol,
                 &job.specimen.specimen,

@@ -156,7 +156,13 @@ fn frames_kept_in_memory_are_the_file_recorders_frames_on_the_final_period() {
     assert_eq!(kept.frames.len(), 7);
     let written = kept.write(&dir.join("memory"), "three_disks").unwrap();
     assert_eq!(written.len(), 8);
-    let mut file = FrameRecorder::new(&dir.join("file"), "three_disks", 16);
+    // the period a replay takes for the run's 95 steps (what `write_series` does)
+    assert_eq!(FrameRecorder::in_memory_period(95, 4), 16);
+    let mut file = FrameRecorder::new(
+        &dir.join("file"),
+        "three_disks",
+        FrameRecorder::in_memory_period(95, 4),
+    );
     run(&mut file);
     assert_eq!(file.frame_count(), 7);
     for name in (0..7)

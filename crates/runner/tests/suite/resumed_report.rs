@@ -7,7 +7,8 @@
 //! (every piece is deterministic, so the entries are the same bits), and the resume reads the
 //! flexure runs back and makes the rest. The recorded seconds of the stages read back equal
 //! the uninterrupted run's record sums exactly (the records are the same entries), and the
-//! counts of runs taken from the ledger are the entries left.
+//! counts of runs taken from the ledger are the entries left. A run read back and replayed
+//! writes the VTK series the uninterrupted pipeline kept, file for file.
 
 use mesodem_calibration::testing::{trimmed_quick, without_timings};
 use mesodem_calibration::{LedgerRuns, MixturePreset, NoProgress, PipelineConfig, StageCost};
@@ -37,8 +38,10 @@ fn a_resumed_report_counts_the_runs_read_back_and_their_recorded_seconds() {
         run_mixtures_in(presets, &config(), &NoProgress, &folder, frames).unwrap()
     };
 
-    // uninterrupted: nothing from the ledger, so nothing new in summary.json
-    let full = run(ResumeMode::Fresh, &[]).remove(0).summary;
+    // uninterrupted: nothing from the ledger, so nothing new in summary.json; its frames kept
+    let full_frames = FrameStore::per_mixture(1, 4);
+    let full_calibrations = run(ResumeMode::Fresh, &full_frames);
+    let full = full_calibrations[0].summary.clone();
     assert_eq!(full.from_ledger, None);
     let json = serde_json::to_string(&full).unwrap();
     assert!(!json.contains("from_ledger"), "{json}");
@@ -141,6 +144,42 @@ fn a_resumed_report_counts_the_runs_read_back_and_their_recorded_seconds() {
     let replaying = plan_series(&resumed, &frames, SeriesReplay::Replay);
     assert_eq!(replaying.replayed, ["M20L30_flexure"]);
     assert_eq!(replaying.notice(), None);
+
+    // replayed, the flexure series is the uninterrupted pipeline's, file for file
+    let (kept_dir, replay_dir) = (dir.join("uninterrupted"), dir.join("replayed"));
+    let kept = write_series(
+        &kept_dir,
+        &full_calibrations,
+        &full_frames,
+        4,
+        SeriesReplay::Skip,
+        &NoProgress,
+    )
+    .unwrap();
+    write_series(
+        &replay_dir,
+        &resumed,
+        &frames,
+        4,
+        SeriesReplay::Replay,
+        &NoProgress,
+    )
+    .unwrap();
+    let flexure: Vec<_> = kept
+        .iter()
+        .filter_map(|p| p.strip_prefix(&kept_dir).ok())
+        .filter(|p| p.to_string_lossy().contains("M20L30_flexure"))
+        .collect();
+    assert!(
+        flexure.len() >= 5,
+        "the .pvd and at least 4 frames: {flexure:?}"
+    );
+    for name in flexure {
+        let a = std::fs::read(kept_dir.join(name)).unwrap();
+        let b = std::fs::read(replay_dir.join(name))
+            .unwrap_or_else(|e| panic!("{} not replayed: {e}", name.display()));
+        assert!(a == b, "{} differs", name.display());
+    }
 
     // resumed once more, everything is read back: every run counted, the same records
     let again = run(ResumeMode::Continue, &[]).remove(0).summary;
