@@ -15,6 +15,19 @@ fn finite_curve(curve: &[CurvePoint]) -> bool {
     })
 }
 
+/// The stop rules of a loading test: the post-peak drop, the strain cap, the step cap.
+const LOADING_STOPS: [StopReason; 3] = [
+    StopReason::PostPeakDrop,
+    StopReason::StrainLimit,
+    StopReason::MaxSteps,
+];
+
+/// The case `name` ended by one of the stop rules `rules` with a finite curve.
+fn assert_ended_by(name: &str, curve: &[CurvePoint], stop: StopReason, rules: &[StopReason]) {
+    assert!(finite_curve(curve), "{name}");
+    assert!(rules.contains(&stop), "{name}: {stop:?}");
+}
+
 fn check(name: &str, r: Result<CompressionResult, ProtocolError>) {
     match r {
         Ok(r) => {
@@ -189,6 +202,24 @@ fn extreme_run(damping: f64) -> RunConfig {
     }
 }
 
+/// Runs `run` on a jittered lattice prism of 10 × 20 particles (genesis seed `seed` + the
+/// case's index) under each of the [`extreme_cases`]: a result goes to `check` with the case's
+/// name, a typed error is printed (the case ended without NaN or a hang).
+fn on_extreme_prisms<R, E: std::fmt::Display>(
+    test: &str,
+    seed: u64,
+    run: impl Fn(&TestSpecimen, mesodem_contact::FlatJointedMaterial, f64, f64) -> Result<R, E>,
+    check: impl Fn(&str, R),
+) {
+    for (k, (name, law, velocity, damping)) in extreme_cases().into_iter().enumerate() {
+        let sp = jittered(&law, 10, 20, 1e-4, false, seed + k as u64);
+        match run(&sp, law, velocity, damping) {
+            Ok(r) => check(name, r),
+            Err(e) => eprintln!("{test} {name}: typed error: {e}"),
+        }
+    }
+}
+
 /// The Brazilian test (ISRM jaws, a jittered lattice disk of about 500 particles, carved from
 /// a square) under the same extreme cases: 100× aggregate/paste contrast, 10× the default
 /// platen speed, σt = c → 0 and zero damping. Each ends by its stop rule (post-peak drop or
@@ -218,15 +249,7 @@ fn brazilian_extreme_cases_end_by_their_stop_rule() {
                     "brazilian {name}: stop {:?} after {} steps, σ_sp {:?}, breaks {:?}",
                     m.stop, m.steps, r.splitting_strength, m.breaks
                 );
-                assert!(finite_curve(&r.curve), "{name}");
-                assert!(
-                    matches!(
-                        m.stop,
-                        StopReason::PostPeakDrop | StopReason::StrainLimit | StopReason::MaxSteps
-                    ),
-                    "{name}: {:?}",
-                    m.stop
-                );
+                assert_ended_by(name, &r.curve, m.stop, &LOADING_STOPS);
                 assert!(
                     r.splitting_strength
                         .is_none_or(|s| s.is_finite() && s >= 0.0)
@@ -256,40 +279,38 @@ fn biaxial_extreme_cases_end_by_their_stop_rule() {
         run: extreme_run(damping),
         ..BiaxialConfig::default()
     };
-    let cases = extreme_cases();
-    for (k, (name, law, velocity, damping)) in cases.into_iter().enumerate() {
-        let sp = jittered(&law, 10, 20, 1e-4, false, 41 + k as u64);
-        match run_biaxial(&sp, law, law.linear, &config(velocity, damping)) {
-            Ok(r) => {
-                let m = &r.measurements;
-                eprintln!(
-                    "biaxial {name}: confinement {} steps, stop {:?} after {} steps, σ1 peak {:?}, \
-                     confinement error {:?} (steady {:?}), breaks {:?}",
-                    r.confinement.steps,
-                    m.stop,
-                    m.steps,
-                    r.peak_axial_stress,
-                    r.confinement_error,
-                    r.steady_confinement_error,
-                    m.breaks
-                );
-                assert!(finite_curve(&r.curve), "{name}");
-                assert!(
-                    r.samples.iter().all(|s| s.axial_stress.is_finite()
-                        && s.confining_stress.is_finite()
-                        && s.lateral_strain.is_finite()),
-                    "{name}"
-                );
-                assert!(
-                    matches!(m.stop, StopReason::PostPeakDrop | StopReason::StrainLimit),
-                    "{name}: {:?}",
-                    m.stop
-                );
-                assert!(serde_json::to_string(&r).is_ok());
-            }
-            Err(e) => eprintln!("biaxial {name}: typed error: {e}"),
-        }
-    }
+    on_extreme_prisms(
+        "biaxial",
+        41,
+        |sp, law, velocity, damping| run_biaxial(sp, law, law.linear, &config(velocity, damping)),
+        |name, r| {
+            let m = &r.measurements;
+            eprintln!(
+                "biaxial {name}: confinement {} steps, stop {:?} after {} steps, σ1 peak {:?}, \
+             confinement error {:?} (steady {:?}), breaks {:?}",
+                r.confinement.steps,
+                m.stop,
+                m.steps,
+                r.peak_axial_stress,
+                r.confinement_error,
+                r.steady_confinement_error,
+                m.breaks
+            );
+            assert_ended_by(
+                name,
+                &r.curve,
+                m.stop,
+                &[StopReason::PostPeakDrop, StopReason::StrainLimit],
+            );
+            assert!(
+                r.samples.iter().all(|s| s.axial_stress.is_finite()
+                    && s.confining_stress.is_finite()
+                    && s.lateral_strain.is_finite()),
+                "{name}"
+            );
+            assert!(serde_json::to_string(&r).is_ok());
+        },
+    );
 }
 
 /// Compression under the lateral-strain-rate servo (`LateralControl::default`: the switch at
@@ -302,69 +323,65 @@ fn biaxial_extreme_cases_end_by_their_stop_rule() {
 /// typed error; never NaN or a hang.
 #[test]
 fn servo_compression_extreme_cases_end_by_their_stop_rule() {
-    for (k, (name, law, velocity, damping)) in extreme_cases().into_iter().enumerate() {
-        let sp = jittered(&law, 10, 20, 1e-4, false, 51 + k as u64);
-        let cfg = CompressionConfig {
-            control: PlatenControl::LateralStrainRate(LateralControl::default()),
-            platen_velocity: velocity,
-            post_peak_fraction: 0.3,
-            run: extreme_run(damping),
-            ..CompressionConfig::default()
-        };
-        match run_compression(&sp, law, law.linear, &cfg) {
-            Ok(r) => {
-                let m = &r.measurements;
-                eprintln!(
-                    "servo {name}: stop {:?} after {} steps, peak {:?} Pa, servo {}, set-point \
-                     error (quiet) {:?}, post-peak {:?}",
-                    m.stop,
-                    m.steps,
-                    m.peak.map(|p| p.stress),
-                    r.servo.is_some(),
-                    r.servo.as_ref().map(|s| s.quiet),
-                    r.post_peak_energy
-                );
-                assert!(finite_curve(&r.curve), "{name}");
-                assert!(
-                    matches!(
-                        m.stop,
-                        StopReason::PostPeakDrop
-                            | StopReason::StrainLimit
-                            | StopReason::LateralStrainLimit
-                            | StopReason::MaxSteps
-                            | StopReason::LateralControlLost
-                    ),
-                    "{name}: {:?}",
-                    m.stop
-                );
-                let reached = m.peak.is_some_and(|p| p.stress >= 30e6);
-                assert_eq!(
-                    r.servo.is_some(),
-                    reached,
-                    "{name}: the servo acts past 30 MPa"
-                );
-                if let Some(s) = &r.servo {
-                    let g = serde_json::to_value(s).unwrap();
-                    assert!(all_finite(&g), "{name}: {g}");
-                }
-                if let Some(e) = &r.post_peak_energy {
-                    assert!(
-                        [
-                            e.platen_work,
-                            e.stored_change,
-                            e.kinetic_change,
-                            e.dissipated
-                        ]
-                        .iter()
-                        .all(|x| x.is_finite()),
-                        "{name}: {e:?}"
-                    );
-                }
-                assert!(serde_json::to_string(&r).is_ok());
+    let config = |velocity: f64, damping: f64| CompressionConfig {
+        control: PlatenControl::LateralStrainRate(LateralControl::default()),
+        platen_velocity: velocity,
+        post_peak_fraction: 0.3,
+        run: extreme_run(damping),
+        ..CompressionConfig::default()
+    };
+    on_extreme_prisms(
+        "servo",
+        51,
+        |sp, law, velocity, damping| {
+            run_compression(sp, law, law.linear, &config(velocity, damping))
+        },
+        |name, r| {
+            let m = &r.measurements;
+            eprintln!(
+                "servo {name}: stop {:?} after {} steps, peak {:?} Pa, servo {}, set-point \
+                 error (quiet) {:?}, post-peak {:?}",
+                m.stop,
+                m.steps,
+                m.peak.map(|p| p.stress),
+                r.servo.is_some(),
+                r.servo.as_ref().map(|s| s.quiet),
+                r.post_peak_energy
+            );
+            assert_ended_by(
+                name,
+                &r.curve,
+                m.stop,
+                &[
+                    StopReason::PostPeakDrop,
+                    StopReason::StrainLimit,
+                    StopReason::LateralStrainLimit,
+                    StopReason::MaxSteps,
+                    StopReason::LateralControlLost,
+                ],
+            );
+            let reached = m.peak.is_some_and(|p| p.stress >= 30e6);
+            assert_eq!(
+                r.servo.is_some(),
+                reached,
+                "{name}: the servo acts past 30 MPa"
+            );
+            if let Some(s) = &r.servo {
+                let g = serde_json::to_value(s).unwrap();
+                assert!(all_finite(&g), "{name}: {g}");
             }
-            Err(e) => eprintln!("servo {name}: typed error: {e}"),
-        }
-    }
+            if let Some(e) = &r.post_peak_energy {
+                let energies = [
+                    e.platen_work,
+                    e.stored_change,
+                    e.kinetic_change,
+                    e.dissipated,
+                ];
+                assert!(energies.iter().all(|x| x.is_finite()), "{name}: {e:?}");
+            }
+            assert!(serde_json::to_string(&r).is_ok());
+        },
+    );
 }
 
 /// Direct tension continued into the softening branch (stopped at 5 % of the peak, as the lab
@@ -374,48 +391,39 @@ fn servo_compression_extreme_cases_end_by_their_stop_rule() {
 /// never NaN or a hang.
 #[test]
 fn softening_tension_extreme_cases_end_by_their_stop_rule() {
-    for (k, (name, law, velocity, damping)) in extreme_cases().into_iter().enumerate() {
-        let sp = jittered(&law, 10, 20, 1e-4, false, 61 + k as u64);
-        let cfg = TensionConfig {
-            post_peak_fraction: 0.05,
-            grip_velocity: velocity,
-            run: extreme_run(damping),
-            ..TensionConfig::default()
-        };
-        match run_tension(&sp, law, &cfg) {
-            Ok(r) => {
-                let m = &r.measurements;
-                let g = r.crack_opening.as_ref().and_then(|c| c.fracture_energy);
-                eprintln!(
-                    "softening {name}: stop {:?} after {} steps, peak {:?} Pa, G_F {:?}",
-                    m.stop,
-                    m.steps,
-                    m.peak.map(|p| p.stress),
-                    g
-                );
-                assert!(finite_curve(&r.curve), "{name}");
+    let config = |velocity: f64, damping: f64| TensionConfig {
+        post_peak_fraction: 0.05,
+        grip_velocity: velocity,
+        run: extreme_run(damping),
+        ..TensionConfig::default()
+    };
+    on_extreme_prisms(
+        "softening",
+        61,
+        |sp, law, velocity, damping| run_tension(sp, law, &config(velocity, damping)),
+        |name, r| {
+            let m = &r.measurements;
+            let g = r.crack_opening.as_ref().and_then(|c| c.fracture_energy);
+            eprintln!(
+                "softening {name}: stop {:?} after {} steps, peak {:?} Pa, G_F {:?}",
+                m.stop,
+                m.steps,
+                m.peak.map(|p| p.stress),
+                g
+            );
+            assert_ended_by(name, &r.curve, m.stop, &LOADING_STOPS);
+            if let Some(g) = g {
                 assert!(
-                    matches!(
-                        m.stop,
-                        StopReason::PostPeakDrop | StopReason::StrainLimit | StopReason::MaxSteps
-                    ),
-                    "{name}: {:?}",
-                    m.stop
+                    g.value.is_finite() && g.value >= 0.0,
+                    "{name}: G_F {:?}",
+                    g.value
                 );
-                if let Some(g) = g {
-                    assert!(
-                        g.value.is_finite() && g.value >= 0.0,
-                        "{name}: G_F {:?}",
-                        g.value
-                    );
-                    assert!(g.opening_at_peak.is_finite() && g.final_opening.is_finite());
-                    assert!(g.final_stress_fraction.is_finite());
-                }
-                assert!(serde_json::to_string(&r).is_ok());
+                assert!(g.opening_at_peak.is_finite() && g.final_opening.is_finite());
+                assert!(g.final_stress_fraction.is_finite());
             }
-            Err(e) => eprintln!("softening {name}: typed error: {e}"),
-        }
-    }
+            assert!(serde_json::to_string(&r).is_ok());
+        },
+    );
 }
 
 /// Every number in a JSON value is finite (serde_json writes a non-finite float as null, so
