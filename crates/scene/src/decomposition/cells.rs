@@ -260,16 +260,13 @@ impl Cells {
             return self.columns.check_width(reach);
         }
         for (line, slabs) in [("column", &self.columns), ("row", &self.rows)] {
-            for index in 1..slabs.ranks().saturating_sub(1) {
-                let width = slabs.upper(index) - slabs.lower(index);
-                if width.is_nan() || width < reach {
-                    return Err(SceneError::CellTooNarrow {
-                        line,
-                        index,
-                        width,
-                        needed: reach,
-                    });
-                }
+            if let Some((index, width)) = slabs.too_narrow(reach) {
+                return Err(SceneError::CellTooNarrow {
+                    line,
+                    index,
+                    width,
+                    needed: reach,
+                });
             }
         }
         Ok(())

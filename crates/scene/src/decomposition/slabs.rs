@@ -129,17 +129,22 @@ impl Slabs {
     /// can be and still be a contact candidate, so that every ghost comes from a face
     /// neighbour: [`SceneError::SlabTooNarrow`] otherwise.
     pub fn check_width(&self, reach: Real) -> Result<(), SceneError> {
-        for rank in 1..self.ranks().saturating_sub(1) {
-            let width = self.upper(rank) - self.lower(rank);
-            if width.is_nan() || width < reach {
-                return Err(SceneError::SlabTooNarrow {
-                    rank,
-                    width,
-                    needed: reach,
-                });
-            }
+        match self.too_narrow(reach) {
+            Some((rank, width)) => Err(SceneError::SlabTooNarrow {
+                rank,
+                width,
+                needed: reach,
+            }),
+            None => Ok(()),
         }
-        Ok(())
+    }
+
+    /// The first interior slab narrower than `reach` (m, a NaN width counting as narrower)
+    /// and its width; `None` when there is none.
+    pub(super) fn too_narrow(&self, reach: Real) -> Option<(usize, Real)> {
+        (1..self.ranks().saturating_sub(1))
+            .map(|rank| (rank, self.upper(rank) - self.lower(rank)))
+            .find(|&(_, width)| width.is_nan() || width < reach)
     }
 }
 
