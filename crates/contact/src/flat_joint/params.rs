@@ -218,10 +218,11 @@ impl FlatJointParams {
     }
 }
 
-/// [`FlatJointParams`] in a text format: the interface factor an optional key.
+/// The fields of [`FlatJointParams`] that both stored forms write as they are, in order;
+/// the last two are each form's own (read back as the defaults, then set by the form).
 #[derive(Serialize, Deserialize)]
-#[serde(rename = "FlatJointParams")]
-struct TextParams {
+#[serde(remote = "FlatJointParams")]
+struct StoredFields {
     materials: PhaseTable<ElasticProps>,
     tensile_strength: Real,
     cohesion: Real,
@@ -230,23 +231,30 @@ struct TextParams {
     elements: usize,
     radius_multiplier: Real,
     installation: Installation,
+    #[serde(skip)]
+    shear_after_break: ShearAfterBreak,
+    #[serde(skip, default = "one")]
+    interface_strength_factor: Real,
+}
+
+/// [`FlatJointParams`] in a text format: the interface factor an optional key.
+#[derive(Serialize, Deserialize)]
+#[serde(rename = "FlatJointParams")]
+struct TextParams {
+    #[serde(flatten, with = "StoredFields")]
+    fields: FlatJointParams,
     shear_after_break: ShearAfterBreak,
     #[serde(default = "one", skip_serializing_if = "is_one")]
     interface_strength_factor: Real,
 }
 
-/// [`FlatJointParams`] in the binary form: the interface factor carried by the breakage rule.
+/// [`FlatJointParams`] in the binary form: the interface factor carried by the breakage rule
+/// (postcard writes the nested fields inline: the bytes of one flat field list).
 #[derive(Serialize, Deserialize)]
 #[serde(rename = "FlatJointParams")]
 struct BinaryParams {
-    materials: PhaseTable<ElasticProps>,
-    tensile_strength: Real,
-    cohesion: Real,
-    friction_angle: Real,
-    friction: Real,
-    elements: usize,
-    radius_multiplier: Real,
-    installation: Installation,
+    #[serde(with = "StoredFields")]
+    fields: FlatJointParams,
     shear_after_break: StoredBreakRule,
 }
 
@@ -267,14 +275,7 @@ impl Serialize for FlatJointParams {
         let p = *self;
         if s.is_human_readable() {
             TextParams {
-                materials: p.materials,
-                tensile_strength: p.tensile_strength,
-                cohesion: p.cohesion,
-                friction_angle: p.friction_angle,
-                friction: p.friction,
-                elements: p.elements,
-                radius_multiplier: p.radius_multiplier,
-                installation: p.installation,
+                fields: p,
                 shear_after_break: p.shear_after_break,
                 interface_strength_factor: p.interface_strength_factor,
             }
@@ -290,14 +291,7 @@ impl Serialize for FlatJointParams {
                 }
             };
             BinaryParams {
-                materials: p.materials,
-                tensile_strength: p.tensile_strength,
-                cohesion: p.cohesion,
-                friction_angle: p.friction_angle,
-                friction: p.friction,
-                elements: p.elements,
-                radius_multiplier: p.radius_multiplier,
-                installation: p.installation,
+                fields: p,
                 shear_after_break: rule,
             }
             .serialize(s)
@@ -310,16 +304,9 @@ impl<'de> Deserialize<'de> for FlatJointParams {
         if d.is_human_readable() {
             let t = TextParams::deserialize(d)?;
             Ok(Self {
-                materials: t.materials,
-                tensile_strength: t.tensile_strength,
-                cohesion: t.cohesion,
-                friction_angle: t.friction_angle,
-                friction: t.friction,
-                elements: t.elements,
-                radius_multiplier: t.radius_multiplier,
-                installation: t.installation,
                 shear_after_break: t.shear_after_break,
                 interface_strength_factor: t.interface_strength_factor,
+                ..t.fields
             })
         } else {
             let b = BinaryParams::deserialize(d)?;
@@ -332,16 +319,9 @@ impl<'de> Deserialize<'de> for FlatJointParams {
                 }
             };
             Ok(Self {
-                materials: b.materials,
-                tensile_strength: b.tensile_strength,
-                cohesion: b.cohesion,
-                friction_angle: b.friction_angle,
-                friction: b.friction,
-                elements: b.elements,
-                radius_multiplier: b.radius_multiplier,
-                installation: b.installation,
                 shear_after_break,
                 interface_strength_factor,
+                ..b.fields
             })
         }
     }
