@@ -40,10 +40,21 @@ fn reuse(a: FlatJointedMaterial, b: FlatJointedMaterial) -> RunReuse {
     assert_eq!(store.last_run().unwrap().restart_step, 0);
     let plain = run_tension(&sp, b, &cfg).unwrap();
     let served = run_tension_reusing(&sp, b, &cfg, &mut store, &mut []).unwrap();
-    assert!(bits(&served) == bits(&plain), "B through the store differs");
+    served_as_plain("", &store, &served, &plain)
+}
+
+/// The store's last run (B's), after asserting that B through the store (`served`) is
+/// bitwise B from scratch (`plain`); prints its restart step after `what`.
+fn served_as_plain<T: Serialize>(
+    what: &str,
+    store: &TrajectoryStore,
+    served: &T,
+    plain: &T,
+) -> RunReuse {
+    assert!(bits(served) == bits(plain), "B through the store differs");
     let r = store.last_run().unwrap();
     eprintln!(
-        "restart after {} of {} loading steps ({:.0} %)",
+        "{what}restart after {} of {} loading steps ({:.0} %)",
         r.restart_step,
         r.loading_steps,
         100.0 * r.restart_step as f64 / r.loading_steps as f64
@@ -147,15 +158,8 @@ fn reuse_in_compression(a: FlatJointedMaterial, b: FlatJointedMaterial) -> RunRe
     );
     let plain = run_compression(&sp, b, b.linear, &cfg).unwrap();
     let served = run_compression_reusing(&sp, b, b.linear, &cfg, &mut store, &mut []).unwrap();
-    assert!(bits(&served) == bits(&plain), "B through the store differs");
-    let r = store.last_run().unwrap();
-    eprintln!(
-        "compression ({shear} shear breaks in A): restart after {} of {} loading steps ({:.0} %)",
-        r.restart_step,
-        r.loading_steps,
-        100.0 * r.restart_step as f64 / r.loading_steps as f64
-    );
-    r
+    let what = format!("compression ({shear} shear breaks in A): ");
+    served_as_plain(&what, &store, &served, &plain)
 }
 
 #[test]
@@ -246,12 +250,7 @@ fn flexure_weaker_and_stronger_restart_late_and_match() {
     for b in [law(2.8e6, 30e6, 0.35), law(3.3e6, 33e6, 0.4)] {
         let plain = run_flexure(&sp, b, b.linear, &cfg).unwrap();
         let served = run_flexure_reusing(&sp, b, b.linear, &cfg, &mut store, &mut []).unwrap();
-        assert!(bits(&served) == bits(&plain), "B through the store differs");
-        let r = store.last_run().unwrap();
-        eprintln!(
-            "flexure: restart after {} of {} loading steps",
-            r.restart_step, r.loading_steps
-        );
+        let r = served_as_plain("flexure: ", &store, &served, &plain);
         assert!(r.restart_step > 0);
     }
 }
