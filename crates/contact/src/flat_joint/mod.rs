@@ -10,6 +10,8 @@
 mod bond_strength;
 mod element;
 mod face_motion;
+#[cfg(any(test, feature = "proptest-support"))]
+mod on_rig;
 pub(crate) mod params;
 mod state;
 mod update;
@@ -19,6 +21,8 @@ pub use element::{
     unbonded as unbonded_integrals,
 };
 pub use face_motion::{faces_engaged, shear_displacement};
+#[cfg(any(test, feature = "proptest-support"))]
+pub use on_rig::installed_flat_joint;
 pub use params::{FlatJointParams, Installation, MAX_ELEMENTS, ShearAfterBreak};
 pub use state::FlatJointState;
 
@@ -346,18 +350,12 @@ mod tests {
     /// masks and resultants (to round-off) either way.
     #[test]
     fn closed_form_matches_element_loop_across_the_envelope() {
-        let props = PhaseTable::uniform(ElasticProps::new(30e9, 2.5).unwrap());
         let mut fast_taken = 0;
         for n in [1usize, 2, 3, 4, 5, 7, MAX_ELEMENTS] {
             for k in 0..400 {
                 let f = f64::from(k) / 400.0;
-                let params = FlatJointParams::new(props, 5e6 + 2e7 * f, 3e7 * (1.0 - f), 0.6, 0.4)
-                    .unwrap()
-                    .with_elements(n)
-                    .unwrap();
-                let joint = FlatJoint::new(params).unwrap();
-                let mut rig = PairRig::new(1e-3, 1.5e-3, 0.0, (Phase::Paste, Phase::Aggregate));
-                let mut fast = joint.install(&rig.kinematics());
+                let (joint, mut rig, mut fast) =
+                    installed_flat_joint(5e6 + 2e7 * f, 3e7 * (1.0 - f), n).unwrap();
                 let mut slow = fast;
                 let phase = 7.0 * f;
                 for step in 0..60 {

@@ -2,22 +2,15 @@
 //! before `MAX_ELEMENTS` became 8, so files stay readable both ways, and a stored state the
 //! smaller capacity cannot hold is a decoding error.
 
-use mesodem_contact::strategies::PairRig;
+use mesodem_contact::flat_joint::installed_flat_joint;
 use mesodem_contact::*;
-use mesodem_core::{Phase, Vec2};
+use mesodem_core::Vec2;
 
-fn worked_state() -> FlatJointState {
-    let props = PhaseTable::uniform(ElasticProps::new(30e9, 2.5).unwrap());
-    let params = FlatJointParams::new(props, 1e7, 2e7, 0.6, 0.4)
-        .unwrap()
-        .with_elements(MAX_ELEMENTS)
-        .unwrap();
-    let joint = FlatJoint::new(params).unwrap();
-    let mut rig = PairRig::new(1e-3, 1.5e-3, 0.0, (Phase::Paste, Phase::Aggregate));
-    let mut st = joint.install(&rig.kinematics());
-    // open, slide and bend until the first elements break, so that masks and shear forces
-    // are all non-trivial
-    let all = (1 << MAX_ELEMENTS) - 1;
+/// A joint of `elements` elements (σ_t = 10 MPa, c = 20 MPa) opened, slid and bent along one
+/// path until its first elements break.
+fn broken_on_path(elements: usize) -> FlatJointState {
+    let (joint, mut rig, mut st) = installed_flat_joint(1e7, 2e7, elements).unwrap();
+    let all = (1 << elements) - 1;
     for _ in 0..10_000 {
         joint.respond(
             &rig.step(Vec2::ZERO, 0.0, Vec2::new(2e-9, 1e-9), 2e-6),
@@ -27,6 +20,14 @@ fn worked_state() -> FlatJointState {
             break;
         }
     }
+    st
+}
+
+/// A joint of [`MAX_ELEMENTS`] elements broken on the path: masks and shear forces all
+/// non-trivial.
+fn worked_state() -> FlatJointState {
+    let st = broken_on_path(MAX_ELEMENTS);
+    let all = (1 << MAX_ELEMENTS) - 1;
     assert!(
         st.bonded != all && st.bonded != 0,
         "the path must break some elements"
@@ -69,23 +70,7 @@ fn stored_state_beyond_the_capacity_is_a_decoding_error() {
 
 /// A worked joint of N_r = 2 (both elements stressed, one broken) in the default capacity.
 fn worked_two_element_state() -> FlatJointState {
-    let props = PhaseTable::uniform(ElasticProps::new(30e9, 2.5).unwrap());
-    let params = FlatJointParams::new(props, 1e7, 2e7, 0.6, 0.4)
-        .unwrap()
-        .with_elements(2)
-        .unwrap();
-    let joint = FlatJoint::new(params).unwrap();
-    let mut rig = PairRig::new(1e-3, 1.5e-3, 0.0, (Phase::Paste, Phase::Aggregate));
-    let mut st = joint.install(&rig.kinematics());
-    for _ in 0..10_000 {
-        joint.respond(
-            &rig.step(Vec2::ZERO, 0.0, Vec2::new(2e-9, 1e-9), 2e-6),
-            &mut st,
-        );
-        if st.bonded != 0b11 {
-            break;
-        }
-    }
+    let st = broken_on_path(2);
     assert_eq!(st.bonded.count_ones(), 1, "the path must break one element");
     assert!(st.shear[..2].iter().any(|v| *v != 0.0));
     st
