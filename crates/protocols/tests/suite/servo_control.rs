@@ -235,6 +235,65 @@ fn servo_reaches_30_percent_of_the_peak_with_kicks_after_it_only() {
     assert!(r.post_peak_energy.unwrap().dissipated > 0.0);
 }
 
+/// (ii c) The issue's post-peak requirement on the same run, sharp: the run ends by its 30 %
+/// stop or a strain limit, at least one quiet window of τ starts at or after the peak and every
+/// such window holds the set-point within 10 %, and K/U stays below 1 % (`trends.rs`' bound) on
+/// the quiet samples after the peak, of which there are at least one window's worth.
+///
+/// **Open (issue 28), so ignored.** Today's controller has no quiet window after the peak
+/// (the prism reaches 27.2 % of the peak 19.7 µs after it, under one τ = 42.9 µs). The
+/// probes of docs/validation.md ("the post-peak of the quick prism is a collapse at fixed
+/// platens") find no platen control that meets it on this μ = 0 prism: with the platens held
+/// fixed from the first sample with breaks the stress still falls to 35.7 %, K/U passes 1 %
+/// 0.66 µs after the first break, before the servo's next sample, and a collapse arrested by
+/// an oracle retraction reloads to above its first peak. Run with `--ignored` to see where it
+/// stands; the collapse's timeline is printed.
+#[test]
+#[ignore = "issue 28 open: the μ = 0 quick prism has no post-peak branch to hold (docs/validation.md)"]
+fn servo_holds_the_set_point_after_the_peak() {
+    let r = quick_servo_run();
+    let s = r.servo.as_ref().unwrap();
+    let peak = r.measurements.peak.unwrap();
+    let c = &r.curve;
+    let broken = |i: usize| c[i].broken_tension + c[i].broken_shear;
+    let first = (peak.index + 1..c.len()).find(|&i| broken(i) > broken(i - 1));
+    let above = |f: f64| (peak.index..c.len()).find(|&i| c[i].stress < f * peak.stress);
+    let hot = (peak.index..c.len()).find(|&i| kinetic_ratio(&c[i]) > 0.01);
+    let split = s.around(peak.index);
+    let g = s.gains;
+    let quiet: Vec<usize> = (peak.index..c.len())
+        .filter(|&i| quiet_at(c, i, g.settle_time))
+        .collect();
+    let ku = quiet
+        .iter()
+        .map(|&i| kinetic_ratio(&c[i]))
+        .fold(0.0f64, f64::max);
+    eprintln!(
+        "after the peak (sample {}): first sample with breaks {first:?}, first K/U > 1 % at \
+         {hot:?}, below 70 % at {:?}, below 30 % at {:?}; quiet windows after it {:?}; {} quiet \
+         samples after it, max K/U there {ku:.2e}; stop {:?}",
+        peak.index,
+        above(0.7),
+        above(0.3),
+        split.quiet_after,
+        quiet.len(),
+        r.measurements.stop
+    );
+    assert!(matches!(
+        r.measurements.stop,
+        StopReason::PostPeakDrop | StopReason::LateralStrainLimit | StopReason::StrainLimit
+    ));
+    assert!(split.quiet_after.windows >= 1, "{:?}", split.quiet_after);
+    assert!(split.quiet_after.max < 0.10, "{:?}", split.quiet_after);
+    let dt = c[1].time - c[0].time;
+    assert!(
+        quiet.len() as f64 * dt >= g.time_constant,
+        "{}",
+        quiet.len()
+    );
+    assert!(ku < 0.01, "K/U {ku}");
+}
+
 /// (iii a) The kicks leave the curve to the peak as it is: the run without them
 /// (`crack_arrest = false`), stopped at the sample of the first kick, is bitwise the run with
 /// them up to there (curve, samples), peak included.
