@@ -245,11 +245,12 @@ fn servo_reaches_30_percent_of_the_peak_with_kicks_after_it_only() {
 /// probes of docs/validation.md ("the post-peak of the quick prism is a collapse at fixed
 /// platens") find no platen control that meets it on this μ = 0 prism: with the platens held
 /// fixed from the first sample with breaks the stress still falls to 35.7 %, K/U passes 1 %
-/// 0.66 µs after the first break, before the servo's next sample, and a collapse arrested by
-/// an oracle retraction reloads to above its first peak. Run with `--ignored` to see where it
+/// 0.22–0.66 µs after the first break (before a P wave from the nearer platen gets there, at
+/// a sampling of 0.1 µs), and a collapse arrested by an oracle retraction reloads elastically
+/// and collapses again. Run with `--ignored` to see where it
 /// stands; the collapse's timeline is printed.
 #[test]
-#[ignore = "issue 28 open: the μ = 0 quick prism has no post-peak branch to hold (docs/validation.md)"]
+#[ignore = "issue 28 open: no platen control follows the μ = 0 quick prism's post-peak collapse (docs/validation.md)"]
 fn servo_holds_the_set_point_after_the_peak() {
     let r = quick_servo_run();
     let s = r.servo.as_ref().unwrap();
