@@ -160,7 +160,8 @@ struct Args {
     /// (biaxial) compression of the prism at σ3 = 0, 10, 20, 40 MPa with its Mohr–Coulomb and
     /// Hoek–Brown envelopes, the direct tension into the softening branch (to 5 % of the peak)
     /// with its fracture energy G_F, and the compression under the lateral-strain-rate servo
-    /// into the post-peak.
+    /// into the post-peak; each writes its curves CSV, figures and final VTK set
+    /// (docs/guide.md §4).
     #[arg(long)]
     lab_tests: bool,
     /// Seat the flexure beam on a pin and a roller, the lab's rig, instead of two frictional

@@ -13,8 +13,8 @@ use mesodem_scene::{RankComm, SceneError};
 
 use crate::dem_runs::ProtocolRun;
 use crate::error::Result;
-use crate::lab_runs::{RunReading, SofteningReading};
 use crate::last_particles::LastParticles;
+use crate::run_reading::{RunReading, SofteningReading};
 use crate::run_record::RunOutcome;
 use crate::servo_reading::ServoReading;
 use crate::specimens::wall_law;

@@ -15,9 +15,9 @@ use mesodem_protocols::{
 use mesodem_scene::{Observer, RankComm};
 
 use crate::error::{CalibrationError, Result};
-use crate::lab_runs::{RunReading, SofteningReading};
 use crate::last_particles::LastParticles;
 use crate::rig_configs::RigConfigs;
+use crate::run_reading::{RunReading, SofteningReading};
 use crate::run_record::{ConfinedReading, RunOutcome, RunRecord};
 use crate::run_watch::{RunWatch, Watching};
 use crate::servo_reading::ServoReading;

@@ -7,66 +7,13 @@
 //! [`RunStore::lab_run`](crate::RunStore::lab_run) keeps under the run's key, which names the
 //! rig: [`RunKey::with_lab_rig`](crate::RunKey::with_lab_rig)).
 
-use mesodem_protocols::{FractureEnergy, StopReason, TensionResult};
+use mesodem_protocols::StopReason;
 use serde::{Deserialize, Serialize};
 
 use crate::lab_rig::LabRig;
+use crate::run_reading::{RunReading, SofteningReading};
 use crate::run_record::{RunOutcome, RunRecord};
 use crate::servo_reading::ServoReading;
-
-/// What a tension run reports beyond its record: the crack opening's gauge and the fracture
-/// energy of its softening branch (`mesodem_protocols::crack_opening`).
-///
-/// In the fictitious crack model (Hillerborg, Modéer & Petersson 1976, Cem Concr Res 6:773)
-/// the fracture energy is the area under the stress–crack-opening curve,
-/// G_F = ∫σ dw (J/m²), here from the peak to the last sample by the trapezoidal rule
-/// ([`FractureEnergy`]); a run stopped at a fraction f of the peak gives a lower bound.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct SofteningReading {
-    /// The run's stop fraction of the peak after the peak (-).
-    pub post_peak_fraction: f64,
-    /// Gauge length L_g across the crack (m); `None` without a crack opening (no modulus
-    /// window).
-    pub gauge_length: Option<f64>,
-    /// G_F with the opening at the peak and at the end and the final stress over the peak;
-    /// `None` when the curve ends at its peak or has no crack opening.
-    pub fracture_energy: Option<FractureEnergy>,
-}
-
-impl SofteningReading {
-    /// The reading of `r`.
-    #[must_use]
-    pub fn of(r: &TensionResult) -> Self {
-        let opening = r.crack_opening.as_ref();
-        Self {
-            post_peak_fraction: r.config.post_peak_fraction,
-            gauge_length: opening.map(|c| c.gauge_length),
-            fracture_energy: opening.and_then(|c| c.fracture_energy),
-        }
-    }
-}
-
-/// What a run reports beyond its [`RunOutcome`]: the servo's reading of a compression run
-/// under lateral-strain-rate control, or the softening reading of a tension run.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub enum RunReading {
-    /// A compression run under [`PlatenControl::LateralStrainRate`](mesodem_protocols::PlatenControl::LateralStrainRate) (boxed: the tracking's
-    /// gains and errors are most of the enum's size).
-    Servo(Box<ServoReading>),
-    /// A tension run.
-    Softening(SofteningReading),
-}
-
-impl RunReading {
-    /// The lab rig whose run gives this kind of reading.
-    #[must_use]
-    pub fn rig(&self) -> LabRig {
-        match self {
-            Self::Servo(_) => LabRig::ServoCompression,
-            Self::Softening(_) => LabRig::Softening,
-        }
-    }
-}
 
 /// A lab run as a store keeps it: the outcome and its reading.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -79,14 +26,24 @@ pub struct LabOutcome {
 
 impl LabOutcome {
     /// Checks an entry read back from a store against the run it must be (`rig` at
-    /// `strengths`): the outcome's own checks ([`RunOutcome::validate`]) and a reading of the
-    /// rig's kind.
+    /// `strengths`): the outcome's own checks ([`RunOutcome::validate`]), a reading of the
+    /// rig's kind, and its series (if any) one value per curve sample.
     pub fn validate(&self, rig: LabRig, strengths: &crate::Strengths) -> Result<(), String> {
         self.outcome.validate(rig.protocol(), strengths)?;
         if self.reading.rig() != rig {
             return Err(format!(
                 "the entry holds a {:?} reading, expected the {rig:?} run's",
                 self.reading.rig()
+            ));
+        }
+        let n = self.outcome.record.curve.len();
+        let fits = match &self.reading {
+            RunReading::Softening(s) => s.opening.is_empty() || s.opening.len() == n,
+            RunReading::Servo(s) => s.series.as_ref().is_none_or(|x| x.fits(n)),
+        };
+        if !fits {
+            return Err(format!(
+                "the reading's series do not have the curve's {n} samples"
             ));
         }
         Ok(())
@@ -119,6 +76,20 @@ impl LabOutcome {
             RunReading::Softening(_) => None,
         }
     }
+}
+
+/// The lab tests' runs with their final configurations (the VTK files of
+/// `paper --lab-tests`), each the run of its record in [`MixtureSummary`](crate::MixtureSummary).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LabRunOutcomes {
+    /// The Brazilian splitting run.
+    pub splitting: RunOutcome,
+    /// The biaxial runs, one per confining stress.
+    pub confined: Vec<RunOutcome>,
+    /// The tension into the softening branch.
+    pub softening: RunOutcome,
+    /// The compression under the servo.
+    pub servo_compression: RunOutcome,
 }
 
 /// The lab tests' tension run into the softening branch ([`LabRig::Softening`]).

@@ -28,6 +28,7 @@ mod root_finding;
 mod run_context;
 mod run_key;
 mod run_ranks;
+mod run_reading;
 mod run_record;
 mod run_store;
 mod run_watch;
@@ -87,18 +88,17 @@ pub use dem_runs::{
     run_protocol_with_reading, run_protocol_with_servo,
 };
 pub use lab_rig::{LAB_SOFTENING_FRACTION, LabRig};
-pub use lab_runs::{
-    LabOutcome, RunReading, ServoPostPeak, ServoRun, SofteningReading, SofteningRun,
-};
+pub use lab_runs::{LabOutcome, LabRunOutcomes, ServoPostPeak, ServoRun, SofteningRun};
 pub use last_particles::LastParticles;
 pub use rig_configs::{RigConfigs, TENSION_VELOCITY_FACTOR};
 pub use run_context::RunContext;
 pub use run_key::RunKey;
 pub use run_ranks::{InProcessRanks, RunRanks};
+pub use run_reading::{RunReading, SofteningReading};
 pub use run_record::{ConfinedReading, RunOutcome, RunRecord};
 pub use run_store::{Deform, MakeLabRun, MakeRun, RunStore};
 pub use run_watch::{LoadingView, RunWatch, RunWatcher, SceneView, Watching};
-pub use servo_reading::{KineticRatios, RatioAt, ServoReading};
+pub use servo_reading::{KineticRatios, RatioAt, ServoReading, ServoSeries};
 pub use specimens::{
     GENESIS_ATTEMPTS, MixtureSpecimens, RESEED_STRIDE, TestSpecimen, beam_specimen, material,
     mixture_specimens, prism_specimen, wall_law,

@@ -8,7 +8,7 @@ use crate::deformability_stage::DeformabilityCalibration;
 use crate::flexural_reading::FlexuralReading;
 use crate::indentation_stage::{FamilySource, IndentationStage};
 use crate::lab_rig::LabRig;
-use crate::lab_runs::{ServoRun, SofteningRun};
+use crate::lab_runs::{LabRunOutcomes, ServoRun, SofteningRun};
 use crate::mixture_preset::MixturePreset;
 use crate::rig_configs::RigConfigs;
 use crate::root_finding::RootResult;
@@ -316,4 +316,8 @@ pub struct MixtureCalibration {
     pub compression: RunOutcome,
     /// The tension prediction.
     pub tension: RunOutcome,
+    /// The lab tests' runs ([`PipelineConfig::lab_tests`](crate::PipelineConfig::lab_tests)),
+    /// for their VTK files; `None` without the lab tests.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lab: Option<Box<LabRunOutcomes>>,
 }

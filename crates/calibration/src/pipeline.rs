@@ -18,6 +18,7 @@ use crate::indentation_stage::{
     spanning_pairs,
 };
 use crate::lab_rig::LabRig;
+use crate::lab_runs::LabRunOutcomes;
 use crate::mixture_preset::MixturePreset;
 use crate::mixture_summary::{
     LAB_CONFINING_STRESSES, LedgerRuns, MixtureCalibration, MixtureSummary, StageTime,
@@ -295,10 +296,10 @@ impl MixtureJob<'_> {
             &format!("{name} tension"),
         )?;
         lap(&mut times, "tension", &mut t);
-        let (splitting, confined, softening, servo_compression) = if config.lab_tests {
-            let o = ctx.run(Protocol::Brazilian, &specimens.prism.specimen, &calibrated)?;
+        let (splitting, confined, softening, servo_compression, lab) = if config.lab_tests {
+            let split = ctx.run(Protocol::Brazilian, &specimens.prism.specimen, &calibrated)?;
             // the lab tests have no VTK series
-            ctx.forget(&o.record);
+            ctx.forget(&split.record);
             let mut confined = Vec::with_capacity(LAB_CONFINING_STRESSES.len());
             for sigma3 in LAB_CONFINING_STRESSES {
                 let mut s3 = settings.clone();
@@ -309,11 +310,9 @@ impl MixtureJob<'_> {
                     reuse: None,
                     ..ctx
                 };
-                let record = at
-                    .run(Protocol::Biaxial, &specimens.prism.specimen, &calibrated)?
-                    .record;
-                at.forget(&record);
-                confined.push(record);
+                let o = at.run(Protocol::Biaxial, &specimens.prism.specimen, &calibrated)?;
+                at.forget(&o.record);
+                confined.push(o);
             }
             // the rigs of the pipeline's tension and compression, changed (keys of their own)
             let prism = &specimens.prism.specimen;
@@ -321,18 +320,29 @@ impl MixtureJob<'_> {
                 stage: "lab tests",
                 what: "the reading of its own rig's run",
             };
-            let softening = ctx
-                .lab_run(LabRig::Softening, prism, &calibrated)?
-                .softening()
-                .ok_or_else(unexpected)?;
-            let servo = ctx
-                .lab_run(LabRig::ServoCompression, prism, &calibrated)?
-                .servo()
-                .ok_or_else(unexpected)?;
+            let soft = ctx.lab_run(LabRig::Softening, prism, &calibrated)?;
+            let soft_outcome = soft.outcome.clone();
+            let softening = soft.softening().ok_or_else(unexpected)?;
+            let servo = ctx.lab_run(LabRig::ServoCompression, prism, &calibrated)?;
+            let servo_outcome = servo.outcome.clone();
+            let servo = servo.servo().ok_or_else(unexpected)?;
             lap(&mut times, "lab tests", &mut t);
-            (Some(o.record), confined, Some(softening), Some(servo))
+            let records: Vec<RunRecord> = confined.iter().map(|o| o.record.clone()).collect();
+            let lab = LabRunOutcomes {
+                splitting: split,
+                confined,
+                softening: soft_outcome,
+                servo_compression: servo_outcome,
+            };
+            (
+                Some(lab.splitting.record.clone()),
+                records,
+                Some(softening),
+                Some(servo),
+                Some(Box::new(lab)),
+            )
         } else {
-            (None, Vec::new(), None, None)
+            (None, Vec::new(), None, None, None)
         };
 
         let mut summary = MixtureSummary {
@@ -397,6 +407,7 @@ impl MixtureJob<'_> {
             flexure: flex.best,
             compression: comp.best,
             tension,
+            lab,
         })
     }
 }

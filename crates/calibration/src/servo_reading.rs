@@ -55,6 +55,30 @@ pub struct ServoReading {
     pub post_peak_energy: Option<PostPeakEnergy>,
     /// K/U at and after the peak.
     pub kinetic_ratio: KineticRatios,
+    /// The run's own series beside its record's curve; `None` in a ledger entry written
+    /// before them (`run_reading`).
+    #[serde(default)]
+    pub series: Option<ServoSeries>,
+}
+
+/// A servo compression's series, one value per curve sample of its record.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ServoSeries {
+    /// Initial platen separation H₀ (m): the axial strain is the platens' approach over H₀.
+    pub initial_height: f64,
+    /// Time since the start of loading (s).
+    pub time: Vec<f64>,
+    /// Lateral strain the servo reads, from the medians of the side gauges (widening
+    /// positive; -).
+    pub lateral_strain: Vec<f64>,
+}
+
+impl ServoSeries {
+    /// Whether the series has `n` samples (its record's curve length).
+    #[must_use]
+    pub fn fits(&self, n: usize) -> bool {
+        self.time.len() == n && self.lateral_strain.len() == n
+    }
 }
 
 impl ServoReading {
@@ -90,6 +114,11 @@ impl ServoReading {
                 max_after_peak,
                 max_quiet_after_peak,
             },
+            series: Some(ServoSeries {
+                initial_height: r.initial_height,
+                time: r.curve.iter().map(|c| c.time).collect(),
+                lateral_strain: r.samples.iter().map(|x| x.lateral_strain_median).collect(),
+            }),
         })
     }
 }

@@ -2,8 +2,10 @@
 
 mod ensemble_markdown;
 mod error;
+mod folder_files;
 mod frame_store;
 mod json_file;
+mod lab_outputs;
 mod output_folder;
 mod plots;
 mod recorder;
@@ -14,9 +16,8 @@ mod vtu;
 
 // the output folder and its report
 pub use error::{OutputError, Result};
-pub use output_folder::{
-    curves_csv, write_ensemble_outputs, write_family_comparison, write_outputs,
-};
+pub use folder_files::curves_csv;
+pub use output_folder::{write_ensemble_outputs, write_family_comparison, write_outputs};
 pub use report::{RunMeta, Summary, family_comparison_markdown, report_markdown};
 pub use vtk_series::{SeriesPlan, SeriesReplay, plan_series, write_series};
 

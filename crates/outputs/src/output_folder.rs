@@ -9,196 +9,13 @@ use std::path::{Path, PathBuf};
 
 use mesodem_indentation::plots::plot_c_alpha;
 
-use mesodem_calibration::{
-    EnsembleSummary, MixtureCalibration, MixtureSummary, RunOutcome, RunRecord,
-};
+use mesodem_calibration::{EnsembleSummary, MixtureCalibration, MixtureSummary, RunRecord};
 
 use crate::error::{OutputError, Result};
-use crate::plots::{Reference, Series, chart, percent_mpa};
+use crate::folder_files::{curves_csv, figure, plot, vtk_set, write};
+use crate::lab_outputs::lab_outputs;
+use crate::plots::{Reference, Series, percent_mpa};
 use crate::report::{RunMeta, Summary, family_comparison_markdown, report_markdown};
-use crate::vtk::{crack_damage, cracks_vtk, network_vtk, particles_vtk_with};
-
-fn write(path: &Path, text: &str, written: &mut Vec<PathBuf>) -> Result<()> {
-    mesodem_core::write_atomic(path, text.as_bytes()).map_err(|e| OutputError::write(path, e))?;
-    written.push(path.to_path_buf());
-    Ok(())
-}
-
-/// Runs `draw` on `path` (an SVG writer that writes atomically itself: [`chart`],
-/// `plot_c_alpha`) and records it.
-fn plot<F: FnOnce(&Path) -> Result<()>>(
-    path: &Path,
-    draw: F,
-    written: &mut Vec<PathBuf>,
-) -> Result<()> {
-    draw(path)?;
-    written.push(path.to_path_buf());
-    Ok(())
-}
-
-/// Writes the chart `title` of `series` and `refs` (axis labels `[x, y]`) to `path`
-/// ([`chart`]) and records it.
-fn figure(
-    path: &Path,
-    title: &str,
-    labels: [&str; 2],
-    series: &[Series],
-    refs: &[Reference],
-    written: &mut Vec<PathBuf>,
-) -> Result<()> {
-    plot(
-        path,
-        |p| chart(p, title, labels[0], labels[1], series, refs),
-        written,
-    )
-}
-
-/// The lab tests' confined series of `m` (`paper --lab-tests`): `curves/<slug>_biaxial.csv`
-/// (q = σ₁ − σ₃ against the axial strain, one run per σ₃), `curves/<slug>_envelope.csv` (σ₃,
-/// σ₁ at each peak) and the figures `<slug>_biaxial.svg` (the curves) and
-/// `<slug>_envelope.svg` (the peaks with the fitted Mohr–Coulomb and Hoek–Brown envelopes,
-/// where they fit).
-fn confined_outputs(
-    dir: &Path,
-    curves: &Path,
-    m: &MixtureSummary,
-    w: &mut Vec<PathBuf>,
-) -> Result<()> {
-    use mesodem_protocols::{fit_hoek_brown, fit_mohr_coulomb};
-    let slug = m.preset.slug();
-    let name = &m.preset.name;
-    write(
-        &curves.join(format!("{slug}_biaxial.csv")),
-        &curves_csv(&m.confined),
-        w,
-    )?;
-    let points: Vec<[f64; 2]> = m
-        .confined
-        .iter()
-        .filter_map(|r| r.confined.and_then(|c| c.strength_point))
-        .collect();
-    let mut csv = String::from("sigma3_Pa,sigma1_Pa\n");
-    for [s3, s1] in &points {
-        let _ = writeln!(csv, "{s3:.9e},{s1:.9e}");
-    }
-    write(&curves.join(format!("{slug}_envelope.csv")), &csv, w)?;
-    let series: Vec<Series> = m
-        .confined
-        .iter()
-        .filter_map(|r| {
-            let c = r.confined?;
-            Some(Series {
-                label: format!("σ3 = {:.0} MPa", c.confining_stress / 1e6),
-                points: percent_mpa(&r.curve, 1.0),
-                markers: false,
-            })
-        })
-        .collect();
-    figure(
-        &dir.join(format!("{slug}_biaxial.svg")),
-        &format!("{name}: confined (biaxial) compression"),
-        ["axial strain (%)", "deviatoric stress σ1 − σ3 (MPa)"],
-        &series,
-        &[],
-        w,
-    )?;
-    let top = points.iter().fold(0.0f64, |a, p| a.max(p[0]));
-    let line = |f: &dyn Fn(f64) -> f64| -> Vec<(f64, f64)> {
-        (0..=40)
-            .map(|k| {
-                let x = top * f64::from(k) / 40.0;
-                (x / 1e6, f(x) / 1e6)
-            })
-            .collect()
-    };
-    let mut env = vec![Series {
-        label: "DEM peaks".into(),
-        points: points.iter().map(|p| (p[0] / 1e6, p[1] / 1e6)).collect(),
-        markers: true,
-    }];
-    if let Ok(f) = fit_mohr_coulomb(&points, 0.95) {
-        env.push(Series {
-            label: format!(
-                "Mohr–Coulomb: c = {:.1} MPa, φ = {:.1}°",
-                f.cohesion / 1e6,
-                f.friction_angle.to_degrees()
-            ),
-            points: line(&|x| f.strength(x)),
-            markers: false,
-        });
-    }
-    if let Ok(h) = fit_hoek_brown(&points) {
-        env.push(Series {
-            label: format!(
-                "Hoek–Brown: σc = {:.1} MPa, m = {:.2}",
-                h.uniaxial_strength / 1e6,
-                h.m
-            ),
-            points: line(&|x| h.strength(x)),
-            markers: false,
-        });
-    }
-    figure(
-        &dir.join(format!("{slug}_envelope.svg")),
-        &format!("{name}: strength envelope (peaks of the confined runs)"),
-        [
-            "confining stress σ3 (MPa)",
-            "axial stress σ1 at the peak (MPa)",
-        ],
-        &env,
-        &[],
-        w,
-    )
-}
-
-/// Long-format CSV of runs: one row per curve point.
-#[must_use]
-pub fn curves_csv(runs: &[RunRecord]) -> String {
-    let mut s = String::from(
-        "run,protocol,tensile_strength_Pa,cohesion_Pa,friction_angle_rad,strain,stress_Pa\n",
-    );
-    for (k, r) in runs.iter().enumerate() {
-        for p in &r.curve {
-            let _ = writeln!(
-                s,
-                "{k},{},{:.6e},{:.6e},{:.6e},{:.9e},{:.9e}",
-                r.protocol.name(),
-                r.strengths.tensile_strength,
-                r.strengths.cohesion,
-                r.strengths.friction_angle,
-                p[0],
-                p[1]
-            );
-        }
-    }
-    s
-}
-
-fn vtk_set(dir: &Path, stem: &str, o: &RunOutcome, written: &mut Vec<PathBuf>) -> Result<()> {
-    let p = &o.particles_final;
-    let damage = crack_damage(p.len(), &o.cracks);
-    let title = format!(
-        "{stem}: particles at the end, damage = broken elements per particle (normalised), displacement since the start of loading"
-    );
-    write(
-        &dir.join(format!("{stem}_particles.vtk")),
-        &particles_vtk_with(&title, p, &damage, Some(&o.reference_positions)),
-        written,
-    )?;
-    write(
-        &dir.join(format!("{stem}_network.vtk")),
-        &network_vtk(
-            &format!("{stem}: contact forces at the end"),
-            &o.network_final,
-        ),
-        written,
-    )?;
-    write(
-        &dir.join(format!("{stem}_cracks.vtk")),
-        &cracks_vtk(&format!("{stem}: broken elements"), &o.cracks),
-        written,
-    )
-}
 
 /// Writes every output of `results` into `dir` (created if needed); returns the files written.
 pub fn write_outputs(
@@ -289,9 +106,7 @@ pub fn write_ensemble_outputs(
             &curves_csv(std::slice::from_ref(&m.tension)),
             &mut w,
         )?;
-        if !m.confined.is_empty() {
-            confined_outputs(dir, &curves, m, &mut w)?;
-        }
+        lab_outputs(dir, &curves, &vtk, r, &mut w)?;
 
         let pair_c = r.flexure.record.strengths.cohesion;
         // the flexure figure plots the reading the target uses, target line on the same reading

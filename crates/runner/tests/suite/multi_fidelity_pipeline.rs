@@ -12,8 +12,11 @@
 //! the prism at four confining stresses, pulls it into the softening branch (its G_F bit for
 //! bit that of a direct `run_tension` to 5 % of the peak) and compresses it under the
 //! lateral-strain-rate servo into the post-peak; the coarse pipeline, without lab tests, has
-//! none of these.
+//! none of these. The lab tests' files of the output folder (curves CSV, figures, VTK) hold
+//! the runs' own figures (G_F by the trapezoidal rule over the CSV's rows, the servo's peak
+//! and set-point error), and the resumed pipeline writes them byte for byte again.
 
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::time::SystemTime;
 
@@ -135,7 +138,8 @@ fn fine_stages_start_at_the_coarse_answer_and_the_ledger_resumes_without_its_spe
     );
     eprintln!("confined (σ3, σ1) at the peaks: {sigma:?}");
     assert!(sigma.iter().all(|p| p[1].is_finite() && p[1] > p[0]));
-    lab_rigs(&r[0], c);
+    let opening = lab_rigs(&r[0], c);
+    let files = lab_files(&r, &dir.join("out-fresh"), &opening);
     // resumed: everything from the ledger, the same summary
     let t = std::time::Instant::now();
     let again = run(ResumeMode::Continue).unwrap();
@@ -143,6 +147,8 @@ fn fine_stages_start_at_the_coarse_answer_and_the_ledger_resumes_without_its_spe
     assert!(dir.join("resume/m0_M20L30/coarse/runs").is_dir());
     assert_eq!(without_timings(&again[0].summary), without_timings(s));
     eprintln!("resumed in {resumed:.2} s");
+    // the lab tests' files from the ledger: the same bytes
+    assert_eq!(lab_files(&again, &dir.join("out-resumed"), &opening), files);
 
     // carried without the specimen entries: regenerated, checked, nothing re-run
     let mixture = dir.join("resume/m0_M20L30");
@@ -187,8 +193,9 @@ fn fine_stages_start_at_the_coarse_answer_and_the_ledger_resumes_without_its_spe
 /// The lab tests on their own rigs: the tension into the softening branch, whose G_F is bit
 /// for bit that of `run_tension` (not the pipeline's route: no lean scene, no store) to 5 % of
 /// the peak at the calibrated strengths on the calibrated prism, and the servo compression;
-/// the coarse pipeline `c`, run without lab tests, has neither (nor in its JSON).
-fn lab_rigs(fine: &mesodem_calibration::MixtureCalibration, c: &MixtureSummary) {
+/// the coarse pipeline `c`, run without lab tests, has neither (nor in its JSON). Returns
+/// the direct run's crack opening per sample.
+fn lab_rigs(fine: &mesodem_calibration::MixtureCalibration, c: &MixtureSummary) -> Vec<f64> {
     use mesodem_protocols::{Protocol, StopReason, TensionConfig, run_tension};
     let s = &fine.summary;
     assert!(c.softening.is_none() && c.servo_compression.is_none());
@@ -337,6 +344,164 @@ fn lab_rigs(fine: &mesodem_calibration::MixtureCalibration, c: &MixtureSummary) 
         if servo.post_peak.reached { "yes" } else { "no" },
         lowest
     )));
+    opening.opening.clone()
+}
+
+/// The cells of a CSV's rows under its header `header`.
+fn csv_rows(text: &str, header: &str) -> Vec<Vec<String>> {
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some(header));
+    lines
+        .map(|l| l.split(',').map(str::to_string).collect())
+        .collect()
+}
+
+fn number(cell: &str) -> f64 {
+    cell.parse()
+        .unwrap_or_else(|e| panic!("{cell:?} is not a number: {e}"))
+}
+
+/// Writes the output folder of `results` into `out` and checks the lab tests' files of its
+/// mixture against its summary: the softening CSV's rows are the record's curve with the
+/// crack opening `opening` of the direct run, and their trapezoidal ∫σ dw from the first row
+/// at the peak is the reading's G_F bit for bit; the servo CSV's largest stress is the
+/// record's peak, its control switches at the gains' switch sample and its set-point errors
+/// give the tracking's rms; the figures are SVG with their series; each run has its VTK set.
+/// Returns the lab files' bytes by name.
+fn lab_files(
+    results: &[mesodem_calibration::MixtureCalibration],
+    out: &Path,
+    opening: &[f64],
+) -> BTreeMap<String, Vec<u8>> {
+    let written =
+        mesodem_outputs::write_outputs(out, results, &crate::common::test_meta()).unwrap();
+    let s = &results[0].summary;
+    let slug = s.preset.slug();
+    let read = |rel: &str| {
+        let p = out.join(rel);
+        assert!(written.contains(&p), "{rel} not among the files written");
+        std::fs::read_to_string(&p).unwrap_or_else(|e| panic!("{rel}: {e}"))
+    };
+    // softening: σ, ε and w per sample, G_F over the rows
+    let soft = s.softening.as_ref().unwrap();
+    let rows = csv_rows(
+        &read(&format!("curves/{slug}_softening.csv")),
+        "strain,stress_Pa,crack_opening_m",
+    );
+    assert_eq!(rows.len(), soft.record.curve.len());
+    assert_eq!(opening.len(), rows.len());
+    let (mut stress, mut w) = (Vec::new(), Vec::new());
+    for ((row, p), o) in rows.iter().zip(&soft.record.curve).zip(opening) {
+        let v: Vec<f64> = row.iter().map(|c| number(c)).collect();
+        assert_eq!(v.map_bits(), vec![p[0], p[1], *o].map_bits(), "{row:?}");
+        stress.push(v[1]);
+        w.push(v[2]);
+    }
+    let top = stress.iter().copied().fold(f64::MIN, f64::max);
+    let peak = stress.iter().position(|&x| x == top).unwrap();
+    let gf: f64 = (peak + 1..stress.len())
+        .map(|k| 0.5 * (stress[k - 1] + stress[k]) * (w[k] - w[k - 1]))
+        .sum();
+    let g = soft.reading.fracture_energy.unwrap();
+    assert_eq!(gf.to_bits(), g.value.to_bits(), "{gf} vs {}", g.value);
+    let svg = read(&format!("{slug}_softening.svg"));
+    assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
+    assert!(
+        svg.contains(&format!("G_F = {:.1} J/m²", g.value)),
+        "G_F not in the figure"
+    );
+    assert!(svg.contains("crack opening w (µm)"));
+    // servo: the whole curve with time, lateral strain, platen speed and set-point error
+    let servo = s.servo_compression.as_ref().unwrap();
+    let tracking = servo.reading.tracking.as_ref().unwrap();
+    let rows = csv_rows(
+        &read(&format!("curves/{slug}_servo.csv")),
+        "time_s,axial_strain,lateral_strain,stress_Pa,platen_speed_m_per_s,control,window_rate_per_s,set_point_error,window_quiet",
+    );
+    assert_eq!(rows.len(), servo.record.curve.len());
+    let col = |k: usize| -> Vec<&str> { rows.iter().map(|r| r[k].as_str()).collect() };
+    let stress: Vec<f64> = col(3).into_iter().map(number).collect();
+    let top = stress.iter().copied().fold(f64::MIN, f64::max);
+    assert_eq!(top.to_bits(), servo.record.peak_stress.to_bits());
+    let time: Vec<f64> = col(0).into_iter().map(number).collect();
+    assert!(time.windows(2).all(|t| t[1] > t[0]), "time rises");
+    assert!(col(2).iter().all(|c| number(c).is_finite()));
+    assert!(col(4).iter().skip(1).all(|c| number(c).is_finite()) && rows[0][4].is_empty());
+    assert_eq!(
+        col(5).iter().position(|&c| c == "lateral"),
+        Some(tracking.gains.switch_index)
+    );
+    let errors: Vec<f64> = col(7)
+        .into_iter()
+        .filter(|c| !c.is_empty())
+        .map(number)
+        .collect();
+    assert_eq!(errors.len(), tracking.windows.len());
+    let rms = (errors.iter().map(|e| e * e).sum::<f64>() / errors.len() as f64).sqrt();
+    assert!(
+        (rms - tracking.all.rms).abs() <= 1e-12 * tracking.all.rms.max(1e-300),
+        "{rms} vs {}",
+        tracking.all.rms
+    );
+    let svg = read(&format!("{slug}_servo.svg"));
+    assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
+    for series in [
+        "lateral strain (−)",
+        "axial strain",
+        "switch to lateral control at",
+        &format!("peak {:.1} MPa", servo.record.peak_stress / 1e6),
+    ] {
+        assert!(svg.contains(series), "{series} not in the servo figure");
+    }
+    // the Brazilian's curve and figure, and every lab run's VTK set
+    let split = read(&format!("curves/{slug}_brazilian.csv"));
+    assert_eq!(
+        split.lines().count(),
+        1 + s.splitting.as_ref().unwrap().curve.len()
+    );
+    assert!(read(&format!("{slug}_brazilian.svg")).contains("splitting strength"));
+    let mut stems = vec![
+        format!("{slug}_brazilian"),
+        format!("{slug}_softening"),
+        format!("{slug}_servo"),
+    ];
+    for r in &s.confined {
+        let s3 = r.confined.unwrap().confining_stress;
+        stems.push(format!("{slug}_biaxial_{:.0}MPa", s3 / 1e6));
+    }
+    for stem in &stems {
+        for part in ["particles", "network", "cracks"] {
+            let v = read(&format!("vtk/{stem}_{part}.vtk"));
+            assert!(v.starts_with("# vtk DataFile"), "{stem}_{part}.vtk");
+        }
+    }
+    let lab = results[0].lab.as_ref().expect("the lab runs are kept");
+    let cracks = read(&format!("vtk/{slug}_softening_cracks.vtk"));
+    let n = lab.softening.cracks.len();
+    assert!(n > 0 && cracks.contains(&format!("POINTS {n} double")));
+    written
+        .iter()
+        .filter(|p| {
+            let name = p.file_name().unwrap().to_string_lossy();
+            ["brazilian", "biaxial", "envelope", "softening", "servo"]
+                .iter()
+                .any(|t| name.contains(t))
+        })
+        .map(|p| {
+            let rel = p.strip_prefix(out).unwrap().display().to_string();
+            (rel, std::fs::read(p).unwrap())
+        })
+        .collect()
+}
+
+trait Bits {
+    fn map_bits(&self) -> Vec<u64>;
+}
+
+impl Bits for Vec<f64> {
+    fn map_bits(&self) -> Vec<u64> {
+        self.iter().map(|x| x.to_bits()).collect()
+    }
 }
 
 /// Every run entry of a mixture folder and its sub-folders with its modification time.

@@ -1,0 +1,103 @@
+//! The output folder's file writers shared by its parts: an atomic write that records the
+//! file, the charts, the long-format curves CSV and a run's final-configuration VTK set.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use mesodem_calibration::{RunOutcome, RunRecord};
+
+use crate::error::{OutputError, Result};
+use crate::plots::{Reference, Series, chart};
+use crate::vtk::{crack_damage, cracks_vtk, network_vtk, particles_vtk_with};
+
+/// Writes `text` to `path` atomically and records it.
+pub(crate) fn write(path: &Path, text: &str, written: &mut Vec<PathBuf>) -> Result<()> {
+    mesodem_core::write_atomic(path, text.as_bytes()).map_err(|e| OutputError::write(path, e))?;
+    written.push(path.to_path_buf());
+    Ok(())
+}
+
+/// Runs `draw` on `path` (an SVG writer that writes atomically itself: [`chart`],
+/// `plot_c_alpha`) and records it.
+pub(crate) fn plot<F: FnOnce(&Path) -> Result<()>>(
+    path: &Path,
+    draw: F,
+    written: &mut Vec<PathBuf>,
+) -> Result<()> {
+    draw(path)?;
+    written.push(path.to_path_buf());
+    Ok(())
+}
+
+/// Writes the chart `title` of `series` and `refs` (axis labels `[x, y]`) to `path`
+/// ([`chart`]) and records it.
+pub(crate) fn figure(
+    path: &Path,
+    title: &str,
+    labels: [&str; 2],
+    series: &[Series],
+    refs: &[Reference],
+    written: &mut Vec<PathBuf>,
+) -> Result<()> {
+    plot(
+        path,
+        |p| chart(p, title, labels[0], labels[1], series, refs),
+        written,
+    )
+}
+
+/// Long-format CSV of runs: one row per curve point.
+#[must_use]
+pub fn curves_csv(runs: &[RunRecord]) -> String {
+    let mut s = String::from(
+        "run,protocol,tensile_strength_Pa,cohesion_Pa,friction_angle_rad,strain,stress_Pa\n",
+    );
+    for (k, r) in runs.iter().enumerate() {
+        for p in &r.curve {
+            let _ = writeln!(
+                s,
+                "{k},{},{:.6e},{:.6e},{:.6e},{:.9e},{:.9e}",
+                r.protocol.name(),
+                r.strengths.tensile_strength,
+                r.strengths.cohesion,
+                r.strengths.friction_angle,
+                p[0],
+                p[1]
+            );
+        }
+    }
+    s
+}
+
+/// Writes `vtk/<stem>_particles.vtk`, `_network.vtk` and `_cracks.vtk`: the final
+/// configuration of `o`.
+pub(crate) fn vtk_set(
+    dir: &Path,
+    stem: &str,
+    o: &RunOutcome,
+    written: &mut Vec<PathBuf>,
+) -> Result<()> {
+    let p = &o.particles_final;
+    let damage = crack_damage(p.len(), &o.cracks);
+    let title = format!(
+        "{stem}: particles at the end, damage = broken elements per particle (normalised), displacement since the start of loading"
+    );
+    write(
+        &dir.join(format!("{stem}_particles.vtk")),
+        &particles_vtk_with(&title, p, &damage, Some(&o.reference_positions)),
+        written,
+    )?;
+    write(
+        &dir.join(format!("{stem}_network.vtk")),
+        &network_vtk(
+            &format!("{stem}: contact forces at the end"),
+            &o.network_final,
+        ),
+        written,
+    )?;
+    write(
+        &dir.join(format!("{stem}_cracks.vtk")),
+        &cracks_vtk(&format!("{stem}: broken elements"), &o.cracks),
+        written,
+    )
+}
