@@ -393,12 +393,15 @@ fn lab_files(
     let (mut stress, mut w) = (Vec::new(), Vec::new());
     for ((row, p), o) in rows.iter().zip(&soft.record.curve).zip(opening) {
         let v: Vec<f64> = row.iter().map(|c| number(c)).collect();
-        assert_eq!(v.map_bits(), vec![p[0], p[1], *o].map_bits(), "{row:?}");
+        assert_eq!(bits(&v), bits(&[p[0], p[1], *o]), "{row:?}");
         stress.push(v[1]);
         w.push(v[2]);
     }
     let top = stress.iter().copied().fold(f64::MIN, f64::max);
-    let peak = stress.iter().position(|&x| x == top).unwrap();
+    let peak = stress
+        .iter()
+        .position(|x| x.to_bits() == top.to_bits())
+        .unwrap();
     let gf: f64 = (peak + 1..stress.len())
         .map(|k| 0.5 * (stress[k - 1] + stress[k]) * (w[k] - w[k - 1]))
         .sum();
@@ -494,14 +497,8 @@ fn lab_files(
         .collect()
 }
 
-trait Bits {
-    fn map_bits(&self) -> Vec<u64>;
-}
-
-impl Bits for Vec<f64> {
-    fn map_bits(&self) -> Vec<u64> {
-        self.iter().map(|x| x.to_bits()).collect()
-    }
+fn bits(v: &[f64]) -> Vec<u64> {
+    v.iter().map(|x| x.to_bits()).collect()
 }
 
 /// Every run entry of a mixture folder and its sub-folders with its modification time.
