@@ -31,7 +31,8 @@ def module_name(src, path):
 
 def code_of(path):
     text = open(path).read()
-    text = re.split(r'#\[cfg\(test\)\]\s*mod tests', text)[0]
+    # attributes may stand between the two, e.g. `#[allow(clippy::float_cmp)]`
+    text = re.split(r'#\[cfg\(test\)\]\s*(?:#\[[^\]]*\]\s*)*mod tests', text)[0]
     return re.sub(r'//[^\n]*', '', text)
 
 
