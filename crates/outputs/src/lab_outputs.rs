@@ -371,34 +371,13 @@ fn confined_outputs(
 mod tests {
     use super::*;
     use mesodem_calibration::{
-        KineticRatios, ServoPostPeak, ServoReading, ServoSeries, SofteningReading, Strengths,
+        KineticRatios, ServoPostPeak, ServoReading, ServoSeries, SofteningReading,
     };
-    use mesodem_protocols::{Protocol, StopReason};
+    use mesodem_protocols::Protocol;
 
     fn record(protocol: Protocol, curve: Vec<[f64; 2]>) -> RunRecord {
-        RunRecord {
-            protocol,
-            strengths: Strengths {
-                tensile_strength: 8e6,
-                cohesion: 150e6,
-                friction_angle: 0.2,
-            },
-            peak_stress: curve.iter().map(|p| p[1]).fold(f64::MIN, f64::max),
-            peak_strain: 1e-4,
-            modulus: None,
-            region_modulus: None,
-            poisson_ratio: None,
-            stop: StopReason::PostPeakDrop,
-            particles: 10,
-            steps: 10,
-            seating_cycles: 0,
-            wall_seconds: 0.0,
-            particle_steps_per_second: 0.0,
-            broken: [0, 0],
-            curve,
-            expected_error: None,
-            confined: None,
-        }
+        let peak = curve.iter().map(|p| p[1]).fold(f64::MIN, f64::max);
+        crate::test_record::test_record(protocol, 8e6, peak, curve)
     }
 
     fn servo(series: Option<ServoSeries>) -> ServoRun {

@@ -10,6 +10,8 @@ mod output_folder;
 mod plots;
 mod recorder;
 mod report;
+#[cfg(test)]
+mod test_record;
 mod vtk;
 mod vtk_series;
 mod vtu;

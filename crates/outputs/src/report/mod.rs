@@ -207,35 +207,12 @@ pub fn family_comparison_markdown(
 mod tests {
     use super::mixture_section::flexure_reasons;
     use super::runs_table::runs_table;
-    use mesodem_calibration::{
-        Evaluation, RootFinderParams, RootResult, RootStop, RunRecord, Strengths,
-    };
-    use mesodem_protocols::{Protocol, StopReason};
+    use mesodem_calibration::{Evaluation, RootFinderParams, RootResult, RootStop, RunRecord};
+    use mesodem_protocols::Protocol;
 
     fn run(tensile_strength: f64) -> RunRecord {
-        RunRecord {
-            protocol: Protocol::Flexure,
-            strengths: Strengths {
-                tensile_strength,
-                cohesion: 150e6,
-                friction_angle: 0.2,
-            },
-            peak_stress: tensile_strength,
-            peak_strain: 1e-4,
-            modulus: None,
-            region_modulus: None,
-            poisson_ratio: None,
-            stop: StopReason::PostPeakDrop,
-            particles: 10,
-            steps: 10,
-            seating_cycles: 0,
-            wall_seconds: 0.0,
-            particle_steps_per_second: 0.0,
-            broken: [0, 0],
-            curve: Vec::new(),
-            expected_error: None,
-            confined: None,
-        }
+        let (flexure, none) = (Protocol::Flexure, Vec::new());
+        crate::test_record::test_record(flexure, tensile_strength, tensile_strength, none)
     }
 
     #[test]
