@@ -6,10 +6,11 @@
 //! [--seeds 5,7,11] [--mixture M20L30|F17.5M7.5L5|both] [--protocols flexure,compression,tension]
 //! [--no-deformability] [--out FILE] [--checkpoint-dir DIR [--checkpoint-every STEPS]]
 //! [--installation-gap RATIO] [--residual-friction MU] [--elements N] [--interface-strength F]
-//! [--support-friction MU] [--pin-and-roller] [--ranks-per-run N]`. The gap, the residual
-//! friction, N_r, the paste–aggregate (ITZ) strength factor, the supports' friction and the
-//! pin-and-roller seating are probes of modelling choices (docs/validation.md, "Modelling
-//! choices"); a checkpoint folder is per probe.
+//! [--support-friction MU] [--pin-and-roller] [--ranks-per-run N] [--run-threads N]`. The gap,
+//! the residual friction, N_r, the paste–aggregate (ITZ) strength factor, the supports'
+//! friction and the pin-and-roller seating are probes of modelling choices (docs/validation.md,
+//! "Modelling choices"); a checkpoint folder is per probe. `--run-threads N` steps each DEM run
+//! on N worker threads (the rows are the same bits; one Paper-scale run then uses N cores).
 //!
 //! With `--ranks-per-run N` every DEM run steps on a scene decomposed over N ranks: under
 //! `mpirun -np R` (feature `mpi`, R a multiple of N) the ranks form R / N run groups that take
@@ -108,6 +109,11 @@ struct Args {
     /// scenes, whose figures differ from the decomposed ones by rounding.
     #[arg(long)]
     ranks_per_run: Option<usize>,
+    /// Worker threads of each DEM run's step (default 1, the pipeline's); the rows are the
+    /// same bits for every count, wall times aside. With one mixture and one seed it puts a
+    /// single Paper-scale run on every core.
+    #[arg(long)]
+    run_threads: Option<usize>,
 }
 
 fn run() -> Result<(), RunnerError> {
@@ -164,6 +170,7 @@ fn run() -> Result<(), RunnerError> {
         checkpoints: checkpoints.as_ref(),
         support_friction: a.support_friction,
         pin_and_roller: a.pin_and_roller,
+        run_threads: a.run_threads,
     };
     let run = |(p, s): (&MixturePreset, u64), comm: Option<&mut dyn RankComm>| {
         forward_run(p, scale, s, &options, comm)

@@ -80,6 +80,9 @@ pub struct ForwardOptions<'a> {
     /// ([`mesodem_protocols::SupportKind::PinAndRoller`]) instead of two frictional supports;
     /// the walls keep `support_friction` (0 makes the roller frictionless).
     pub pin_and_roller: bool,
+    /// Worker threads of each DEM run's step (`None`: 1, the pipeline's rigs); the row does
+    /// not depend on it, its wall time does ([`RigConfigs::with_run_threads`]).
+    pub run_threads: Option<usize>,
 }
 
 /// Runs the forward check of `preset` (one of the paper's mixtures) at `scale` for `seed`:
@@ -119,6 +122,9 @@ pub fn forward_run(
     let mut settings = RigConfigs::paper(scale, preset.dem.damping, preset.dem.friction)
         .with_interface_strength(preset.dem.interface_strength_factor)
         .with_supports(supports, friction);
+    if let Some(threads) = options.run_threads {
+        settings = settings.with_run_threads(threads);
+    }
     if let Some(ck) = options.checkpoints {
         let file = |test: &str| CheckpointConfig {
             path: ck

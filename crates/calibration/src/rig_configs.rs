@@ -127,6 +127,24 @@ impl RigConfigs {
         s
     }
 
+    /// These settings with every rig's DEM run stepping on `threads` worker threads (the
+    /// pipeline's rigs run single-threaded, [`Self::paper`]); results do not depend on it. A
+    /// count outside [1, 1024] is refused by the run's validation when the first run starts.
+    #[must_use]
+    pub fn with_run_threads(&self, threads: usize) -> Self {
+        let mut s = self.clone();
+        for run in [
+            &mut s.flexure.run,
+            &mut s.compression.run,
+            &mut s.tension.run,
+            &mut s.brazilian.run,
+            &mut s.biaxial.run,
+        ] {
+            run.threads = threads;
+        }
+        s
+    }
+
     /// These settings with `protocol`'s loading loop checkpointed by `checkpoint` (a run
     /// store's checkpoint file, [`crate::RunStore::run`]).
     #[must_use]

@@ -5,5 +5,6 @@
 mod common;
 mod decomposed_stages;
 mod elastic_probe;
+mod forward_threads;
 mod lean_state;
 mod stage_reuse;
