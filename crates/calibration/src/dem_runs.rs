@@ -145,7 +145,19 @@ pub fn run_protocol_with_reading(
     s: &Strengths,
     settings: &RigConfigs,
 ) -> Result<(RunOutcome, Option<RunReading>)> {
-    run_protocol_in(protocol, specimen, s, settings, None, None, None)
+    run_protocol_with_reading_watched(protocol, specimen, s, settings, None)
+}
+
+/// [`run_protocol_with_reading`] with `watch` on the loading stage (the lab tests' runs and
+/// their VTK series): the outcome and the reading are the unwatched run's, bit for bit.
+pub fn run_protocol_with_reading_watched(
+    protocol: Protocol,
+    specimen: &GeneratedSpecimen,
+    s: &Strengths,
+    settings: &RigConfigs,
+    watch: Option<&mut dyn RunWatch>,
+) -> Result<(RunOutcome, Option<RunReading>)> {
+    run_protocol_in(protocol, specimen, s, settings, watch, None, None)
 }
 
 /// [`run_protocol`] on a decomposed scene over the ranks of `comm` (collective: every rank of

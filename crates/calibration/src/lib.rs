@@ -85,7 +85,7 @@ pub use tension_stage::predict_tension;
 pub use bonded_skeleton::{SkeletonPruning, bonded_skeleton};
 pub use dem_runs::{
     lean_scene, run_protocol, run_protocol_decomposed, run_protocol_reusing, run_protocol_watched,
-    run_protocol_with_reading, run_protocol_with_servo,
+    run_protocol_with_reading, run_protocol_with_reading_watched, run_protocol_with_servo,
 };
 pub use lab_rig::{LAB_SOFTENING_FRACTION, LabRig};
 pub use lab_runs::{LabOutcome, LabRunOutcomes, ServoPostPeak, ServoRun, SofteningRun};

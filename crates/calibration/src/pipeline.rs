@@ -297,9 +297,8 @@ impl MixtureJob<'_> {
         )?;
         lap(&mut times, "tension", &mut t);
         let (splitting, confined, softening, servo_compression, lab) = if config.lab_tests {
+            // every lab run is watched and kept (the VTK series of its loading)
             let split = ctx.run(Protocol::Brazilian, &specimens.prism.specimen, &calibrated)?;
-            // the lab tests have no VTK series
-            ctx.forget(&split.record);
             let mut confined = Vec::with_capacity(LAB_CONFINING_STRESSES.len());
             for sigma3 in LAB_CONFINING_STRESSES {
                 let mut s3 = settings.clone();
@@ -311,7 +310,6 @@ impl MixtureJob<'_> {
                     ..ctx
                 };
                 let o = at.run(Protocol::Biaxial, &specimens.prism.specimen, &calibrated)?;
-                at.forget(&o.record);
                 confined.push(o);
             }
             // the rigs of the pipeline's tension and compression, changed (keys of their own)

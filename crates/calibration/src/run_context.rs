@@ -9,7 +9,7 @@ use mesodem_packing::GeneratedSpecimen;
 use mesodem_protocols::Protocol;
 
 use crate::dem_runs::{
-    run_protocol, run_protocol_reusing, run_protocol_watched, run_protocol_with_reading,
+    run_protocol, run_protocol_reusing, run_protocol_watched, run_protocol_with_reading_watched,
 };
 use crate::error::{CalibrationError, Result};
 use crate::lab_rig::LabRig;
@@ -20,7 +20,7 @@ use crate::run_key::RunKey;
 use crate::run_ranks::RunRanks;
 use crate::run_record::{RunOutcome, RunRecord};
 use crate::run_store::RunStore;
-use crate::run_watch::RunWatcher;
+use crate::run_watch::{RunWatch, RunWatcher};
 use crate::stage_reuse::StageStores;
 use crate::strengths::Strengths;
 
@@ -150,12 +150,13 @@ impl<'a> RunContext<'a> {
     }
 
     /// Runs `rig`'s protocol on `specimen` at `s` on the lab rig `rig` (this context's rig
-    /// changed by [`LabRig::rig`]) with its reading ([`run_protocol_with_reading`]), or takes
+    /// changed by [`LabRig::rig`]) with its reading ([`run_protocol_with_reading_watched`]), or takes
     /// both from the store ([`RunStore::lab_run`] under this run's key on `rig`,
     /// [`RunKey::with_lab_rig`]: the same outcome and reading, bit for bit). The run is
-    /// neither watched (the lab tests have no VTK series) nor served by the trajectory
-    /// stores. A context with ranks is [`CalibrationError::NotDecomposable`] (the lab tests
-    /// are not decomposed yet).
+    /// watched by the watcher under that key, as [`Self::run`]'s are (not when continued
+    /// from a checkpoint: its series is a replay), and not served by the trajectory stores.
+    /// A context with ranks is [`CalibrationError::NotDecomposable`] (the lab tests are not
+    /// decomposed yet).
     pub fn lab_run(
         &self,
         rig: LabRig,
@@ -170,8 +171,11 @@ impl<'a> RunContext<'a> {
         let protocol = rig.protocol();
         let settings = rig.rig(self.settings);
         let key = self.key(protocol, s).with_lab_rig(rig);
-        let make = |settings: &RigConfigs| {
-            let (outcome, reading) = run_protocol_with_reading(protocol, specimen, s, settings)?;
+        let make = |settings: &RigConfigs, watched: bool| {
+            let mut watch = self.watcher.filter(|_| watched).map(|w| w.watch(&key));
+            let watch = watch.as_mut().map(|w| w.as_mut() as &mut dyn RunWatch);
+            let (outcome, reading) =
+                run_protocol_with_reading_watched(protocol, specimen, s, settings, watch)?;
             match reading {
                 Some(reading) if reading.rig() == rig => Ok(LabOutcome { outcome, reading }),
                 _ => Err(CalibrationError::MissingInput {
@@ -181,11 +185,11 @@ impl<'a> RunContext<'a> {
             }
         };
         match self.store {
-            Some(store) => store.lab_run(&key, &mut |checkpoint, _continued| match checkpoint {
-                Some(ck) => make(&settings.with_checkpoint(protocol, ck)),
-                None => make(&settings),
+            Some(store) => store.lab_run(&key, &mut |checkpoint, continued| match checkpoint {
+                Some(ck) => make(&settings.with_checkpoint(protocol, ck), !continued),
+                None => make(&settings, !continued),
             }),
-            None => make(&settings),
+            None => make(&settings, true),
         }
     }
 

@@ -1,12 +1,12 @@
-//! The VTK time series of a pipeline's calibrated runs: `vtk/<run>.pvd` and its `.vtu`
-//! frames, from the frames a run's store kept or by replaying the run ([`write_series`]), and
-//! which runs are replayed, kept or skipped ([`plan_series`]).
+//! The VTK time series of a pipeline's calibrated runs and lab tests: `vtk/<run>.pvd` and its
+//! `.vtu` frames, from the frames a run's store kept or by replaying the run
+//! ([`write_series`]), and which runs are replayed, kept or skipped ([`plan_series`]).
 
 use std::path::{Path, PathBuf};
 
 use mesodem_calibration::{
-    MixtureCalibration, Progress, RunKey, RunOutcome, SpecimenScale, TestSpecimen,
-    run_protocol_watched,
+    LabRig, MixtureCalibration, Progress, RigConfigs, RunKey, RunOutcome, SpecimenScale,
+    TestSpecimen, run_protocol_watched,
 };
 
 use crate::error::{OutputError, Result};
@@ -64,28 +64,20 @@ impl SeriesPlan {
     }
 }
 
-/// One series of [`write_series`]: its stem, the specimen and accepted run, the calibration
-/// and the mixture's frame store.
+/// One series of [`write_series`]: its stem, the specimen and accepted run, the run's key and
+/// rig (to find its frames, or to replay it) and the mixture's frame store.
 struct SeriesJob<'a> {
     stem: String,
     specimen: &'a TestSpecimen,
     outcome: &'a RunOutcome,
-    calibration: &'a MixtureCalibration,
+    key: RunKey,
+    rig: RigConfigs,
     store: Option<&'a FrameStore>,
 }
 
-impl SeriesJob<'_> {
-    fn key(&self) -> RunKey {
-        let rec = &self.outcome.record;
-        RunKey::new(
-            rec.protocol,
-            &rec.strengths,
-            self.calibration.summary.protocols.biaxial.confining_stress,
-        )
-    }
-}
-
-/// The series of `results`: flexure, compression and tension of every mixture, in order.
+/// The series of `results`: flexure, compression and tension of every mixture, then its lab
+/// tests' runs (`paper --lab-tests`: the Brazilian, the biaxial runs, the softening tension
+/// and the servo compression, each on its own rig), in order.
 fn series_jobs<'a>(
     results: &'a [MixtureCalibration],
     stores: &'a [FrameStore],
@@ -94,18 +86,43 @@ fn series_jobs<'a>(
     for (k, r) in results.iter().enumerate() {
         let slug = r.summary.preset.slug();
         let (beam, prism) = (&r.specimens.beam, &r.specimens.prism);
-        for (test, specimen, outcome) in [
-            ("flexure", beam, &r.flexure),
-            ("compression", prism, &r.compression),
-            ("tension", prism, &r.tension),
-        ] {
+        let base = &r.summary.protocols;
+        let mut job = |test: String, specimen, outcome: &'a RunOutcome, lab: Option<LabRig>| {
+            let key = outcome.record.key();
+            let (key, rig) = match lab {
+                Some(l) => (key.with_lab_rig(l), l.rig(base)),
+                None => (key, base.clone()),
+            };
+            let mut rig = rig;
+            if let Some(c) = outcome.record.confined {
+                rig.biaxial.confining_stress = c.confining_stress;
+            }
             jobs.push(SeriesJob {
                 stem: format!("{slug}_{test}"),
                 specimen,
                 outcome,
-                calibration: r,
+                key,
+                rig,
                 store: stores.get(k),
             });
+        };
+        job("flexure".into(), beam, &r.flexure, None);
+        job("compression".into(), prism, &r.compression, None);
+        job("tension".into(), prism, &r.tension, None);
+        if let Some(lab) = &r.lab {
+            job("brazilian".into(), prism, &lab.splitting, None);
+            for o in &lab.confined {
+                let s3 = o.record.confined.map_or(0.0, |c| c.confining_stress);
+                job(format!("biaxial_{:.0}MPa", s3 / 1e6), prism, o, None);
+            }
+            job(
+                "softening".into(),
+                prism,
+                &lab.softening,
+                Some(LabRig::Softening),
+            );
+            let servo = Some(LabRig::ServoCompression);
+            job("servo".into(), prism, &lab.servo_compression, servo);
         }
     }
     jobs
@@ -121,7 +138,7 @@ pub fn plan_series(
 ) -> SeriesPlan {
     let mut plan = SeriesPlan::default();
     for job in series_jobs(results, stores) {
-        let list = if job.store.is_some_and(|s| s.contains(&job.key())) {
+        let list = if job.store.is_some_and(|s| s.contains(&job.key)) {
             &mut plan.kept
         } else if replay == SeriesReplay::Replay {
             &mut plan.replayed
@@ -134,7 +151,8 @@ pub fn plan_series(
 }
 
 /// Writes `vtk/<slug>_<test>.pvd` and its `.vtu` frames under `vtk/<slug>_<test>/` for the
-/// calibrated flexure, compression and tension runs of every mixture. A run whose frames the
+/// calibrated flexure, compression and tension runs of every mixture, and for its lab tests'
+/// runs when it has them (`<test>` = `brazilian`, `biaxial_<σ3>MPa`, `softening`, `servo`). A run whose frames the
 /// mixture's frame store kept (`stores[k]` for `results[k]`, [`FrameStore::per_mixture`])
 /// writes them; any other (taken from a ledger, or made without a store) is replayed with a
 /// [`FrameRecorder`] on the period an in-memory recorder of `frames` frames ends with
@@ -157,15 +175,15 @@ pub fn write_series(
     std::fs::create_dir_all(&vtk).map_err(|e| OutputError::write(&vtk, e))?;
     let jobs: Vec<SeriesJob<'_>> = series_jobs(results, stores)
         .into_iter()
-        .filter(|j| replay == SeriesReplay::Replay || j.store.is_some_and(|s| s.contains(&j.key())))
+        .filter(|j| replay == SeriesReplay::Replay || j.store.is_some_and(|s| s.contains(&j.key)))
         .collect();
     let stage = "VTK series";
     progress.begin(stage, jobs.len() as u64);
     let out: Result<Vec<Vec<PathBuf>>> = jobs
         .par_iter()
         .map(|job| {
-            let (stem, rec, r) = (&job.stem, &job.outcome.record, job.calibration);
-            if let Some(kept) = job.store.and_then(|s| s.get(&job.key())) {
+            let (stem, rec) = (&job.stem, &job.outcome.record);
+            if let Some(kept) = job.store.and_then(|s| s.get(&job.key)) {
                 // the accepted run kept its frames: no replay
                 let files = kept.write(&vtk, stem).map_err(|e| OutputError::write(&vtk, e))?;
                 progress.advance(stage, &format!("{stem}: {} frames", kept.frames.len()));
@@ -179,7 +197,7 @@ pub fn write_series(
                 rec.protocol,
                 &job.specimen.specimen,
                 &rec.strengths,
-                &r.summary.protocols,
+                &job.rig,
                 Some(&mut recorder),
             )?;
             if again.record.peak_stress.to_bits() != rec.peak_stress.to_bits()

@@ -24,6 +24,7 @@ use mesodem_calibration::testing::{trimmed_quick, without_timings};
 use mesodem_calibration::{
     MixturePreset, MixtureSummary, NoProgress, PipelineConfig, SpecimenScale, material,
 };
+use mesodem_outputs::{FrameStore, SeriesReplay, plan_series, write_series};
 use mesodem_runner::{
     LedgerError, LedgerFolder, ResumeMode, RunnerError, SPECIMEN_RECORD, run_mixtures_in,
 };
@@ -39,13 +40,16 @@ fn config() -> PipelineConfig {
 fn fine_stages_start_at_the_coarse_answer_and_the_ledger_resumes_without_its_specimens() {
     let preset = MixturePreset::m20l30();
     let dir = std::env::temp_dir().join(format!("mesodem-mf-{}", std::process::id()));
-    let run = |mode| {
+    let run_watched = |mode, frames: &[FrameStore]| {
         let presets = std::slice::from_ref(&preset);
         let folder = LedgerFolder::open(&dir, presets, &config(), mode)?;
-        run_mixtures_in(presets, &config(), &NoProgress, &folder, &[])
+        run_mixtures_in(presets, &config(), &NoProgress, &folder, frames)
     };
+    let run = |mode| run_watched(mode, &[]);
     let t = std::time::Instant::now();
-    let r = run(ResumeMode::Fresh).unwrap();
+    // watched: every run's frames kept in memory, the lab tests' runs included
+    let frames = FrameStore::per_mixture(1, 4);
+    let r = run_watched(ResumeMode::Fresh, &frames).unwrap();
     let s = &r[0].summary;
     let c = s.coarse.as_deref().expect("the coarse summary is kept");
     eprintln!(
@@ -149,6 +153,7 @@ fn fine_stages_start_at_the_coarse_answer_and_the_ledger_resumes_without_its_spe
     eprintln!("resumed in {resumed:.2} s");
     // the lab tests' files from the ledger: the same bytes
     assert_eq!(lab_files(&again, &dir.join("out-resumed"), &opening), files);
+    lab_series(&dir, &r, &frames, &again);
 
     // carried without the specimen entries: regenerated, checked, nothing re-run
     let mixture = dir.join("resume/m0_M20L30");
@@ -495,6 +500,61 @@ fn lab_files(
             (rel, std::fs::read(p).unwrap())
         })
         .collect()
+}
+
+/// The lab tests' VTK series (issue 28): every lab run of the watched pipeline `fresh` kept
+/// its frames, so its series is written without a replay, and the same pipeline read back from
+/// the ledger (`resumed`, no frames) replays each lab run on its own rig (the Brazilian's disk,
+/// each biaxial run's σ3, the softening and servo rigs) into the same files, byte for byte.
+fn lab_series(
+    dir: &Path,
+    fresh: &[mesodem_calibration::MixtureCalibration],
+    frames: &[FrameStore],
+    resumed: &[mesodem_calibration::MixtureCalibration],
+) {
+    let s = &fresh[0].summary;
+    let slug = s.preset.slug();
+    let mut stems = vec![format!("{slug}_brazilian")];
+    for r in &s.confined {
+        let s3 = r.confined.unwrap().confining_stress;
+        stems.push(format!("{slug}_biaxial_{:.0}MPa", s3 / 1e6));
+    }
+    stems.extend([format!("{slug}_softening"), format!("{slug}_servo")]);
+    let plan = plan_series(fresh, frames, SeriesReplay::Skip);
+    assert_eq!(plan.kept[3..], stems[..], "{plan:?}");
+    assert!(plan.replayed.is_empty() && plan.skipped.is_empty());
+    let (kept_dir, replay_dir) = (dir.join("series-kept"), dir.join("series-replayed"));
+    let kept = write_series(&kept_dir, fresh, frames, 4, SeriesReplay::Skip, &NoProgress).unwrap();
+    let replay = plan_series(resumed, &[], SeriesReplay::Replay);
+    assert_eq!(replay.replayed[3..], stems[..]);
+    write_series(
+        &replay_dir,
+        resumed,
+        &[],
+        4,
+        SeriesReplay::Replay,
+        &NoProgress,
+    )
+    .unwrap();
+    for stem in &stems {
+        let pvd = format!("vtk/{stem}.pvd");
+        let listed = std::fs::read_to_string(kept_dir.join(&pvd)).unwrap();
+        let vtu: Vec<_> = kept
+            .iter()
+            .filter_map(|p| p.strip_prefix(&kept_dir).ok())
+            .filter(|p| {
+                p.starts_with(format!("vtk/{stem}")) && p.extension().is_some_and(|e| e == "vtu")
+            })
+            .collect();
+        assert!(vtu.len() >= 4, "{stem}: {} frames", vtu.len());
+        assert_eq!(listed.matches("<DataSet ").count(), vtu.len(), "{stem}.pvd");
+        for name in vtu.iter().copied().chain([Path::new(&pvd)]) {
+            let a = std::fs::read(kept_dir.join(name)).unwrap();
+            let b = std::fs::read(replay_dir.join(name))
+                .unwrap_or_else(|e| panic!("{} not replayed: {e}", name.display()));
+            assert!(a == b, "{} differs", name.display());
+        }
+    }
 }
 
 fn bits(v: &[f64]) -> Vec<u64> {
