@@ -38,7 +38,7 @@ impl LabOutcome {
         }
         let n = self.outcome.record.curve.len();
         let fits = match &self.reading {
-            RunReading::Softening(s) => s.opening.is_empty() || s.opening.len() == n,
+            RunReading::Softening(s) => s.opening.is_empty() || s.fits(n),
             RunReading::Servo(s) => s.series.as_ref().is_none_or(|x| x.fits(n)),
         };
         if !fits {

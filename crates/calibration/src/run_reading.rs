@@ -35,6 +35,12 @@ pub struct SofteningReading {
 }
 
 impl SofteningReading {
+    /// Whether the crack opening has `n` samples (its record's curve length).
+    #[must_use]
+    pub fn fits(&self, n: usize) -> bool {
+        self.opening.len() == n
+    }
+
     /// The reading of `r`.
     #[must_use]
     pub fn of(r: &TensionResult) -> Self {

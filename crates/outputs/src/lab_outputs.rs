@@ -96,7 +96,7 @@ fn softening_outputs(
     let opening = &s.reading.opening;
     let csv = softening_csv(s);
     write(&curves.join(format!("{slug}_softening.csv")), &csv, w)?;
-    if opening.len() != s.record.curve.len() {
+    if !s.reading.fits(s.record.curve.len()) {
         return Ok(());
     }
     let gf = s.reading.fracture_energy.map_or_else(
@@ -428,7 +428,9 @@ mod tests {
             row.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
             [1e-4, 8.25e6, 1e-6 / 3.0].map(f64::to_bits)
         );
+        assert!(soft.reading.fits(3) && !soft.reading.fits(2));
         soft.reading.opening.clear();
+        assert!(!soft.reading.fits(3));
         assert_eq!(softening_csv(&soft).lines().nth(2), Some("1e-4,8.25e6,"));
 
         assert_eq!(
