@@ -55,7 +55,7 @@ use crate::checkpoint::SavableLaw;
 use crate::harness::{Harness, HarnessConfig};
 use crate::loading_loop::{Observers, Ramp, Sample, StepControl, StopRule, drive};
 use crate::measurements::secant;
-use crate::measurements::validate_window;
+use crate::measurements::{validate_stop_rule, validate_window};
 use crate::platens::close_platens;
 pub use crate::samples::BiaxialSample;
 pub use crate::stage_figures::Confinement;
@@ -125,8 +125,7 @@ impl ProtocolConfig for BiaxialConfig {
         in_closed("confining_stress", self.confining_stress, 0.0, 1e10)?;
         in_closed("platen_velocity", self.platen_velocity, 1e-9, 1e3)?;
         in_closed("ramp_time", self.ramp_time, 0.0, 1.0)?;
-        in_open("post_peak_fraction", self.post_peak_fraction, 0.0, 1.0)?;
-        in_closed("max_strain", self.max_strain, 1e-12, 0.5)?;
+        validate_stop_rule(self.post_peak_fraction, Some(self.max_strain))?;
         validate_window("modulus_window", self.modulus_window)?;
         in_open(
             "confinement_tolerance",

@@ -15,7 +15,7 @@
 //! [`crate::servo_control`]); the result then holds the servo's tracking and the energy
 //! dissipated after the peak ([`crate::PostPeakEnergy`]).
 
-use mesodem_core::checks::{in_closed, in_open, positive};
+use mesodem_core::checks::{in_closed, positive};
 use mesodem_packing::Specimen;
 use mesodem_scene::CompressionScene;
 
@@ -26,7 +26,7 @@ pub use crate::compression_config::CompressionConfig;
 use crate::compression_rig::CompressionRig;
 use crate::harness::{Harness, HarnessConfig};
 use crate::loading_loop::{Observers, Ramp, StepControl, StopRule, drive};
-use crate::measurements::validate_window;
+use crate::measurements::{validate_stop_rule, validate_window};
 use crate::platens::close_platens;
 pub use crate::results::CompressionResult;
 pub use crate::samples::CompressionSample;
@@ -38,10 +38,7 @@ impl ProtocolConfig for CompressionConfig {
     fn validate(&self) -> Result<(), ProtocolError> {
         in_closed("platen_velocity", self.platen_velocity, 1e-9, 1e3)?;
         in_closed("ramp_time", self.ramp_time, 0.0, 1.0)?;
-        in_open("post_peak_fraction", self.post_peak_fraction, 0.0, 1.0)?;
-        if let Some(e) = self.max_strain {
-            in_closed("max_strain", e, 1e-12, 0.5)?;
-        }
+        validate_stop_rule(self.post_peak_fraction, self.max_strain)?;
         validate_window("modulus_window", self.modulus_window)?;
         in_closed("region[0]", self.region[0], 1e-3, 1.0)?;
         in_closed("region[1]", self.region[1], 1e-3, 1.0)?;

@@ -3,7 +3,7 @@
 //! ledger. All plain serde structs.
 
 use mesodem_contact::BreakMode;
-use mesodem_core::checks::in_open;
+use mesodem_core::checks::{in_closed, in_open};
 use mesodem_core::{Interval, InvalidValue, Particles, Vec2};
 use mesodem_integrator::EnergyLedger;
 use mesodem_scene::{ContactStore, Crack};
@@ -289,6 +289,19 @@ pub fn secant_window(stress: &[f64], low: f64, high: f64) -> Option<(f64, f64)> 
     let a = first_crossing(stress, low * peak)?;
     let b = first_crossing(stress, high * peak)?;
     (b > a).then_some((a, b))
+}
+
+/// Checks the stop rule of a stress–strain test: `post_peak_fraction` in (0, 1), then the
+/// strain limit (when given) in [1e-12, 0.5]; the errors name those fields.
+pub(crate) fn validate_stop_rule(
+    post_peak_fraction: f64,
+    max_strain: Option<f64>,
+) -> Result<(), ProtocolError> {
+    in_open("post_peak_fraction", post_peak_fraction, 0.0, 1.0)?;
+    if let Some(e) = max_strain {
+        in_closed("max_strain", e, 1e-12, 0.5)?;
+    }
+    Ok(())
 }
 
 /// Checks a secant-modulus window `w` (fractions of the peak): both entries in (0, 1), the

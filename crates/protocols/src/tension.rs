@@ -15,7 +15,7 @@
 //! opening w across the most damaged section and the fracture energy G_F = ∫σ dw are measured
 //! after the test ([`crate::crack_opening`], [`crate::fracture_energy`]).
 
-use mesodem_core::checks::{in_closed, in_open};
+use mesodem_core::checks::in_closed;
 use mesodem_core::{Interval, InvalidValue};
 use mesodem_packing::Specimen;
 use mesodem_scene::TensionScene;
@@ -23,7 +23,7 @@ use mesodem_scene::TensionScene;
 use crate::checkpoint::SavableLaw;
 use crate::harness::{Harness, HarnessConfig};
 use crate::loading_loop::{Observers, Ramp, StopRule};
-use crate::measurements::validate_window;
+use crate::measurements::{validate_stop_rule, validate_window};
 pub use crate::results::TensionResult;
 pub use crate::samples::TensionSample;
 pub use crate::tension_config::TensionConfig;
@@ -38,10 +38,7 @@ impl ProtocolConfig for TensionConfig {
         in_closed("grip_fraction", self.grip_fraction, 1e-4, 0.3)?;
         in_closed("section_fraction", self.section_fraction, 1e-3, 0.8)?;
         in_closed("edge_gauge_radii", self.edge_gauge_radii, 0.5, 10.0)?;
-        in_open("post_peak_fraction", self.post_peak_fraction, 0.0, 1.0)?;
-        if let Some(e) = self.max_strain {
-            in_closed("max_strain", e, 1e-12, 0.5)?;
-        }
+        validate_stop_rule(self.post_peak_fraction, self.max_strain)?;
         validate_window("modulus_window", self.modulus_window)?;
         in_closed("crack_gauge_length", self.crack_gauge_length, 1e-3, 10.0)?;
         if self.section_fraction + 2.0 * self.grip_fraction >= 1.0 {
