@@ -193,6 +193,16 @@ mod tests {
         }
     }
 
+    /// Kicks that have seen the samples `points` (broken elements, stress) at index 0, none
+    /// with an excess rate.
+    fn having_seen(g: &ServoGains, r: &ServoRig, points: &[(u64, f64)]) -> Kicks {
+        let mut k = Kicks::default();
+        for &(broken, stress) in points {
+            k.observe(g, r, &point(broken, stress), 0.0, 0);
+        }
+        k
+    }
+
     #[test]
     fn shaper_cancels_a_damped_mode() {
         // two impulses half a damped period apart leave no free vibration: the second's
@@ -231,9 +241,7 @@ mod tests {
     #[test]
     fn no_kick_without_breaks_or_below_the_ramp_of_one_time_constant() {
         let (g, r) = (gains(), rig());
-        let mut k = Kicks::default();
-        k.observe(&g, &r, &point(0, 150e6), 0.0, 0);
-        k.observe(&g, &r, &point(10, 100e6), 0.0, 0);
+        let mut k = having_seen(&g, &r, &[(0, 150e6), (10, 100e6)]);
         // ringing: a large gain, nothing broke
         assert_eq!(k.observe(&g, &r, &point(10, 100e6), 1e-4, 1), None);
         // breaks, but a gain under r*τ
@@ -247,8 +255,7 @@ mod tests {
     fn no_kick_above_70_percent_of_the_running_maximum() {
         let (g, r) = (gains(), rig());
         for (stress, kicked) in [(100e6, false), (71e6, false), (70e6, false), (69.9e6, true)] {
-            let mut k = Kicks::default();
-            k.observe(&g, &r, &point(0, 100e6), 0.0, 0);
+            let mut k = having_seen(&g, &r, &[(0, 100e6)]);
             let v = k.observe(&g, &r, &point(10, stress), 1e-3, 1);
             assert_eq!(v.is_some(), kicked, "{stress}");
             assert_eq!(k.started().len(), usize::from(kicked));
@@ -263,17 +270,13 @@ mod tests {
     #[test]
     fn kicks_are_capped_at_the_quasi_static_speed() {
         let (g, r) = (gains(), rig());
-        let mut k = Kicks::default();
-        k.observe(&g, &r, &point(0, 50e6), 0.0, 0);
-        k.observe(&g, &r, &point(0, 30e6), 0.0, 0);
+        let mut k = having_seen(&g, &r, &[(0, 50e6), (0, 30e6)]);
         let v = k.observe(&g, &r, &point(5, 30e6), 1.0, 1).unwrap();
         // √(3 %)·σ/√(Eρ) = 0.1732 × 30 MPa / 8.94e6 Pa·s/m = 0.581 m/s
         let vqs = 0.03f64.sqrt() * 30e6 / (40e9f64 * 2000.0).sqrt();
         assert!((v - vqs).abs() < 1e-12, "{v} vs {vqs}");
         // never below the axial speed
-        let mut k = Kicks::default();
-        k.observe(&g, &r, &point(0, 2e3), 0.0, 0);
-        k.observe(&g, &r, &point(0, 1e3), 0.0, 0);
+        let mut k = having_seen(&g, &r, &[(0, 2e3), (0, 1e3)]);
         assert_eq!(k.observe(&g, &r, &point(5, 1e3), 1.0, 1), Some(0.01));
     }
 }
