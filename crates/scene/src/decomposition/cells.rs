@@ -399,30 +399,31 @@ mod tests {
     #[test]
     fn bad_grids_empty_and_narrow_cells_are_refused() {
         let p = lattice();
+        let refused = |grid| Cells::equal_counts(&p, grid).unwrap_err();
         assert!(matches!(
-            Cells::equal_counts(&p, CellGrid::cells(0, 2)),
-            Err(SceneError::CellGrid {
+            refused(CellGrid::cells(0, 2)),
+            SceneError::CellGrid {
                 columns: 0,
                 rows: 2,
                 limit: 1,
                 ..
-            })
+            }
         ));
         assert!(matches!(
-            Cells::equal_counts(&p, CellGrid::cells(3, 0)),
-            Err(SceneError::CellGrid { limit: 1, .. })
+            refused(CellGrid::cells(3, 0)),
+            SceneError::CellGrid { limit: 1, .. }
         ));
         assert!(matches!(
-            Cells::equal_counts(&p, CellGrid::cells(5, 5)),
-            Err(SceneError::RankCount {
+            refused(CellGrid::cells(5, 5)),
+            SceneError::RankCount {
                 ranks: 25,
                 limit: 24,
                 ..
-            })
+            }
         ));
         assert!(matches!(
-            Cells::equal_counts(&p, CellGrid::cells(usize::MAX, 2)),
-            Err(SceneError::RankCount { limit: 24, .. })
+            refused(CellGrid::cells(usize::MAX, 2)),
+            SceneError::RankCount { limit: 24, .. }
         ));
         // a diagonal: every column and row holds a centre, the off-diagonal cells none
         let diagonal: Vec<Vec2> = (0..4).map(|i| Vec2::splat(f64::from(i))).collect();
