@@ -11,14 +11,31 @@ use crate::contact_store::ContactStore;
 use crate::particle_order::ParticleOrder;
 use crate::{AppliedLoads, BodyForce, Loading, NeighbourGrid, SceneError, Walls};
 
+/// Builder methods that each set the [`SceneParams`] field of their name: `name: Type;`
+/// after the method's doc comment.
+macro_rules! param_setters {
+    ($($(#[$doc:meta])* $field:ident: $ty:ty;)*) => {$(
+        $(#[$doc])*
+        pub fn $field(mut self, $field: $ty) -> Self {
+            self.base.params.$field = $field;
+            self
+        }
+    )*};
+}
+
 /// Builder of a [`Scene`]; the optional parts change its type.
 #[must_use]
 pub struct SceneBuilder<L: ContactLaw, W: Walls = (), G: BodyForce = (), D: Loading = ()> {
-    particles: Particles,
-    law: L,
+    base: BuilderBase<L>,
     walls: W,
     gravity: G,
     loading: D,
+}
+
+/// What a [`SceneBuilder`] holds whatever the types of its optional parts.
+struct BuilderBase<L: ContactLaw> {
+    particles: Particles,
+    law: L,
     params: SceneParams,
     skin: Option<Real>,
     dt: Option<Real>,
@@ -31,17 +48,19 @@ impl<L: ContactLaw> Scene<L> {
     /// Starts a scene of `particles` under `law`, with no walls, body force or loading.
     pub fn builder(particles: Particles, law: L) -> SceneBuilder<L> {
         SceneBuilder {
-            particles,
-            law,
+            base: BuilderBase {
+                particles,
+                law,
+                params: SceneParams::default(),
+                skin: None,
+                dt: None,
+                safety: TimeStepParams::default(),
+                constraints: Constraints::new(),
+                seeded: None,
+            },
             walls: (),
             gravity: (),
             loading: (),
-            params: SceneParams::default(),
-            skin: None,
-            dt: None,
-            safety: TimeStepParams::default(),
-            constraints: Constraints::new(),
-            seeded: None,
         }
     }
 }
@@ -53,31 +72,17 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> SceneBuilder<L, W, G, D>
         f: impl FnOnce(W, G, D) -> (W2, G2, D2),
     ) -> SceneBuilder<L, W2, G2, D2> {
         let SceneBuilder {
-            particles,
-            law,
+            base,
             walls,
             gravity,
             loading,
-            params,
-            skin,
-            dt,
-            safety,
-            constraints,
-            seeded,
         } = self;
         let (walls, gravity, loading) = f(walls, gravity, loading);
         SceneBuilder {
-            particles,
-            law,
+            base,
             walls,
             gravity,
             loading,
-            params,
-            skin,
-            dt,
-            safety,
-            constraints,
-            seeded,
         }
     }
 
@@ -98,73 +103,63 @@ impl<L: ContactLaw, W: Walls, G: BodyForce, D: Loading> SceneBuilder<L, W, G, D>
 
     /// Fixed time step (s). Default: the stable step at build time with safety 0.8.
     pub fn time_step(mut self, dt: Real) -> Self {
-        self.dt = Some(dt);
+        self.base.dt = Some(dt);
         self
     }
 
     /// Safety factor of the stable time step computed at build (default 0.8).
     pub fn time_step_safety(mut self, params: TimeStepParams) -> Self {
-        self.safety = params;
+        self.base.safety = params;
         self
     }
 
     /// Verlet skin (m). Default: 0.1 × the mean radius.
     pub fn skin(mut self, skin: Real) -> Self {
-        self.skin = Some(skin);
+        self.base.skin = Some(skin);
         self
     }
 
-    /// Detection range (m), default 0.
-    pub fn contact_range(mut self, range: Real) -> Self {
-        self.params.contact_range = range;
-        self
-    }
-
-    /// Worker threads, default 1.
-    pub fn threads(mut self, threads: usize) -> Self {
-        self.params.threads = threads;
-        self
-    }
-
-    /// Integrator parameters (local damping, guard).
-    pub fn integrator(mut self, params: IntegratorParams) -> Self {
-        self.params.integrator = params;
-        self
-    }
-
-    /// Kinetic-energy runaway factor (default 100; ∞ disables).
-    pub fn kinetic_runaway(mut self, factor: Real) -> Self {
-        self.params.kinetic_runaway = factor;
-        self
+    param_setters! {
+        /// Detection range (m), default 0.
+        contact_range: Real;
+        /// Worker threads, default 1.
+        threads: usize;
+        /// Integrator parameters (local damping, guard).
+        integrator: IntegratorParams;
+        /// Kinetic-energy runaway factor (default 100; ∞ disables).
+        kinetic_runaway: Real;
     }
 
     /// Initial DOF constraints (fixed particles, gauges).
     pub fn constraints(mut self, constraints: Constraints) -> Self {
-        self.constraints = constraints;
+        self.base.constraints = constraints;
         self
     }
 
     /// Starts from existing contacts `(i, j, state)` (i < j, strictly increasing), e.g. the
     /// joints of a saved specimen; checked by [`SceneBuilder::build`].
     pub fn contacts(mut self, contacts: Vec<(u32, u32, L::State)>) -> Self {
-        self.seeded = Some(contacts);
+        self.base.seeded = Some(contacts);
         self
     }
 
     /// Validates everything and builds the scene.
     pub fn build(self) -> Result<Scene<L, W, G, D>, SceneError> {
         let SceneBuilder {
-            particles,
-            law,
+            base:
+                BuilderBase {
+                    particles,
+                    law,
+                    mut params,
+                    skin,
+                    dt,
+                    safety,
+                    constraints,
+                    seeded,
+                },
             walls,
             gravity,
             loading,
-            mut params,
-            skin,
-            dt,
-            safety,
-            constraints,
-            seeded,
         } = self;
         let n = particles.len();
         if n > (u32::MAX >> 1) as usize {
