@@ -7,7 +7,9 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use mesodem_calibration::{MixtureCalibration, MixtureSummary, RunRecord, ServoRun, SofteningRun};
+use mesodem_calibration::{
+    MixtureCalibration, MixtureSummary, RunOutcome, RunRecord, ServoRun, SofteningRun,
+};
 
 use crate::error::Result;
 use crate::folder_files::{curves_csv, figure, vtk_set, write};
@@ -23,54 +25,89 @@ pub(crate) fn lab_outputs(
     w: &mut Vec<PathBuf>,
 ) -> Result<()> {
     let m = &r.summary;
+    let mut files = LabFiles {
+        dir,
+        curves,
+        vtk,
+        slug: m.preset.slug(),
+        w,
+    };
     if let Some(s) = &m.splitting {
-        splitting_outputs(dir, curves, m, s, w)?;
+        splitting_outputs(&mut files, m, s)?;
     }
     if !m.confined.is_empty() {
-        confined_outputs(dir, curves, m, w)?;
+        confined_outputs(&mut files, m)?;
     }
     if let Some(s) = &m.softening {
-        softening_outputs(dir, curves, m, s, w)?;
+        softening_outputs(&mut files, m, s)?;
     }
     if let Some(s) = &m.servo_compression {
-        servo_outputs(dir, curves, m, s, w)?;
+        servo_outputs(&mut files, m, s)?;
     }
     if let Some(lab) = &r.lab {
-        let slug = m.preset.slug();
-        vtk_set(vtk, &format!("{slug}_brazilian"), &lab.splitting, w)?;
+        files.vtk("brazilian", &lab.splitting)?;
         for o in &lab.confined {
             let s3 = o.record.confined.map_or(0.0, |c| c.confining_stress);
-            vtk_set(vtk, &format!("{slug}_biaxial_{:.0}MPa", s3 / 1e6), o, w)?;
+            files.vtk(&format!("biaxial_{:.0}MPa", s3 / 1e6), o)?;
         }
-        vtk_set(vtk, &format!("{slug}_softening"), &lab.softening, w)?;
-        vtk_set(vtk, &format!("{slug}_servo"), &lab.servo_compression, w)?;
+        files.vtk("softening", &lab.softening)?;
+        files.vtk("servo", &lab.servo_compression)?;
     }
     Ok(())
 }
 
+/// One mixture's lab files, each named `<slug>_<kind>`: CSV into `curves`, figures into
+/// `dir`, VTK into `vtk`; every path written is pushed to `w`.
+struct LabFiles<'a> {
+    dir: &'a Path,
+    curves: &'a Path,
+    vtk: &'a Path,
+    slug: String,
+    w: &'a mut Vec<PathBuf>,
+}
+
+impl LabFiles<'_> {
+    /// Writes `text` to `curves/<slug>_<kind>.csv`.
+    fn csv(&mut self, kind: &str, text: &str) -> Result<()> {
+        let path = self.curves.join(format!("{}_{kind}.csv", self.slug));
+        write(&path, text, self.w)
+    }
+
+    /// Draws the figure `<slug>_<kind>.svg` (as [`figure`]).
+    fn figure(
+        &mut self,
+        kind: &str,
+        title: &str,
+        axes: [&str; 2],
+        series: &[Series],
+        refs: &[Reference],
+    ) -> Result<()> {
+        let path = self.dir.join(format!("{}_{kind}.svg", self.slug));
+        figure(&path, title, axes, series, refs, self.w)
+    }
+
+    /// Writes the final-configuration VTK set `vtk/<slug>_<kind>…` of `o` (as [`vtk_set`]).
+    fn vtk(&mut self, kind: &str, o: &RunOutcome) -> Result<()> {
+        vtk_set(self.vtk, &format!("{}_{kind}", self.slug), o, self.w)
+    }
+}
+
 /// `curves/<slug>_brazilian.csv` (the long format: splitting stress 2P/(πDt) against δ/D)
 /// and `<slug>_brazilian.svg`, with the direct tension strength for comparison.
-fn splitting_outputs(
-    dir: &Path,
-    curves: &Path,
-    m: &MixtureSummary,
-    s: &RunRecord,
-    w: &mut Vec<PathBuf>,
-) -> Result<()> {
-    let slug = m.preset.slug();
+fn splitting_outputs(files: &mut LabFiles<'_>, m: &MixtureSummary, s: &RunRecord) -> Result<()> {
     let csv = curves_csv(std::slice::from_ref(s));
-    write(&curves.join(format!("{slug}_brazilian.csv")), &csv, w)?;
-    let series = [Series {
-        label: format!("splitting strength {:.2} MPa", s.peak_stress / 1e6),
-        points: percent_mpa(&s.curve, 1.0),
-        markers: false,
-    }];
-    let refs = [Reference {
-        label: format!("direct tension {:.2} MPa", m.tension.peak_stress / 1e6),
-        y: m.tension.peak_stress / 1e6,
-    }];
-    figure(
-        &dir.join(format!("{slug}_brazilian.svg")),
+    files.csv("brazilian", &csv)?;
+    let series = [Series::line(
+        format!("splitting strength {:.2} MPa", s.peak_stress / 1e6),
+        percent_mpa(&s.curve, 1.0),
+    )];
+    let refs = [Reference::stress(
+        "direct tension",
+        m.tension.peak_stress,
+        2,
+    )];
+    files.figure(
+        "brazilian",
         &format!("{}: Brazilian splitting", m.preset.name),
         [
             "platen approach over the diameter δ/D (%)",
@@ -78,24 +115,16 @@ fn splitting_outputs(
         ],
         &series,
         &refs,
-        w,
     )
 }
 
 /// `curves/<slug>_softening.csv` (`strain,stress_Pa,crack_opening_m`, one row per sample,
 /// full precision: G_F is the trapezoidal ∫σ dw from the first row at the peak stress) and
 /// `<slug>_softening.svg` (σ against w, G_F in the legend; not drawn without an opening).
-fn softening_outputs(
-    dir: &Path,
-    curves: &Path,
-    m: &MixtureSummary,
-    s: &SofteningRun,
-    w: &mut Vec<PathBuf>,
-) -> Result<()> {
-    let slug = m.preset.slug();
+fn softening_outputs(files: &mut LabFiles<'_>, m: &MixtureSummary, s: &SofteningRun) -> Result<()> {
     let opening = &s.reading.opening;
     let csv = softening_csv(s);
-    write(&curves.join(format!("{slug}_softening.csv")), &csv, w)?;
+    files.csv("softening", &csv)?;
     if opening.len() != s.record.curve.len() {
         return Ok(());
     }
@@ -107,21 +136,17 @@ fn softening_outputs(
         .reading
         .gauge_length
         .map_or_else(String::new, |l| format!(", gauge L_g = {:.1} mm", 1e3 * l));
-    let series = [Series {
-        label: format!("σ–w, {gf}{gauge}"),
-        points: opening
+    let series = [Series::line(
+        format!("σ–w, {gf}{gauge}"),
+        opening
             .iter()
             .zip(&s.record.curve)
             .map(|(o, p)| (1e6 * o, p[1] / 1e6))
             .collect(),
-        markers: false,
-    }];
-    let refs = [Reference {
-        label: format!("peak {:.2} MPa", s.record.peak_stress / 1e6),
-        y: s.record.peak_stress / 1e6,
-    }];
-    figure(
-        &dir.join(format!("{slug}_softening.svg")),
+    )];
+    let refs = [Reference::stress("peak", s.record.peak_stress, 2)];
+    files.figure(
+        "softening",
         &format!(
             "{}: direct tension into the softening branch ({gf})",
             m.preset.name
@@ -129,44 +154,30 @@ fn softening_outputs(
         ["crack opening w (µm)", "axial stress (MPa)"],
         &series,
         &refs,
-        w,
     )
 }
 
 /// `curves/<slug>_servo.csv` (columns in `docs/guide.md`) and `<slug>_servo.svg`: the stress
 /// against the axial strain (+) and the lateral strain (−), the peak and the switch to the
 /// servo marked, the axial-control peak as a reference.
-fn servo_outputs(
-    dir: &Path,
-    curves: &Path,
-    m: &MixtureSummary,
-    s: &ServoRun,
-    w: &mut Vec<PathBuf>,
-) -> Result<()> {
-    let slug = m.preset.slug();
+fn servo_outputs(files: &mut LabFiles<'_>, m: &MixtureSummary, s: &ServoRun) -> Result<()> {
     let curve = &s.record.curve;
     let series = s.reading.series.as_ref().filter(|x| x.fits(curve.len()));
     let switch = s.reading.tracking.as_ref().map(|t| t.gains.switch_index);
     let csv = servo_csv(s);
-    write(&curves.join(format!("{slug}_servo.csv")), &csv, w)?;
+    files.csv("servo", &csv)?;
 
     let axial = |k: usize| (100.0 * curve[k][0], curve[k][1] / 1e6);
-    let mut plotted = vec![Series {
-        label: "axial strain".into(),
-        points: percent_mpa(curve, 1.0),
-        markers: false,
-    }];
+    let mut plotted = vec![Series::line("axial strain", percent_mpa(curve, 1.0))];
     if let Some(x) = series {
-        plotted.push(Series {
-            label: "lateral strain (−)".into(),
-            points: x
-                .lateral_strain
+        plotted.push(Series::line(
+            "lateral strain (−)",
+            x.lateral_strain
                 .iter()
                 .zip(curve)
                 .map(|(l, p)| (-100.0 * l, p[1] / 1e6))
                 .collect(),
-            markers: false,
-        });
+        ));
     }
     let marks = |k: usize| {
         let mut v = vec![axial(k)];
@@ -179,28 +190,24 @@ fn servo_outputs(
         .iter()
         .position(|p| p[1].to_bits() == s.record.peak_stress.to_bits());
     if let Some(k) = peak {
-        plotted.push(Series {
-            label: format!("peak {:.1} MPa", s.record.peak_stress / 1e6),
-            points: marks(k),
-            markers: true,
-        });
+        plotted.push(Series::marked(
+            format!("peak {:.1} MPa", s.record.peak_stress / 1e6),
+            marks(k),
+        ));
     }
     if let Some(k) = switch.filter(|&k| k < curve.len()) {
-        plotted.push(Series {
-            label: format!("switch to lateral control at {:.1} MPa", curve[k][1] / 1e6),
-            points: marks(k),
-            markers: true,
-        });
+        plotted.push(Series::marked(
+            format!("switch to lateral control at {:.1} MPa", curve[k][1] / 1e6),
+            marks(k),
+        ));
     }
-    let refs = [Reference {
-        label: format!(
-            "axial control peak {:.1} MPa",
-            m.compression.peak_stress / 1e6
-        ),
-        y: m.compression.peak_stress / 1e6,
-    }];
-    figure(
-        &dir.join(format!("{slug}_servo.svg")),
+    let refs = [Reference::stress(
+        "axial control peak",
+        m.compression.peak_stress,
+        1,
+    )];
+    files.figure(
+        "servo",
         &format!(
             "{}: compression under the lateral-strain-rate servo",
             m.preset.name
@@ -208,7 +215,6 @@ fn servo_outputs(
         ["strain (%): axial (+), lateral (−)", "axial stress (MPa)"],
         &plotted,
         &refs,
-        w,
     )
 }
 
@@ -274,20 +280,10 @@ fn servo_csv(s: &ServoRun) -> String {
 /// σ₁ at each peak) and the figures `<slug>_biaxial.svg` (the curves) and
 /// `<slug>_envelope.svg` (the peaks with the fitted Mohr–Coulomb and Hoek–Brown envelopes,
 /// where they fit).
-fn confined_outputs(
-    dir: &Path,
-    curves: &Path,
-    m: &MixtureSummary,
-    w: &mut Vec<PathBuf>,
-) -> Result<()> {
+fn confined_outputs(files: &mut LabFiles<'_>, m: &MixtureSummary) -> Result<()> {
     use mesodem_protocols::{fit_hoek_brown, fit_mohr_coulomb};
-    let slug = m.preset.slug();
     let name = &m.preset.name;
-    write(
-        &curves.join(format!("{slug}_biaxial.csv")),
-        &curves_csv(&m.confined),
-        w,
-    )?;
+    files.csv("biaxial", &curves_csv(&m.confined))?;
     let points: Vec<[f64; 2]> = m
         .confined
         .iter()
@@ -297,26 +293,24 @@ fn confined_outputs(
     for [s3, s1] in &points {
         let _ = writeln!(csv, "{s3:.9e},{s1:.9e}");
     }
-    write(&curves.join(format!("{slug}_envelope.csv")), &csv, w)?;
+    files.csv("envelope", &csv)?;
     let series: Vec<Series> = m
         .confined
         .iter()
         .filter_map(|r| {
             let c = r.confined?;
-            Some(Series {
-                label: format!("σ3 = {:.0} MPa", c.confining_stress / 1e6),
-                points: percent_mpa(&r.curve, 1.0),
-                markers: false,
-            })
+            Some(Series::line(
+                format!("σ3 = {:.0} MPa", c.confining_stress / 1e6),
+                percent_mpa(&r.curve, 1.0),
+            ))
         })
         .collect();
-    figure(
-        &dir.join(format!("{slug}_biaxial.svg")),
+    files.figure(
+        "biaxial",
         &format!("{name}: confined (biaxial) compression"),
         ["axial strain (%)", "deviatoric stress σ1 − σ3 (MPa)"],
         &series,
         &[],
-        w,
     )?;
     let top = points.iter().fold(0.0f64, |a, p| a.max(p[0]));
     let line = |f: &dyn Fn(f64) -> f64| -> Vec<(f64, f64)> {
@@ -327,35 +321,32 @@ fn confined_outputs(
             })
             .collect()
     };
-    let mut env = vec![Series {
-        label: "DEM peaks".into(),
-        points: points.iter().map(|p| (p[0] / 1e6, p[1] / 1e6)).collect(),
-        markers: true,
-    }];
+    let mut env = vec![Series::marked(
+        "DEM peaks",
+        points.iter().map(|p| (p[0] / 1e6, p[1] / 1e6)).collect(),
+    )];
     if let Ok(f) = fit_mohr_coulomb(&points, 0.95) {
-        env.push(Series {
-            label: format!(
+        env.push(Series::line(
+            format!(
                 "Mohr–Coulomb: c = {:.1} MPa, φ = {:.1}°",
                 f.cohesion / 1e6,
                 f.friction_angle.to_degrees()
             ),
-            points: line(&|x| f.strength(x)),
-            markers: false,
-        });
+            line(&|x| f.strength(x)),
+        ));
     }
     if let Ok(h) = fit_hoek_brown(&points) {
-        env.push(Series {
-            label: format!(
+        env.push(Series::line(
+            format!(
                 "Hoek–Brown: σc = {:.1} MPa, m = {:.2}",
                 h.uniaxial_strength / 1e6,
                 h.m
             ),
-            points: line(&|x| h.strength(x)),
-            markers: false,
-        });
+            line(&|x| h.strength(x)),
+        ));
     }
-    figure(
-        &dir.join(format!("{slug}_envelope.svg")),
+    files.figure(
+        "envelope",
         &format!("{name}: strength envelope (peaks of the confined runs)"),
         [
             "confining stress σ3 (MPa)",
@@ -363,7 +354,6 @@ fn confined_outputs(
         ],
         &env,
         &[],
-        w,
     )
 }
 

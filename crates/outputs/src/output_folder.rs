@@ -74,15 +74,13 @@ pub fn write_ensemble_outputs(
         } else {
             name.clone()
         };
-        fig5.push(Series {
+        fig5.push(Series::marked(
             label,
-            points: ind
-                .values
+            ind.values
                 .iter()
                 .map(|v| (v.hardness / 1e9, v.modulus / 1e9))
                 .collect(),
-            markers: true,
-        });
+        ));
         plot(
             &dir.join(format!("c_alpha_{slug}.svg")),
             |p| plot_c_alpha(&ind.inversion, p).map_err(|e| OutputError::Calibration(e.into())),
@@ -123,28 +121,29 @@ pub fn write_ensemble_outputs(
             .flexure_grid
             .iter()
             .filter(|g| g.strengths.cohesion.to_bits() == pair_c.to_bits())
-            .map(|g| Series {
-                label: format!("σt {:.1} MPa (grid)", g.strengths.tensile_strength / 1e6),
-                points: read_flexure(&g.curve),
-                markers: false,
+            .map(|g| {
+                Series::line(
+                    format!("σt {:.1} MPa (grid)", g.strengths.tensile_strength / 1e6),
+                    read_flexure(&g.curve),
+                )
             })
             .collect();
-        s10.push(Series {
-            label: format!(
+        s10.push(Series::line(
+            format!(
                 "σt {:.2} MPa (calibrated)",
                 m.calibrated.tensile_strength / 1e6
             ),
-            points: read_flexure(&r.flexure.record.curve),
-            markers: false,
-        });
+            read_flexure(&r.flexure.record.curve),
+        ));
 
         let s11: Vec<Series> = m
             .compression_runs
             .iter()
-            .map(|c| Series {
-                label: format!("c = {:.0} MPa", c.strengths.cohesion / 1e6),
-                points: percent_mpa(&c.curve, 1.0),
-                markers: false,
+            .map(|c| {
+                Series::line(
+                    format!("c = {:.0} MPa", c.strengths.cohesion / 1e6),
+                    percent_mpa(&c.curve, 1.0),
+                )
             })
             .collect();
         // (file, title, axes, series, experiment's label, its strength): each with the
@@ -167,28 +166,22 @@ pub fn write_ensemble_outputs(
                 t.compressive_strength,
             ),
         ] {
-            let refs = [Reference {
-                label: format!("{experiment} {:.0} MPa", strength / 1e6),
-                y: strength / 1e6,
-            }];
+            let refs = [Reference::stress(experiment, strength, 0)];
             figure(&dir.join(file), &title, axes, &series, &refs, &mut w)?;
         }
 
-        fig14.push(Series {
-            label: name.clone(),
-            points: percent_mpa(&m.tension.curve, 1.0),
-            markers: false,
-        });
-        fig15.push(Series {
-            label: format!("{name} compression"),
-            points: percent_mpa(&m.compression.curve, 1.0),
-            markers: false,
-        });
-        fig15.push(Series {
-            label: format!("{name} tension"),
-            points: percent_mpa(&m.tension.curve, -1.0),
-            markers: false,
-        });
+        fig14.push(Series::line(
+            name.clone(),
+            percent_mpa(&m.tension.curve, 1.0),
+        ));
+        fig15.push(Series::line(
+            format!("{name} compression"),
+            percent_mpa(&m.compression.curve, 1.0),
+        ));
+        fig15.push(Series::line(
+            format!("{name} tension"),
+            percent_mpa(&m.tension.curve, -1.0),
+        ));
 
         vtk_set(&vtk, &format!("{slug}_flexure"), &r.flexure, &mut w)?;
         vtk_set(&vtk, &format!("{slug}_compression"), &r.compression, &mut w)?;

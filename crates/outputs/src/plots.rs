@@ -19,6 +19,28 @@ pub struct Series {
     pub markers: bool,
 }
 
+impl Series {
+    /// The series `label` of `points` drawn as a line.
+    #[must_use]
+    pub fn line(label: impl Into<String>, points: Vec<(f64, f64)>) -> Self {
+        Self {
+            label: label.into(),
+            points,
+            markers: false,
+        }
+    }
+
+    /// The series `label` of `points` drawn as markers.
+    #[must_use]
+    pub fn marked(label: impl Into<String>, points: Vec<(f64, f64)>) -> Self {
+        Self {
+            label: label.into(),
+            points,
+            markers: true,
+        }
+    }
+}
+
 /// A horizontal reference line (an experimental value).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Reference {
@@ -26,6 +48,18 @@ pub struct Reference {
     pub label: String,
     /// y value.
     pub y: f64,
+}
+
+impl Reference {
+    /// The line at the stress `pa` (Pa) drawn in MPa, labelled `"{name} {MPa} MPa"` with
+    /// `decimals` decimals.
+    #[must_use]
+    pub fn stress(name: &str, pa: f64, decimals: usize) -> Self {
+        Self {
+            label: format!("{name} {:.*} MPa", decimals, pa / 1e6),
+            y: pa / 1e6,
+        }
+    }
 }
 
 fn bounds(series: &[Series], refs: &[Reference]) -> ((f64, f64), (f64, f64)) {
