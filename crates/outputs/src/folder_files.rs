@@ -1,5 +1,6 @@
 //! The output folder's file writers shared by its parts: an atomic write that records the
-//! file, the charts, the long-format curves CSV and a run's final-configuration VTK set.
+//! file, the charts, the long-format curves CSV, a run's final-configuration VTK set, and a
+//! mixture's files named after it ([`MixtureFiles`]).
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -100,4 +101,45 @@ pub(crate) fn vtk_set(
         &cracks_vtk(&format!("{stem}: broken elements"), &o.cracks),
         written,
     )
+}
+
+/// One mixture's files, each named `<slug>_<kind>`: CSV into `curves`, figures into `dir`,
+/// VTK sets into `vtk`; every path written is pushed to `written`.
+pub(crate) struct MixtureFiles<'a> {
+    /// The output folder (figures).
+    pub dir: &'a Path,
+    /// Its `curves/` folder.
+    pub curves: &'a Path,
+    /// Its `vtk/` folder.
+    pub vtk: &'a Path,
+    /// The mixture's file-name stem.
+    pub slug: String,
+    /// Every file written so far.
+    pub written: &'a mut Vec<PathBuf>,
+}
+
+impl MixtureFiles<'_> {
+    /// Writes `text` to `curves/<slug>_<kind>.csv`.
+    pub fn csv(&mut self, kind: &str, text: &str) -> Result<()> {
+        let path = self.curves.join(format!("{}_{kind}.csv", self.slug));
+        write(&path, text, self.written)
+    }
+
+    /// Draws the figure `<slug>_<kind>.svg` (as [`figure`]).
+    pub fn figure(
+        &mut self,
+        kind: &str,
+        title: &str,
+        axes: [&str; 2],
+        series: &[Series],
+        refs: &[Reference],
+    ) -> Result<()> {
+        let path = self.dir.join(format!("{}_{kind}.svg", self.slug));
+        figure(&path, title, axes, series, refs, self.written)
+    }
+
+    /// Writes the final-configuration VTK set `vtk/<slug>_<kind>_…` of `o` (as [`vtk_set`]).
+    pub fn vtk(&mut self, kind: &str, o: &RunOutcome) -> Result<()> {
+        vtk_set(self.vtk, &format!("{}_{kind}", self.slug), o, self.written)
+    }
 }

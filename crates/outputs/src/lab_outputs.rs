@@ -5,44 +5,27 @@
 //! of each run. Columns and units: `docs/guide.md`.
 
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
 
-use mesodem_calibration::{
-    MixtureCalibration, MixtureSummary, RunOutcome, RunRecord, ServoRun, SofteningRun,
-};
+use mesodem_calibration::{MixtureCalibration, MixtureSummary, RunRecord, ServoRun, SofteningRun};
 
 use crate::error::Result;
-use crate::folder_files::{curves_csv, figure, vtk_set, write};
+use crate::folder_files::{MixtureFiles, curves_csv};
 use crate::plots::{Reference, Series, percent_mpa};
 
-/// Writes the lab tests' files of `r` (nothing without the lab tests): CSV into `curves`,
-/// figures into `dir`, VTK into `vtk`.
-pub(crate) fn lab_outputs(
-    dir: &Path,
-    curves: &Path,
-    vtk: &Path,
-    r: &MixtureCalibration,
-    w: &mut Vec<PathBuf>,
-) -> Result<()> {
+/// Writes the lab tests' files of `r` (nothing without the lab tests) into `files`.
+pub(crate) fn lab_outputs(files: &mut MixtureFiles<'_>, r: &MixtureCalibration) -> Result<()> {
     let m = &r.summary;
-    let mut files = LabFiles {
-        dir,
-        curves,
-        vtk,
-        slug: m.preset.slug(),
-        w,
-    };
     if let Some(s) = &m.splitting {
-        splitting_outputs(&mut files, m, s)?;
+        splitting_outputs(files, m, s)?;
     }
     if !m.confined.is_empty() {
-        confined_outputs(&mut files, m)?;
+        confined_outputs(files, m)?;
     }
     if let Some(s) = &m.softening {
-        softening_outputs(&mut files, m, s)?;
+        softening_outputs(files, m, s)?;
     }
     if let Some(s) = &m.servo_compression {
-        servo_outputs(&mut files, m, s)?;
+        servo_outputs(files, m, s)?;
     }
     if let Some(lab) = &r.lab {
         files.vtk("brazilian", &lab.splitting)?;
@@ -56,45 +39,13 @@ pub(crate) fn lab_outputs(
     Ok(())
 }
 
-/// One mixture's lab files, each named `<slug>_<kind>`: CSV into `curves`, figures into
-/// `dir`, VTK into `vtk`; every path written is pushed to `w`.
-struct LabFiles<'a> {
-    dir: &'a Path,
-    curves: &'a Path,
-    vtk: &'a Path,
-    slug: String,
-    w: &'a mut Vec<PathBuf>,
-}
-
-impl LabFiles<'_> {
-    /// Writes `text` to `curves/<slug>_<kind>.csv`.
-    fn csv(&mut self, kind: &str, text: &str) -> Result<()> {
-        let path = self.curves.join(format!("{}_{kind}.csv", self.slug));
-        write(&path, text, self.w)
-    }
-
-    /// Draws the figure `<slug>_<kind>.svg` (as [`figure`]).
-    fn figure(
-        &mut self,
-        kind: &str,
-        title: &str,
-        axes: [&str; 2],
-        series: &[Series],
-        refs: &[Reference],
-    ) -> Result<()> {
-        let path = self.dir.join(format!("{}_{kind}.svg", self.slug));
-        figure(&path, title, axes, series, refs, self.w)
-    }
-
-    /// Writes the final-configuration VTK set `vtk/<slug>_<kind>…` of `o` (as [`vtk_set`]).
-    fn vtk(&mut self, kind: &str, o: &RunOutcome) -> Result<()> {
-        vtk_set(self.vtk, &format!("{}_{kind}", self.slug), o, self.w)
-    }
-}
-
 /// `curves/<slug>_brazilian.csv` (the long format: splitting stress 2P/(πDt) against δ/D)
 /// and `<slug>_brazilian.svg`, with the direct tension strength for comparison.
-fn splitting_outputs(files: &mut LabFiles<'_>, m: &MixtureSummary, s: &RunRecord) -> Result<()> {
+fn splitting_outputs(
+    files: &mut MixtureFiles<'_>,
+    m: &MixtureSummary,
+    s: &RunRecord,
+) -> Result<()> {
     let csv = curves_csv(std::slice::from_ref(s));
     files.csv("brazilian", &csv)?;
     let series = [Series::line(
@@ -121,7 +72,11 @@ fn splitting_outputs(files: &mut LabFiles<'_>, m: &MixtureSummary, s: &RunRecord
 /// `curves/<slug>_softening.csv` (`strain,stress_Pa,crack_opening_m`, one row per sample,
 /// full precision: G_F is the trapezoidal ∫σ dw from the first row at the peak stress) and
 /// `<slug>_softening.svg` (σ against w, G_F in the legend; not drawn without an opening).
-fn softening_outputs(files: &mut LabFiles<'_>, m: &MixtureSummary, s: &SofteningRun) -> Result<()> {
+fn softening_outputs(
+    files: &mut MixtureFiles<'_>,
+    m: &MixtureSummary,
+    s: &SofteningRun,
+) -> Result<()> {
     let opening = &s.reading.opening;
     let csv = softening_csv(s);
     files.csv("softening", &csv)?;
@@ -160,7 +115,7 @@ fn softening_outputs(files: &mut LabFiles<'_>, m: &MixtureSummary, s: &Softening
 /// `curves/<slug>_servo.csv` (columns in `docs/guide.md`) and `<slug>_servo.svg`: the stress
 /// against the axial strain (+) and the lateral strain (−), the peak and the switch to the
 /// servo marked, the axial-control peak as a reference.
-fn servo_outputs(files: &mut LabFiles<'_>, m: &MixtureSummary, s: &ServoRun) -> Result<()> {
+fn servo_outputs(files: &mut MixtureFiles<'_>, m: &MixtureSummary, s: &ServoRun) -> Result<()> {
     let curve = &s.record.curve;
     let series = s.reading.series.as_ref().filter(|x| x.fits(curve.len()));
     let switch = s.reading.tracking.as_ref().map(|t| t.gains.switch_index);
@@ -280,7 +235,7 @@ fn servo_csv(s: &ServoRun) -> String {
 /// σ₁ at each peak) and the figures `<slug>_biaxial.svg` (the curves) and
 /// `<slug>_envelope.svg` (the peaks with the fitted Mohr–Coulomb and Hoek–Brown envelopes,
 /// where they fit).
-fn confined_outputs(files: &mut LabFiles<'_>, m: &MixtureSummary) -> Result<()> {
+fn confined_outputs(files: &mut MixtureFiles<'_>, m: &MixtureSummary) -> Result<()> {
     use mesodem_protocols::{fit_hoek_brown, fit_mohr_coulomb};
     let name = &m.preset.name;
     files.csv("biaxial", &curves_csv(&m.confined))?;

@@ -12,7 +12,7 @@ use mesodem_indentation::plots::plot_c_alpha;
 use mesodem_calibration::{EnsembleSummary, MixtureCalibration, MixtureSummary, RunRecord};
 
 use crate::error::{OutputError, Result};
-use crate::folder_files::{curves_csv, figure, plot, vtk_set, write};
+use crate::folder_files::{MixtureFiles, curves_csv, figure, plot, write};
 use crate::lab_outputs::lab_outputs;
 use crate::plots::{Reference, Series, percent_mpa};
 use crate::report::{RunMeta, Summary, family_comparison_markdown, report_markdown};
@@ -53,6 +53,13 @@ pub fn write_ensemble_outputs(
     for r in results {
         let m = &r.summary;
         let slug = m.preset.slug();
+        let mut files = MixtureFiles {
+            dir,
+            curves: &curves,
+            vtk: &vtk,
+            slug: slug.clone(),
+            written: &mut w,
+        };
         let name = &m.preset.name;
         let t = &m.preset.targets;
         let ind = &m.indentation;
@@ -64,11 +71,7 @@ pub fn write_ensemble_outputs(
                 v.modulus, v.hardness, ind.synthetic
             );
         }
-        write(
-            &curves.join(format!("{slug}_indentation.csv")),
-            &csv,
-            &mut w,
-        )?;
+        files.csv("indentation", &csv)?;
         let label = if ind.synthetic {
             format!("{name} (SYNTHETIC)")
         } else {
@@ -84,27 +87,15 @@ pub fn write_ensemble_outputs(
         plot(
             &dir.join(format!("c_alpha_{slug}.svg")),
             |p| plot_c_alpha(&ind.inversion, p).map_err(|e| OutputError::Calibration(e.into())),
-            &mut w,
+            files.written,
         )?;
 
         let mut flex: Vec<RunRecord> = m.flexure_grid.clone();
         flex.extend(m.flexure_runs.iter().cloned());
-        write(
-            &curves.join(format!("{slug}_flexure.csv")),
-            &curves_csv(&flex),
-            &mut w,
-        )?;
-        write(
-            &curves.join(format!("{slug}_compression.csv")),
-            &curves_csv(&m.compression_runs),
-            &mut w,
-        )?;
-        write(
-            &curves.join(format!("{slug}_tension.csv")),
-            &curves_csv(std::slice::from_ref(&m.tension)),
-            &mut w,
-        )?;
-        lab_outputs(dir, &curves, &vtk, r, &mut w)?;
+        files.csv("flexure", &curves_csv(&flex))?;
+        files.csv("compression", &curves_csv(&m.compression_runs))?;
+        files.csv("tension", &curves_csv(std::slice::from_ref(&m.tension)))?;
+        lab_outputs(&mut files, r)?;
 
         let pair_c = r.flexure.record.strengths.cohesion;
         // the flexure figure plots the reading the target uses, target line on the same reading
@@ -167,7 +158,7 @@ pub fn write_ensemble_outputs(
             ),
         ] {
             let refs = [Reference::stress(experiment, strength, 0)];
-            figure(&dir.join(file), &title, axes, &series, &refs, &mut w)?;
+            figure(&dir.join(file), &title, axes, &series, &refs, files.written)?;
         }
 
         fig14.push(Series::line(
@@ -183,9 +174,9 @@ pub fn write_ensemble_outputs(
             percent_mpa(&m.tension.curve, -1.0),
         ));
 
-        vtk_set(&vtk, &format!("{slug}_flexure"), &r.flexure, &mut w)?;
-        vtk_set(&vtk, &format!("{slug}_compression"), &r.compression, &mut w)?;
-        vtk_set(&vtk, &format!("{slug}_tension"), &r.tension, &mut w)?;
+        files.vtk("flexure", &r.flexure)?;
+        files.vtk("compression", &r.compression)?;
+        files.vtk("tension", &r.tension)?;
     }
     figure(
         &dir.join("fig05_modulus_hardness.svg"),
