@@ -14,20 +14,9 @@ fn params(elements: usize) -> FlatJointParams {
         .unwrap()
 }
 
-/// Every field of a response as bits.
-fn bits(r: &ContactResponse) -> Vec<u64> {
-    vec![
-        r.force.x.to_bits(),
-        r.force.y.to_bits(),
-        r.moment.to_bits(),
-        r.normal_force.to_bits(),
-        r.shear_force.to_bits(),
-        r.stored_energy.to_bits(),
-        r.dissipated_friction.to_bits(),
-        r.dissipated_breakage.to_bits(),
-        u64::from(r.events.tension),
-        u64::from(r.events.shear),
-    ]
+/// Every field of a response as its stored bytes (each float bit for bit).
+fn bits(r: &ContactResponse) -> Vec<u8> {
+    postcard::to_stdvec(r).unwrap()
 }
 
 /// A path through bonded loading, breakage of both elements and frictional sliding, for
