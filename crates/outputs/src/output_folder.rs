@@ -12,7 +12,7 @@ use mesodem_indentation::plots::plot_c_alpha;
 use mesodem_calibration::{EnsembleSummary, MixtureCalibration, MixtureSummary, RunRecord};
 
 use crate::error::{OutputError, Result};
-use crate::folder_files::{curves_csv, figure, plot, vtk_set, write};
+use crate::folder_files::{MixtureFiles, curves_csv, figure, plot, write};
 use crate::lab_outputs::lab_outputs;
 use crate::plots::{Reference, Series, percent_mpa};
 use crate::report::{RunMeta, Summary, family_comparison_markdown, report_markdown};
@@ -53,6 +53,13 @@ pub fn write_ensemble_outputs(
     for r in results {
         let m = &r.summary;
         let slug = m.preset.slug();
+        let mut files = MixtureFiles {
+            dir,
+            curves: &curves,
+            vtk: &vtk,
+            slug: slug.clone(),
+            written: &mut w,
+        };
         let name = &m.preset.name;
         let t = &m.preset.targets;
         let ind = &m.indentation;
@@ -64,49 +71,31 @@ pub fn write_ensemble_outputs(
                 v.modulus, v.hardness, ind.synthetic
             );
         }
-        write(
-            &curves.join(format!("{slug}_indentation.csv")),
-            &csv,
-            &mut w,
-        )?;
+        files.csv("indentation", &csv)?;
         let label = if ind.synthetic {
             format!("{name} (SYNTHETIC)")
         } else {
             name.clone()
         };
-        fig5.push(Series {
+        fig5.push(Series::marked(
             label,
-            points: ind
-                .values
+            ind.values
                 .iter()
                 .map(|v| (v.hardness / 1e9, v.modulus / 1e9))
                 .collect(),
-            markers: true,
-        });
+        ));
         plot(
             &dir.join(format!("c_alpha_{slug}.svg")),
             |p| plot_c_alpha(&ind.inversion, p).map_err(|e| OutputError::Calibration(e.into())),
-            &mut w,
+            files.written,
         )?;
 
         let mut flex: Vec<RunRecord> = m.flexure_grid.clone();
         flex.extend(m.flexure_runs.iter().cloned());
-        write(
-            &curves.join(format!("{slug}_flexure.csv")),
-            &curves_csv(&flex),
-            &mut w,
-        )?;
-        write(
-            &curves.join(format!("{slug}_compression.csv")),
-            &curves_csv(&m.compression_runs),
-            &mut w,
-        )?;
-        write(
-            &curves.join(format!("{slug}_tension.csv")),
-            &curves_csv(std::slice::from_ref(&m.tension)),
-            &mut w,
-        )?;
-        lab_outputs(dir, &curves, &vtk, r, &mut w)?;
+        files.csv("flexure", &curves_csv(&flex))?;
+        files.csv("compression", &curves_csv(&m.compression_runs))?;
+        files.csv("tension", &curves_csv(std::slice::from_ref(&m.tension)))?;
+        lab_outputs(&mut files, r)?;
 
         let pair_c = r.flexure.record.strengths.cohesion;
         // the flexure figure plots the reading the target uses, target line on the same reading
@@ -123,28 +112,29 @@ pub fn write_ensemble_outputs(
             .flexure_grid
             .iter()
             .filter(|g| g.strengths.cohesion.to_bits() == pair_c.to_bits())
-            .map(|g| Series {
-                label: format!("σt {:.1} MPa (grid)", g.strengths.tensile_strength / 1e6),
-                points: read_flexure(&g.curve),
-                markers: false,
+            .map(|g| {
+                Series::line(
+                    format!("σt {:.1} MPa (grid)", g.strengths.tensile_strength / 1e6),
+                    read_flexure(&g.curve),
+                )
             })
             .collect();
-        s10.push(Series {
-            label: format!(
+        s10.push(Series::line(
+            format!(
                 "σt {:.2} MPa (calibrated)",
                 m.calibrated.tensile_strength / 1e6
             ),
-            points: read_flexure(&r.flexure.record.curve),
-            markers: false,
-        });
+            read_flexure(&r.flexure.record.curve),
+        ));
 
         let s11: Vec<Series> = m
             .compression_runs
             .iter()
-            .map(|c| Series {
-                label: format!("c = {:.0} MPa", c.strengths.cohesion / 1e6),
-                points: percent_mpa(&c.curve, 1.0),
-                markers: false,
+            .map(|c| {
+                Series::line(
+                    format!("c = {:.0} MPa", c.strengths.cohesion / 1e6),
+                    percent_mpa(&c.curve, 1.0),
+                )
             })
             .collect();
         // (file, title, axes, series, experiment's label, its strength): each with the
@@ -167,32 +157,26 @@ pub fn write_ensemble_outputs(
                 t.compressive_strength,
             ),
         ] {
-            let refs = [Reference {
-                label: format!("{experiment} {:.0} MPa", strength / 1e6),
-                y: strength / 1e6,
-            }];
-            figure(&dir.join(file), &title, axes, &series, &refs, &mut w)?;
+            let refs = [Reference::stress(experiment, strength, 0)];
+            figure(&dir.join(file), &title, axes, &series, &refs, files.written)?;
         }
 
-        fig14.push(Series {
-            label: name.clone(),
-            points: percent_mpa(&m.tension.curve, 1.0),
-            markers: false,
-        });
-        fig15.push(Series {
-            label: format!("{name} compression"),
-            points: percent_mpa(&m.compression.curve, 1.0),
-            markers: false,
-        });
-        fig15.push(Series {
-            label: format!("{name} tension"),
-            points: percent_mpa(&m.tension.curve, -1.0),
-            markers: false,
-        });
+        fig14.push(Series::line(
+            name.clone(),
+            percent_mpa(&m.tension.curve, 1.0),
+        ));
+        fig15.push(Series::line(
+            format!("{name} compression"),
+            percent_mpa(&m.compression.curve, 1.0),
+        ));
+        fig15.push(Series::line(
+            format!("{name} tension"),
+            percent_mpa(&m.tension.curve, -1.0),
+        ));
 
-        vtk_set(&vtk, &format!("{slug}_flexure"), &r.flexure, &mut w)?;
-        vtk_set(&vtk, &format!("{slug}_compression"), &r.compression, &mut w)?;
-        vtk_set(&vtk, &format!("{slug}_tension"), &r.tension, &mut w)?;
+        files.vtk("flexure", &r.flexure)?;
+        files.vtk("compression", &r.compression)?;
+        files.vtk("tension", &r.tension)?;
     }
     figure(
         &dir.join("fig05_modulus_hardness.svg"),
