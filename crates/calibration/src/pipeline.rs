@@ -301,8 +301,7 @@ impl MixtureJob<'_> {
             let split = ctx.run(Protocol::Brazilian, &specimens.prism.specimen, &calibrated)?;
             let mut confined = Vec::with_capacity(LAB_CONFINING_STRESSES.len());
             for sigma3 in LAB_CONFINING_STRESSES {
-                let mut s3 = settings.clone();
-                s3.biaxial.confining_stress = sigma3;
+                let s3 = settings.with_confining_stress(sigma3);
                 // each confining stress is another rig: no earlier trajectory to serve it
                 let at = RunContext {
                     settings: &s3,

@@ -127,6 +127,16 @@ impl RigConfigs {
         s
     }
 
+    /// These settings with the biaxial rig's side walls holding `sigma3` (Pa): the rig of one
+    /// run of a confined series ([`crate::LAB_CONFINING_STRESSES`]); an invalid one is refused
+    /// by the rig's validation when the run starts.
+    #[must_use]
+    pub fn with_confining_stress(&self, sigma3: f64) -> Self {
+        let mut s = self.clone();
+        s.biaxial.confining_stress = sigma3;
+        s
+    }
+
     /// These settings with every rig's DEM run stepping on `threads` worker threads (the
     /// pipeline's rigs run single-threaded, [`Self::paper`]); results do not depend on it. A
     /// count outside [1, 1024] is refused by the run's validation when the first run starts.

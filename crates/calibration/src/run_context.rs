@@ -150,8 +150,8 @@ impl<'a> RunContext<'a> {
     }
 
     /// Runs `rig`'s protocol on `specimen` at `s` on the lab rig `rig` (this context's rig
-    /// changed by [`LabRig::rig`]) with its reading ([`run_protocol_with_reading_watched`]), or takes
-    /// both from the store ([`RunStore::lab_run`] under this run's key on `rig`,
+    /// changed by [`LabRig::rig`]) with its reading ([`run_protocol_with_reading_watched`]),
+    /// or takes both from the store ([`RunStore::lab_run`] under this run's key on `rig`,
     /// [`RunKey::with_lab_rig`]: the same outcome and reading, bit for bit). The run is
     /// watched by the watcher under that key, as [`Self::run`]'s are (not when continued
     /// from a checkpoint: its series is a replay), and not served by the trajectory stores.

@@ -6,7 +6,10 @@
 
 use std::fmt::Write as _;
 
-use mesodem_calibration::{MixtureCalibration, MixtureSummary, RunRecord, ServoRun, SofteningRun};
+use mesodem_calibration::{
+    LabRig, LabRunOutcomes, MixtureCalibration, MixtureSummary, RunOutcome, RunRecord, ServoRun,
+    SofteningRun,
+};
 
 use crate::error::Result;
 use crate::folder_files::{MixtureFiles, curves_csv};
@@ -28,15 +31,29 @@ pub(crate) fn lab_outputs(files: &mut MixtureFiles<'_>, r: &MixtureCalibration) 
         servo_outputs(files, m, s)?;
     }
     if let Some(lab) = &r.lab {
-        files.vtk("brazilian", &lab.splitting)?;
-        for o in &lab.confined {
-            let s3 = o.record.confined.map_or(0.0, |c| c.confining_stress);
-            files.vtk(&format!("biaxial_{:.0}MPa", s3 / 1e6), o)?;
+        for (kind, o, _) in named_lab_runs(lab) {
+            files.vtk(&kind, o)?;
         }
-        files.vtk("softening", &lab.softening)?;
-        files.vtk("servo", &lab.servo_compression)?;
     }
     Ok(())
+}
+
+/// The lab tests' runs in file order, each with its `<kind>` in the file names (`brazilian`,
+/// `biaxial_<σ3>MPa` with σ3 in whole MPa, `softening`, `servo`) and its lab rig (`None`:
+/// the pipeline's own rig); the VTK sets and the VTK series name them alike.
+pub(crate) fn named_lab_runs(lab: &LabRunOutcomes) -> Vec<(String, &RunOutcome, Option<LabRig>)> {
+    let mut runs = vec![("brazilian".to_string(), &lab.splitting, None)];
+    for o in &lab.confined {
+        let s3 = o.record.confined.map_or(0.0, |c| c.confining_stress);
+        runs.push((format!("biaxial_{:.0}MPa", s3 / 1e6), o, None));
+    }
+    runs.push(("softening".into(), &lab.softening, Some(LabRig::Softening)));
+    runs.push((
+        "servo".into(),
+        &lab.servo_compression,
+        Some(LabRig::ServoCompression),
+    ));
+    runs
 }
 
 /// `curves/<slug>_brazilian.csv` (the long format: splitting stress 2P/(πDt) against δ/D)

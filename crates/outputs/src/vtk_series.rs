@@ -11,6 +11,7 @@ use mesodem_calibration::{
 
 use crate::error::{OutputError, Result};
 use crate::frame_store::FrameStore;
+use crate::lab_outputs::named_lab_runs;
 use crate::recorder::FrameRecorder;
 
 /// Whether [`write_series`] replays the calibrated runs whose frames no frame store kept (runs
@@ -89,14 +90,11 @@ fn series_jobs<'a>(
         let base = &r.summary.protocols;
         let mut job = |test: String, specimen, outcome: &'a RunOutcome, lab: Option<LabRig>| {
             let key = outcome.record.key();
-            let (key, rig) = match lab {
-                Some(l) => (key.with_lab_rig(l), l.rig(base)),
-                None => (key, base.clone()),
+            let (key, rig) = match (lab, outcome.record.confined) {
+                (Some(l), _) => (key.with_lab_rig(l), l.rig(base)),
+                (None, Some(c)) => (key, base.with_confining_stress(c.confining_stress)),
+                (None, None) => (key, base.clone()),
             };
-            let mut rig = rig;
-            if let Some(c) = outcome.record.confined {
-                rig.biaxial.confining_stress = c.confining_stress;
-            }
             jobs.push(SeriesJob {
                 stem: format!("{slug}_{test}"),
                 specimen,
@@ -109,20 +107,8 @@ fn series_jobs<'a>(
         job("flexure".into(), beam, &r.flexure, None);
         job("compression".into(), prism, &r.compression, None);
         job("tension".into(), prism, &r.tension, None);
-        if let Some(lab) = &r.lab {
-            job("brazilian".into(), prism, &lab.splitting, None);
-            for o in &lab.confined {
-                let s3 = o.record.confined.map_or(0.0, |c| c.confining_stress);
-                job(format!("biaxial_{:.0}MPa", s3 / 1e6), prism, o, None);
-            }
-            job(
-                "softening".into(),
-                prism,
-                &lab.softening,
-                Some(LabRig::Softening),
-            );
-            let servo = Some(LabRig::ServoCompression);
-            job("servo".into(), prism, &lab.servo_compression, servo);
+        for (kind, o, rig) in r.lab.as_deref().map(named_lab_runs).unwrap_or_default() {
+            job(kind, prism, o, rig);
         }
     }
     jobs
@@ -152,8 +138,8 @@ pub fn plan_series(
 
 /// Writes `vtk/<slug>_<test>.pvd` and its `.vtu` frames under `vtk/<slug>_<test>/` for the
 /// calibrated flexure, compression and tension runs of every mixture, and for its lab tests'
-/// runs when it has them (`<test>` = `brazilian`, `biaxial_<σ3>MPa`, `softening`, `servo`). A run whose frames the
-/// mixture's frame store kept (`stores[k]` for `results[k]`, [`FrameStore::per_mixture`])
+/// runs when it has them (`<test>` = `brazilian`, `biaxial_<σ3>MPa`, `softening`, `servo`).
+/// A run whose frames the mixture's frame store kept (`stores[k]` for `results[k]`, [`FrameStore::per_mixture`])
 /// writes them; any other (taken from a ledger, or made without a store) is replayed with a
 /// [`FrameRecorder`] on the period an in-memory recorder of `frames` frames ends with
 /// ([`FrameRecorder::in_memory_period`]: the runs are deterministic, so a replay is the run
