@@ -56,7 +56,7 @@ pub use pipeline::{MixtureJob, PAPER_FAMILY_MEMBERS, PreparedMixture, run_mixtur
 pub use pipeline_config::PipelineConfig;
 pub use progress::{NoProgress, Progress};
 pub use strengths::{FamilyMember, Strengths};
-pub use targets::{Targets, concrete_poisson, signed_relative_error};
+pub use targets::{PAPER_FAILURE_STRAIN, Targets, concrete_poisson, signed_relative_error};
 
 // the stages
 pub use compression_stage::{

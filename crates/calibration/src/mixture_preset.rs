@@ -254,13 +254,7 @@ impl MixturePreset {
                 discarded_fraction: 0.05,
             },
             dem: Self::table4(35e9),
-            targets: Targets {
-                flexural_strength: 8e6,
-                compressive_strength: 140e6,
-                elastic_modulus: 43.10e9,
-                failure_strain: [0.0030, 0.0045],
-                poisson_ratio: 0.22,
-            },
+            targets: Targets::paper(8e6, 140e6, 43.10e9),
             paper: Some(PaperCalibration {
                 strengths: Strengths {
                     tensile_strength: 15e6,
@@ -300,13 +294,7 @@ impl MixturePreset {
                 discarded_fraction: 0.05,
             },
             dem: Self::table4(32e9),
-            targets: Targets {
-                flexural_strength: 10e6,
-                compressive_strength: 155e6,
-                elastic_modulus: 47.53e9,
-                failure_strain: [0.0030, 0.0045],
-                poisson_ratio: 0.22,
-            },
+            targets: Targets::paper(10e6, 155e6, 47.53e9),
             paper: Some(PaperCalibration {
                 strengths: Strengths {
                     tensile_strength: 16.5e6,

@@ -29,7 +29,7 @@ use crate::progress::Progress;
 use crate::rig_configs::RigConfigs;
 use crate::run_context::RunContext;
 use crate::run_ranks::RunRanks;
-use crate::run_record::RunRecord;
+use crate::run_record::{RunOutcome, RunRecord};
 use crate::run_store::RunStore;
 use crate::run_watch::RunWatcher;
 use crate::specimens::{MixtureSpecimens, beam_specimen, mixture_specimens, prism_specimen};
@@ -297,8 +297,17 @@ impl MixtureJob<'_> {
         )?;
         lap(&mut times, "tension", &mut t);
         let (splitting, confined, softening, servo_compression, lab) = if config.lab_tests {
-            // every lab run is watched and kept (the VTK series of its loading)
+            // every lab run is watched and kept (the VTK series of its loading); one progress
+            // line a run, as the stages above give
+            let stage = format!("{name} lab tests");
+            let progress = ctx.progress;
+            progress.begin(&stage, 3 + LAB_CONFINING_STRESSES.len() as u64);
+            let done = |what: &str, o: &RunOutcome| {
+                let peak = o.record.peak_stress / 1e6;
+                progress.advance(&stage, &format!("{what}: peak {peak:.2} MPa"));
+            };
             let split = ctx.run(Protocol::Brazilian, &specimens.prism.specimen, &calibrated)?;
+            done("Brazilian splitting", &split);
             let mut confined = Vec::with_capacity(LAB_CONFINING_STRESSES.len());
             for sigma3 in LAB_CONFINING_STRESSES {
                 let s3 = settings.with_confining_stress(sigma3);
@@ -309,6 +318,7 @@ impl MixtureJob<'_> {
                     ..ctx
                 };
                 let o = at.run(Protocol::Biaxial, &specimens.prism.specimen, &calibrated)?;
+                done(&format!("biaxial at σ3 {:.0} MPa", sigma3 / 1e6), &o);
                 confined.push(o);
             }
             // the rigs of the pipeline's tension and compression, changed (keys of their own)
@@ -318,11 +328,14 @@ impl MixtureJob<'_> {
                 what: "the reading of its own rig's run",
             };
             let soft = ctx.lab_run(LabRig::Softening, prism, &calibrated)?;
+            done("softening tension", &soft.outcome);
             let soft_outcome = soft.outcome.clone();
             let softening = soft.softening().ok_or_else(unexpected)?;
             let servo = ctx.lab_run(LabRig::ServoCompression, prism, &calibrated)?;
+            done("servo compression", &servo.outcome);
             let servo_outcome = servo.outcome.clone();
             let servo = servo.servo().ok_or_else(unexpected)?;
+            progress.end(&stage);
             lap(&mut times, "lab tests", &mut t);
             let records: Vec<RunRecord> = confined.iter().map(|o| o.record.clone()).collect();
             let lab = LabRunOutcomes {

@@ -32,7 +32,24 @@ pub fn concrete_poisson() -> f64 {
     0.22
 }
 
+/// The compressive failure strain of both of the paper's concretes (§3.1: 0.30–0.45 %).
+pub const PAPER_FAILURE_STRAIN: [f64; 2] = [0.0030, 0.0045];
+
 impl Targets {
+    /// One of the paper's concretes: its flexural strength, compressive strength and modulus
+    /// (Pa), with the failure strain ([`PAPER_FAILURE_STRAIN`]) and Poisson ratio
+    /// ([`concrete_poisson`]) that the paper gives for both.
+    #[must_use]
+    pub fn paper(flexural_strength: f64, compressive_strength: f64, elastic_modulus: f64) -> Self {
+        Self {
+            flexural_strength,
+            compressive_strength,
+            elastic_modulus,
+            failure_strain: PAPER_FAILURE_STRAIN,
+            poisson_ratio: concrete_poisson(),
+        }
+    }
+
     /// Refuses inconsistent targets: every value finite and > 0; failure strains in (0, 1)
     /// with low ≤ high; flexural strength below the compressive strength; and the strain
     /// σ_c/E a linear-elastic material would need to reach the compressive strength not above

@@ -14,7 +14,8 @@
 //! lateral-strain-rate servo into the post-peak; the coarse pipeline, without lab tests, has
 //! none of these. The lab tests' files of the output folder (curves CSV, figures, VTK) hold
 //! the runs' own figures (G_F by the trapezoidal rule over the CSV's rows, the servo's peak
-//! and set-point error), and the resumed pipeline writes them byte for byte again.
+//! and set-point error), and the resumed pipeline writes them byte for byte again. The lab
+//! tests report one progress line a run, with its record's peak.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -22,7 +23,7 @@ use std::time::SystemTime;
 
 use mesodem_calibration::testing::{trimmed_quick, without_timings};
 use mesodem_calibration::{
-    MixturePreset, MixtureSummary, NoProgress, PipelineConfig, SpecimenScale, material,
+    MixturePreset, MixtureSummary, NoProgress, PipelineConfig, Progress, SpecimenScale, material,
 };
 use mesodem_outputs::{FrameStore, SeriesReplay, plan_series, write_series};
 use mesodem_runner::{
@@ -40,17 +41,19 @@ fn config() -> PipelineConfig {
 fn fine_stages_start_at_the_coarse_answer_and_the_ledger_resumes_without_its_specimens() {
     let preset = MixturePreset::m20l30();
     let dir = std::env::temp_dir().join(format!("mesodem-mf-{}", std::process::id()));
-    let run_watched = |mode, frames: &[FrameStore]| {
+    let run_reported = |mode, frames: &[FrameStore], progress: &dyn Progress| {
         let presets = std::slice::from_ref(&preset);
         let folder = LedgerFolder::open(&dir, presets, &config(), mode)?;
-        run_mixtures_in(presets, &config(), &NoProgress, &folder, frames)
+        run_mixtures_in(presets, &config(), progress, &folder, frames)
     };
-    let run = |mode| run_watched(mode, &[]);
+    let run = |mode| run_reported(mode, &[], &NoProgress);
     let t = std::time::Instant::now();
     // watched: every run's frames kept in memory, the lab tests' runs included
     let frames = FrameStore::per_mixture(1, 4);
-    let r = run_watched(ResumeMode::Fresh, &frames).unwrap();
+    let lines = Lines::default();
+    let r = run_reported(ResumeMode::Fresh, &frames, &lines).unwrap();
     let s = &r[0].summary;
+    assert_eq!(lines.of("M20L30 lab tests"), lab_lines(s));
     let c = s.coarse.as_deref().expect("the coarse summary is kept");
     eprintln!(
         "multi-fidelity quick/quick {:.1} s: coarse σt {:.3} MPa ({} runs, {:?}), c {:.1} MPa ({} runs); fine {} / {} runs",
@@ -200,6 +203,69 @@ fn fine_stages_start_at_the_coarse_answer_and_the_ledger_resumes_without_its_spe
 /// the peak at the calibrated strengths on the calibrated prism, and the servo compression;
 /// the coarse pipeline `c`, run without lab tests, has neither (nor in its JSON). Returns
 /// the direct run's crack opening per sample.
+/// Every progress call, as (stage, what): `begin N`, the message of each unit, `end`.
+#[derive(Default)]
+struct Lines(std::sync::Mutex<Vec<(String, String)>>);
+
+impl Lines {
+    fn push(&self, stage: &str, what: String) {
+        self.0.lock().unwrap().push((stage.to_string(), what));
+    }
+
+    /// The calls of `stage`, in order.
+    fn of(&self, stage: &str) -> Vec<String> {
+        let lines = self.0.lock().unwrap();
+        lines
+            .iter()
+            .filter(|(s, _)| s == stage)
+            .map(|(_, w)| w.clone())
+            .collect()
+    }
+}
+
+impl Progress for Lines {
+    fn begin(&self, stage: &str, total: u64) {
+        self.push(stage, format!("begin {total}"));
+    }
+    fn advance(&self, stage: &str, message: &str) {
+        self.push(stage, message.to_string());
+    }
+    fn end(&self, stage: &str) {
+        self.push(stage, "end".to_string());
+    }
+}
+
+/// The lab tests' progress lines the summary's records imply: one a run, in the pipeline's
+/// order, each with the record's peak.
+fn lab_lines(s: &MixtureSummary) -> Vec<String> {
+    let line = |what: &str, peak: f64| format!("{what}: peak {:.2} MPa", peak / 1e6);
+    let mut v = vec!["begin 7".to_string()];
+    v.push(line(
+        "Brazilian splitting",
+        s.splitting.as_ref().unwrap().peak_stress,
+    ));
+    for (r, sigma3) in s
+        .confined
+        .iter()
+        .zip(mesodem_calibration::LAB_CONFINING_STRESSES)
+    {
+        v.push(line(
+            &format!("biaxial at σ3 {:.0} MPa", sigma3 / 1e6),
+            r.peak_stress,
+        ));
+    }
+    v.push(line(
+        "softening tension",
+        s.softening.as_ref().unwrap().record.peak_stress,
+    ));
+    v.push(line(
+        "servo compression",
+        s.servo_compression.as_ref().unwrap().record.peak_stress,
+    ));
+    v.push("end".to_string());
+    v
+}
+
 fn lab_rigs(fine: &mesodem_calibration::MixtureCalibration, c: &MixtureSummary) -> Vec<f64> {
     use mesodem_protocols::{Protocol, StopReason, TensionConfig, run_tension};
     let s = &fine.summary;
