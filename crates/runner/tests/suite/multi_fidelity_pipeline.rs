@@ -50,7 +50,7 @@ fn fine_stages_start_at_the_coarse_answer_and_the_ledger_resumes_without_its_spe
     let t = std::time::Instant::now();
     // watched: every run's frames kept in memory, the lab tests' runs included
     let frames = FrameStore::per_mixture(1, 4);
-    let lines = Lines::default();
+    let lines = Recorded::default();
     let r = run_reported(ResumeMode::Fresh, &frames, &lines).unwrap();
     let s = &r[0].summary;
     assert_eq!(lines.of("M20L30 lab tests"), lab_lines(s));
@@ -198,16 +198,11 @@ fn fine_stages_start_at_the_coarse_answer_and_the_ledger_resumes_without_its_spe
     std::fs::remove_dir_all(&dir).ok();
 }
 
-/// The lab tests on their own rigs: the tension into the softening branch, whose G_F is bit
-/// for bit that of `run_tension` (not the pipeline's route: no lean scene, no store) to 5 % of
-/// the peak at the calibrated strengths on the calibrated prism, and the servo compression;
-/// the coarse pipeline `c`, run without lab tests, has neither (nor in its JSON). Returns
-/// the direct run's crack opening per sample.
 /// Every progress call, as (stage, what): `begin N`, the message of each unit, `end`.
 #[derive(Default)]
-struct Lines(std::sync::Mutex<Vec<(String, String)>>);
+struct Recorded(std::sync::Mutex<Vec<(String, String)>>);
 
-impl Lines {
+impl Recorded {
     fn push(&self, stage: &str, what: String) {
         self.0.lock().unwrap().push((stage.to_string(), what));
     }
@@ -223,7 +218,7 @@ impl Lines {
     }
 }
 
-impl Progress for Lines {
+impl Progress for Recorded {
     fn begin(&self, stage: &str, total: u64) {
         self.push(stage, format!("begin {total}"));
     }
@@ -266,6 +261,11 @@ fn lab_lines(s: &MixtureSummary) -> Vec<String> {
     v
 }
 
+/// The lab tests on their own rigs: the tension into the softening branch, whose G_F is bit
+/// for bit that of `run_tension` (not the pipeline's route: no lean scene, no store) to 5 % of
+/// the peak at the calibrated strengths on the calibrated prism, and the servo compression;
+/// the coarse pipeline `c`, run without lab tests, has neither (nor in its JSON). Returns
+/// the direct run's crack opening per sample.
 fn lab_rigs(fine: &mesodem_calibration::MixtureCalibration, c: &MixtureSummary) -> Vec<f64> {
     use mesodem_protocols::{Protocol, StopReason, TensionConfig, run_tension};
     let s = &fine.summary;
